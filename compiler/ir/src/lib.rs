@@ -1,0 +1,14 @@
+//! The rule IR: flat, positive, DL-safe Horn clauses over interned predicates.
+//!
+//! This is the contract between the front end (which lowers typed HIR here), the analysis
+//! (strata, join plans), the reference interpreter and every backend (Rust, SWRL, descriptions).
+//! Nothing in this crate knows about source syntax; spans are carried only as opaque
+//! [`Origin`]s for diagnostics.
+//!
+//! Semantics (ARCHITECTURE §2): the closure is the least fixpoint of all rules (DSL rules and
+//! ontology axioms lowered to rules) over the initial facts. Numbers are f64 (xsd:double).
+//! A division by zero does not satisfy its rule.
+
+pub mod ir;
+
+pub use ir::*;
