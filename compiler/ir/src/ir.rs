@@ -130,8 +130,16 @@ impl ArithOp {
 /// and re-checked by analysis); `Arith` binds `out`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Builtin {
-    Compare { op: CmpOp, lhs: Term, rhs: Term },
-    Arith { op: ArithOp, out: VarId, args: Vec<Term> },
+    Compare {
+        op: CmpOp,
+        lhs: Term,
+        rhs: Term,
+    },
+    Arith {
+        op: ArithOp,
+        out: VarId,
+        args: Vec<Term>,
+    },
     /// owl:differentFrom / swrl DifferentIndividualsAtom between two individuals.
     Different(Term, Term),
     /// owl:sameAs / swrl SameIndividualAtom (only as an equality test, never derived).
@@ -162,7 +170,11 @@ pub enum RuleKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Origin {
     /// A DSL rule: file path and byte span of the rule.
-    Source { file: String, start: usize, end: usize },
+    Source {
+        file: String,
+        start: usize,
+        end: usize,
+    },
     /// An ontology axiom, rendered in functional syntax (`SubClassOf(:Car :Vehicle)`).
     Ontology { axiom: String, file: String },
 }
@@ -289,4 +301,22 @@ pub struct Expectation {
     pub origin: Origin,
     /// The expectation as written, for messages (`poses_risk_to(car1, ego) by lead_hard_braking`).
     pub text: String,
+}
+
+impl RuleBase {
+    /// The predicate named `name`, interned with `kind` if it is not there yet. An existing
+    /// predicate keeps its kind (the caller checks kinds; interning never changes a PredId).
+    pub fn intern(&mut self, name: &str, kind: PredKind) -> PredId {
+        if let Some(id) = self.pred_by_name(name) {
+            return id;
+        }
+        self.predicates.push(Predicate {
+            name: name.to_string(),
+            iri: format!("{}{}", drkl_vocab::DRKG_NS, name),
+            kind,
+            unit: None,
+            label: None,
+        });
+        PredId(self.predicates.len() as u32 - 1)
+    }
 }

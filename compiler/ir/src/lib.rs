@@ -10,5 +10,7 @@
 //! A division by zero does not satisfy its rule.
 
 pub mod ir;
+pub mod ontology;
+pub mod pretty;
 
 pub use ir::*;
