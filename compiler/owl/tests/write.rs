@@ -61,7 +61,7 @@ fn doc() -> OwlDoc {
                     ),
                     SwrlAtom::Builtin(
                         format!("{SWRLB}greaterThan"),
-                        vec![DArg::Var(var("w")), DArg::Double(13.888888888888889)],
+                        vec![DArg::Var(var("w")), DArg::Double(50.0 / 3.6)],
                     ),
                     SwrlAtom::Different(IArg::Var(var("c")), IArg::Var(var("d"))),
                     SwrlAtom::Class(t("Vehicle"), IArg::Var(var("d"))),
