@@ -243,6 +243,23 @@ pub struct Lane {
     /// The intersection this lane (a connector) lies in.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub intersection: Option<String>,
+    /// For a connector inside an intersection: where it leads.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turn: Option<Turn>,
+    /// The lane this one ends by merging into, when the map says so.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub merges_into: Option<String>,
+    /// Lanes whose traffic this lane gives way to, when the map says so.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub yields_to: Vec<String>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Turn {
+    Left,
+    Right,
+    Straight,
 }
 
 /// A lateral neighbour of a lane.

@@ -9,6 +9,7 @@
 
 pub mod error;
 pub mod format;
+pub mod import;
 pub mod io;
 pub mod validate;
 

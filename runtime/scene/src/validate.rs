@@ -242,6 +242,20 @@ impl Validator {
             for (j, s) in l.predecessors.iter().enumerate() {
                 refs.push((format!("{p}.predecessors[{j}]"), s.clone()));
             }
+            if let Some(m) = &l.merges_into {
+                refs.push((format!("{p}.merges_into"), m.clone()));
+            }
+            for (j, y) in l.yields_to.iter().enumerate() {
+                refs.push((format!("{p}.yields_to[{j}]"), y.clone()));
+            }
+            if let Some(x) = &l.intersection {
+                if m.intersections.iter().all(|i| &i.id != x) {
+                    self.push(
+                        format!("{p}.intersection"),
+                        format!("unknown intersection `{x}`"),
+                    );
+                }
+            }
             if let Some(n) = &l.left {
                 refs.push((format!("{p}.left.lane"), n.lane.clone()));
             }
