@@ -9,8 +9,13 @@
 //! ontology axioms lowered to rules) over the initial facts. Numbers are f64 (xsd:double).
 //! A division by zero does not satisfy its rule.
 
+pub mod analysis;
+pub mod builtins;
+pub mod closure;
+pub mod interp;
 pub mod ir;
 pub mod ontology;
 pub mod pretty;
+pub mod text;
 
 pub use ir::*;

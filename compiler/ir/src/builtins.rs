@@ -1,0 +1,59 @@
+//! The semantics of built-ins, shared by every engine (the Rust backend emits the same
+//! expressions inline; the differential tests hold it to this module).
+//!
+//! Numbers are f64. An arithmetic built-in whose result is not a finite number — a division by
+//! zero above all — does not satisfy its rule (PELLET.md: Pellet would otherwise declare the
+//! ontology inconsistent).
+
+use crate::ir::{ArithOp, CmpOp};
+
+/// `op` applied to `a` (and `b` for binary operators); `None` when the rule must fail.
+#[inline]
+pub fn arith(op: ArithOp, a: f64, b: f64) -> Option<f64> {
+    let r = match op {
+        ArithOp::Add => a + b,
+        ArithOp::Sub => a - b,
+        ArithOp::Mul => a * b,
+        ArithOp::Div => {
+            if b == 0.0 {
+                return None;
+            }
+            a / b
+        }
+        ArithOp::Abs => a.abs(),
+        ArithOp::Neg => -a,
+        ArithOp::Pow => pow(a, b),
+        ArithOp::Round => round(a),
+        ArithOp::Floor => a.floor(),
+        ArithOp::Ceil => a.ceil(),
+    };
+    r.is_finite().then_some(r)
+}
+
+/// `pow(a, n)`: integer exponents by repeated multiplication (`powi`), others by `powf`.
+#[inline]
+pub fn pow(a: f64, n: f64) -> f64 {
+    if n == n.trunc() && n.abs() <= i32::MAX as f64 {
+        a.powi(n as i32)
+    } else {
+        a.powf(n)
+    }
+}
+
+/// swrlb:round: the nearest integer, halves rounded up (towards +∞).
+#[inline]
+pub fn round(a: f64) -> f64 {
+    (a + 0.5).floor()
+}
+
+#[inline]
+pub fn compare(op: CmpOp, a: f64, b: f64) -> bool {
+    match op {
+        CmpOp::Lt => a < b,
+        CmpOp::Le => a <= b,
+        CmpOp::Gt => a > b,
+        CmpOp::Ge => a >= b,
+        CmpOp::Eq => a == b,
+        CmpOp::Ne => a != b,
+    }
+}

@@ -1,0 +1,734 @@
+//! The result of reasoning, shared by the reference interpreter and the generated reasoner,
+//! so that the runtime can swap one engine for the other.
+//!
+//! Facts are stored per predicate as rows of two raw 64-bit columns: an individual is its
+//! [`Sym`] (index in [`Symbols`]), a number its canonical f64 bits ([`num_raw`]); a class
+//! row leaves its second column 0. Rows are append-only, so a [`FactRef`] (predicate, row)
+//! stays valid and the asserted facts are the first [`Relation::asserted`] rows.
+
+use crate::ir::*;
+use rustc_hash::FxHashMap;
+use std::collections::{BTreeSet, HashSet};
+use std::fmt;
+use std::sync::OnceLock;
+
+/// An interned individual: index into [`Symbols`].
+pub type Sym = u32;
+
+/// A stored fact's columns (raw encoding, see the module docs).
+pub type Row = [u64; 2];
+
+/// Marks a row that no rule derived (asserted only) in [`Relation::first_rule`].
+pub const NO_RULE: u32 = u32::MAX;
+
+/// How much of each derivation the engine keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum ProvenanceLevel {
+    /// Only the facts.
+    Off,
+    /// For every fact, the set of rules that derive it.
+    RulesPerFact,
+    /// Every derivation: rule, premise facts and variable bindings.
+    Full,
+}
+
+/// Canonical raw bits of a number: `-0.0` is stored as `0.0`, so equal numbers have equal bits.
+/// Engines never store NaN or infinities (inputs are rejected, such results fail their rule).
+#[inline]
+pub fn num_raw(x: f64) -> u64 {
+    if x == 0.0 {
+        0
+    } else {
+        x.to_bits()
+    }
+}
+
+#[inline]
+pub fn raw_num(r: u64) -> f64 {
+    f64::from_bits(r)
+}
+
+/// The individuals' names, interned.
+#[derive(Debug, Clone, Default)]
+pub struct Symbols {
+    names: Vec<String>,
+    ids: FxHashMap<String, Sym>,
+}
+
+impl Symbols {
+    pub fn intern(&mut self, name: &str) -> Sym {
+        if let Some(&id) = self.ids.get(name) {
+            return id;
+        }
+        let id = self.names.len() as Sym;
+        self.names.push(name.to_string());
+        self.ids.insert(name.to_string(), id);
+        id
+    }
+
+    pub fn get(&self, name: &str) -> Option<Sym> {
+        self.ids.get(name).copied()
+    }
+
+    pub fn name(&self, sym: Sym) -> &str {
+        &self.names[sym as usize]
+    }
+
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+}
+
+/// The sort of column `col` of a predicate of kind `kind`.
+pub fn column_sort(kind: PredKind, col: usize) -> Sort {
+    match (kind, col) {
+        (PredKind::DataProperty, 1) => Sort::Number,
+        _ => Sort::Individual,
+    }
+}
+
+/// Why a fact could not be inserted.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FactError {
+    UnknownPredicate(String),
+    Arity {
+        pred: String,
+        expected: usize,
+        found: usize,
+    },
+    /// A value of the wrong sort (a number where an individual goes, or the reverse).
+    Sort {
+        pred: String,
+        position: usize,
+        expected: Sort,
+    },
+    /// NaN or an infinity: not an xsd:double Pellet accepts.
+    NotFinite {
+        pred: String,
+        value: f64,
+    },
+}
+
+impl fmt::Display for FactError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FactError::UnknownPredicate(p) => {
+                write!(
+                    f,
+                    "unknown predicate `{p}`: it is no class or property of the rule base"
+                )
+            }
+            FactError::Arity {
+                pred,
+                expected,
+                found,
+            } => {
+                write!(
+                    f,
+                    "`{pred}` takes {expected} argument(s), this fact gives {found}"
+                )
+            }
+            FactError::Sort {
+                pred,
+                position,
+                expected,
+            } => {
+                let what = match expected {
+                    Sort::Individual => "an individual (a name)",
+                    Sort::Number => "a number",
+                };
+                write!(f, "argument {} of `{pred}` must be {what}", position + 1)
+            }
+            FactError::NotFinite { pred, value } => {
+                write!(f, "`{pred}` got {value}, which is not a finite number")
+            }
+        }
+    }
+}
+
+impl std::error::Error for FactError {}
+
+/// Checks a named fact against the rule base and encodes it into a row.
+pub fn encode_fact(
+    rb: &RuleBase,
+    symbols: &mut Symbols,
+    pred: PredId,
+    args: &[Value],
+) -> Result<Row, FactError> {
+    let p = rb.pred(pred);
+    if args.len() != p.kind.arity() {
+        return Err(FactError::Arity {
+            pred: p.name.clone(),
+            expected: p.kind.arity(),
+            found: args.len(),
+        });
+    }
+    let mut row = [0u64; 2];
+    for (i, a) in args.iter().enumerate() {
+        let expected = column_sort(p.kind, i);
+        row[i] = match (a, expected) {
+            (Value::Ind(n), Sort::Individual) => symbols.intern(n) as u64,
+            (Value::Num(x), Sort::Number) if x.is_finite() => num_raw(*x),
+            (Value::Num(x), Sort::Number) => {
+                return Err(FactError::NotFinite {
+                    pred: p.name.clone(),
+                    value: *x,
+                })
+            }
+            _ => {
+                return Err(FactError::Sort {
+                    pred: p.name.clone(),
+                    position: i,
+                    expected,
+                })
+            }
+        };
+    }
+    Ok(row)
+}
+
+/// A reasoning engine: takes initial facts by name (or typed, in the generated reasoner) and
+/// computes the closure. Both the reference interpreter and the generated reasoner implement it.
+pub trait Engine {
+    fn rule_base(&self) -> &RuleBase;
+    /// The rule base and the symbol table at once (to encode a fact while interning).
+    fn split(&mut self) -> (&RuleBase, &mut Symbols);
+    /// Inserts an already-encoded row (no checks beyond the predicate index).
+    fn insert_row(&mut self, pred: PredId, row: Row);
+    /// Computes the closure of the facts inserted so far.
+    fn run(self, level: ProvenanceLevel) -> Closure
+    where
+        Self: Sized;
+
+    fn intern(&mut self, name: &str) -> Sym {
+        self.split().1.intern(name)
+    }
+
+    /// Inserts a fact whose individuals are given by name.
+    fn insert_fact(&mut self, fact: &Fact) -> Result<(), FactError> {
+        let (rb, symbols) = self.split();
+        if fact.pred.0 as usize >= rb.predicates.len() {
+            return Err(FactError::UnknownPredicate(format!("#{}", fact.pred.0)));
+        }
+        let row = encode_fact(rb, symbols, fact.pred, &fact.args)?;
+        self.insert_row(fact.pred, row);
+        Ok(())
+    }
+
+    /// Inserts `pred(args…)` with the predicate given by name.
+    fn insert_named(&mut self, pred: &str, args: &[Value]) -> Result<(), FactError> {
+        let id = self
+            .rule_base()
+            .pred_by_name(pred)
+            .ok_or_else(|| FactError::UnknownPredicate(pred.to_string()))?;
+        self.insert_fact(&Fact {
+            pred: id,
+            args: args.to_vec(),
+        })
+    }
+}
+
+/// A fact of a closure: its predicate and row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct FactRef {
+    pub pred: PredId,
+    pub row: u32,
+}
+
+/// The facts of one predicate.
+#[derive(Debug, Clone, Default)]
+pub struct Relation {
+    pub rows: Vec<Row>,
+    /// Row of each stored fact.
+    pub index: FxHashMap<Row, u32>,
+    /// The first `asserted` rows are the initial facts.
+    pub asserted: u32,
+    /// The first rule that derived each row, or [`NO_RULE`]; empty at [`ProvenanceLevel::Off`].
+    pub first_rule: Vec<u32>,
+}
+
+impl Relation {
+    /// Adds a row; its index when it is new.
+    #[inline]
+    pub fn insert(&mut self, row: Row) -> Option<u32> {
+        let next = self.rows.len() as u32;
+        match self.index.entry(row) {
+            std::collections::hash_map::Entry::Occupied(_) => None,
+            std::collections::hash_map::Entry::Vacant(v) => {
+                v.insert(next);
+                self.rows.push(row);
+                Some(next)
+            }
+        }
+    }
+}
+
+/// One way a fact was derived: a rule, the facts matching its body atoms (in body order,
+/// built-ins skipped) and the value of every rule variable (raw encoding, in `Rule::vars` order).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Derivation {
+    pub head: FactRef,
+    pub rule: RuleId,
+    pub premises: Vec<FactRef>,
+    pub bindings: Vec<u64>,
+}
+
+/// A violation of the ontology found in the closure.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Inconsistency {
+    /// `individual` belongs to two classes declared disjoint.
+    Disjoint {
+        a: PredId,
+        b: PredId,
+        individual: Sym,
+    },
+    /// A functional data property with two values for one subject.
+    Functional {
+        pred: PredId,
+        subject: Sym,
+        values: (f64, f64),
+    },
+}
+
+/// The closure of a set of initial facts under a rule base, with provenance.
+///
+/// Rendering methods take the [`RuleBase`] the engine ran, which gives predicate and rule
+/// names; the closure itself holds only ids and symbols.
+#[derive(Debug)]
+pub struct Closure {
+    level: ProvenanceLevel,
+    symbols: Symbols,
+    relations: Vec<Relation>,
+    /// Rules beyond the first that derive a fact, each pair once.
+    extra_rules: Vec<(FactRef, RuleId)>,
+    derivations: Vec<Derivation>,
+    inconsistencies: Vec<Inconsistency>,
+    by_head: OnceLock<FxHashMap<FactRef, Vec<u32>>>,
+    extra_by_fact: OnceLock<FxHashMap<FactRef, Vec<RuleId>>>,
+}
+
+impl Closure {
+    /// Assembles a closure from an engine's storage and runs the consistency checks.
+    pub fn from_parts(
+        rb: &RuleBase,
+        level: ProvenanceLevel,
+        symbols: Symbols,
+        relations: Vec<Relation>,
+        extra_rules: Vec<(FactRef, RuleId)>,
+        derivations: Vec<Derivation>,
+    ) -> Closure {
+        let mut c = Closure {
+            level,
+            symbols,
+            relations,
+            extra_rules,
+            derivations,
+            inconsistencies: Vec::new(),
+            by_head: OnceLock::new(),
+            extra_by_fact: OnceLock::new(),
+        };
+        c.inconsistencies = c.check(rb);
+        c
+    }
+
+    fn check(&self, rb: &RuleBase) -> Vec<Inconsistency> {
+        let mut out = Vec::new();
+        for &(a, b) in &rb.disjoint_classes {
+            let (ra, rbb) = (&self.relations[a.0 as usize], &self.relations[b.0 as usize]);
+            for row in &ra.rows {
+                if rbb.index.contains_key(row) {
+                    out.push(Inconsistency::Disjoint {
+                        a,
+                        b,
+                        individual: row[0] as Sym,
+                    });
+                }
+            }
+        }
+        for &p in &rb.functional {
+            let mut first: FxHashMap<u64, u64> = FxHashMap::default();
+            for row in &self.relations[p.0 as usize].rows {
+                match first.get(&row[0]) {
+                    None => {
+                        first.insert(row[0], row[1]);
+                    }
+                    Some(&v) => out.push(Inconsistency::Functional {
+                        pred: p,
+                        subject: row[0] as Sym,
+                        values: (raw_num(v), raw_num(row[1])),
+                    }),
+                }
+            }
+        }
+        out
+    }
+
+    pub fn level(&self) -> ProvenanceLevel {
+        self.level
+    }
+
+    pub fn symbols(&self) -> &Symbols {
+        &self.symbols
+    }
+
+    pub fn relation(&self, pred: PredId) -> &Relation {
+        &self.relations[pred.0 as usize]
+    }
+
+    /// Number of facts (asserted and derived).
+    pub fn len(&self) -> usize {
+        self.relations.iter().map(|r| r.rows.len()).sum()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Every fact, predicate by predicate, in insertion order.
+    pub fn facts(&self) -> impl Iterator<Item = FactRef> + '_ {
+        self.relations.iter().enumerate().flat_map(|(p, r)| {
+            (0..r.rows.len() as u32).map(move |row| FactRef {
+                pred: PredId(p as u32),
+                row,
+            })
+        })
+    }
+
+    /// The facts of one predicate.
+    pub fn facts_of(&self, pred: PredId) -> impl Iterator<Item = FactRef> + '_ {
+        (0..self.relations[pred.0 as usize].rows.len() as u32).map(move |row| FactRef { pred, row })
+    }
+
+    pub fn row(&self, f: FactRef) -> Row {
+        self.relations[f.pred.0 as usize].rows[f.row as usize]
+    }
+
+    /// Whether the fact was among the initial facts.
+    pub fn is_asserted(&self, f: FactRef) -> bool {
+        f.row < self.relations[f.pred.0 as usize].asserted
+    }
+
+    /// The fact as IR values (individuals by name).
+    pub fn fact(&self, rb: &RuleBase, f: FactRef) -> Fact {
+        let kind = rb.pred(f.pred).kind;
+        let row = self.row(f);
+        let args = (0..kind.arity())
+            .map(|i| self.decode(column_sort(kind, i), row[i]))
+            .collect();
+        Fact { pred: f.pred, args }
+    }
+
+    pub fn decode(&self, sort: Sort, raw: u64) -> Value {
+        match sort {
+            Sort::Individual => Value::Ind(self.symbols.name(raw as Sym).to_string()),
+            Sort::Number => Value::Num(raw_num(raw)),
+        }
+    }
+
+    /// `pred(a, b)` as text.
+    pub fn fact_text(&self, rb: &RuleBase, f: FactRef) -> String {
+        crate::pretty::fact(rb, &self.fact(rb, f))
+    }
+
+    /// Looks a named fact up; `None` when it is not in the closure.
+    pub fn find(&self, fact: &Fact) -> Option<FactRef> {
+        let rel = self.relations.get(fact.pred.0 as usize)?;
+        let mut row = [0u64; 2];
+        for (i, a) in fact.args.iter().enumerate().take(2) {
+            row[i] = match a {
+                Value::Ind(n) => self.symbols.get(n)? as u64,
+                Value::Num(x) => num_raw(*x),
+            };
+        }
+        rel.index.get(&row).map(|&r| FactRef {
+            pred: fact.pred,
+            row: r,
+        })
+    }
+
+    pub fn contains(&self, fact: &Fact) -> bool {
+        self.find(fact).is_some()
+    }
+
+    /// The rules that derive `f`, sorted; empty for a fact only asserted, and always empty at
+    /// [`ProvenanceLevel::Off`].
+    pub fn rules_for(&self, f: FactRef) -> Vec<RuleId> {
+        let rel = &self.relations[f.pred.0 as usize];
+        let mut out = Vec::new();
+        if let Some(&first) = rel.first_rule.get(f.row as usize) {
+            if first != NO_RULE {
+                out.push(RuleId(first));
+            }
+        }
+        let extra = self.extra_by_fact.get_or_init(|| {
+            let mut m: FxHashMap<FactRef, Vec<RuleId>> = FxHashMap::default();
+            for &(fr, r) in &self.extra_rules {
+                m.entry(fr).or_default().push(r);
+            }
+            m
+        });
+        if let Some(more) = extra.get(&f) {
+            out.extend_from_slice(more);
+        }
+        out.sort();
+        out.dedup();
+        out
+    }
+
+    /// Every derivation (empty below [`ProvenanceLevel::Full`]).
+    pub fn derivations(&self) -> &[Derivation] {
+        &self.derivations
+    }
+
+    /// The derivations of `f`, in the order the engine found them (the first is the one that
+    /// added the fact, so its premises were all known before it).
+    pub fn derivations_of(&self, f: FactRef) -> impl Iterator<Item = &Derivation> + '_ {
+        let by_head = self.by_head.get_or_init(|| {
+            let mut m: FxHashMap<FactRef, Vec<u32>> = FxHashMap::default();
+            for (i, d) in self.derivations.iter().enumerate() {
+                m.entry(d.head).or_default().push(i as u32);
+            }
+            m
+        });
+        by_head
+            .get(&f)
+            .map(|v| v.as_slice())
+            .unwrap_or(&[])
+            .iter()
+            .map(|&i| &self.derivations[i as usize])
+    }
+
+    /// The ontology violations found in the closure.
+    pub fn inconsistencies(&self) -> &[Inconsistency] {
+        &self.inconsistencies
+    }
+
+    pub fn is_consistent(&self) -> bool {
+        self.inconsistencies.is_empty()
+    }
+
+    /// The risk chain of `f`: every rule along every derivation of `f` and, recursively, of
+    /// its derived premises. Needs [`ProvenanceLevel::Full`]; `None` below it.
+    pub fn rule_chain(&self, f: FactRef) -> Option<BTreeSet<RuleId>> {
+        if self.level < ProvenanceLevel::Full {
+            return None;
+        }
+        let mut rules = BTreeSet::new();
+        let mut seen = HashSet::new();
+        let mut stack = vec![f];
+        while let Some(g) = stack.pop() {
+            if !seen.insert(g) {
+                continue;
+            }
+            for d in self.derivations_of(g) {
+                rules.insert(d.rule);
+                stack.extend(d.premises.iter().copied());
+            }
+        }
+        Some(rules)
+    }
+
+    /// A readable derivation tree for `f`: each derived fact shows the derivation that first
+    /// added it (with its bindings) and its premises below it; the other rules that also derive
+    /// it are listed. Needs [`ProvenanceLevel::Full`]; `None` below it.
+    pub fn explain(&self, rb: &RuleBase, f: FactRef) -> Option<DerivationTree> {
+        if self.level < ProvenanceLevel::Full {
+            return None;
+        }
+        let mut on_path = HashSet::new();
+        Some(self.tree(rb, f, &mut on_path))
+    }
+
+    fn tree(&self, rb: &RuleBase, f: FactRef, on_path: &mut HashSet<FactRef>) -> DerivationTree {
+        let fact = self.fact_text(rb, f);
+        let asserted = self.is_asserted(f);
+        let mut derivs = self.derivations_of(f);
+        let first = derivs.next();
+        let also: Vec<String> = {
+            let mut v: Vec<String> = derivs
+                .map(|d| rb.rule(d.rule).name.clone())
+                .filter(|n| first.is_none_or(|d0| &rb.rule(d0.rule).name != n))
+                .collect();
+            v.sort();
+            v.dedup();
+            v
+        };
+        let mut node = DerivationTree {
+            fact,
+            asserted,
+            rule: None,
+            bindings: Vec::new(),
+            also_by: also,
+            premises: Vec::new(),
+        };
+        if asserted || !on_path.insert(f) {
+            return node;
+        }
+        if let Some(d) = first {
+            let rule = rb.rule(d.rule);
+            node.rule = Some(rule.name.clone());
+            node.bindings = rule
+                .vars
+                .iter()
+                .zip(&d.bindings)
+                .filter(|(v, _)| !v.synthetic)
+                .map(|(v, &raw)| {
+                    (
+                        v.name.clone(),
+                        crate::pretty::value(&self.decode(v.sort, raw)),
+                    )
+                })
+                .collect();
+            node.premises = d
+                .premises
+                .iter()
+                .map(|&p| self.tree(rb, p, on_path))
+                .collect();
+        }
+        on_path.remove(&f);
+        node
+    }
+
+    /// Every derivation rendered as text (`rule: head ⇐ premise, premise`), sorted: the
+    /// engine-independent form the differential tests compare.
+    pub fn derivation_texts(&self, rb: &RuleBase) -> Vec<String> {
+        let mut out: Vec<String> = self
+            .derivations
+            .iter()
+            .map(|d| {
+                let premises: Vec<String> =
+                    d.premises.iter().map(|&p| self.fact_text(rb, p)).collect();
+                let rule = rb.rule(d.rule);
+                let bindings: Vec<String> = rule
+                    .vars
+                    .iter()
+                    .zip(&d.bindings)
+                    .map(|(v, &raw)| {
+                        format!(
+                            "{}={}",
+                            v.name,
+                            crate::pretty::value(&self.decode(v.sort, raw))
+                        )
+                    })
+                    .collect();
+                format!(
+                    "{}: {} ⇐ {} {{{}}}",
+                    rule.name,
+                    self.fact_text(rb, d.head),
+                    premises.join(", "),
+                    bindings.join(", ")
+                )
+            })
+            .collect();
+        out.sort();
+        out
+    }
+
+    /// Every fact rendered as text with the rules deriving it, sorted (engine-independent).
+    pub fn fact_texts(&self, rb: &RuleBase) -> Vec<String> {
+        let mut out: Vec<String> = self
+            .facts()
+            .map(|f| {
+                let rules: Vec<&str> = self
+                    .rules_for(f)
+                    .iter()
+                    .map(|&r| rb.rule(r).name.as_str())
+                    .collect();
+                let tag = if self.is_asserted(f) { " asserted" } else { "" };
+                format!("{}{tag} [{}]", self.fact_text(rb, f), rules.join(", "))
+            })
+            .collect();
+        out.sort();
+        out
+    }
+
+    /// An inconsistency as text.
+    pub fn inconsistency_text(&self, rb: &RuleBase, i: &Inconsistency) -> String {
+        match i {
+            Inconsistency::Disjoint { a, b, individual } => format!(
+                "{} is both {} and {}, which the ontology declares disjoint",
+                self.symbols.name(*individual),
+                rb.pred(*a).name,
+                rb.pred(*b).name
+            ),
+            Inconsistency::Functional {
+                pred,
+                subject,
+                values,
+            } => format!(
+                "{} has two values of functional property {}: {} and {}",
+                self.symbols.name(*subject),
+                rb.pred(*pred).name,
+                crate::pretty::num(values.0),
+                crate::pretty::num(values.1)
+            ),
+        }
+    }
+}
+
+/// A derivation tree (see [`Closure::explain`]); `Display` draws it with box characters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DerivationTree {
+    pub fact: String,
+    pub asserted: bool,
+    /// The rule of the derivation shown, `None` for an asserted fact.
+    pub rule: Option<String>,
+    /// The user-visible variables of that derivation and their values.
+    pub bindings: Vec<(String, String)>,
+    /// Other rules that derive the same fact.
+    pub also_by: Vec<String>,
+    pub premises: Vec<DerivationTree>,
+}
+
+impl DerivationTree {
+    fn line(&self) -> String {
+        let mut s = self.fact.clone();
+        if self.asserted {
+            s.push_str("  [asserted]");
+        }
+        if let Some(r) = &self.rule {
+            s.push_str("  ⇐ ");
+            s.push_str(r);
+            if !self.bindings.is_empty() {
+                let b: Vec<String> = self
+                    .bindings
+                    .iter()
+                    .map(|(k, v)| format!("{k}={v}"))
+                    .collect();
+                s.push_str(&format!(" {{{}}}", b.join(", ")));
+            }
+        }
+        if !self.asserted && self.rule.is_none() {
+            s.push_str("  [shown above]");
+        }
+        if !self.also_by.is_empty() {
+            s.push_str(&format!("  (also by {})", self.also_by.join(", ")));
+        }
+        s
+    }
+
+    fn draw(&self, prefix: &str, out: &mut String) {
+        for (i, p) in self.premises.iter().enumerate() {
+            let last = i + 1 == self.premises.len();
+            out.push_str(prefix);
+            out.push_str(if last { "└─ " } else { "├─ " });
+            out.push_str(&p.line());
+            out.push('\n');
+            let deeper = format!("{prefix}{}", if last { "   " } else { "│  " });
+            p.draw(&deeper, out);
+        }
+    }
+}
+
+impl fmt::Display for DerivationTree {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut out = self.line();
+        out.push('\n');
+        self.draw("", &mut out);
+        f.write_str(&out)
+    }
+}

@@ -1,0 +1,419 @@
+//! The reference interpreter: stratified semi-naive evaluation of the analysed plans, with
+//! provenance at any [`ProvenanceLevel`]. It is the oracle the generated reasoner is tested
+//! against, and the engine of `drklc test`, the language server and `drkl reason --rules`.
+
+use crate::analysis::{analyse, Access, Analysis, AnalysisError, Arg, Plan, Step, Version};
+use crate::builtins;
+use crate::closure::*;
+use crate::ir::*;
+use rustc_hash::{FxHashMap, FxHashSet};
+use std::borrow::Cow;
+
+pub struct Interpreter<'rb> {
+    rb: &'rb RuleBase,
+    an: Cow<'rb, Analysis>,
+    symbols: Symbols,
+    rels: Vec<Relation>,
+}
+
+impl<'rb> Interpreter<'rb> {
+    /// Analyses `rb` and prepares an empty fact base.
+    pub fn new(rb: &'rb RuleBase) -> Result<Self, Vec<AnalysisError>> {
+        let an = analyse(rb)?;
+        Ok(Self::with_analysis(rb, Cow::Owned(an)))
+    }
+
+    /// With an analysis already computed (`drklc test` runs many tests on one rule base).
+    pub fn with_analysis(rb: &'rb RuleBase, an: Cow<'rb, Analysis>) -> Self {
+        let mut symbols = Symbols::default();
+        for c in &an.constants {
+            symbols.intern(c);
+        }
+        Interpreter {
+            rb,
+            an,
+            symbols,
+            rels: vec![Relation::default(); rb.predicates.len()],
+        }
+    }
+}
+
+impl Engine for Interpreter<'_> {
+    fn rule_base(&self) -> &RuleBase {
+        self.rb
+    }
+
+    fn split(&mut self) -> (&RuleBase, &mut Symbols) {
+        (self.rb, &mut self.symbols)
+    }
+
+    fn insert_row(&mut self, pred: PredId, row: Row) {
+        self.rels[pred.0 as usize].insert(row);
+    }
+
+    fn run(self, level: ProvenanceLevel) -> Closure {
+        let mut ev = Eval::new(self.rb, &self.symbols, self.rels, level);
+        for stratum in &self.an.strata {
+            ev.snapshot();
+            if !stratum.recursive {
+                for sr in &stratum.rules {
+                    for plan in &sr.plans {
+                        ev.run_plan(sr.rule, &sr.heads, plan);
+                    }
+                }
+                continue;
+            }
+            let mut round = 0;
+            loop {
+                for sr in &stratum.rules {
+                    for plan in &sr.plans {
+                        // A rule without a body atom of its own stratum runs once, first round.
+                        if plan.delta.is_some() || round == 0 {
+                            ev.run_plan(sr.rule, &sr.heads, plan);
+                        }
+                    }
+                }
+                round += 1;
+                let grew = stratum
+                    .preds
+                    .iter()
+                    .any(|p| ev.rels[p.0 as usize].rows.len() as u32 > ev.end[p.0 as usize]);
+                if !grew {
+                    break;
+                }
+                for p in &stratum.preds {
+                    let i = p.0 as usize;
+                    ev.start[i] = ev.end[i];
+                    ev.end[i] = ev.rels[i].rows.len() as u32;
+                }
+            }
+        }
+        let mut extra: Vec<(FactRef, RuleId)> = ev.extra.into_iter().collect();
+        extra.sort();
+        let (rels, derivations) = (ev.rels, ev.derivations);
+        Closure::from_parts(self.rb, level, self.symbols, rels, extra, derivations)
+    }
+}
+
+/// A derived head fact waiting to be inserted after its plan ran.
+struct Pending {
+    pred: PredId,
+    row: Row,
+    rule: RuleId,
+    premises: Vec<FactRef>,
+    bindings: Vec<u64>,
+}
+
+struct Eval<'a> {
+    rb: &'a RuleBase,
+    symbols: &'a Symbols,
+    level: ProvenanceLevel,
+    rels: Vec<Relation>,
+    /// Per predicate and column: value → rows holding it, ascending.
+    idx: Vec<[FxHashMap<u64, Vec<u32>>; 2]>,
+    /// Delta of the current round: `start..end`; `Full` reads `0..end`, `Old` `0..start`.
+    start: Vec<u32>,
+    end: Vec<u32>,
+    extra: FxHashSet<(FactRef, RuleId)>,
+    derivations: Vec<Derivation>,
+}
+
+impl<'a> Eval<'a> {
+    fn new(
+        rb: &'a RuleBase,
+        symbols: &'a Symbols,
+        mut rels: Vec<Relation>,
+        level: ProvenanceLevel,
+    ) -> Self {
+        let mut idx: Vec<[FxHashMap<u64, Vec<u32>>; 2]> = Vec::with_capacity(rels.len());
+        for (p, rel) in rels.iter_mut().enumerate() {
+            rel.asserted = rel.rows.len() as u32;
+            if level >= ProvenanceLevel::RulesPerFact {
+                rel.first_rule = vec![NO_RULE; rel.rows.len()];
+            }
+            let mut ix: [FxHashMap<u64, Vec<u32>>; 2] = Default::default();
+            let arity = rb.predicates[p].kind.arity();
+            for (r, row) in rel.rows.iter().enumerate() {
+                for c in 0..arity {
+                    ix[c].entry(row[c]).or_default().push(r as u32);
+                }
+            }
+            idx.push(ix);
+        }
+        let n = rels.len();
+        Eval {
+            rb,
+            symbols,
+            level,
+            rels,
+            idx,
+            start: vec![0; n],
+            end: vec![0; n],
+            extra: FxHashSet::default(),
+            derivations: Vec::new(),
+        }
+    }
+
+    /// At the start of a stratum every relation's rows so far are its first delta.
+    fn snapshot(&mut self) {
+        for (i, rel) in self.rels.iter().enumerate() {
+            self.start[i] = 0;
+            self.end[i] = rel.rows.len() as u32;
+        }
+    }
+
+    fn run_plan(&mut self, rule: RuleId, heads: &[usize], plan: &Plan) {
+        let r = self.rb.rule(rule);
+        let mut binds = vec![0u64; r.vars.len()];
+        let mut premises = vec![
+            FactRef {
+                pred: PredId(0),
+                row: 0
+            };
+            r.body.len()
+        ];
+        let mut out = Vec::new();
+        self.step(r, rule, heads, plan, 0, &mut binds, &mut premises, &mut out);
+        for p in out {
+            self.add(p);
+        }
+    }
+
+    fn const_raw(&self, v: &Value) -> u64 {
+        match v {
+            Value::Ind(n) => self.symbols.get(n).map(|s| s as u64).unwrap_or(u64::MAX),
+            Value::Num(x) => num_raw(*x),
+        }
+    }
+
+    fn term_raw(&self, t: &Term, binds: &[u64]) -> u64 {
+        match t {
+            Term::Var(v) => binds[v.0 as usize],
+            Term::Const(c) => self.const_raw(c),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &self,
+        r: &Rule,
+        rule: RuleId,
+        heads: &[usize],
+        plan: &Plan,
+        k: usize,
+        binds: &mut [u64],
+        premises: &mut [FactRef],
+        out: &mut Vec<Pending>,
+    ) {
+        let Some(step) = plan.steps.get(k) else {
+            self.emit(r, rule, heads, binds, premises, out);
+            return;
+        };
+        match step {
+            Step::Scan {
+                body,
+                pred,
+                version,
+                access,
+                args,
+            } => {
+                let p = pred.0 as usize;
+                let (lo, hi) = match version {
+                    Version::Full => (0, self.end[p]),
+                    Version::Old => (0, self.start[p]),
+                    Version::Delta => (self.start[p], self.end[p]),
+                };
+                let rel = &self.rels[p];
+                let want = |a: &Arg, binds: &[u64]| match a {
+                    Arg::Const(c) => self.const_raw(c),
+                    Arg::Bound(v) | Arg::Bind(v) => binds[v.0 as usize],
+                };
+                let try_row = |row_id: u32,
+                               binds: &mut [u64],
+                               premises: &mut [FactRef],
+                               out: &mut Vec<Pending>| {
+                    let row = rel.rows[row_id as usize];
+                    for (c, a) in args.iter().enumerate() {
+                        match a {
+                            Arg::Bind(v) => binds[v.0 as usize] = row[c],
+                            _ => {
+                                if want(a, binds) != row[c] {
+                                    return;
+                                }
+                            }
+                        }
+                    }
+                    premises[*body] = FactRef {
+                        pred: *pred,
+                        row: row_id,
+                    };
+                    self.step(r, rule, heads, plan, k + 1, binds, premises, out);
+                };
+                match access {
+                    Access::Lookup => {
+                        let mut key = [0u64; 2];
+                        for (c, a) in args.iter().enumerate() {
+                            key[c] = want(a, binds);
+                        }
+                        if let Some(&row_id) = rel.index.get(&key) {
+                            if row_id >= lo && row_id < hi {
+                                try_row(row_id, binds, premises, out);
+                            }
+                        }
+                    }
+                    Access::Index(c) => {
+                        let key = want(&args[*c], binds);
+                        if let Some(bucket) = self.idx[p][*c].get(&key) {
+                            let from = bucket.partition_point(|&x| x < lo);
+                            for &row_id in &bucket[from..] {
+                                if row_id >= hi {
+                                    break;
+                                }
+                                try_row(row_id, binds, premises, out);
+                            }
+                        }
+                    }
+                    Access::Scan => {
+                        for row_id in lo..hi {
+                            try_row(row_id, binds, premises, out);
+                        }
+                    }
+                }
+            }
+            Step::Filter { body } => {
+                let BodyAtom::Builtin(b) = &r.body[*body] else {
+                    return;
+                };
+                if self.filter(r, b, binds) {
+                    self.step(r, rule, heads, plan, k + 1, binds, premises, out);
+                }
+            }
+            Step::Compute { body, bind } => {
+                let BodyAtom::Builtin(Builtin::Arith { op, out: v, args }) = &r.body[*body] else {
+                    return;
+                };
+                let a = raw_num(self.term_raw(&args[0], binds));
+                let b = args
+                    .get(1)
+                    .map(|t| raw_num(self.term_raw(t, binds)))
+                    .unwrap_or(0.0);
+                let Some(x) = builtins::arith(*op, a, b) else {
+                    return;
+                };
+                let raw = num_raw(x);
+                if *bind {
+                    binds[v.0 as usize] = raw;
+                } else if binds[v.0 as usize] != raw {
+                    return;
+                }
+                self.step(r, rule, heads, plan, k + 1, binds, premises, out);
+            }
+        }
+    }
+
+    fn filter(&self, r: &Rule, b: &Builtin, binds: &[u64]) -> bool {
+        match b {
+            Builtin::Compare { op, lhs, rhs } => {
+                let (x, y) = (self.term_raw(lhs, binds), self.term_raw(rhs, binds));
+                let numeric = crate::analysis::term_sort(r, lhs) == Sort::Number
+                    && crate::analysis::term_sort(r, rhs) == Sort::Number;
+                if numeric {
+                    builtins::compare(*op, raw_num(x), raw_num(y))
+                } else {
+                    match op {
+                        CmpOp::Eq => x == y,
+                        CmpOp::Ne => x != y,
+                        _ => false,
+                    }
+                }
+            }
+            Builtin::Different(a, c) => self.term_raw(a, binds) != self.term_raw(c, binds),
+            Builtin::Same(a, c) => self.term_raw(a, binds) == self.term_raw(c, binds),
+            Builtin::Arith { .. } => false,
+        }
+    }
+
+    fn emit(
+        &self,
+        r: &Rule,
+        rule: RuleId,
+        heads: &[usize],
+        binds: &[u64],
+        premises: &[FactRef],
+        out: &mut Vec<Pending>,
+    ) {
+        let full = self.level == ProvenanceLevel::Full;
+        for &h in heads {
+            let atom = &r.head[h];
+            let mut row = [0u64; 2];
+            for (c, t) in atom.args.iter().enumerate() {
+                row[c] = self.term_raw(t, binds);
+            }
+            let (prem, bindings) = if full {
+                let prem = r
+                    .body
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, b)| matches!(b, BodyAtom::Atom(_)))
+                    .map(|(i, _)| premises[i])
+                    .collect();
+                (prem, binds.to_vec())
+            } else {
+                (Vec::new(), Vec::new())
+            };
+            out.push(Pending {
+                pred: atom.pred,
+                row,
+                rule,
+                premises: prem,
+                bindings,
+            });
+        }
+    }
+
+    fn add(&mut self, p: Pending) {
+        let pi = p.pred.0 as usize;
+        let arity = self.rb.predicates[pi].kind.arity();
+        let rel = &mut self.rels[pi];
+        let row_id = match rel.insert(p.row) {
+            Some(row_id) => {
+                for c in 0..arity {
+                    self.idx[pi][c].entry(p.row[c]).or_default().push(row_id);
+                }
+                if self.level >= ProvenanceLevel::RulesPerFact {
+                    rel.first_rule.push(p.rule.0);
+                }
+                row_id
+            }
+            None => {
+                let row_id = rel.index[&p.row];
+                if self.level >= ProvenanceLevel::RulesPerFact {
+                    let first = &mut rel.first_rule[row_id as usize];
+                    if *first == NO_RULE {
+                        *first = p.rule.0;
+                    } else if *first != p.rule.0 {
+                        self.extra.insert((
+                            FactRef {
+                                pred: p.pred,
+                                row: row_id,
+                            },
+                            p.rule,
+                        ));
+                    }
+                }
+                row_id
+            }
+        };
+        if self.level == ProvenanceLevel::Full {
+            self.derivations.push(Derivation {
+                head: FactRef {
+                    pred: p.pred,
+                    row: row_id,
+                },
+                rule: p.rule,
+                premises: p.premises,
+                bindings: p.bindings,
+            });
+        }
+    }
+}
