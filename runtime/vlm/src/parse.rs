@@ -104,7 +104,11 @@ impl<'a> Lines<'a> {
                     line: n,
                     field: "header",
                     expected: match next {
-                        Some(next) if next == h => format!("the header `{h}` written exactly"),
+                        Some(next) if next == h => {
+                            format!(
+                                "the header `{h}` written exactly (alone on its line, no markdown)"
+                            )
+                        }
                         Some(next) => format!("the header `{next}` next"),
                         None => "no further section header".to_string(),
                     },
