@@ -1,1 +1,14 @@
-//! drkl-swrl
+//! drkl-swrl: the OWL/SWRL backend, the description backend, rule-base statistics and
+//! scene facts as OWL.
+//!
+//! - [`emit`]: the ontology plus one DL-safe SWRL rule per DSL rule, as `drkg.ofn`,
+//!   `drkg.owl` (RDF/XML) and `drkg.nt` (rendered by horned-owl through drkl-owl).
+//! - [`lower`]: IR rules → SWRL atoms (swrlb built-ins, the guard before every division).
+//! - [`names`]: the IRIs everything is written in.
+
+pub mod emit;
+pub mod lower;
+pub mod names;
+
+pub use emit::{compile, emit, render_all, write_dir, BackendError, Compiled, Emitted};
+pub use lower::{lower_rules, LowerError, SwrlRule};
