@@ -1,0 +1,46 @@
+//! `drklc check [PATH] [--message-format json]`
+
+use super::common::{counts, print_diagnostics, MessageFormat, ProjectArgs};
+use super::{EXIT_ERRORS, EXIT_OK};
+use crate::source::FileKind;
+use std::process::ExitCode;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub project: ProjectArgs,
+}
+
+pub fn run(args: Args) -> ExitCode {
+    let out = match args.project.check() {
+        Ok(o) => o,
+        Err(code) => return code,
+    };
+    print_diagnostics(&out, args.project.message_format);
+    if args.project.message_format == MessageFormat::Human {
+        let rule_files = out
+            .sources
+            .iter()
+            .filter(|(_, f)| f.kind == FileKind::Rules)
+            .count();
+        let (e, w) = (out.error_count(), out.warning_count());
+        if e > 0 {
+            eprintln!("error: could not check the rule base: {}", counts(e, w));
+        } else {
+            let rules = out.hir.rules.len();
+            let tests = out.hir.tests.len();
+            eprintln!(
+                "checked {rule_files} file{}: {rules} rule{}, {tests} test{}; {}",
+                if rule_files == 1 { "" } else { "s" },
+                if rules == 1 { "" } else { "s" },
+                if tests == 1 { "" } else { "s" },
+                counts(e, w)
+            );
+        }
+    }
+    ExitCode::from(if out.has_errors() {
+        EXIT_ERRORS
+    } else {
+        EXIT_OK
+    })
+}

@@ -1,0 +1,152 @@
+//! The driver: runs every stage over a project's files and collects all diagnostics.
+//!
+//! Every file is parsed, every parsed item resolved and checked, whatever failed elsewhere;
+//! only the IR needs a clean rule base.
+
+use super::{Inputs, Project, ProjectError};
+use crate::diagnostics::{self, Code, Diagnostic};
+use crate::hir::{self, Hir};
+use crate::lower;
+use crate::source::{FileId, FileKind, SourceMap};
+use crate::syntax::{self, Parsed};
+use drkl_ir::RuleBase;
+use drkl_vocab::Vocabulary;
+
+/// One rule file after parsing.
+#[derive(Debug, Clone)]
+pub struct ParsedFile {
+    pub file: FileId,
+    pub parsed: Parsed,
+}
+
+/// Everything `check` found out.
+#[derive(Debug, Clone)]
+pub struct CheckOutput {
+    pub vocabulary: Vocabulary,
+    /// The lowered rule base (DSL rules, then the ontology's rules), when there are no errors.
+    pub rule_base: Option<RuleBase>,
+    /// Sorted by file and position.
+    pub diagnostics: Vec<Diagnostic>,
+    /// Ontology files first, then rule files.
+    pub sources: SourceMap,
+    /// The ASTs of the rule files (for the formatter and the language server).
+    pub files: Vec<ParsedFile>,
+    /// The checked items (only those without errors).
+    pub hir: Hir,
+}
+
+impl CheckOutput {
+    pub fn error_count(&self) -> usize {
+        self.diagnostics.iter().filter(|d| d.is_error()).count()
+    }
+
+    pub fn warning_count(&self) -> usize {
+        self.diagnostics.len() - self.error_count()
+    }
+
+    pub fn has_errors(&self) -> bool {
+        self.error_count() > 0
+    }
+
+    /// The diagnostics rendered for people (no colour).
+    pub fn render_text(&self) -> String {
+        diagnostics::render::to_text(&self.sources, &self.diagnostics)
+    }
+
+    /// The diagnostics as JSON lines.
+    pub fn render_json(&self) -> String {
+        diagnostics::render::to_json_lines(&self.sources, &self.diagnostics)
+    }
+}
+
+/// Reads and checks a project. `Err` only for I/O and project-file problems.
+pub fn check(project: &Project) -> Result<CheckOutput, ProjectError> {
+    let inputs = project.read()?;
+    Ok(check_inputs(&inputs))
+}
+
+pub fn check_inputs(inputs: &Inputs) -> CheckOutput {
+    check_sources(&inputs.ontology, &inputs.rules)
+}
+
+/// Checks in-memory texts: `(path, text)` pairs of ontology files and rule files.
+pub fn check_sources(ontology: &[(String, String)], rules: &[(String, String)]) -> CheckOutput {
+    let mut sources = SourceMap::new();
+    let mut diags = Vec::new();
+    for (path, text) in ontology {
+        sources.add(path.clone(), text.clone(), FileKind::Ontology);
+    }
+    let (vocabulary, errors) = drkl_owl::load_ontology_files(ontology);
+    for e in errors {
+        let d = Diagnostic::new(Code::E0902, e.message.clone());
+        diags.push(match sources.by_path(&e.file) {
+            Some(f) => {
+                let len = sources.get(f).text.len();
+                let span =
+                    syntax::ast::Span::new(e.start.min(len), e.end.min(len).max(e.start.min(len)));
+                d.at(f, span, "here")
+            }
+            None => d.with_note(format!("in `{}`", e.file)),
+        });
+    }
+    check_against(vocabulary, sources, diags, rules)
+}
+
+/// Checks rule texts against an already loaded vocabulary (the language server caches it).
+pub fn check_with_vocabulary(vocabulary: Vocabulary, rules: &[(String, String)]) -> CheckOutput {
+    check_against(vocabulary, SourceMap::new(), Vec::new(), rules)
+}
+
+fn check_against(
+    vocabulary: Vocabulary,
+    mut sources: SourceMap,
+    mut diags: Vec<Diagnostic>,
+    rules: &[(String, String)],
+) -> CheckOutput {
+    let mut files = Vec::new();
+    for (path, text) in rules {
+        let file = sources.add(path.clone(), text.clone(), FileKind::Rules);
+        let mut parsed = syntax::parse(file, text);
+        diags.append(&mut parsed.diagnostics);
+        files.push(ParsedFile { file, parsed });
+    }
+    let refs: Vec<(FileId, &Parsed)> = files.iter().map(|f| (f.file, &f.parsed)).collect();
+    let globals = hir::resolve::collect(&refs, &mut diags);
+    let hir = hir::typeck::check(&vocabulary, &globals, &refs, &mut diags);
+
+    let mut rb = lower::lower(&hir, &vocabulary, &sources);
+    let messages = drkl_ir::ontology::lower_axioms(&vocabulary, &mut rb);
+    for u in &vocabulary.unsupported {
+        let mut d = Diagnostic::new(Code::E0901, format!("axiom outside the supported OWL 2 RL fragment: {}", u.text))
+            .with_help("rewrite the axiom within OWL 2 RL (subclass, equivalence of named classes, property axioms), or drop it");
+        if let Some(f) = sources.by_path(&u.loc.file) {
+            let len = sources.get(f).text.len();
+            d = d.at(
+                f,
+                syntax::ast::Span::new(
+                    u.loc.start.min(len),
+                    u.loc.end.min(len).max(u.loc.start.min(len)),
+                ),
+                "this axiom",
+            );
+        }
+        diags.push(d);
+    }
+    for m in messages {
+        // Unsupported axioms were reported above, with their location.
+        if vocabulary.unsupported.iter().any(|u| m.ends_with(&u.text)) {
+            continue;
+        }
+        diags.push(Diagnostic::new(Code::E0901, m));
+    }
+    diagnostics::sort(&mut diags);
+    let has_errors = diags.iter().any(Diagnostic::is_error);
+    CheckOutput {
+        vocabulary,
+        rule_base: (!has_errors).then_some(rb),
+        diagnostics: diags,
+        sources,
+        files,
+        hir,
+    }
+}

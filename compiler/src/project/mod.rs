@@ -1,0 +1,236 @@
+//! The project: `drkl.toml`, the files it names, and the driver that runs every stage.
+
+pub mod driver;
+
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+pub const PROJECT_FILE: &str = "drkl.toml";
+
+/// A usage or I/O problem (exit status 2), as opposed to a diagnostic about the sources.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ProjectError {
+    pub message: String,
+}
+
+impl std::fmt::Display for ProjectError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for ProjectError {}
+
+fn err(message: impl Into<String>) -> ProjectError {
+    ProjectError {
+        message: message.into(),
+    }
+}
+
+#[derive(Debug, Deserialize)]
+struct ConfigFile {
+    project: ProjectSection,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProjectSection {
+    name: Option<String>,
+    ontology: Option<String>,
+    rules: Option<String>,
+    descriptions: Option<String>,
+}
+
+/// Where a rule base's files are.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Project {
+    /// The folder of `drkl.toml` (or the checked path's folder when there is none).
+    pub root: PathBuf,
+    pub name: String,
+    /// The `drkl.toml` in force, if any.
+    pub config: Option<PathBuf>,
+    /// Folder of `*.ofn` files (every one is loaded), if any.
+    pub ontology: Option<PathBuf>,
+    /// Rule files or folders (searched recursively for `*.drkl`).
+    pub rules: Vec<PathBuf>,
+    pub descriptions: Option<PathBuf>,
+}
+
+/// The texts of a project, read: `(path, text)` pairs in a fixed order.
+#[derive(Debug, Clone, Default)]
+pub struct Inputs {
+    pub ontology: Vec<(String, String)>,
+    pub rules: Vec<(String, String)>,
+}
+
+impl Project {
+    /// Opens a project from a `drkl.toml`, a folder holding one, or a rule folder or file
+    /// (then the nearest `drkl.toml` above it supplies the ontology).
+    pub fn load(path: impl AsRef<Path>) -> Result<Project, ProjectError> {
+        let path = path.as_ref();
+        if !path.exists() {
+            return Err(err(format!("`{}` does not exist", path.display())));
+        }
+        if path.is_file() && path.extension().is_some_and(|e| e == "toml") {
+            return Self::from_config(path);
+        }
+        if path.is_dir() && path.join(PROJECT_FILE).is_file() {
+            return Self::from_config(&path.join(PROJECT_FILE));
+        }
+        // A rule folder or file inside a project: take the ontology from the project.
+        let start = if path.is_dir() {
+            path.to_path_buf()
+        } else {
+            path.parent().map(Path::to_path_buf).unwrap_or_default()
+        };
+        if let Some(config) = find_config_above(&start) {
+            let mut p = Self::from_config(&config)?;
+            p.rules = vec![path.to_path_buf()];
+            return Ok(p);
+        }
+        Ok(Project {
+            root: start.clone(),
+            name: String::new(),
+            config: None,
+            ontology: Some(start.join("ontology")).filter(|o| o.is_dir()),
+            rules: vec![path.to_path_buf()],
+            descriptions: None,
+        })
+    }
+
+    fn from_config(path: &Path) -> Result<Project, ProjectError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| err(format!("cannot read `{}`: {e}", path.display())))?;
+        let cfg: ConfigFile = toml::from_str(&text).map_err(|e| {
+            err(format!(
+                "`{}` is not a valid project file: {e}",
+                path.display()
+            ))
+        })?;
+        let root = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let join = |p: &str| {
+            if root.as_os_str().is_empty() {
+                PathBuf::from(p)
+            } else {
+                root.join(p)
+            }
+        };
+        let p = cfg.project;
+        Ok(Project {
+            name: p.name.unwrap_or_default(),
+            config: Some(path.to_path_buf()),
+            ontology: Some(join(p.ontology.as_deref().unwrap_or("ontology"))),
+            rules: vec![join(p.rules.as_deref().unwrap_or("rules-src"))],
+            descriptions: Some(join(p.descriptions.as_deref().unwrap_or("descriptions"))),
+            root,
+        })
+    }
+
+    /// Every `*.ofn` file of the ontology folder, sorted.
+    pub fn ontology_files(&self) -> Result<Vec<PathBuf>, ProjectError> {
+        match &self.ontology {
+            Some(dir) if dir.is_dir() => {
+                let mut out = Vec::new();
+                collect(dir, "ofn", false, &mut out)?;
+                Ok(out)
+            }
+            Some(dir) => Err(err(format!(
+                "ontology folder `{}` does not exist",
+                dir.display()
+            ))),
+            None => Ok(Vec::new()),
+        }
+    }
+
+    /// Every `*.drkl` file under the rule paths, sorted.
+    pub fn rule_files(&self) -> Result<Vec<PathBuf>, ProjectError> {
+        let mut out = Vec::new();
+        for r in &self.rules {
+            if r.is_file() {
+                out.push(r.clone());
+            } else if r.is_dir() {
+                collect(r, "drkl", true, &mut out)?;
+            } else {
+                return Err(err(format!("rule folder `{}` does not exist", r.display())));
+            }
+        }
+        Ok(out)
+    }
+
+    /// Reads every file of the project.
+    pub fn read(&self) -> Result<Inputs, ProjectError> {
+        let read = |p: &PathBuf| {
+            std::fs::read_to_string(p)
+                .map(|t| (display(p), t))
+                .map_err(|e| err(format!("cannot read `{}`: {e}", p.display())))
+        };
+        Ok(Inputs {
+            ontology: self
+                .ontology_files()?
+                .iter()
+                .map(read)
+                .collect::<Result<_, _>>()?,
+            rules: self
+                .rule_files()?
+                .iter()
+                .map(read)
+                .collect::<Result<_, _>>()?,
+        })
+    }
+}
+
+/// The nearest `drkl.toml` in `start` or a folder above it, as a path relative to the working
+/// directory when it lies below it.
+fn find_config_above(start: &Path) -> Option<PathBuf> {
+    let start_abs = std::fs::canonicalize(if start.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        start
+    })
+    .ok()?;
+    let cwd = std::env::current_dir()
+        .ok()
+        .and_then(|c| std::fs::canonicalize(c).ok());
+    for dir in start_abs.ancestors() {
+        let candidate = dir.join(PROJECT_FILE);
+        if candidate.is_file() {
+            if let Some(rel) = cwd.as_ref().and_then(|c| dir.strip_prefix(c).ok()) {
+                return Some(rel.join(PROJECT_FILE));
+            }
+            return Some(candidate);
+        }
+    }
+    None
+}
+
+/// A path as users see it: without a leading `./`.
+fn display(p: &Path) -> String {
+    let s = p.to_string_lossy().replace('\\', "/");
+    let mut s = s.as_str();
+    while let Some(rest) = s.strip_prefix("./") {
+        s = rest;
+    }
+    s.to_string()
+}
+
+fn collect(
+    dir: &Path,
+    ext: &str,
+    recursive: bool,
+    out: &mut Vec<PathBuf>,
+) -> Result<(), ProjectError> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| err(format!("cannot read folder `{}`: {e}", dir.display())))?;
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    paths.sort();
+    for p in paths {
+        if p.is_dir() {
+            if recursive {
+                collect(&p, ext, recursive, out)?;
+            }
+        } else if p.extension().is_some_and(|e| e == ext) {
+            out.push(p);
+        }
+    }
+    Ok(())
+}

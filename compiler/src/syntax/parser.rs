@@ -1,0 +1,725 @@
+//! Text → AST. The pest grammar (`grammar.pest`) is applied to one top-level item at a time;
+//! a syntax error costs only the item it is in, and the names of broken items are kept so
+//! that later passes do not report uses of them as unknown.
+
+use super::ast::*;
+use super::lexical;
+use crate::diagnostics::{Code, Diagnostic};
+use crate::source::FileId;
+use pest::iterators::Pair;
+use pest::Parser as _;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "syntax/grammar.pest"]
+struct DrklParser;
+
+/// An item that failed to parse, by the kind and name its first words announce.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BrokenItem {
+    /// `module`, `const`, `rule` or `test`.
+    pub kind: &'static str,
+    pub name: Option<String>,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct Parsed {
+    pub ast: SourceFile,
+    pub diagnostics: Vec<Diagnostic>,
+    pub broken: Vec<BrokenItem>,
+    pub comments: Vec<lexical::Comment>,
+}
+
+pub fn parse(file: FileId, text: &str) -> Parsed {
+    let scan = lexical::scan(text);
+    let mut out = Parsed {
+        comments: scan.comments.clone(),
+        ..Parsed::default()
+    };
+    for chunk in &scan.items {
+        let src = &text[chunk.start..chunk.end];
+        match DrklParser::parse(Rule::item_only, src) {
+            Ok(mut pairs) => {
+                let b = Builder {
+                    offset: chunk.start,
+                };
+                // item_only = { item ~ EOI }: its first inner pair is the item.
+                if let Some(item) = pairs.next().and_then(|p| p.into_inner().next()) {
+                    out.ast.items.push(b.item(item));
+                }
+            }
+            Err(e) => {
+                out.diagnostics
+                    .push(syntax_error(file, chunk.start, src, &e));
+                out.broken.push(broken_item(src));
+            }
+        }
+    }
+    out
+}
+
+fn broken_item(src: &str) -> BrokenItem {
+    let words: Vec<&str> = src
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("//"))
+        .flat_map(|l| l.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')))
+        .filter(|w| !w.is_empty())
+        .take(3)
+        .collect();
+    let (kind, name) = match words.as_slice() {
+        ["module", n, ..] => ("module", Some(*n)),
+        ["const", n, ..] => ("const", Some(*n)),
+        ["test", n, ..] => ("test", Some(*n)),
+        [_, "rule", n] => ("rule", Some(*n)),
+        [w, ..] if *w == "module" || *w == "const" || *w == "test" => (
+            if *w == "module" {
+                "module"
+            } else if *w == "const" {
+                "const"
+            } else {
+                "test"
+            },
+            None,
+        ),
+        _ => ("rule", None),
+    };
+    BrokenItem {
+        kind,
+        name: name.map(str::to_string),
+    }
+}
+
+fn describe_rule(r: &Rule) -> Option<&'static str> {
+    Some(match r {
+        Rule::ident | Rule::var_term => "a name",
+        Rule::number | Rule::quantity | Rule::quantity_unsigned => "a number",
+        Rule::string => "a string",
+        Rule::cmp_op => "a comparison operator (`<`, `<=`, `>`, `>=`, `==`, `!=`)",
+        Rule::add_op | Rule::mul_op => "an operator",
+        Rule::expr | Rule::product | Rule::unary | Rule::paren | Rule::call => "an expression",
+        Rule::module_decl => "`module`",
+        Rule::const_decl => "`const`",
+        Rule::rule_decl
+        | Rule::rule_kind
+        | Rule::kind_event
+        | Rule::kind_relation
+        | Rule::kind_risk => "`event rule`, `relation rule` or `risk rule`",
+        Rule::test_decl => "`test`",
+        Rule::doc | Rule::doc_line => return None,
+        Rule::type_attr => "`type`",
+        Rule::category_attr => "`category`",
+        Rule::describe_attr => "`describe`",
+        Rule::body => "`{`",
+        Rule::head => "a head atom",
+        Rule::let_item => "`let`",
+        Rule::decl_item => "a declaration `x: Class`",
+        Rule::comparison => "a comparison",
+        Rule::atom => "an atom",
+        Rule::term | Rule::state_term => "a term",
+        Rule::source_attr => "`source`",
+        Rule::facts_block => "`facts`",
+        Rule::expect_item => "`expect`",
+        Rule::by_clause => "`by`",
+        Rule::not_kw => "`not`",
+        Rule::data_block => "a data block",
+        Rule::assign => "`prop = value`",
+        Rule::fact_value | Rule::boolean => "a value",
+        Rule::unit | Rule::unit_factor => "a unit",
+        Rule::EOI => "the end of the item",
+        _ => return None,
+    })
+}
+
+/// What the user wrote at `pos`: a word, a symbol, or the end of input.
+fn found_at(src: &str, pos: usize) -> String {
+    let rest = &src[pos.min(src.len())..];
+    let rest = rest.trim_start_matches([' ', '\t', '\r']);
+    match rest.chars().next() {
+        None => "the end of the file".into(),
+        Some('\n') => "the end of the line".into(),
+        Some(c) if c.is_ascii_alphanumeric() || c == '_' => {
+            let w: String = rest
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_' || *c == '.')
+                .collect();
+            format!("`{w}`")
+        }
+        Some(c) => format!("`{c}`"),
+    }
+}
+
+fn syntax_error(
+    file: FileId,
+    offset: usize,
+    src: &str,
+    e: &pest::error::Error<Rule>,
+) -> Diagnostic {
+    use pest::error::{ErrorVariant, InputLocation};
+    let pos = match e.location {
+        InputLocation::Pos(p) => p,
+        InputLocation::Span((s, _)) => s,
+    };
+    let found = found_at(src, pos);
+    let mut expected: Vec<&'static str> = match &e.variant {
+        ErrorVariant::ParsingError { positives, .. } => {
+            positives.iter().filter_map(describe_rule).collect()
+        }
+        ErrorVariant::CustomError { .. } => Vec::new(),
+    };
+    expected.sort();
+    expected.dedup();
+    let message = match expected.as_slice() {
+        [] => format!("unexpected {found}"),
+        [one] => format!("expected {one}, found {found}"),
+        many => {
+            let (last, init) = many.split_last().unwrap_or((&"", &[]));
+            format!("expected {} or {last}, found {found}", init.join(", "))
+        }
+    };
+    // Point at the offending token (or one character) rather than an empty range.
+    let abs = offset + pos;
+    let len = src[pos.min(src.len())..]
+        .chars()
+        .next()
+        .filter(|c| *c != '\n')
+        .map(|c| c.len_utf8())
+        .unwrap_or(0);
+    let mut d = Diagnostic::new(Code::E0001, message).at(
+        file,
+        Span::new(abs, abs + len),
+        if expected.is_empty() {
+            "not expected here".to_string()
+        } else {
+            format!("expected {}", expected[0])
+        },
+    );
+    if expected.contains(&"`module`") && !src.trim_start().starts_with("module") && pos == 0 {
+        d = d.with_help("every item starts with `module`, `const`, `event rule`, `relation rule`, `risk rule` or `test`");
+    }
+    d
+}
+
+struct Builder {
+    offset: usize,
+}
+
+impl Builder {
+    fn span(&self, p: &Pair<Rule>) -> Span {
+        let s = p.as_span();
+        Span::new(self.offset + s.start(), self.offset + s.end())
+    }
+
+    fn ident(&self, p: Pair<Rule>) -> Ident {
+        Ident {
+            name: p.as_str().to_string(),
+            span: self.span(&p),
+        }
+    }
+
+    fn doc(&self, p: Pair<Rule>) -> Doc {
+        let span = self.span(&p);
+        let lines: Vec<&str> = p
+            .into_inner()
+            .map(|l| {
+                let t = l.as_str().trim_start_matches("///");
+                t.strip_prefix(' ').unwrap_or(t).trim_end()
+            })
+            .collect();
+        Doc {
+            text: lines.join("\n"),
+            span,
+        }
+    }
+
+    fn string(&self, p: Pair<Rule>) -> StringLit {
+        let span = self.span(&p);
+        let raw = p
+            .into_inner()
+            .next()
+            .map(|i| i.as_str().to_string())
+            .unwrap_or_default();
+        let mut value = String::new();
+        let mut chars = raw.chars();
+        while let Some(c) = chars.next() {
+            if c == '\\' {
+                match chars.next() {
+                    Some('n') => value.push('\n'),
+                    Some('t') => value.push('\t'),
+                    Some(o) => value.push(o),
+                    None => {}
+                }
+            } else {
+                value.push(c);
+            }
+        }
+        StringLit { value, raw, span }
+    }
+
+    fn quantity(&self, p: Pair<Rule>) -> Quantity {
+        let span = self.span(&p);
+        let mut q = Quantity {
+            negative: false,
+            digits: String::new(),
+            value: 0.0,
+            unit: None,
+            span,
+        };
+        for i in p.into_inner() {
+            match i.as_rule() {
+                Rule::neg => q.negative = true,
+                Rule::number => q.digits = i.as_str().to_string(),
+                Rule::unit => {
+                    q.unit = Some(UnitText {
+                        text: i.as_str().to_string(),
+                        span: self.span(&i),
+                    })
+                }
+                _ => {}
+            }
+        }
+        // The grammar admits only well-formed decimal numbers; overflow becomes infinity.
+        let v: f64 = q.digits.parse().unwrap_or(f64::INFINITY);
+        q.value = if q.negative { -v } else { v };
+        q
+    }
+
+    fn item(&self, p: Pair<Rule>) -> Item {
+        match p.as_rule() {
+            Rule::module_decl => Item::Module(self.module(p)),
+            Rule::const_decl => Item::Const(self.constant(p)),
+            Rule::rule_decl => Item::Rule(self.rule(p)),
+            _ => Item::Test(self.test(p)),
+        }
+    }
+
+    fn module(&self, p: Pair<Rule>) -> ModuleDecl {
+        let span = self.span(&p);
+        let mut doc = None;
+        let mut name = None;
+        for i in p.into_inner() {
+            match i.as_rule() {
+                Rule::doc => doc = Some(self.doc(i)),
+                Rule::ident => name = Some(self.ident(i)),
+                _ => {}
+            }
+        }
+        ModuleDecl {
+            doc,
+            name: name.unwrap_or_else(|| empty_ident(span)),
+            span,
+        }
+    }
+
+    fn constant(&self, p: Pair<Rule>) -> ConstDecl {
+        let span = self.span(&p);
+        let (mut doc, mut name, mut value, mut source) = (None, None, None, None);
+        for i in p.into_inner() {
+            match i.as_rule() {
+                Rule::doc => doc = Some(self.doc(i)),
+                Rule::ident => name = Some(self.ident(i)),
+                Rule::quantity => value = Some(self.quantity(i)),
+                Rule::source_attr => source = i.into_inner().next().map(|s| self.string(s)),
+                _ => {}
+            }
+        }
+        ConstDecl {
+            doc,
+            name: name.unwrap_or_else(|| empty_ident(span)),
+            value: value.unwrap_or(Quantity {
+                negative: false,
+                digits: "0".into(),
+                value: 0.0,
+                unit: None,
+                span,
+            }),
+            source,
+            span,
+        }
+    }
+
+    fn rule(&self, p: Pair<Rule>) -> RuleDecl {
+        let span = self.span(&p);
+        let mut r = RuleDecl {
+            doc: None,
+            kind: RuleKind::Event,
+            name: empty_ident(span),
+            attrs: Vec::new(),
+            body: Vec::new(),
+            body_span: span,
+            head: Vec::new(),
+            span,
+        };
+        for i in p.into_inner() {
+            match i.as_rule() {
+                Rule::doc => r.doc = Some(self.doc(i)),
+                Rule::rule_kind => {
+                    r.kind = match i.into_inner().next().map(|k| k.as_rule()) {
+                        Some(Rule::kind_relation) => RuleKind::Relation,
+                        Some(Rule::kind_risk) => RuleKind::Risk,
+                        _ => RuleKind::Event,
+                    }
+                }
+                Rule::ident => r.name = self.ident(i),
+                Rule::type_attr | Rule::category_attr | Rule::describe_attr => {
+                    let aspan = self.span(&i);
+                    let rule = i.as_rule();
+                    let Some(v) = i.into_inner().next() else {
+                        continue;
+                    };
+                    r.attrs.push(match rule {
+                        Rule::type_attr => RuleAttr::Type {
+                            value: self.ident(v),
+                            span: aspan,
+                        },
+                        Rule::category_attr => RuleAttr::Category {
+                            value: self.ident(v),
+                            span: aspan,
+                        },
+                        _ => RuleAttr::Describe {
+                            value: self.string(v),
+                            span: aspan,
+                        },
+                    });
+                }
+                Rule::body => {
+                    r.body_span = self.span(&i);
+                    r.body = i.into_inner().map(|b| self.body_item(b)).collect();
+                }
+                Rule::head => r.head = i.into_inner().map(|a| self.atom(a)).collect(),
+                _ => {}
+            }
+        }
+        r
+    }
+
+    fn body_item(&self, p: Pair<Rule>) -> BodyItem {
+        let span = self.span(&p);
+        match p.as_rule() {
+            Rule::let_item => {
+                let mut it = p.into_inner();
+                let name = it
+                    .next()
+                    .map(|i| self.ident(i))
+                    .unwrap_or_else(|| empty_ident(span));
+                let value = it
+                    .next()
+                    .map(|e| self.expr(e))
+                    .unwrap_or_else(|| zero_expr(span));
+                BodyItem::Let { name, value, span }
+            }
+            Rule::decl_item => {
+                let (var, class) = self.decl(p, span);
+                BodyItem::Decl { var, class, span }
+            }
+            Rule::comparison => {
+                let mut it = p.into_inner();
+                let lhs = it
+                    .next()
+                    .map(|e| self.expr(e))
+                    .unwrap_or_else(|| zero_expr(span));
+                let (op, op_span) = it
+                    .next()
+                    .map(|o| (cmp_op(o.as_str()), self.span(&o)))
+                    .unwrap_or((CmpOp::Eq, span));
+                let rhs = it
+                    .next()
+                    .map(|e| self.expr(e))
+                    .unwrap_or_else(|| zero_expr(span));
+                BodyItem::Compare {
+                    lhs,
+                    op,
+                    op_span,
+                    rhs,
+                    span,
+                }
+            }
+            _ => BodyItem::Atom(self.atom(p)),
+        }
+    }
+
+    fn decl(&self, p: Pair<Rule>, span: Span) -> (Ident, Ident) {
+        let mut it = p.into_inner();
+        let var = it
+            .next()
+            .map(|i| self.ident(i))
+            .unwrap_or_else(|| empty_ident(span));
+        let class = it
+            .next()
+            .map(|i| self.ident(i))
+            .unwrap_or_else(|| empty_ident(span));
+        (var, class)
+    }
+
+    fn atom(&self, p: Pair<Rule>) -> Atom {
+        let span = self.span(&p);
+        let mut it = p.into_inner();
+        let pred = it
+            .next()
+            .map(|i| self.ident(i))
+            .unwrap_or_else(|| empty_ident(span));
+        let args = it.map(|t| self.term(t)).collect();
+        Atom { pred, args, span }
+    }
+
+    fn term(&self, p: Pair<Rule>) -> Term {
+        // `term` wraps exactly one of its alternatives.
+        let inner = if p.as_rule() == Rule::term {
+            p.into_inner().next()
+        } else {
+            Some(p)
+        };
+        let Some(i) = inner else {
+            return Term::Var(Ident {
+                name: String::new(),
+                span: Span::default(),
+            });
+        };
+        match i.as_rule() {
+            Rule::state_term => {
+                let span = self.span(&i);
+                let (entity, frame) = self.state(i, span);
+                Term::State {
+                    entity,
+                    frame,
+                    span,
+                }
+            }
+            Rule::quantity => Term::Lit(self.quantity(i)),
+            Rule::var_term => match i.clone().into_inner().next() {
+                Some(id) => Term::Var(self.ident(id)),
+                None => Term::Var(self.ident(i)),
+            },
+            _ => Term::Var(self.ident(i)),
+        }
+    }
+
+    fn state(&self, p: Pair<Rule>, span: Span) -> (Ident, Ident) {
+        let mut it = p.into_inner();
+        let entity = it
+            .next()
+            .map(|i| self.ident(i))
+            .unwrap_or_else(|| empty_ident(span));
+        let frame = it
+            .next()
+            .map(|i| self.ident(i))
+            .unwrap_or_else(|| empty_ident(span));
+        (entity, frame)
+    }
+
+    fn expr(&self, p: Pair<Rule>) -> Expr {
+        let span = self.span(&p);
+        match p.as_rule() {
+            Rule::expr | Rule::product => {
+                let mut it = p.into_inner();
+                let Some(first) = it.next() else {
+                    return zero_expr(span);
+                };
+                let mut acc = self.expr(first);
+                while let (Some(op), Some(rhs)) = (it.next(), it.next()) {
+                    let op = match op.as_str() {
+                        "+" => BinOp::Add,
+                        "-" => BinOp::Sub,
+                        "*" => BinOp::Mul,
+                        _ => BinOp::Div,
+                    };
+                    let rhs = self.expr(rhs);
+                    let s = acc.span.to(rhs.span);
+                    acc = Expr {
+                        kind: ExprKind::Binary {
+                            op,
+                            lhs: Box::new(acc),
+                            rhs: Box::new(rhs),
+                        },
+                        span: s,
+                    };
+                }
+                acc
+            }
+            Rule::unary => {
+                let parts: Vec<Pair<Rule>> = p.into_inner().collect();
+                let mut negs = Vec::new();
+                let mut primary = None;
+                for part in parts {
+                    if part.as_rule() == Rule::neg_op {
+                        negs.push(self.span(&part));
+                    } else {
+                        primary = Some(self.expr(part));
+                    }
+                }
+                let mut e = primary.unwrap_or_else(|| zero_expr(span));
+                for ns in negs.into_iter().rev() {
+                    let s = ns.to(e.span);
+                    e = Expr {
+                        kind: ExprKind::Neg(Box::new(e)),
+                        span: s,
+                    };
+                }
+                e
+            }
+            Rule::paren => {
+                let inner = p
+                    .into_inner()
+                    .next()
+                    .map(|e| self.expr(e))
+                    .unwrap_or_else(|| zero_expr(span));
+                Expr {
+                    kind: ExprKind::Paren(Box::new(inner)),
+                    span,
+                }
+            }
+            Rule::call => {
+                let mut it = p.into_inner();
+                let func = it
+                    .next()
+                    .map(|i| self.ident(i))
+                    .unwrap_or_else(|| empty_ident(span));
+                let args = it.map(|a| self.expr(a)).collect();
+                Expr {
+                    kind: ExprKind::Call { func, args },
+                    span,
+                }
+            }
+            Rule::quantity_unsigned | Rule::quantity => Expr {
+                kind: ExprKind::Number(self.quantity(p)),
+                span,
+            },
+            Rule::state_term => {
+                let (entity, frame) = self.state(p, span);
+                Expr {
+                    kind: ExprKind::State { entity, frame },
+                    span,
+                }
+            }
+            _ => {
+                let id = p
+                    .into_inner()
+                    .next()
+                    .map(|i| self.ident(i))
+                    .unwrap_or_else(|| empty_ident(span));
+                Expr {
+                    kind: ExprKind::Name(id),
+                    span,
+                }
+            }
+        }
+    }
+
+    fn test(&self, p: Pair<Rule>) -> TestDecl {
+        let span = self.span(&p);
+        let mut t = TestDecl {
+            doc: None,
+            name: empty_ident(span),
+            entries: Vec::new(),
+            span,
+        };
+        for i in p.into_inner() {
+            match i.as_rule() {
+                Rule::doc => t.doc = Some(self.doc(i)),
+                Rule::ident => t.name = self.ident(i),
+                Rule::facts_block => {
+                    let fspan = self.span(&i);
+                    let items = i.into_inner().map(|f| self.fact_item(f)).collect();
+                    t.entries.push(TestEntry::Facts { items, span: fspan });
+                }
+                Rule::expect_item => t.entries.push(TestEntry::Expect(self.expect(i))),
+                _ => {}
+            }
+        }
+        t
+    }
+
+    fn fact_item(&self, p: Pair<Rule>) -> FactItem {
+        let span = self.span(&p);
+        match p.as_rule() {
+            Rule::decl_item => {
+                let (var, class) = self.decl(p, span);
+                FactItem::Decl { var, class, span }
+            }
+            Rule::data_block => {
+                let mut it = p.into_inner();
+                let subject = it
+                    .next()
+                    .map(|s| self.term(s))
+                    .unwrap_or_else(|| Term::Var(empty_ident(span)));
+                let assigns = it.map(|a| self.assign(a)).collect();
+                FactItem::Data {
+                    subject,
+                    assigns,
+                    span,
+                }
+            }
+            _ => FactItem::Atom(self.atom(p)),
+        }
+    }
+
+    fn assign(&self, p: Pair<Rule>) -> Assign {
+        let span = self.span(&p);
+        let mut it = p.into_inner();
+        let prop = it
+            .next()
+            .map(|i| self.ident(i))
+            .unwrap_or_else(|| empty_ident(span));
+        let value = match it.next().and_then(|v| v.into_inner().next()) {
+            Some(v) if v.as_rule() == Rule::boolean => {
+                FactValue::Bool(v.as_str() == "true", self.span(&v))
+            }
+            Some(v) if v.as_rule() == Rule::string => FactValue::Str(self.string(v)),
+            Some(v) => FactValue::Num(self.quantity(v)),
+            None => FactValue::Bool(false, span),
+        };
+        Assign { prop, value, span }
+    }
+
+    fn expect(&self, p: Pair<Rule>) -> Expect {
+        let span = self.span(&p);
+        let mut e = Expect {
+            negated: false,
+            atom: Atom {
+                pred: empty_ident(span),
+                args: Vec::new(),
+                span,
+            },
+            by: None,
+            span,
+        };
+        for i in p.into_inner() {
+            match i.as_rule() {
+                Rule::not_kw => e.negated = true,
+                Rule::atom => e.atom = self.atom(i),
+                Rule::by_clause => e.by = i.into_inner().next().map(|r| self.ident(r)),
+                _ => {}
+            }
+        }
+        e
+    }
+}
+
+fn cmp_op(s: &str) -> CmpOp {
+    match s {
+        "<" => CmpOp::Lt,
+        "<=" => CmpOp::Le,
+        ">" => CmpOp::Gt,
+        ">=" => CmpOp::Ge,
+        "==" => CmpOp::Eq,
+        _ => CmpOp::Ne,
+    }
+}
+
+fn empty_ident(span: Span) -> Ident {
+    Ident {
+        name: String::new(),
+        span: Span::new(span.start, span.start),
+    }
+}
+
+fn zero_expr(span: Span) -> Expr {
+    Expr {
+        kind: ExprKind::Number(Quantity {
+            negative: false,
+            digits: "0".into(),
+            value: 0.0,
+            unit: None,
+            span,
+        }),
+        span,
+    }
+}

@@ -1,0 +1,45 @@
+//! The starter rule base checks clean and lowers to the expected IR.
+
+use drkl_ir::{pretty, RuleKind};
+use std::path::Path;
+
+fn repo() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("repo root")
+}
+
+#[test]
+fn starter_checks_clean_and_lowers() {
+    let project = drklc::Project::load(repo().join("examples/starter")).expect("project");
+    let out = drklc::check(&project).expect("readable");
+    assert!(out.diagnostics.is_empty(), "{}", out.render_text());
+    let rb = out.rule_base.as_ref().expect("rule base");
+    let mut text = String::new();
+    for r in rb.rules.iter().filter(|r| r.kind != RuleKind::Axiom) {
+        text.push_str(&pretty::rule(rb, r));
+        text.push('\n');
+        text.push_str(&format!(
+            "  describe: {:?}\n  vars: {:?}\n",
+            r.meta.describe,
+            r.vars
+                .iter()
+                .map(|v| (&v.name, v.synthetic, &v.unit))
+                .collect::<Vec<_>>()
+        ));
+    }
+    for t in &rb.tests {
+        text.push_str(&format!("test {}\n", t.name));
+        for f in &t.facts {
+            text.push_str(&format!("  fact {}\n", pretty::fact(rb, f)));
+        }
+        for e in &t.expects {
+            text.push_str(&format!(
+                "  expect {} (by {:?})\n",
+                e.text,
+                e.by.map(|r| rb.rule(r).name.clone())
+            ));
+        }
+    }
+    insta::assert_snapshot!(text);
+}
