@@ -7,6 +7,7 @@
 //! - [`validate`] / [`io`]: parsing with field-path errors, and the format's rules.
 //! - [`import`]: CommonRoad XML, highway-env logs, nuReasoning JSON exports → [`Scene`].
 
+pub mod adapter;
 pub mod error;
 pub mod format;
 pub mod import;

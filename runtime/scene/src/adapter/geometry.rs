@@ -1,0 +1,280 @@
+//! Planar geometry for the adapter: polylines with Frenet projection, polygons, oriented
+//! footprints and segment intersection.
+
+use crate::format::Point;
+use nalgebra::Vector2;
+
+pub type V2 = Vector2<f64>;
+
+pub fn v(p: Point) -> V2 {
+    V2::new(p[0], p[1])
+}
+
+/// Wraps an angle to (−π, π].
+pub fn wrap(a: f64) -> f64 {
+    let mut x = a.rem_euclid(std::f64::consts::TAU);
+    if x > std::f64::consts::PI {
+        x -= std::f64::consts::TAU;
+    }
+    x
+}
+
+/// 2-D cross product (z component).
+pub fn cross(a: V2, b: V2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// A polyline with cumulative arc length, for Frenet coordinates.
+#[derive(Debug, Clone)]
+pub struct Polyline {
+    pub pts: Vec<V2>,
+    /// Arc length at each point.
+    pub s: Vec<f64>,
+}
+
+/// A point's Frenet coordinates along a polyline.
+#[derive(Debug, Clone, Copy)]
+pub struct Frenet {
+    pub s: f64,
+    /// Signed lateral offset, left positive.
+    pub d: f64,
+    /// Direction of the polyline at the projection, rad.
+    pub heading: f64,
+}
+
+impl Polyline {
+    pub fn new(pts: Vec<V2>) -> Self {
+        let mut clean: Vec<V2> = Vec::with_capacity(pts.len());
+        for p in pts {
+            if clean.last().is_none_or(|q: &V2| (p - q).norm() > 1e-6) {
+                clean.push(p);
+            }
+        }
+        if clean.len() == 1 {
+            let p = clean[0];
+            clean.push(p + V2::new(1e-3, 0.0));
+        }
+        let mut s = vec![0.0; clean.len()];
+        for i in 1..clean.len() {
+            s[i] = s[i - 1] + (clean[i] - clean[i - 1]).norm();
+        }
+        Polyline { pts: clean, s }
+    }
+
+    pub fn length(&self) -> f64 {
+        *self.s.last().unwrap_or(&0.0)
+    }
+
+    /// Projects `p` onto the nearest segment; beyond the ends the first/last segment is
+    /// extended, so s may be negative or exceed the length.
+    pub fn project(&self, p: V2) -> Frenet {
+        let n = self.pts.len();
+        let mut best = (f64::INFINITY, 0usize, 0.0f64);
+        for i in 0..n - 1 {
+            let a = self.pts[i];
+            let ab = self.pts[i + 1] - a;
+            let len2 = ab.norm_squared();
+            let mut u = if len2 > 0.0 {
+                (p - a).dot(&ab) / len2
+            } else {
+                0.0
+            };
+            let extends = (i == 0 && u < 0.0) || (i == n - 2 && u > 1.0);
+            if !extends {
+                u = u.clamp(0.0, 1.0);
+            }
+            let dist = (a + ab * u - p).norm_squared();
+            if dist < best.0 {
+                best = (dist, i, u);
+            }
+        }
+        let (_, i, u) = best;
+        let a = self.pts[i];
+        let ab = self.pts[i + 1] - a;
+        let len = ab.norm().max(1e-12);
+        let t = ab / len;
+        let foot = a + ab * u;
+        Frenet {
+            s: self.s[i] + u * len,
+            d: cross(t, p - foot),
+            heading: t.y.atan2(t.x),
+        }
+    }
+
+    /// The point and direction at arc length `s` (clamped to the ends).
+    pub fn at(&self, s: f64) -> (V2, f64) {
+        let k = self
+            .s
+            .partition_point(|&x| x < s)
+            .clamp(1, self.pts.len() - 1);
+        let (a, b) = (self.pts[k - 1], self.pts[k]);
+        let seg = self.s[k] - self.s[k - 1];
+        let u = if seg > 0.0 {
+            ((s - self.s[k - 1]) / seg).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let t = b - a;
+        (a + t * u, t.y.atan2(t.x))
+    }
+
+    /// Unsigned curvature at each interior vertex (turning angle over the mean adjacent
+    /// segment length), with its arc length.
+    pub fn curvatures(&self) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        for i in 1..self.pts.len().saturating_sub(1) {
+            let a = self.pts[i] - self.pts[i - 1];
+            let b = self.pts[i + 1] - self.pts[i];
+            let turn = wrap(b.y.atan2(b.x) - a.y.atan2(a.x)).abs();
+            let mean = (a.norm() + b.norm()) / 2.0;
+            if mean > 1e-6 {
+                out.push((self.s[i], turn / mean));
+            }
+        }
+        out
+    }
+
+    /// The sub-polyline from arc length `from` to `to`.
+    pub fn slice(&self, from: f64, to: f64) -> Polyline {
+        let (p0, _) = self.at(from);
+        let (p1, _) = self.at(to);
+        let mut pts = vec![p0];
+        for (i, &s) in self.s.iter().enumerate() {
+            if s > from && s < to {
+                pts.push(self.pts[i]);
+            }
+        }
+        pts.push(p1);
+        Polyline::new(pts)
+    }
+}
+
+/// Whether `p` lies inside the polygon (even-odd rule).
+pub fn point_in_polygon(p: V2, poly: &[V2]) -> bool {
+    let mut inside = false;
+    let n = poly.len();
+    let mut j = n.wrapping_sub(1);
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[j]);
+        if (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x {
+            inside = !inside;
+        }
+        j = i;
+    }
+    inside
+}
+
+/// The parameter `t` along `p→q` where it meets segment `a→b`, if they intersect
+/// (touching counts).
+pub fn segment_hit(p: V2, q: V2, a: V2, b: V2) -> Option<f64> {
+    let r = q - p;
+    let s = b - a;
+    let den = cross(r, s);
+    if den.abs() < 1e-12 {
+        return None;
+    }
+    let t = cross(a - p, s) / den;
+    let u = cross(a - p, r) / den;
+    const EPS: f64 = 1e-9;
+    (-EPS..=1.0 + EPS).contains(&t).then_some(())?;
+    (-EPS..=1.0 + EPS).contains(&u).then_some(t)
+}
+
+/// Whether segment p→q crosses any edge of the polygon or lies inside it.
+pub fn segment_meets_polygon(p: V2, q: V2, poly: &[V2]) -> bool {
+    if point_in_polygon(p, poly) || point_in_polygon(q, poly) {
+        return true;
+    }
+    (0..poly.len()).any(|i| segment_hit(p, q, poly[i], poly[(i + 1) % poly.len()]).is_some())
+}
+
+/// Whether two polygons overlap (a vertex inside the other, or crossing edges).
+pub fn polygons_overlap(a: &[V2], b: &[V2]) -> bool {
+    if a.iter().any(|&p| point_in_polygon(p, b)) || b.iter().any(|&p| point_in_polygon(p, a)) {
+        return true;
+    }
+    (0..a.len()).any(|i| segment_meets_polygon(a[i], a[(i + 1) % a.len()], b))
+}
+
+/// The four corners of an oriented rectangle (front-left, front-right, rear-right, rear-left).
+pub fn footprint(centre: V2, heading: f64, length: f64, width: f64) -> [V2; 4] {
+    let f = V2::new(heading.cos(), heading.sin()) * (length / 2.0);
+    let l = V2::new(-heading.sin(), heading.cos()) * (width / 2.0);
+    [
+        centre + f + l,
+        centre + f - l,
+        centre - f - l,
+        centre - f + l,
+    ]
+}
+
+/// The first crossing of the polyline `a` with the polyline `b`: arc lengths along each.
+pub fn first_crossing(a: &Polyline, b: &Polyline) -> Option<(f64, f64)> {
+    for i in 0..a.pts.len() - 1 {
+        let mut best: Option<(f64, f64)> = None;
+        for j in 0..b.pts.len() - 1 {
+            let (p, q) = (a.pts[i], a.pts[i + 1]);
+            if let Some(t) = segment_hit(p, q, b.pts[j], b.pts[j + 1]) {
+                let sa = a.s[i] + t * (q - p).norm();
+                let hit = p + (q - p) * t;
+                let sb = b.s[j] + (hit - b.pts[j]).norm();
+                if best.is_none_or(|(x, _)| sa < x) {
+                    best = Some((sa, sb));
+                }
+            }
+        }
+        if best.is_some() {
+            return best;
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frenet_along_an_l_shaped_line() {
+        let pl = Polyline::new(vec![
+            V2::new(0.0, 0.0),
+            V2::new(10.0, 0.0),
+            V2::new(10.0, 10.0),
+        ]);
+        let f = pl.project(V2::new(5.0, 1.0));
+        assert!((f.s - 5.0).abs() < 1e-9 && (f.d - 1.0).abs() < 1e-9);
+        let g = pl.project(V2::new(11.0, 5.0));
+        assert!(
+            (g.s - 15.0).abs() < 1e-9 && (g.d + 1.0).abs() < 1e-9,
+            "{g:?}"
+        );
+        let before = pl.project(V2::new(-3.0, 0.5));
+        assert!((before.s + 3.0).abs() < 1e-9);
+        assert_eq!(pl.curvatures().len(), 1);
+    }
+
+    #[test]
+    fn polygons_and_segments() {
+        let sq = [
+            V2::new(0.0, 0.0),
+            V2::new(2.0, 0.0),
+            V2::new(2.0, 2.0),
+            V2::new(0.0, 2.0),
+        ];
+        assert!(point_in_polygon(V2::new(1.0, 1.0), &sq));
+        assert!(!point_in_polygon(V2::new(3.0, 1.0), &sq));
+        assert!(segment_meets_polygon(
+            V2::new(-1.0, 1.0),
+            V2::new(3.0, 1.0),
+            &sq
+        ));
+        assert!(!segment_meets_polygon(
+            V2::new(-1.0, 3.0),
+            V2::new(3.0, 3.0),
+            &sq
+        ));
+        let fp = footprint(V2::new(1.0, 1.0), 0.0, 4.0, 2.0);
+        assert!(polygons_overlap(&fp, &sq));
+        assert!((wrap(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,1530 @@
+//! The scene adapter g: a validated [`Scene`] → the initial facts F_s, exactly as
+//! `docs/scene-facts.md` specifies. It measures (positions, speeds, lanes, gaps, visibility,
+//! shadows, path crossings); it never interprets hazards, which are the rules' conclusions.
+
+pub mod facts;
+pub mod geometry;
+
+use crate::error::{Issue, SceneError};
+use crate::format::*;
+use facts::SceneFacts;
+use geometry::*;
+use std::collections::{BTreeMap, HashMap};
+
+/// How the adapter samples and measures.
+#[derive(Debug, Clone)]
+pub struct AdapterConfig {
+    /// History frames before the current one.
+    pub history: usize,
+    /// Sampling rate of the asserted frames, Hz (the rules assume 2 Hz).
+    pub rate_hz: f64,
+    /// Sensing horizon around the ego, m; look-ahead measurements are capped at it.
+    pub horizon: f64,
+    /// Range of occlusion shadows from the ego, m.
+    pub occlusion_range: f64,
+    /// Prediction horizon of path conflicts, s.
+    pub conflict_time: f64,
+}
+
+impl Default for AdapterConfig {
+    fn default() -> Self {
+        AdapterConfig {
+            history: 4,
+            rate_hz: 2.0,
+            horizon: 150.0,
+            occlusion_range: 40.0,
+            conflict_time: 6.0,
+        }
+    }
+}
+
+/// Runs g on a scene; `file` names it in errors.
+pub fn scene_facts(
+    scene: &Scene,
+    cfg: &AdapterConfig,
+    file: &str,
+) -> Result<SceneFacts, SceneError> {
+    Adapter::new(scene, cfg, file)?.run()
+}
+
+/// One participant (ego or agent) as the adapter sees it.
+struct Entity<'s> {
+    name: String,
+    class: &'static str,
+    size: Size,
+    states: &'s [State],
+    is_ego: bool,
+    category: Option<Category>,
+}
+
+impl Entity<'_> {
+    fn is_vehicle(&self) -> bool {
+        self.is_ego
+            || matches!(
+                self.category,
+                Some(
+                    Category::Car
+                        | Category::Truck
+                        | Category::Bus
+                        | Category::Motorcycle
+                        | Category::Vehicle
+                )
+            )
+    }
+    fn is_static(&self) -> bool {
+        self.category.is_some_and(Category::is_static)
+    }
+    fn is_vru(&self) -> bool {
+        matches!(
+            self.category,
+            Some(Category::Pedestrian | Category::Bicycle)
+        )
+    }
+}
+
+/// A lane prepared for measurement.
+struct LaneGeo<'s> {
+    lane: &'s Lane,
+    name: String,
+    centre: Polyline,
+    polygon: Vec<V2>,
+    listed: bool,
+}
+
+/// One asserted frame: its individual, the scene frame it samples, its offset from now.
+#[derive(Clone)]
+struct Sample {
+    name: String,
+    frame: i64,
+    offset: f64,
+}
+
+/// The measured state of one entity at one sampled frame.
+#[derive(Clone)]
+struct Obs {
+    entity: usize,
+    name: String,
+    pos: V2,
+    heading: f64,
+    speed: f64,
+    vel: V2,
+    lane: Option<usize>,
+    /// The lane the lane-relative quantities refer to (own, or nearest).
+    ref_lane: Option<usize>,
+    route: Frenet,
+    visible: bool,
+}
+
+/// A driving path: lanes in order and their joined centreline.
+struct Path {
+    lanes: Vec<usize>,
+    line: Polyline,
+    /// Arc length where each lane of `lanes` starts.
+    starts: Vec<f64>,
+}
+
+struct Adapter<'s> {
+    scene: &'s Scene,
+    cfg: &'s AdapterConfig,
+    file: &'s str,
+    entities: Vec<Entity<'s>>,
+    lanes: Vec<LaneGeo<'s>>,
+    lane_index: HashMap<&'s str, usize>,
+    samples: Vec<Sample>,
+    route: Path,
+    out: SceneFacts,
+}
+
+fn kind_name(c: Category) -> &'static str {
+    match c {
+        Category::Car => "car",
+        Category::Truck => "truck",
+        Category::Bus => "bus",
+        Category::Motorcycle => "moto",
+        Category::Bicycle => "cyclist",
+        Category::Pedestrian => "ped",
+        Category::Vehicle | Category::Animal => "veh",
+        _ => "obst",
+    }
+}
+
+fn class_of(c: Category) -> Option<&'static str> {
+    Some(match c {
+        Category::Car => "Car",
+        Category::Truck => "Truck",
+        Category::Bus => "Bus",
+        Category::Motorcycle => "Motorcycle",
+        Category::Bicycle => "Cyclist",
+        Category::Pedestrian => "Pedestrian",
+        Category::Vehicle => "Vehicle",
+        Category::StaticObstacle => "GenericObstacle",
+        Category::TrafficCone => "TrafficCone",
+        Category::Barrier => "Barrier",
+        Category::ConstructionSign => "ConstructionSign",
+        Category::Animal => return None,
+    })
+}
+
+impl<'s> Adapter<'s> {
+    fn new(scene: &'s Scene, cfg: &'s AdapterConfig, file: &'s str) -> Result<Self, SceneError> {
+        let cur = scene
+            .frame(scene.current_frame)
+            .ok_or_else(|| SceneError::Invalid {
+                file: file.into(),
+                issues: vec![Issue {
+                    path: "current_frame".into(),
+                    problem: "not among `frames`".into(),
+                }],
+            })?;
+        // Frames: the current one and `history` earlier ones at the configured rate, each the
+        // nearest scene frame within a quarter period.
+        let period = 1.0 / cfg.rate_hz;
+        let mut samples = Vec::new();
+        for k in 0..=cfg.history {
+            let target = cur.t - k as f64 * period;
+            let best = scene
+                .frames
+                .iter()
+                .filter(|f| f.t <= cur.t + 1e-9)
+                .min_by(|a, b| (a.t - target).abs().total_cmp(&(b.t - target).abs()));
+            if let Some(f) = best.filter(|f| (f.t - target).abs() <= period / 4.0 + 1e-9) {
+                if samples.iter().all(|s: &Sample| s.frame != f.id) {
+                    let name = if k == 0 {
+                        "f0".to_string()
+                    } else {
+                        format!("f_{k}")
+                    };
+                    samples.push(Sample {
+                        name,
+                        frame: f.id,
+                        offset: -(k as f64) * period,
+                    });
+                }
+            }
+        }
+        let ego_now = scene
+            .ego
+            .states
+            .iter()
+            .find(|s| s.frame == scene.current_frame)
+            .ok_or_else(|| SceneError::Invalid {
+                file: file.into(),
+                issues: vec![Issue {
+                    path: "ego.states".into(),
+                    problem: format!(
+                        "the ego has no state at the current frame {}",
+                        scene.current_frame
+                    ),
+                }],
+            })?;
+        let ego_pos = v(ego_now.position);
+
+        let mut entities = vec![Entity {
+            name: "ego".into(),
+            class: "EgoVehicle",
+            size: scene.ego.size,
+            states: &scene.ego.states,
+            is_ego: true,
+            category: None,
+        }];
+        let mut issues = Vec::new();
+        for (i, a) in scene.agents.iter().enumerate() {
+            let Some(class) = class_of(a.category) else {
+                issues.push(Issue {
+                    path: format!("agents[{i}].category"),
+                    problem: format!(
+                        "category `{}` has no class in the DRKG ontology; the adapter cannot map it",
+                        a.category.as_str()
+                    ),
+                });
+                continue;
+            };
+            // Within the sensing horizon at some sampled frame.
+            let near = samples.iter().any(|smp| {
+                let ego_at = scene
+                    .ego
+                    .states
+                    .iter()
+                    .find(|s| s.frame == smp.frame)
+                    .map_or(ego_pos, |s| v(s.position));
+                a.states
+                    .iter()
+                    .any(|s| s.frame == smp.frame && (v(s.position) - ego_at).norm() <= cfg.horizon)
+            });
+            if near {
+                let prefix = if a.category.is_static() {
+                    "obst"
+                } else {
+                    kind_name(a.category)
+                };
+                entities.push(Entity {
+                    name: format!("{prefix}_{}", a.id),
+                    class,
+                    size: a.size,
+                    states: &a.states,
+                    is_ego: false,
+                    category: Some(a.category),
+                });
+            }
+        }
+        if !issues.is_empty() {
+            return Err(SceneError::Invalid {
+                file: file.into(),
+                issues,
+            });
+        }
+
+        let lanes: Vec<LaneGeo> = scene
+            .map
+            .lanes
+            .iter()
+            .map(|l| {
+                let centre = Polyline::new(l.centerline.iter().map(|&p| v(p)).collect());
+                let polygon = lane_polygon(l, &centre);
+                let dist = centre.project(ego_pos);
+                let inside_span = dist.s >= 0.0 && dist.s <= centre.length();
+                let near = if inside_span {
+                    dist.d.abs()
+                } else {
+                    centre
+                        .pts
+                        .iter()
+                        .map(|p| (p - ego_pos).norm())
+                        .fold(f64::INFINITY, f64::min)
+                };
+                let name = if l.kind == LaneKind::Sidewalk {
+                    format!("walk_{}", l.id)
+                } else {
+                    format!("lane_{}", l.id)
+                };
+                LaneGeo {
+                    lane: l,
+                    name,
+                    centre,
+                    polygon,
+                    listed: near <= cfg.horizon,
+                }
+            })
+            .collect();
+        let lane_index = scene
+            .map
+            .lanes
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.id.as_str(), i))
+            .collect();
+        let mut a = Adapter {
+            scene,
+            cfg,
+            file,
+            entities,
+            lanes,
+            lane_index,
+            samples,
+            route: Path {
+                lanes: vec![],
+                line: Polyline::new(vec![]),
+                starts: vec![],
+            },
+            out: SceneFacts {
+                current_frame: "f0".into(),
+                ..Default::default()
+            },
+        };
+        a.route = a.ego_route(ego_now);
+        Ok(a)
+    }
+
+    fn run(mut self) -> Result<SceneFacts, SceneError> {
+        self.frames();
+        self.map_facts();
+        let observations = self.observe();
+        self.entity_facts(&observations);
+        for (k, obs) in observations.iter().enumerate() {
+            self.state_facts(k, obs);
+            self.pair_relations(obs);
+            self.look_ahead(k, obs);
+        }
+        if let Some(now) = observations.first() {
+            self.occlusion(now);
+            self.conflicts(now);
+        }
+        let _ = self.file;
+        Ok(self.out)
+    }
+
+    // ----- frames -----
+
+    fn frames(&mut self) {
+        for (i, s) in self.samples.iter().enumerate() {
+            self.out.class("Frame", &s.name);
+            if i == 0 {
+                self.out.class("CurrentFrame", &s.name);
+            }
+            self.out.data("time_offset", &s.name, s.offset);
+        }
+        // next_frame between samples exactly one period apart.
+        let period = 1.0 / self.cfg.rate_hz;
+        for a in &self.samples {
+            for b in &self.samples {
+                if ((b.offset - a.offset) - period).abs() < 1e-6 {
+                    self.out.object("next_frame", &a.name, &b.name);
+                }
+            }
+        }
+    }
+
+    // ----- map -----
+
+    fn has_light(&self, lane: usize) -> Option<&'s TrafficLight> {
+        let id = &self.lanes[lane].lane.id;
+        self.scene
+            .map
+            .traffic_lights
+            .iter()
+            .find(|t| t.lanes.iter().any(|l| l == id))
+    }
+
+    fn has_sign(&self, lane: usize, kind: SignKind) -> bool {
+        let id = &self.lanes[lane].lane.id;
+        self.scene
+            .map
+            .traffic_signs
+            .iter()
+            .any(|t| t.kind == kind && t.lanes.iter().any(|l| l == id))
+    }
+
+    fn map_facts(&mut self) {
+        let listed: Vec<usize> = (0..self.lanes.len())
+            .filter(|&i| self.lanes[i].listed)
+            .collect();
+        for &i in &listed {
+            let g = &self.lanes[i];
+            let l = g.lane;
+            let name = g.name.clone();
+            let class = match (l.kind, l.intersection.is_some(), l.turn) {
+                (LaneKind::Sidewalk, _, _) => "Sidewalk",
+                (LaneKind::Bike, _, _) => "BikeLane",
+                (_, true, Some(Turn::Left)) => "LeftTurnConnector",
+                (_, true, Some(Turn::Right)) => "RightTurnConnector",
+                (_, true, Some(Turn::Straight)) => "StraightConnector",
+                (_, true, None) => "LaneConnector",
+                _ => "Lane",
+            };
+            self.out.class(class, &name);
+            if l.kind == LaneKind::Sidewalk {
+                continue;
+            }
+            self.out.data("lane_width", &name, l.width);
+            if let Some(v) = l.speed_limit {
+                self.out.data("speed_limit", &name, v);
+            }
+            let lane_ref = |id: &str| {
+                self.lane_index.get(id).copied().filter(|&j| {
+                    self.lanes[j].listed && self.lanes[j].lane.kind != LaneKind::Sidewalk
+                })
+            };
+            let mut rels: Vec<(&'static str, String, String)> = Vec::new();
+            for s in &l.successors {
+                if let Some(j) = lane_ref(s) {
+                    rels.push(("lane_successor", name.clone(), self.lanes[j].name.clone()));
+                }
+            }
+            for (n, left) in [(&l.left, true), (&l.right, false)] {
+                let Some(n) = n else { continue };
+                let Some(j) = lane_ref(&n.lane) else { continue };
+                let other = self.lanes[j].name.clone();
+                if !n.same_direction {
+                    rels.push(("opposite_lane", name.clone(), other));
+                } else if left {
+                    rels.push(("left_neighbour_lane", name.clone(), other));
+                } else if self.lanes[j]
+                    .lane
+                    .left
+                    .as_ref()
+                    .is_none_or(|m| m.lane != l.id)
+                {
+                    // Only stated on this side: the left-neighbour fact seen from the other lane.
+                    rels.push(("left_neighbour_lane", other, name.clone()));
+                }
+            }
+            if let Some(m) = l.merges_into.as_deref().and_then(lane_ref) {
+                rels.push(("merges_into", name.clone(), self.lanes[m].name.clone()));
+            }
+            for y in &l.yields_to {
+                if let Some(j) = lane_ref(y) {
+                    rels.push(("yields_to", name.clone(), self.lanes[j].name.clone()));
+                }
+            }
+            if let Some(x) = &l.intersection {
+                rels.push(("part_of_intersection", name.clone(), format!("int_{x}")));
+            }
+            for (p, a, b) in rels {
+                self.out.object(p, &a, &b);
+            }
+        }
+        // Connectors whose paths cross or converge.
+        for (ai, &a) in listed.iter().enumerate() {
+            for &b in &listed[ai + 1..] {
+                let (la, lb) = (self.lanes[a].lane, self.lanes[b].lane);
+                if la.intersection.is_none()
+                    || lb.intersection.is_none()
+                    || la.intersection != lb.intersection
+                {
+                    continue;
+                }
+                let same_start = la.predecessors.iter().any(|p| lb.predecessors.contains(p));
+                let converge = la.successors.iter().any(|s| lb.successors.contains(s));
+                let crossing =
+                    first_crossing(&self.lanes[a].centre, &self.lanes[b].centre).is_some();
+                if converge || (crossing && !same_start) {
+                    let (na, nb) = (self.lanes[a].name.clone(), self.lanes[b].name.clone());
+                    self.out.object("conflicts_with", &na, &nb);
+                }
+            }
+        }
+        // Intersections.
+        for x in &self.scene.map.intersections {
+            let members: Vec<usize> = x
+                .lanes
+                .iter()
+                .filter_map(|l| self.lane_index.get(l.as_str()).copied())
+                .collect();
+            if !members.iter().any(|&m| self.lanes[m].listed) {
+                continue;
+            }
+            let signalised = members.iter().any(|&m| {
+                self.has_light(m).is_some()
+                    || self.lanes[m].lane.predecessors.iter().any(|p| {
+                        self.lane_index
+                            .get(p.as_str())
+                            .is_some_and(|&q| self.has_light(q).is_some())
+                    })
+            });
+            let class = if signalised {
+                "SignalisedIntersection"
+            } else {
+                "UnsignalisedIntersection"
+            };
+            self.out.class(class, &format!("int_{}", x.id));
+        }
+        // Crosswalks and the lanes they cross.
+        for c in &self.scene.map.crosswalks {
+            let poly: Vec<V2> = c.polygon.iter().map(|&p| v(p)).collect();
+            let name = format!("cw_{}", c.id);
+            let mut crossed = Vec::new();
+            for &i in &listed {
+                let g = &self.lanes[i];
+                if g.lane.kind != LaneKind::Sidewalk
+                    && g.centre
+                        .pts
+                        .windows(2)
+                        .any(|w| segment_meets_polygon(w[0], w[1], &poly))
+                {
+                    crossed.push(g.name.clone());
+                }
+            }
+            let near = poly
+                .iter()
+                .any(|p| (p - v(self.ego_now().position)).norm() <= self.cfg.horizon);
+            if near || !crossed.is_empty() {
+                self.out.class("Crosswalk", &name);
+                for l in crossed {
+                    self.out.object("crosses_lane", &name, &l);
+                }
+            }
+        }
+        // Stop lines and traffic lights.
+        for sl in &self.scene.map.stop_lines {
+            let Some(&li) = self.lane_index.get(sl.lane.as_str()) else {
+                continue;
+            };
+            if !self.lanes[li].listed {
+                continue;
+            }
+            let name = format!("sl_{}", sl.id);
+            let light = self.has_light(li);
+            let class = if light.is_some() {
+                "SignalStopLine"
+            } else if self.has_sign(li, SignKind::Stop) {
+                "StopSignLine"
+            } else if self.has_sign(li, SignKind::Yield) {
+                "YieldLine"
+            } else {
+                "StopLine"
+            };
+            self.out.class(class, &name);
+            let lane = self.lanes[li].name.clone();
+            self.out.object("stop_line_of", &name, &lane);
+            if let Some(t) = light {
+                self.out
+                    .object("controlled_by_signal", &name, &format!("tl_{}", t.id));
+            }
+        }
+        for t in &self.scene.map.traffic_lights {
+            if !t.lanes.iter().any(|l| {
+                self.lane_index
+                    .get(l.as_str())
+                    .is_some_and(|&i| self.lanes[i].listed)
+            }) {
+                continue;
+            }
+            let name = format!("tl_{}", t.id);
+            self.out.class("TrafficLight", &name);
+            for smp in &self.samples {
+                let st = format!("{name}_at_{}", smp.name);
+                self.out.object("has_state", &name, &st);
+                self.out.object("at_frame", &st, &smp.name);
+                let colour = t
+                    .states
+                    .iter()
+                    .find(|s| s.frame == smp.frame)
+                    .and_then(|s| match s.state {
+                        LightColor::Red | LightColor::RedYellow => Some("red"),
+                        LightColor::Yellow => Some("yellow"),
+                        LightColor::Green => Some("green"),
+                        LightColor::Off | LightColor::Unknown => None,
+                    });
+                if let Some(c) = colour {
+                    self.out.object("light_colour", &st, c);
+                }
+            }
+        }
+    }
+
+    fn ego_now(&self) -> &'s State {
+        self.scene
+            .ego
+            .states
+            .iter()
+            .find(|s| s.frame == self.scene.current_frame)
+            .expect("checked in new")
+    }
+
+    // ----- lanes and paths -----
+
+    /// The lane a state is in: among the lanes whose polygon holds the centre, the one whose
+    /// direction fits the heading best (for the ego, a route lane first).
+    fn lane_of(&self, pos: V2, heading: f64, prefer: &[usize], sidewalks: bool) -> Option<usize> {
+        let mut best: Option<(f64, usize)> = None;
+        for (i, g) in self.lanes.iter().enumerate() {
+            if !g.listed
+                || (g.lane.kind == LaneKind::Sidewalk) != sidewalks
+                || !point_in_polygon(pos, &g.polygon)
+            {
+                continue;
+            }
+            let f = g.centre.project(pos);
+            let mut score = wrap(heading - f.heading).abs() * 10.0 + f.d.abs();
+            if prefer.contains(&i) {
+                score -= 1000.0;
+            }
+            if best.is_none_or(|(b, _)| score < b) {
+                best = Some((score, i));
+            }
+        }
+        best.map(|b| b.1)
+    }
+
+    fn nearest_lane(&self, pos: V2) -> Option<usize> {
+        (0..self.lanes.len())
+            .filter(|&i| self.lanes[i].listed && self.lanes[i].lane.kind != LaneKind::Sidewalk)
+            .min_by(|&a, &b| {
+                self.lanes[a]
+                    .centre
+                    .project(pos)
+                    .d
+                    .abs()
+                    .total_cmp(&self.lanes[b].centre.project(pos).d.abs())
+            })
+    }
+
+    /// The lane sequence from `start` forward (the preferred successor: the route's, else the
+    /// one going straight, else the first) and back through first predecessors.
+    fn path_from(&self, start: usize, prefer: &[usize], ahead: f64, behind: f64) -> Path {
+        let mut lanes = vec![start];
+        let mut back = 0.0;
+        while back < behind {
+            let first = self.lanes[lanes[0]]
+                .lane
+                .predecessors
+                .iter()
+                .filter_map(|p| self.lane_index.get(p.as_str()).copied())
+                .find(|p| !lanes.contains(p));
+            let Some(p) = first else { break };
+            back += self.lanes[p].centre.length();
+            lanes.insert(0, p);
+        }
+        let mut fwd = self.lanes[start].centre.length();
+        while fwd < ahead {
+            let last = *lanes.last().expect("non-empty");
+            let succ: Vec<usize> = self.lanes[last]
+                .lane
+                .successors
+                .iter()
+                .filter_map(|s| self.lane_index.get(s.as_str()).copied())
+                .filter(|s| !lanes.contains(s))
+                .collect();
+            let next = succ
+                .iter()
+                .copied()
+                .find(|s| prefer.contains(s))
+                .or_else(|| {
+                    succ.iter()
+                        .copied()
+                        .find(|&s| self.lanes[s].lane.turn == Some(Turn::Straight))
+                })
+                .or_else(|| succ.first().copied());
+            let Some(n) = next else { break };
+            fwd += self.lanes[n].centre.length();
+            lanes.push(n);
+        }
+        let mut pts: Vec<V2> = Vec::new();
+        let mut starts = Vec::new();
+        let mut s = 0.0;
+        for &l in &lanes {
+            starts.push(s);
+            let c = &self.lanes[l].centre;
+            if let Some(&last) = pts.last() {
+                // Skip a duplicated joint.
+                let first = c.pts[0];
+                if (first - last).norm() < 0.5 {
+                    pts.extend(c.pts.iter().skip(1));
+                } else {
+                    pts.extend(c.pts.iter());
+                }
+            } else {
+                pts.extend(c.pts.iter());
+            }
+            s += c.length();
+        }
+        let line = Polyline::new(pts);
+        // Recompute lane starts on the joined line.
+        let starts = lanes
+            .iter()
+            .zip(starts)
+            .map(|(&l, approx)| {
+                let p0 = self.lanes[l].centre.pts[0];
+                let f = line.project(p0);
+                if (f.s - approx).abs() < 5.0 {
+                    f.s
+                } else {
+                    approx
+                }
+            })
+            .collect();
+        Path {
+            lanes,
+            line,
+            starts,
+        }
+    }
+
+    fn ego_route(&self, now: &State) -> Path {
+        let prefer: Vec<usize> = self
+            .scene
+            .route
+            .as_ref()
+            .map(|r| {
+                r.lanes
+                    .iter()
+                    .filter_map(|l| self.lane_index.get(l.as_str()).copied())
+                    .collect()
+            })
+            .unwrap_or_default();
+        let pos = v(now.position);
+        let lane = self
+            .lane_of(pos, now.heading, &prefer, false)
+            .or_else(|| self.nearest_lane(pos));
+        match lane {
+            Some(l) => self.path_from(l, &prefer, self.cfg.horizon + 50.0, 100.0),
+            None => {
+                // No map: a straight reference line along the ego's heading.
+                let dir = V2::new(now.heading.cos(), now.heading.sin());
+                Path {
+                    lanes: vec![],
+                    line: Polyline::new(vec![
+                        pos - dir * 100.0,
+                        pos + dir * (self.cfg.horizon + 50.0),
+                    ]),
+                    starts: vec![],
+                }
+            }
+        }
+    }
+
+    // ----- observations -----
+
+    fn observe(&self) -> Vec<Vec<Obs>> {
+        let prefer_route = self.route.lanes.clone();
+        let mut frames = Vec::new();
+        for smp in &self.samples {
+            let mut obs = Vec::new();
+            for (ei, e) in self.entities.iter().enumerate() {
+                let Some(st) = e.states.iter().find(|s| s.frame == smp.frame) else {
+                    continue;
+                };
+                let pos = v(st.position);
+                let prefer: &[usize] = if e.is_ego { &prefer_route } else { &[] };
+                let lane = self.lane_of(pos, st.heading, prefer, false);
+                let ref_lane = lane.or_else(|| self.nearest_lane(pos));
+                obs.push(Obs {
+                    entity: ei,
+                    name: format!("{}_at_{}", e.name, smp.name),
+                    pos,
+                    heading: wrap(st.heading),
+                    speed: if e.is_static() { 0.0 } else { st.speed() },
+                    vel: v(st.velocity),
+                    lane,
+                    ref_lane,
+                    route: self.route.line.project(pos),
+                    visible: true,
+                });
+            }
+            self.visibility(&mut obs);
+            frames.push(obs);
+        }
+        frames
+    }
+
+    /// Ray casting from the ego camera (the ego's front centre) to the centre and corners of
+    /// each footprint; a participant is visible when one ray reaches it unblocked.
+    fn visibility(&self, obs: &mut [Obs]) {
+        let Some(ego) = obs.iter().find(|o| self.entities[o.entity].is_ego) else {
+            return;
+        };
+        let ego_e = &self.entities[ego.entity];
+        let cam =
+            ego.pos + V2::new(ego.heading.cos(), ego.heading.sin()) * (ego_e.size.length / 2.0);
+        let shapes: Vec<(usize, [V2; 4], bool)> = obs
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                let e = &self.entities[o.entity];
+                (
+                    i,
+                    footprint(o.pos, o.heading, e.size.length, e.size.width),
+                    self.occludes(e),
+                )
+            })
+            .collect();
+        let vis: Vec<bool> = obs
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                let e = &self.entities[o.entity];
+                if e.is_ego {
+                    return true;
+                }
+                let fp = &shapes[i].1;
+                let targets = [o.pos, fp[0], fp[1], fp[2], fp[3]];
+                targets.iter().any(|&t| {
+                    // Pull the target point slightly towards the camera so that its own edge
+                    // does not count as a blocker.
+                    let t = t + (cam - t) * 1e-3;
+                    !shapes.iter().any(|(j, poly, blocks)| {
+                        *j != i
+                            && *blocks
+                            && !self.entities[obs[*j].entity].is_ego
+                            && segment_meets_polygon(cam, t, poly)
+                    })
+                })
+            })
+            .collect();
+        for (o, v) in obs.iter_mut().zip(vis) {
+            o.visible = v;
+        }
+    }
+
+    /// Whether an entity's footprint blocks sight: vehicles, and static objects taller than
+    /// 1 m (or of unknown height, except cones).
+    fn occludes(&self, e: &Entity) -> bool {
+        if e.is_vehicle() {
+            return true;
+        }
+        if e.is_static() {
+            return e
+                .size
+                .height
+                .map_or(!matches!(e.category, Some(Category::TrafficCone)), |h| {
+                    h > 1.0
+                });
+        }
+        false
+    }
+
+    // ----- entity and state facts -----
+
+    fn entity_facts(&mut self, frames: &[Vec<Obs>]) {
+        let listed: Vec<bool> = (0..self.entities.len())
+            .map(|i| frames.iter().any(|f| f.iter().any(|o| o.entity == i)))
+            .collect();
+        for (i, e) in self.entities.iter().enumerate() {
+            if !listed[i] {
+                continue;
+            }
+            self.out.class(e.class, &e.name);
+            self.out.data("length", &e.name, e.size.length);
+            self.out.data("width", &e.name, e.size.width);
+            if let Some(h) = e.size.height {
+                self.out.data("height", &e.name, h);
+            }
+            let display = match e.name.split_once('_') {
+                Some((k, id)) => format!(
+                    "{} {id}",
+                    match k {
+                        "ped" => "pedestrian",
+                        "moto" => "motorcycle",
+                        "veh" => "vehicle",
+                        "obst" => "obstacle",
+                        other => other,
+                    }
+                ),
+                None => e.name.clone(),
+            };
+            self.out.display.insert(e.name.clone(), display);
+        }
+    }
+
+    /// The entity's raw states before and after the one at `frame`, for finite differences.
+    fn neighbours(
+        &self,
+        e: &Entity,
+        frame: i64,
+    ) -> (Option<&'s State>, &'s State, Option<&'s State>) {
+        let states: &'s [State] = self
+            .entities
+            .iter()
+            .find(|x| std::ptr::eq(x.states, e.states))
+            .map(|x| x.states)
+            .expect("own entity");
+        let i = states
+            .iter()
+            .position(|s| s.frame == frame)
+            .expect("observed");
+        (
+            i.checked_sub(1).map(|j| &states[j]),
+            &states[i],
+            states.get(i + 1),
+        )
+    }
+
+    fn frame_t(&self, id: i64) -> f64 {
+        self.scene.frame(id).map_or(0.0, |f| f.t)
+    }
+
+    fn state_facts(&mut self, k: usize, obs: &[Obs]) {
+        let smp = self.samples[k].clone();
+        for o in obs {
+            let e = &self.entities[o.entity];
+            let (ename, is_static, is_vru) = (e.name.clone(), e.is_static(), e.is_vru());
+            let size = e.size;
+            self.out.object("has_state", &ename, &o.name);
+            self.out.object("at_frame", &o.name, &smp.name);
+            if !e.is_ego {
+                self.out.class(
+                    if o.visible {
+                        "VisibleFromEgo"
+                    } else {
+                        "OccludedFromEgo"
+                    },
+                    &o.name,
+                );
+            }
+            self.out.data("speed", &o.name, o.speed);
+            self.out.data("position_x", &o.name, o.pos.x);
+            self.out.data("position_y", &o.name, o.pos.y);
+            self.out.data("heading", &o.name, o.heading);
+            self.out.data("route_s", &o.name, o.route.s);
+            self.out.data("route_d", &o.name, o.route.d);
+            let dir = V2::new(o.heading.cos(), o.heading.sin());
+            if !is_static {
+                self.out
+                    .data("longitudinal_velocity", &o.name, o.vel.dot(&dir));
+                let (prev, st, next) = self.neighbours(&self.entities[o.entity], smp.frame);
+                let acc = match st.acceleration {
+                    Some(a) => Some(v(a).dot(&dir)),
+                    None => {
+                        // Finite differences of speed: backward where an earlier state exists.
+                        let pair = prev.map(|p| (p, st)).or(next.map(|n| (st, n)));
+                        pair.and_then(|(a, b)| {
+                            let dt = self.frame_t(b.frame) - self.frame_t(a.frame);
+                            (dt > 0.0).then(|| (b.speed() - a.speed()) / dt)
+                        })
+                    }
+                };
+                if let Some(a) = acc {
+                    self.out.data("acceleration", &o.name, a);
+                }
+                let pair = prev.map(|p| (p, st)).or(next.map(|n| (st, n)));
+                if let Some((a, b)) = pair {
+                    let dt = self.frame_t(b.frame) - self.frame_t(a.frame);
+                    if dt > 0.0 {
+                        self.out
+                            .data("yaw_rate", &o.name, wrap(b.heading - a.heading) / dt);
+                    }
+                }
+            }
+            if let Some(li) = o.ref_lane {
+                let g = &self.lanes[li];
+                let f = g.centre.project(o.pos);
+                let normal = V2::new(-f.heading.sin(), f.heading.cos());
+                let lane_name = g.name.clone();
+                let w = g.lane.width;
+                let left_extra = self.side_widths(li, true);
+                let right_extra = self.side_widths(li, false);
+                if !is_static {
+                    self.out
+                        .data("lateral_velocity", &o.name, o.vel.dot(&normal));
+                }
+                self.out
+                    .data("heading_to_lane", &o.name, wrap(o.heading - f.heading));
+                self.out.data("lane_offset", &o.name, f.d);
+                let half = size.width / 2.0;
+                self.out.data(
+                    "distance_to_left_lane_boundary",
+                    &o.name,
+                    w / 2.0 - f.d - half,
+                );
+                self.out.data(
+                    "distance_to_right_lane_boundary",
+                    &o.name,
+                    w / 2.0 + f.d - half,
+                );
+                self.out.data(
+                    "distance_to_left_road_edge",
+                    &o.name,
+                    w / 2.0 - f.d - half + left_extra,
+                );
+                self.out.data(
+                    "distance_to_right_road_edge",
+                    &o.name,
+                    w / 2.0 + f.d - half + right_extra,
+                );
+                if o.lane.is_some() {
+                    self.out.object("in_lane", &o.name, &lane_name);
+                }
+                let off = if o.lane.is_some() {
+                    0.0
+                } else {
+                    (f.d.abs() - w / 2.0).max(0.0)
+                };
+                self.out.data("distance_to_drivable_area", &o.name, off);
+            }
+            if let Some(li) = o
+                .lane
+                .and_then(|l| self.lanes[l].lane.intersection.clone().map(|x| (l, x)))
+            {
+                self.out
+                    .object("in_intersection", &o.name, &format!("int_{}", li.1));
+            }
+            if is_vru {
+                if let Some(w) = self.lane_of(o.pos, o.heading, &[], true) {
+                    let n = self.lanes[w].name.clone();
+                    self.out.object("on_sidewalk", &o.name, &n);
+                }
+            }
+            let fp = footprint(o.pos, o.heading, size.length, size.width);
+            for c in &self.scene.map.crosswalks {
+                let poly: Vec<V2> = c.polygon.iter().map(|&p| v(p)).collect();
+                if polygons_overlap(&fp, &poly) {
+                    self.out
+                        .object("on_crosswalk", &o.name, &format!("cw_{}", c.id));
+                }
+            }
+            if self.entities[o.entity].is_ego && k == 0 {
+                if let Some(r) = &self.scene.route {
+                    let c = match r.command {
+                        RouteCommand::FollowLane => Some("follow_lane"),
+                        RouteCommand::GoStraight => Some("go_straight"),
+                        RouteCommand::TurnLeft => Some("turn_left"),
+                        RouteCommand::TurnRight => Some("turn_right"),
+                        RouteCommand::ChangeLaneLeft => Some("change_lane_left"),
+                        RouteCommand::ChangeLaneRight => Some("change_lane_right"),
+                        RouteCommand::Stop => None,
+                    };
+                    if let Some(c) = c {
+                        self.out.object("route_command", &o.name, c);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Total width of the lanes beyond `lane` on one side (both directions), up to the edge.
+    fn side_widths(&self, lane: usize, left: bool) -> f64 {
+        let mut total = 0.0;
+        let mut cur = lane;
+        let mut seen = vec![lane];
+        let mut flipped = false;
+        loop {
+            let l = self.lanes[cur].lane;
+            // Crossing onto an opposite lane swaps what its left and right mean.
+            let side = if left != flipped { &l.left } else { &l.right };
+            let Some(n) = side else { break };
+            let Some(&j) = self.lane_index.get(n.lane.as_str()) else {
+                break;
+            };
+            if seen.contains(&j) || self.lanes[j].lane.kind == LaneKind::Sidewalk {
+                break;
+            }
+            if !n.same_direction {
+                flipped = !flipped;
+            }
+            total += self.lanes[j].lane.width;
+            seen.push(j);
+            cur = j;
+        }
+        total
+    }
+
+    fn pair_relations(&mut self, obs: &[Obs]) {
+        for a in obs {
+            for b in obs {
+                if a.entity == b.entity {
+                    continue;
+                }
+                let (ea, eb) = (&self.entities[a.entity], &self.entities[b.entity]);
+                if a.route.s - b.route.s > (ea.size.length + eb.size.length) / 2.0 {
+                    self.out.object("ahead_of", &a.name, &b.name);
+                }
+                if a.route.d - b.route.d > (ea.size.width + eb.size.width) / 2.0 {
+                    self.out.object("left_of", &a.name, &b.name);
+                }
+            }
+        }
+    }
+
+    // ----- look-ahead along each vehicle's path -----
+
+    fn look_ahead(&mut self, _k: usize, obs: &[Obs]) {
+        let cap = self.cfg.horizon;
+        for (i, o) in obs.iter().enumerate() {
+            let e = &self.entities[o.entity];
+            if !e.is_vehicle() {
+                continue;
+            }
+            let own_path;
+            let path: &Path = if e.is_ego {
+                &self.route
+            } else {
+                match o.lane {
+                    Some(l) => {
+                        // Follow the lane in the vehicle's direction of travel.
+                        own_path = self.path_from(l, &[], cap + 20.0, 0.0);
+                        &own_path
+                    }
+                    None => continue,
+                }
+            };
+            let me = path.line.project(o.pos);
+            let front = me.s + e.size.length / 2.0;
+            let half_w = |lane_idx: Option<usize>| {
+                lane_idx.map_or(1.75, |l: usize| self.lanes[l].lane.width / 2.0)
+            };
+            // Nearest entity ahead along the path (lead), and the nearest visible one.
+            let mut lead: Option<(f64, usize)> = None;
+            let mut visible_lead: Option<f64> = None;
+            for (j, p) in obs.iter().enumerate() {
+                if j == i {
+                    continue;
+                }
+                let f = path.line.project(p.pos);
+                let on_path = p.lane.is_some_and(|l| path.lanes.contains(&l))
+                    || (path.lanes.is_empty() && f.d.abs() < half_w(None))
+                    || f.d.abs() < half_w(o.lane) * 0.8;
+                if !on_path || f.s <= me.s || f.s > path.line.length() + 1.0 {
+                    continue;
+                }
+                let gap = f.s - me.s - (e.size.length + self.entities[p.entity].size.length) / 2.0;
+                if gap > cap {
+                    continue;
+                }
+                if lead.is_none_or(|(g, _)| gap < g) {
+                    lead = Some((gap, j));
+                }
+                if p.visible && visible_lead.is_none_or(|g| gap < g) {
+                    visible_lead = Some(gap);
+                }
+            }
+            let name = o.name.clone();
+            if let Some((gap, j)) = lead {
+                let other = obs[j].name.clone();
+                self.out.object("directly_ahead_of", &other, &name);
+                self.out.data("gap_to_lead", &name, gap);
+            }
+            let clamp = |x: f64| x.clamp(0.0, cap);
+            self.out.data(
+                "free_distance_ahead",
+                &name,
+                clamp(visible_lead.unwrap_or(cap)),
+            );
+
+            // Stop lines on the path.
+            let mut stop: Option<(f64, String)> = None;
+            for sl in &self.scene.map.stop_lines {
+                let Some(&li) = self.lane_index.get(sl.lane.as_str()) else {
+                    continue;
+                };
+                if !path.lanes.contains(&li) || !self.lanes[li].listed {
+                    continue;
+                }
+                let mid = (v(sl.points[0]) + v(sl.points[1])) / 2.0;
+                let d = path.line.project(mid).s - front;
+                if d >= 0.0 && d <= cap && stop.as_ref().is_none_or(|(x, _)| d < *x) {
+                    stop = Some((d, format!("sl_{}", sl.id)));
+                }
+            }
+            self.out.data(
+                "distance_to_stop_line",
+                &name,
+                stop.as_ref().map_or(cap, |s| s.0),
+            );
+            if let Some((_, sl)) = stop {
+                self.out.object("next_stop_line", &name, &sl);
+            }
+            // Next intersection: the first path lane inside one, from the vehicle on.
+            let mut inter: Option<(f64, String)> = None;
+            for (pi, &l) in path.lanes.iter().enumerate() {
+                let Some(x) = &self.lanes[l].lane.intersection else {
+                    continue;
+                };
+                let start = path.starts[pi];
+                let end = path
+                    .starts
+                    .get(pi + 1)
+                    .copied()
+                    .unwrap_or(path.line.length());
+                if end < me.s {
+                    continue;
+                }
+                let d = if start <= front { 0.0 } else { start - front };
+                if d <= cap {
+                    inter = Some((d, format!("int_{x}")));
+                }
+                break;
+            }
+            self.out.data(
+                "distance_to_intersection",
+                &name,
+                inter.as_ref().map_or(cap, |x| x.0),
+            );
+            if let Some((_, x)) = inter {
+                self.out.object("next_intersection", &name, &x);
+            }
+            // Next crosswalk the path runs through.
+            let mut cross: Option<(f64, String)> = None;
+            for c in &self.scene.map.crosswalks {
+                let poly: Vec<V2> = c.polygon.iter().map(|&p| v(p)).collect();
+                let meets = path
+                    .line
+                    .pts
+                    .windows(2)
+                    .any(|w| segment_meets_polygon(w[0], w[1], &poly));
+                if !meets {
+                    continue;
+                }
+                let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
+                for q in &poly {
+                    let s = path.line.project(*q).s;
+                    near = near.min(s);
+                    far = far.max(s);
+                }
+                if far < front - e.size.length {
+                    continue;
+                }
+                let d = (near - front).max(0.0);
+                if d <= cap && cross.as_ref().is_none_or(|(x, _)| d < *x) {
+                    cross = Some((d, format!("cw_{}", c.id)));
+                }
+            }
+            self.out.data(
+                "distance_to_crosswalk",
+                &name,
+                cross.as_ref().map_or(cap, |x| x.0),
+            );
+            if let Some((_, c)) = cross {
+                self.out.object("next_crosswalk", &name, &c);
+            }
+            // Lane end: the path ends without successor, or at a lane that merges away.
+            let mut end = path.line.length();
+            for (pi, &l) in path.lanes.iter().enumerate() {
+                if self.lanes[l].lane.merges_into.is_some()
+                    && path.starts[pi] + self.lanes[l].centre.length() > me.s
+                {
+                    end = end.min(path.starts[pi] + self.lanes[l].centre.length());
+                }
+            }
+            let ends = path
+                .lanes
+                .last()
+                .is_some_and(|&l| self.lanes[l].lane.successors.is_empty())
+                || end < path.line.length();
+            let d_end = if ends { clamp(end - front) } else { cap };
+            self.out.data("distance_to_lane_end", &name, d_end);
+            // Curvature and width ahead.
+            let (mut kmax, mut kat) = (0.0f64, cap);
+            for (s, k) in path.line.curvatures() {
+                if s > me.s && s - me.s <= cap && k > kmax {
+                    kmax = k;
+                    kat = s - me.s;
+                }
+            }
+            self.out.data("max_curvature_ahead", &name, kmax);
+            self.out.data(
+                "distance_to_max_curvature",
+                &name,
+                if kmax > 0.0 { kat } else { cap },
+            );
+            let (mut wmin, mut wat) = (f64::INFINITY, 0.0);
+            for (pi, &l) in path.lanes.iter().enumerate() {
+                let start = path.starts[pi];
+                let stop_s = start + self.lanes[l].centre.length();
+                if stop_s < me.s || start - me.s > cap {
+                    continue;
+                }
+                let w = self.lanes[l].lane.width;
+                if w < wmin {
+                    wmin = w;
+                    wat = (start - me.s).max(0.0);
+                }
+            }
+            if wmin.is_finite() {
+                self.out.data("min_lane_width_ahead", &name, wmin);
+                self.out.data("distance_to_min_lane_width", &name, wat);
+            }
+        }
+    }
+
+    // ----- occlusion shadows (current frame) -----
+
+    fn occlusion(&mut self, now: &[Obs]) {
+        let Some(ego) = now.iter().find(|o| self.entities[o.entity].is_ego) else {
+            return;
+        };
+        let ego_e = &self.entities[ego.entity];
+        let cam =
+            ego.pos + V2::new(ego.heading.cos(), ego.heading.sin()) * (ego_e.size.length / 2.0);
+        let range = self.cfg.occlusion_range;
+        let mut n = 0;
+        for occ in now {
+            let e = &self.entities[occ.entity];
+            if e.is_ego || !(e.is_vehicle() || (e.is_static() && self.occludes(e))) {
+                continue;
+            }
+            if (occ.pos - ego.pos).norm() > range {
+                continue;
+            }
+            let fp = footprint(occ.pos, occ.heading, e.size.length, e.size.width);
+            let to_c = occ.pos - cam;
+            let base = to_c.y.atan2(to_c.x);
+            // The two corners of extreme bearing, relative to the bearing of the centre.
+            let mut lo = (f64::INFINITY, fp[0]);
+            let mut hi = (f64::NEG_INFINITY, fp[0]);
+            for &c in &fp {
+                let d = c - cam;
+                let a = wrap(d.y.atan2(d.x) - base);
+                if a < lo.0 {
+                    lo = (a, c);
+                }
+                if a > hi.0 {
+                    hi = (a, c);
+                }
+            }
+            let far = |a: f64| cam + V2::new((base + a).cos(), (base + a).sin()) * range;
+            if (lo.1 - cam).norm() >= range
+                || (hi.1 - cam).norm() >= range
+                || hi.0 - lo.0 >= std::f64::consts::PI
+            {
+                continue;
+            }
+            let mid = (lo.0 + hi.0) / 2.0;
+            let shadow = vec![lo.1, hi.1, far(hi.0), far(mid), far(lo.0)];
+            n += 1;
+            let r = format!("occ_{n}");
+            self.out.class("OccludedRegion", &r);
+            self.out.object("occluded_by", &r, &e.name.clone());
+            let (mut s0, mut s1, mut d0, mut d1) = (
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            );
+            for p in &shadow {
+                let f = self.route.line.project(*p);
+                s0 = s0.min(f.s);
+                s1 = s1.max(f.s);
+                d0 = d0.min(f.d);
+                d1 = d1.max(f.d);
+            }
+            self.out.data("region_s_min", &r, s0);
+            self.out.data("region_s_max", &r, s1);
+            self.out.data("region_d_min", &r, d0);
+            self.out.data("region_d_max", &r, d1);
+            let covered: Vec<String> = self
+                .lanes
+                .iter()
+                .filter(|g| g.listed && polygons_overlap(&shadow, &g.polygon))
+                .map(|g| g.name.clone())
+                .chain(
+                    self.scene
+                        .map
+                        .crosswalks
+                        .iter()
+                        .filter(|c| {
+                            let poly: Vec<V2> = c.polygon.iter().map(|&p| v(p)).collect();
+                            polygons_overlap(&shadow, &poly)
+                        })
+                        .map(|c| format!("cw_{}", c.id)),
+                )
+                .collect();
+            for c in covered {
+                self.out.object("covers", &r, &c);
+            }
+            for o in now {
+                if o.entity == occ.entity || self.entities[o.entity].is_ego {
+                    continue;
+                }
+                let oe = &self.entities[o.entity];
+                if polygons_overlap(
+                    &footprint(o.pos, o.heading, oe.size.length, oe.size.width),
+                    &shadow,
+                ) {
+                    self.out.object("in_region", &o.name, &r);
+                }
+            }
+        }
+    }
+
+    // ----- path conflicts with the ego (current frame) -----
+
+    fn predicted(&self, o: &Obs) -> Option<Polyline> {
+        let e = &self.entities[o.entity];
+        if e.is_static() {
+            return None;
+        }
+        let t = self.cfg.conflict_time;
+        let dir = V2::new(o.heading.cos(), o.heading.sin());
+        let front = o.pos + dir * (e.size.length / 2.0);
+        if e.is_vru() || o.lane.is_none() {
+            let dist = if e.is_vru() {
+                (o.speed * t).max(6.0)
+            } else {
+                o.speed * t
+            };
+            if dist < 0.5 {
+                return None;
+            }
+            return Some(Polyline::new(vec![front, front + dir * dist]));
+        }
+        let dist = o.speed * t;
+        if dist < 0.5 {
+            return None;
+        }
+        let path = if e.is_ego {
+            None
+        } else {
+            Some(self.path_from(o.lane.expect("checked"), &[], dist + 10.0, 0.0))
+        };
+        let line = path.as_ref().map_or(&self.route.line, |p| &p.line);
+        let s = line.project(front).s;
+        Some(line.slice(s, s + dist))
+    }
+
+    fn conflicts(&mut self, now: &[Obs]) {
+        let Some(ego) = now.iter().find(|o| self.entities[o.entity].is_ego) else {
+            return;
+        };
+        let ego_speed_dist = (ego.speed * self.cfg.conflict_time).max(6.0);
+        let ego_front =
+            self.route.line.project(ego.pos).s + self.entities[ego.entity].size.length / 2.0;
+        let ego_path = self.route.line.slice(ego_front, ego_front + ego_speed_dist);
+        let mut n = 0;
+        for p in now {
+            let e = &self.entities[p.entity];
+            if e.is_ego || e.is_static() {
+                continue;
+            }
+            // Traffic in the ego's own lanes follows or leads; it does not cross.
+            if p.lane.is_some_and(|l| self.route.lanes.contains(&l)) && !e.is_vru() {
+                continue;
+            }
+            let Some(pred) = self.predicted(p) else {
+                continue;
+            };
+            let Some((sp, se)) = first_crossing(&pred, &ego_path) else {
+                continue;
+            };
+            n += 1;
+            let c = format!("conflict_{n}");
+            let (point, _) = ego_path.at(se);
+            self.out.class("PathConflict", &c);
+            self.out.object("conflict_subject", &c, &p.name);
+            self.out.object("conflict_object", &c, &ego.name);
+            self.out.data("subject_distance_to_conflict", &c, sp);
+            self.out.data("object_distance_to_conflict", &c, se);
+            let mut at: Vec<String> = Vec::new();
+            for cw in &self.scene.map.crosswalks {
+                let poly: Vec<V2> = cw.polygon.iter().map(|&q| v(q)).collect();
+                if point_in_polygon(point, &poly) {
+                    at.push(format!("cw_{}", cw.id));
+                }
+            }
+            for g in self
+                .lanes
+                .iter()
+                .filter(|g| g.listed && point_in_polygon(point, &g.polygon))
+            {
+                at.push(g.name.clone());
+                if let Some(x) = &g.lane.intersection {
+                    at.push(format!("int_{x}"));
+                }
+            }
+            at.sort();
+            at.dedup();
+            for e in at {
+                self.out.object("conflict_at", &c, &e);
+            }
+        }
+    }
+}
+
+/// The lane polygon: both boundaries when given, else the centreline widened by width/2.
+fn lane_polygon(l: &Lane, centre: &Polyline) -> Vec<V2> {
+    if let (Some(left), Some(right)) = (&l.left_boundary, &l.right_boundary) {
+        let mut poly: Vec<V2> = left.iter().map(|&p| v(p)).collect();
+        poly.extend(right.iter().rev().map(|&p| v(p)));
+        return poly;
+    }
+    let half = l.width / 2.0;
+    let mut left = Vec::new();
+    let mut right = Vec::new();
+    let n = centre.pts.len();
+    for i in 0..n {
+        let a = centre.pts[i.saturating_sub(1).min(n - 2)];
+        let b = centre.pts[(i.max(1)).min(n - 1)];
+        let t = (b - a).normalize();
+        let nrm = V2::new(-t.y, t.x);
+        left.push(centre.pts[i] + nrm * half);
+        right.push(centre.pts[i] - nrm * half);
+    }
+    right.reverse();
+    left.extend(right);
+    left
+}
+
+/// Names entity individuals by kind and id, for callers that map names back to tracks.
+pub fn entity_names(scene: &Scene) -> BTreeMap<u64, String> {
+    scene
+        .agents
+        .iter()
+        .map(|a| {
+            let prefix = if a.category.is_static() {
+                "obst"
+            } else {
+                kind_name(a.category)
+            };
+            (a.id, format!("{prefix}_{}", a.id))
+        })
+        .collect()
+}

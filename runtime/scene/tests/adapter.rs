@@ -1,0 +1,227 @@
+//! The scene adapter g on small hand-built scenes whose facts can be checked by hand
+//! (docs/scene-facts.md), plus a snapshot of everything it asserts for one scene.
+
+use drkl_scene::adapter::facts::{Arg, SceneFacts};
+use drkl_scene::adapter::{scene_facts, AdapterConfig};
+use drkl_scene::{parse_scene, Scene};
+use serde_json::json;
+
+const MINIMAL: &str = include_str!("fixtures/minimal.json");
+
+fn facts_of(scene: &Scene) -> SceneFacts {
+    scene_facts(scene, &AdapterConfig::default(), "test.json").unwrap()
+}
+
+fn minimal() -> Scene {
+    parse_scene(MINIMAL, "minimal.json").unwrap()
+}
+
+fn close(f: &SceneFacts, pred: &str, subject: &str, want: f64) {
+    let got = f
+        .value(pred, subject)
+        .unwrap_or_else(|| panic!("no {pred}({subject})"));
+    assert!(
+        (got - want).abs() < 1e-6,
+        "{pred}({subject}) = {got}, expected {want}"
+    );
+}
+
+#[test]
+fn entities_frames_and_states() {
+    let f = facts_of(&minimal());
+    assert!(f.has("EgoVehicle", &["ego"]));
+    assert!(f.has("Car", &["car_7"]));
+    assert!(f.has("CurrentFrame", &["f0"]));
+    // Frames at t = 1.0, 0.5, 0.0 → f0, f_1, f_2; the two older history slots are missing.
+    assert!(f.has("next_frame", &["f_1", "f0"]) && f.has("next_frame", &["f_2", "f_1"]));
+    close(&f, "time_offset", "f_2", -1.0);
+    assert!(f.value("time_offset", "f_3").is_none());
+    assert!(f.has("has_state", &["car_7", "car_7_at_f0"]));
+    assert!(f.has("at_frame", &["car_7_at_f_1", "f_1"]));
+    // car 7 is not observed at t = 0.
+    assert!(!f.facts.iter().any(|x| x
+        .args
+        .iter()
+        .any(|a| matches!(a, Arg::Ind(s) if s == "car_7_at_f_2"))));
+    assert_eq!(f.display.get("car_7").map(String::as_str), Some("car 7"));
+}
+
+#[test]
+fn kinematics_with_measured_and_finite_difference_acceleration() {
+    let f = facts_of(&minimal());
+    close(&f, "speed", "car_7_at_f0", 6.0);
+    close(&f, "acceleration", "car_7_at_f0", -4.0); // measured
+    close(&f, "acceleration", "car_7_at_f_1", -4.0); // forward difference (6 - 8) / 0.5
+    close(&f, "acceleration", "ego_at_f0", 0.0);
+    close(&f, "longitudinal_velocity", "ego_at_f0", 10.0);
+    close(&f, "position_x", "car_7_at_f0", 34.0);
+    close(&f, "route_s", "ego_at_f0", 60.0); // the route line starts at x = -50
+    close(&f, "route_d", "ego_at_f0", 0.0);
+}
+
+#[test]
+fn lanes_relations_and_look_ahead() {
+    let f = facts_of(&minimal());
+    assert!(f.has("Lane", &["lane_l1"]));
+    assert!(f.has("left_neighbour_lane", &["lane_l1", "lane_l2"]));
+    close(&f, "speed_limit", "lane_l1", 13.9);
+    close(&f, "lane_width", "lane_l2", 3.5);
+    assert!(f.has("in_lane", &["ego_at_f0", "lane_l1"]));
+    assert!(f.has("in_lane", &["car_7_at_f0", "lane_l1"]));
+    assert!(f.has("ahead_of", &["car_7_at_f0", "ego_at_f0"]));
+    assert!(!f.has("ahead_of", &["ego_at_f0", "car_7_at_f0"]));
+    assert!(f.has("directly_ahead_of", &["car_7_at_f0", "ego_at_f0"]));
+    close(
+        &f,
+        "gap_to_lead",
+        "ego_at_f0",
+        34.0 - 10.0 - (4.5 + 4.0) / 2.0,
+    );
+    close(&f, "free_distance_ahead", "ego_at_f0", 19.75);
+    // Nothing ahead of car 7: the cap.
+    close(&f, "free_distance_ahead", "car_7_at_f0", 150.0);
+    assert!(f.value("gap_to_lead", "car_7_at_f0").is_none());
+    // Stop line at x = 58, crosswalk from x = 60; the ego's front is at x = 12.25.
+    close(&f, "distance_to_stop_line", "ego_at_f0", 58.0 - 12.25);
+    assert!(f.has("next_stop_line", &["ego_at_f0", "sl_s1"]));
+    close(&f, "distance_to_crosswalk", "ego_at_f0", 60.0 - 12.25);
+    assert!(f.has("crosses_lane", &["cw_c1", "lane_l1"]));
+    assert!(f.has("SignalStopLine", &["sl_s1"]));
+    assert!(f.has("controlled_by_signal", &["sl_s1", "tl_tl1"]));
+    assert!(f.has("light_colour", &["tl_tl1_at_f0", "red"]));
+    assert!(!f
+        .facts
+        .iter()
+        .any(|x| x.pred == "light_colour"
+            && matches!(&x.args[0], Arg::Ind(s) if s == "tl_tl1_at_f_1")));
+    close(
+        &f,
+        "distance_to_left_lane_boundary",
+        "ego_at_f0",
+        1.75 - 0.9,
+    );
+    close(
+        &f,
+        "distance_to_left_road_edge",
+        "ego_at_f0",
+        1.75 - 0.9 + 3.5,
+    );
+    close(&f, "distance_to_right_road_edge", "ego_at_f0", 1.75 - 0.9);
+    close(&f, "max_curvature_ahead", "ego_at_f0", 0.0);
+    assert!(f.has("route_command", &["ego_at_f0", "follow_lane"]));
+    assert!(f.has("VisibleFromEgo", &["car_7_at_f0"]));
+}
+
+/// A bus ahead in the left lane hides a pedestrian behind it; a car ahead in the ego lane is
+/// visible. The bus casts a shadow that covers the pedestrian.
+fn occluded_scene() -> Scene {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    v["agents"] = json!([
+        { "id": 3, "category": "bus", "size": { "length": 12.0, "width": 2.5, "height": 3.2 },
+          "states": [ { "frame": 2, "position": [25.0, 3.5], "heading": 0.0, "velocity": [0.0, 0.0] } ] },
+        { "id": 4, "category": "pedestrian", "size": { "length": 0.6, "width": 0.6 },
+          "states": [ { "frame": 2, "position": [40.0, 5.5], "heading": -1.5708, "velocity": [0.0, -1.4] } ] },
+        { "id": 5, "category": "car", "size": { "length": 4.0, "width": 1.8 },
+          "states": [ { "frame": 2, "position": [60.0, 0.0], "heading": 0.0, "velocity": [10.0, 0.0] } ] }
+    ]);
+    serde_json::from_value(v).unwrap()
+}
+
+#[test]
+fn visibility_and_occluded_regions() {
+    let f = facts_of(&occluded_scene());
+    assert!(f.has("OccludedFromEgo", &["ped_4_at_f0"]));
+    assert!(f.has("VisibleFromEgo", &["bus_3_at_f0"]));
+    assert!(f.has("VisibleFromEgo", &["car_5_at_f0"]));
+    assert!(f.has("OccludedRegion", &["occ_1"]));
+    assert!(f.has("occluded_by", &["occ_1", "bus_3"]));
+    assert!(f.has("in_region", &["ped_4_at_f0", "occ_1"]));
+    assert!(f.has("covers", &["occ_1", "lane_l2"]));
+    let s_min = f.value("region_s_min", "occ_1").unwrap();
+    // The shadow starts at the bus's near corners (x = 19, i.e. route_s = 69).
+    assert!((s_min - 69.0).abs() < 0.5, "{s_min}");
+    // The pedestrian's predicted path (heading south, 6 s at 1.4 m/s) crosses the ego's.
+    assert!(f.has("PathConflict", &["conflict_1"]));
+    assert!(f.has("conflict_subject", &["conflict_1", "ped_4_at_f0"]));
+    assert!(f.has("conflict_object", &["conflict_1", "ego_at_f0"]));
+    let d = f
+        .value("object_distance_to_conflict", "conflict_1")
+        .unwrap();
+    assert!((d - (40.0 - 12.25)).abs() < 0.5, "{d}");
+    // The occluded pedestrian does not shorten the free distance; the visible car does.
+    close(
+        &f,
+        "free_distance_ahead",
+        "ego_at_f0",
+        60.0 - 10.0 - (4.5 + 4.0) / 2.0,
+    );
+}
+
+#[test]
+fn the_adapter_never_asserts_events_or_risks() {
+    let f = facts_of(&occluded_scene());
+    for banned in [
+        "HardBraking",
+        "Crossing",
+        "UnexplainedBraking",
+        "poses_risk_to",
+        "same_lane_as",
+        "lead_of",
+    ] {
+        assert!(f.with_pred(banned).next().is_none(), "asserted {banned}");
+    }
+    // One value per subject for every data property (the functional guarantee).
+    let mut seen = std::collections::HashSet::new();
+    for x in &f.facts {
+        if let [Arg::Ind(s), Arg::Num(n)] = &x.args[..] {
+            assert!(n.is_finite());
+            assert!(
+                seen.insert((x.pred, s.clone())),
+                "two values for {}({s})",
+                x.pred
+            );
+        }
+    }
+}
+
+#[test]
+fn an_unmappable_category_is_an_error_naming_the_field() {
+    let mut s = minimal();
+    s.agents[0].category = drkl_scene::Category::Animal;
+    let err = scene_facts(&s, &AdapterConfig::default(), "zoo.json")
+        .unwrap_err()
+        .to_string();
+    insta::assert_snapshot!(err);
+}
+
+#[test]
+fn history_length_is_configurable() {
+    let cfg = AdapterConfig {
+        history: 1,
+        ..Default::default()
+    };
+    let f = scene_facts(&minimal(), &cfg, "t.json").unwrap();
+    assert!(f.has("Frame", &["f_1"]));
+    assert!(!f.has("Frame", &["f_2"]));
+}
+
+#[test]
+fn all_facts_of_the_occluded_scene() {
+    let f = facts_of(&occluded_scene());
+    let text: String = f
+        .facts
+        .iter()
+        .map(|x| {
+            let args: Vec<String> = x
+                .args
+                .iter()
+                .map(|a| match a {
+                    Arg::Ind(s) => s.clone(),
+                    Arg::Num(n) => format!("{n:.3}"),
+                })
+                .collect();
+            format!("{}({})\n", x.pred, args.join(", "))
+        })
+        .collect();
+    insta::assert_snapshot!(text);
+}
