@@ -120,7 +120,7 @@ fn occluded_scene() -> Scene {
         { "id": 3, "category": "bus", "size": { "length": 12.0, "width": 2.5, "height": 3.2 },
           "states": [ { "frame": 2, "position": [25.0, 3.5], "heading": 0.0, "velocity": [0.0, 0.0] } ] },
         { "id": 4, "category": "pedestrian", "size": { "length": 0.6, "width": 0.6 },
-          "states": [ { "frame": 2, "position": [40.0, 5.5], "heading": -1.5708, "velocity": [0.0, -1.4] } ] },
+          "states": [ { "frame": 2, "position": [40.0, 5.5], "heading": -1.55, "velocity": [0.0, -1.4] } ] },
         { "id": 5, "category": "car", "size": { "length": 4.0, "width": 1.8 },
           "states": [ { "frame": 2, "position": [60.0, 0.0], "heading": 0.0, "velocity": [10.0, 0.0] } ] }
     ]);

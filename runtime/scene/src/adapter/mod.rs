@@ -197,7 +197,8 @@ impl<'s> Adapter<'s> {
                     samples.push(Sample {
                         name,
                         frame: f.id,
-                        offset: -(k as f64) * period,
+                        // `0.0 - x` keeps the current frame's offset at +0.
+                        offset: 0.0 - k as f64 * period,
                     });
                 }
             }
