@@ -3,7 +3,7 @@
 //! format knows — lanes, crosswalks, stop lines, agents by kind, the ego — and nothing a camera
 //! would add (appearance, lighting, occlusion), so it is documented as a stand-in.
 
-use crate::request::Image;
+use crate::request::{sample_2hz, Frame, Image};
 use tiny_skia::{Color, FillRule, LineCap, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
 /// A planar point `[x, y]` in metres, world frame.
@@ -239,8 +239,9 @@ fn fill_polygon(
 
 /// A footprint box, with a notch at the front for moving participants so heading is visible.
 fn draw_box(pixmap: &mut Pixmap, view: &View, f: &Footprint, colour: (u8, u8, u8), arrow: bool) {
-    // Small objects still get a few pixels.
-    let min = 2.0 / view.scale;
+    // Small objects still get a few pixels, and a nose only where it leaves the colour visible.
+    let min = 3.0 / view.scale;
+    let arrow = arrow && f.length * view.scale >= 8.0;
     let (hl, hw) = (f.length.max(min) / 2.0, f.width.max(min) / 2.0);
     let (c, s) = (f.heading.cos(), f.heading.sin());
     let at = |along: f64, across: f64| -> Point {
@@ -259,4 +260,87 @@ fn draw_box(pixmap: &mut Pixmap, view: &View, f: &Footprint, colour: (u8, u8, u8
         ];
         fill_polygon(pixmap, view, &nose, (250, 250, 250), 220);
     }
+}
+
+/// The caption view of a rendered frame.
+pub const BEV_VIEW: &str = "bird's-eye view (rendered)";
+
+/// The structured scene at frame `frame`, as the renderer sees it. Agents without a state at
+/// that frame are left out; the ego must have one.
+pub fn from_scene(scene: &drkl_scene::Scene, frame: i64) -> Result<BevScene, String> {
+    use drkl_scene::Category;
+    let at = |states: &[drkl_scene::State]| states.iter().find(|s| s.frame == frame).copied();
+    let ego = at(&scene.ego.states).ok_or_else(|| {
+        format!(
+            "scene `{}`: the ego has no state at frame {frame}, so no bird's-eye view can be drawn",
+            scene.id
+        )
+    })?;
+    let footprint = |s: drkl_scene::State, size: drkl_scene::Size| Footprint {
+        position: s.position,
+        heading: s.heading,
+        length: size.length,
+        width: size.width,
+    };
+    let agents = scene
+        .agents
+        .iter()
+        .filter_map(|a| {
+            let kind = match a.category {
+                Category::Pedestrian | Category::Bicycle | Category::Animal => {
+                    AgentKind::Vulnerable
+                }
+                c if c.is_static() => AgentKind::Static,
+                _ => AgentKind::Vehicle,
+            };
+            at(&a.states).map(|s| BevAgent {
+                kind,
+                footprint: footprint(s, a.size),
+            })
+        })
+        .collect();
+    Ok(BevScene {
+        ego: footprint(ego, scene.ego.size),
+        agents,
+        lanes: scene
+            .map
+            .lanes
+            .iter()
+            .map(|l| BevLane {
+                centerline: l.centerline.clone(),
+                width: l.width,
+            })
+            .collect(),
+        crosswalks: scene
+            .map
+            .crosswalks
+            .iter()
+            .map(|c| c.polygon.clone())
+            .collect(),
+        stop_lines: scene.map.stop_lines.iter().map(|s| s.points).collect(),
+    })
+}
+
+/// The visual input for a scene without camera images: the current frame and the history frames
+/// at 2 Hz that the scene has (see [`crate::request::sample_2hz`]), each rendered as a BEV.
+pub fn scene_frames(scene: &drkl_scene::Scene, style: BevStyle) -> Result<Vec<Frame>, String> {
+    let current = scene.frame(scene.current_frame).ok_or_else(|| {
+        format!(
+            "scene `{}`: current_frame {} is not among its frames",
+            scene.id, scene.current_frame
+        )
+    })?;
+    let past: Vec<&drkl_scene::Frame> = scene.frames.iter().filter(|f| f.t <= current.t).collect();
+    let times: Vec<f64> = past.iter().map(|f| f.t).collect();
+    sample_2hz(&times, current.t)
+        .into_iter()
+        .map(|(offset_s, i)| {
+            let image = render(&from_scene(scene, past[i].id)?, style)?;
+            Ok(Frame {
+                offset_s,
+                view: BEV_VIEW.to_string(),
+                image,
+            })
+        })
+        .collect()
 }
