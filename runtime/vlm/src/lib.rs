@@ -9,6 +9,7 @@
 pub mod answer;
 pub mod backend;
 pub mod bev;
+pub mod cli;
 pub mod decide;
 pub mod parse;
 pub mod repr;

@@ -115,7 +115,7 @@ fn check_and_redact_image(url: &mut Value, expected: &[u8]) {
         .expect("valid base64");
     assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "decodes to a PNG");
     assert_eq!(bytes, expected, "the image sent is the frame's image");
-    *url = Value::String(format!("data:image/png;base64,<{} bytes>", bytes.len()));
+    *url = Value::String("data:image/png;base64,<checked PNG>".to_string());
 }
 
 #[test]

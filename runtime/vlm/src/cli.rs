@@ -1,0 +1,258 @@
+//! `drkl decide SCENE --vlm URL [--backend openai|sglang|replay]`: one decision step for a scene.
+//! The `drkl` binary registers [`DecideArgs`] and calls [`run`] with the prompt p_s it built
+//! from the scene's risk evidence (or `None`, when `--prompt FILE` supplies it).
+
+use crate::backend::openai::OpenAiChat;
+use crate::backend::replay::{Recorder, Replay};
+use crate::backend::sglang::{ChatTemplate, SglangGenerate};
+use crate::backend::{HttpConfig, Vlm, VlmError};
+use crate::bev::{self, BevStyle};
+use crate::decide::{DecideError, Decided, Decider};
+use crate::repr::{ReprError, ReprSource, TokenEmbedding, DEFAULT_FALLBACK_WIDTH};
+use crate::request::{Frame, Image, VlmRequest, FRAME_OFFSETS};
+use crate::{answer, instructions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendKind {
+    /// OpenAI-compatible chat completions (vLLM, SGLang, llama.cpp server); no hidden states.
+    Openai,
+    /// SGLang's native /generate with hidden states (server run with --enable-return-hidden-states).
+    Sglang,
+    /// Recorded responses: --vlm names a JSON Lines recording.
+    Replay,
+}
+
+/// Arguments of `drkl decide`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct DecideArgs {
+    /// The scene file (DRKL scene format, JSON).
+    pub scene: PathBuf,
+    /// Server base URL (e.g. http://127.0.0.1:30000), or the recording file for --backend replay.
+    #[arg(long)]
+    pub vlm: String,
+    #[arg(long, value_enum, default_value = "openai")]
+    pub backend: BackendKind,
+    /// Model name sent with chat completions.
+    #[arg(long, default_value = "default")]
+    pub model: String,
+    /// Environment variable holding the API key, sent as a bearer token.
+    #[arg(long)]
+    pub api_key_env: Option<String>,
+    /// Limit for one HTTP attempt, seconds.
+    #[arg(long, default_value_t = 120.0)]
+    pub timeout_s: f64,
+    /// Extra HTTP attempts after timeouts, HTTP 429/5xx or cut-off bodies.
+    #[arg(long, default_value_t = 2)]
+    pub retries: u32,
+    /// Answers asked for at most, when answers do not follow the four-level format.
+    #[arg(long, default_value_t = 3)]
+    pub attempts: u32,
+    #[arg(long, default_value_t = 1024)]
+    pub max_tokens: u32,
+    /// The prompt p_s as a text file (else the one `drkl` builds from the risk evidence). The
+    /// format instructions are appended when it lacks them.
+    #[arg(long)]
+    pub prompt: Option<PathBuf>,
+    /// Camera images, oldest first, the current frame last (up to five, 2 Hz apart). Without
+    /// them the frames are rendered bird's-eye views of the scene.
+    #[arg(long = "camera", num_args = 1..=5)]
+    pub cameras: Vec<PathBuf>,
+    /// Caption name of the camera images.
+    #[arg(long, default_value = "front camera")]
+    pub camera_view: String,
+    /// Write the frames sent (rendered or given) into this directory.
+    #[arg(long)]
+    pub save_frames: Option<PathBuf>,
+    /// Where to write d_s (.json or .safetensors); default `<scene id>.ds.json`.
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Fallback embedding table (safetensors, tensor `embedding` [35, width]) for backends
+    /// without hidden states; default a seeded table.
+    #[arg(long)]
+    pub embedding: Option<PathBuf>,
+    #[arg(long, default_value_t = 0)]
+    pub embedding_seed: u64,
+    #[arg(long, default_value_t = DEFAULT_FALLBACK_WIDTH)]
+    pub embedding_width: usize,
+    /// Append every response to this recording (replayable with --backend replay).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Print the answer and d_s summary as JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum DecideCommandError {
+    #[error(transparent)]
+    Scene(#[from] drkl_scene::SceneError),
+    #[error("{0}")]
+    Input(String),
+    #[error(transparent)]
+    Vlm(#[from] VlmError),
+    #[error(transparent)]
+    Decide(Box<DecideError>),
+    #[error(transparent)]
+    Repr(#[from] ReprError),
+    #[error("writing the output: {0}")]
+    Output(#[from] std::io::Error),
+}
+
+/// Run `drkl decide`: print the parsed four-level answer to `out` and write d_s.
+/// `prompt` is p_s from the risk-evidence pipeline; `--prompt` overrides it.
+pub fn run(
+    args: &DecideArgs,
+    prompt: Option<String>,
+    out: &mut dyn Write,
+) -> Result<(), DecideCommandError> {
+    let scene = drkl_scene::read_scene(&args.scene)?;
+    let prompt = match (&args.prompt, prompt) {
+        (Some(path), _) => std::fs::read_to_string(path)
+            .map_err(|e| DecideCommandError::Input(format!("{}: {e}", path.display())))?,
+        (None, Some(p)) => p,
+        (None, None) => {
+            return Err(DecideCommandError::Input(
+                "no prompt: pass --prompt FILE with the risk-evidence prompt p_s".to_string(),
+            ))
+        }
+    };
+    let request = VlmRequest {
+        id: scene.id.clone(),
+        frames: frames(args, &scene)?,
+        prompt: with_instructions(prompt),
+    };
+    if let Some(dir) = &args.save_frames {
+        save_frames(dir, &scene.id, &request.frames)?;
+    }
+    let table = match &args.embedding {
+        Some(path) => TokenEmbedding::load(path)?,
+        None => TokenEmbedding::seeded(args.embedding_seed, args.embedding_width)?,
+    };
+    let vlm = backend(args)?;
+    let decided = Decider::new(vlm.as_ref(), &table, args.attempts)
+        .decide(&request)
+        .map_err(|e| DecideCommandError::Decide(Box::new(e)))?;
+    let ds_path = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.ds.json", scene.id)));
+    decided.repr.save(&ds_path)?;
+    report(out, args, &scene.id, &vlm.describe(), &decided, &ds_path)?;
+    Ok(())
+}
+
+/// The prompt, with the format instructions appended unless it already carries them.
+pub fn with_instructions(prompt: String) -> String {
+    if prompt.contains(answer::DECISION_HEADER) && prompt.contains(crate::PLAN_TOKEN) {
+        prompt
+    } else {
+        format!("{}\n\n{}", prompt.trim_end(), instructions())
+    }
+}
+
+fn frames(args: &DecideArgs, scene: &drkl_scene::Scene) -> Result<Vec<Frame>, DecideCommandError> {
+    if args.cameras.is_empty() {
+        return bev::scene_frames(scene, BevStyle::default()).map_err(DecideCommandError::Input);
+    }
+    // The last image is the current frame; earlier ones step back 0.5 s each.
+    let offsets = &FRAME_OFFSETS[FRAME_OFFSETS.len() - args.cameras.len()..];
+    args.cameras
+        .iter()
+        .zip(offsets)
+        .map(|(path, &offset_s)| {
+            Ok(Frame {
+                offset_s,
+                view: args.camera_view.clone(),
+                image: Image::read(path).map_err(DecideCommandError::Input)?,
+            })
+        })
+        .collect()
+}
+
+fn save_frames(dir: &Path, id: &str, frames: &[Frame]) -> Result<(), DecideCommandError> {
+    std::fs::create_dir_all(dir)?;
+    for (i, frame) in frames.iter().enumerate() {
+        let ext = match frame.image.mime {
+            crate::request::ImageMime::Png => "png",
+            crate::request::ImageMime::Jpeg => "jpg",
+        };
+        std::fs::write(dir.join(format!("{id}-{i}.{ext}")), &frame.image.bytes)?;
+    }
+    Ok(())
+}
+
+fn backend(args: &DecideArgs) -> Result<Box<dyn Vlm>, DecideCommandError> {
+    let http = || {
+        if !(args.timeout_s.is_finite() && args.timeout_s > 0.0) {
+            return Err(DecideCommandError::Input(format!(
+                "--timeout-s {} must be a positive number of seconds",
+                args.timeout_s
+            )));
+        }
+        Ok(HttpConfig {
+            model: args.model.clone(),
+            api_key_env: args.api_key_env.clone(),
+            timeout: Duration::from_secs_f64(args.timeout_s),
+            retries: args.retries,
+            max_tokens: args.max_tokens,
+            ..HttpConfig::new(args.vlm.clone())
+        })
+    };
+    let vlm: Box<dyn Vlm> = match (args.backend, &args.record) {
+        (BackendKind::Openai, None) => Box::new(OpenAiChat::new(http()?)?),
+        (BackendKind::Openai, Some(r)) => Box::new(Recorder::new(OpenAiChat::new(http()?)?, r)),
+        (BackendKind::Sglang, None) => {
+            Box::new(SglangGenerate::new(http()?, ChatTemplate::qwen_vl())?)
+        }
+        (BackendKind::Sglang, Some(r)) => Box::new(Recorder::new(
+            SglangGenerate::new(http()?, ChatTemplate::qwen_vl())?,
+            r,
+        )),
+        (BackendKind::Replay, _) => Box::new(Replay::open(Path::new(&args.vlm))?),
+    };
+    Ok(vlm)
+}
+
+fn report(
+    out: &mut dyn Write,
+    args: &DecideArgs,
+    id: &str,
+    backend: &str,
+    decided: &Decided,
+    ds_path: &Path,
+) -> std::io::Result<()> {
+    let source = match &decided.repr.source {
+        ReprSource::HiddenStates { .. } => "final-layer hidden states".to_string(),
+        ReprSource::TokenEmbedding { table, .. } => format!("fallback embedding ({table})"),
+    };
+    if args.json {
+        let summary = serde_json::json!({
+            "scene": id,
+            "backend": backend,
+            "attempts": decided.attempts,
+            "answer": decided.answer,
+            "d_s": {
+                "path": ds_path.display().to_string(),
+                "width": decided.repr.width(),
+                "source": decided.repr.source,
+            },
+        });
+        writeln!(
+            out,
+            "{}",
+            serde_json::to_string_pretty(&summary).unwrap_or_default()
+        )
+    } else {
+        write!(out, "{}", decided.answer.to_text())?;
+        writeln!(
+            out,
+            "\nscene {id}: {backend}, {} answer(s); d_s 3 × {} from {source} written to {}",
+            decided.attempts,
+            decided.repr.width(),
+            ds_path.display()
+        )
+    }
+}
