@@ -30,7 +30,7 @@ pub fn cell_of(x: f64, y: f64) -> Option<(usize, usize)> {
     let col = ((x - BEV_X_MIN_M) / BEV_RESOLUTION_M).floor();
     let row = ((BEV_Y_MAX_M - y) / BEV_RESOLUTION_M).floor();
     let n = BEV_SIZE as f64;
-    (col >= 0.0 && col < n && row >= 0.0 && row < n).then(|| (row as usize, col as usize))
+    (col >= 0.0 && col < n && row >= 0.0 && row < n).then_some((row as usize, col as usize))
 }
 
 pub fn rasterize(scene: &Scene, origin: &Pose, t_now: f64) -> Vec<f32> {
