@@ -1,0 +1,250 @@
+//! Evidence extraction: closure → Z_s = ⟨events E_s, {(poses_risk_to(e_i, e_j), rule r)}⟩.
+//!
+//! Events are the classes that event rules conclude about the current frame's states (and
+//! about non-state individuals such as occluded regions); risks are one entry per risk
+//! relation and per risk rule deriving it, with the rule's risk type, category, its
+//! description rendered with that derivation's bindings, and the chain of rules behind it.
+
+use crate::naming::Naming;
+use drkl_ir::closure::{Closure, FactRef};
+use drkl_ir::{PredKind, RuleBase, RuleId, RuleKind, Sort, TemplatePart, Value};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
+
+/// The evidence format's version.
+pub const EVIDENCE_VERSION: u32 = 1;
+
+/// The risk relation's predicate name.
+pub const RISK_PREDICATE: &str = "poses_risk_to";
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evidence {
+    pub version: u32,
+    pub scene: String,
+    pub events: Vec<Event>,
+    pub risks: Vec<Risk>,
+}
+
+/// A recognised event: an event class on an entity's state (or on another individual).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// The event class (`HardBraking`).
+    pub event: String,
+    /// Its words (`hard braking`).
+    pub label: String,
+    /// The individual it is about (`car_7_at_f0`, `occ_1`).
+    pub individual: String,
+    /// The entity, for a state (`car_7`); otherwise the individual.
+    pub entity: String,
+    /// The entity's display name (`car 7`).
+    pub entity_name: String,
+    /// The frame of a state (`f0`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<String>,
+    /// The event rules that conclude it.
+    pub rules: Vec<String>,
+}
+
+/// One (risk relation, rule) pair.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Risk {
+    pub source: String,
+    pub target: String,
+    pub source_name: String,
+    pub target_name: String,
+    pub rule: String,
+    pub risk_type: String,
+    pub category: String,
+    /// The rule's description template rendered with this derivation's bindings.
+    pub description: String,
+    /// Every DSL rule along the derivation (the rule itself included), in rule-base order.
+    pub chain: Vec<String>,
+}
+
+/// What to extract.
+#[derive(Debug, Clone, Default)]
+pub struct ExtractOptions {
+    /// Events on history frames too (by default only the current frame's).
+    pub all_frames: bool,
+}
+
+/// Extracts Z_s from a closure computed with `ProvenanceLevel::Full` (descriptions and
+/// chains need the derivations; at lower levels they fall back to placeholder names).
+pub fn extract(
+    rb: &RuleBase,
+    closure: &Closure,
+    naming: &Naming,
+    scene_id: &str,
+    opts: &ExtractOptions,
+) -> Evidence {
+    Evidence {
+        version: EVIDENCE_VERSION,
+        scene: scene_id.to_string(),
+        events: events(rb, closure, naming, opts),
+        risks: risks(rb, closure, naming),
+    }
+}
+
+fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptions) -> Vec<Event> {
+    let mut out = Vec::new();
+    for (i, p) in rb.predicates.iter().enumerate() {
+        if p.kind != PredKind::Class {
+            continue;
+        }
+        let pred = drkl_ir::PredId(i as u32);
+        for f in closure.facts_of(pred) {
+            let rules: Vec<RuleId> = closure
+                .rules_for(f)
+                .into_iter()
+                .filter(|&r| rb.rule(r).kind == RuleKind::Event)
+                .collect();
+            if rules.is_empty() {
+                continue;
+            }
+            let Value::Ind(ind) = closure.fact(rb, f).args[0].clone() else {
+                continue;
+            };
+            let state = naming.state(&ind);
+            if let Some((_, frame)) = state {
+                if !opts.all_frames && frame != naming.current_frame {
+                    continue;
+                }
+            }
+            let entity = state.map_or(ind.as_str(), |(e, _)| e).to_string();
+            out.push(Event {
+                event: p.name.clone(),
+                label: p.label.clone().unwrap_or_else(|| words(&p.name)),
+                entity_name: naming.display(&entity),
+                individual: ind.clone(),
+                entity,
+                frame: state.map(|(_, f)| f.to_string()),
+                rules: rules.iter().map(|&r| rb.rule(r).name.clone()).collect(),
+            });
+        }
+    }
+    out.sort_by(|a, b| (&a.entity, &a.frame, &a.event).cmp(&(&b.entity, &b.frame, &b.event)));
+    out
+}
+
+fn risks(rb: &RuleBase, closure: &Closure, naming: &Naming) -> Vec<Risk> {
+    let Some(pred) = rb.pred_by_name(RISK_PREDICATE) else {
+        return vec![];
+    };
+    let mut out = Vec::new();
+    for f in closure.facts_of(pred) {
+        let fact = closure.fact(rb, f);
+        let (Value::Ind(source), Value::Ind(target)) = (&fact.args[0], &fact.args[1]) else {
+            continue;
+        };
+        for r in closure.rules_for(f) {
+            let rule = rb.rule(r);
+            if rule.kind != RuleKind::Risk {
+                continue;
+            }
+            let derivation = closure.derivations_of(f).find(|d| d.rule == r);
+            let description = match (&rule.meta.describe, derivation) {
+                (Some(parts), Some(d)) => {
+                    render_template(rb, closure, naming, r, parts, Some(&d.bindings))
+                }
+                (Some(parts), None) => render_template(rb, closure, naming, r, parts, None),
+                (None, _) => rule.meta.doc.clone().unwrap_or_default(),
+            };
+            let mut chain: BTreeSet<RuleId> = BTreeSet::from([r]);
+            if let Some(d) = derivation {
+                for &p in &d.premises {
+                    if let Some(c) = closure.rule_chain(p) {
+                        chain.extend(c);
+                    }
+                }
+            }
+            out.push(Risk {
+                source: source.clone(),
+                target: target.clone(),
+                source_name: naming.display(source),
+                target_name: naming.display(target),
+                rule: rule.name.clone(),
+                risk_type: rule.meta.risk_type.clone().unwrap_or_default(),
+                category: rule.meta.category.clone().unwrap_or_default(),
+                description,
+                chain: chain
+                    .into_iter()
+                    .filter(|&c| rb.rule(c).kind != RuleKind::Axiom)
+                    .map(|c| rb.rule(c).name.clone())
+                    .collect(),
+            });
+        }
+    }
+    out.sort_by(|a, b| (&a.source, &a.target, &a.rule).cmp(&(&b.source, &b.target, &b.rule)));
+    out
+}
+
+/// Renders a description template: an entity by its display name, a state by its entity's,
+/// a number with two decimals and its unit. Without bindings a placeholder shows its name.
+pub fn render_template(
+    rb: &RuleBase,
+    closure: &Closure,
+    naming: &Naming,
+    rule: RuleId,
+    parts: &[TemplatePart],
+    bindings: Option<&[u64]>,
+) -> String {
+    let r = rb.rule(rule);
+    let mut s = String::new();
+    for part in parts {
+        match part {
+            TemplatePart::Text(t) => s.push_str(t),
+            TemplatePart::Var(v) => {
+                let var = &r.vars[v.0 as usize];
+                let raw = bindings.and_then(|b| b.get(v.0 as usize)).copied();
+                match raw.map(|x| closure.decode(var.sort, x)) {
+                    Some(Value::Ind(name)) => {
+                        let entity = naming.state(&name).map_or(name.as_str(), |(e, _)| e);
+                        s.push_str(&naming.display(entity));
+                    }
+                    Some(Value::Num(x)) => {
+                        s.push_str(&format!("{x:.2}"));
+                        if let Some(u) = &var.unit {
+                            s.push(' ');
+                            s.push_str(u);
+                        }
+                    }
+                    None => {
+                        let _ = Sort::Individual;
+                        s.push_str(&format!("{{{}}}", var.name));
+                    }
+                }
+            }
+        }
+    }
+    s
+}
+
+/// `HardBraking` → `hard braking`; `lead_vehicle_braking_risk` → `lead vehicle braking risk`.
+pub fn words(name: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in name.chars().enumerate() {
+        if c == '_' {
+            out.push(' ');
+        } else if c.is_uppercase() {
+            if i > 0 && !out.ends_with(' ') {
+                out.push(' ');
+            }
+            out.extend(c.to_lowercase());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The chain's facts as a set, for callers that need the fact of a risk entry.
+pub fn risk_fact(rb: &RuleBase, closure: &Closure, risk: &Risk) -> Option<FactRef> {
+    let pred = rb.pred_by_name(RISK_PREDICATE)?;
+    closure.find(&drkl_ir::Fact {
+        pred,
+        args: vec![
+            Value::Ind(risk.source.clone()),
+            Value::Ind(risk.target.clone()),
+        ],
+    })
+}

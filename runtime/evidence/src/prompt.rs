@@ -1,0 +1,379 @@
+//! The prompt template T(c_s, Z_s): a versioned text file with placeholders, filled in one of
+//! the paper's evidence modes (none, inferred results, rule descriptions, both) or with a list
+//! of retrieved rules (the retrieval baselines).
+
+use crate::evidence::{words, Evidence};
+use drkl_ir::{RuleBase, RuleKind, TemplatePart};
+use drkl_scene::adapter::facts::SceneFacts;
+use drkl_scene::{Category, RouteCommand, Scene};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+/// The template shipped with this version; `template_version` names it in outputs.
+pub const TEMPLATE_V1: &str = include_str!("../templates/prompt-v1.txt");
+pub const TEMPLATE_VERSION: &str = "prompt-v1";
+
+/// What risk information the prompt carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// No risk evidence.
+    None,
+    /// Recognised events and bound risk relations (source, target, type, category).
+    Inferred,
+    /// The activated risk rules' general descriptions, without scene bindings.
+    Descriptions,
+    /// Both: bound relations with their rendered descriptions.
+    Both,
+    /// Rules chosen by a retrieval baseline, listed with their descriptions.
+    Retrieved,
+}
+
+impl Mode {
+    pub const ALL: [Mode; 5] = [
+        Mode::None,
+        Mode::Inferred,
+        Mode::Descriptions,
+        Mode::Both,
+        Mode::Retrieved,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::None => "none",
+            Mode::Inferred => "inferred",
+            Mode::Descriptions => "descriptions",
+            Mode::Both => "both",
+            Mode::Retrieved => "retrieved",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Mode> {
+        Mode::ALL.into_iter().find(|m| m.as_str() == s)
+    }
+}
+
+/// The ego and scene context c_s, measured from the scene and the adapter's facts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Context {
+    pub ego_speed: f64,
+    pub ego_acceleration: Option<f64>,
+    pub speed_limit: Option<f64>,
+    pub route_command: Option<String>,
+    pub in_intersection: bool,
+    /// Participants within 50 m of the ego, by kind.
+    pub nearby: BTreeMap<String, usize>,
+    pub traffic_light: Option<String>,
+}
+
+impl Context {
+    pub fn new(scene: &Scene, facts: &SceneFacts) -> Self {
+        let now = scene
+            .ego
+            .states
+            .iter()
+            .find(|s| s.frame == scene.current_frame);
+        let pos = now.map_or([0.0, 0.0], |s| s.position);
+        let mut nearby = BTreeMap::new();
+        for a in &scene.agents {
+            if let Some(st) = a.states.iter().find(|s| s.frame == scene.current_frame) {
+                if (st.position[0] - pos[0]).hypot(st.position[1] - pos[1]) <= 50.0 {
+                    *nearby
+                        .entry(kind_words(a.category).to_string())
+                        .or_insert(0) += 1;
+                }
+            }
+        }
+        let ego_state = "ego_at_f0";
+        let lane = facts.facts.iter().find_map(|f| match (&f.args[..], f.pred) {
+            ([drkl_scene::adapter::facts::Arg::Ind(s), drkl_scene::adapter::facts::Arg::Ind(l)], "in_lane") if s == ego_state => Some(l.clone()),
+            _ => None,
+        });
+        let light = facts.facts.iter().find_map(|f| match (&f.args[..], f.pred) {
+            ([drkl_scene::adapter::facts::Arg::Ind(s), drkl_scene::adapter::facts::Arg::Ind(c)], "light_colour") if s.ends_with("_at_f0") => Some(c.clone()),
+            _ => None,
+        });
+        Context {
+            ego_speed: now.map_or(0.0, |s| s.speed()),
+            ego_acceleration: facts.value("acceleration", ego_state),
+            speed_limit: lane.as_deref().and_then(|l| facts.value("speed_limit", l)),
+            route_command: scene.route.as_ref().map(|r| command_words(r.command).to_string()),
+            in_intersection: facts.facts.iter().any(|f| f.pred == "in_intersection" && matches!(&f.args[0], drkl_scene::adapter::facts::Arg::Ind(s) if s == ego_state)),
+            nearby,
+            traffic_light: light,
+        }
+    }
+
+    /// The context as prompt lines.
+    pub fn render(&self) -> String {
+        let mut s = String::new();
+        let _ = write!(
+            s,
+            "- ego speed {:.1} m/s ({:.0} km/h)",
+            self.ego_speed,
+            self.ego_speed * 3.6
+        );
+        if let Some(a) = self.ego_acceleration {
+            let _ = write!(s, ", acceleration {a:.1} m/s^2");
+        }
+        s.push('\n');
+        if let Some(v) = self.speed_limit {
+            let _ = writeln!(s, "- speed limit {:.1} m/s ({:.0} km/h)", v, v * 3.6);
+        }
+        if let Some(c) = &self.route_command {
+            let _ = writeln!(s, "- navigation command: {c}");
+        }
+        if self.in_intersection {
+            s.push_str("- the ego is inside an intersection\n");
+        }
+        if let Some(c) = &self.traffic_light {
+            let _ = writeln!(s, "- traffic light state: {c}");
+        }
+        if self.nearby.is_empty() {
+            s.push_str("- no other traffic participant within 50 m\n");
+        } else {
+            let parts: Vec<String> = self
+                .nearby
+                .iter()
+                .map(|(k, n)| format!("{n} {k}"))
+                .collect();
+            let _ = writeln!(s, "- within 50 m: {}", parts.join(", "));
+        }
+        s.trim_end().to_string()
+    }
+}
+
+fn kind_words(c: Category) -> &'static str {
+    match c {
+        Category::Car => "car(s)",
+        Category::Truck => "truck(s)",
+        Category::Bus => "bus(es)",
+        Category::Motorcycle => "motorcycle(s)",
+        Category::Bicycle => "cyclist(s)",
+        Category::Pedestrian => "pedestrian(s)",
+        Category::Vehicle => "vehicle(s)",
+        Category::Animal => "animal(s)",
+        _ => "static obstacle(s)",
+    }
+}
+
+fn command_words(c: RouteCommand) -> &'static str {
+    match c {
+        RouteCommand::FollowLane => "follow the lane",
+        RouteCommand::GoStraight => "go straight",
+        RouteCommand::TurnLeft => "turn left",
+        RouteCommand::TurnRight => "turn right",
+        RouteCommand::ChangeLaneLeft => "change to the left lane",
+        RouteCommand::ChangeLaneRight => "change to the right lane",
+        RouteCommand::Stop => "stop",
+    }
+}
+
+/// A rule's general description (no scene bindings): its doc comment, else its template with
+/// placeholders shown by variable name.
+pub fn rule_description(rb: &RuleBase, rule: drkl_ir::RuleId) -> String {
+    let r = rb.rule(rule);
+    if let Some(doc) = &r.meta.doc {
+        return doc.trim().to_string();
+    }
+    match &r.meta.describe {
+        Some(parts) => parts
+            .iter()
+            .map(|p| match p {
+                TemplatePart::Text(t) => t.clone(),
+                TemplatePart::Var(v) => format!("<{}>", r.vars[v.0 as usize].name),
+            })
+            .collect(),
+        None => words(&r.name),
+    }
+}
+
+/// The evidence text of a mode; `None` when the mode supplies none.
+pub fn evidence_text(
+    mode: Mode,
+    rb: &RuleBase,
+    z: &Evidence,
+    retrieved: &[String],
+) -> Result<Option<String>, String> {
+    let mut s = String::new();
+    let events = |s: &mut String| {
+        if z.events.is_empty() {
+            s.push_str("Recognised events: none\n");
+        } else {
+            s.push_str("Recognised events:\n");
+            for e in &z.events {
+                let _ = writeln!(s, "- {}: {}", e.entity_name, e.label);
+            }
+        }
+    };
+    let risk_head = |r: &crate::evidence::Risk| {
+        format!(
+            "{} poses a risk to {} ({}; {})",
+            r.source_name,
+            r.target_name,
+            words(&r.risk_type),
+            words(&r.category)
+        )
+    };
+    match mode {
+        Mode::None => return Ok(None),
+        Mode::Inferred => {
+            events(&mut s);
+            if z.risks.is_empty() {
+                s.push_str("Risk relations: none\n");
+            } else {
+                s.push_str("Risk relations:\n");
+                for r in dedup_relations(z) {
+                    let _ = writeln!(s, "- {}", risk_head(r));
+                }
+            }
+        }
+        Mode::Descriptions => {
+            let mut rules: Vec<&str> = z.risks.iter().map(|r| r.rule.as_str()).collect();
+            rules.sort();
+            rules.dedup();
+            if rules.is_empty() {
+                s.push_str("No risk rule applies to this scene.\n");
+            }
+            for name in rules {
+                let id = rb
+                    .rule_by_name(name)
+                    .ok_or_else(|| format!("unknown rule `{name}`"))?;
+                let _ = writeln!(s, "- {}", rule_description(rb, id));
+            }
+        }
+        Mode::Both => {
+            events(&mut s);
+            if z.risks.is_empty() {
+                s.push_str("Risk relations: none\n");
+            } else {
+                s.push_str("Risk relations, each with the rule that establishes it:\n");
+                for r in &z.risks {
+                    let _ = writeln!(s, "- {}: {}", risk_head(r), r.description);
+                }
+            }
+        }
+        Mode::Retrieved => {
+            if retrieved.is_empty() {
+                s.push_str("No rule was retrieved.\n");
+            }
+            for name in retrieved {
+                let id = rb
+                    .rule_by_name(name)
+                    .ok_or_else(|| format!("retrieved rule `{name}` is not in the rule base"))?;
+                let r = rb.rule(id);
+                let tag = match (r.kind, &r.meta.risk_type) {
+                    (RuleKind::Risk, Some(t)) => format!(" [{}]", words(t)),
+                    _ => String::new(),
+                };
+                let _ = writeln!(s, "- {}{tag}", rule_description(rb, id));
+            }
+        }
+    }
+    Ok(Some(s.trim_end().to_string()))
+}
+
+/// One line per (source, target, risk type) for the inferred mode, which carries no rules.
+fn dedup_relations(z: &Evidence) -> Vec<&crate::evidence::Risk> {
+    let mut seen = std::collections::BTreeSet::new();
+    z.risks
+        .iter()
+        .filter(|r| seen.insert((&r.source, &r.target, &r.risk_type)))
+        .collect()
+}
+
+fn evidence_title(mode: Mode) -> &'static str {
+    match mode {
+        Mode::Inferred => "Scene-grounded risk evidence (inferred events and risk relations)",
+        Mode::Descriptions => "Descriptions of the risk rules that apply to this scene",
+        Mode::Both => "Scene-grounded risk evidence",
+        Mode::Retrieved => "Retrieved risk rules (not checked against the scene)",
+        Mode::None => "",
+    }
+}
+
+/// Fills a template. `{{! ...}}` comments (up to the closing `}}`) are dropped; the
+/// `{{#evidence}}…{{/evidence}}` block is kept only when there is evidence.
+pub fn fill(
+    template: &str,
+    context: &str,
+    evidence: Option<(&str, &str)>,
+    instructions: &str,
+) -> Result<String, String> {
+    let mut t = template.to_string();
+    while let Some(start) = t.find("{{!") {
+        let end = t[start..]
+            .find("}}")
+            .ok_or("unterminated {{! comment in the prompt template")?
+            + start
+            + 2;
+        let end = if t[end..].starts_with('\n') {
+            end + 1
+        } else {
+            end
+        };
+        t.replace_range(start..end, "");
+    }
+    let open = "{{#evidence}}";
+    let close = "{{/evidence}}";
+    match (t.find(open), t.find(close)) {
+        (Some(a), Some(b)) if a < b => {
+            if evidence.is_some() {
+                t.replace_range(b..b + close.len(), "");
+                t.replace_range(a..a + open.len(), "");
+            } else {
+                t.replace_range(a..b + close.len(), "");
+            }
+        }
+        (None, None) => {}
+        _ => return Err("the prompt template's {{#evidence}} block is not closed".into()),
+    }
+    let (title, text) = evidence.unwrap_or(("", ""));
+    let out = t
+        .replace("{{context}}", context)
+        .replace("{{evidence_title}}", title)
+        .replace("{{evidence}}", text)
+        .replace("{{instructions}}", instructions.trim_end());
+    if let Some(i) = out.find("{{") {
+        let rest: String = out[i..].chars().take(30).collect();
+        return Err(format!(
+            "the prompt template has an unknown placeholder near `{rest}`"
+        ));
+    }
+    // Collapse the blank lines a dropped block leaves.
+    let mut clean = String::new();
+    let mut blank = 0;
+    for line in out.lines() {
+        if line.trim().is_empty() {
+            blank += 1;
+            if blank > 1 {
+                continue;
+            }
+        } else {
+            blank = 0;
+        }
+        clean.push_str(line);
+        clean.push('\n');
+    }
+    Ok(clean)
+}
+
+/// Builds the prompt p_s = T(c_s, Z_s) in a mode.
+pub fn prompt(
+    template: &str,
+    mode: Mode,
+    rb: &RuleBase,
+    context: &Context,
+    z: &Evidence,
+    retrieved: &[String],
+    instructions: &str,
+) -> Result<String, String> {
+    let text = evidence_text(mode, rb, z, retrieved)?;
+    fill(
+        template,
+        &context.render(),
+        text.as_deref().map(|t| (evidence_title(mode), t)),
+        instructions,
+    )
+}

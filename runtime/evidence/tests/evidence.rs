@@ -1,0 +1,194 @@
+//! Evidence extraction and the prompt on a real adapter run: the minimal scene (a car ahead
+//! of the ego braking at −4 m/s²) through a small rule base in the IR's text form, evaluated
+//! by the reference interpreter with full provenance.
+
+use drkl_evidence::prompt::{self, Mode};
+use drkl_evidence::{extract, Context, ExtractOptions, Naming};
+use drkl_ir::closure::{Engine, ProvenanceLevel};
+use drkl_ir::interp::Interpreter;
+use drkl_ir::{RuleBase, RuleKind, TemplatePart, VarId};
+use drkl_scene::adapter::{scene_facts, AdapterConfig};
+
+const SCENE: &str = include_str!("../../scene/tests/fixtures/minimal.json");
+
+const RULES: &str = r#"
+class EgoVehicle Car Vehicle HardBraking CurrentFrame Frame
+object has_state at_frame poses_risk_to directly_ahead_of in_lane
+data acceleration speed gap_to_lead
+rule car_is_vehicle: Car(?x) => Vehicle(?x)
+rule hard_braking: acceleration(?s, ?a), ?a < -3.0 => HardBraking(?s)
+rule lead_hard_braking: EgoVehicle(?e), Vehicle(?x), CurrentFrame(?f), has_state(?x, ?s), at_frame(?s, ?f), has_state(?e, ?t), at_frame(?t, ?f), directly_ahead_of(?s, ?t), HardBraking(?s), acceleration(?s, ?a), gap_to_lead(?t, ?g), ?g < 30.0 => poses_risk_to(?x, ?e)
+"#;
+
+fn var(rb: &RuleBase, rule: usize, name: &str) -> TemplatePart {
+    let i = rb.rules[rule]
+        .vars
+        .iter()
+        .position(|v| v.name == name)
+        .unwrap();
+    TemplatePart::Var(VarId(i as u32))
+}
+
+fn rule_base() -> RuleBase {
+    let mut rb = drkl_ir::text::parse_rule_base(RULES).unwrap();
+    // The subclass rule stands for an ontology axiom, as the compiler lowers SubClassOf.
+    rb.rules[0].kind = RuleKind::Axiom;
+    rb.rules[1].kind = RuleKind::Event;
+    let risk = 2;
+    assert_eq!(rb.rules[risk].kind, RuleKind::Risk);
+    rb.rules[risk].meta.risk_type = Some("lead_vehicle_braking_risk".into());
+    rb.rules[risk].meta.category = Some("vehicle_interaction".into());
+    rb.rules[risk].meta.doc =
+        Some("The vehicle ahead brakes hard while the ego follows closely.".into());
+    let unit_of_a = rb.rules[risk]
+        .vars
+        .iter()
+        .position(|v| v.name == "a")
+        .unwrap();
+    rb.rules[risk].vars[unit_of_a].unit = Some("m/s^2".into());
+    rb.rules[risk].meta.describe = Some(vec![
+        var(&rb, risk, "x"),
+        TemplatePart::Text(" ahead of ".into()),
+        var(&rb, risk, "e"),
+        TemplatePart::Text(" brakes hard (".into()),
+        var(&rb, risk, "a"),
+        TemplatePart::Text(") at a gap of ".into()),
+        var(&rb, risk, "g"),
+        TemplatePart::Text(" m".into()),
+    ]);
+    rb
+}
+
+fn run() -> (RuleBase, drkl_evidence::Evidence, Context) {
+    let rb = rule_base();
+    let scene = drkl_scene::parse_scene(SCENE, "minimal.json").unwrap();
+    let facts = scene_facts(&scene, &AdapterConfig::default(), "minimal.json").unwrap();
+    let (ir, _missing) = facts.to_ir(&rb);
+    let mut it = Interpreter::new(&rb).unwrap();
+    for f in &ir {
+        it.insert_fact(f).unwrap();
+    }
+    let closure = it.run(ProvenanceLevel::Full);
+    let z = extract(
+        &rb,
+        &closure,
+        &Naming::from_facts(&facts),
+        &scene.id,
+        &ExtractOptions::default(),
+    );
+    let ctx = Context::new(&scene, &facts);
+    (rb, z, ctx)
+}
+
+#[test]
+fn risks_carry_type_category_rendered_description_and_chain() {
+    let (_, z, _) = run();
+    assert_eq!(z.risks.len(), 1, "{z:#?}");
+    let r = &z.risks[0];
+    assert_eq!((r.source.as_str(), r.target.as_str()), ("car_7", "ego"));
+    assert_eq!(r.risk_type, "lead_vehicle_braking_risk");
+    assert_eq!(r.category, "vehicle_interaction");
+    assert_eq!(
+        r.description,
+        "car 7 ahead of ego brakes hard (-4.00 m/s^2) at a gap of 19.75 m"
+    );
+    assert_eq!(
+        r.chain,
+        ["car_is_vehicle", "hard_braking", "lead_hard_braking"]
+    );
+}
+
+#[test]
+fn events_are_current_frame_event_classes_only() {
+    let (_, z, _) = run();
+    // car 7 brakes hard at f0 and f_1 (forward difference), but only f0 is the current frame;
+    // Vehicle(car_7) comes from an axiom, not an event rule.
+    let got: Vec<(&str, &str)> = z
+        .events
+        .iter()
+        .map(|e| (e.entity.as_str(), e.event.as_str()))
+        .collect();
+    assert_eq!(got, [("car_7", "HardBraking")]);
+    assert_eq!(z.events[0].label, "hard braking");
+    assert_eq!(z.events[0].frame.as_deref(), Some("f0"));
+}
+
+#[test]
+fn evidence_json_and_text() {
+    let (_, z, _) = run();
+    insta::assert_snapshot!(serde_json::to_string_pretty(&z).unwrap());
+    insta::assert_snapshot!(drkl_evidence::to_text(&z));
+}
+
+#[test]
+fn prompts_in_every_mode() {
+    let (rb, z, ctx) = run();
+    let mut all = String::new();
+    for mode in Mode::ALL {
+        let retrieved = vec!["lead_hard_braking".to_string(), "hard_braking".to_string()];
+        let p = prompt::prompt(
+            prompt::TEMPLATE_V1,
+            mode,
+            &rb,
+            &ctx,
+            &z,
+            &retrieved,
+            "ANSWER FORMAT",
+        )
+        .unwrap();
+        assert!(!p.contains("{{"), "{p}");
+        all.push_str(&format!("===== mode {} =====\n{p}", mode.as_str()));
+    }
+    insta::assert_snapshot!(all);
+}
+
+#[test]
+fn modes_differ_in_what_they_carry() {
+    let (rb, z, ctx) = run();
+    let p = |m| prompt::prompt(prompt::TEMPLATE_V1, m, &rb, &ctx, &z, &[], "").unwrap();
+    assert!(!p(Mode::None).contains("car 7"));
+    assert!(
+        p(Mode::Inferred).contains("car 7 poses a risk to ego")
+            && !p(Mode::Inferred).contains("19.75")
+    );
+    assert!(
+        p(Mode::Descriptions).contains("brakes hard while the ego follows")
+            && !p(Mode::Descriptions).contains("car 7")
+    );
+    assert!(p(Mode::Both).contains("19.75 m"));
+}
+
+#[test]
+fn template_errors_are_reported() {
+    let (rb, z, ctx) = run();
+    let bad = prompt::prompt(
+        "{{context}} {{#evidence}} {{evidence}}",
+        Mode::Both,
+        &rb,
+        &ctx,
+        &z,
+        &[],
+        "",
+    );
+    assert!(bad.unwrap_err().contains("not closed"));
+    let unknown = prompt::prompt(
+        "{{context}} {{weather}}",
+        Mode::None,
+        &rb,
+        &ctx,
+        &z,
+        &[],
+        "",
+    );
+    assert!(unknown.unwrap_err().contains("{{weather}}"));
+    let retrieved = prompt::prompt(
+        prompt::TEMPLATE_V1,
+        Mode::Retrieved,
+        &rb,
+        &ctx,
+        &z,
+        &["nope".into()],
+        "",
+    );
+    assert!(retrieved.unwrap_err().contains("`nope`"));
+}
