@@ -71,9 +71,10 @@ enum Attempt<T> {
 
 impl HttpClient {
     pub(crate) fn new(config: HttpConfig) -> Result<Self, VlmError> {
-        if !config.endpoint.starts_with("http://") && !config.endpoint.starts_with("https://") {
+        if !config.endpoint.starts_with("http://") {
             return Err(VlmError::Config(format!(
-                "endpoint `{}` is not an http:// URL (e.g. http://127.0.0.1:30000)",
+                "endpoint `{}` is not an http:// URL (e.g. http://127.0.0.1:30000); TLS is not \
+                 built in, so reach a remote server through a local TLS proxy",
                 config.endpoint
             )));
         }

@@ -425,3 +425,66 @@ impl<'de> Deserialize<'de> for Block {
         d.deserialize_seq(V)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pieces(p: &[&str]) -> Vec<String> {
+        p.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn the_last_decision_line_is_located_by_last_sub_word() {
+        let p = pieces(&[
+            "<lon:keep> <lat:keep_lane> <plan>\n", // an earlier, quoted decision line
+            "DECISION:\nGo.\n",
+            "<lon:",
+            "stop>",
+            "<lat:nudge_left>",
+            " <pl",
+            "an>",
+            "<eos>",
+        ]);
+        let spans = locate_decision_tokens(&p).unwrap();
+        let got: Vec<(&str, usize)> = spans
+            .iter()
+            .map(|s| (s.token.as_str(), s.last_piece))
+            .collect();
+        assert_eq!(
+            got,
+            [("<lon:stop>", 3), ("<lat:nudge_left>", 4), ("<plan>", 6)]
+        );
+    }
+
+    #[test]
+    fn decision_tokens_must_be_adjacent() {
+        let p = pieces(&["<lon:keep> because <lat:keep_lane> <plan>", "<eos>"]);
+        let err = locate_decision_tokens(&p).unwrap_err();
+        assert_eq!(
+            err,
+            "the decision tokens are not adjacent (found `because` between them)"
+        );
+    }
+
+    #[test]
+    fn rows_are_counted_from_the_end_across_blocks() {
+        // Two prefill chunks (3 + 2 rows), then decode rows 5 and 6.
+        let json = "[[[0],[1],[2]], [[3],[4]], [5], [6]]";
+        let blocks: HiddenBlocks = serde_json::from_str(json).unwrap();
+        assert_eq!(blocks.row_count(), 7);
+        assert_eq!(blocks.row(5), Some(&[5.0][..]));
+        assert_eq!(
+            blocks.row(4),
+            Some(&[4.0][..]),
+            "a block's last row is kept"
+        );
+        assert_eq!(blocks.row(3), None, "other prefill rows are dropped");
+        assert_eq!(blocks.row(7), None);
+        let mixed = serde_json::from_str::<HiddenBlocks>("[[1, [2]]]").unwrap_err();
+        assert!(
+            mixed.to_string().contains("mixes numbers and rows"),
+            "{mixed}"
+        );
+    }
+}
