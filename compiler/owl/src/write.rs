@@ -295,7 +295,11 @@ pub fn render(doc: &OwlDoc, format: Format) -> Result<String, WriteError> {
     let m = mapping(doc)?;
     let bytes = match format {
         Format::Functional => horned_owl::io::ofn::writer::write(Vec::new(), &ont, Some(&m)),
-        Format::RdfXml => horned_owl::io::rdf::writer::write(Vec::new(), &ont, Some(&m)),
+        Format::RdfXml => {
+            let nt = horned_owl::io::rdf::writer::write_to_rdf_format(Vec::new(), &ont, "nt")
+                .map_err(|e| WriteError(format!("horned-owl cannot render the ontology: {e}")))?;
+            return flat_rdfxml(&nt, doc);
+        }
         Format::NTriples => {
             horned_owl::io::rdf::writer::write_to_rdf_format(Vec::new(), &ont, "nt")
         }
@@ -307,6 +311,40 @@ pub fn render(doc: &OwlDoc, format: Format) -> Result<String, WriteError> {
         Format::Functional => layout_rules(&text),
         _ => text,
     })
+}
+
+/// RDF/XML with every blank node named (`rdf:nodeID`) and none nested.
+///
+/// horned-owl's own RDF/XML writer nests the blank nodes of an annotated SWRL rule inside
+/// its `owl:Axiom`, and owlready2 0.49's RDF/XML parser crashes on that shape (a typed
+/// literal inside a nested unnamed blank node). The same triples written flat load in
+/// owlready2, Pellet and Protégé, and horned-owl reads them back to the same components.
+fn flat_rdfxml(ntriples: &[u8], doc: &OwlDoc) -> Result<String, WriteError> {
+    use oxrdfio::{RdfFormat, RdfParser, RdfSerializer};
+    let mut triples = Vec::new();
+    for quad in RdfParser::from_format(RdfFormat::NTriples).for_slice(ntriples) {
+        let quad =
+            quad.map_err(|e| WriteError(format!("horned-owl wrote invalid N-Triples: {e}")))?;
+        triples.push(quad);
+    }
+    // Group each subject's triples so that each becomes one element.
+    triples.sort_by_cached_key(|t| t.subject.to_string());
+    let mut serializer = RdfSerializer::from_format(RdfFormat::RdfXml);
+    for (name, ns) in &doc.prefixes {
+        serializer = serializer
+            .with_prefix(name, ns)
+            .map_err(|e| WriteError(format!("prefix `{name}`: {e}")))?;
+    }
+    let mut writer = serializer.for_writer(Vec::new());
+    for t in &triples {
+        writer
+            .serialize_quad(t)
+            .map_err(|e| WriteError(format!("cannot write RDF/XML: {e}")))?;
+    }
+    let bytes = writer
+        .finish()
+        .map_err(|e| WriteError(format!("cannot write RDF/XML: {e}")))?;
+    String::from_utf8(bytes).map_err(|e| WriteError(format!("rendered text is not UTF-8: {e}")))
 }
 
 /// horned-owl writes each rule on one line with no space between atoms; put its

@@ -4,9 +4,11 @@
 //! - [`emit`]: the ontology plus one DL-safe SWRL rule per DSL rule, as `drkg.ofn`,
 //!   `drkg.owl` (RDF/XML) and `drkg.nt` (rendered by horned-owl through drkl-owl).
 //! - [`lower`]: IR rules → SWRL atoms (swrlb built-ins, the guard before every division).
+//! - [`facts`]: scene facts → N-Triples, closures → JSON lines (for the Pellet harness).
 //! - [`names`]: the IRIs everything is written in.
 
 pub mod emit;
+pub mod facts;
 pub mod lower;
 pub mod names;
 
