@@ -1,1 +1,125 @@
-//! drkl-codegen
+//! The Rust backend: turns a [`RuleBase`] and its [`Analysis`] into the source of a reasoner
+//! module — typed insert methods, one relation per predicate with exactly the indexes the
+//! join plans use, one `#[inline(never)]` function per stratum (semi-naive only where the
+//! stratum is recursive), built-ins inlined, provenance at the three levels.
+//!
+//! The output is byte-stable: it depends only on the rule base, never on hash order or time.
+//! It expects a support module (`Options::support`) that provides `Rel`, `Prov` and `derive`
+//! (drkl-reasoner's `rt`), and the crates `drkl_ir` and `serde_json`.
+
+mod ascent;
+mod emit;
+mod reasoner;
+
+pub use ascent::generate_ascent;
+
+use drkl_ir::analysis::{analyse, AnalysisError};
+use drkl_ir::RuleBase;
+
+/// What to generate.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Path of the support module in the crate that includes the code (`crate::rt`).
+    pub support: String,
+    /// First line of the module's doc, saying where the rules came from.
+    pub title: String,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            support: "crate::rt".into(),
+            title: "The DRKL reasoner".into(),
+        }
+    }
+}
+
+/// The Rust source of a reasoner for `rb`; errors when a rule cannot be evaluated.
+pub fn generate(rb: &RuleBase, options: &Options) -> Result<String, Vec<AnalysisError>> {
+    let an = analyse(rb)?;
+    Ok(reasoner::generate(rb, &an, options))
+}
+
+/// A name usable as a Rust identifier for a predicate's typed insert method: the predicate's
+/// own name, or `pred_<name>` when that is a keyword or a method of the engine.
+pub fn method_name(pred: &str) -> String {
+    const TAKEN: &[&str] = &[
+        "new",
+        "intern",
+        "run",
+        "split",
+        "rule_base",
+        "insert_row",
+        "insert_fact",
+        "insert_named",
+        "as",
+        "break",
+        "const",
+        "continue",
+        "crate",
+        "else",
+        "enum",
+        "extern",
+        "false",
+        "fn",
+        "for",
+        "if",
+        "impl",
+        "in",
+        "let",
+        "loop",
+        "match",
+        "mod",
+        "move",
+        "mut",
+        "pub",
+        "ref",
+        "return",
+        "self",
+        "Self",
+        "static",
+        "struct",
+        "super",
+        "trait",
+        "true",
+        "type",
+        "unsafe",
+        "use",
+        "where",
+        "while",
+        "async",
+        "await",
+        "dyn",
+        "abstract",
+        "become",
+        "box",
+        "do",
+        "final",
+        "macro",
+        "override",
+        "priv",
+        "typeof",
+        "unsized",
+        "virtual",
+        "yield",
+        "try",
+        "gen",
+    ];
+    let ok = pred
+        .chars()
+        .next()
+        .is_some_and(|c| c.is_alphabetic() || c == '_')
+        && pred.chars().all(|c| c.is_alphanumeric() || c == '_');
+    if !ok {
+        let clean: String = pred
+            .chars()
+            .map(|c| if c.is_alphanumeric() { c } else { '_' })
+            .collect();
+        return format!("pred_{clean}");
+    }
+    if TAKEN.contains(&pred) {
+        format!("pred_{pred}")
+    } else {
+        pred.to_string()
+    }
+}

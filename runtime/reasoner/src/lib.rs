@@ -1,1 +1,33 @@
-//! drkl-reasoner
+//! The native DRKL reasoner, generated at build time from `rules-src/` and `ontology/`
+//! (see `build.rs` and docs/reasoner-api.md).
+//!
+//! ```no_run
+//! use drkl_reasoner::{rule_base, Engine, ProvenanceLevel, Reasoner};
+//! let mut r = Reasoner::new();
+//! r.insert_named("Car", &[drkl_ir::Value::Ind("car1".into())]).unwrap();
+//! let closure = r.run(ProvenanceLevel::RulesPerFact);
+//! for f in closure.facts() {
+//!     println!("{} {:?}", closure.fact_text(rule_base(), f), closure.rules_for(f));
+//! }
+//! ```
+
+pub mod rt;
+
+#[allow(non_snake_case, unused, clippy::all)]
+mod generated {
+    include!(concat!(env!("OUT_DIR"), "/reasoner.rs"));
+}
+
+/// The reasoner generated from the differential-test rule set (`fixtures/differential.ir`),
+/// for the tests that hold the Rust backend to the reference interpreter.
+#[doc(hidden)]
+#[allow(non_snake_case, unused, clippy::all)]
+pub mod fixture {
+    include!(concat!(env!("OUT_DIR"), "/fixture.rs"));
+}
+
+pub use drkl_ir::closure::{
+    Closure, Derivation, DerivationTree, Engine, FactError, FactRef, Inconsistency,
+    ProvenanceLevel, Sym,
+};
+pub use generated::{rule_base, Reasoner, CONSTANTS, RULE_BASE_JSON};

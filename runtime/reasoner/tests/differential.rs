@@ -1,0 +1,198 @@
+//! The generated reasoner against the reference interpreter on 1,000 seeded fact sets of
+//! varied sizes over the differential-test rule set (`fixtures/differential.ir`), which
+//! exercises recursion of every shape and every built-in: identical closures, identical rules
+//! per fact, identical derivation sets and identical inconsistency reports.
+
+use drkl_ir::closure::{Closure, Engine, ProvenanceLevel};
+use drkl_ir::interp::Interpreter;
+use drkl_ir::{Fact, PredKind, RuleBase, Value};
+use drkl_reasoner::fixture;
+
+/// xorshift64*: seeded and reproducible.
+struct Rng(u64);
+impl Rng {
+    fn new(seed: u64) -> Self {
+        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03)
+    }
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+}
+
+/// Numbers that hit the edges of the built-ins: zero (division), halves (round), negatives,
+/// equal values (==), the 2.5 and 10 thresholds, and the bound of the numeric recursion.
+const NUMBERS: [f64; 14] = [
+    0.0, -0.0, 0.5, 1.0, 1.5, 2.0, 2.5, -2.5, 3.0, 4.5, 6.0, 10.0, 12.25, -7.0,
+];
+
+fn random_facts(rb: &RuleBase, seed: u64) -> Vec<Fact> {
+    let mut r = Rng::new(seed);
+    // Mostly small sets, some medium, a few large: sizes vary with the seed.
+    let (inds, count) = match seed % 10 {
+        0..=5 => (2 + r.below(5), 2 + r.below(12)),
+        6..=8 => (4 + r.below(8), 10 + r.below(30)),
+        _ => (8 + r.below(12), 30 + r.below(50)),
+    };
+    let mut names: Vec<String> = (0..inds).map(|i| format!("i{i}")).collect();
+    names.push("ego".into());
+    let preds: Vec<_> = rb.predicates.iter().enumerate().collect();
+    let mut out = Vec::new();
+    for _ in 0..count {
+        let (p, pred) = preds[r.below(preds.len() as u64) as usize];
+        let mut ind = || Value::Ind(names[r.below(names.len() as u64) as usize].clone());
+        let args = match pred.kind {
+            PredKind::Class => vec![ind()],
+            PredKind::ObjectProperty => vec![ind(), ind()],
+            PredKind::DataProperty => {
+                let x = ind();
+                vec![
+                    x,
+                    Value::Num(NUMBERS[r.below(NUMBERS.len() as u64) as usize]),
+                ]
+            }
+        };
+        out.push(Fact {
+            pred: drkl_ir::PredId(p as u32),
+            args,
+        });
+    }
+    out
+}
+
+fn both(facts: &[Fact], level: ProvenanceLevel) -> (Closure, Closure) {
+    let rb = fixture::rule_base();
+    let mut it = Interpreter::new(rb).expect("fixture analyses");
+    let mut gen = fixture::Reasoner::new();
+    for f in facts {
+        it.insert_fact(f).expect("fact fits");
+        gen.insert_fact(f).expect("fact fits");
+    }
+    (it.run(level), gen.run(level))
+}
+
+fn inconsistencies(rb: &RuleBase, c: &Closure) -> Vec<String> {
+    let mut v: Vec<String> = c
+        .inconsistencies()
+        .iter()
+        .map(|i| c.inconsistency_text(rb, i))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn generated_reasoner_equals_interpreter_on_1000_fact_sets() {
+    let rb = fixture::rule_base();
+    let (mut derivations, mut derived, mut recursive_rounds) = (0usize, 0usize, 0usize);
+    for seed in 0..1000 {
+        let facts = random_facts(rb, seed);
+        let (want, got) = both(&facts, ProvenanceLevel::Full);
+        let context = || {
+            let f: Vec<String> = facts.iter().map(|f| drkl_ir::pretty::fact(rb, f)).collect();
+            format!("seed {seed}, facts:\n{}", f.join("\n"))
+        };
+        assert_eq!(
+            got.fact_texts(rb),
+            want.fact_texts(rb),
+            "closures differ; {}",
+            context()
+        );
+        let d = want.derivation_texts(rb);
+        assert_eq!(
+            got.derivation_texts(rb),
+            d,
+            "derivations differ; {}",
+            context()
+        );
+        assert_eq!(
+            inconsistencies(rb, &got),
+            inconsistencies(rb, &want),
+            "{}",
+            context()
+        );
+        derivations += d.len();
+        derived += want.facts().filter(|&f| !want.is_asserted(f)).count();
+        recursive_rounds += d
+            .iter()
+            .filter(|t| t.starts_with("precedes_trans") || t.starts_with("reach_step"))
+            .count();
+        if seed % 5 == 0 {
+            for level in [ProvenanceLevel::RulesPerFact, ProvenanceLevel::Off] {
+                let (want, got) = both(&facts, level);
+                assert_eq!(
+                    got.fact_texts(rb),
+                    want.fact_texts(rb),
+                    "{level:?}; {}",
+                    context()
+                );
+            }
+        }
+    }
+    // The generator really exercises the rules (not a vacuous comparison).
+    assert!(derived > 5_000, "only {derived} derived facts");
+    assert!(derivations > 10_000, "only {derivations} derivations");
+    assert!(
+        recursive_rounds > 500,
+        "recursion barely exercised: {recursive_rounds}"
+    );
+}
+
+#[test]
+fn every_rule_fires_somewhere_in_the_generated_sets() {
+    let rb = fixture::rule_base();
+    let mut fired = vec![false; rb.rules.len()];
+    for seed in 0..1000 {
+        let (_, got) = both(&random_facts(rb, seed), ProvenanceLevel::Full);
+        for d in got.derivations() {
+            fired[d.rule.0 as usize] = true;
+        }
+    }
+    let never: Vec<&str> = rb
+        .rules
+        .iter()
+        .zip(&fired)
+        .filter(|(_, f)| !**f)
+        .map(|(r, _)| r.name.as_str())
+        .collect();
+    assert!(never.is_empty(), "rules never exercised: {never:?}");
+}
+
+#[test]
+fn typed_inserts_match_name_based_ones() {
+    let rb = fixture::rule_base();
+    let mut typed = fixture::Reasoner::new();
+    let (a, b) = (typed.intern("a"), typed.intern("b"));
+    typed.Car(a);
+    typed.next(a, b);
+    typed.speed(a, 12.0).unwrap();
+    typed.gap(a, 3.0).unwrap();
+    assert!(typed.speed(b, f64::INFINITY).is_err());
+    let mut named = Interpreter::new(rb).unwrap();
+    named
+        .insert_named("Car", &[Value::Ind("a".into())])
+        .unwrap();
+    named
+        .insert_named("next", &[Value::Ind("a".into()), Value::Ind("b".into())])
+        .unwrap();
+    named
+        .insert_named("speed", &[Value::Ind("a".into()), Value::Num(12.0)])
+        .unwrap();
+    named
+        .insert_named("gap", &[Value::Ind("a".into()), Value::Num(3.0)])
+        .unwrap();
+    let (t, n) = (
+        typed.run(ProvenanceLevel::Full),
+        named.run(ProvenanceLevel::Full),
+    );
+    assert_eq!(t.fact_texts(rb), n.fact_texts(rb));
+    assert!(t.contains(&Fact {
+        pred: rb.pred_by_name("Fast").unwrap(),
+        args: vec![Value::Ind("a".into())]
+    }));
+}
