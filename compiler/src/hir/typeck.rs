@@ -167,6 +167,8 @@ pub struct Checker<'a> {
     diags: &'a mut Vec<Diagnostic>,
     /// Data properties whose unit annotation was reported as unknown.
     bad_unit_props: BTreeSet<String>,
+    /// Unknown ontology names already reported: the diagnostic's index and the uses since.
+    unknown_terms: HashMap<String, (usize, usize)>,
     has_state_class: bool,
 }
 
@@ -182,6 +184,7 @@ pub fn check(
         globals,
         diags,
         bad_unit_props: BTreeSet::new(),
+        unknown_terms: HashMap::new(),
         has_state_class: vocab.classes.contains_key("State"),
     };
     let mut hir = Hir::default();
@@ -220,6 +223,31 @@ impl<'a> Checker<'a> {
         self.diags.push(d);
     }
 
+    /// For an unknown ontology name: whether it was reported before. A name missing from the
+    /// ontology is one mistake however often it is used, so later uses become labels of the
+    /// first report instead of errors of their own.
+    fn seen_unknown(&mut self, file: FileId, name: &str, span: Span) -> bool {
+        const MAX_LABELS: usize = 4;
+        let Some((idx, uses)) = self.unknown_terms.get_mut(name) else {
+            self.unknown_terms
+                .insert(name.to_string(), (self.diags.len(), 0));
+            return false;
+        };
+        *uses += 1;
+        let (idx, uses) = (*idx, *uses);
+        if let Some(d) = self.diags.get_mut(idx) {
+            if uses <= MAX_LABELS {
+                d.secondary
+                    .push(crate::diagnostics::Label::new(file, span, "also used here"));
+            } else {
+                d.notes
+                    .retain(|n| !n.starts_with("and ") || !n.ends_with(" more uses"));
+                d.notes.push(format!("and {} more uses", uses - MAX_LABELS));
+            }
+        }
+        true
+    }
+
     fn is_state_class(&self, c: &str) -> bool {
         self.has_state_class && self.vocab.is_subclass(c, "State")
     }
@@ -246,6 +274,9 @@ impl<'a> Checker<'a> {
                 None
             }
             None => {
+                if self.seen_unknown(file, &id.name, id.span) {
+                    return None;
+                }
                 let mut d = Diagnostic::new(Code::E0101, format!("unknown class `{}`", id.name))
                     .at(file, id.span, "not a class of the ontology");
                 if let Some(s) =
@@ -421,6 +452,7 @@ enum LetState {
 /// Checking state of one rule.
 struct RuleCx<'r> {
     file: FileId,
+    rule_name: String,
     kind: RuleKind,
     locals: Vec<Local>,
     by_name: HashMap<String, LocalId>,
@@ -441,6 +473,7 @@ impl<'a> Checker<'a> {
         let before = self.diags.iter().filter(|d| d.is_error()).count();
         let mut cx = RuleCx {
             file,
+            rule_name: r.name.name.clone(),
             kind: r.kind,
             locals: Vec::new(),
             by_name: HashMap::new(),
@@ -879,6 +912,9 @@ impl<'a> Checker<'a> {
                 None
             }
             None => {
+                if self.seen_unknown(file, &a.pred.name, a.pred.span) {
+                    return None;
+                }
                 let (what, cands): (&str, Vec<&str>) = if a.args.len() == 1 {
                     (
                         "class",
@@ -947,10 +983,10 @@ impl<'a> Checker<'a> {
                 Diagnostic::new(
                     Code::E0103,
                     format!(
-                        "`{}` takes {arity} argument{}, but {} were given",
+                        "`{}` takes {arity} argument{}, but {}",
                         a.pred.name,
                         if arity == 1 { "" } else { "s" },
-                        a.args.len()
+                        given(a.args.len())
                     ),
                 )
                 .at(cx.file, a.span, format!("expected {arity}"))
@@ -1174,13 +1210,12 @@ impl<'a> Checker<'a> {
                         }
                     }
                 }
-                if let ExprKind::Number(q) = &r.1.kind {
-                    help = format!(
-                        "write the value in `{}`, e.g. `{} {}`",
-                        display_dim(*ld),
-                        q.digits,
-                        display_dim(*ld)
-                    );
+                if let Some(digits) = literal_digits(r.1) {
+                    let unit = display_dim(*ld);
+                    help = format!("write the value in `{unit}`, e.g. `{digits} {unit}`");
+                } else if let Some(digits) = literal_digits(l.1) {
+                    let unit = display_dim(*rd);
+                    help = format!("write the value in `{unit}`, e.g. `{digits} {unit}`");
                 }
                 self.emit(
                     Diagnostic::new(
@@ -1272,17 +1307,18 @@ impl<'a> Checker<'a> {
                 );
                 err
             }
-            ExprKind::Binary { op, lhs, rhs } => {
+            ExprKind::Binary {
+                op,
+                op_span,
+                lhs,
+                rhs,
+            } => {
+                let op_span = *op_span;
                 let (l, lt) = self.expr(cx, lhs);
                 let (r, rt) = self.expr(cx, rhs);
-                let op_span = Span::new(lhs.span.end, rhs.span.start);
                 let ty = match op {
                     BinOp::Add | BinOp::Sub => {
-                        let verb = if *op == BinOp::Add {
-                            "added to"
-                        } else {
-                            "subtracted from"
-                        };
+                        let verb = if *op == BinOp::Add { "plus" } else { "minus" };
                         match self.same_units(cx.file, (&lt, lhs), (&rt, rhs), op_span, verb) {
                             Some(dim) => {
                                 let lit = if matches!(
@@ -1452,9 +1488,9 @@ impl<'a> Checker<'a> {
                     Diagnostic::new(
                         Code::E0103,
                         format!(
-                            "`{name}` takes {want} argument{}, but {} were given",
+                            "`{name}` takes {want} argument{}, but {}",
                             if want == 1 { "" } else { "s" },
-                            args.len()
+                            given(args.len())
                         ),
                     )
                     .at(cx.file, e.span, format!("expected {want}"))
@@ -1547,6 +1583,9 @@ impl<'a> Checker<'a> {
                 return err;
             }
             None => {
+                if self.seen_unknown(cx.file, name, func.span) {
+                    return err;
+                }
                 let cands = self
                     .vocab
                     .data_properties
@@ -1570,8 +1609,8 @@ impl<'a> Checker<'a> {
                 Diagnostic::new(
                     Code::E0103,
                     format!(
-                        "`{name}` takes 1 argument (its subject), but {} were given",
-                        args.len()
+                        "`{name}` takes 1 argument (its subject), but {}",
+                        given(args.len())
                     ),
                 )
                 .at(cx.file, e.span, "expected 1")
@@ -1820,7 +1859,7 @@ impl<'a> Checker<'a> {
                                 Code::E0501,
                                 format!(
                                     "placeholder `{{{name}}}` names no variable of rule `{}`",
-                                    "this rule"
+                                    cx.rule_name
                                 ),
                             )
                             .at(cx.file, span, "no such rule variable");
@@ -1948,7 +1987,9 @@ impl<'a> Checker<'a> {
 
     fn unused(&mut self, cx: &RuleCx) {
         for (i, l) in cx.locals.iter().enumerate() {
-            if cx.uses[i] == 0 && !l.name.starts_with('_') {
+            // A declaration whose class was reported unknown is not also reported unused.
+            let poisoned = matches!(&l.kind, LocalKind::Entity { class } if class.is_empty());
+            if cx.uses[i] == 0 && !l.name.starts_with('_') && !poisoned {
                 let what = match l.kind {
                     LocalKind::Entity { .. } => "declared",
                     LocalKind::Number { .. } => "bound",
@@ -1998,7 +2039,7 @@ fn source_number(lhs: &ast::Expr, rhs: &ast::Expr, op: BinOp) -> String {
             ExprKind::Number(q) => format!("{}{}", if q.negative { "-" } else { "" }, q.digits),
             ExprKind::Neg(i) => format!("-{}", text(i)),
             ExprKind::Paren(i) => format!("({})", text(i)),
-            ExprKind::Binary { op, lhs, rhs } => {
+            ExprKind::Binary { op, lhs, rhs, .. } => {
                 format!("{} {} {}", text(lhs), op.as_str(), text(rhs))
             }
             _ => "…".to_string(),
@@ -2249,10 +2290,10 @@ impl<'a> Checker<'a> {
                 Diagnostic::new(
                     Code::E0103,
                     format!(
-                        "`{}` takes {arity} argument{}, but {} were given",
+                        "`{}` takes {arity} argument{}, but {}",
                         a.pred.name,
                         if arity == 1 { "" } else { "s" },
-                        a.args.len()
+                        given(a.args.len())
                     ),
                 )
                 .at(cx.file, a.span, format!("expected {arity}")),
@@ -2345,6 +2386,9 @@ impl<'a> Checker<'a> {
                 return None;
             }
             None => {
+                if self.seen_unknown(cx.file, name, asg.prop.span) {
+                    return None;
+                }
                 let mut d = Diagnostic::new(Code::E0101, format!("unknown data property `{name}`"))
                     .at(
                         cx.file,
@@ -2401,5 +2445,24 @@ impl<'a> Checker<'a> {
             kind: PredKind::DataProperty,
             args: vec![subject.clone(), Value::Number(value)],
         })
+    }
+}
+
+/// The number of a literal (`3`, `-4`), without its unit.
+fn literal_digits(e: &ast::Expr) -> Option<String> {
+    match &e.kind {
+        ExprKind::Number(q) => Some(format!("{}{}", if q.negative { "-" } else { "" }, q.digits)),
+        ExprKind::Neg(inner) => literal_digits(inner).map(|d| format!("-{d}")),
+        ExprKind::Paren(inner) => literal_digits(inner),
+        _ => None,
+    }
+}
+
+/// "1 was given", "3 were given".
+fn given(n: usize) -> String {
+    if n == 1 {
+        "1 was given".to_string()
+    } else {
+        format!("{n} were given")
     }
 }

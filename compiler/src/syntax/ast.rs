@@ -298,6 +298,7 @@ pub enum ExprKind {
     Neg(Box<Expr>),
     Binary {
         op: BinOp,
+        op_span: Span,
         lhs: Box<Expr>,
         rhs: Box<Expr>,
     },

@@ -30,6 +30,8 @@ pub struct Parsed {
 }
 
 pub fn parse(file: FileId, text: &str) -> Parsed {
+    // Collect the literal tokens the grammar expected, for error messages.
+    pest::set_error_detail(true);
     let scan = lexical::scan(text);
     let mut out = Parsed {
         comments: scan.comments.clone(),
@@ -88,13 +90,24 @@ fn broken_item(src: &str) -> BrokenItem {
     }
 }
 
+/// The order in which kinds of expected things are listed in a syntax error.
+const RULE_PRIORITY: &[&str] = &[
+    "a comparison operator (`<`, `<=`, `>`, `>=`, `==`, `!=`)",
+    "a name",
+    "a number",
+    "a string",
+    "a unit",
+    "`let`",
+    "an expression",
+];
+
 fn describe_rule(r: &Rule) -> Option<&'static str> {
     Some(match r {
         Rule::ident | Rule::var_term => "a name",
         Rule::number | Rule::quantity | Rule::quantity_unsigned => "a number",
         Rule::string => "a string",
         Rule::cmp_op => "a comparison operator (`<`, `<=`, `>`, `>=`, `==`, `!=`)",
-        Rule::add_op | Rule::mul_op => "an operator",
+        Rule::add_op | Rule::mul_op => return None,
         Rule::expr | Rule::product | Rule::unary | Rule::paren | Rule::call => "an expression",
         Rule::module_decl => "`module`",
         Rule::const_decl => "`const`",
@@ -143,6 +156,10 @@ fn found_at(src: &str, pos: usize) -> String {
                 .collect();
             format!("`{w}`")
         }
+        Some(c) if "=<>!".contains(c) => {
+            let op: String = rest.chars().take_while(|c| "=<>!".contains(*c)).collect();
+            format!("`{op}`")
+        }
         Some(c) => format!("`{c}`"),
     }
 }
@@ -159,41 +176,101 @@ fn syntax_error(
         InputLocation::Span((s, _)) => s,
     };
     let found = found_at(src, pos);
-    let mut expected: Vec<&'static str> = match &e.variant {
-        ErrorVariant::ParsingError { positives, .. } => {
-            positives.iter().filter_map(describe_rule).collect()
+    // The structural tokens the grammar would have accepted (`}`, `=>`, `,`...), most telling
+    // first, then the kinds of thing (a name, a number...). Operators and the characters that
+    // start a name or number are left out: they are noise in a message.
+    const STRUCTURAL: &[&str] = &["}", ")", "=>", ",", "{", ":", "=", "@"];
+    let mut tokens: Vec<usize> = Vec::new();
+    if let Some(attempts) = e.parse_attempts() {
+        for t in attempts.expected_tokens() {
+            if let Some(i) = STRUCTURAL.iter().position(|s| *s == t.to_string()) {
+                tokens.push(i);
+            }
         }
-        ErrorVariant::CustomError { .. } => Vec::new(),
-    };
-    expected.sort();
-    expected.dedup();
+    }
+    tokens.sort();
+    tokens.dedup();
+    let mut expected: Vec<String> = tokens
+        .iter()
+        .map(|i| format!("`{}`", STRUCTURAL[*i]))
+        .collect();
+    if let ErrorVariant::ParsingError { positives, .. } = &e.variant {
+        let mut described: Vec<(usize, &str)> = positives
+            .iter()
+            .filter_map(describe_rule)
+            .map(|d| {
+                (
+                    RULE_PRIORITY
+                        .iter()
+                        .position(|p| *p == d)
+                        .unwrap_or(RULE_PRIORITY.len()),
+                    d,
+                )
+            })
+            .collect();
+        described.sort();
+        described.dedup();
+        expected.extend(described.into_iter().map(|(_, d)| d.to_string()));
+    }
+    let mut seen = std::collections::HashSet::new();
+    expected.retain(|x| seen.insert(x.clone()));
+    const SHOWN: usize = 3;
+    let more = expected.len() > SHOWN;
+    expected.truncate(SHOWN);
     let message = match expected.as_slice() {
         [] => format!("unexpected {found}"),
         [one] => format!("expected {one}, found {found}"),
         many => {
-            let (last, init) = many.split_last().unwrap_or((&"", &[]));
-            format!("expected {} or {last}, found {found}", init.join(", "))
+            let (last, init) = many.split_last().unwrap_or((&many[0], &[]));
+            let tail = if more { ", ..." } else { "" };
+            format!(
+                "expected {} or {last}{tail}, found {found}",
+                init.join(", ")
+            )
         }
     };
-    // Point at the offending token (or one character) rather than an empty range.
-    let abs = offset + pos;
-    let len = src[pos.min(src.len())..]
-        .chars()
+    // Point at the offending token rather than an empty range.
+    let rest = &src[pos.min(src.len())..];
+    let lead = rest.len() - rest.trim_start_matches([' ', '\t', '\r']).len();
+    let abs = offset + pos + lead;
+    let token = found.trim_matches('`');
+    let len = if found.starts_with('`') {
+        token.len()
+    } else {
+        0
+    };
+    let label = match expected.first() {
+        Some(x) => format!("expected {x}"),
+        None => "not expected here".to_string(),
+    };
+    let rest_of_line = rest
+        .trim_start_matches([' ', '\t', '\r'])
+        .lines()
         .next()
-        .filter(|c| *c != '\n')
-        .map(|c| c.len_utf8())
-        .unwrap_or(0);
-    let mut d = Diagnostic::new(Code::E0001, message).at(
-        file,
-        Span::new(abs, abs + len),
-        if expected.is_empty() {
-            "not expected here".to_string()
-        } else {
-            format!("expected {}", expected[0])
-        },
-    );
-    if expected.contains(&"`module`") && !src.trim_start().starts_with("module") && pos == 0 {
-        d = d.with_help("every item starts with `module`, `const`, `event rule`, `relation rule`, `risk rule` or `test`");
+        .unwrap_or("");
+    let unterminated = token == "\"" && !rest_of_line[1.min(rest_of_line.len())..].contains('"');
+    let mut d = if unterminated {
+        Diagnostic::new(Code::E0001, "unterminated string")
+            .at(
+                file,
+                Span::new(abs, abs + 1),
+                "this string is not closed on its line",
+            )
+            .with_help("close the string with `\"` before the end of the line")
+    } else {
+        Diagnostic::new(Code::E0001, message).at(file, Span::new(abs, abs + len), label)
+    };
+    match token {
+        "=<" => d = d.with_help("did you mean `<=`?"),
+        "=>" if expected.first().is_some_and(|x| x == "`}`") => {
+            d = d.with_help("close the rule body with `}` before `=>`")
+        }
+        _ => {}
+    }
+    if pos == 0 && expected.iter().any(|x| x == "`module`") {
+        d = d.with_help(
+            "every item starts with `module`, `const`, `event rule`, `relation rule`, `risk rule` or `test`",
+        );
     }
     d
 }
@@ -205,7 +282,8 @@ struct Builder {
 impl Builder {
     fn span(&self, p: &Pair<Rule>) -> Span {
         let s = p.as_span();
-        Span::new(self.offset + s.start(), self.offset + s.end())
+        let len = trimmed_len(p.as_str());
+        Span::new(self.offset + s.start(), self.offset + s.start() + len)
     }
 
     fn ident(&self, p: Pair<Rule>) -> Ident {
@@ -515,6 +593,7 @@ impl Builder {
                 };
                 let mut acc = self.expr(first);
                 while let (Some(op), Some(rhs)) = (it.next(), it.next()) {
+                    let op_span = self.span(&op);
                     let op = match op.as_str() {
                         "+" => BinOp::Add,
                         "-" => BinOp::Sub,
@@ -526,6 +605,7 @@ impl Builder {
                     acc = Expr {
                         kind: ExprKind::Binary {
                             op,
+                            op_span,
                             lhs: Box::new(acc),
                             rhs: Box::new(rhs),
                         },
@@ -690,6 +770,36 @@ impl Builder {
             }
         }
         e
+    }
+}
+
+/// The length of `text` without the whitespace and comments that pest's implicit skipping
+/// leaves at the end of a node.
+fn trimmed_len(text: &str) -> usize {
+    let mut t = text.trim_end();
+    loop {
+        let line_start = t.rfind('\n').map(|i| i + 1).unwrap_or(0);
+        let line = &t[line_start..];
+        let mut in_string = false;
+        let mut cut = None;
+        let bytes = line.as_bytes();
+        let mut i = 0;
+        while i < bytes.len() {
+            match bytes[i] {
+                b'\\' if in_string => i += 1,
+                b'"' => in_string = !in_string,
+                b'/' if !in_string && bytes.get(i + 1) == Some(&b'/') => {
+                    cut = Some(i);
+                    break;
+                }
+                _ => {}
+            }
+            i += 1;
+        }
+        match cut {
+            Some(c) => t = t[..line_start + c].trim_end(),
+            None => return t.len(),
+        }
     }
 }
 
