@@ -4,9 +4,12 @@
 //! - [`emit`]: the ontology plus one DL-safe SWRL rule per DSL rule, as `drkg.ofn`,
 //!   `drkg.owl` (RDF/XML) and `drkg.nt` (rendered by horned-owl through drkl-owl).
 //! - [`lower`]: IR rules → SWRL atoms (swrlb built-ins, the guard before every division).
+//! - [`describe`]: every rule in plain words (`descriptions/rules.json`, `rules.md`) and the
+//!   stale check behind E0903.
 //! - [`facts`]: scene facts → N-Triples, closures → JSON lines (for the Pellet harness).
 //! - [`names`]: the IRIs everything is written in.
 
+pub mod describe;
 pub mod emit;
 pub mod facts;
 pub mod lower;
