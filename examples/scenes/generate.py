@@ -1,0 +1,440 @@
+#!/usr/bin/env python3
+"""Writes the example scenes of examples/scenes/ (docs/scene-format.md, version 1).
+
+One scene per risk type of RISK_CATALOGUE §4.4 (27), plus the paper's qualitative case and a
+few near misses. Each scene `<id>.json` has a sidecar `<id>.expect.json`:
+
+    {"scene": "<id>", "rule": "<risk rule the scene is built for>",
+     "expected": [risk types that must be derived, as poses_risk_to(x, ego)],
+     "absent":   [risk types that must not be derived]}
+
+Every scene is synthetic: straight roads along +x (right-hand traffic, lanes 3.5 m wide), the
+current frame at t = 2 s and four history frames at 2 Hz. Agents move with constant
+acceleration, so their history is computed backwards from the current state.
+
+Run from the repository root: `python3 examples/scenes/generate.py`. The test
+`tests/examples_scenes.rs` runs every scene through the adapter and the rule base.
+"""
+
+import json
+import math
+import os
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+FRAMES = [{"id": i, "t": i * 0.5} for i in range(5)]
+NOW = 4
+ALL_TYPES = [
+    "lead_vehicle_stopped_risk", "lead_vehicle_braking_risk", "slower_lead_closing_risk",
+    "insufficient_headway_risk", "cut_in_risk", "cut_out_revealed_obstacle_risk",
+    "lane_change_conflict_risk", "junction_crossing_conflict_risk",
+    "pedestrian_crossing_risk", "vru_longitudinal_risk", "cyclist_conflict_risk",
+    "turning_into_vru_risk",
+    "overspeed_risk", "curve_speed_risk", "traffic_signal_risk", "stop_yield_control_risk",
+    "merge_conflict_risk", "lane_narrowing_risk", "work_zone_obstacle_risk", "blocked_lane_risk",
+    "queue_tail_risk", "road_edge_departure_risk", "oncoming_encroachment_risk",
+    "occluded_crosswalk_risk", "blind_spot_risk", "occluded_junction_risk",
+    "inferred_hidden_hazard_risk",
+]
+
+CAR = {"length": 4.5, "width": 1.8}
+EGO = {"length": 4.6, "width": 1.9}
+
+
+def track(x, y, v, a=0.0, vy=0.0, heading=0.0, frames=range(5), stop_at=None):
+    """States of a point moving with speed v and longitudinal acceleration a along `heading`
+    (lateral speed vy to its left) whose current state (t = 2 s) is at (x, y).
+    `stop_at`: the speed never goes below 0 (a stopped vehicle stays stopped)."""
+    c, s = math.cos(heading), math.sin(heading)
+    out = []
+    for f in frames:
+        t = f * 0.5 - 2.0
+        vt = v + a * t
+        lon = v * t + 0.5 * a * t * t
+        if vt < 0.0:
+            # Came to rest at time t0 = -v / a (a < 0 going back never happens; a > 0 would).
+            vt = 0.0
+        lat = vy * t
+        px, py = x + c * lon - s * lat, y + s * lon + c * lat
+        vx_, vy_ = c * vt - s * vy, s * vt + c * vy
+        st = {"frame": f, "position": [round(px, 4), round(py, 4)], "heading": heading,
+              "velocity": [round(vx_, 4), round(vy_, 4)]}
+        if a != 0.0:
+            st["acceleration"] = [round(c * a, 4), round(s * a, 4)]
+        out.append(st)
+    return out
+
+
+def stopped(x, y, heading=0.0, frames=range(5)):
+    return [{"frame": f, "position": [x, y], "heading": heading, "velocity": [0.0, 0.0]}
+            for f in frames]
+
+
+def lane(id_, y, x0=-100.0, x1=300.0, width=3.5, **kw):
+    """A straight lane along +x at lateral position y (or along -x when x0 > x1)."""
+    out = {"id": id_, "centerline": [[x0, y], [x1, y]], "width": width}
+    out.update(kw)
+    return out
+
+
+def left(id_, same=True):
+    return {"lane": id_, "same_direction": same}
+
+
+def agent(id_, category, states, size=CAR):
+    return {"id": id_, "category": category, "size": size, "states": states}
+
+
+def scene(id_, ego_states, agents, lanes, route_lanes, command="follow_lane", **map_extra):
+    m = {"lanes": lanes}
+    m.update(map_extra)
+    return {
+        "version": 1,
+        "id": id_,
+        "source": {"dataset": "synthetic", "note": "examples/scenes/generate.py"},
+        "frames": FRAMES,
+        "current_frame": NOW,
+        "ego": {"size": EGO, "states": ego_states},
+        "agents": agents,
+        "map": m,
+        "route": {"command": command, "lanes": route_lanes},
+    }
+
+
+def two_lanes(limit=None):
+    """lane 1 (ego, y = 0) and its left neighbour lane 2 (y = 3.5), same direction."""
+    extra = {"speed_limit": limit} if limit else {}
+    return [lane("1", 0.0, left=left("2"), **extra), lane("2", 3.5, right=left("1"), **extra)]
+
+
+def with_oncoming():
+    """lane 1 (ego, y = 0) and the oncoming lane 9 (y = 3.5, driving -x)."""
+    return [lane("1", 0.0, left=left("9", False)),
+            lane("9", 3.5, x0=300.0, x1=-100.0, left=left("1", False))]
+
+
+SCENES = []
+
+
+def add(id_, rule, expected, doc, body):
+    SCENES.append((id_, rule, expected, doc, body))
+
+
+# ---- A. vehicle interaction --------------------------------------------------------------
+
+add("a1_lead_stopped_at_red", "lead_vehicle_stopped_ahead", ["lead_vehicle_stopped_risk"],
+    "A car waits at a red light 25 m ahead in the ego lane; the ego still drives 12 m/s.",
+    scene("a1_lead_stopped_at_red", track(0.0, 0.0, 12.0),
+          [agent(1, "car", stopped(30.0, 0.0))],
+          two_lanes(), ["1"],
+          stop_lines=[{"id": "1", "lane": "1", "points": [[36.0, -1.75], [36.0, 1.75]]}],
+          traffic_lights=[{"id": "1", "lanes": ["1"],
+                           "states": [{"frame": f, "state": "red"} for f in range(5)]}]))
+
+add("a2_lead_hard_braking", "lead_vehicle_hard_braking",
+    ["lead_vehicle_braking_risk", "inferred_hidden_hazard_risk"],
+    "The car 20 m ahead brakes hard at -5 m/s^2 for a slowing truck that it hides from the ego; "
+    "the ego follows at 15 m/s. The braking has no cause the ego sees, so the hidden-hazard rule "
+    "fires too.",
+    scene("a2_lead_hard_braking", track(0.0, 0.0, 15.0),
+          [agent(1, "car", track(24.55, 0.0, 10.0, a=-5.0)),
+           agent(2, "truck", track(45.0, 0.0, 6.0, a=-3.0), {"length": 10.0, "width": 2.5})],
+          two_lanes(), ["1"]))
+
+add("a3_slower_truck_ahead", "slower_lead_closing", ["slower_lead_closing_risk"],
+    "A truck at a constant 13 m/s is 40 m ahead of the ego at 25 m/s.",
+    scene("a3_slower_truck_ahead", track(0.0, 0.0, 25.0),
+          [agent(1, "truck", track(47.3, 0.0, 13.0), {"length": 10.0, "width": 2.5})],
+          two_lanes(), ["1"]))
+
+add("a4_tailgating", "ego_tailgating_lead", ["insufficient_headway_risk"],
+    "The ego follows a car at 20 m/s with a 12 m gap (0.6 s).",
+    scene("a4_tailgating", track(0.0, 0.0, 20.0),
+          [agent(1, "car", track(16.55, 0.0, 20.0))],
+          two_lanes(), ["1"]))
+
+add("a5_cut_in", "cut_in_short_ttc",
+    ["cut_in_risk", "insufficient_headway_risk", "slower_lead_closing_risk"],
+    "A car moving 15 m/s has just cut in from the left lane 12 m ahead of the ego at 20 m/s "
+    "(also a 0.6 s headway to a lead 5 m/s slower).",
+    scene("a5_cut_in", track(0.0, 0.0, 20.0),
+          [agent(1, "car", track(16.55, 1.0, 15.0, vy=-2.0))],
+          two_lanes(), ["1"]))
+
+add("a6_cut_out_reveals_stopped", "cut_out_reveals_stopped_vehicle",
+    ["cut_out_revealed_obstacle_risk", "lead_vehicle_stopped_risk", "blocked_lane_risk"],
+    "The lead swerves into the left lane and reveals a car stopped 40 m ahead of the ego "
+    "(a stopped lead 2.5 s away that blocks the lane, too).",
+    scene("a6_cut_out_reveals_stopped", track(0.0, 0.0, 16.0),
+          [agent(1, "car", track(20.0, 2.6, 15.0, vy=2.0)),
+           agent(2, "car", stopped(44.55, 0.0))],
+          two_lanes(), ["1"]))
+
+add("a7_lane_change_into_fast_car", "ego_lane_change_rear_conflict",
+    ["lane_change_conflict_risk"],
+    "The ego is told to change left while a car closes at 22 m/s 16 m behind in that lane.",
+    scene("a7_lane_change_into_fast_car", track(0.0, 0.0, 15.0),
+          [agent(1, "car", track(-16.0, 3.5, 22.0))],
+          two_lanes(), ["1", "2"], command="change_lane_left"))
+
+
+def crossroads(signal=False, ego_yields=False):
+    """A four-way junction at x = 40: ego road along +x (lanes 1 → 3 → 5), crossing road along
+    +y at x = 40 (lanes 11 → 13 → 15). Connectors 3 and 13 lie in intersection 1."""
+    lanes = [
+        lane("1", 0.0, x0=-100.0, x1=30.0, successors=["3"],
+             yields_to=["11"] if ego_yields else []),
+        lane("3", 0.0, x0=30.0, x1=50.0, predecessors=["1"], successors=["5"],
+             intersection="1", turn="straight"),
+        lane("5", 0.0, x0=50.0, x1=300.0, predecessors=["3"]),
+        {"id": "11", "centerline": [[40.0, -45.0], [40.0, -10.0]], "width": 3.5,
+         "successors": ["13"]},
+        {"id": "13", "centerline": [[40.0, -10.0], [40.0, 10.0]], "width": 3.5,
+         "predecessors": ["11"], "successors": ["15"], "intersection": "1", "turn": "straight"},
+        {"id": "15", "centerline": [[40.0, 10.0], [40.0, 200.0]], "width": 3.5,
+         "predecessors": ["13"]},
+    ]
+    extra = {"intersections": [{"id": "1", "lanes": ["3", "13"]}]}
+    if signal:
+        extra["traffic_lights"] = [{"id": "1", "lanes": ["1"],
+                                    "states": [{"frame": f, "state": "green"} for f in range(5)]}]
+    return lanes, extra
+
+
+lanes_x, extra_x = crossroads()
+add("a8_straight_crossing_path", "straight_crossing_path_conflict",
+    ["junction_crossing_conflict_risk"],
+    "A car crosses the junction ahead from the right at 10 m/s; both reach the crossing point within 0.2 s.",
+    scene("a8_straight_crossing_path", track(0.0, 0.0, 12.0),
+          [agent(1, "car", track(40.0, -35.0, 10.0, heading=math.pi / 2))],
+          lanes_x, ["1", "3", "5"], **extra_x))
+
+# ---- B. vulnerable road users ------------------------------------------------------------
+
+CROSSWALK = {"id": "1", "polygon": [[40.0, -3.0], [44.0, -3.0], [44.0, 6.0], [40.0, 6.0]]}
+PED = {"length": 0.5, "width": 0.5}
+BIKE = {"length": 1.8, "width": 0.6}
+
+add("b1_pedestrian_on_crosswalk", "pedestrian_on_crosswalk_in_path",
+    ["pedestrian_crossing_risk"],
+    "A pedestrian walks across a crosswalk 30 m ahead while the ego keeps 10 m/s.",
+    scene("b1_pedestrian_on_crosswalk", track(10.0, 0.0, 10.0),
+          [agent(1, "pedestrian", track(42.0, -1.5, 1.4, heading=math.pi / 2), PED)],
+          two_lanes(), ["1"], crosswalks=[CROSSWALK]))
+
+add("b2_cyclist_ahead_in_lane", "vru_ahead_in_lane_closing", ["vru_longitudinal_risk"],
+    "A cyclist rides at 5 m/s 25 m ahead in the ego lane; the ego drives 14 m/s.",
+    scene("b2_cyclist_ahead_in_lane", track(0.0, 0.0, 14.0),
+          [agent(1, "bicycle", track(28.2, 0.3, 5.0), BIKE)],
+          two_lanes(), ["1"]))
+
+add("b3_cyclist_crossing", "cyclist_crossing_ego_path", ["cyclist_conflict_risk"],
+    "A cyclist crosses the road 30 m ahead at 5 m/s, outside any crosswalk.",
+    scene("b3_cyclist_crossing", track(12.0, 0.0, 10.0),
+          [agent(1, "bicycle", track(32.0, -2.5, 5.0, heading=math.pi / 2), BIKE)],
+          two_lanes(), ["1"]))
+
+
+def right_turn():
+    """Ego approach lane 1 along +x to x = 30, right-turn connector 3 (quarter circle of
+    radius 12 m into lane 5, which runs along -y at x = 42), crosswalk 2 over lane 5."""
+    arc = [[round(30.0 + 12.0 * math.sin(t), 3), round(-12.0 + 12.0 * math.cos(t), 3)]
+           for t in [i * math.pi / 16 for i in range(9)]]
+    lanes = [
+        lane("1", 0.0, x0=-100.0, x1=30.0, successors=["3"]),
+        {"id": "3", "centerline": arc, "width": 3.5, "predecessors": ["1"], "successors": ["5"],
+         "intersection": "1", "turn": "right"},
+        {"id": "5", "centerline": [[42.0, -12.0], [42.0, -200.0]], "width": 3.5,
+         "predecessors": ["3"]},
+    ]
+    extra = {"intersections": [{"id": "1", "lanes": ["3"]}],
+             "crosswalks": [{"id": "2", "polygon": [[38.0, -16.0], [46.0, -16.0],
+                                                    [46.0, -20.0], [38.0, -20.0]]}]}
+    return lanes, extra, arc
+
+
+lanes_r, extra_r, arc_r = right_turn()
+# The ego on the connector, 3 of 8 segments in (heading -3pi/16), turning at 5 m/s.
+t_ego = 3 * math.pi / 16
+ego_turn = [{"frame": f,
+             "position": [round(30.0 + 12.0 * math.sin(t_ego - (4 - f) * 0.2), 3),
+                          round(-12.0 + 12.0 * math.cos(t_ego - (4 - f) * 0.2), 3)],
+             "heading": -(t_ego - (4 - f) * 0.2),
+             "velocity": [round(5.0 * math.cos(t_ego - (4 - f) * 0.2), 3),
+                          round(-5.0 * math.sin(t_ego - (4 - f) * 0.2), 3)]}
+            for f in range(5)]
+add("b4_turning_into_pedestrian", "turning_into_crosswalk_pedestrian",
+    ["turning_into_vru_risk", "pedestrian_crossing_risk"],
+    "The ego turns right at 5 m/s into a street whose crosswalk a pedestrian is crossing.",
+    scene("b4_turning_into_pedestrian", ego_turn,
+          [agent(1, "pedestrian", track(40.0, -18.0, 1.2, heading=0.0), PED)],
+          lanes_r, ["1", "3", "5"], command="turn_right", **extra_r))
+
+# ---- C. road geometry and traffic conditions ---------------------------------------------
+
+add("c1_overspeed", "overspeed_in_lane", ["overspeed_risk"],
+    "The ego drives 17 m/s where the limit is 50 km/h.",
+    scene("c1_overspeed", track(0.0, 0.0, 17.0), [], two_lanes(limit=13.89), ["1"]))
+
+
+def curve_lane():
+    """Lane 1 straight to x = 15, a left arc of 45 deg and radius 40 m (curvature 0.025 1/m),
+    then straight on for 200 m."""
+    pts = [[-100.0, 0.0], [15.0, 0.0]]
+    r = 40.0
+    for i in range(1, 13):
+        t = i * (math.pi / 4) / 12
+        pts.append([round(15.0 + r * math.sin(t), 3), round(r - r * math.cos(t), 3)])
+    end = pts[-1]
+    pts.append([round(end[0] + 200.0 * math.cos(math.pi / 4), 3),
+                round(end[1] + 200.0 * math.sin(math.pi / 4), 3)])
+    return [{"id": "1", "centerline": pts, "width": 3.5}]
+
+
+add("c2_curve_too_fast", "curve_too_fast", ["curve_speed_risk"],
+    "A curve of radius 40 m begins 13 m ahead; the ego drives 18 m/s (8.1 m/s^2 lateral).",
+    scene("c2_curve_too_fast", track(0.0, 0.0, 18.0), [], curve_lane(), ["1"]))
+
+add("c3_red_light_hard_stop", "red_light_hard_stop", ["traffic_signal_risk"],
+    "The light 30 m ahead shows red; the ego drives 15 m/s (3.75 m/s^2 to stop).",
+    scene("c3_red_light_hard_stop", track(0.0, 0.0, 15.0), [], two_lanes(), ["1"],
+          stop_lines=[{"id": "1", "lane": "1", "points": [[32.3, -1.75], [32.3, 1.75]]}],
+          traffic_lights=[{"id": "1", "lanes": ["1"],
+                           "states": [{"frame": f, "state": "red"} for f in range(5)]}]))
+
+add("c4_stop_sign_too_fast", "stop_sign_approach_too_fast", ["stop_yield_control_risk"],
+    "A stop sign 25 m ahead; the ego keeps 12 m/s (2.9 m/s^2 to stop).",
+    scene("c4_stop_sign_too_fast", track(0.0, 0.0, 12.0), [], two_lanes(), ["1"],
+          stop_lines=[{"id": "1", "lane": "1", "points": [[27.3, -1.75], [27.3, 1.75]]}],
+          traffic_signs=[{"id": "1", "kind": "stop", "lanes": ["1"]}]))
+
+
+def on_ramp():
+    """Main lane 1 (x < 80) → lane 3; on-ramp 7 from (-40, -9) converging on lane 1, ending at
+    x = 80 by merging into lane 1."""
+    return [
+        lane("1", 0.0, x0=-100.0, x1=80.0, successors=["3"], right=left("7")),
+        lane("3", 0.0, x0=80.0, x1=300.0, predecessors=["1", "7"]),
+        {"id": "7", "centerline": [[-40.0, -9.0], [40.0, -3.5], [82.0, 0.3]], "width": 3.5,
+         "successors": ["3"], "merges_into": "1", "left": left("1")},
+    ]
+
+
+add("c5_merging_vehicle", "merging_vehicle_conflict", ["merge_conflict_risk"],
+    "A car on the on-ramp converges with the ego lane; both reach the merge within 1 s.",
+    scene("c5_merging_vehicle", track(0.0, 0.0, 20.0),
+          [agent(1, "car", track(20.0, -4.9, 18.0, heading=math.atan2(5.5, 80.0)))],
+          on_ramp(), ["1", "3"]))
+
+add("c6_lane_narrows", "lane_narrows_ahead", ["lane_narrowing_risk"],
+    "The ego lane narrows to 2.4 m 30 m ahead; the ego drives 12 m/s.",
+    scene("c6_lane_narrows", track(0.0, 0.0, 12.0), [],
+          [lane("1", 0.0, x0=-100.0, x1=32.3, successors=["3"]),
+           lane("3", 0.0, x0=32.3, x1=300.0, width=2.4, predecessors=["1"])], ["1", "3"]))
+
+add("c7_cone_in_path", "work_zone_object_in_path", ["work_zone_obstacle_risk"],
+    "A traffic cone stands 30 m ahead at the edge of the ego corridor; the ego drives 10 m/s.",
+    scene("c7_cone_in_path", track(0.0, 0.0, 10.0),
+          [agent(1, "traffic_cone", stopped(30.0, 1.3), {"length": 0.4, "width": 0.4})],
+          two_lanes(), ["1"]))
+
+add("c8_double_parked_van", "double_parked_vehicle_blocks_lane", ["blocked_lane_risk"],
+    "A van has stood in the middle of the ego lane for 2 s, 45 m ahead, with nothing ahead of it.",
+    scene("c8_double_parked_van", track(0.0, 0.0, 9.0),
+          [agent(1, "car", stopped(45.0, 0.0))],
+          two_lanes(), ["1"]))
+
+add("c9_queue_tail", "queue_tail_approach", ["queue_tail_risk", "slower_lead_closing_risk"],
+    "Three cars crawl at 1 m/s in the ego lane; the ego closes on the tail at 18 m/s from 50 m.",
+    scene("c9_queue_tail", track(0.0, 0.0, 18.0),
+          [agent(1, "car", track(54.55, 0.0, 1.0)),
+           agent(2, "car", track(65.55, 0.0, 1.0)),
+           agent(3, "car", track(76.55, 0.0, 1.0))],
+          two_lanes(), ["1"]))
+
+add("c10_road_edge", "road_edge_departure", ["road_edge_departure_risk"],
+    "The ego drifts right at 0.4 m/s with 0.2 m left to the curb.",
+    scene("c10_road_edge", track(0.0, -0.6, 15.0, vy=-0.4), [], two_lanes(), ["1"]))
+
+add("c11_oncoming_encroaching", "oncoming_vehicle_encroaching",
+    ["oncoming_encroachment_risk"],
+    "An oncoming car 90 m ahead drifts towards the ego lane at 0.6 m/s; closing speed 30 m/s.",
+    scene("c11_oncoming_encroaching", track(0.0, 0.0, 15.0),
+          [agent(1, "car", track(90.0, 3.0, 15.0, vy=0.6, heading=math.pi))],
+          with_oncoming(), ["1"]))
+
+# ---- D. occlusion and blind spot ---------------------------------------------------------
+
+
+def with_parking_lane():
+    """Ego lane 1 and a parking lane 0 on its right (y = -3.5) at the curb."""
+    return [lane("1", 0.0, right=left("0")), lane("0", -3.5, kind="parking", left=left("1"))]
+
+
+add("d1_occluded_crosswalk", "occluded_crosswalk_ahead", ["occluded_crosswalk_risk"],
+    "A car parked at the curb 18 m ahead hides the right end of a crosswalk; the ego drives 9 m/s.",
+    scene("d1_occluded_crosswalk", track(0.0, 0.0, 9.0),
+          [agent(1, "car", stopped(18.0, -4.1))],
+          with_parking_lane(), ["1"],
+          crosswalks=[{"id": "1", "polygon": [[25.0, -5.25], [29.0, -5.25], [29.0, 1.75],
+                                              [25.0, 1.75]]}]))
+
+add("d2_blind_spot", "blind_spot_lane_change", ["blind_spot_risk"],
+    "The ego is told to change left while a motorcycle rides in its left blind spot.",
+    scene("d2_blind_spot", track(0.0, 0.0, 20.0),
+          [agent(1, "motorcycle", track(-1.0, 3.5, 20.5), {"length": 2.0, "width": 0.8})],
+          two_lanes(), ["1", "2"], command="change_lane_left"))
+
+lanes_y, extra_y = crossroads(ego_yields=True)
+add("d3_occluded_junction", "occluded_priority_approach", ["occluded_junction_risk"],
+    "The ego must give way at the junction ahead, but a truck parked at the corner hides the road from the right.",
+    scene("d3_occluded_junction", track(0.0, 0.0, 8.0),
+          [agent(1, "truck", stopped(20.0, -4.5), {"length": 10.0, "width": 2.5})],
+          lanes_y, ["1", "3", "5"], **extra_y))
+
+add("d4_paper_hidden_pedestrian", "unexplained_braking_hidden_agent",
+    ["inferred_hidden_hazard_risk"],
+    "The paper's qualitative case: the car ahead in the left lane brakes hard with nothing visible "
+    "ahead of it and no stop line; a pedestrian it brakes for is hidden from the ego behind it.",
+    scene("d4_paper_hidden_pedestrian", track(0.0, 0.0, 11.0),
+          [agent(7, "car", track(14.0, 3.2, 6.0, a=-5.5)),
+           agent(2, "pedestrian", track(19.0, 4.5, 0.9, heading=-math.pi / 2), PED)],
+          two_lanes(), ["1"]))
+
+# ---- near misses -------------------------------------------------------------------------
+
+add("n1_lead_stopped_far", "lead_vehicle_stopped_ahead", [],
+    "As a1, but the ego is 60 m from the queued car at 12 m/s (TTC 5 s).",
+    scene("n1_lead_stopped_far", track(-30.0, 0.0, 12.0),
+          [agent(1, "car", stopped(30.0, 0.0))],
+          two_lanes(), ["1"],
+          stop_lines=[{"id": "1", "lane": "1", "points": [[36.0, -1.75], [36.0, 1.75]]}],
+          traffic_lights=[{"id": "1", "lanes": ["1"],
+                           "states": [{"frame": f, "state": "red"} for f in range(5)]}]))
+
+add("n2_paper_braking_explained", "unexplained_braking_hidden_agent", [],
+    "As d4, but a visible car 8 m ahead of the braking car explains its braking.",
+    scene("n2_paper_braking_explained", track(0.0, 0.0, 11.0),
+          [agent(7, "car", track(14.0, 3.2, 6.0, a=-5.5)),
+           agent(8, "car", track(26.5, 3.5, 3.0))],
+          two_lanes(), ["1"]))
+
+add("n3_free_road", "overspeed_in_lane", [],
+    "The ego drives 13 m/s alone on a 50 km/h road.",
+    scene("n3_free_road", track(0.0, 0.0, 13.0), [], two_lanes(limit=13.89), ["1"]))
+
+
+def main():
+    for id_, rule, expected, doc, body in SCENES:
+        with open(os.path.join(HERE, f"{id_}.json"), "w") as f:
+            json.dump(body, f, indent=1)
+            f.write("\n")
+        absent = [t for t in ALL_TYPES if t not in expected]
+        with open(os.path.join(HERE, f"{id_}.expect.json"), "w") as f:
+            json.dump({"scene": id_, "rule": rule, "description": doc,
+                       "expected": expected, "absent": absent}, f, indent=1)
+            f.write("\n")
+    print(f"wrote {len(SCENES)} scenes to {HERE}")
+
+
+if __name__ == "__main__":
+    main()
