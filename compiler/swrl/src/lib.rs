@@ -7,6 +7,7 @@
 //! - [`describe`]: every rule in plain words (`descriptions/rules.json`, `rules.md`) and the
 //!   stale check behind E0903.
 //! - [`facts`]: scene facts → N-Triples, closures → JSON lines (for the Pellet harness).
+//! - [`stats`]: the paper's Table IV from the compiled SWRL rules.
 //! - [`names`]: the IRIs everything is written in.
 
 pub mod describe;
@@ -14,6 +15,7 @@ pub mod emit;
 pub mod facts;
 pub mod lower;
 pub mod names;
+pub mod stats;
 
 pub use emit::{compile, emit, render_all, write_dir, BackendError, Compiled, Emitted};
 pub use lower::{lower_rules, LowerError, SwrlRule};
