@@ -75,3 +75,12 @@ fn strip_position(msg: &str) -> String {
         None => msg.to_string(),
     }
 }
+
+/// `line N, at PATH`, leaving out a path serde could not name.
+pub(crate) fn place(line: &str, path: &str) -> String {
+    if path.is_empty() || path == "?" || path == "." {
+        line.to_string()
+    } else {
+        format!("{line}, at {path}")
+    }
+}

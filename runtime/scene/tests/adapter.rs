@@ -140,6 +140,15 @@ fn visibility_and_occluded_regions() {
     let s_min = f.value("region_s_min", "occ_1").unwrap();
     // The shadow starts at the bus's near corners (x = 19, i.e. route_s = 69).
     assert!((s_min - 69.0).abs() < 0.5, "{s_min}");
+    // The crosswalk spans x = 60..64; the pedestrian's footprint (heading -1.55 rad, not
+    // quite south) ends just beyond x = 40.3.
+    let d = f
+        .value("distance_to_nearest_crosswalk", "ped_4_at_f0")
+        .unwrap();
+    assert!((d - (60.0 - 40.3)).abs() < 0.02, "{d}");
+    assert!(f
+        .value("distance_to_nearest_crosswalk", "car_5_at_f0")
+        .is_none());
     // The pedestrian's predicted path (heading south, 6 s at 1.4 m/s) crosses the ego's.
     assert!(f.has("PathConflict", &["conflict_1"]));
     assert!(f.has("conflict_subject", &["conflict_1", "ped_4_at_f0"]));

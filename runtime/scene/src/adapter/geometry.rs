@@ -196,6 +196,43 @@ pub fn polygons_overlap(a: &[V2], b: &[V2]) -> bool {
     (0..a.len()).any(|i| segment_meets_polygon(a[i], a[(i + 1) % a.len()], b))
 }
 
+/// Distance from point `p` to segment a→b.
+pub fn point_segment_distance(p: V2, a: V2, b: V2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let u = if len2 > 0.0 {
+        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * u - p).norm()
+}
+
+/// Distance between two polygons' outlines (0 when they overlap).
+pub fn polygon_distance(a: &[V2], b: &[V2]) -> f64 {
+    if polygons_overlap(a, b) {
+        return 0.0;
+    }
+    let edges = |poly: &[V2]| {
+        (0..poly.len())
+            .map(|i| (poly[i], poly[(i + 1) % poly.len()]))
+            .collect::<Vec<_>>()
+    };
+    let (ea, eb) = (edges(a), edges(b));
+    let mut best = f64::INFINITY;
+    for &p in a {
+        for &(x, y) in &eb {
+            best = best.min(point_segment_distance(p, x, y));
+        }
+    }
+    for &p in b {
+        for &(x, y) in &ea {
+            best = best.min(point_segment_distance(p, x, y));
+        }
+    }
+    best
+}
+
 /// The four corners of an oriented rectangle (front-left, front-right, rear-right, rear-left).
 pub fn footprint(centre: V2, heading: f64, length: f64, width: f64) -> [V2; 4] {
     let f = V2::new(heading.cos(), heading.sin()) * (length / 2.0);

@@ -1026,12 +1026,20 @@ impl<'s> Adapter<'s> {
                 }
             }
             let fp = footprint(o.pos, o.heading, size.length, size.width);
+            let mut nearest_crosswalk = self.cfg.horizon;
             for c in &self.scene.map.crosswalks {
                 let poly: Vec<V2> = c.polygon.iter().map(|&p| v(p)).collect();
                 if polygons_overlap(&fp, &poly) {
                     self.out
                         .object("on_crosswalk", &o.name, &format!("cw_{}", c.id));
+                    nearest_crosswalk = 0.0;
+                } else {
+                    nearest_crosswalk = nearest_crosswalk.min(polygon_distance(&fp, &poly));
                 }
+            }
+            if is_vru {
+                self.out
+                    .data("distance_to_nearest_crosswalk", &o.name, nearest_crosswalk);
             }
             if self.entities[o.entity].is_ego && k == 0 {
                 if let Some(r) = &self.scene.route {
