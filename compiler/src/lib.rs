@@ -30,6 +30,7 @@
 
 pub mod cli;
 pub mod diagnostics;
+pub mod fmt;
 pub mod hir;
 pub mod lower;
 pub mod project;

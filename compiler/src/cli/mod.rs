@@ -8,6 +8,7 @@ use std::process::ExitCode;
 pub mod check;
 pub mod common;
 pub mod explain;
+pub mod fmt;
 
 macro_rules! subcommands {
     ($($(#[$doc:meta])* $variant:ident => $module:ident,)*) => {
@@ -31,6 +32,8 @@ subcommands! {
     Check => check,
     /// Explain a diagnostic code (e.g. `drklc explain E0301`), or list every code.
     Explain => explain,
+    /// Format rule files canonically, keeping comments (`--check`: only report).
+    Fmt => fmt,
 }
 
 /// The DRKL compiler.

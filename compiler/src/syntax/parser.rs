@@ -294,7 +294,12 @@ impl Builder {
     }
 
     fn doc(&self, p: Pair<Rule>) -> Doc {
-        let span = self.span(&p);
+        // Not `self.span`: that trims trailing comments, and a doc block is made of them.
+        let s = p.as_span();
+        let span = Span::new(
+            self.offset + s.start(),
+            self.offset + s.start() + s.as_str().trim_end().len(),
+        );
         let lines: Vec<&str> = p
             .into_inner()
             .map(|l| {

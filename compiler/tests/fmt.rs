@@ -1,0 +1,146 @@
+//! The formatter: canonical output for a messy file (snapshot), and over the whole corpus
+//! (starter, rules-src, the diagnostic cases that parse): idempotent, every comment kept in
+//! order, and the same AST up to spans.
+
+use drklc::fmt::format_source;
+use drklc::syntax::{lexical, parse};
+use drklc::FileId;
+use std::path::{Path, PathBuf};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn drkl_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    paths.sort();
+    for p in paths {
+        if p.is_dir() {
+            drkl_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "drkl") {
+            out.push(p);
+        }
+    }
+}
+
+fn corpus() -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    for dir in [
+        "examples/starter/rules",
+        "rules-src",
+        "compiler/tests/cases",
+    ] {
+        drkl_files(&repo().join(dir), &mut files);
+    }
+    files
+}
+
+/// The AST's debug form without byte offsets.
+fn shape(text: &str) -> String {
+    let ast = parse(FileId(0), text).ast;
+    let dbg = format!("{ast:?}");
+    let mut out = String::with_capacity(dbg.len());
+    let mut rest = dbg.as_str();
+    while let Some(i) = rest.find("Span { start: ") {
+        out.push_str(&rest[..i]);
+        let after = &rest[i..];
+        let end = after.find('}').map(|e| e + 1).unwrap_or(after.len());
+        out.push_str("Span");
+        rest = &after[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
+fn comment_texts(text: &str) -> Vec<String> {
+    lexical::scan(text)
+        .comments
+        .iter()
+        .map(|c| text[c.span.start..c.span.end].trim_end().to_string())
+        .collect()
+}
+
+#[test]
+fn corpus_is_stable_under_formatting() {
+    let files = corpus();
+    assert!(
+        files.len() >= 3,
+        "the corpus should hold at least the starter rules"
+    );
+    let mut formatted_files = 0;
+    for f in &files {
+        let text = std::fs::read_to_string(f).expect("readable");
+        let Ok(once) = format_source(&text) else {
+            continue;
+        };
+        formatted_files += 1;
+        let twice = format_source(&once)
+            .unwrap_or_else(|d| panic!("{}: formatted output does not parse: {d:?}", f.display()));
+        assert_eq!(once, twice, "{}: formatting is not idempotent", f.display());
+        assert_eq!(
+            comment_texts(&text),
+            comment_texts(&once),
+            "{}: comments changed",
+            f.display()
+        );
+        assert_eq!(
+            shape(&text),
+            shape(&once),
+            "{}: formatting changed the AST",
+            f.display()
+        );
+    }
+    assert!(formatted_files >= 3);
+}
+
+#[test]
+fn starter_and_rule_base_are_formatted() {
+    let mut files = Vec::new();
+    drkl_files(&repo().join("examples/starter/rules"), &mut files);
+    for f in files {
+        let text = std::fs::read_to_string(&f).expect("readable");
+        assert_eq!(
+            format_source(&text).ok().as_deref(),
+            Some(text.as_str()),
+            "{} is not formatted",
+            f.display()
+        );
+    }
+}
+
+#[test]
+fn messy_file_formats_canonically() {
+    let messy = r#"// header comment
+module   messy   // trailing on module
+const a=1.0 s source "x"
+const b = -3   m/s^2
+/// doc of r
+///
+/// second paragraph
+risk rule r type lead_vehicle_braking_risk   category vehicle_interaction
+  describe "{x} brakes"   // why
+{ x: Vehicle, f: Frame
+  // own-line comment
+
+
+  speed(x@f)>a*(2+b) // trailing
+  let t = gap_to_lead(x @ f)/speed(x @ f)
+      // before the brace
+}=>poses_risk_to(x,x)
+test t { facts { x: Car f: Frame x @ f {speed = 1 m/s,acceleration=0} } expect not HardBraking(x @ f) by r }
+// end of file
+"#;
+    let once = format_source(messy).expect("parses");
+    assert_eq!(format_source(&once).expect("parses"), once);
+    assert_eq!(comment_texts(messy), comment_texts(&once));
+    insta::assert_snapshot!(once);
+}
+
+#[test]
+fn syntax_errors_are_not_formatted() {
+    let err = format_source("module m\nevent rule r {\n").unwrap_err();
+    assert_eq!(err[0].code, drklc::Code::E0001);
+}
