@@ -5,10 +5,12 @@
 use clap::Parser;
 use std::process::ExitCode;
 
+pub mod build;
 pub mod check;
 pub mod common;
 pub mod explain;
 pub mod fmt;
+pub mod stats;
 
 macro_rules! subcommands {
     ($($(#[$doc:meta])* $variant:ident => $module:ident,)*) => {
@@ -28,10 +30,14 @@ macro_rules! subcommands {
 }
 
 subcommands! {
+    /// Build the OWL/SWRL files (drkg.ofn, .owl, .nt) and refresh descriptions/.
+    Build => build,
     /// Check a rule base: parse, resolve and type-check every file.
     Check => check,
     /// Explain a diagnostic code (e.g. `drklc explain E0301`), or list every code.
     Explain => explain,
+    /// Rule-base statistics (the paper's Table IV) from the compiled SWRL rules.
+    Stats => stats,
     /// Format rule files canonically, keeping comments (`--check`: only report).
     Fmt => fmt,
 }

@@ -1,0 +1,47 @@
+//! `drklc stats [PATH] [--format json]`: the paper's Table IV for the rule base, computed
+//! from the compiled SWRL rules (see `drkl_swrl::stats` for what counts as a semantic atom).
+
+use super::common::{print_diagnostics, usage_error, ProjectArgs};
+use super::{EXIT_ERRORS, EXIT_OK};
+use drkl_swrl::stats::{render_table, rule_base_stats};
+use std::process::ExitCode;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Format {
+    /// A table like the paper's.
+    #[default]
+    Text,
+    /// `{"total_rules", "risk_rules", "risk_types", "categories": [...]}`.
+    Json,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub project: ProjectArgs,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+pub fn run(args: Args) -> ExitCode {
+    let out = match args.project.check() {
+        Ok(o) => o,
+        Err(code) => return code,
+    };
+    let Some(rb) = out.rule_base.as_ref().filter(|_| !out.has_errors()) else {
+        print_diagnostics(&out, args.project.message_format);
+        eprintln!("error: no statistics: the rule base has errors (see `drklc check`)");
+        return ExitCode::from(EXIT_ERRORS);
+    };
+    let compiled = match drkl_swrl::compile(&out.vocabulary, rb) {
+        Ok(c) => c,
+        Err(e) => return usage_error(&format!("cannot express {e} in SWRL")),
+    };
+    let stats = rule_base_stats(&out.vocabulary, &compiled.rules);
+    match args.format {
+        Format::Json => println!("{}", serde_json::to_string(&stats).expect("plain data")),
+        Format::Text => print!("{}", render_table(&out.vocabulary, &compiled.rules, &stats)),
+    }
+    ExitCode::from(EXIT_OK)
+}
