@@ -12,7 +12,7 @@ use drkl_evidence::Context;
 use std::path::PathBuf;
 
 #[derive(Debug, Clone, clap::Args)]
-pub struct DecideArgs {
+pub struct DecideCommandArgs {
     #[command(flatten)]
     pub vlm: drkl_vlm::cli::DecideArgs,
     /// Evidence mode of the prompt: none, inferred, descriptions or both (for retrieved rules,
@@ -29,11 +29,11 @@ pub struct DecideArgs {
 pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
     "decide",
     "Ask the VLM for the four-level answer of a scene and write its decision representation d_s",
-    DecideArgs,
+    DecideCommandArgs,
     run
 );
 
-pub fn run(a: DecideArgs) -> CliResult {
+pub fn run(a: DecideCommandArgs) -> CliResult {
     let prompt = match a.vlm.prompt {
         Some(_) => None,
         None => Some(evidence_prompt(&a)?),
@@ -43,7 +43,7 @@ pub fn run(a: DecideArgs) -> CliResult {
 }
 
 /// p_s = T(c_s, Z_s) with the built-in template, as `drkl prompt` writes it.
-fn evidence_prompt(a: &DecideArgs) -> CliResult<String> {
+fn evidence_prompt(a: &DecideCommandArgs) -> CliResult<String> {
     let mode = Mode::from(a.mode);
     if mode == Mode::Retrieved {
         return Err(CliError::msg(
@@ -57,6 +57,14 @@ fn evidence_prompt(a: &DecideArgs) -> CliResult<String> {
     let out = p.reason(&scene, &file)?;
     warn_all(&out.warnings);
     let ctx = Context::new(&scene, &out.facts);
-    prompt::prompt(prompt::TEMPLATE_V1, mode, p.rule_base(), &ctx, &out.evidence, &[], &drkl_vlm::instructions())
-        .map_err(|e| CliError::msg(format!("prompt-v1: {e}")))
+    prompt::prompt(
+        prompt::TEMPLATE_V1,
+        mode,
+        p.rule_base(),
+        &ctx,
+        &out.evidence,
+        &[],
+        &drkl_vlm::instructions(),
+    )
+    .map_err(|e| CliError::msg(format!("prompt-v1: {e}")))
 }
