@@ -64,6 +64,12 @@ def track(x, y, v, a=0.0, vy=0.0, heading=0.0, frames=range(5), stop_at=None):
     return out
 
 
+def swerve(states, vy):
+    """The same track with a sudden lateral speed vy (left positive) at the current frame."""
+    states[-1]["velocity"][1] = vy
+    return states
+
+
 def stopped(x, y, heading=0.0, frames=range(5)):
     return [{"frame": f, "position": [x, y], "heading": heading, "velocity": [0.0, 0.0]}
             for f in frames]
@@ -398,6 +404,126 @@ add("d4_paper_hidden_pedestrian", "unexplained_braking_hidden_agent",
     scene("d4_paper_hidden_pedestrian", track(0.0, 0.0, 11.0),
           [agent(7, "car", track(14.0, 3.2, 6.0, a=-5.5)),
            agent(2, "pedestrian", track(19.0, 4.5, 0.9, heading=-math.pi / 2), PED)],
+          two_lanes(), ["1"]))
+
+# ---- second rules of the risk types (one scene for each of the 39 risk rules) -------------
+
+add("a2b_closing_on_braking_lead", "lead_vehicle_braking_drac",
+    ["lead_vehicle_braking_risk", "insufficient_headway_risk"],
+    "The ego at 20 m/s closes on a lead braking moderately (-2 m/s^2) at 12 m/s, 15 m ahead: "
+    "avoiding it needs 4.1 m/s^2 (and the headway is 0.75 s).",
+    scene("a2b_closing_on_braking_lead", track(0.0, 0.0, 20.0),
+          [agent(1, "car", track(19.55, 0.0, 12.0, a=-2.0)),
+           agent(2, "car", track(40.0, 0.0, 10.0, a=-2.0))],
+          two_lanes(), ["1"]))
+
+add("a4b_follower_close_behind", "follower_tailgating_decelerating_ego",
+    ["insufficient_headway_risk"],
+    "The ego brakes at -2.5 m/s^2 while a car follows 9 m behind at 15 m/s (0.6 s).",
+    scene("a4b_follower_close_behind", track(0.0, 0.0, 14.0, a=-2.5),
+          [agent(1, "car", track(-13.55, 0.0, 15.0))],
+          two_lanes(), ["1"]))
+
+add("a5b_imminent_cut_in", "imminent_cut_in_short_headway", ["cut_in_risk"],
+    "A car in the left lane 15 m ahead steers into the ego lane; the ego at 18 m/s would follow "
+    "it at 0.6 s.",
+    scene("a5b_imminent_cut_in", track(0.0, 0.0, 18.0),
+          [agent(1, "car", track(15.0, 2.9, 16.0, heading=-0.08))],
+          two_lanes(), ["1"]))
+
+add("a7b_neighbour_drifting", "neighbour_drifting_towards_ego", ["lane_change_conflict_risk"],
+    "A car alongside in the left lane drifts towards the ego at 0.7 m/s; 0.95 m apart now.",
+    scene("a7b_neighbour_drifting", track(0.0, 0.0, 20.0),
+          [agent(1, "car", track(0.0, 2.8, 20.0, vy=-0.7))],
+          two_lanes(), ["1"]))
+
+
+def left_turn():
+    """Ego approach lane 1 (y = 0) to x = 30, left-turn connector 3 (quarter circle of radius
+    10 m) into lane 5 northwards at x = 40; the oncoming road 21 → 23 → 25 at y = 3.5 drives -x
+    through the junction (x 30..50)."""
+    arc = [[round(30.0 + 10.0 * math.sin(t), 3), round(10.0 - 10.0 * math.cos(t), 3)]
+           for t in [i * math.pi / 16 for i in range(9)]]
+    lanes = [
+        lane("1", 0.0, x0=-100.0, x1=30.0, successors=["3"], left=left("21", False)),
+        {"id": "3", "centerline": arc, "width": 3.5, "predecessors": ["1"], "successors": ["5"],
+         "intersection": "1", "turn": "left"},
+        {"id": "5", "centerline": [[40.0, 10.0], [40.0, 200.0]], "width": 3.5,
+         "predecessors": ["3"]},
+        lane("21", 3.5, x0=90.0, x1=50.0, successors=["23"], left=left("1", False)),
+        lane("23", 3.5, x0=50.0, x1=30.0, predecessors=["21"], successors=["25"],
+             intersection="1", turn="straight"),
+        lane("25", 3.5, x0=30.0, x1=-100.0, predecessors=["23"]),
+    ]
+    return lanes, {"intersections": [{"id": "1", "lanes": ["3", "23"]}]}
+
+
+lanes_l, extra_l = left_turn()
+add("a8b_left_turn_across_oncoming", "left_turn_across_oncoming",
+    ["junction_crossing_conflict_risk"],
+    "The ego is about to turn left at 8 m/s while an oncoming car at 12 m/s reaches the "
+    "crossing point at the same time (LTAP/OD).",
+    scene("a8b_left_turn_across_oncoming", track(10.0, 0.0, 8.0),
+          [agent(1, "car", track(80.0, 3.5, 12.0, heading=math.pi))],
+          lanes_l, ["1", "3", "5"], command="turn_left", **extra_l))
+
+add("b1b_jaywalker", "jaywalker_near_ego_path", ["pedestrian_crossing_risk"],
+    "A pedestrian crosses the road outside any crosswalk 30 m ahead; the ego drives 12 m/s.",
+    scene("b1b_jaywalker", track(0.0, 0.0, 12.0),
+          [agent(1, "pedestrian", track(30.0, -1.0, 1.5, heading=math.pi / 2), PED)],
+          two_lanes(), ["1"]))
+
+lanes_h, extra_h, _ = right_turn()
+lanes_h.append({"id": "9", "centerline": [[-100.0, -2.75], [30.0, -2.75]], "width": 2.0,
+                "kind": "bike"})
+add("b3b_right_hook", "right_hook_cyclist", ["cyclist_conflict_risk"],
+    "The ego slows to turn right while a cyclist on the bike lane approaches 8 m behind on "
+    "its right, 1 m/s faster.",
+    scene("b3b_right_hook", track(10.0, 0.0, 6.0),
+          [agent(1, "bicycle", track(2.0, -2.75, 7.0), BIKE)],
+          lanes_h, ["1", "3", "5"], command="turn_right", **extra_h))
+
+add("c3b_yellow_dilemma", "yellow_light_dilemma_zone", ["traffic_signal_risk"],
+    "The light turns yellow 34 m ahead of the ego at 15 m/s, which keeps its speed.",
+    scene("c3b_yellow_dilemma", track(0.0, 0.0, 15.0), [], two_lanes(), ["1"],
+          stop_lines=[{"id": "1", "lane": "1", "points": [[36.3, -1.75], [36.3, 1.75]]}],
+          traffic_lights=[{"id": "1", "lanes": ["1"],
+                           "states": [{"frame": f, "state": "green" if f < 4 else "yellow"}
+                                      for f in range(5)]}]))
+
+add("c5b_lane_drop_no_gap", "lane_drop_without_gap", ["merge_conflict_risk"],
+    "The ego lane ends 58 m ahead by merging left, but a car drives 8 m behind the ego in the "
+    "lane it must merge into.",
+    scene("c5b_lane_drop_no_gap", track(0.0, -3.5, 20.0),
+          [agent(1, "car", track(-8.0, 0.0, 22.0))],
+          [lane("1", 0.0, right=left("7")),
+           lane("7", -3.5, x0=-100.0, x1=60.0, merges_into="1", left=left("1"))],
+          ["7"]))
+
+add("c11b_wrong_way_driver", "wrong_way_vehicle_in_ego_lane", ["oncoming_encroachment_risk"],
+    "A car drives the wrong way in the ego lane 115 m ahead; closing speed 38 m/s.",
+    scene("c11b_wrong_way_driver", track(0.0, 0.0, 20.0),
+          [agent(1, "car", track(120.0, 0.0, 18.0, heading=math.pi))],
+          two_lanes(), ["1"]))
+
+add("d1b_bus_hides_sidewalk", "stopped_large_vehicle_hides_sidewalk",
+    ["occluded_crosswalk_risk"],
+    "A bus stands at a stop on the right 15 m ahead and hides the sidewalk behind it; the ego "
+    "passes at 10 m/s.",
+    scene("d1b_bus_hides_sidewalk", track(0.0, 0.0, 10.0),
+          [agent(1, "bus", stopped(15.0, -3.25), {"length": 12.0, "width": 2.5})],
+          [lane("1", 0.0, right=left("0")),
+           lane("0", -3.25, width=3.0, kind="bus", left=left("1"), right=left("w")),
+           lane("w", -6.25, width=3.0, kind="sidewalk")],
+          ["1"]))
+
+add("d4b_collective_avoidance", "collective_avoidance_hidden_obstacle",
+    ["inferred_hidden_hazard_risk"],
+    "The car ahead swerves left while the car beside it in the left lane brakes hard, at the "
+    "same point, with nothing visible to avoid.",
+    scene("d4b_collective_avoidance", track(0.0, 0.0, 15.0),
+          [agent(1, "car", swerve(track(25.0, 0.3, 12.0), 1.4)),
+           agent(2, "car", track(24.0, 3.5, 10.0, a=-4.5))],
           two_lanes(), ["1"]))
 
 # ---- near misses -------------------------------------------------------------------------

@@ -192,6 +192,25 @@ fn the_examples_cover_every_risk_type() {
 }
 
 #[test]
+fn every_risk_rule_has_a_scene_built_for_it() {
+    let targeted: BTreeSet<String> = expectations()
+        .into_iter()
+        .filter(|(_, e)| !e.expected.is_empty())
+        .map(|(_, e)| e.rule)
+        .collect();
+    let missing: Vec<&str> = rule_base()
+        .rules
+        .iter()
+        .filter(|r| r.meta.risk_type.is_some() && !targeted.contains(&r.name))
+        .map(|r| r.name.as_str())
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "risk rules without an example scene: {missing:?}"
+    );
+}
+
+#[test]
 fn the_paper_case_derives_the_whole_chain() {
     let closure = reason_at(
         &scenes_dir().join("d4_paper_hidden_pedestrian.json"),
