@@ -12,10 +12,12 @@
 pub mod analysis;
 pub mod builtins;
 pub mod closure;
+pub mod dot;
 pub mod interp;
 pub mod ir;
 pub mod ontology;
 pub mod pretty;
+pub mod testing;
 pub mod text;
 
 pub use ir::*;

@@ -10,7 +10,9 @@ pub mod check;
 pub mod common;
 pub mod explain;
 pub mod fmt;
+pub mod graph;
 pub mod stats;
+pub mod test;
 
 macro_rules! subcommands {
     ($($(#[$doc:meta])* $variant:ident => $module:ident,)*) => {
@@ -40,6 +42,10 @@ subcommands! {
     Stats => stats,
     /// Format rule files canonically, keeping comments (`--check`: only report).
     Fmt => fmt,
+    /// Draw the rule dependency graph with its strata (DOT; SVG with Graphviz).
+    Graph => graph,
+    /// Run the rule base's tests through the reference interpreter.
+    Test => test,
 }
 
 /// The DRKL compiler.

@@ -1,0 +1,101 @@
+//! The predicate dependency graph as Graphviz DOT, one cluster per stratum (`drklc graph`).
+
+use crate::analysis::Analysis;
+use crate::ir::*;
+use std::collections::BTreeSet;
+use std::fmt::Write;
+
+fn quote(s: &str) -> String {
+    format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
+}
+
+/// DOT text: predicates as nodes (only those some rule reads or concludes), strata as clusters
+/// in evaluation order (recursive ones shaded), an edge per (body predicate, head predicate)
+/// labelled with the rules that make it (DSL rules by name; axiom rules counted).
+pub fn dependency_dot(rb: &RuleBase, an: &Analysis) -> String {
+    let mut out = String::new();
+    out.push_str("digraph drkl_rules {\n");
+    out.push_str("  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\", fontsize=10];\n");
+    out.push_str("  edge [fontname=\"Helvetica\", fontsize=8];\n");
+    let mut used: BTreeSet<u32> = BTreeSet::new();
+    for (a, b, _) in an.graph.all_edges() {
+        used.insert(a);
+        used.insert(b);
+    }
+    let mut in_stratum: BTreeSet<u32> = BTreeSet::new();
+    for (i, s) in an.strata.iter().enumerate() {
+        let _ = writeln!(out, "  subgraph cluster_{i} {{");
+        let kind = if s.recursive {
+            "recursive"
+        } else {
+            "non-recursive"
+        };
+        let _ = writeln!(
+            out,
+            "    label={};",
+            quote(&format!("stratum {i} ({kind})"))
+        );
+        let _ = writeln!(
+            out,
+            "    style={};",
+            if s.recursive {
+                "\"filled,rounded\""
+            } else {
+                "rounded"
+            }
+        );
+        if s.recursive {
+            out.push_str("    fillcolor=\"#fdf1d8\";\n");
+        }
+        for p in &s.preds {
+            in_stratum.insert(p.0);
+            let _ = writeln!(out, "    p{} [label={}];", p.0, quote(&node_label(rb, *p)));
+        }
+        out.push_str("  }\n");
+    }
+    for &p in used.difference(&in_stratum) {
+        let _ = writeln!(
+            out,
+            "  p{p} [label={}, style=dashed];",
+            quote(&node_label(rb, PredId(p)))
+        );
+    }
+    let mut edges: Vec<(u32, u32, &Vec<RuleId>)> = an.graph.all_edges().collect();
+    edges.sort_by_key(|e| (e.0, e.1));
+    for (a, b, rules) in edges {
+        let mut names: Vec<&str> = Vec::new();
+        let mut axioms = 0;
+        for r in rules {
+            let rule = rb.rule(*r);
+            if rule.kind == RuleKind::Axiom {
+                axioms += 1;
+            } else {
+                names.push(&rule.name);
+            }
+        }
+        if axioms > 0 {
+            names.push(if axioms == 1 { "1 axiom" } else { "axioms" });
+        }
+        let style = if names.iter().all(|n| n.contains("axiom")) {
+            ", style=dashed, color=gray50"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            out,
+            "  p{a} -> p{b} [label={}{style}];",
+            quote(&names.join("\\n"))
+        );
+    }
+    out.push_str("}\n");
+    out
+}
+
+fn node_label(rb: &RuleBase, p: PredId) -> String {
+    let pred = rb.pred(p);
+    match pred.kind {
+        PredKind::Class => pred.name.clone(),
+        PredKind::ObjectProperty => format!("{} (object)", pred.name),
+        PredKind::DataProperty => format!("{} (data)", pred.name),
+    }
+}
