@@ -174,3 +174,58 @@ fn decide_replays_a_recording_and_reports_a_missing_prompt() {
         .starts_with("SCENE:\nStraight two-lane road"));
     assert!(ds.exists());
 }
+
+#[test]
+fn camera_images_replace_the_rendered_frames() {
+    let dir = scratch("camera");
+    let scene = scene_file(&dir);
+    let png = drkl_vlm::bev::render(
+        &drkl_vlm::bev::BevScene::default(),
+        drkl_vlm::bev::BevStyle {
+            size_px: 16,
+            half_extent_m: 5.0,
+        },
+    )
+    .unwrap();
+    let (older, current) = (dir.join("cam-0.png"), dir.join("cam-1.png"));
+    std::fs::write(&older, &png.bytes).unwrap();
+    std::fs::write(&current, &png.bytes).unwrap();
+    let server = Server::start(vec![Action::Json(200, chat_response(ANSWER))]);
+    let ds = dir.join("d_s.json");
+    let args = parse(&[
+        scene.to_str().unwrap(),
+        "--vlm",
+        &server.url,
+        "--out",
+        ds.to_str().unwrap(),
+        "--camera",
+        older.to_str().unwrap(),
+        current.to_str().unwrap(),
+    ]);
+    run(&args, Some("p".to_string()), &mut Vec::new()).unwrap();
+    let body = server.received()[0].json();
+    let content = body["messages"][0]["content"].as_array().unwrap();
+    assert_eq!(content.len(), 5);
+    assert_eq!(content[0]["text"], "t=-0.5 s, front camera");
+    assert_eq!(content[2]["text"], "t=0.0 s, front camera");
+
+    let not_an_image = dir.join("notes.txt");
+    std::fs::write(&not_an_image, "hello").unwrap();
+    let args = parse(&[
+        scene.to_str().unwrap(),
+        "--vlm",
+        &server.url,
+        "--camera",
+        not_an_image.to_str().unwrap(),
+    ]);
+    let err = run(&args, Some("p".to_string()), &mut Vec::new())
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        err,
+        format!(
+            "{}: not a PNG or JPEG image (the VLM backends send PNG or JPEG only)",
+            not_an_image.display()
+        )
+    );
+}
