@@ -57,7 +57,7 @@ pub struct Risk {
     pub category: String,
     /// The rule's description template rendered with this derivation's bindings.
     pub description: String,
-    /// Every DSL rule along the derivation (the rule itself included), in rule-base order.
+    /// The DSL rules along the derivation (premises first, the risk rule last).
     pub chain: Vec<String>,
 }
 
@@ -149,14 +149,16 @@ fn risks(rb: &RuleBase, closure: &Closure, naming: &Naming) -> Vec<Risk> {
                 (Some(parts), None) => render_template(rb, closure, naming, r, parts, None),
                 (None, _) => rule.meta.doc.clone().unwrap_or_default(),
             };
-            let mut chain: BTreeSet<RuleId> = BTreeSet::from([r]);
+            let mut chain = Vec::new();
             if let Some(d) = derivation {
+                let mut seen = BTreeSet::from([f]);
                 for &p in &d.premises {
-                    if let Some(c) = closure.rule_chain(p) {
-                        chain.extend(c);
-                    }
+                    chain_of(closure, p, &mut seen, &mut chain);
                 }
             }
+            chain.push(r);
+            let mut once = BTreeSet::new();
+            chain.retain(|c| once.insert(*c));
             out.push(Risk {
                 source: source.clone(),
                 target: target.clone(),
@@ -176,6 +178,22 @@ fn risks(rb: &RuleBase, closure: &Closure, naming: &Naming) -> Vec<Risk> {
     }
     out.sort_by(|a, b| (&a.source, &a.target, &a.rule).cmp(&(&b.source, &b.target, &b.rule)));
     out
+}
+
+/// The rules behind a fact along the derivation that first added it (premises before
+/// conclusions). Following only first derivations keeps the chain to the reasons the fact
+/// holds, not every other way the ontology re-derives a premise (a domain axiom of
+/// `poses_risk_to` would otherwise pull every risk rule into every chain).
+fn chain_of(closure: &Closure, f: FactRef, seen: &mut BTreeSet<FactRef>, out: &mut Vec<RuleId>) {
+    if !seen.insert(f) || closure.is_asserted(f) {
+        return;
+    }
+    if let Some(d) = closure.derivations_of(f).next() {
+        for &p in &d.premises {
+            chain_of(closure, p, seen, out);
+        }
+        out.push(d.rule);
+    }
 }
 
 /// Renders a description template: an entity by its display name, a state by its entity's,

@@ -92,10 +92,8 @@ fn risks_carry_type_category_rendered_description_and_chain() {
         r.description,
         "car 7 ahead of ego brakes hard (-4.00 m/s^2) at a gap of 19.75 m"
     );
-    assert_eq!(
-        r.chain,
-        ["car_is_vehicle", "hard_braking", "lead_hard_braking"]
-    );
+    // Premises first; the axiom rule car_is_vehicle is ontology, not part of the chain.
+    assert_eq!(r.chain, ["hard_braking", "lead_hard_braking"]);
 }
 
 #[test]

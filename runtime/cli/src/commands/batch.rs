@@ -1,0 +1,166 @@
+//! `drkl batch DIR --out DIR`: the risk evidence of every scene of a folder, in parallel
+//! (rayon) with a progress bar; bad scenes are reported and the rest go on. Ends with a
+//! summary table of the risk types found and writes `summary.json` beside the evidence files.
+
+use super::common::AdapterArgs;
+use crate::error::{CliError, CliResult};
+use crate::output::write_atomic;
+use crate::pipeline::Pipeline;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct BatchArgs {
+    /// Folder of scene files (*.json).
+    pub dir: PathBuf,
+    /// Output folder for `<scene>.evidence.json` and `summary.json`.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long)]
+    pub rules: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub adapter: AdapterArgs,
+}
+
+pub const SUBCOMMAND: super::Subcommand = crate::subcommand!("batch", "Risk evidence of every scene in a folder", BatchArgs, run);
+
+#[derive(Debug, Serialize)]
+pub struct Summary {
+    pub scenes: usize,
+    pub ok: usize,
+    pub failed: Vec<Failure>,
+    pub seconds: f64,
+    pub scenes_per_second: f64,
+    /// Risk type → (scenes with it, (relation, rule) pairs).
+    pub risk_types: BTreeMap<String, TypeCount>,
+}
+
+#[derive(Debug, Serialize, Default)]
+pub struct TypeCount {
+    pub scenes: usize,
+    pub pairs: usize,
+}
+
+#[derive(Debug, Serialize)]
+pub struct Failure {
+    pub file: String,
+    pub error: String,
+}
+
+fn scene_files(dir: &Path) -> CliResult<Vec<PathBuf>> {
+    let rd = std::fs::read_dir(dir).map_err(|e| CliError::msg(format!("{}: cannot read the folder: {e}", dir.display())))?;
+    let mut files: Vec<PathBuf> = rd
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+/// Processes every scene; returns the summary (also when some scenes fail).
+pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar) -> Summary {
+    let start = Instant::now();
+    let results: Vec<Result<Vec<String>, Failure>> = files
+        .par_iter()
+        .map(|f| {
+            let file = f.display().to_string();
+            let r = (|| -> CliResult<Vec<String>> {
+                let scene = drkl_scene::read_scene(f)?;
+                let o = p.reason(&scene, &file)?;
+                for w in &o.warnings {
+                    progress.suspend(|| eprintln!("warning: {w}"));
+                }
+                let mut json = serde_json::to_string_pretty(&o.evidence).expect("evidence serializes");
+                json.push('\n');
+                let stem = f.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or(scene.id.clone());
+                write_atomic(&out.join(format!("{stem}.evidence.json")), json.as_bytes())?;
+                Ok(o.evidence.risks.iter().map(|r| r.risk_type.clone()).collect())
+            })();
+            progress.inc(1);
+            r.map_err(|e| Failure { file, error: e.to_string() })
+        })
+        .collect();
+    let seconds = start.elapsed().as_secs_f64();
+    let mut risk_types: BTreeMap<String, TypeCount> = BTreeMap::new();
+    let mut failed = Vec::new();
+    let mut ok = 0;
+    for r in results {
+        match r {
+            Ok(types) => {
+                ok += 1;
+                let mut seen = std::collections::BTreeSet::new();
+                for t in types {
+                    let c = risk_types.entry(t.clone()).or_default();
+                    c.pairs += 1;
+                    if seen.insert(t) {
+                        c.scenes += 1;
+                    }
+                }
+            }
+            Err(f) => failed.push(f),
+        }
+    }
+    Summary {
+        scenes: files.len(),
+        ok,
+        failed,
+        seconds,
+        scenes_per_second: if seconds > 0.0 { ok as f64 / seconds } else { 0.0 },
+        risk_types,
+    }
+}
+
+/// The summary as a table for people.
+pub fn table(s: &Summary) -> String {
+    let width = s.risk_types.keys().map(String::len).max().unwrap_or(9).max(9);
+    let mut t = format!("{:<width$}  {:>6}  {:>6}\n", "risk type", "scenes", "pairs");
+    for (k, c) in &s.risk_types {
+        t.push_str(&format!("{k:<width$}  {:>6}  {:>6}\n", c.scenes, c.pairs));
+    }
+    if s.risk_types.is_empty() {
+        t.push_str("(no risk found)\n");
+    }
+    t.push_str(&format!(
+        "{} scene(s): {} ok, {} failed, {:.2} s ({:.1} scenes/s)\n",
+        s.scenes,
+        s.ok,
+        s.failed.len(),
+        s.seconds,
+        s.scenes_per_second
+    ));
+    for f in &s.failed {
+        t.push_str(&format!("failed: {}\n", f.error.replace('\n', "\n  ")));
+    }
+    t
+}
+
+pub fn run(a: BatchArgs) -> CliResult {
+    let mut p = Pipeline::from_option(a.rules.as_deref())?;
+    a.adapter.apply(&mut p)?;
+    let files = scene_files(&a.dir)?;
+    std::fs::create_dir_all(&a.out).map_err(|source| CliError::Write { path: a.out.display().to_string(), source })?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| CliError::msg(format!("cannot start worker threads: {e}")))?;
+    let progress = ProgressBar::new(files.len() as u64);
+    progress.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} scenes {elapsed}").expect("valid template"));
+    let summary = pool.install(|| batch(&p, &files, &a.out, &progress));
+    progress.finish_and_clear();
+    let mut json = serde_json::to_string_pretty(&summary).expect("summary serializes");
+    json.push('\n');
+    write_atomic(&a.out.join("summary.json"), json.as_bytes())?;
+    print!("{}", table(&summary));
+    if summary.failed.is_empty() {
+        Ok(())
+    } else {
+        Err(CliError::msg(format!("{} of {} scene(s) failed (listed above)", summary.failed.len(), summary.scenes)))
+    }
+}

@@ -1,0 +1,3 @@
+fn main() {
+    std::process::exit(drkl::main_with(std::env::args_os()));
+}

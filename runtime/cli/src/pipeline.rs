@@ -1,0 +1,151 @@
+//! The per-scene path of the runtime: scene → adapter g → initial facts → closure (generated
+//! reasoner, or the reference interpreter for `--rules DIR`) → evidence Z_s.
+
+use crate::error::{CliError, CliResult};
+use drkl_evidence::{extract, Evidence, ExtractOptions, Naming};
+use drkl_ir::analysis::Analysis;
+use drkl_ir::closure::{Closure, Engine, ProvenanceLevel};
+use drkl_ir::{Fact, RuleBase};
+use drkl_scene::adapter::facts::SceneFacts;
+use drkl_scene::adapter::{scene_facts, AdapterConfig};
+use drkl_scene::Scene;
+use drkl_vocab::Vocabulary;
+use std::borrow::Cow;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// Which engine computes the closure.
+enum Rules {
+    /// The reasoner generated at build time from this repository's rule base.
+    Generated,
+    /// Another rule base, checked by the front end and run by the reference interpreter.
+    Interpreted { rb: Box<RuleBase>, analysis: Box<Analysis>, vocab: Box<Vocabulary> },
+}
+
+pub struct Pipeline {
+    rules: Rules,
+    pub adapter: AdapterConfig,
+    pub extract: ExtractOptions,
+    vocab: OnceLock<Result<Vocabulary, String>>,
+}
+
+/// Everything one scene produced.
+pub struct Outcome {
+    pub facts: SceneFacts,
+    pub ir_facts: Vec<Fact>,
+    pub closure: Closure,
+    pub evidence: Evidence,
+    /// Predicates the adapter asserts that the rule base lacks (a contract mismatch).
+    pub warnings: Vec<String>,
+}
+
+/// The repository this binary was built from (its generated reasoner's rule base).
+fn build_root() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+impl Pipeline {
+    /// The generated reasoner.
+    pub fn generated() -> Self {
+        Pipeline {
+            rules: Rules::Generated,
+            adapter: AdapterConfig::default(),
+            extract: ExtractOptions::default(),
+            vocab: OnceLock::new(),
+        }
+    }
+
+    /// A rule base from a folder (or project file), through the reference interpreter.
+    pub fn interpreted(path: &Path) -> CliResult<Self> {
+        let project = drklc::Project::load(path).map_err(|e| CliError::msg(format!("{}: {e}", path.display())))?;
+        let out = drklc::check(&project).map_err(|e| CliError::msg(format!("{}: {e}", path.display())))?;
+        let Some(rb) = out.rule_base.clone().filter(|_| !out.has_errors()) else {
+            return Err(CliError::msg(format!(
+                "the rule base in {} has {} error(s):\n{}",
+                path.display(),
+                out.error_count(),
+                out.render_text()
+            )));
+        };
+        let analysis = drkl_ir::analysis::analyse(&rb).map_err(|errs| {
+            let lines: Vec<String> = errs.iter().map(|e| format!("  {e}")).collect();
+            CliError::msg(format!("the rule base in {} cannot be evaluated:\n{}", path.display(), lines.join("\n")))
+        })?;
+        Ok(Pipeline {
+            rules: Rules::Interpreted { rb: Box::new(rb), analysis: Box::new(analysis), vocab: Box::new(out.vocabulary) },
+            adapter: AdapterConfig::default(),
+            extract: ExtractOptions::default(),
+            vocab: OnceLock::new(),
+        })
+    }
+
+    /// `--rules DIR` if given, else the generated reasoner.
+    pub fn from_option(rules: Option<&Path>) -> CliResult<Self> {
+        match rules {
+            Some(p) => Self::interpreted(p),
+            None => Ok(Self::generated()),
+        }
+    }
+
+    pub fn rule_base(&self) -> &RuleBase {
+        match &self.rules {
+            Rules::Generated => drkl_reasoner::rule_base(),
+            Rules::Interpreted { rb, .. } => rb,
+        }
+    }
+
+    /// The ontology's vocabulary (for IRIs): the interpreted project's, or this repository's
+    /// ontology read on first use.
+    pub fn vocabulary(&self) -> CliResult<&Vocabulary> {
+        if let Rules::Interpreted { vocab, .. } = &self.rules {
+            return Ok(vocab);
+        }
+        let loaded = self.vocab.get_or_init(|| {
+            let project = drklc::Project::load(build_root()).map_err(|e| e.to_string())?;
+            let inputs = project.read().map_err(|e| e.to_string())?;
+            let (vocab, errors) = drkl_owl::load_ontology_files(&inputs.ontology);
+            if let Some(e) = errors.first() {
+                return Err(format!("{}: the ontology does not load: {}", e.file, e.message));
+            }
+            Ok(vocab)
+        });
+        loaded.as_ref().map_err(|e| CliError::msg(e.clone()))
+    }
+
+    /// The closure of a set of initial facts.
+    pub fn closure(&self, facts: &[Fact], level: ProvenanceLevel) -> CliResult<Closure> {
+        let bad = |e: drkl_ir::closure::FactError| CliError::msg(format!("the adapter produced a fact the reasoner refuses: {e}"));
+        match &self.rules {
+            Rules::Generated => {
+                let mut r = drkl_reasoner::Reasoner::new();
+                for f in facts {
+                    r.insert_fact(f).map_err(bad)?;
+                }
+                Ok(r.run(level))
+            }
+            Rules::Interpreted { rb, analysis, .. } => {
+                let mut it = drkl_ir::interp::Interpreter::with_analysis(rb, Cow::Borrowed(analysis));
+                for f in facts {
+                    it.insert_fact(f).map_err(bad)?;
+                }
+                Ok(it.run(level))
+            }
+        }
+    }
+
+    /// The initial facts of a scene, as IR facts of this rule base.
+    pub fn facts(&self, scene: &Scene, file: &str) -> CliResult<(SceneFacts, Vec<Fact>, Vec<String>)> {
+        let facts = scene_facts(scene, &self.adapter, file)?;
+        let (ir, missing) = facts.to_ir(self.rule_base());
+        let warnings = missing.map(|m| format!("{file}: {m}")).into_iter().collect();
+        Ok((facts, ir, warnings))
+    }
+
+    /// The whole per-scene path.
+    pub fn reason(&self, scene: &Scene, file: &str) -> CliResult<Outcome> {
+        let (facts, ir_facts, warnings) = self.facts(scene, file)?;
+        let closure = self.closure(&ir_facts, ProvenanceLevel::Full)?;
+        let evidence = extract(self.rule_base(), &closure, &Naming::from_facts(&facts), &scene.id, &self.extract);
+        Ok(Outcome { facts, ir_facts, closure, evidence, warnings })
+    }
+}
