@@ -528,6 +528,12 @@ pub fn stale_descriptions(dir: &Path, files: &[DescriptionFile]) -> Vec<StaleFil
         .collect()
 }
 
+/// What `drklc check` calls: the files of the descriptions folder `dir` that do not match
+/// the rule base (each one is an E0903, "run `drklc build`").
+pub fn check_descriptions(dir: &Path, vocab: &Vocabulary, rb: &RuleBase) -> Vec<StaleFile> {
+    stale_descriptions(dir, &render_descriptions(&describe_rules(vocab, rb)))
+}
+
 /// Write the files into `dir` (created if missing).
 pub fn write_descriptions(dir: &Path, files: &[DescriptionFile]) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;

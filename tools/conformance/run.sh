@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Pellet conformance run (issue 4): the native closure must equal what Pellet entails.
+#
+#   tools/conformance/run.sh            # setup, build the cases, check a sample with Pellet
+#
+# Environment (all optional):
+#   CONFORMANCE_DIR        where drkg.* and cases/ are written (default target/conformance)
+#   CONFORMANCE_SAMPLE     how many cases Pellet checks (default 24; 0 = every case)
+#   CONFORMANCE_GENERATED  how many merged, jittered scenes to add to the test scenes (default 6)
+#   CONFORMANCE_PROFILE    cargo profile for the case generator: dev (default) or release
+#                          (release gives native timings worth reporting)
+#   CONFORMANCE_BENCH      a Markdown file to append the Pellet/native timing table to
+#   JAVA_MEMORY            Pellet's heap in MB (default 8000)
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+cd "$root"
+
+bash tools/conformance/setup.sh
+
+out="${CONFORMANCE_DIR:-target/conformance}"
+profile="${CONFORMANCE_PROFILE:-dev}"
+cargo run -q --profile "$profile" -p drkl-swrl --example conformance_cases -- \
+    . --out "$out" --generated "${CONFORMANCE_GENERATED:-6}"
+
+args=("$out" --sample "${CONFORMANCE_SAMPLE:-24}" --report "$out/report.json")
+if [ -n "${CONFORMANCE_BENCH:-}" ]; then
+    args+=(--bench-md "$CONFORMANCE_BENCH")
+fi
+exec "$root/.venv/bin/python" tools/conformance/pellet_check.py "${args[@]}"
