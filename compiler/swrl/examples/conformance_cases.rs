@@ -87,6 +87,10 @@ struct Case {
     facts: Vec<Fact>,
 }
 
+/// Every closure fact with the rules deriving it, whether the closure is consistent, and the
+/// best timing in µs.
+type NativeClosure = (Vec<(Fact, Vec<String>)>, bool, f64);
+
 /// The closure, whether it is consistent, the rules behind each fact, and the best of five
 /// timings (µs) of inserting the facts and running the interpreter (the analysis is shared
 /// and not timed: it is done once per rule base, as the generated reasoner does at build time).
@@ -94,7 +98,7 @@ fn closure_of(
     rb: &RuleBase,
     an: &drkl_ir::analysis::Analysis,
     facts: &[Fact],
-) -> Result<(Vec<(Fact, Vec<String>)>, bool, f64), String> {
+) -> Result<NativeClosure, String> {
     let mut best = f64::INFINITY;
     for _ in 0..5 {
         let t0 = Instant::now();
