@@ -41,6 +41,8 @@ pub struct SceneFeatures {
     pub agents: Vec<f32>,
     /// 1 for present agents, 0 for padding.
     pub agent_mask: Vec<f32>,
+    /// The scene's agent id in each present slot, in slot order.
+    pub agent_ids: Vec<u64>,
     /// Agent centres at the waypoint times, `[MAX_AGENTS, WAYPOINTS, 2]`, ego frame (logged when the
     /// scene has them, constant velocity otherwise).
     pub agent_future: Vec<f32>,
@@ -68,7 +70,7 @@ pub fn extract(scene: &Scene) -> Result<SceneFeatures, FeatureError> {
     let speed = now.vx.hypot(now.vy);
 
     // Agents, nearest first.
-    let mut present: Vec<(f64, Vec<f32>, Vec<f32>, bool)> = Vec::new();
+    let mut present: Vec<(f64, Vec<f32>, Vec<f32>, bool, u64)> = Vec::new();
     for agent in &scene.agents {
         let track = timed_states(scene, &agent.states);
         let Some(st) = interpolate(&track, now.t, 0.05) else {
@@ -108,7 +110,7 @@ pub fn extract(scene: &Scene) -> Result<SceneFeatures, FeatureError> {
             let r = origin.relative(&p);
             future.extend([r.x as f32, r.y as f32]);
         }
-        present.push((dist, feats, future, agent.category.is_static()));
+        present.push((dist, feats, future, agent.category.is_static(), agent.id));
     }
     present.sort_by(|a, b| a.0.total_cmp(&b.0));
     present.truncate(MAX_AGENTS);
@@ -117,10 +119,11 @@ pub fn extract(scene: &Scene) -> Result<SceneFeatures, FeatureError> {
         .filter(|p| !p.3)
         .map(|p| p.0 as f32)
         .fold(f32::INFINITY, f32::min);
+    let agent_ids = present.iter().map(|p| p.4).collect();
     let mut agents = vec![0.0; MAX_AGENTS * AGENT_FEATURES];
     let mut agent_mask = vec![0.0; MAX_AGENTS];
     let mut agent_future = vec![0.0; MAX_AGENTS * WAYPOINTS * 2];
-    for (i, (_, f, fut, _)) in present.iter().enumerate() {
+    for (i, (_, f, fut, _, _)) in present.iter().enumerate() {
         agents[i * AGENT_FEATURES..(i + 1) * AGENT_FEATURES].copy_from_slice(f);
         agent_future[i * WAYPOINTS * 2..(i + 1) * WAYPOINTS * 2].copy_from_slice(fut);
         agent_mask[i] = 1.0;
@@ -171,6 +174,7 @@ pub fn extract(scene: &Scene) -> Result<SceneFeatures, FeatureError> {
         bev,
         agents,
         agent_mask,
+        agent_ids,
         agent_future,
         ego_history,
         target,

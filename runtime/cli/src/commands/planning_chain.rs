@@ -1,0 +1,238 @@
+//! The decision chain behind `drkl plan` and `drkl eval planning`: adapter → reasoner →
+//! evidence → prompt → VLM (with `--vlm URL`) or the planner's stand-in policy → d_s. Each scene
+//! is reasoned over once and reused for every evidence condition.
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::rc::Rc;
+use std::time::Duration;
+
+use drkl_evidence::prompt::{self, Mode};
+use drkl_evidence::{Context, Evidence};
+use drkl_planner::command::source::{Condition, DecisionSource, Origin, SourcedDecision};
+use drkl_planner::features::SceneFeatures;
+use drkl_planner::policy::{self, RiskCue};
+use drkl_planner::Command;
+use drkl_scene::Scene;
+use drkl_vlm::backend::openai::OpenAiChat;
+use drkl_vlm::backend::HttpConfig;
+use drkl_vlm::bev::{scene_frames, BevStyle};
+use drkl_vlm::{Decider, Decision, TokenEmbedding, Vlm, VlmRequest};
+
+use crate::error::{CliError, CliResult};
+use crate::pipeline::{Outcome, Pipeline};
+
+/// The VLM options shared by `plan` and `eval planning`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ChainArgs {
+    /// OpenAI-compatible VLM server (e.g. http://127.0.0.1:8000). Without it, d_s comes from the
+    /// fallback: the stand-in decision policy and the seeded embedding table.
+    #[arg(long)]
+    pub vlm: Option<String>,
+    /// Model name sent with chat completions.
+    #[arg(long, default_value = "default")]
+    pub model: String,
+    #[arg(long, default_value_t = 120.0)]
+    pub timeout_s: f64,
+    /// Seed and width of the fallback embedding table (as `drkl decide`); the checkpoint must have
+    /// been trained with the same.
+    #[arg(long, default_value_t = 0)]
+    pub embedding_seed: u64,
+    #[arg(long, default_value_t = drkl_vlm::repr::DEFAULT_FALLBACK_WIDTH)]
+    pub embedding_width: usize,
+}
+
+pub struct ChainSource {
+    pipeline: Pipeline,
+    table: TokenEmbedding,
+    vlm: Option<Box<dyn Vlm>>,
+    conditions: Vec<Condition>,
+    cache: RefCell<HashMap<String, Rc<Outcome>>>,
+}
+
+impl ChainSource {
+    pub fn new(
+        pipeline: Pipeline,
+        args: &ChainArgs,
+        conditions: Vec<Condition>,
+    ) -> CliResult<Self> {
+        let table = TokenEmbedding::seeded(args.embedding_seed, args.embedding_width)
+            .map_err(|e| CliError::msg(e.to_string()))?;
+        let vlm: Option<Box<dyn Vlm>> = match &args.vlm {
+            None => None,
+            Some(url) => {
+                if !(args.timeout_s.is_finite() && args.timeout_s > 0.0) {
+                    return Err(CliError::msg(format!(
+                        "--timeout-s {}: must be a positive number of seconds",
+                        args.timeout_s
+                    )));
+                }
+                let config = HttpConfig {
+                    model: args.model.clone(),
+                    timeout: Duration::from_secs_f64(args.timeout_s),
+                    ..HttpConfig::new(url.clone())
+                };
+                Some(Box::new(
+                    OpenAiChat::new(config).map_err(|e| CliError::msg(e.to_string()))?,
+                ))
+            }
+        };
+        Ok(ChainSource {
+            pipeline,
+            table,
+            vlm,
+            conditions,
+            cache: RefCell::new(HashMap::new()),
+        })
+    }
+
+    fn outcome(&self, scene: &Scene) -> Result<Rc<Outcome>, String> {
+        if let Some(o) = self.cache.borrow().get(&scene.id) {
+            return Ok(o.clone());
+        }
+        let out = Rc::new(
+            self.pipeline
+                .reason(scene, &scene.id)
+                .map_err(|e| e.to_string())?,
+        );
+        self.cache
+            .borrow_mut()
+            .insert(scene.id.clone(), out.clone());
+        Ok(out)
+    }
+}
+
+fn mode_of(condition: &Condition) -> Result<Mode, String> {
+    Mode::parse(&condition.name)
+        .filter(|m| *m != Mode::Retrieved)
+        .ok_or_else(|| {
+            format!(
+                "condition `{}` is not an evidence mode (none, inferred, descriptions, both)",
+                condition.name
+            )
+        })
+}
+
+/// The risks aimed at the ego, as the policy sees them in a mode: bound to their source agent
+/// (inferred, both), or only the activated rule (descriptions), or nothing (none).
+pub fn risk_cues(
+    mode: Mode,
+    evidence: &Evidence,
+    scene: &Scene,
+    f: &SceneFeatures,
+) -> Vec<RiskCue> {
+    let names = drkl_scene::adapter::entity_names(scene);
+    let to_ego = evidence
+        .risks
+        .iter()
+        .filter(|r| r.target.starts_with("ego"));
+    match mode {
+        Mode::None | Mode::Retrieved => Vec::new(),
+        Mode::Descriptions => {
+            let mut rules: Vec<&str> = to_ego.map(|r| r.rule.as_str()).collect();
+            rules.sort_unstable();
+            rules.dedup();
+            rules
+                .into_iter()
+                .map(|r| RiskCue {
+                    risk_type: r.to_string(),
+                    source_slot: None,
+                })
+                .collect()
+        }
+        Mode::Inferred | Mode::Both => to_ego
+            .map(|r| {
+                let id = names
+                    .iter()
+                    .find(|(_, n)| **n == r.source)
+                    .map(|(id, _)| *id);
+                RiskCue {
+                    risk_type: r.risk_type.clone(),
+                    source_slot: id.and_then(|id| f.agent_ids.iter().position(|a| *a == id)),
+                }
+            })
+            .collect(),
+    }
+}
+
+impl DecisionSource for ChainSource {
+    fn conditions(&self) -> Vec<Condition> {
+        self.conditions.clone()
+    }
+
+    fn decide(
+        &self,
+        scene: &Scene,
+        f: &SceneFeatures,
+        condition: &Condition,
+    ) -> Result<SourcedDecision, String> {
+        let mode = mode_of(condition)?;
+        let out = self.outcome(scene)?;
+        match &self.vlm {
+            Some(vlm) => {
+                let ctx = Context::new(scene, &out.facts);
+                let p = prompt::prompt(
+                    prompt::TEMPLATE_V1,
+                    mode,
+                    self.pipeline.rule_base(),
+                    &ctx,
+                    &out.evidence,
+                    &[],
+                    &drkl_vlm::instructions(),
+                )?;
+                let request = VlmRequest {
+                    id: scene.id.clone(),
+                    frames: scene_frames(scene, BevStyle::default())?,
+                    prompt: drkl_vlm::cli::with_instructions(p),
+                };
+                let decided = Decider::new(vlm.as_ref(), &self.table, 3)
+                    .decide(&request)
+                    .map_err(|e| e.to_string())?;
+                let Decision { lon, lat, .. } = decided.answer.decision;
+                Ok(SourcedDecision {
+                    repr: decided.repr,
+                    command: Command { lon, lat },
+                    origin: Origin::Vlm,
+                })
+            }
+            None => {
+                let cues = risk_cues(mode, &out.evidence, scene, f);
+                let command = policy::decide(f, scene.route.as_ref().map(|r| r.command), &cues);
+                let repr = self.table.embed(&Decision {
+                    rationale: String::new(),
+                    lon: command.lon,
+                    lat: command.lat,
+                });
+                Ok(SourcedDecision {
+                    repr,
+                    command,
+                    origin: Origin::FallbackPolicy,
+                })
+            }
+        }
+    }
+}
+
+/// The checkpoint to use: the one given, else `models/planner.safetensors` here, else the one
+/// committed in the repository this binary was built from.
+pub fn checkpoint_path(given: Option<&std::path::Path>) -> std::path::PathBuf {
+    if let Some(p) = given {
+        return p.to_path_buf();
+    }
+    let local = std::path::PathBuf::from(drkl_planner::command::train::DEFAULT_CHECKPOINT);
+    if local.exists() {
+        return local;
+    }
+    std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../"))
+        .join(drkl_planner::command::train::DEFAULT_CHECKPOINT)
+}
+
+pub fn load_planner(given: Option<&std::path::Path>) -> CliResult<drkl_planner::Planner> {
+    let path = checkpoint_path(given);
+    drkl_planner::Planner::load(&path).map_err(|e| {
+        CliError::msg(format!(
+            "{e}\n  help: train one with `drkl train-planner -o {}` or pass --checkpoint FILE",
+            path.display()
+        ))
+    })
+}
