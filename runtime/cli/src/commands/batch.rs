@@ -15,7 +15,7 @@ use std::time::Instant;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct BatchArgs {
-    /// Folder of scene files (*.json).
+    /// Folder of scene files (*.json; *.expect.json and *.evidence.json sidecars are skipped).
     pub dir: PathBuf,
     /// Output folder for `<scene>.evidence.json` and `summary.json`.
     #[arg(long)]
@@ -29,7 +29,12 @@ pub struct BatchArgs {
     pub adapter: AdapterArgs,
 }
 
-pub const SUBCOMMAND: super::Subcommand = crate::subcommand!("batch", "Risk evidence of every scene in a folder", BatchArgs, run);
+pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
+    "batch",
+    "Risk evidence of every scene in a folder",
+    BatchArgs,
+    run
+);
 
 #[derive(Debug, Serialize)]
 pub struct Summary {
@@ -55,10 +60,21 @@ pub struct Failure {
 }
 
 fn scene_files(dir: &Path) -> CliResult<Vec<PathBuf>> {
-    let rd = std::fs::read_dir(dir).map_err(|e| CliError::msg(format!("{}: cannot read the folder: {e}", dir.display())))?;
+    let rd = std::fs::read_dir(dir)
+        .map_err(|e| CliError::msg(format!("{}: cannot read the folder: {e}", dir.display())))?;
     let mut files: Vec<PathBuf> = rd
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "json"))
+        // Sidecars of scenes (expectations, evidence written by an earlier batch) are not scenes.
+        .filter(|p| {
+            let name = p
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            !(name.ends_with(".expect.json")
+                || name.ends_with(".evidence.json")
+                || name == "summary.json")
+        })
         .collect();
     files.sort();
     Ok(files)
@@ -77,14 +93,25 @@ pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar
                 for w in &o.warnings {
                     progress.suspend(|| eprintln!("warning: {w}"));
                 }
-                let mut json = serde_json::to_string_pretty(&o.evidence).expect("evidence serializes");
+                let mut json =
+                    serde_json::to_string_pretty(&o.evidence).expect("evidence serializes");
                 json.push('\n');
-                let stem = f.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or(scene.id.clone());
+                let stem = f
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or(scene.id.clone());
                 write_atomic(&out.join(format!("{stem}.evidence.json")), json.as_bytes())?;
-                Ok(o.evidence.risks.iter().map(|r| r.risk_type.clone()).collect())
+                Ok(o.evidence
+                    .risks
+                    .iter()
+                    .map(|r| r.risk_type.clone())
+                    .collect())
             })();
             progress.inc(1);
-            r.map_err(|e| Failure { file, error: e.to_string() })
+            r.map_err(|e| Failure {
+                file,
+                error: e.to_string(),
+            })
         })
         .collect();
     let seconds = start.elapsed().as_secs_f64();
@@ -112,14 +139,24 @@ pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar
         ok,
         failed,
         seconds,
-        scenes_per_second: if seconds > 0.0 { ok as f64 / seconds } else { 0.0 },
+        scenes_per_second: if seconds > 0.0 {
+            ok as f64 / seconds
+        } else {
+            0.0
+        },
         risk_types,
     }
 }
 
 /// The summary as a table for people.
 pub fn table(s: &Summary) -> String {
-    let width = s.risk_types.keys().map(String::len).max().unwrap_or(9).max(9);
+    let width = s
+        .risk_types
+        .keys()
+        .map(String::len)
+        .max()
+        .unwrap_or(9)
+        .max(9);
     let mut t = format!("{:<width$}  {:>6}  {:>6}\n", "risk type", "scenes", "pairs");
     for (k, c) in &s.risk_types {
         t.push_str(&format!("{k:<width$}  {:>6}  {:>6}\n", c.scenes, c.pairs));
@@ -145,13 +182,19 @@ pub fn run(a: BatchArgs) -> CliResult {
     let mut p = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut p)?;
     let files = scene_files(&a.dir)?;
-    std::fs::create_dir_all(&a.out).map_err(|source| CliError::Write { path: a.out.display().to_string(), source })?;
+    std::fs::create_dir_all(&a.out).map_err(|source| CliError::Write {
+        path: a.out.display().to_string(),
+        source,
+    })?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.jobs.unwrap_or(0))
         .build()
         .map_err(|e| CliError::msg(format!("cannot start worker threads: {e}")))?;
     let progress = ProgressBar::new(files.len() as u64);
-    progress.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} scenes {elapsed}").expect("valid template"));
+    progress.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} scenes {elapsed}")
+            .expect("valid template"),
+    );
     let summary = pool.install(|| batch(&p, &files, &a.out, &progress));
     progress.finish_and_clear();
     let mut json = serde_json::to_string_pretty(&summary).expect("summary serializes");
@@ -161,6 +204,10 @@ pub fn run(a: BatchArgs) -> CliResult {
     if summary.failed.is_empty() {
         Ok(())
     } else {
-        Err(CliError::msg(format!("{} of {} scene(s) failed (listed above)", summary.failed.len(), summary.scenes)))
+        Err(CliError::msg(format!(
+            "{} of {} scene(s) failed (listed above)",
+            summary.failed.len(),
+            summary.scenes
+        )))
     }
 }

@@ -1,0 +1,349 @@
+//! The `drkl` binary end to end: outputs, bad input (exit 1, a message naming the file, no
+//! half-written output), the subcommands, and the generated reasoner agreeing with the
+//! reference interpreter (`--rules`) on the bundled example scenes.
+
+use assert_cmd::Command;
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn minimal() -> PathBuf {
+    root().join("runtime/scene/tests/fixtures/minimal.json")
+}
+
+fn drkl() -> Command {
+    Command::cargo_bin("drkl").unwrap()
+}
+
+fn stdout_of(args: &[&str]) -> String {
+    let out = drkl().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "drkl {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn stderr_of_failure(args: &[&str]) -> String {
+    let out = drkl().args(args).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "drkl {args:?} should fail with 1"
+    );
+    String::from_utf8(out.stderr).unwrap()
+}
+
+#[test]
+fn reason_json_has_events_and_risks() {
+    let text = stdout_of(&["reason", minimal().to_str().unwrap()]);
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(v["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|e| e["event"] == "HardBraking" && e["entity"] == "car_7"));
+    let risks = v["risks"].as_array().unwrap();
+    assert!(risks.iter().any(|r| r["source"] == "car_7"
+        && r["target"] == "ego"
+        && r["risk_type"] == "lead_vehicle_braking_risk"));
+    for r in risks {
+        assert!(
+            !r["description"].as_str().unwrap().contains('{'),
+            "unrendered placeholder: {r}"
+        );
+        assert_eq!(r["chain"].as_array().unwrap().last().unwrap(), &r["rule"]);
+    }
+}
+
+#[test]
+fn reason_text_with_explain_draws_trees() {
+    let text = stdout_of(&[
+        "reason",
+        minimal().to_str().unwrap(),
+        "--format",
+        "text",
+        "--explain",
+    ]);
+    assert!(text.contains("why poses_risk_to(car_7, ego):"), "{text}");
+    assert!(text.contains("[asserted]"));
+}
+
+#[test]
+fn reason_writes_the_output_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("z.json");
+    stdout_of(&[
+        "reason",
+        minimal().to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["scene"], "minimal");
+    // No temporary file is left beside it.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn bad_scenes_exit_1_naming_the_file_and_leave_no_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        ("malformed.json", "{ \"version\": 1, ".to_string()),
+        (
+            "unknown_category.json",
+            std::fs::read_to_string(minimal())
+                .unwrap()
+                .replace("\"car\"", "\"tank\""),
+        ),
+        (
+            "out_of_order.json",
+            std::fs::read_to_string(minimal())
+                .unwrap()
+                .replace("\"t\": 1.0", "\"t\": 0.2"),
+        ),
+    ];
+    let mut messages = String::new();
+    for (name, text) in cases {
+        let scene = dir.path().join(name);
+        std::fs::write(&scene, text).unwrap();
+        let out = dir.path().join(format!("{name}.out"));
+        let err = stderr_of_failure(&[
+            "reason",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(err.contains(name), "{err}");
+        assert!(!out.exists(), "an output was written for a bad scene");
+        messages.push_str(&err.replace(dir.path().to_str().unwrap(), "<dir>"));
+    }
+    let missing = stderr_of_failure(&["reason", "/nonexistent/scene.json"]);
+    messages.push_str(&missing);
+    insta::assert_snapshot!(messages);
+}
+
+#[test]
+fn prompt_modes() {
+    let scene = minimal();
+    let s = scene.to_str().unwrap();
+    let none = stdout_of(&["prompt", s, "--mode", "none"]);
+    assert!(
+        !none.contains("risk evidence") && none.contains("<plan>"),
+        "{none}"
+    );
+    let both = stdout_of(&["prompt", s, "--mode", "both"]);
+    assert!(
+        both.contains("Scene-grounded risk evidence") && both.contains("car 7 poses a risk to ego")
+    );
+    let retrieved = stdout_of(&[
+        "prompt",
+        s,
+        "--mode",
+        "retrieved",
+        "--retrieved",
+        "lead_vehicle_hard_braking",
+    ]);
+    assert!(retrieved.contains("Retrieved risk rules"));
+    let err = stderr_of_failure(&["prompt", s, "--mode", "retrieved"]);
+    assert!(err.contains("--retrieved"), "{err}");
+    let err = stderr_of_failure(&[
+        "prompt",
+        s,
+        "--mode",
+        "retrieved",
+        "--retrieved",
+        "no_such_rule",
+    ]);
+    assert!(err.contains("no_such_rule"), "{err}");
+}
+
+#[test]
+fn facts_as_ntriples_and_closure_as_json_lines() {
+    let s = minimal();
+    let nt = stdout_of(&["facts", s.to_str().unwrap()]);
+    assert!(nt.lines().all(|l| l.ends_with(" .")), "not N-Triples");
+    assert!(nt.contains("drkg#EgoVehicle>"));
+    assert!(nt.contains("drkg#acceleration>"));
+    let jl = stdout_of(&["closure", s.to_str().unwrap(), "--format", "json"]);
+    let mut kinds = std::collections::BTreeSet::new();
+    for line in jl.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        kinds.insert(v["kind"].as_str().unwrap().to_string());
+        assert!(v["subject"].is_string() && v["predicate"].is_string());
+    }
+    assert_eq!(
+        kinds.into_iter().collect::<Vec<_>>(),
+        ["class", "data", "object"]
+    );
+    assert!(jl.contains("poses_risk_to"));
+}
+
+#[test]
+fn import_highway_env_and_reason_over_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = root().join("runtime/scene/tests/fixtures/highway.jsonl");
+    let out = dir.path().join("scenes");
+    drkl()
+        .args([
+            "import",
+            "highway-env",
+            log.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--every",
+            "2",
+        ])
+        .assert()
+        .success();
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "highway-0004.json",
+            "highway-0006.json",
+            "highway-0008.json"
+        ]
+    );
+    stdout_of(&["reason", out.join("highway-0004.json").to_str().unwrap()]);
+}
+
+#[test]
+fn import_commonroad_when_the_data_is_there() {
+    let data = root().join("../shared/data/commonroad/OSC_CutIn-1_2_T-1.xml");
+    if !data.is_file() {
+        eprintln!("skipped: ../shared/data/commonroad is absent");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cutin.json");
+    drkl()
+        .args([
+            "import",
+            "commonroad",
+            data.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--at",
+            "40",
+        ])
+        .assert()
+        .success();
+    let scene = drkl_scene::read_scene(&out).unwrap();
+    assert_eq!(scene.current_frame, 40);
+    stdout_of(&["reason", out.to_str().unwrap()]);
+    let bad = dir.path().join("bad.xml");
+    std::fs::write(&bad, "<commonRoad><lanelet id=\"1\"></commonRoad>").unwrap();
+    let err = stderr_of_failure(&[
+        "import",
+        "commonroad",
+        bad.to_str().unwrap(),
+        "-o",
+        dir.path().join("x.json").to_str().unwrap(),
+    ]);
+    assert!(err.contains("bad.xml"), "{err}");
+}
+
+fn copy_scenes(to: &Path, names: &[&str]) {
+    for n in names {
+        std::fs::copy(root().join("examples/scenes").join(n), to.join(n)).unwrap();
+    }
+}
+
+#[test]
+fn batch_reports_bad_scenes_and_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in");
+    std::fs::create_dir(&input).unwrap();
+    copy_scenes(
+        &input,
+        &[
+            "a2_lead_hard_braking.json",
+            "a2_lead_hard_braking.expect.json",
+            "c1_overspeed.json",
+        ],
+    );
+    std::fs::write(input.join("broken.json"), "{").unwrap();
+    let out = dir.path().join("out");
+    let o = drkl()
+        .args([
+            "batch",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "2",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert!(table.contains("overspeed_risk"), "{table}");
+    assert!(table.contains("3 scene(s): 2 ok, 1 failed"), "{table}");
+    assert!(table.contains("broken.json"));
+    assert!(out.join("a2_lead_hard_braking.evidence.json").is_file());
+    assert!(out.join("c1_overspeed.evidence.json").is_file());
+    assert!(!out.join("broken.evidence.json").exists());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["ok"], 2);
+    assert_eq!(summary["risk_types"]["overspeed_risk"]["scenes"], 1);
+}
+
+/// `--rules` runs the repository's rule base through the reference interpreter: on every
+/// bundled example scene it must find exactly the risks the generated reasoner finds.
+#[test]
+fn interpreter_and_generated_reasoner_agree_on_the_examples() {
+    let dir = root().join("examples/scenes");
+    let mut scenes: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            p.to_string_lossy().ends_with(".json") && !p.to_string_lossy().ends_with(".expect.json")
+        })
+        .collect();
+    scenes.sort();
+    assert!(scenes.len() >= 30);
+    let project = root().join("drkl.toml");
+    let risks = |args: &[&str]| -> Vec<(String, String, String)> {
+        let v: serde_json::Value = serde_json::from_str(&stdout_of(args)).unwrap();
+        v["risks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                (
+                    r["source"].to_string(),
+                    r["rule"].to_string(),
+                    r["description"].to_string(),
+                )
+            })
+            .collect()
+    };
+    // A handful keeps the test fast; batch-level agreement is the conformance suite's job.
+    for s in scenes.iter().step_by(6) {
+        let s = s.to_str().unwrap();
+        assert_eq!(
+            risks(&["reason", s]),
+            risks(&["reason", s, "--rules", project.to_str().unwrap()]),
+            "{s}"
+        );
+    }
+}
+
+#[test]
+fn schema_prints_the_checked_in_schema() {
+    let text = stdout_of(&["schema"]);
+    assert_eq!(
+        text,
+        std::fs::read_to_string(root().join("docs/scene.schema.json")).unwrap()
+    );
+}
