@@ -43,8 +43,12 @@ where
             return code;
         }
     };
-    let Some((name, sub)) = matches.subcommand() else { return 2 };
-    let Some(s) = commands::REGISTRY.iter().find(|s| s.name == name) else { return 2 };
+    let Some((name, sub)) = matches.subcommand() else {
+        return 2;
+    };
+    let Some(s) = commands::REGISTRY.iter().find(|s| s.name == name) else {
+        return 2;
+    };
     match (s.run)(sub) {
         Ok(()) => 0,
         Err(e) => {

@@ -19,7 +19,11 @@ enum Rules {
     /// The reasoner generated at build time from this repository's rule base.
     Generated,
     /// Another rule base, checked by the front end and run by the reference interpreter.
-    Interpreted { rb: Box<RuleBase>, analysis: Box<Analysis>, vocab: Box<Vocabulary> },
+    Interpreted {
+        rb: Box<RuleBase>,
+        analysis: Box<Analysis>,
+        vocab: Box<Vocabulary>,
+    },
 }
 
 pub struct Pipeline {
@@ -57,8 +61,10 @@ impl Pipeline {
 
     /// A rule base from a folder (or project file), through the reference interpreter.
     pub fn interpreted(path: &Path) -> CliResult<Self> {
-        let project = drklc::Project::load(path).map_err(|e| CliError::msg(format!("{}: {e}", path.display())))?;
-        let out = drklc::check(&project).map_err(|e| CliError::msg(format!("{}: {e}", path.display())))?;
+        let project = drklc::Project::load(path)
+            .map_err(|e| CliError::msg(format!("{}: {e}", path.display())))?;
+        let out = drklc::check(&project)
+            .map_err(|e| CliError::msg(format!("{}: {e}", path.display())))?;
         let Some(rb) = out.rule_base.clone().filter(|_| !out.has_errors()) else {
             return Err(CliError::msg(format!(
                 "the rule base in {} has {} error(s):\n{}",
@@ -69,10 +75,18 @@ impl Pipeline {
         };
         let analysis = drkl_ir::analysis::analyse(&rb).map_err(|errs| {
             let lines: Vec<String> = errs.iter().map(|e| format!("  {e}")).collect();
-            CliError::msg(format!("the rule base in {} cannot be evaluated:\n{}", path.display(), lines.join("\n")))
+            CliError::msg(format!(
+                "the rule base in {} cannot be evaluated:\n{}",
+                path.display(),
+                lines.join("\n")
+            ))
         })?;
         Ok(Pipeline {
-            rules: Rules::Interpreted { rb: Box::new(rb), analysis: Box::new(analysis), vocab: Box::new(out.vocabulary) },
+            rules: Rules::Interpreted {
+                rb: Box::new(rb),
+                analysis: Box::new(analysis),
+                vocab: Box::new(out.vocabulary),
+            },
             adapter: AdapterConfig::default(),
             extract: ExtractOptions::default(),
             vocab: OnceLock::new(),
@@ -105,7 +119,10 @@ impl Pipeline {
             let inputs = project.read().map_err(|e| e.to_string())?;
             let (vocab, errors) = drkl_owl::load_ontology_files(&inputs.ontology);
             if let Some(e) = errors.first() {
-                return Err(format!("{}: the ontology does not load: {}", e.file, e.message));
+                return Err(format!(
+                    "{}: the ontology does not load: {}",
+                    e.file, e.message
+                ));
             }
             Ok(vocab)
         });
@@ -114,7 +131,11 @@ impl Pipeline {
 
     /// The closure of a set of initial facts.
     pub fn closure(&self, facts: &[Fact], level: ProvenanceLevel) -> CliResult<Closure> {
-        let bad = |e: drkl_ir::closure::FactError| CliError::msg(format!("the adapter produced a fact the reasoner refuses: {e}"));
+        let bad = |e: drkl_ir::closure::FactError| {
+            CliError::msg(format!(
+                "the adapter produced a fact the reasoner refuses: {e}"
+            ))
+        };
         match &self.rules {
             Rules::Generated => {
                 let mut r = drkl_reasoner::Reasoner::new();
@@ -124,7 +145,8 @@ impl Pipeline {
                 Ok(r.run(level))
             }
             Rules::Interpreted { rb, analysis, .. } => {
-                let mut it = drkl_ir::interp::Interpreter::with_analysis(rb, Cow::Borrowed(analysis));
+                let mut it =
+                    drkl_ir::interp::Interpreter::with_analysis(rb, Cow::Borrowed(analysis));
                 for f in facts {
                     it.insert_fact(f).map_err(bad)?;
                 }
@@ -134,10 +156,17 @@ impl Pipeline {
     }
 
     /// The initial facts of a scene, as IR facts of this rule base.
-    pub fn facts(&self, scene: &Scene, file: &str) -> CliResult<(SceneFacts, Vec<Fact>, Vec<String>)> {
+    pub fn facts(
+        &self,
+        scene: &Scene,
+        file: &str,
+    ) -> CliResult<(SceneFacts, Vec<Fact>, Vec<String>)> {
         let facts = scene_facts(scene, &self.adapter, file)?;
         let (ir, missing) = facts.to_ir(self.rule_base());
-        let warnings = missing.map(|m| format!("{file}: {m}")).into_iter().collect();
+        let warnings = missing
+            .map(|m| format!("{file}: {m}"))
+            .into_iter()
+            .collect();
         Ok((facts, ir, warnings))
     }
 
@@ -145,7 +174,19 @@ impl Pipeline {
     pub fn reason(&self, scene: &Scene, file: &str) -> CliResult<Outcome> {
         let (facts, ir_facts, warnings) = self.facts(scene, file)?;
         let closure = self.closure(&ir_facts, ProvenanceLevel::Full)?;
-        let evidence = extract(self.rule_base(), &closure, &Naming::from_facts(&facts), &scene.id, &self.extract);
-        Ok(Outcome { facts, ir_facts, closure, evidence, warnings })
+        let evidence = extract(
+            self.rule_base(),
+            &closure,
+            &Naming::from_facts(&facts),
+            &scene.id,
+            &self.extract,
+        );
+        Ok(Outcome {
+            facts,
+            ir_facts,
+            closure,
+            evidence,
+            warnings,
+        })
     }
 }

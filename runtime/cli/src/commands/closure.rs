@@ -25,7 +25,12 @@ pub struct ClosureArgs {
     pub output: Option<PathBuf>,
 }
 
-pub const SUBCOMMAND: super::Subcommand = crate::subcommand!("closure", "Every assertion of a scene's closure", ClosureArgs, run);
+pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
+    "closure",
+    "Every assertion of a scene's closure",
+    ClosureArgs,
+    run
+);
 
 pub fn run(a: ClosureArgs) -> CliResult {
     let p = a.scene.pipeline()?;
@@ -35,7 +40,11 @@ pub fn run(a: ClosureArgs) -> CliResult {
     let closure = p.closure(&ir, ProvenanceLevel::Off)?;
     let rb = p.rule_base();
     for i in closure.inconsistencies() {
-        eprintln!("warning: {}: inconsistent closure: {}", a.scene.file(), closure.inconsistency_text(rb, i));
+        eprintln!(
+            "warning: {}: inconsistent closure: {}",
+            a.scene.file(),
+            closure.inconsistency_text(rb, i)
+        );
     }
     let text = match a.format {
         Format::Json => {

@@ -31,7 +31,10 @@ pub struct AdapterArgs {
 impl AdapterArgs {
     pub fn apply(&self, p: &mut Pipeline) -> CliResult {
         if !(self.rate.is_finite() && self.rate > 0.0) {
-            return Err(CliError::msg(format!("--rate {}: the rate must be a positive number of Hz", self.rate)));
+            return Err(CliError::msg(format!(
+                "--rate {}: the rate must be a positive number of Hz",
+                self.rate
+            )));
         }
         p.adapter.history = self.history;
         p.adapter.rate_hz = self.rate;

@@ -13,7 +13,12 @@ pub struct FactsArgs {
     pub output: Option<PathBuf>,
 }
 
-pub const SUBCOMMAND: super::Subcommand = crate::subcommand!("facts", "The initial facts of a scene as N-Triples", FactsArgs, run);
+pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
+    "facts",
+    "The initial facts of a scene as N-Triples",
+    FactsArgs,
+    run
+);
 
 pub fn run(a: FactsArgs) -> CliResult {
     let p = a.scene.pipeline()?;

@@ -38,22 +38,37 @@ pub struct ImportArgs {
     pub every: Option<usize>,
 }
 
-pub const SUBCOMMAND: super::Subcommand = crate::subcommand!("import", "Convert CommonRoad, highway-env or nuReasoning data to scenes", ImportArgs, run);
+pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
+    "import",
+    "Convert CommonRoad, highway-env or nuReasoning data to scenes",
+    ImportArgs,
+    run
+);
 
 pub fn run(a: ImportArgs) -> CliResult {
     let file = a.input.display().to_string();
-    let text = std::fs::read_to_string(&a.input).map_err(|e| CliError::msg(format!("{file}: cannot read: {e}")))?;
+    let text = std::fs::read_to_string(&a.input)
+        .map_err(|e| CliError::msg(format!("{file}: cannot read: {e}")))?;
     let scenes: Vec<Scene> = match a.format {
         Source::Commonroad => {
-            let opts = import::CommonRoadOptions { current_step: a.at, ego_id: a.ego };
+            let opts = import::CommonRoadOptions {
+                current_step: a.at,
+                ego_id: a.ego,
+            };
             vec![import::import_commonroad(&text, &file, &opts)?]
         }
         Source::HighwayEnv => {
-            let opts = import::StepOptions { at: a.at, every: a.every };
+            let opts = import::StepOptions {
+                at: a.at,
+                every: a.every,
+            };
             import::import_highway_env(&text, &file, &opts)?
         }
         Source::Nureasoning => {
-            let opts = import::StepOptions { at: a.at, every: a.every };
+            let opts = import::StepOptions {
+                at: a.at,
+                every: a.every,
+            };
             import::import_nureasoning(&text, &file, &opts)?
         }
     };
@@ -66,9 +81,15 @@ fn write_scenes(scenes: &[Scene], out: &Path) -> CliResult {
     if scenes.len() == 1 && !out.is_dir() {
         return write_atomic(out, drkl_scene::to_json(&scenes[0]).as_bytes());
     }
-    std::fs::create_dir_all(out).map_err(|source| CliError::Write { path: out.display().to_string(), source })?;
+    std::fs::create_dir_all(out).map_err(|source| CliError::Write {
+        path: out.display().to_string(),
+        source,
+    })?;
     for s in scenes {
-        write_atomic(&out.join(format!("{}.json", s.id)), drkl_scene::to_json(s).as_bytes())?;
+        write_atomic(
+            &out.join(format!("{}.json", s.id)),
+            drkl_scene::to_json(s).as_bytes(),
+        )?;
     }
     Ok(())
 }

@@ -5,11 +5,15 @@ pub mod batch;
 pub mod closure;
 pub mod common;
 pub mod decide;
+pub mod eval;
 pub mod facts;
 pub mod import;
+pub mod plan;
+pub mod planning_chain;
 pub mod prompt;
 pub mod reason;
 pub mod schema;
+pub mod train_planner;
 
 use crate::error::CliResult;
 
@@ -27,6 +31,9 @@ pub const REGISTRY: &[Subcommand] = &[
     reason::SUBCOMMAND,
     prompt::SUBCOMMAND,
     decide::SUBCOMMAND,
+    plan::SUBCOMMAND,
+    train_planner::SUBCOMMAND,
+    eval::SUBCOMMAND,
     facts::SUBCOMMAND,
     closure::SUBCOMMAND,
     import::SUBCOMMAND,

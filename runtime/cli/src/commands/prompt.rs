@@ -46,25 +46,39 @@ pub struct PromptArgs {
     pub output: Option<PathBuf>,
 }
 
-pub const SUBCOMMAND: super::Subcommand = crate::subcommand!("prompt", "The VLM prompt of a scene in an evidence mode", PromptArgs, run);
+pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
+    "prompt",
+    "The VLM prompt of a scene in an evidence mode",
+    PromptArgs,
+    run
+);
 
 fn retrieved(spec: Option<&str>) -> CliResult<Vec<String>> {
     let Some(spec) = spec else { return Ok(vec![]) };
     let text = match spec.strip_prefix('@') {
-        Some(path) => std::fs::read_to_string(path).map_err(|e| CliError::msg(format!("{path}: cannot read: {e}")))?,
+        Some(path) => std::fs::read_to_string(path)
+            .map_err(|e| CliError::msg(format!("{path}: cannot read: {e}")))?,
         None => spec.replace(',', "\n"),
     };
-    Ok(text.lines().map(str::trim).filter(|l| !l.is_empty()).map(str::to_string).collect())
+    Ok(text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .map(str::to_string)
+        .collect())
 }
 
 pub fn run(a: PromptArgs) -> CliResult {
     let mode = Mode::from(a.mode);
     let ids = retrieved(a.retrieved.as_deref())?;
     if mode == Mode::Retrieved && a.retrieved.is_none() {
-        return Err(CliError::msg("--mode retrieved needs --retrieved ID,ID,... or --retrieved @FILE"));
+        return Err(CliError::msg(
+            "--mode retrieved needs --retrieved ID,ID,... or --retrieved @FILE",
+        ));
     }
     let template = match &a.template {
-        Some(p) => std::fs::read_to_string(p).map_err(|e| CliError::msg(format!("{}: cannot read: {e}", p.display())))?,
+        Some(p) => std::fs::read_to_string(p)
+            .map_err(|e| CliError::msg(format!("{}: cannot read: {e}", p.display())))?,
         None => prompt::TEMPLATE_V1.to_string(),
     };
     let p = a.scene.pipeline()?;
@@ -72,7 +86,22 @@ pub fn run(a: PromptArgs) -> CliResult {
     let out = p.reason(&scene, &a.scene.file())?;
     warn_all(&out.warnings);
     let ctx = Context::new(&scene, &out.facts);
-    let text = prompt::prompt(&template, mode, p.rule_base(), &ctx, &out.evidence, &ids, &drkl_vlm::instructions())
-        .map_err(|e| CliError::msg(format!("{}: {e}", a.template.as_ref().map_or("prompt-v1".into(), |t| t.display().to_string()))))?;
+    let text = prompt::prompt(
+        &template,
+        mode,
+        p.rule_base(),
+        &ctx,
+        &out.evidence,
+        &ids,
+        &drkl_vlm::instructions(),
+    )
+    .map_err(|e| {
+        CliError::msg(format!(
+            "{}: {e}",
+            a.template
+                .as_ref()
+                .map_or("prompt-v1".into(), |t| t.display().to_string())
+        ))
+    })?;
     emit(out_path(&a.output), &text)
 }

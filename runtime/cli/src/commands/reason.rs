@@ -31,7 +31,12 @@ pub struct ReasonArgs {
     pub all_frames: bool,
 }
 
-pub const SUBCOMMAND: super::Subcommand = crate::subcommand!("reason", "Risk evidence of a scene: events and risks", ReasonArgs, run);
+pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
+    "reason",
+    "Risk evidence of a scene: events and risks",
+    ReasonArgs,
+    run
+);
 
 #[derive(Serialize)]
 struct Explained<'a> {
@@ -62,7 +67,10 @@ pub fn run(a: ReasonArgs) -> CliResult {
             .filter_map(|r| drkl_evidence::evidence::risk_fact(rb, &out.closure, r))
             .filter_map(|f| {
                 let tree = out.closure.explain(rb, f)?;
-                Some(Explanation { fact: out.closure.fact_text(rb, f), tree: tree.to_string() })
+                Some(Explanation {
+                    fact: out.closure.fact_text(rb, f),
+                    tree: tree.to_string(),
+                })
             })
             .collect()
     } else {
@@ -71,7 +79,10 @@ pub fn run(a: ReasonArgs) -> CliResult {
     let text = match a.format {
         Format::Json => {
             let mut s = if a.explain {
-                serde_json::to_string_pretty(&Explained { evidence: &out.evidence, explanations })
+                serde_json::to_string_pretty(&Explained {
+                    evidence: &out.evidence,
+                    explanations,
+                })
             } else {
                 serde_json::to_string_pretty(&out.evidence)
             }

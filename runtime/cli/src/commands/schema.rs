@@ -10,7 +10,12 @@ pub struct SchemaArgs {
     pub output: Option<PathBuf>,
 }
 
-pub const SUBCOMMAND: super::Subcommand = crate::subcommand!("schema", "The JSON Schema of the scene format", SchemaArgs, run);
+pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
+    "schema",
+    "The JSON Schema of the scene format",
+    SchemaArgs,
+    run
+);
 
 pub fn run(a: SchemaArgs) -> CliResult {
     emit(a.output.as_deref(), &drkl_scene::json_schema())
