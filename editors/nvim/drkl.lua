@@ -1,0 +1,39 @@
+-- DRKL in Neovim ≥ 0.7 (Debian ships 0.7.2, which has no vim.lsp.start: this uses
+-- vim.lsp.start_client + vim.lsp.buf_attach_client).
+--
+-- Install: copy to ~/.config/nvim/lua/drkl.lua and add `require("drkl").setup()` to init.lua,
+-- or `:luafile editors/nvim/drkl.lua` then `:lua require_drkl.setup()`.
+local M = {}
+
+local function find_root(path)
+  local dir = vim.fn.fnamemodify(path, ":p:h")
+  while dir ~= "/" and dir ~= "" do
+    if vim.fn.filereadable(dir .. "/drkl.toml") == 1 then return dir end
+    dir = vim.fn.fnamemodify(dir, ":h")
+  end
+  return vim.fn.getcwd()
+end
+
+local clients = {}
+
+function M.setup(opts)
+  opts = opts or {}
+  local cmd = opts.cmd or { "drkl-lsp" }
+  vim.cmd([[autocmd BufRead,BufNewFile *.drkl setfiletype drkl]])
+  vim.api.nvim_create_autocmd("FileType", {
+    pattern = "drkl",
+    callback = function(args)
+      local root = find_root(vim.api.nvim_buf_get_name(args.buf))
+      local id = clients[root]
+      if not id then
+        id = vim.lsp.start_client({ name = "drkl", cmd = cmd, root_dir = root })
+        clients[root] = id
+      end
+      if id then vim.lsp.buf_attach_client(args.buf, id) end
+      vim.bo[args.buf].commentstring = "// %s"
+    end,
+  })
+end
+
+require_drkl = M
+return M

@@ -1,0 +1,23 @@
+// Starts drkl-lsp for .drkl files (the binary path is the `drkl.server.path` setting).
+const vscode = require("vscode");
+const { LanguageClient, TransportKind } = require("vscode-languageclient/node");
+
+let client;
+
+function activate(context) {
+  const command = vscode.workspace.getConfiguration("drkl").get("server.path", "drkl-lsp");
+  const serverOptions = { command, transport: TransportKind.stdio };
+  const clientOptions = {
+    documentSelector: [{ scheme: "file", language: "drkl" }],
+    synchronize: { fileEvents: vscode.workspace.createFileSystemWatcher("**/*.{drkl,ofn}") },
+  };
+  client = new LanguageClient("drkl", "DRKL", serverOptions, clientOptions);
+  context.subscriptions.push(client);
+  return client.start();
+}
+
+function deactivate() {
+  return client ? client.stop() : undefined;
+}
+
+module.exports = { activate, deactivate };

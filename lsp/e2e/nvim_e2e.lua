@@ -1,0 +1,91 @@
+-- End-to-end in headless Neovim (Debian's 0.7.2: vim.lsp.start_client + buf_attach_client).
+-- Run: nvim --headless -u NONE -l? (0.7 has no -l) → nvim --headless -u NONE -c "luafile lsp/e2e/nvim_e2e.lua"
+-- Exits 0 on success, 1 with a message on failure.
+local root = vim.fn.getcwd()
+local server = os.getenv("DRKL_LSP") or (root .. "/target/debug/drkl-lsp")
+local starter = root .. "/examples/starter"
+local file = starter .. "/rules/events.drkl"
+
+local function fail(msg)
+  io.stderr:write("nvim e2e: FAIL: " .. msg .. "\n")
+  vim.cmd("cquit 1")
+end
+
+local client_id = vim.lsp.start_client({
+  cmd = { server },
+  root_dir = starter,
+  name = "drkl",
+})
+if not client_id then fail("start_client returned nil") end
+
+vim.cmd("edit " .. file)
+local buf = vim.api.nvim_get_current_buf()
+vim.bo[buf].filetype = "drkl"
+vim.lsp.buf_attach_client(buf, client_id)
+
+local function wait(pred, what)
+  local ok = vim.wait(20000, pred, 50)
+  if not ok then fail("timed out waiting for " .. what) end
+end
+
+local function errors()
+  return vim.diagnostic.get(buf, { severity = vim.diagnostic.severity.ERROR })
+end
+
+wait(function()
+  local c = vim.lsp.get_client_by_id(client_id)
+  return c ~= nil and c.initialized
+end, "initialization")
+
+-- Type an error.
+local lines = vim.api.nvim_buf_get_lines(buf, 0, -1, false)
+local target
+for i, l in ipairs(lines) do
+  if l:find("a: TrafficParticipant", 1, true) then target = i break end
+end
+if not target then fail("no line to edit") end
+local fixed = lines[target]
+vim.api.nvim_buf_set_lines(buf, target - 1, target, false, { (fixed:gsub("TrafficParticipant", "TraficParticipant")) })
+wait(function() return #errors() > 0 end, "the error diagnostic")
+local d = errors()[1]
+if d.lnum ~= target - 1 then fail("diagnostic on line " .. d.lnum .. ", expected " .. (target - 1)) end
+if not tostring(d.message):find("TraficParticipant", 1, true) then fail("message: " .. d.message) end
+
+-- Fix it.
+vim.api.nvim_buf_set_lines(buf, target - 1, target, false, { fixed })
+wait(function() return #errors() == 0 end, "the diagnostic to clear")
+
+-- Hover.
+local col = fixed:find("TrafficParticipant", 1, true)
+local params = {
+  textDocument = { uri = vim.uri_from_bufnr(buf) },
+  position = { line = target - 1, character = col },
+}
+local result = vim.lsp.buf_request_sync(buf, "textDocument/hover", params, 10000)
+local hover_ok = false
+for _, r in pairs(result or {}) do
+  if r.result and r.result.contents and tostring(r.result.contents.value):find("TrafficParticipant", 1, true) then
+    hover_ok = true
+  end
+end
+if not hover_ok then fail("hover: " .. vim.inspect(result)) end
+
+-- Complete after "x: ".
+vim.api.nvim_buf_set_lines(buf, target, target, false, { "    x: " })
+local cparams = {
+  textDocument = { uri = vim.uri_from_bufnr(buf) },
+  position = { line = target, character = 7 },
+}
+local comp = vim.lsp.buf_request_sync(buf, "textDocument/completion", cparams, 10000)
+local found = false
+for _, r in pairs(comp or {}) do
+  local items = r.result and (r.result.items or r.result) or {}
+  for _, it in ipairs(items) do
+    if it.label == "Vehicle" then found = true end
+  end
+end
+if not found then fail("completion: no Vehicle") end
+
+print("nvim e2e: ok (diagnostic shown and cleared, hover, completion)")
+vim.lsp.stop_client(client_id)
+vim.cmd("qall!")

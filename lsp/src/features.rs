@@ -1,0 +1,822 @@
+//! The language features, each a pure function of the [`World`] and a request's parameters.
+
+use crate::index::{self, Occurrence, Role};
+use crate::line_index::{offset_to_position, position_to_offset, range};
+use crate::world::World;
+use drkl_vocab::{TermKind, Vocabulary};
+use drklc::hir::LocalKind;
+use lsp_types as lsp;
+
+/// Built-in functions of the language, with their hover text.
+const BUILTINS: &[(&str, &str)] = &[
+    (
+        "abs",
+        "`abs(x)`: absolute value; keeps the unit (swrlb:abs).",
+    ),
+    (
+        "pow",
+        "`pow(x, n)`: x to a literal integer power n; multiplies the unit's exponents (swrlb:pow).",
+    ),
+    (
+        "round",
+        "`round(x)`: nearest integer; keeps the unit (swrlb:round).",
+    ),
+    (
+        "floor",
+        "`floor(x)`: largest integer ≤ x; keeps the unit (swrlb:floor).",
+    ),
+    (
+        "ceil",
+        "`ceil(x)`: smallest integer ≥ x; keeps the unit (swrlb:ceiling).",
+    ),
+];
+
+pub const KEYWORDS: &[&str] = &[
+    "module", "const", "source", "event", "relation", "risk", "rule", "type", "category",
+    "describe", "let", "test", "facts", "expect", "not", "by", "true", "false",
+];
+
+const UNITS: &[&str] = &[
+    "m", "s", "m/s", "m/s^2", "m/s^3", "rad", "rad/s", "rad/s^2", "1/m", "km/h", "deg", "ms", "g",
+];
+
+// ---------------------------------------------------------------------------------------------
+// Diagnostics
+
+pub fn to_lsp_diagnostic(world: &World, d: &drklc::Diagnostic, path: &str) -> lsp::Diagnostic {
+    let text = world.text(path).unwrap_or("");
+    let rng = d.primary.as_ref().map_or_else(lsp::Range::default, |l| {
+        range(text, l.span.start, l.span.end)
+    });
+    let mut message = d.message.clone();
+    if let Some(l) = &d.primary {
+        if !l.message.is_empty() && l.message != "here" {
+            message.push_str(&format!("\n{}", l.message));
+        }
+    }
+    if let Some(h) = &d.help {
+        message.push_str(&format!("\nhelp: {h}"));
+    }
+    for n in &d.notes {
+        message.push_str(&format!("\nnote: {n}"));
+    }
+    let related: Vec<lsp::DiagnosticRelatedInformation> = d
+        .secondary
+        .iter()
+        .filter_map(|l| {
+            let out = world.analysis.as_ref()?;
+            let file = out.sources.get(l.file);
+            let uri = lsp::Url::from_file_path(&file.path).ok()?;
+            Some(lsp::DiagnosticRelatedInformation {
+                location: lsp::Location::new(uri, range(&file.text, l.span.start, l.span.end)),
+                message: l.message.clone(),
+            })
+        })
+        .collect();
+    lsp::Diagnostic {
+        range: rng,
+        severity: Some(if d.is_error() {
+            lsp::DiagnosticSeverity::ERROR
+        } else {
+            lsp::DiagnosticSeverity::WARNING
+        }),
+        code: Some(lsp::NumberOrString::String(d.code.as_str().to_string())),
+        source: Some("drkl".to_string()),
+        message,
+        related_information: (!related.is_empty()).then_some(related),
+        ..Default::default()
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Hover
+
+fn term_markdown(vocab: &Vocabulary, name: &str) -> Option<String> {
+    let kind = vocab.kind_of(name)?;
+    let (info, detail) = match kind {
+        TermKind::Class => {
+            let c = &vocab.classes[name];
+            let parents = if c.parents.is_empty() {
+                String::new()
+            } else {
+                format!("\n\nsubclass of {}", c.parents.join(", "))
+            };
+            (&c.info, format!("class{parents}"))
+        }
+        TermKind::ObjectProperty => {
+            let p = &vocab.object_properties[name];
+            let mut traits = Vec::new();
+            if p.transitive {
+                traits.push("transitive");
+            }
+            if p.symmetric {
+                traits.push("symmetric");
+            }
+            if p.functional {
+                traits.push("functional");
+            }
+            let traits = if traits.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", traits.join(", "))
+            };
+            (
+                &p.info,
+                format!(
+                    "object property{traits}\n\ndomain: {}  \nrange: {}",
+                    or_any(&p.domain),
+                    or_any(&p.range)
+                ),
+            )
+        }
+        TermKind::DataProperty => {
+            let p = &vocab.data_properties[name];
+            (
+                &p.info,
+                format!(
+                    "data property\n\ndomain: {}  \nunit: {}",
+                    or_any(&p.domain),
+                    p.unit.as_deref().unwrap_or("dimensionless")
+                ),
+            )
+        }
+        TermKind::Individual => {
+            let i = &vocab.individuals[name];
+            (&i.info, format!("individual of {}", or_any(&i.types)))
+        }
+    };
+    let mut md = format!("**{name}** — {detail}");
+    if let Some(l) = &info.label {
+        md.push_str(&format!("\n\n_{l}_"));
+    }
+    if let Some(c) = &info.comment {
+        md.push_str(&format!("\n\n{c}"));
+    }
+    md.push_str(&format!("\n\nontology module `{}`", info.module));
+    Some(md)
+}
+
+fn or_any(v: &[String]) -> String {
+    if v.is_empty() {
+        "any".to_string()
+    } else {
+        v.join(" ⊓ ")
+    }
+}
+
+/// The occurrence under `pos` in `path`.
+fn occurrence_at<'w>(world: &'w World, path: &str, pos: lsp::Position) -> Option<&'w Occurrence> {
+    let text = world.text(path)?;
+    let offset = position_to_offset(text, pos);
+    index::at(world.occurrences.get(path)?, offset)
+}
+
+fn local_markdown(world: &World, path: &str, occ: &Occurrence) -> Option<String> {
+    let out = world.analysis.as_ref()?;
+    let file = out.sources.by_path(path)?;
+    let rule =
+        out.hir.rules.iter().find(|r| {
+            r.file == file && r.span.start <= occ.span.start && occ.span.end <= r.span.end
+        })?;
+    let local = rule.locals.iter().find(|l| l.name == occ.name)?;
+    Some(match &local.kind {
+        LocalKind::Entity { class } => format!(
+            "**{}**: `{class}` — variable of rule `{}`",
+            local.name, rule.name
+        ),
+        LocalKind::Number { dim } => {
+            let unit = dim.to_string();
+            let unit = if unit.is_empty() {
+                "dimensionless".to_string()
+            } else {
+                unit
+            };
+            format!(
+                "**let {}**: number in `{unit}` — in rule `{}`",
+                local.name, rule.name
+            )
+        }
+    })
+}
+
+fn constant_markdown(world: &World, name: &str) -> Option<String> {
+    let c = world
+        .analysis
+        .as_ref()?
+        .hir
+        .constants
+        .iter()
+        .find(|c| c.name == name)?;
+    let unit = c.dim.to_string();
+    let mut md = format!("**const {}** = {} {}", c.name, c.value, unit);
+    if let Some(d) = &c.doc {
+        md.push_str(&format!("\n\n{d}"));
+    }
+    if let Some(s) = &c.source {
+        md.push_str(&format!("\n\nsource: {s}"));
+    }
+    Some(md)
+}
+
+fn rule_markdown(world: &World, name: &str) -> Option<String> {
+    let r = world
+        .analysis
+        .as_ref()?
+        .hir
+        .rules
+        .iter()
+        .find(|r| r.name == name)?;
+    let mut md = format!("**{} rule {}**", r.kind.keyword(), r.name);
+    if let (Some(t), Some(c)) = (&r.risk_type, &r.category) {
+        md.push_str(&format!("\n\ntype `{t}`, category `{c}`"));
+    }
+    if let Some(d) = &r.doc {
+        md.push_str(&format!("\n\n{d}"));
+    }
+    Some(md)
+}
+
+pub fn hover(world: &World, path: &str, pos: lsp::Position) -> Option<lsp::Hover> {
+    let occ = occurrence_at(world, path, pos)?;
+    let md = match occ.role {
+        Role::Class | Role::Pred | Role::DataProp | Role::RiskType | Role::Category => {
+            term_markdown(&world.vocabulary, &occ.name)
+        }
+        Role::Func => BUILTINS
+            .iter()
+            .find(|(n, _)| *n == occ.name)
+            .map(|(_, d)| d.to_string())
+            .or_else(|| term_markdown(&world.vocabulary, &occ.name)),
+        Role::LocalDecl | Role::LocalRef => local_markdown(world, path, occ),
+        Role::Name => {
+            local_markdown(world, path, occ).or_else(|| constant_markdown(world, &occ.name))
+        }
+        Role::ConstDef => constant_markdown(world, &occ.name),
+        Role::RuleDef | Role::RuleRef => rule_markdown(world, &occ.name),
+        Role::Module | Role::TestDef => None,
+    }?;
+    let text = world.text(path)?;
+    Some(lsp::Hover {
+        contents: lsp::HoverContents::Markup(lsp::MarkupContent {
+            kind: lsp::MarkupKind::Markdown,
+            value: md,
+        }),
+        range: Some(range(text, occ.span.start, occ.span.end)),
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Definition and references
+
+fn location(world: &World, path: &str, start: usize, end: usize) -> Option<lsp::Location> {
+    let text = world.text(path)?;
+    Some(lsp::Location::new(
+        lsp::Url::from_file_path(path).ok()?,
+        range(text, start, end),
+    ))
+}
+
+/// Which namespace an occurrence's name lives in.
+#[derive(PartialEq)]
+enum Namespace {
+    Term,
+    Rule,
+    Constant,
+    Local(usize),
+}
+
+fn namespace(world: &World, path: &str, occ: &Occurrence) -> Option<Namespace> {
+    Some(match occ.role {
+        Role::Class
+        | Role::Pred
+        | Role::Func
+        | Role::DataProp
+        | Role::RiskType
+        | Role::Category => Namespace::Term,
+        Role::RuleDef | Role::RuleRef => Namespace::Rule,
+        Role::ConstDef => Namespace::Constant,
+        Role::LocalDecl | Role::LocalRef => Namespace::Local(occ.item),
+        Role::Name => {
+            let is_local = world
+                .occurrences
+                .get(path)?
+                .iter()
+                .any(|o| o.item == occ.item && o.role == Role::LocalDecl && o.name == occ.name);
+            if is_local {
+                Namespace::Local(occ.item)
+            } else {
+                Namespace::Constant
+            }
+        }
+        Role::Module | Role::TestDef => return None,
+    })
+}
+
+pub fn definition(world: &World, path: &str, pos: lsp::Position) -> Option<lsp::Location> {
+    let occ = occurrence_at(world, path, pos)?;
+    match namespace(world, path, occ)? {
+        Namespace::Term => {
+            let info = match world.vocabulary.kind_of(&occ.name)? {
+                TermKind::Class => &world.vocabulary.classes[&occ.name].info,
+                TermKind::ObjectProperty => &world.vocabulary.object_properties[&occ.name].info,
+                TermKind::DataProperty => &world.vocabulary.data_properties[&occ.name].info,
+                TermKind::Individual => &world.vocabulary.individuals[&occ.name].info,
+            };
+            location(world, &info.loc.file, info.loc.start, info.loc.end)
+        }
+        Namespace::Rule => find_global(world, &occ.name, Role::RuleDef),
+        Namespace::Constant => find_global(world, &occ.name, Role::ConstDef),
+        Namespace::Local(item) => {
+            let decl = world
+                .occurrences
+                .get(path)?
+                .iter()
+                .find(|o| o.item == item && o.role == Role::LocalDecl && o.name == occ.name)?;
+            location(world, path, decl.span.start, decl.span.end)
+        }
+    }
+}
+
+fn find_global(world: &World, name: &str, role: Role) -> Option<lsp::Location> {
+    world.occurrences.iter().find_map(|(path, occs)| {
+        let o = occs.iter().find(|o| o.role == role && o.name == name)?;
+        location(world, path, o.span.start, o.span.end)
+    })
+}
+
+pub fn references(
+    world: &World,
+    path: &str,
+    pos: lsp::Position,
+    include_declaration: bool,
+) -> Vec<lsp::Location> {
+    let Some(occ) = occurrence_at(world, path, pos) else {
+        return Vec::new();
+    };
+    let Some(ns) = namespace(world, path, occ) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for (p, occs) in &world.occurrences {
+        if let Namespace::Local(_) = ns {
+            if p != path {
+                continue;
+            }
+        }
+        for o in occs {
+            if o.name != occ.name || namespace(world, p, o).as_ref() != Some(&ns) {
+                continue;
+            }
+            let is_decl = matches!(o.role, Role::RuleDef | Role::ConstDef | Role::LocalDecl);
+            if is_decl && !include_declaration {
+                continue;
+            }
+            out.extend(location(world, p, o.span.start, o.span.end));
+        }
+    }
+    out
+}
+
+// ---------------------------------------------------------------------------------------------
+// Completion
+
+fn item(label: &str, kind: lsp::CompletionItemKind, detail: Option<String>) -> lsp::CompletionItem {
+    lsp::CompletionItem {
+        label: label.to_string(),
+        kind: Some(kind),
+        detail,
+        ..Default::default()
+    }
+}
+
+fn term_item(vocab: &Vocabulary, name: &str, kind: TermKind) -> lsp::CompletionItem {
+    let (ck, detail) = match kind {
+        TermKind::Class => (lsp::CompletionItemKind::CLASS, "class".to_string()),
+        TermKind::ObjectProperty => (
+            lsp::CompletionItemKind::PROPERTY,
+            "object property".to_string(),
+        ),
+        TermKind::DataProperty => {
+            let unit = vocab.data_properties[name].unit.clone().unwrap_or_default();
+            (
+                lsp::CompletionItemKind::FIELD,
+                format!("data property [{unit}]"),
+            )
+        }
+        TermKind::Individual => (
+            lsp::CompletionItemKind::ENUM_MEMBER,
+            "individual".to_string(),
+        ),
+    };
+    item(name, ck, Some(detail))
+}
+
+/// Completion by context: a class after `x:`, a rule id after `by`, a unit after a number,
+/// risk types / categories after `type` / `category`, a rule variable inside a `describe`
+/// placeholder, and otherwise terms, constants, variables of the enclosing item and keywords.
+pub fn completion(world: &World, path: &str, pos: lsp::Position) -> Vec<lsp::CompletionItem> {
+    let Some(text) = world.text(path) else {
+        return Vec::new();
+    };
+    let offset = position_to_offset(text, pos);
+    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let before = &text[line_start..offset];
+    let prefix_start = before
+        .rfind(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .map_or(0, |i| i + 1);
+    let head = before[..prefix_start].trim_end();
+    let vocab = &world.vocabulary;
+    let terms_of = |pred: &dyn Fn(&str, TermKind) -> bool| -> Vec<lsp::CompletionItem> {
+        vocab
+            .all_names()
+            .filter(|(n, k)| pred(n, *k))
+            .map(|(n, k)| term_item(vocab, n, k))
+            .collect()
+    };
+    // Inside a string, after an unclosed `{`: a description placeholder.
+    let in_placeholder = before.matches('"').count() % 2 == 1 && {
+        let seg = &before[before.rfind('"').unwrap_or(0)..];
+        seg.rfind('{') > seg.rfind('}')
+    };
+    if in_placeholder {
+        return locals_at(world, path, offset)
+            .into_iter()
+            .map(|n| item(&n, lsp::CompletionItemKind::VARIABLE, None))
+            .collect();
+    }
+    if head.ends_with(':') {
+        return terms_of(&|_, k| k == TermKind::Class);
+    }
+    if head.ends_with(" by") || head == "by" || head.ends_with("\tby") {
+        return world
+            .occurrences
+            .values()
+            .flatten()
+            .filter(|o| o.role == Role::RuleDef)
+            .map(|o| {
+                item(
+                    &o.name,
+                    lsp::CompletionItemKind::FUNCTION,
+                    Some("rule".into()),
+                )
+            })
+            .collect();
+    }
+    if head.ends_with("type") || head.ends_with("category") {
+        let class = if head.ends_with("type") {
+            "RiskType"
+        } else {
+            "RiskCategory"
+        };
+        return vocab
+            .individuals
+            .values()
+            .filter(|i| i.types.iter().any(|t| vocab.is_subclass(t, class)))
+            .map(|i| term_item(vocab, &i.info.name, TermKind::Individual))
+            .collect();
+    }
+    if head.ends_with(|c: char| c.is_ascii_digit()) && prefix_start > 0 {
+        return UNITS
+            .iter()
+            .map(|u| item(u, lsp::CompletionItemKind::UNIT, None))
+            .collect();
+    }
+    // Inside `prop(`: the first argument's expected class is the property's domain.
+    if let Some(open) = head.strip_suffix('(') {
+        let prop = open
+            .rsplit(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .next()
+            .unwrap_or("");
+        if let Some(domain) = domain_of(vocab, prop) {
+            return typed_locals(world, path, offset)
+                .into_iter()
+                .filter(|(_, class)| {
+                    // A property of states takes `x @ f` for any entity `x` (not a frame).
+                    let on_states = !domain.is_empty() && domain.iter().all(|d| d == "State");
+                    if on_states {
+                        class != "number" && !vocab.is_subclass(class, "Frame")
+                    } else {
+                        domain.iter().all(|d| vocab.is_subclass(class, d))
+                    }
+                })
+                .map(|(n, class)| item(&n, lsp::CompletionItemKind::VARIABLE, Some(class)))
+                .collect();
+        }
+    }
+    let mut items = terms_of(&|_, _| true);
+    if let Some(out) = &world.analysis {
+        items.extend(out.hir.constants.iter().map(|c| {
+            item(
+                &c.name,
+                lsp::CompletionItemKind::CONSTANT,
+                Some(format!("{} {}", c.value, c.dim)),
+            )
+        }));
+    }
+    items.extend(
+        locals_at(world, path, offset)
+            .into_iter()
+            .map(|n| item(&n, lsp::CompletionItemKind::VARIABLE, None)),
+    );
+    items.extend(
+        KEYWORDS
+            .iter()
+            .map(|k| item(k, lsp::CompletionItemKind::KEYWORD, None)),
+    );
+    items.extend(
+        BUILTINS
+            .iter()
+            .map(|(b, _)| item(b, lsp::CompletionItemKind::FUNCTION, None)),
+    );
+    items
+}
+
+fn domain_of(vocab: &Vocabulary, prop: &str) -> Option<Vec<String>> {
+    vocab
+        .object_properties
+        .get(prop)
+        .map(|p| p.domain.clone())
+        .or_else(|| vocab.data_properties.get(prop).map(|p| p.domain.clone()))
+}
+
+/// The item (rule or test) whose span holds `offset`, by index into the file's items.
+fn item_at(world: &World, path: &str, offset: usize) -> Option<usize> {
+    let out = world.analysis.as_ref()?;
+    let file = out.sources.by_path(path)?;
+    let parsed = out.files.iter().find(|f| f.file == file)?;
+    parsed
+        .parsed
+        .ast
+        .items
+        .iter()
+        .position(|i| i.span().start <= offset && offset <= i.span().end)
+}
+
+fn locals_at(world: &World, path: &str, offset: usize) -> Vec<String> {
+    typed_locals(world, path, offset)
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect()
+}
+
+/// Variables declared in the item at `offset`, with their class (or `number`). While the user
+/// types, the item usually does not parse; then the declarations are read off the text.
+fn typed_locals(world: &World, path: &str, offset: usize) -> Vec<(String, String)> {
+    let parsed = item_at(world, path, offset).zip(world.occurrences.get(path));
+    let Some((item, occs)) = parsed else {
+        return world
+            .text(path)
+            .map(|t| declarations_in_text(t, offset))
+            .unwrap_or_default();
+    };
+    let mut out: Vec<(String, String)> = Vec::new();
+    for (i, o) in occs.iter().enumerate() {
+        if o.item == item && o.role == Role::LocalDecl && !out.iter().any(|(n, _)| *n == o.name) {
+            let class = occs
+                .get(i + 1)
+                .filter(|n| n.role == Role::Class && n.item == item)
+                .map_or_else(|| "number".to_string(), |n| n.name.clone());
+            out.push((o.name.clone(), class));
+        }
+    }
+    out
+}
+
+/// `name: Class` declarations between the start of the item holding `offset` (a line that
+/// starts with a rule or test keyword) and `offset`.
+fn declarations_in_text(text: &str, offset: usize) -> Vec<(String, String)> {
+    let before = &text[..offset.min(text.len())];
+    let start = before
+        .match_indices('\n')
+        .map(|(i, _)| i + 1)
+        .chain(std::iter::once(0))
+        .filter(|&i| {
+            let line = &before[i..];
+            ["event ", "relation ", "risk ", "test "]
+                .iter()
+                .any(|k| line.starts_with(k))
+        })
+        .max()
+        .unwrap_or(0);
+    let mut out: Vec<(String, String)> = Vec::new();
+    for piece in before[start..].split(['\n', ',', '{']) {
+        let Some((name, class)) = piece.split_once(':') else {
+            continue;
+        };
+        let (name, class) = (name.trim(), class.trim());
+        let is_ident =
+            |s: &str| !s.is_empty() && s.chars().all(|c| c.is_alphanumeric() || c == '_');
+        if is_ident(name)
+            && is_ident(class)
+            && class.starts_with(|c: char| c.is_uppercase())
+            && !out.iter().any(|(n, _)| n == name)
+        {
+            out.push((name.to_string(), class.to_string()));
+        }
+    }
+    out
+}
+
+// ---------------------------------------------------------------------------------------------
+// Document symbols
+
+#[allow(deprecated)] // `DocumentSymbol::deprecated` must still be written.
+pub fn document_symbols(world: &World, path: &str) -> Vec<lsp::DocumentSymbol> {
+    let (Some(out), Some(text)) = (world.analysis.as_ref(), world.text(path)) else {
+        return Vec::new();
+    };
+    let Some(file) = out.sources.by_path(path) else {
+        return Vec::new();
+    };
+    let Some(parsed) = out.files.iter().find(|f| f.file == file) else {
+        return Vec::new();
+    };
+    use drklc::syntax::ast::Item;
+    parsed
+        .parsed
+        .ast
+        .items
+        .iter()
+        .map(|it| {
+            let (name, kind, detail, sel) = match it {
+                Item::Module(m) => (
+                    m.name.name.clone(),
+                    lsp::SymbolKind::MODULE,
+                    None,
+                    m.name.span,
+                ),
+                Item::Const(c) => (
+                    c.name.name.clone(),
+                    lsp::SymbolKind::CONSTANT,
+                    None,
+                    c.name.span,
+                ),
+                Item::Rule(r) => (
+                    r.name.name.clone(),
+                    lsp::SymbolKind::FUNCTION,
+                    Some(format!("{} rule", r.kind.keyword())),
+                    r.name.span,
+                ),
+                Item::Test(t) => (
+                    t.name.name.clone(),
+                    lsp::SymbolKind::METHOD,
+                    Some("test".into()),
+                    t.name.span,
+                ),
+            };
+            lsp::DocumentSymbol {
+                name,
+                detail,
+                kind,
+                tags: None,
+                deprecated: None,
+                range: range(text, it.span().start, it.span().end),
+                selection_range: range(text, sel.start, sel.end),
+                children: None,
+            }
+        })
+        .collect()
+}
+
+// ---------------------------------------------------------------------------------------------
+// Semantic tokens
+
+pub const TOKEN_TYPES: &[lsp::SemanticTokenType] = &[
+    lsp::SemanticTokenType::KEYWORD,
+    lsp::SemanticTokenType::TYPE,
+    lsp::SemanticTokenType::PROPERTY,
+    lsp::SemanticTokenType::VARIABLE,
+    lsp::SemanticTokenType::NUMBER,
+    lsp::SemanticTokenType::STRING,
+    lsp::SemanticTokenType::COMMENT,
+    lsp::SemanticTokenType::ENUM_MEMBER,
+    lsp::SemanticTokenType::FUNCTION,
+    lsp::SemanticTokenType::NAMESPACE,
+];
+
+fn token_type(world: &World, path: &str, occ: Option<&Occurrence>, word: &str) -> Option<u32> {
+    if KEYWORDS.contains(&word) {
+        return Some(0);
+    }
+    let occ = occ?;
+    let ty = match occ.role {
+        Role::Module => 9,
+        Role::RuleDef | Role::RuleRef | Role::TestDef => 8,
+        Role::ConstDef => 3,
+        Role::LocalDecl | Role::LocalRef => 3,
+        Role::Name => 3,
+        Role::Func if BUILTINS.iter().any(|(b, _)| *b == word) => 8,
+        Role::Class
+        | Role::Pred
+        | Role::Func
+        | Role::DataProp
+        | Role::RiskType
+        | Role::Category => match world.vocabulary.kind_of(word) {
+            Some(TermKind::Class) => 1,
+            Some(TermKind::Individual) => 7,
+            Some(_) => 2,
+            None => return None,
+        },
+    };
+    let _ = path;
+    Some(ty)
+}
+
+/// Tokens in document order: comments, strings, numbers, keywords and identifiers classified by
+/// what they name.
+pub fn semantic_tokens(world: &World, path: &str) -> Vec<lsp::SemanticToken> {
+    let Some(text) = world.text(path) else {
+        return Vec::new();
+    };
+    let occs = world
+        .occurrences
+        .get(path)
+        .map(Vec::as_slice)
+        .unwrap_or(&[]);
+    let mut raw: Vec<(usize, usize, u32)> = Vec::new();
+    let bytes = text.as_bytes();
+    let mut i = 0;
+    while i < bytes.len() {
+        let c = bytes[i];
+        if c == b'/' && bytes.get(i + 1) == Some(&b'/') {
+            let end = text[i..].find('\n').map_or(text.len(), |e| i + e);
+            raw.push((i, end, 6));
+            i = end;
+        } else if c == b'"' {
+            let mut j = i + 1;
+            while j < bytes.len() && bytes[j] != b'"' && bytes[j] != b'\n' {
+                j += if bytes[j] == b'\\' { 2 } else { 1 };
+            }
+            let end = (j + 1).min(bytes.len());
+            raw.push((i, end, 5));
+            i = end;
+        } else if c.is_ascii_digit() {
+            let mut j = i;
+            while j < bytes.len() && (bytes[j].is_ascii_alphanumeric() || bytes[j] == b'.') {
+                if bytes[j].is_ascii_alphabetic() && bytes[j] != b'e' {
+                    break;
+                }
+                j += 1;
+            }
+            raw.push((i, j, 4));
+            i = j.max(i + 1);
+        } else if c.is_ascii_alphabetic() || c == b'_' {
+            let mut j = i;
+            while j < bytes.len() && (bytes[j].is_ascii_alphanumeric() || bytes[j] == b'_') {
+                j += 1;
+            }
+            let word = &text[i..j];
+            let occ = occs.iter().find(|o| o.span.start == i);
+            if let Some(ty) = token_type(world, path, occ, word) {
+                raw.push((i, j, ty));
+            }
+            i = j;
+        } else {
+            i += if c < 0x80 {
+                1
+            } else {
+                text[i..].chars().next().map_or(1, char::len_utf8)
+            };
+        }
+    }
+    let mut out = Vec::with_capacity(raw.len());
+    let (mut prev_line, mut prev_col) = (0u32, 0u32);
+    for (start, end, ty) in raw {
+        // Tokens may not span lines; comments and strings never do here.
+        let p = offset_to_position(text, start);
+        let len: u32 = text[start..end].chars().map(|c| c.len_utf16() as u32).sum();
+        let delta_line = p.line - prev_line;
+        let delta_start = if delta_line == 0 {
+            p.character - prev_col
+        } else {
+            p.character
+        };
+        out.push(lsp::SemanticToken {
+            delta_line,
+            delta_start,
+            length: len,
+            token_type: ty,
+            token_modifiers_bitset: 0,
+        });
+        prev_line = p.line;
+        prev_col = p.character;
+    }
+    out
+}
+
+// ---------------------------------------------------------------------------------------------
+// Formatting
+
+/// The whole document re-formatted exactly as `drklc fmt` would; nothing when it does not parse
+/// (the diagnostics already say why) or is already formatted.
+pub fn formatting(world: &World, path: &str) -> Option<Vec<lsp::TextEdit>> {
+    let text = world.text(path)?;
+    let formatted = drklc::fmt::format_source(text).ok()?;
+    if formatted == text {
+        return Some(Vec::new());
+    }
+    Some(vec![lsp::TextEdit::new(
+        range(text, 0, text.len()),
+        formatted,
+    )])
+}

@@ -1,0 +1,26 @@
+//! `drkl-lsp`: the DRKL language server over stdio.
+
+fn main() {
+    if std::env::args().any(|a| a == "--help" || a == "-h") {
+        println!(
+            "drkl-lsp — the DRKL language server\n\n\
+             Usage: drkl-lsp [--help] [--version]\n\n\
+             Speaks the Language Server Protocol over stdin/stdout. The project is found from the\n\
+             client's root folder (a drkl.toml there or above an opened file). Features:\n\
+             diagnostics (as `drklc check`), hover, go to definition, find references, completion,\n\
+             document symbols, formatting (as `drklc fmt`), semantic tokens, cancellation."
+        );
+        return;
+    }
+    if std::env::args().any(|a| a == "--version" || a == "-V") {
+        println!("drkl-lsp {}", env!("CARGO_PKG_VERSION"));
+        return;
+    }
+    let (connection, io_threads) = lsp_server::Connection::stdio();
+    let result = drkl_lsp::run(connection);
+    io_threads.join().ok();
+    if let Err(e) = result {
+        eprintln!("drkl-lsp: {e}");
+        std::process::exit(1);
+    }
+}

@@ -1,0 +1,328 @@
+//! The message loop.
+
+use crate::features;
+use crate::world::World;
+use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
+use lsp_types as lsp;
+use lsp_types::notification::Notification as _;
+use std::collections::{BTreeMap, VecDeque};
+use std::error::Error;
+use std::path::PathBuf;
+
+type Result<T> = std::result::Result<T, Box<dyn Error + Send + Sync>>;
+
+pub fn server_capabilities() -> lsp::ServerCapabilities {
+    lsp::ServerCapabilities {
+        text_document_sync: Some(lsp::TextDocumentSyncCapability::Kind(
+            lsp::TextDocumentSyncKind::FULL,
+        )),
+        hover_provider: Some(lsp::HoverProviderCapability::Simple(true)),
+        definition_provider: Some(lsp::OneOf::Left(true)),
+        references_provider: Some(lsp::OneOf::Left(true)),
+        completion_provider: Some(lsp::CompletionOptions {
+            trigger_characters: Some(vec![":".into(), "(".into(), "{".into(), " ".into()]),
+            ..Default::default()
+        }),
+        document_symbol_provider: Some(lsp::OneOf::Left(true)),
+        document_formatting_provider: Some(lsp::OneOf::Left(true)),
+        semantic_tokens_provider: Some(
+            lsp::SemanticTokensServerCapabilities::SemanticTokensOptions(
+                lsp::SemanticTokensOptions {
+                    legend: lsp::SemanticTokensLegend {
+                        token_types: features::TOKEN_TYPES.to_vec(),
+                        token_modifiers: vec![],
+                    },
+                    full: Some(lsp::SemanticTokensFullOptions::Bool(true)),
+                    range: None,
+                    ..Default::default()
+                },
+            ),
+        ),
+        ..Default::default()
+    }
+}
+
+/// Runs the server until the client sends `shutdown` and `exit`.
+pub fn run(connection: Connection) -> Result<()> {
+    let caps = serde_json::to_value(server_capabilities())?;
+    let params = connection.initialize(caps)?;
+    let params: lsp::InitializeParams = serde_json::from_value(params)?;
+    #[allow(deprecated)] // root_uri is what Neovim 0.7 and pytest-lsp send.
+    let root = params
+        .workspace_folders
+        .as_ref()
+        .and_then(|f| f.first())
+        .and_then(|f| f.uri.to_file_path().ok())
+        .or_else(|| params.root_uri.as_ref().and_then(|u| u.to_file_path().ok()))
+        .unwrap_or_else(|| std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")));
+    let mut server = Server {
+        world: World::load(&root),
+        published: BTreeMap::new(),
+        root_loaded: true,
+    };
+    if let Some(note) = server.world.project_note.clone() {
+        show_message(&connection, lsp::MessageType::WARNING, &note)?;
+    }
+    server.world.analyse();
+    server.publish(&connection)?;
+    server.main_loop(&connection)
+}
+
+struct Server {
+    world: World,
+    /// The diagnostics last published per file, so unchanged files are not re-sent.
+    published: BTreeMap<String, Vec<lsp::Diagnostic>>,
+    root_loaded: bool,
+}
+
+fn show_message(conn: &Connection, typ: lsp::MessageType, message: &str) -> Result<()> {
+    let params = lsp::ShowMessageParams {
+        typ,
+        message: message.to_string(),
+    };
+    conn.sender.send(Message::Notification(Notification::new(
+        lsp::notification::ShowMessage::METHOD.to_string(),
+        params,
+    )))?;
+    Ok(())
+}
+
+fn uri_path(uri: &lsp::Url) -> String {
+    uri.to_file_path()
+        .map_or_else(|_| uri.to_string(), |p| p.display().to_string())
+}
+
+/// The document a request is about, if it names one.
+fn request_document(req: &Request) -> Option<String> {
+    let uri = req.params.get("textDocument")?.get("uri")?.as_str()?;
+    lsp::Url::parse(uri).ok().map(|u| uri_path(&u))
+}
+
+fn notification_document(n: &Notification) -> Option<String> {
+    let uri = n.params.get("textDocument")?.get("uri")?.as_str()?;
+    lsp::Url::parse(uri).ok().map(|u| uri_path(&u))
+}
+
+impl Server {
+    fn main_loop(&mut self, conn: &Connection) -> Result<()> {
+        let mut queue: VecDeque<Message> = VecDeque::new();
+        loop {
+            if queue.is_empty() {
+                match conn.receiver.recv() {
+                    Ok(m) => queue.push_back(m),
+                    Err(_) => return Ok(()),
+                }
+            }
+            while let Ok(m) = conn.receiver.try_recv() {
+                queue.push_back(m);
+            }
+            // Apply cancellations to the queue before anything runs.
+            let cancelled: Vec<RequestId> = queue
+                .iter()
+                .filter_map(|m| match m {
+                    Message::Notification(n) if n.method == lsp::notification::Cancel::METHOD => {
+                        let p: lsp::CancelParams = serde_json::from_value(n.params.clone()).ok()?;
+                        Some(match p.id {
+                            lsp::NumberOrString::Number(i) => RequestId::from(i),
+                            lsp::NumberOrString::String(s) => RequestId::from(s),
+                        })
+                    }
+                    _ => None,
+                })
+                .collect();
+            let mut changed = false;
+            while let Some(msg) = queue.pop_front() {
+                match msg {
+                    Message::Request(req) => {
+                        if conn.handle_shutdown(&req)? {
+                            return Ok(());
+                        }
+                        if cancelled.contains(&req.id) {
+                            respond_error(conn, req.id, ErrorCode::RequestCanceled, "cancelled")?;
+                            continue;
+                        }
+                        let doc = request_document(&req);
+                        let stale = doc.as_ref().is_some_and(|d| {
+                            queue.iter().any(|m| {
+                                matches!(m, Message::Notification(n)
+                                if n.method == lsp::notification::DidChangeTextDocument::METHOD
+                                    && notification_document(n).as_ref() == Some(d))
+                            })
+                        });
+                        if stale {
+                            respond_error(
+                                conn,
+                                req.id,
+                                ErrorCode::ContentModified,
+                                "content modified",
+                            )?;
+                            continue;
+                        }
+                        if changed {
+                            // Requests see the analysis of the text they were sent against.
+                            self.world.analyse();
+                            self.publish(conn)?;
+                            changed = false;
+                        }
+                        self.handle_request(conn, req)?;
+                    }
+                    Message::Notification(n) => changed |= self.handle_notification(n),
+                    Message::Response(_) => {}
+                }
+            }
+            if changed {
+                self.world.analyse();
+                self.publish(conn)?;
+            }
+        }
+    }
+
+    /// Returns whether the documents changed.
+    fn handle_notification(&mut self, n: Notification) -> bool {
+        match n.method.as_str() {
+            lsp::notification::DidOpenTextDocument::METHOD => {
+                let Ok(p) = serde_json::from_value::<lsp::DidOpenTextDocumentParams>(n.params)
+                else {
+                    return false;
+                };
+                let path = uri_path(&p.text_document.uri);
+                if !self.root_loaded || self.world.project_note.is_some() {
+                    // No project at the root: try the one above the opened file.
+                    if let Some(dir) = std::path::Path::new(&path).parent() {
+                        if crate::world::find_project(dir).is_some() && self.world.rules.is_empty()
+                        {
+                            self.world = World::load(dir);
+                        }
+                    }
+                    self.root_loaded = true;
+                }
+                self.world.set_text(&path, p.text_document.text);
+                true
+            }
+            lsp::notification::DidChangeTextDocument::METHOD => {
+                let Ok(p) = serde_json::from_value::<lsp::DidChangeTextDocumentParams>(n.params)
+                else {
+                    return false;
+                };
+                // Full sync: the last change holds the whole text.
+                match p.content_changes.into_iter().last() {
+                    Some(c) => {
+                        self.world.set_text(&uri_path(&p.text_document.uri), c.text);
+                        true
+                    }
+                    None => false,
+                }
+            }
+            _ => false,
+        }
+    }
+
+    fn handle_request(&mut self, conn: &Connection, req: Request) -> Result<()> {
+        use lsp::request::*;
+        let world = &self.world;
+        let result: std::result::Result<serde_json::Value, String> = match req.method.as_str() {
+            HoverRequest::METHOD => params::<lsp::HoverParams>(&req).map(|p| {
+                let tdp = p.text_document_position_params;
+                json(features::hover(
+                    world,
+                    &uri_path(&tdp.text_document.uri),
+                    tdp.position,
+                ))
+            }),
+            GotoDefinition::METHOD => params::<lsp::GotoDefinitionParams>(&req).map(|p| {
+                let tdp = p.text_document_position_params;
+                json(features::definition(
+                    world,
+                    &uri_path(&tdp.text_document.uri),
+                    tdp.position,
+                ))
+            }),
+            References::METHOD => params::<lsp::ReferenceParams>(&req).map(|p| {
+                let tdp = p.text_document_position;
+                json(features::references(
+                    world,
+                    &uri_path(&tdp.text_document.uri),
+                    tdp.position,
+                    p.context.include_declaration,
+                ))
+            }),
+            Completion::METHOD => params::<lsp::CompletionParams>(&req).map(|p| {
+                let tdp = p.text_document_position;
+                json(lsp::CompletionResponse::Array(features::completion(
+                    world,
+                    &uri_path(&tdp.text_document.uri),
+                    tdp.position,
+                )))
+            }),
+            DocumentSymbolRequest::METHOD => params::<lsp::DocumentSymbolParams>(&req).map(|p| {
+                json(lsp::DocumentSymbolResponse::Nested(
+                    features::document_symbols(world, &uri_path(&p.text_document.uri)),
+                ))
+            }),
+            Formatting::METHOD => params::<lsp::DocumentFormattingParams>(&req)
+                .map(|p| json(features::formatting(world, &uri_path(&p.text_document.uri)))),
+            SemanticTokensFullRequest::METHOD => {
+                params::<lsp::SemanticTokensParams>(&req).map(|p| {
+                    json(lsp::SemanticTokens {
+                        result_id: None,
+                        data: features::semantic_tokens(world, &uri_path(&p.text_document.uri)),
+                    })
+                })
+            }
+            _ => {
+                return respond_error(conn, req.id, ErrorCode::MethodNotFound, "unknown method");
+            }
+        };
+        match result {
+            Ok(value) => {
+                conn.sender
+                    .send(Message::Response(Response::new_ok(req.id, value)))?;
+                Ok(())
+            }
+            Err(e) => respond_error(conn, req.id, ErrorCode::InvalidParams, &e),
+        }
+    }
+
+    fn publish(&mut self, conn: &Connection) -> Result<()> {
+        for (path, diags) in self.world.diagnostics_by_file() {
+            let lsp_diags: Vec<lsp::Diagnostic> = diags
+                .iter()
+                .map(|(d, p)| features::to_lsp_diagnostic(&self.world, d, p))
+                .collect();
+            if self.published.get(&path) == Some(&lsp_diags) {
+                continue;
+            }
+            let Ok(uri) = lsp::Url::from_file_path(&path) else {
+                continue;
+            };
+            let params = lsp::PublishDiagnosticsParams {
+                uri,
+                diagnostics: lsp_diags.clone(),
+                version: None,
+            };
+            conn.sender.send(Message::Notification(Notification::new(
+                lsp::notification::PublishDiagnostics::METHOD.to_string(),
+                params,
+            )))?;
+            self.published.insert(path, lsp_diags);
+        }
+        Ok(())
+    }
+}
+
+fn params<P: serde::de::DeserializeOwned>(req: &Request) -> std::result::Result<P, String> {
+    serde_json::from_value(req.params.clone()).map_err(|e| format!("invalid parameters: {e}"))
+}
+
+fn json<T: serde::Serialize>(v: T) -> serde_json::Value {
+    serde_json::to_value(v).unwrap_or(serde_json::Value::Null)
+}
+
+fn respond_error(conn: &Connection, id: RequestId, code: ErrorCode, message: &str) -> Result<()> {
+    conn.sender.send(Message::Response(Response::new_err(
+        id,
+        code as i32,
+        message.to_string(),
+    )))?;
+    Ok(())
+}

@@ -1,0 +1,308 @@
+//! In-memory protocol tests, one per feature, against the starter rule base.
+
+mod support;
+
+use lsp_server::{Message, Notification, Request, RequestId};
+use lsp_types as lsp;
+use lsp_types::notification::Notification as _;
+use lsp_types::request::Request as _;
+use support::*;
+
+fn file(name: &str) -> (std::path::PathBuf, String) {
+    let path = starter_root().join("rules").join(name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    (path, text)
+}
+
+#[test]
+fn diagnostics_appear_on_a_bad_edit_and_clear_on_the_fix() {
+    let (path, text) = file("events.drkl");
+    let mut c = Client::start(&starter_root());
+    c.open(&path, &text);
+    assert!(
+        c.diagnostics_for(&path).is_empty(),
+        "the starter rules are clean"
+    );
+
+    let broken = text.replacen("a: TrafficParticipant", "a: TraficParticipant", 1);
+    c.change(&path, 2, &broken);
+    let diags = c.diagnostics_for(&path);
+    assert_eq!(diags.len(), 1, "{diags:#?}");
+    let d = &diags[0];
+    assert_eq!(d.code, Some(lsp::NumberOrString::String("E0101".into())));
+    assert!(d.message.contains("TraficParticipant"), "{}", d.message);
+    assert!(
+        d.message.contains("TrafficParticipant"),
+        "did-you-mean: {}",
+        d.message
+    );
+    let line = broken[..broken.find("TraficParticipant").unwrap()]
+        .matches('\n')
+        .count() as u32;
+    assert_eq!(d.range.start.line, line);
+
+    c.change(&path, 3, &text);
+    assert!(c.diagnostics_for(&path).is_empty(), "fixed file is cleared");
+    c.shutdown();
+}
+
+#[test]
+fn hover_shows_terms_constants_and_let_units() {
+    let (path, text) = file("risks.drkl");
+    let mut c = Client::start(&starter_root());
+    c.open(&path, &text);
+    let hover = |c: &mut Client, needle: &str, delta: usize| -> String {
+        let h: Option<lsp::Hover> = c.result::<lsp::request::HoverRequest>(lsp::HoverParams {
+            text_document_position_params: pos_params(&path, &text, needle, delta),
+            work_done_progress_params: Default::default(),
+        });
+        match h.expect("a hover").contents {
+            lsp::HoverContents::Markup(m) => m.value,
+            other => panic!("{other:?}"),
+        }
+    };
+    let class = hover(&mut c, "HardBraking(lead", 2);
+    assert!(class.starts_with("**HardBraking** — class"), "{class}");
+    let prop = hover(&mut c, "gap_to_lead(ego", 1);
+    assert!(
+        prop.contains("data property") && prop.contains("unit: m"),
+        "{prop}"
+    );
+    let thw = hover(&mut c, "thw < lead_braking_thw", 0);
+    assert!(thw.contains("let thw") && thw.contains("`s`"), "{thw}");
+    let constant = hover(&mut c, "lead_braking_thw\n", 0);
+    assert!(
+        constant.contains("const lead_braking_thw") && constant.contains("RISK_CATALOGUE"),
+        "{constant}"
+    );
+    c.shutdown();
+}
+
+#[test]
+fn definition_jumps_into_the_ontology_and_to_locals() {
+    let (path, text) = file("risks.drkl");
+    let mut c = Client::start(&starter_root());
+    c.open(&path, &text);
+    let def: Option<lsp::GotoDefinitionResponse> =
+        c.result::<lsp::request::GotoDefinition>(lsp::GotoDefinitionParams {
+            text_document_position_params: pos_params(&path, &text, "HardBraking(lead", 1),
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+        });
+    let lsp::GotoDefinitionResponse::Scalar(loc) = def.expect("a definition") else {
+        panic!()
+    };
+    assert!(
+        loc.uri.path().ends_with("ontology/starter.ofn"),
+        "{}",
+        loc.uri
+    );
+    let ofn = std::fs::read_to_string(starter_root().join("ontology/starter.ofn")).unwrap();
+    let line = ofn.lines().nth(loc.range.start.line as usize).unwrap();
+    assert!(line.contains("HardBraking"), "{line}");
+
+    let def: Option<lsp::GotoDefinitionResponse> =
+        c.result::<lsp::request::GotoDefinition>(lsp::GotoDefinitionParams {
+            text_document_position_params: pos_params(&path, &text, "thw < lead", 0),
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+        });
+    let lsp::GotoDefinitionResponse::Scalar(loc) = def.expect("a definition") else {
+        panic!()
+    };
+    let decl_line = text[..text.find("let thw").unwrap()].matches('\n').count() as u32;
+    assert_eq!(loc.range.start.line, decl_line);
+    c.shutdown();
+}
+
+#[test]
+fn references_of_a_constant_across_the_file() {
+    let (path, text) = file("events.drkl");
+    let mut c = Client::start(&starter_root());
+    c.open(&path, &text);
+    let refs: Option<Vec<lsp::Location>> =
+        c.result::<lsp::request::References>(lsp::ReferenceParams {
+            text_document_position: pos_params(&path, &text, "stopped_speed", 0),
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+            context: lsp::ReferenceContext {
+                include_declaration: true,
+            },
+        });
+    let refs = refs.unwrap();
+    assert_eq!(
+        refs.len(),
+        text.matches("stopped_speed").count(),
+        "{refs:#?}"
+    );
+    c.shutdown();
+}
+
+#[test]
+fn completion_follows_the_context() {
+    let (path, text) = file("events.drkl");
+    let mut c = Client::start(&starter_root());
+    let edited = text.replacen("    f: Frame\n", "    f: Frame\n    x: \n", 1);
+    c.open(&path, &edited);
+    let labels = |c: &mut Client,
+                  needle: &str,
+                  delta: usize|
+     -> Vec<(String, Option<lsp::CompletionItemKind>)> {
+        let r: Option<lsp::CompletionResponse> =
+            c.result::<lsp::request::Completion>(lsp::CompletionParams {
+                text_document_position: pos_params(&path, &edited, needle, delta),
+                work_done_progress_params: Default::default(),
+                partial_result_params: Default::default(),
+                context: None,
+            });
+        match r.unwrap() {
+            lsp::CompletionResponse::Array(items) => {
+                items.into_iter().map(|i| (i.label, i.kind)).collect()
+            }
+            lsp::CompletionResponse::List(l) => {
+                l.items.into_iter().map(|i| (i.label, i.kind)).collect()
+            }
+        }
+    };
+    let after_colon = labels(&mut c, "x: \n", 3);
+    assert!(after_colon.iter().any(|(l, _)| l == "Vehicle"));
+    assert!(
+        after_colon
+            .iter()
+            .all(|(_, k)| *k == Some(lsp::CompletionItemKind::CLASS)),
+        "{after_colon:?}"
+    );
+
+    // Inside `acceleration(`: variables whose class fits the property's domain.
+    let args = labels(&mut c, "acceleration(a @ f)", "acceleration(".len());
+    assert!(args.iter().any(|(l, _)| l == "a"), "{args:?}");
+    assert!(
+        !args.iter().any(|(l, _)| l == "f"),
+        "a frame is not a participant: {args:?}"
+    );
+    c.shutdown();
+}
+
+#[test]
+fn document_symbols_and_semantic_tokens() {
+    let (path, text) = file("events.drkl");
+    let mut c = Client::start(&starter_root());
+    c.open(&path, &text);
+    let syms: Option<lsp::DocumentSymbolResponse> = c
+        .result::<lsp::request::DocumentSymbolRequest>(lsp::DocumentSymbolParams {
+            text_document: lsp::TextDocumentIdentifier::new(uri(&path)),
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+        });
+    let lsp::DocumentSymbolResponse::Nested(syms) = syms.unwrap() else {
+        panic!()
+    };
+    let names: Vec<&str> = syms.iter().map(|s| s.name.as_str()).collect();
+    assert!(
+        names.contains(&"motion_events") && names.contains(&"hard_braking"),
+        "{names:?}"
+    );
+    assert!(syms.iter().any(|s| s.kind == lsp::SymbolKind::CONSTANT));
+
+    let toks: Option<lsp::SemanticTokensResult> = c
+        .result::<lsp::request::SemanticTokensFullRequest>(lsp::SemanticTokensParams {
+            text_document: lsp::TextDocumentIdentifier::new(uri(&path)),
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+        });
+    let lsp::SemanticTokensResult::Tokens(toks) = toks.unwrap() else {
+        panic!()
+    };
+    // The file starts with `module motion_events`: a keyword, then a namespace.
+    assert_eq!(
+        (
+            toks.data[0].delta_line,
+            toks.data[0].delta_start,
+            toks.data[0].length
+        ),
+        (0, 0, 6)
+    );
+    assert_eq!(toks.data[0].token_type, 0);
+    assert_eq!(toks.data[1].token_type, 9);
+    // `HardBraking` is classified as a type (class).
+    assert!(toks
+        .data
+        .iter()
+        .any(|t| t.token_type == 1 && t.length == "HardBraking".len() as u32));
+    c.shutdown();
+}
+
+#[test]
+
+fn formatting_matches_drklc_fmt() {
+    let (path, text) = file("events.drkl");
+    let mut c = Client::start(&starter_root());
+    let messy = text.replacen("    a: TrafficParticipant", "  a:TrafficParticipant", 1);
+    c.open(&path, &messy);
+    let edits: Option<Vec<lsp::TextEdit>> =
+        c.result::<lsp::request::Formatting>(lsp::DocumentFormattingParams {
+            text_document: lsp::TextDocumentIdentifier::new(uri(&path)),
+            options: Default::default(),
+            work_done_progress_params: Default::default(),
+        });
+    let edits = edits.expect("edits");
+    assert_eq!(edits.len(), 1);
+    assert_eq!(
+        edits[0].new_text,
+        drklc::fmt::format_source(&messy).unwrap()
+    );
+    assert_eq!(edits[0].new_text, drklc::fmt::format_source(&text).unwrap());
+    c.shutdown();
+}
+
+#[test]
+fn queued_requests_are_cancelled_or_marked_stale() {
+    let (path, text) = file("events.drkl");
+    let hover = |id: i32| {
+        Message::Request(Request::new(
+            RequestId::from(id),
+            lsp::request::HoverRequest::METHOD.into(),
+            lsp::HoverParams {
+                text_document_position_params: pos_params(&path, &text, "HardBraking", 0),
+                work_done_progress_params: Default::default(),
+            },
+        ))
+    };
+    let open = Message::Notification(Notification::new(
+        lsp::notification::DidOpenTextDocument::METHOD.into(),
+        lsp::DidOpenTextDocumentParams {
+            text_document: lsp::TextDocumentItem::new(uri(&path), "drkl".into(), 1, text.clone()),
+        },
+    ));
+    let cancel = Message::Notification(Notification::new(
+        lsp::notification::Cancel::METHOD.into(),
+        lsp::CancelParams {
+            id: lsp::NumberOrString::Number(2),
+        },
+    ));
+    let change = |v| {
+        Message::Notification(Notification::new(
+            lsp::notification::DidChangeTextDocument::METHOD.into(),
+            change_params(&path, v, &text),
+        ))
+    };
+    // All queued before the main loop starts: 2 is cancelled, 3 is stale (a change follows),
+    // 4 is answered.
+    let mut c = Client::start_with(
+        &starter_root(),
+        vec![open, hover(2), cancel, hover(3), change(2), hover(4)],
+    );
+    let r2 = c.response(RequestId::from(2));
+    assert_eq!(
+        r2.error.map(|e| e.code),
+        Some(lsp_server::ErrorCode::RequestCanceled as i32)
+    );
+    let r3 = c.response(RequestId::from(3));
+    assert_eq!(
+        r3.error.map(|e| e.code),
+        Some(lsp_server::ErrorCode::ContentModified as i32)
+    );
+    let r4 = c.response(RequestId::from(4));
+    assert!(r4.error.is_none() && r4.result.is_some_and(|v| !v.is_null()));
+    c.shutdown();
+}

@@ -1,0 +1,199 @@
+//! A client over an in-memory connection to a real server thread.
+
+#![allow(dead_code)]
+
+use lsp_server::{Connection, Message, Notification, Request, RequestId, Response};
+use lsp_types as lsp;
+use lsp_types::notification::Notification as _;
+use lsp_types::request::Request as _;
+use std::path::{Path, PathBuf};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+pub struct Client {
+    pub conn: Connection,
+    handle: Option<JoinHandle<Result<(), String>>>,
+    next_id: i32,
+    /// Notifications received while waiting for something else.
+    pub backlog: Vec<Notification>,
+}
+
+pub fn starter_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples/starter")
+        .canonicalize()
+        .unwrap()
+}
+
+pub fn uri(path: &Path) -> lsp::Url {
+    lsp::Url::from_file_path(path).unwrap()
+}
+
+impl Client {
+    /// Starts a server on `root`, then sends `initialize`, `initialized` and `extra` at once,
+    /// before the server's main loop runs (so they are all queued together).
+    pub fn start_with(root: &Path, extra: Vec<Message>) -> Client {
+        let (server, conn) = Connection::memory();
+        let handle = std::thread::spawn(move || drkl_lsp::run(server).map_err(|e| e.to_string()));
+        #[allow(deprecated)]
+        let init = lsp::InitializeParams {
+            root_uri: Some(uri(root)),
+            ..Default::default()
+        };
+        conn.sender
+            .send(Message::Request(Request::new(
+                RequestId::from(0),
+                lsp::request::Initialize::METHOD.into(),
+                init,
+            )))
+            .unwrap();
+        conn.sender
+            .send(Message::Notification(Notification::new(
+                lsp::notification::Initialized::METHOD.into(),
+                lsp::InitializedParams {},
+            )))
+            .unwrap();
+        for m in extra {
+            conn.sender.send(m).unwrap();
+        }
+        let mut client = Client {
+            conn,
+            handle: Some(handle),
+            next_id: 100,
+            backlog: Vec::new(),
+        };
+        let init = client.response(RequestId::from(0));
+        assert!(init.error.is_none(), "{init:?}");
+        client
+    }
+
+    pub fn start(root: &Path) -> Client {
+        Client::start_with(root, Vec::new())
+    }
+
+    pub fn notify(&self, method: &str, params: impl serde::Serialize) {
+        self.conn
+            .sender
+            .send(Message::Notification(Notification::new(
+                method.into(),
+                params,
+            )))
+            .unwrap();
+    }
+
+    pub fn open(&self, path: &Path, text: &str) {
+        self.notify(
+            lsp::notification::DidOpenTextDocument::METHOD,
+            lsp::DidOpenTextDocumentParams {
+                text_document: lsp::TextDocumentItem::new(uri(path), "drkl".into(), 1, text.into()),
+            },
+        );
+    }
+
+    pub fn change(&self, path: &Path, version: i32, text: &str) {
+        self.notify(
+            lsp::notification::DidChangeTextDocument::METHOD,
+            change_params(path, version, text),
+        );
+    }
+
+    pub fn request<R: lsp::request::Request>(&mut self, params: R::Params) -> Response {
+        self.next_id += 1;
+        let id = RequestId::from(self.next_id);
+        self.conn
+            .sender
+            .send(Message::Request(Request::new(
+                id.clone(),
+                R::METHOD.into(),
+                params,
+            )))
+            .unwrap();
+        self.response(id)
+    }
+
+    pub fn result<R: lsp::request::Request>(&mut self, params: R::Params) -> R::Result {
+        let resp = self.request::<R>(params);
+        assert!(resp.error.is_none(), "{:?}", resp.error);
+        serde_json::from_value(resp.result.unwrap_or(serde_json::Value::Null)).unwrap()
+    }
+
+    pub fn response(&mut self, id: RequestId) -> Response {
+        loop {
+            match self.recv() {
+                Message::Response(r) if r.id == id => return r,
+                Message::Notification(n) => self.backlog.push(n),
+                _ => {}
+            }
+        }
+    }
+
+    fn recv(&self) -> Message {
+        self.conn
+            .receiver
+            .recv_timeout(Duration::from_secs(60))
+            .expect("the server answers within a minute")
+    }
+
+    /// The next diagnostics published for `path` (from the backlog first).
+    pub fn diagnostics_for(&mut self, path: &Path) -> Vec<lsp::Diagnostic> {
+        let want = uri(path);
+        if let Some(i) = self.backlog.iter().position(|n| is_diags_for(n, &want)) {
+            let n = self.backlog.remove(i);
+            return serde_json::from_value::<lsp::PublishDiagnosticsParams>(n.params)
+                .unwrap()
+                .diagnostics;
+        }
+        loop {
+            match self.recv() {
+                Message::Notification(n) if is_diags_for(&n, &want) => {
+                    return serde_json::from_value::<lsp::PublishDiagnosticsParams>(n.params)
+                        .unwrap()
+                        .diagnostics;
+                }
+                Message::Notification(n) => self.backlog.push(n),
+                _ => {}
+            }
+        }
+    }
+
+    pub fn shutdown(mut self) {
+        let resp = self.request::<lsp::request::Shutdown>(());
+        assert!(resp.error.is_none());
+        self.notify(lsp::notification::Exit::METHOD, ());
+        self.handle.take().unwrap().join().unwrap().unwrap();
+    }
+}
+
+fn is_diags_for(n: &Notification, uri: &lsp::Url) -> bool {
+    n.method == lsp::notification::PublishDiagnostics::METHOD
+        && n.params.get("uri").and_then(|u| u.as_str()) == Some(uri.as_str())
+}
+
+pub fn change_params(path: &Path, version: i32, text: &str) -> lsp::DidChangeTextDocumentParams {
+    lsp::DidChangeTextDocumentParams {
+        text_document: lsp::VersionedTextDocumentIdentifier::new(uri(path), version),
+        content_changes: vec![lsp::TextDocumentContentChangeEvent {
+            range: None,
+            range_length: None,
+            text: text.into(),
+        }],
+    }
+}
+
+pub fn pos_params(
+    path: &Path,
+    text: &str,
+    needle: &str,
+    delta: usize,
+) -> lsp::TextDocumentPositionParams {
+    let offset = text
+        .find(needle)
+        .unwrap_or_else(|| panic!("{needle:?} in text"))
+        + delta;
+    let line = text[..offset].matches('\n').count() as u32;
+    let col = (offset - text[..offset].rfind('\n').map_or(0, |i| i + 1)) as u32;
+    lsp::TextDocumentPositionParams {
+        text_document: lsp::TextDocumentIdentifier::new(uri(path)),
+        position: lsp::Position::new(line, col),
+    }
+}
