@@ -35,6 +35,36 @@ pub fn generate_ascent(rb: &RuleBase) -> Result<String, Vec<AnalysisError>> {
         w.line(rule_text(rb, &an.constants, rule));
     }
     w.close();
+    w.line("");
+    w.line("/// Adds an input row (raw encoding) to relation `pred`.");
+    w.open("pub fn push_row(p: &mut AscentProgram, pred: u32, row: [u64; 2])");
+    w.open("match pred");
+    for (i, pr) in rb.predicates.iter().enumerate() {
+        let t = if pr.kind == PredKind::Class {
+            "(row[0],)"
+        } else {
+            "(row[0], row[1])"
+        };
+        w.line(format!("{i} => p.p{i}.push({t}),"));
+    }
+    w.line("_ => {}");
+    w.close();
+    w.close();
+    w.line("");
+    w.line("/// The rows of relation `pred` after `run`.");
+    w.open("pub fn rows(p: &AscentProgram, pred: u32) -> Vec<[u64; 2]>");
+    w.open("match pred");
+    for (i, pr) in rb.predicates.iter().enumerate() {
+        let t = if pr.kind == PredKind::Class {
+            "[t.0, 0]"
+        } else {
+            "[t.0, t.1]"
+        };
+        w.line(format!("{i} => p.p{i}.iter().map(|t| {t}).collect(),"));
+    }
+    w.line("_ => Vec::new(),");
+    w.close();
+    w.close();
     Ok(w.finish())
 }
 

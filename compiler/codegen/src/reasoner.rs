@@ -115,6 +115,33 @@ impl Gen<'_> {
         w.close();
         w.close();
         w.line("");
+        w.line(
+            "/// A symbol table holding the rules' constants, to intern a scene's names into ahead",
+        );
+        w.line("/// of time and hand to [`Reasoner::with_symbols`].");
+        w.open("pub fn symbols_template() -> Symbols");
+        w.line("let mut symbols = Symbols::default();");
+        w.open("for c in CONSTANTS");
+        w.line("symbols.intern(c);");
+        w.close();
+        w.line("symbols");
+        w.close();
+        w.line("");
+        w.line(
+            "/// A reasoner over a prepared symbol table; it must start with [`CONSTANTS`] (see",
+        );
+        w.line("/// [`Reasoner::symbols_template`]).");
+        w.open("pub fn with_symbols(symbols: Symbols) -> Result<Self, String>");
+        w.open("for (i, c) in CONSTANTS.iter().enumerate()");
+        w.open("if symbols.len() <= i || symbols.name(i as Sym) != *c");
+        w.line("return Err(format!(\"the symbol table must start with the rules' constants; `{c}` is not at {i}\"));");
+        w.close();
+        w.close();
+        w.line("let mut r = Self::new();");
+        w.line("r.symbols = symbols;");
+        w.line("Ok(r)");
+        w.close();
+        w.line("");
         for (i, p) in self.rb.predicates.iter().enumerate() {
             let m = method_name(&p.name);
             match p.kind {

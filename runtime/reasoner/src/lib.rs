@@ -12,6 +12,7 @@
 //! ```
 
 pub mod rt;
+pub mod synthetic;
 
 #[allow(non_snake_case, unused, clippy::all)]
 mod generated {

@@ -68,3 +68,41 @@ fn every_positive_expectation_holds_in_the_generated_closure() {
         }
     }
 }
+
+#[test]
+fn synthetic_scenes_follow_the_contract_and_both_engines_agree() {
+    let rb = rule_base();
+    let scene = drkl_reasoner::synthetic::scene(rb, 6, 3, 11);
+    assert!(
+        scene.skipped.is_empty(),
+        "scene-facts names missing from the ontology: {:?}",
+        scene.skipped
+    );
+    let mut it = Interpreter::new(rb).unwrap();
+    let mut gen = Reasoner::new();
+    for f in &scene.facts {
+        it.insert_fact(f).unwrap();
+        gen.insert_fact(f).unwrap();
+    }
+    let (want, got) = (
+        it.run(ProvenanceLevel::RulesPerFact),
+        gen.run(ProvenanceLevel::RulesPerFact),
+    );
+    assert_eq!(got.fact_texts(rb), want.fact_texts(rb));
+    assert!(got.is_consistent(), "{:?}", got.inconsistencies());
+    // Rows encoded against a prepared symbol table give the same closure.
+    let mut symbols = Reasoner::symbols_template();
+    let rows = scene.encode(rb, &mut symbols);
+    let mut raw = Reasoner::with_symbols(symbols).unwrap();
+    for (p, row) in rows {
+        raw.insert_row(p, row);
+    }
+    assert_eq!(
+        raw.run(ProvenanceLevel::RulesPerFact).fact_texts(rb),
+        want.fact_texts(rb)
+    );
+    assert!(
+        Reasoner::with_symbols(drkl_ir::closure::Symbols::default()).is_err()
+            || drkl_reasoner::CONSTANTS.is_empty()
+    );
+}

@@ -1,0 +1,69 @@
+//! Closure of the rule base on synthetic scenes (docs/scene-facts.md) of 10, 30 and 100 agents
+//! × 5 frames at each provenance level; prints medians (no timed asserts).
+//!
+//!     cargo bench -p drkl-reasoner --bench closure
+//!
+//! "insert + run" starts from a prepared symbol table (the scene's names interned once) and
+//! the encoded rows, as an adapter that keeps its names would; "run" is the closure alone.
+
+use drkl_ir::closure::{Engine, ProvenanceLevel};
+use drkl_reasoner::{rule_base, synthetic, Reasoner};
+use std::time::{Duration, Instant};
+
+fn median(mut v: Vec<Duration>) -> f64 {
+    v.sort();
+    v[v.len() / 2].as_secs_f64() * 1e6
+}
+
+fn main() {
+    let rb = rule_base();
+    println!(
+        "rule base: {} rules, {} predicates",
+        rb.rules.len(),
+        rb.predicates.len()
+    );
+    println!(
+        "| agents × frames | facts in | closure | level | insert + run (µs) | run only (µs) |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for (agents, iters) in [(10, 400), (30, 200), (100, 40)] {
+        let scene = synthetic::scene(rb, agents, 5, 7);
+        if !scene.skipped.is_empty() {
+            eprintln!(
+                "note: predicates missing from the rule base, facts skipped: {:?}",
+                scene.skipped
+            );
+        }
+        let mut symbols = Reasoner::symbols_template();
+        let input = scene.encode(rb, &mut symbols);
+        for level in [
+            ProvenanceLevel::Off,
+            ProvenanceLevel::RulesPerFact,
+            ProvenanceLevel::Full,
+        ] {
+            let (mut total, mut run) = (Vec::new(), Vec::new());
+            let mut closure_len = 0;
+            for _ in 0..iters {
+                let syms = symbols.clone();
+                let t0 = Instant::now();
+                let mut r = Reasoner::with_symbols(syms).expect("template");
+                for &(p, row) in &input {
+                    r.insert_row(p, row);
+                }
+                let t1 = Instant::now();
+                let c = r.run(level);
+                let t2 = Instant::now();
+                total.push(t2 - t0);
+                run.push(t2 - t1);
+                closure_len = c.len();
+                std::hint::black_box(&c);
+            }
+            println!(
+                "| {agents} × 5 | {} | {closure_len} | {level:?} | {:.1} | {:.1} |",
+                input.len(),
+                median(total),
+                median(run)
+            );
+        }
+    }
+}
