@@ -270,8 +270,34 @@ fn ontology(doc: &OwlDoc, b: &Build<RcStr>) -> RcComponentMappedOntology {
         },
         BTreeSet::new(),
     )];
-    components.extend(doc.items.iter().map(|i| conv.component(i)));
+    components.extend(normalized(&doc.items).iter().map(|i| conv.component(i)));
     components.into_iter().collect()
+}
+
+/// n-ary class axioms as pairs. horned-owl 4.0.0 writes `DisjointClasses(A B C)` in RDF as
+/// `A disjointWith B`, `A disjointWith C` only, losing `B ⊥ C`; every pair stated on its own
+/// means the same and survives every format. (Equivalences become pairs with the first
+/// class, which is how the RDF reads back.)
+fn normalized(items: &[Item]) -> Vec<Item> {
+    let mut out = Vec::with_capacity(items.len());
+    for item in items {
+        match item {
+            Item::DisjointClasses(cs) if cs.len() > 2 => {
+                for (i, a) in cs.iter().enumerate() {
+                    for b in &cs[i + 1..] {
+                        out.push(Item::DisjointClasses(vec![a.clone(), b.clone()]));
+                    }
+                }
+            }
+            Item::EquivalentClasses(cs) if cs.len() > 2 => {
+                for b in &cs[1..] {
+                    out.push(Item::EquivalentClasses(vec![cs[0].clone(), b.clone()]));
+                }
+            }
+            other => out.push(other.clone()),
+        }
+    }
+    out
 }
 
 fn mapping(doc: &OwlDoc) -> Result<PrefixMapping, WriteError> {
@@ -471,8 +497,7 @@ pub fn read_components(text: &str, format: Format) -> Result<Vec<String>, WriteE
 pub fn doc_components(doc: &OwlDoc) -> Vec<String> {
     let b = Build::new_rc();
     let conv = Conv { b: &b };
-    let mut out: Vec<String> = doc
-        .items
+    let mut out: Vec<String> = normalized(&doc.items)
         .iter()
         .map(|i| conv.component(i).as_functional().to_string())
         .collect();

@@ -30,6 +30,7 @@ fn doc() -> OwlDoc {
                 sub: t("Car"),
                 sup: t("Vehicle"),
             },
+            Item::DisjointClasses(vec![t("Car"), t("Vehicle"), t("RiskType")]),
             Item::DataPropertyRange {
                 property: t("speed"),
                 datatype: "http://www.w3.org/2001/XMLSchema#double".into(),
@@ -80,7 +81,8 @@ fn doc() -> OwlDoc {
 fn every_format_reads_back_to_the_same_components() {
     let d = doc();
     let expected = doc_components(&d);
-    assert_eq!(expected.len(), d.items.len());
+    // The three-way disjointness is stated as its three pairs.
+    assert_eq!(expected.len(), d.items.len() + 2);
     for format in [Format::Functional, Format::RdfXml, Format::NTriples] {
         let text = render(&d, format).unwrap();
         let back =
