@@ -165,8 +165,9 @@ fn triple(out: &mut String, s: &str, p: &str, o: &str) {
 }
 
 /// The initial facts of one scene as N-Triples: every individual typed
-/// owl:NamedIndividual, the facts, and one owl:AllDifferent over every individual named
-/// (SWRL's differentFrom needs it: OWL makes no unique-name assumption, DRKL's closure does).
+/// owl:NamedIndividual, the facts, and one owl:AllDifferent over every individual named and
+/// every individual of the ontology (SWRL's differentFrom needs it: OWL makes no unique-name
+/// assumption, DRKL's closure does).
 pub fn facts_to_ntriples(
     vocab: &Vocabulary,
     rb: &RuleBase,
@@ -197,6 +198,8 @@ pub fn facts_to_ntriples(
         triple(&mut out, i, RDF_TYPE, &format!("<{OWL_NAMED_INDIVIDUAL}>"));
     }
     out.push_str(&body);
+    // The ontology's own individuals (light colours, risk types...) are distinct too.
+    individuals.extend(vocab.individuals.keys().map(|n| iris.individual(n)));
     if individuals.len() > 1 {
         out.push_str(&format!(
             "_:alldifferent <{RDF_TYPE}> <{OWL_ALL_DIFFERENT}> .\n"
