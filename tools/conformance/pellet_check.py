@@ -254,6 +254,10 @@ def main():
     ap.add_argument("--limit", type=int, default=0, help="check at most this many cases (the first ones)")
     ap.add_argument("--sample", type=int, default=0,
                     help="check this many cases spread evenly over all of them (generated ones always included)")
+    ap.add_argument("--negative-control", action="store_true",
+                    help="also check that a case with one derived assertion removed is reported")
+    ap.add_argument("--include", default="paper",
+                    help="with --sample, also check every case whose name contains one of these comma-separated words")
     args = ap.parse_args()
 
     owlready2 = import_owlready()
@@ -278,7 +282,9 @@ def main():
 
     case_dirs = sorted(d for d in glob.glob(os.path.join(args.dir, "cases", "*")) if os.path.isdir(d))
     if args.sample and len(case_dirs) > args.sample:
-        generated = [d for d in case_dirs if os.path.basename(d).startswith("generated-")]
+        words = [w for w in args.include.split(",") if w]
+        generated = [d for d in case_dirs if os.path.basename(d).startswith("generated-")
+                     or any(w in os.path.basename(d) for w in words)]
         rest = [d for d in case_dirs if d not in generated]
         room = max(args.sample - len(generated), 0)
         step = len(rest) / room if room else 0
@@ -351,6 +357,10 @@ def main():
             print(f"ok   {name}: {len(native)} assertions agree (native {native_ms:.3f} ms, Pellet {seconds:.2f} s)")
         results.append(result)
 
+    if args.negative_control:
+        ok, message = negative_control(args.dir)
+        passed, failed = (passed + 1, failed) if ok else (passed, failed + 1)
+        print(f"{'ok  ' if ok else 'FAIL'} negative control: {message}")
     if args.report:
         with open(args.report, "w", encoding="utf-8") as f:
             json.dump({"ignored_rules": ignored, "cases": results}, f, indent=2)
@@ -358,6 +368,43 @@ def main():
         append_benchmarks(args.bench_md, results)
     print(f"conformance: {passed} passed, {failed} failed")
     sys.exit(1 if failed else 0)
+
+
+def negative_control(root):
+    """The harness must fail when the native closure misses a derived assertion: drop one from a
+    copy of a case and check that a run on the copy reports it."""
+    import shutil
+    import tempfile
+    for d in sorted(glob.glob(os.path.join(root, "cases", "test-*"))):
+        path = os.path.join(d, "derivations.json")
+        if not os.path.exists(path):
+            continue
+        with open(path, encoding="utf-8") as f:
+            derivations = json.load(f)
+        victim = next((k for k, rules in derivations.items()
+                       if any(not r.startswith("(") for r in rules)), None)
+        if victim is None:
+            continue
+        tmp = tempfile.mkdtemp(prefix="drkl-negative-control-")
+        try:
+            for name in ("drkg.owl", "drkg.nt", "heads.json"):
+                shutil.copy(os.path.join(root, name), tmp)
+            case = os.path.join(tmp, "cases", os.path.basename(d))
+            shutil.copytree(d, case)
+            with open(os.path.join(case, "closure.jsonl"), encoding="utf-8") as f:
+                lines = [l for l in f.read().splitlines() if l and json.loads(l) != json.loads(victim)]
+            with open(os.path.join(case, "closure.jsonl"), "w", encoding="utf-8") as f:
+                f.write("\n".join(lines) + "\n")
+            proc = subprocess.run([sys.executable, os.path.abspath(__file__), tmp],
+                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, check=False)
+            out = proc.stdout.decode("utf-8", "replace")
+            a = json.loads(victim)
+            expected = show((a["kind"], a["predicate"], a["subject"], a["object"]))
+            ok = proc.returncode == 1 and f"only Pellet: {expected}" in out
+            return ok, f"dropping {expected} from {os.path.basename(d)} is {'reported' if ok else 'NOT reported'}"
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+    return False, "no test case with a rule-derived assertion to drop"
 
 
 def append_benchmarks(path, results):

@@ -5,7 +5,9 @@
 #
 # Environment (all optional):
 #   CONFORMANCE_DIR        where drkg.* and cases/ are written (default target/conformance)
-#   CONFORMANCE_SAMPLE     how many cases Pellet checks (default 24; 0 = every case)
+#   CONFORMANCE_SAMPLE     how many cases Pellet checks (default 24; 0 = every case); the
+#                          generated ones and the paper's qualitative cases (`paper` in the
+#                          name) are always among them
 #   CONFORMANCE_GENERATED  how many merged, jittered scenes to add to the test scenes (default 6)
 #   CONFORMANCE_PROFILE    cargo profile for the case generator: dev (default) or release
 #                          (release gives native timings worth reporting)
@@ -22,7 +24,7 @@ profile="${CONFORMANCE_PROFILE:-dev}"
 cargo run -q --profile "$profile" -p drkl-swrl --example conformance_cases -- \
     . --out "$out" --generated "${CONFORMANCE_GENERATED:-6}"
 
-args=("$out" --sample "${CONFORMANCE_SAMPLE:-24}" --report "$out/report.json")
+args=("$out" --sample "${CONFORMANCE_SAMPLE:-24}" --report "$out/report.json" --negative-control)
 if [ -n "${CONFORMANCE_BENCH:-}" ]; then
     args+=(--bench-md "$CONFORMANCE_BENCH")
 fi
