@@ -43,3 +43,29 @@ fn starter_checks_clean_and_lowers() {
     }
     insta::assert_snapshot!(text);
 }
+
+#[test]
+fn repository_rule_base_checks_clean() {
+    let rules = repo().join("rules-src");
+    let has_rules = std::fs::read_dir(&rules)
+        .map(|mut d| {
+            d.any(|e| {
+                e.is_ok_and(|e| {
+                    e.path().extension().is_some_and(|x| x == "drkl") || e.path().is_dir()
+                })
+            })
+        })
+        .unwrap_or(false);
+    if !has_rules {
+        eprintln!("skipped: rules-src/ holds no rule files yet");
+        return;
+    }
+    let project = drklc::Project::load(repo()).expect("drkl.toml at the repository root");
+    let out = drklc::check(&project).expect("readable");
+    assert!(!out.has_errors(), "{}", out.render_text());
+    let rb = out.rule_base.as_ref().expect("rule base");
+    assert!(
+        rb.rules.iter().any(|r| r.kind == RuleKind::Risk),
+        "the DRKG has risk rules"
+    );
+}

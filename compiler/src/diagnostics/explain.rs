@@ -209,7 +209,7 @@ pub fn render(code: Code) -> String {
             .map(|l| format!("    {l}"))
             .collect::<Vec<_>>()
             .join("\n"),
-        fix = e.fix,
+        fix = wrap(e.fix, 92),
     )
 }
 

@@ -59,7 +59,7 @@ impl<'a> Printer<'a> {
     fn is_doc(&self, c: &Comment) -> bool {
         self.docs
             .iter()
-            .any(|d| c.span.start >= d.start && c.span.end <= d.end)
+            .any(|d| c.span.start >= d.start && c.span.start < d.end)
     }
 
     fn skip_docs(&mut self) {
