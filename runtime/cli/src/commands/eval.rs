@@ -20,6 +20,8 @@ pub struct EvalArgs {
 pub enum EvalKind {
     /// Planning: NPS (NC, DA, EP, CF, HL) and ADE per risk-information condition.
     Planning(EvalPlanningArgs),
+    /// Retrieval: rule recall and applicability of the retrieval baselines (the paper's Table I).
+    Retrieval(super::eval_retrieval::EvalRetrievalArgs),
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -45,7 +47,7 @@ pub struct EvalPlanningArgs {
 
 pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
     "eval",
-    "Evaluate a stage of the pipeline (planning: NPS and ADE)",
+    "Evaluate a stage of the pipeline (planning: NPS and ADE; retrieval: Table I)",
     EvalArgs,
     run
 );
@@ -53,6 +55,7 @@ pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
 pub fn run(a: EvalArgs) -> CliResult {
     match a.what {
         EvalKind::Planning(p) => planning(p),
+        EvalKind::Retrieval(r) => super::eval_retrieval::run(r),
     }
 }
 

@@ -6,6 +6,7 @@ pub mod closure;
 pub mod common;
 pub mod decide;
 pub mod eval;
+pub mod eval_retrieval;
 pub mod facts;
 pub mod import;
 pub mod plan;

@@ -1,0 +1,268 @@
+//! `drkl eval retrieval DIR [--k 5,16] [--format text|json|csv]`: the paper's Table I — rule
+//! recall and applicability of the KnowVal- and DriveReg-style baselines against the
+//! SWRL-activated reference, for risk rules and for risk chains.
+//!
+//! Every scene's query, reference and retrievals are written as one JSON line to
+//! `--per-scene FILE`, so each figure of the table can be recomputed from it.
+
+use super::common::AdapterArgs;
+use crate::error::{CliError, CliResult};
+use crate::output::{emit, write_atomic};
+use crate::pipeline::Pipeline;
+use drkl_ir::closure::ProvenanceLevel;
+use drkl_retrieval::{
+    evaluate, DriveRegIndex, KnowValIndex, Pool, Retriever, RuleCorpus, SceneQuery, SceneReference,
+    SceneRetrieval, TableRow,
+};
+use drkl_scene::Scene;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Text,
+    Json,
+    Csv,
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct EvalRetrievalArgs {
+    /// Scenes: DRKL scene files (*.json) and CommonRoad scenarios (*.xml) under this folder.
+    pub dir: Option<PathBuf>,
+    /// Retrieval depths (top-k), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "5,16")]
+    pub k: Vec<usize>,
+    /// Add this many scenes from the bundled seeded scene generator.
+    #[arg(long, default_value_t = 0)]
+    pub generate: usize,
+    /// Seed of the generated scenes.
+    #[arg(long, default_value_t = 7)]
+    pub seed: u64,
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: Format,
+    /// Write the table here instead of standard output.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Write one JSON line per scene (query, reference, retrievals) here.
+    #[arg(long)]
+    pub per_scene: Option<PathBuf>,
+    /// Run this rule base through the reference interpreter instead of the generated reasoner.
+    #[arg(long)]
+    pub rules: Option<PathBuf>,
+    #[command(flatten)]
+    pub adapter: AdapterArgs,
+}
+
+/// One scene's line in the per-scene file.
+#[derive(Debug, Serialize)]
+struct SceneRecord<'a> {
+    scene: &'a str,
+    query: &'a SceneQuery,
+    reference: &'a SceneReference,
+    /// `"KnowVal@5"` → what it retrieved.
+    retrieved: BTreeMap<String, SceneRetrieval>,
+}
+
+/// The table with its context, as `--format json` prints it.
+#[derive(Debug, Serialize)]
+pub struct Table {
+    pub scenes: usize,
+    pub scenes_with_risk: usize,
+    pub skipped: Vec<String>,
+    /// Where scene keywords and summaries came from.
+    pub query_source: &'static str,
+    pub rows: Vec<TableRow>,
+}
+
+fn load_scenes(a: &EvalRetrievalArgs) -> CliResult<(Vec<(String, Scene)>, Vec<String>)> {
+    let mut scenes = Vec::new();
+    let mut skipped = Vec::new();
+    if let Some(dir) = &a.dir {
+        let mut files = Vec::new();
+        for ext in ["json", "xml"] {
+            files.extend(
+                drkl_planner::data::files_with_extension(dir, ext)
+                    .map_err(|e| CliError::msg(format!("{}: {e}", dir.display())))?,
+            );
+        }
+        // Expectation sidecars of the example scenes are not scenes.
+        files.retain(|f| !f.to_string_lossy().ends_with(".expect.json"));
+        files.sort();
+        for f in files {
+            let name = f.display().to_string();
+            match read_any(&f) {
+                Ok(s) => scenes.push((name, s)),
+                Err(e) => skipped.push(format!("{name}: {e}")),
+            }
+        }
+    }
+    if a.generate > 0 {
+        let generated = drkl_planner::synth::generate_set(a.seed, a.generate)?;
+        for (i, s) in generated.into_iter().enumerate() {
+            scenes.push((format!("generated:{}:{i}", a.seed), s));
+        }
+    }
+    Ok((scenes, skipped))
+}
+
+fn read_any(path: &Path) -> Result<Scene, String> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xml"))
+    {
+        let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+        let options = drkl_scene::import::commonroad::CommonRoadOptions::default();
+        drkl_scene::import::commonroad::import_commonroad(
+            &text,
+            &path.display().to_string(),
+            &options,
+        )
+        .map_err(|e| e.to_string())
+    } else {
+        drkl_scene::read_scene(path).map_err(|e| e.to_string())
+    }
+}
+
+pub fn run(a: EvalRetrievalArgs) -> CliResult {
+    if a.k.is_empty() || a.k.contains(&0) {
+        return Err(CliError::msg(
+            "--k: give one or more depths above 0, e.g. --k 5,16",
+        ));
+    }
+    let mut pipeline = Pipeline::from_option(a.rules.as_deref())?;
+    a.adapter.apply(&mut pipeline)?;
+    let (scenes, mut skipped) = load_scenes(&a)?;
+    if scenes.is_empty() {
+        return Err(CliError::msg(
+            "no scenes: give a folder of scenes (*.json, *.xml) and/or --generate N",
+        ));
+    }
+    let rb = pipeline.rule_base();
+    let corpus = RuleCorpus::from_rule_base(rb);
+    let knowval = KnowValIndex::new(corpus.clone(), Default::default());
+    let drivereg = DriveRegIndex::new(corpus, Default::default());
+    let methods: [&dyn Retriever; 2] = [&knowval, &drivereg];
+
+    let mut references = Vec::new();
+    let mut retrievals: BTreeMap<String, Vec<SceneRetrieval>> = BTreeMap::new();
+    let mut lines = String::new();
+    for (name, scene) in &scenes {
+        let facts = match pipeline.facts(scene, name) {
+            Ok((_, ir, _)) => ir,
+            Err(e) => {
+                skipped.push(format!("{name}: {e}"));
+                continue;
+            }
+        };
+        // Chains need every derivation, not only the rules per fact.
+        let closure = pipeline.closure(&facts, ProvenanceLevel::Full)?;
+        let reference = SceneReference::from_closure(rb, &closure);
+        let query = SceneQuery::from_facts(rb, &facts);
+        let mut record = SceneRecord {
+            scene: name,
+            query: &query,
+            reference: &reference,
+            retrieved: BTreeMap::new(),
+        };
+        for &k in &a.k {
+            for m in methods {
+                let got = SceneRetrieval {
+                    risk_rules: m.retrieve(&query, k, Pool::RiskRules),
+                    chain_rules: m.retrieve(&query, k, Pool::AllRules),
+                };
+                let key = format!("{}@{k}", m.name());
+                record.retrieved.insert(key.clone(), got.clone());
+                retrievals.entry(key).or_default().push(got);
+            }
+        }
+        lines.push_str(&serde_json::to_string(&record).map_err(|e| CliError::msg(e.to_string()))?);
+        lines.push('\n');
+        references.push(reference);
+    }
+    let mut rows = Vec::new();
+    for &k in &a.k {
+        for m in methods {
+            let key = format!("{}@{k}", m.name());
+            let row = evaluate(
+                &format!("{} top-{k}", m.name()),
+                &retrievals[&key],
+                &references,
+            );
+            rows.push(row);
+        }
+    }
+    // The SWRL-activated row: the reference retrieved as such (100 % by construction).
+    let activated: Vec<SceneRetrieval> = references
+        .iter()
+        .map(|r| SceneRetrieval {
+            risk_rules: r.risk_rules.iter().cloned().collect(),
+            chain_rules: r.chain_rules.iter().cloned().collect(),
+        })
+        .collect();
+    rows.push(evaluate("SWRL-activated", &activated, &references));
+
+    let table = Table {
+        scenes: references.len(),
+        scenes_with_risk: references
+            .iter()
+            .filter(|r| !r.risk_rules.is_empty())
+            .count(),
+        skipped,
+        query_source: "structured perception (the scene's initial facts)",
+        rows,
+    };
+    if let Some(path) = &a.per_scene {
+        write_atomic(path, lines.as_bytes())?;
+    }
+    for s in &table.skipped {
+        eprintln!("warning: skipped {s}");
+    }
+    emit(a.output.as_deref(), &render(&table, a.format))
+}
+
+fn pct(x: Option<f64>) -> String {
+    x.map_or_else(|| "—".to_string(), |v| format!("{:.2}", v * 100.0))
+}
+
+pub fn render(t: &Table, format: Format) -> String {
+    match format {
+        Format::Json => serde_json::to_string_pretty(t).unwrap_or_default() + "\n",
+        Format::Csv => {
+            let mut s = String::from("method,risk_rule_recall,risk_rule_applicability,chain_recall,chain_applicability\n");
+            for r in &t.rows {
+                s.push_str(&format!(
+                    "{},{},{},{},{}\n",
+                    r.method,
+                    pct(r.risk_rules.recall),
+                    pct(r.risk_rules.applicability),
+                    pct(r.risk_chains.recall),
+                    pct(r.risk_chains.applicability)
+                ));
+            }
+            s
+        }
+        Format::Text => {
+            let mut s = format!(
+                "Rule recall and applicability against SWRL-derived scene references (%)\n\
+                 {} scenes, {} with an inferred risk; scene keywords from {}\n\n",
+                t.scenes, t.scenes_with_risk, t.query_source
+            );
+            s.push_str(&format!(
+                "{:<18} {:>12} {:>10} {:>12} {:>10}\n",
+                "method", "rules recall", "appl.", "chain recall", "appl."
+            ));
+            for r in &t.rows {
+                s.push_str(&format!(
+                    "{:<18} {:>12} {:>10} {:>12} {:>10}\n",
+                    r.method,
+                    pct(r.risk_rules.recall),
+                    pct(r.risk_rules.applicability),
+                    pct(r.risk_chains.recall),
+                    pct(r.risk_chains.applicability)
+                ));
+            }
+            s
+        }
+    }
+}

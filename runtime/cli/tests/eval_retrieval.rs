@@ -1,0 +1,136 @@
+//! `drkl eval retrieval`: the table is recomputable from the per-scene file it writes, the
+//! SWRL-activated row scores 100 % by construction, and bad arguments fail clearly.
+
+use assert_cmd::Command;
+use serde_json::Value;
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn set(v: &Value) -> BTreeSet<String> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_str().unwrap().to_string())
+        .collect()
+}
+
+/// Recall and applicability recomputed from the per-scene lines (METRICS.md's definitions).
+fn recompute(lines: &[Value], key: &str, pool: &str) -> (Option<f64>, Option<f64>) {
+    let (mut r, mut rn, mut a, mut an) = (0.0, 0, 0.0, 0);
+    for l in lines {
+        let reference = set(&l["reference"][pool]);
+        let got = set(&l["retrieved"][key][pool]);
+        let hits = got.intersection(&reference).count() as f64;
+        if !reference.is_empty() {
+            r += hits / reference.len() as f64;
+            rn += 1;
+        }
+        if !got.is_empty() {
+            a += hits / got.len() as f64;
+            an += 1;
+        }
+    }
+    (
+        (rn > 0).then(|| r / rn as f64),
+        (an > 0).then(|| a / an as f64),
+    )
+}
+
+#[test]
+fn table_is_recomputable_from_the_per_scene_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let per_scene = dir.path().join("scenes.jsonl");
+    let out = Command::cargo_bin("drkl")
+        .unwrap()
+        .args(["eval", "retrieval"])
+        .arg(root().join("examples/scenes"))
+        .args([
+            "--generate",
+            "20",
+            "--k",
+            "5,16",
+            "--format",
+            "json",
+            "--per-scene",
+        ])
+        .arg(&per_scene)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let lines: Vec<Value> = std::fs::read_to_string(&per_scene)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(table["scenes"].as_u64().unwrap() as usize, lines.len());
+    assert!(
+        table["scenes_with_risk"].as_u64().unwrap() > 0,
+        "the example scenes infer risks"
+    );
+    assert!(
+        table["skipped"].as_array().unwrap().is_empty(),
+        "{:?}",
+        table["skipped"]
+    );
+
+    let rows = table["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 5);
+    for row in rows {
+        let method = row["method"].as_str().unwrap();
+        if method == "SWRL-activated" {
+            for pool in ["risk_rules", "risk_chains"] {
+                assert_eq!(row[pool]["recall"], 1.0);
+                assert_eq!(row[pool]["applicability"], 1.0);
+            }
+            continue;
+        }
+        // "KnowVal top-5" → per-scene key "KnowVal@5".
+        let (name, k) = method.split_once(" top-").unwrap();
+        let key = format!("{name}@{k}");
+        for (pool, table_pool) in [("risk_rules", "risk_rules"), ("chain_rules", "risk_chains")] {
+            let (recall, appl) = recompute(&lines, &key, pool);
+            let close = |a: &Value, b: Option<f64>| match (a.as_f64(), b) {
+                (Some(x), Some(y)) => (x - y).abs() < 1e-9,
+                (None, None) => true,
+                _ => false,
+            };
+            assert!(
+                close(&row[table_pool]["recall"], recall),
+                "{method} {pool} recall"
+            );
+            assert!(
+                close(&row[table_pool]["applicability"], appl),
+                "{method} {pool} applicability"
+            );
+        }
+        // No retrieval exceeds its k.
+        let k: usize = k.parse().unwrap();
+        assert!(lines
+            .iter()
+            .all(|l| l["retrieved"][&key]["risk_rules"].as_array().unwrap().len() <= k));
+    }
+    // Every risk rule of a reference is also in its chain.
+    for l in &lines {
+        assert!(set(&l["reference"]["risk_rules"]).is_subset(&set(&l["reference"]["chain_rules"])));
+    }
+}
+
+#[test]
+fn depth_zero_is_rejected() {
+    let out = Command::cargo_bin("drkl")
+        .unwrap()
+        .args(["eval", "retrieval", "--generate", "1", "--k", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--k"));
+}
