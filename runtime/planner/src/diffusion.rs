@@ -1,9 +1,42 @@
 //! The noise schedule and the few-step deterministic DDIM sampler. The denoiser predicts the
 //! clean trajectory x̂₀; noise levels are continuous t ∈ (0, 1] with the cosine schedule
 //! ᾱ(t) = cos²(((t + s)/(1 + s))·π/2), s = 0.008.
+//!
+//! The diffused variable is the trajectory's residual from an anchor — driving straight on at the
+//! current speed — normalised per dimension, so that unit noise is of the size of real
+//! manoeuvres rather than of the distance travelled.
 
-/// Waypoint normalisation (x, y, yaw): the denoiser works on values of order one.
-pub const NORM: [f32; 3] = [40.0, 4.0, 0.4];
+use crate::features::{POSE_DIMS, WAYPOINTS, WAYPOINT_DT_S};
+
+/// Residual normalisation (x, y, yaw): the denoiser works on values of order one.
+pub const NORM: [f32; 3] = [10.0, 3.0, 0.3];
+
+/// The anchor: constant speed along the current heading, `[WAYPOINTS, 3]` in metres/radians.
+pub fn anchor(speed: f64) -> Vec<f32> {
+    (1..=WAYPOINTS)
+        .flat_map(|k| [(speed * k as f64 * WAYPOINT_DT_S) as f32, 0.0, 0.0])
+        .collect()
+}
+
+/// Metres/radians → the diffused variable.
+pub fn encode(traj: &[f32], speed: f64) -> Vec<f32> {
+    let a = anchor(speed);
+    traj.iter()
+        .zip(&a)
+        .enumerate()
+        .map(|(i, (v, a))| (v - a) / NORM[i % POSE_DIMS])
+        .collect()
+}
+
+/// The diffused variable → metres/radians.
+pub fn decode(x: &[f32], speed: f64) -> Vec<f32> {
+    let a = anchor(speed);
+    x.iter()
+        .zip(&a)
+        .enumerate()
+        .map(|(i, (v, a))| v * NORM[i % POSE_DIMS] + a)
+        .collect()
+}
 /// Training draws t from [T_MIN, 1].
 pub const T_MIN: f64 = 0.02;
 /// Default number of sampling steps.
@@ -92,11 +125,15 @@ mod tests {
     }
 
     #[test]
-    fn normalisation_round_trips() {
-        let t = vec![20.0f32, 1.0, 0.1, 40.0, -2.0, 0.2];
-        let back = denormalise(&normalise(&t));
+    fn encoding_round_trips_and_constant_speed_encodes_to_zero() {
+        let straight = anchor(12.0);
+        assert!(encode(&straight, 12.0).iter().all(|v| v.abs() < 1e-6));
+        let t: Vec<f32> = (0..WAYPOINTS * POSE_DIMS)
+            .map(|i| i as f32 * 0.7 - 3.0)
+            .collect();
+        let back = decode(&encode(&t, 8.0), 8.0);
         for (a, b) in t.iter().zip(&back) {
-            assert!((a - b).abs() < 1e-6);
+            assert!((a - b).abs() < 1e-4);
         }
     }
 }

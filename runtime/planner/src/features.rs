@@ -53,6 +53,15 @@ pub struct SceneFeatures {
     pub nearest_agent_m: f32,
 }
 
+/// One agent as encoded, before the nearest-first cut.
+struct EncodedAgent {
+    dist: f64,
+    feats: Vec<f32>,
+    future: Vec<f32>,
+    is_static: bool,
+    id: u64,
+}
+
 fn category_onehot(c: Category) -> [f32; 3] {
     use Category::*;
     match c {
@@ -70,7 +79,7 @@ pub fn extract(scene: &Scene) -> Result<SceneFeatures, FeatureError> {
     let speed = now.vx.hypot(now.vy);
 
     // Agents, nearest first.
-    let mut present: Vec<(f64, Vec<f32>, Vec<f32>, bool, u64)> = Vec::new();
+    let mut present: Vec<EncodedAgent> = Vec::new();
     for agent in &scene.agents {
         let track = timed_states(scene, &agent.states);
         let Some(st) = interpolate(&track, now.t, 0.05) else {
@@ -110,22 +119,28 @@ pub fn extract(scene: &Scene) -> Result<SceneFeatures, FeatureError> {
             let r = origin.relative(&p);
             future.extend([r.x as f32, r.y as f32]);
         }
-        present.push((dist, feats, future, agent.category.is_static(), agent.id));
+        present.push(EncodedAgent {
+            dist,
+            feats,
+            future,
+            is_static: agent.category.is_static(),
+            id: agent.id,
+        });
     }
-    present.sort_by(|a, b| a.0.total_cmp(&b.0));
+    present.sort_by(|a, b| a.dist.total_cmp(&b.dist));
     present.truncate(MAX_AGENTS);
     let nearest_agent_m = present
         .iter()
-        .filter(|p| !p.3)
-        .map(|p| p.0 as f32)
+        .filter(|p| !p.is_static)
+        .map(|p| p.dist as f32)
         .fold(f32::INFINITY, f32::min);
-    let agent_ids = present.iter().map(|p| p.4).collect();
+    let agent_ids = present.iter().map(|p| p.id).collect();
     let mut agents = vec![0.0; MAX_AGENTS * AGENT_FEATURES];
     let mut agent_mask = vec![0.0; MAX_AGENTS];
     let mut agent_future = vec![0.0; MAX_AGENTS * WAYPOINTS * 2];
-    for (i, (_, f, fut, _, _)) in present.iter().enumerate() {
-        agents[i * AGENT_FEATURES..(i + 1) * AGENT_FEATURES].copy_from_slice(f);
-        agent_future[i * WAYPOINTS * 2..(i + 1) * WAYPOINTS * 2].copy_from_slice(fut);
+    for (i, a) in present.iter().enumerate() {
+        agents[i * AGENT_FEATURES..(i + 1) * AGENT_FEATURES].copy_from_slice(&a.feats);
+        agent_future[i * WAYPOINTS * 2..(i + 1) * WAYPOINTS * 2].copy_from_slice(&a.future);
         agent_mask[i] = 1.0;
     }
 

@@ -4,8 +4,8 @@
 //! - L_traj: Huber error of every waypoint plus the endpoint again, and the heading error;
 //! - L_cmd: the terminal lateral offset outside the command's interval, and the terminal heading
 //!   beyond its tolerance (squared hinges);
-//! - L_comf: accelerations over 3 m/s² and jerks over 4 m/s³ (squared hinges, 0.5-s differences
-//!   from the current pose);
+//! - L_comf: accelerations over 3 m/s² and (× 0.1) jerks over 4 m/s³ (linear hinges, 0.5-s
+//!   differences from the current pose);
 //! - L_coll: ego box centres closer than 3 m to an agent's centre at the same time (squared hinge).
 
 use candle_core::{Result, Tensor, D};
@@ -96,13 +96,11 @@ pub fn planner_loss(pred: &Tensor, batch: &Batch, w: &LossWeights) -> Result<Los
     let path = Tensor::cat(&[&origin, &xy], 1)?;
     let acc = diff(&diff(&path)?)?;
     let jerk = diff(&acc)?;
-    let l_comf = (hinge_sq(&(acc.abs()? - ACCEL_LIMIT)?)?
-        .mean(D::Minus1)?
-        .mean(D::Minus1)?
-        + (hinge_sq(&(jerk.abs()? - JERK_LIMIT)?)?
-            .mean(D::Minus1)?
-            .mean(D::Minus1)?
-            * 0.1)?)?;
+    // Linear hinges: bounded gradients, so a noisy early x̂₀ cannot drown the trajectory term.
+    let over = |t: &Tensor, limit: f64| -> Result<Tensor> {
+        (t.abs()? - limit)?.relu()?.mean(D::Minus1)?.mean(D::Minus1)
+    };
+    let l_comf = (over(&acc, ACCEL_LIMIT)? + (over(&jerk, JERK_LIMIT)? * 0.1)?)?;
 
     let heading = Tensor::stack(&[yaw.cos()?, yaw.sin()?], 2)?;
     let centre = (&xy + (heading * BASE_LINK_OFFSET_M)?)?;

@@ -8,7 +8,7 @@ use drkl_metrics::Pose;
 
 use crate::batch::{stack, Sample};
 use crate::checkpoint::{self, CheckpointMeta};
-use crate::diffusion::{ddim_step, denormalise, sample_times};
+use crate::diffusion::{ddim_step, decode, sample_times};
 use crate::features::{POSE_DIMS, WAYPOINTS, WAYPOINT_DT_S};
 use crate::model::{Denoiser, ModelConfig, Stage};
 use crate::rng::Rng;
@@ -141,8 +141,9 @@ impl Planner {
             x = ddim_step(&x, &x0, t, next);
         }
         Ok(x.chunks(n)
-            .map(|c| {
-                let m = denormalise(c);
+            .zip(samples)
+            .map(|(c, s)| {
+                let m = decode(c, s.features.speed);
                 PlannedTrajectory {
                     waypoints: m
                         .chunks(POSE_DIMS)

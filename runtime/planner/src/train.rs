@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
 use crate::batch::{stack, Sample};
-use crate::diffusion::{add_noise, alpha_bar, normalise, NORM, T_MIN};
+use crate::diffusion::{add_noise, alpha_bar, anchor, encode, NORM, T_MIN};
 use crate::features::{POSE_DIMS, WAYPOINTS};
 use crate::loss::{planner_loss, LossWeights};
 use crate::model::{parameter_count, ModelConfig, Stage};
@@ -147,7 +147,10 @@ pub fn train(
         let mut noisy = Vec::with_capacity(b * n);
         let mut levels = Vec::with_capacity(b);
         for s in &picked {
-            let x0 = normalise(s.features.target.as_deref().unwrap_or_default());
+            let x0 = encode(
+                s.features.target.as_deref().unwrap_or_default(),
+                s.features.speed,
+            );
             let eps: Vec<f32> = (0..n).map(|_| rng.normal() as f32).collect();
             let t = rng.range(T_MIN, 1.0);
             noisy.extend(add_noise(&x0, &eps, t));
@@ -159,7 +162,12 @@ pub fn train(
         let (memory, bias) = planner.model.encode(&batch.conditions, stage)?;
         let x0_hat = planner.model.forward(&x_t, &t, &memory, bias.as_ref())?;
         let scale = Tensor::from_vec(NORM.to_vec(), (1, 1, POSE_DIMS), &dev)?;
-        let pred = x0_hat.broadcast_mul(&scale)?;
+        let anchors: Vec<f32> = picked
+            .iter()
+            .flat_map(|s| anchor(s.features.speed))
+            .collect();
+        let anchors = Tensor::from_vec(anchors, (b, WAYPOINTS, POSE_DIMS), &dev)?;
+        let pred = (x0_hat.broadcast_mul(&scale)? + anchors)?;
         let parts = planner_loss(&pred, &batch, &cfg.weights)?;
         opt.backward_step(&parts.total)?;
         let total: f32 = parts.total.to_scalar()?;
