@@ -112,8 +112,10 @@ impl Retriever for KnowValIndex {
             v
         };
         let query_set: BTreeSet<&String> = query.keywords.iter().collect();
-        let mut seeds: Vec<(usize, f64)> = (0..self.keyword_sets.len())
-            .filter(|&i| in_pool[i])
+        // Seeds are matched over the whole graph: a node outside the pool (an event rule when
+        // only risk rules are returned) can still lead, through its links, to pool nodes. Walk
+        // down the ranking until `n_seeds` pool nodes are seeds.
+        let mut ranked_all: Vec<(usize, f64)> = (0..self.keyword_sets.len())
             .map(|i| {
                 let score: f64 = self.keyword_sets[i]
                     .iter()
@@ -124,11 +126,22 @@ impl Retriever for KnowValIndex {
             })
             .filter(|&(_, s)| s > 0.0)
             .collect();
-        seeds.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        ranked_all.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
         let n_seeds = ((k as f64 * self.params.seed_fraction).ceil() as usize).max(1);
-        seeds.truncate(n_seeds);
+        let mut seeds: Vec<(usize, f64)> = Vec::new();
+        let mut pool_seeds = 0;
+        for (i, s) in ranked_all {
+            if pool_seeds == n_seeds {
+                break;
+            }
+            if in_pool[i] {
+                pool_seeds += 1;
+            }
+            seeds.push((i, s));
+        }
 
-        let mut scores: HashMap<usize, f64> = seeds.iter().copied().collect();
+        let mut scores: HashMap<usize, f64> =
+            seeds.iter().copied().filter(|&(i, _)| in_pool[i]).collect();
         for &(seed, seed_score) in &seeds {
             for &(nb, sim) in &self.neighbours[seed] {
                 if !in_pool[nb] {

@@ -16,6 +16,7 @@
 //! [`query::SceneQuery`] built from the scene's initial facts (structured perception), and a
 //! [`metrics::SceneReference`] built from the reasoner's provenance.
 
+pub mod baselines;
 pub mod bm25;
 pub mod corpus;
 pub mod drivereg;
@@ -24,6 +25,7 @@ pub mod metrics;
 pub mod query;
 pub mod text;
 
+pub use baselines::{Baselines, Method, MethodAt};
 pub use corpus::{RuleCorpus, RuleDoc};
 pub use drivereg::DriveRegIndex;
 pub use knowval::KnowValIndex;

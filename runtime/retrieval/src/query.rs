@@ -1,12 +1,14 @@
 //! What a retriever knows of a scene: keywords and a one-paragraph summary drawn from structured
 //! perception (the scene's initial facts: participant categories, road elements, the adapter's
-//! geometric relations and perception states). It never looks at the closure, so the baselines
-//! see exactly what a retrieval pipeline upstream of the reasoner would see.
+//! geometric relations and perception states, and coarse motion states at the current frame such
+//! as "braking hard" or "stopped", the words a VLM would use for what it sees). It never looks at
+//! the closure, so the baselines see exactly what a retrieval pipeline upstream of the reasoner
+//! would see.
 
 use crate::text::tokenize;
-use drkl_ir::{Fact, PredKind, RuleBase};
+use drkl_ir::{Fact, PredKind, RuleBase, Value};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 /// Where the keywords and summary came from (reported beside the table).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -27,6 +29,130 @@ pub struct SceneQuery {
 /// Classes that every scene has; they would match every rule.
 const UBIQUITOUS: &[&str] = &["Frame", "CurrentFrame", "State", "EgoVehicle"];
 
+/// Coarse motion and road-context states, read at the current frame off the adapter's measured
+/// numbers. The thresholds are fixed a priori (plain-language meanings, not tuned on the
+/// evaluation scenes) so that the baseline queries stay what a describer would say.
+pub mod motion {
+    /// Speed below which an entity is "stopped", m/s.
+    pub const STOPPED_SPEED: f64 = 0.5;
+    /// Deceleration at which an entity is "braking hard" / "braking", m/s².
+    pub const HARD_BRAKING: f64 = -3.0;
+    pub const BRAKING: f64 = -1.0;
+    /// Acceleration at which an entity is "accelerating", m/s².
+    pub const ACCELERATING: f64 = 1.0;
+    /// Yaw rate at which an entity is "turning", rad/s.
+    pub const TURNING: f64 = 0.1;
+    /// Lateral velocity at which an entity is "moving sideways, changing lane", m/s.
+    pub const LATERAL: f64 = 0.5;
+    /// Distance within which a road element ahead is mentioned, m.
+    pub const NEAR: f64 = 30.0;
+}
+
+/// The phrases describing one state's numbers (empty when it is cruising in its lane).
+fn state_phrases(numbers: &HashMap<&str, f64>) -> Vec<&'static str> {
+    let get = |k: &str| numbers.get(k).copied();
+    let mut out = Vec::new();
+    if get("speed").is_some_and(|v| v < motion::STOPPED_SPEED) {
+        out.push("stopped");
+    }
+    match get("acceleration") {
+        Some(a) if a <= motion::HARD_BRAKING => out.push("braking hard"),
+        Some(a) if a <= motion::BRAKING => out.push("braking"),
+        Some(a) if a >= motion::ACCELERATING => out.push("accelerating"),
+        _ => {}
+    }
+    if get("yaw_rate").is_some_and(|v| v.abs() >= motion::TURNING) {
+        out.push("turning");
+    }
+    if get("lateral_velocity").is_some_and(|v| v.abs() >= motion::LATERAL) {
+        out.push("moving sideways, changing lane");
+    }
+    let near = |k: &str| get(k).is_some_and(|v| (0.0..motion::NEAR).contains(&v));
+    for (key, phrase) in [
+        ("distance_to_crosswalk", "approaching a crosswalk"),
+        ("distance_to_intersection", "approaching an intersection"),
+        ("distance_to_stop_line", "approaching a stop line"),
+        ("distance_to_lane_end", "approaching the end of its lane"),
+    ] {
+        if near(key) {
+            out.push(phrase);
+        }
+    }
+    out
+}
+
+fn ind(v: &Value) -> Option<&str> {
+    match v {
+        Value::Ind(s) => Some(s.as_str()),
+        Value::Num(_) => None,
+    }
+}
+
+/// `(entity, its category label, phrases)` for every entity with a state at the current frame
+/// that says something, in entity order.
+fn current_states(rb: &RuleBase, facts: &[Fact]) -> Vec<(String, String, Vec<&'static str>)> {
+    let name_of = |f: &Fact| rb.pred(f.pred).name.as_str();
+    let current: BTreeSet<&str> = facts
+        .iter()
+        .filter(|f| name_of(f) == "CurrentFrame")
+        .filter_map(|f| f.args.first().and_then(ind))
+        .collect();
+    let mut owner: HashMap<&str, &str> = HashMap::new();
+    let mut at_current: BTreeSet<&str> = BTreeSet::new();
+    let mut category: HashMap<&str, String> = HashMap::new();
+    let mut numbers: HashMap<&str, HashMap<&str, f64>> = HashMap::new();
+    for f in facts {
+        let pred = rb.pred(f.pred);
+        match (pred.kind, f.args.as_slice()) {
+            (PredKind::ObjectProperty, [a, b]) if pred.name == "has_state" => {
+                if let (Some(e), Some(s)) = (ind(a), ind(b)) {
+                    owner.insert(s, e);
+                }
+            }
+            (PredKind::ObjectProperty, [a, b]) if pred.name == "at_frame" => {
+                if let (Some(s), Some(fr)) = (ind(a), ind(b)) {
+                    if current.contains(fr) {
+                        at_current.insert(s);
+                    }
+                }
+            }
+            (PredKind::DataProperty, [a, Value::Num(v)]) => {
+                if let Some(s) = ind(a) {
+                    numbers.entry(s).or_default().insert(pred.name.as_str(), *v);
+                }
+            }
+            (PredKind::Class, [a]) if !UBIQUITOUS.contains(&pred.name.as_str()) => {
+                if let Some(e) = ind(a) {
+                    let label = pred.label.clone().unwrap_or_else(|| pred.name.clone());
+                    category.entry(e).or_insert(label);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut out: Vec<(String, String, Vec<&'static str>)> = at_current
+        .iter()
+        .filter_map(|s| {
+            let entity = *owner.get(s)?;
+            let phrases = state_phrases(numbers.get(s)?);
+            if phrases.is_empty() {
+                return None;
+            }
+            let cat = if entity == "ego" {
+                "the ego vehicle".to_string()
+            } else {
+                category
+                    .get(entity)
+                    .cloned()
+                    .unwrap_or_else(|| "an entity".to_string())
+            };
+            Some((entity.to_string(), cat, phrases))
+        })
+        .collect();
+    out.sort();
+    out
+}
+
 impl SceneQuery {
     /// Builds the query from the initial facts F_s: class assertions and object properties only
     /// (measured numbers are not keywords).
@@ -45,10 +171,16 @@ impl SceneQuery {
                 _ => {}
             }
         }
+        let states = current_states(rb, facts);
         let mut keywords: Vec<String> = class_counts
             .keys()
             .chain(relations.keys())
             .flat_map(|t| tokenize(t))
+            .chain(
+                states
+                    .iter()
+                    .flat_map(|(_, _, ps)| ps.iter().flat_map(|p| tokenize(p))),
+            )
             .collect();
         keywords.sort();
         keywords.dedup();
@@ -63,7 +195,11 @@ impl SceneQuery {
             .map(|(c, n)| format!("{n} × {}", label(c)))
             .collect();
         let rels: Vec<String> = relations.keys().map(|r| label(r)).collect();
-        let summary = format!(
+        let motions: Vec<String> = states
+            .iter()
+            .map(|(_, cat, ps)| format!("{cat} is {}", ps.join(", ")))
+            .collect();
+        let mut summary = format!(
             "The scene contains {}. Observed relations: {}.",
             if things.is_empty() {
                 "no classified entities".to_string()
@@ -76,6 +212,9 @@ impl SceneQuery {
                 rels.join(", ")
             }
         );
+        if !motions.is_empty() {
+            summary.push_str(&format!(" Motion: {}.", motions.join("; ")));
+        }
         SceneQuery {
             keywords,
             summary,

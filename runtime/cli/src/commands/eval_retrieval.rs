@@ -11,8 +11,7 @@ use crate::output::{emit, write_atomic};
 use crate::pipeline::Pipeline;
 use drkl_ir::closure::ProvenanceLevel;
 use drkl_retrieval::{
-    evaluate, DriveRegIndex, KnowValIndex, Pool, Retriever, RuleCorpus, SceneQuery, SceneReference,
-    SceneRetrieval, TableRow,
+    evaluate, Baselines, Pool, Retriever, SceneQuery, SceneReference, SceneRetrieval, TableRow,
 };
 use drkl_scene::Scene;
 use serde::Serialize;
@@ -139,10 +138,8 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
         ));
     }
     let rb = pipeline.rule_base();
-    let corpus = RuleCorpus::from_rule_base(rb);
-    let knowval = KnowValIndex::new(corpus.clone(), Default::default());
-    let drivereg = DriveRegIndex::new(corpus, Default::default());
-    let methods: [&dyn Retriever; 2] = [&knowval, &drivereg];
+    let baselines = Baselines::new(rb);
+    let methods: [&dyn Retriever; 2] = [&baselines.knowval, &baselines.drivereg];
 
     let mut references = Vec::new();
     let mut retrievals: BTreeMap<String, Vec<SceneRetrieval>> = BTreeMap::new();
@@ -209,7 +206,7 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
             .filter(|r| !r.risk_rules.is_empty())
             .count(),
         skipped,
-        query_source: "structured perception (the scene's initial facts)",
+        query_source: "structured perception (the scene's initial facts: categories, relations, current motion states)",
         rows,
     };
     if let Some(path) = &a.per_scene {
