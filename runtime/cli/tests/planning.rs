@@ -149,7 +149,11 @@ fn train_plan_and_evaluate() {
             "none",
             "inferred",
             "descriptions",
-            "both"
+            "both",
+            "knowval_top5",
+            "drivereg_top5",
+            "knowval_top16",
+            "drivereg_top16"
         ]
     );
     for r in rows.as_array().unwrap() {

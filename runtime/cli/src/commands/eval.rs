@@ -4,11 +4,10 @@
 use std::path::PathBuf;
 
 use super::common::AdapterArgs;
-use super::planning_chain::{load_planner, ChainArgs, ChainSource};
+use super::planning_chain::{all_conditions, load_planner, ChainArgs, ChainSource};
 use crate::error::{CliError, CliResult};
 use crate::pipeline::Pipeline;
 use drkl_planner::command::eval::{evaluate, held_out, render, Format};
-use drkl_planner::command::source::Condition;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct EvalArgs {
@@ -72,7 +71,7 @@ fn planning(a: EvalPlanningArgs) -> CliResult {
     let planner = load_planner(a.checkpoint.as_deref())?;
     let mut pipeline = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut pipeline)?;
-    let source = ChainSource::new(pipeline, &a.chain, Condition::standard())?;
+    let source = ChainSource::new(pipeline, &a.chain, all_conditions())?;
     let report = evaluate(&scenes, &planner, &source).map_err(CliError::msg)?;
     print!("{}", render(&report, a.format));
     if a.format != Format::Text {

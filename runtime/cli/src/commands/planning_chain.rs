@@ -9,10 +9,13 @@ use std::time::Duration;
 
 use drkl_evidence::prompt::{self, Mode};
 use drkl_evidence::{Context, Evidence};
-use drkl_planner::command::source::{Condition, DecisionSource, Origin, SourcedDecision};
+use drkl_planner::command::source::{
+    Comparison, Condition, DecisionSource, Origin, SourcedDecision,
+};
 use drkl_planner::features::SceneFeatures;
 use drkl_planner::policy::{self, RiskCue};
 use drkl_planner::Command;
+use drkl_retrieval::{DriveRegIndex, KnowValIndex, Pool, Retriever, RuleCorpus, SceneQuery};
 use drkl_scene::Scene;
 use drkl_vlm::backend::openai::OpenAiChat;
 use drkl_vlm::backend::HttpConfig;
@@ -42,8 +45,25 @@ pub struct ChainArgs {
     pub embedding_width: usize,
 }
 
+/// The retrieval baselines of Table II and their depths.
+const RETRIEVAL_DEPTHS: [usize; 2] = [5, 16];
+
+/// Every planning condition: no evidence, the three representations of the scene-grounded
+/// evidence, and the retrieval baselines at top-5 and top-16.
+pub fn all_conditions() -> Vec<Condition> {
+    let mut c = Condition::standard();
+    for k in RETRIEVAL_DEPTHS {
+        for m in ["knowval", "drivereg"] {
+            c.push(Condition::new(&format!("{m}_top{k}"), Comparison::Source));
+        }
+    }
+    c
+}
+
 pub struct ChainSource {
     pipeline: Pipeline,
+    knowval: KnowValIndex,
+    drivereg: DriveRegIndex,
     table: TokenEmbedding,
     vlm: Option<Box<dyn Vlm>>,
     conditions: Vec<Condition>,
@@ -77,7 +97,10 @@ impl ChainSource {
                 ))
             }
         };
+        let corpus = RuleCorpus::from_rule_base(pipeline.rule_base());
         Ok(ChainSource {
+            knowval: KnowValIndex::new(corpus.clone(), Default::default()),
+            drivereg: DriveRegIndex::new(corpus, Default::default()),
             pipeline,
             table,
             vlm,
@@ -102,12 +125,20 @@ impl ChainSource {
     }
 }
 
-fn mode_of(condition: &Condition) -> Result<Mode, String> {
+/// A condition's prompt mode, and for a retrieval baseline its method and depth.
+fn mode_of(condition: &Condition) -> Result<(Mode, Option<(&str, usize)>), String> {
+    if let Some((method, k)) = condition.name.split_once("_top") {
+        let k: usize = k
+            .parse()
+            .map_err(|_| format!("condition `{}`: bad depth", condition.name))?;
+        return Ok((Mode::Retrieved, Some((method, k))));
+    }
     Mode::parse(&condition.name)
         .filter(|m| *m != Mode::Retrieved)
+        .map(|m| (m, None))
         .ok_or_else(|| {
             format!(
-                "condition `{}` is not an evidence mode (none, inferred, descriptions, both)",
+                "condition `{}` is not an evidence mode (none, inferred, descriptions, both) or a retrieval baseline",
                 condition.name
             )
         })
@@ -166,8 +197,20 @@ impl DecisionSource for ChainSource {
         f: &SceneFeatures,
         condition: &Condition,
     ) -> Result<SourcedDecision, String> {
-        let mode = mode_of(condition)?;
+        let (mode, retrieval) = mode_of(condition)?;
         let out = self.outcome(scene)?;
+        let retrieved: Vec<String> = match retrieval {
+            None => Vec::new(),
+            Some((method, k)) => {
+                let query = SceneQuery::from_facts(self.pipeline.rule_base(), &out.ir_facts);
+                let r: &dyn Retriever = match method {
+                    "knowval" => &self.knowval,
+                    "drivereg" => &self.drivereg,
+                    other => return Err(format!("unknown retrieval method `{other}`")),
+                };
+                r.retrieve(&query, k, Pool::RiskRules)
+            }
+        };
         match &self.vlm {
             Some(vlm) => {
                 let ctx = Context::new(scene, &out.facts);
@@ -177,7 +220,7 @@ impl DecisionSource for ChainSource {
                     self.pipeline.rule_base(),
                     &ctx,
                     &out.evidence,
-                    &[],
+                    &retrieved,
                     &drkl_vlm::instructions(),
                 )?;
                 let request = VlmRequest {
@@ -196,7 +239,17 @@ impl DecisionSource for ChainSource {
                 })
             }
             None => {
-                let cues = risk_cues(mode, &out.evidence, scene, f);
+                // Retrieved rules reach the policy unbound, as they reach a VLM's prompt.
+                let cues = match retrieval {
+                    Some(_) => retrieved
+                        .iter()
+                        .map(|r| RiskCue {
+                            risk_type: r.clone(),
+                            source_slot: None,
+                        })
+                        .collect(),
+                    None => risk_cues(mode, &out.evidence, scene, f),
+                };
                 let command = policy::decide(f, scene.route.as_ref().map(|r| r.command), &cues);
                 let repr = self.table.embed(&Decision {
                     rationale: String::new(),
