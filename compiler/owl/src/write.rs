@@ -128,9 +128,8 @@ impl Conv<'_> {
             SwrlAtom::Same(x, y) => Atom::SameIndividualAtom(self.iarg(x), self.iarg(y)),
         }
     }
-    /// horned-owl types a data property atom's subject as a `DArgument`; only variables and
-    /// (never used) literals fit there, so an individual subject is a variable-free rule
-    /// that DRKL does not emit.
+    /// horned-owl types a data property atom's subject as a `DArgument`, where only a variable
+    /// fits; the SWRL backend rejects rules with a constant there before they reach this.
     fn iarg_as_darg(&self, a: &IArg) -> DArgument<RcStr> {
         match a {
             IArg::Var(v) | IArg::Ind(v) => DArgument::Variable(self.b.variable(v.as_str())),

@@ -160,11 +160,20 @@ impl<'a> RuleLowering<'a> {
                 self.iarg(&a.args[0])?,
                 self.iarg(&a.args[1])?,
             ),
-            PredKind::DataProperty => SwrlAtom::Data(
-                pred.iri.clone(),
-                self.iarg(&a.args[0])?,
-                self.darg(&a.args[1])?,
-            ),
+            PredKind::DataProperty => {
+                // horned-owl types this subject as a data argument: only a variable fits.
+                if let Term::Const(c) = &a.args[0] {
+                    return Err(self.err(format!(
+                        "`{}` applied to the constant {c:?}: a data property atom's subject must be a variable",
+                        pred.name
+                    )));
+                }
+                SwrlAtom::Data(
+                    pred.iri.clone(),
+                    self.iarg(&a.args[0])?,
+                    self.darg(&a.args[1])?,
+                )
+            }
         })
     }
 

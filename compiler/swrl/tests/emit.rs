@@ -69,3 +69,21 @@ fn snapshots_of_the_emitted_files() {
     insta::assert_snapshot!("drkg.owl", emitted.owl);
     insta::assert_snapshot!("drkg.nt", emitted.nt);
 }
+
+#[test]
+fn a_rule_the_backend_cannot_express_is_an_error_naming_it() {
+    let vocab = common::vocabulary();
+    let mut rb = common::rule_base(&vocab);
+    let speed = rb.pred_by_name("speed").unwrap();
+    let r = &mut rb.rules[0];
+    r.body.push(drkl_ir::BodyAtom::Atom(drkl_ir::Atom {
+        pred: speed,
+        args: vec![
+            drkl_ir::Term::Const(drkl_ir::Value::Ind("lead_vehicle_braking_risk".into())),
+            drkl_ir::Term::Var(drkl_ir::VarId(0)),
+        ],
+    }));
+    let e = compile(&vocab, &rb).unwrap_err();
+    assert_eq!(e.rule, "hard_braking");
+    assert!(e.message.contains("must be a variable"), "{e}");
+}
