@@ -444,11 +444,17 @@ pub fn ontology_items(vocab: &Vocabulary, rb: &RuleBase) -> Vec<Item> {
             });
         }
         for (k, v) in &ind.annotations {
+            // The loader keeps an IRI value by its local name; one naming an individual of
+            // the ontology (a risk type's category) is written back as that IRI.
+            let value = match vocab.individuals.get(v) {
+                Some(target) => AnnValue::Iri(target.info.iri.clone()),
+                None => AnnValue::Text(v.clone()),
+            };
             items.push(Item::AnnotationAssertion {
                 subject: ind.info.iri.clone(),
                 annotation: Annotation {
                     property: names::annotation(k),
-                    value: AnnValue::Text(v.clone()),
+                    value,
                 },
             });
         }
