@@ -1,5 +1,11 @@
-//! With the `ascent` feature: compiles the same project as drkl-reasoner's build.rs
-//! (`rules-src/` + `ontology/`, or `DRKL_RULES`) and emits it as an Ascent program.
+//! With the `ascent` feature: compiles one rule base and emits it twice — as an Ascent program
+//! and as a DRKL reasoner (drkl-codegen, support code from `drkl_reasoner::rt`) — so the
+//! benchmark compares the two engines on exactly the same rules.
+//!
+//! The rule base is `examples/starter` unless `DRKL_ASCENT_RULES` names another project
+//! (a folder or drkl.toml, relative to the repository root). Ascent's macro is slow on large
+//! rule bases (the issue measured ~84 s in release for 120 rules; the full DRKG lowers to
+//! 500+ rules with its axioms), so the full rule base is opt-in.
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
@@ -12,8 +18,8 @@ fn generate() {
     use std::path::PathBuf;
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it"));
     let root = manifest.join("../..");
-    println!("cargo:rerun-if-env-changed=DRKL_RULES");
-    let path = match std::env::var("DRKL_RULES") {
+    println!("cargo:rerun-if-env-changed=DRKL_ASCENT_RULES");
+    let path = match std::env::var("DRKL_ASCENT_RULES") {
         Ok(p) if !p.is_empty() => {
             let p = PathBuf::from(p);
             if p.is_absolute() {
@@ -22,7 +28,7 @@ fn generate() {
                 root.join(p)
             }
         }
-        _ => root,
+        _ => root.join("examples/starter"),
     };
     let project = drklc::Project::load(&path).unwrap_or_else(|e| panic!("{e}"));
     for f in project
@@ -36,11 +42,19 @@ fn generate() {
     let out = drklc::check(&project).unwrap_or_else(|e| panic!("{e}"));
     if out.has_errors() || out.rule_base.is_none() {
         eprintln!("{}", out.render_text());
-        panic!("the rule base has errors (shown above)");
+        panic!(
+            "the rule base at {} has errors (shown above)",
+            path.display()
+        );
     }
     let rb = out.rule_base.expect("checked above");
-    let code = drkl_codegen::generate_ascent(&rb).unwrap_or_else(|e| panic!("{e:?}"));
-    let dest =
-        PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets it")).join("ascent_program.rs");
-    std::fs::write(&dest, code).unwrap_or_else(|e| panic!("cannot write {}: {e}", dest.display()));
+    let dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets it"));
+    let ascent = drkl_codegen::generate_ascent(&rb).unwrap_or_else(|e| panic!("{e:?}"));
+    std::fs::write(dir.join("ascent_program.rs"), ascent).expect("OUT_DIR is writable");
+    let options = drkl_codegen::Options {
+        support: "drkl_reasoner::rt".into(),
+        title: format!("The DRKL reasoner for {}", path.display()),
+    };
+    let native = drkl_codegen::generate(&rb, &options).unwrap_or_else(|e| panic!("{e:?}"));
+    std::fs::write(dir.join("native.rs"), native).expect("OUT_DIR is writable");
 }

@@ -1,13 +1,14 @@
-//! Closure of the rule base on synthetic scenes (10, 30, 100 agents × 5 frames): the generated
+//! Closure of one rule base (examples/starter unless DRKL_ASCENT_RULES says otherwise) on synthetic scenes (10, 30, 100 agents × 5 frames): the generated
 //! DRKL reasoner (provenance off and rules-per-fact) against the same rules as an Ascent
 //! program, interleaved in one process so the ratio holds on a noisy machine. Prints figures;
 //! asserts only that both engines compute the same closure.
 //!
 //!     cargo bench -p drkl-ascent-compare --features ascent
 
+use drkl_ascent_compare::native::{rule_base, Reasoner};
 use drkl_ascent_compare::program::{push_row, rows, AscentProgram};
 use drkl_ir::closure::{Engine, ProvenanceLevel};
-use drkl_reasoner::{rule_base, synthetic, Reasoner};
+use drkl_reasoner::synthetic;
 use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
