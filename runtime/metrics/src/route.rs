@@ -91,14 +91,15 @@ impl RouteLine {
 }
 
 /// Monotone piecewise-cubic Hermite interpolation (Fritsch–Carlson slopes, scipy's end rule).
-struct Pchip {
+pub struct Pchip {
     x: Vec<f64>,
     y: Vec<f64>,
     d: Vec<f64>,
 }
 
 impl Pchip {
-    fn new(x: &[f64], y: &[f64]) -> Pchip {
+    /// Knots `x` must be strictly increasing, at least two.
+    pub fn new(x: &[f64], y: &[f64]) -> Pchip {
         let n = x.len();
         let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
         let m: Vec<f64> = (0..n - 1).map(|k| (y[k + 1] - y[k]) / h[k]).collect();
@@ -126,7 +127,7 @@ impl Pchip {
         }
     }
 
-    fn eval(&self, t: f64) -> f64 {
+    pub fn eval(&self, t: f64) -> f64 {
         let n = self.x.len();
         let k = (self.x.partition_point(|&v| v <= t).max(1) - 1).min(n - 2);
         let h = self.x[k + 1] - self.x[k];
