@@ -86,21 +86,20 @@ pub fn extract(
 }
 
 fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptions) -> Vec<Event> {
+    // Only classes that some event rule concludes can be events; most classes are not.
+    let mut event_classes: Vec<drkl_ir::PredId> = rb
+        .rules
+        .iter()
+        .filter(|r| r.kind == RuleKind::Event)
+        .flat_map(|r| r.head.iter().map(|a| a.pred))
+        .filter(|&p| rb.pred(p).kind == PredKind::Class)
+        .collect();
+    event_classes.sort();
+    event_classes.dedup();
     let mut out = Vec::new();
-    for (i, p) in rb.predicates.iter().enumerate() {
-        if p.kind != PredKind::Class {
-            continue;
-        }
-        let pred = drkl_ir::PredId(i as u32);
+    for pred in event_classes {
+        let p = rb.pred(pred);
         for f in closure.facts_of(pred) {
-            let rules: Vec<RuleId> = closure
-                .rules_for(f)
-                .into_iter()
-                .filter(|&r| rb.rule(r).kind == RuleKind::Event)
-                .collect();
-            if rules.is_empty() {
-                continue;
-            }
             let Value::Ind(ind) = closure.fact(rb, f).args[0].clone() else {
                 continue;
             };
@@ -109,6 +108,14 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
                 if !opts.all_frames && frame != naming.current_frame {
                     continue;
                 }
+            }
+            let rules: Vec<RuleId> = closure
+                .rules_for(f)
+                .into_iter()
+                .filter(|&r| rb.rule(r).kind == RuleKind::Event)
+                .collect();
+            if rules.is_empty() {
+                continue;
             }
             let entity = state.map_or(ind.as_str(), |(e, _)| e).to_string();
             out.push(Event {

@@ -1012,14 +1012,23 @@ impl<'s> Adapter<'s> {
                 };
                 self.out.data("distance_to_drivable_area", &o.name, off);
             }
-            if let Some(li) = o
-                .lane
-                .and_then(|l| self.lanes[l].lane.intersection.clone().map(|x| (l, x)))
-            {
-                self.out
-                    .object("in_intersection", &o.name, &format!("int_{}", li.1));
+            // Inside an intersection: by its connector lane, or by its outline when known.
+            let mut inside: Vec<&str> = Vec::new();
+            if let Some(x) = o.lane.and_then(|l| self.lanes[l].lane.intersection.as_deref()) {
+                inside.push(x);
             }
-            if is_vru {
+            for x in &self.scene.map.intersections {
+                if let Some(poly) = &x.polygon {
+                    let pv: Vec<V2> = poly.iter().map(|&p| v(p)).collect();
+                    if !inside.contains(&x.id.as_str()) && point_in_polygon(o.pos, &pv) {
+                        inside.push(&x.id);
+                    }
+                }
+            }
+            for x in inside {
+                self.out.object("in_intersection", &o.name, &format!("int_{x}"));
+            }
+            if !self.entities[o.entity].is_ego {
                 if let Some(w) = self.lane_of(o.pos, o.heading, &[], true) {
                     let n = self.lanes[w].name.clone();
                     self.out.object("on_sidewalk", &o.name, &n);
