@@ -347,3 +347,31 @@ fn schema_prints_the_checked_in_schema() {
         std::fs::read_to_string(root().join("docs/scene.schema.json")).unwrap()
     );
 }
+
+/// Every CommonRoad scenario of the shared data imports and reasons end to end (adapter,
+/// generated reasoner, evidence) without error.
+#[test]
+fn every_commonroad_scenario_reasons_end_to_end() {
+    let dir = root().join("../shared/data/commonroad");
+    if !dir.is_dir() {
+        eprintln!("skipped: ../shared/data/commonroad is absent");
+        return;
+    }
+    let p = drkl::Pipeline::generated();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|f| f.extension().is_some_and(|x| x == "xml"))
+        .collect();
+    files.sort();
+    for f in files {
+        let name = f.display().to_string();
+        let text = std::fs::read_to_string(&f).unwrap();
+        let scene =
+            drkl_scene::import::import_commonroad(&text, &name, &Default::default()).unwrap();
+        let out = p.reason(&scene, &name).unwrap_or_else(|e| panic!("{e}"));
+        assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+        assert!(out.closure.is_consistent(), "{name}: inconsistent closure");
+        assert!(!out.ir_facts.is_empty());
+    }
+}
