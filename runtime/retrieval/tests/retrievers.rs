@@ -2,12 +2,14 @@
 //! by hand.
 
 use drkl_ir::*;
+use drkl_retrieval::drivereg::DriveRegParams;
 use drkl_retrieval::knowval::KnowValParams;
 use drkl_retrieval::query::QuerySource;
 use drkl_retrieval::{
-    evaluate, DriveRegIndex, KnowValIndex, Pool, Retriever, RuleCorpus, SceneQuery, SceneReference,
-    SceneRetrieval,
+    evaluate, Baselines, DriveRegIndex, KnowValIndex, Method, MethodAt, Pool, Retriever,
+    RuleCorpus, SceneQuery, SceneReference, SceneRetrieval,
 };
+use std::collections::BTreeSet;
 
 fn pred(name: &str, kind: PredKind, label: &str) -> Predicate {
     Predicate {
@@ -231,4 +233,161 @@ fn table_row_over_hand_scenes() {
     // Chains: recall 1/2; applicability over the one nonempty retrieval: 1/1.
     assert_eq!(row.risk_chains.recall, Some(0.5));
     assert_eq!(row.risk_chains.applicability, Some(1.0));
+}
+
+/// The hand rule base's predicates with other rules.
+fn rule_base_with(rules: Vec<Rule>) -> RuleBase {
+    RuleBase {
+        rules,
+        ..rule_base()
+    }
+}
+
+/// KnowVal seeds over the whole graph. Keywords (by hand): event rule `ped_crossing` =
+/// {pedestrian, crosswalk, cross}; risk rule `crossing_risk` = {cross, crosswalk} (Jaccard 2/3,
+/// linked); `cyclist_risk` = {cyclist, ahead, lan} (no link). The query "pedestrian" matches only
+/// the event rule, which is outside the risk pool: the risk rule is still reached through it.
+#[test]
+fn knowval_expands_through_nodes_outside_the_pool() {
+    let rb = rule_base_with(vec![
+        rule(
+            "ped_crossing",
+            RuleKind::Event,
+            &[0, 101],
+            2,
+            "pedestrian on a crosswalk",
+        ),
+        rule("crossing_risk", RuleKind::Risk, &[2, 1], 100, "crossing"),
+        rule("cyclist_risk", RuleKind::Risk, &[5, 102], 100, "cyclist"),
+    ]);
+    let corpus = RuleCorpus::from_rule_base(&rb);
+    let kw = |i: usize| corpus.docs[i].keywords.clone();
+    assert_eq!(kw(0), ["cross", "crosswalk", "pedestrian"]);
+    assert_eq!(kw(1), ["cross", "crosswalk"]);
+    let index = KnowValIndex::new(corpus, KnowValParams::default());
+    assert_eq!(index.edge_count(), 1, "only ped_crossing — crossing_risk");
+    let q = SceneQuery::new(&["Pedestrian"], "", QuerySource::Vlm);
+    assert_eq!(index.retrieve(&q, 5, Pool::RiskRules), ["crossing_risk"]);
+    // Over all rules the seed itself ranks first (its score is not decayed).
+    assert_eq!(
+        index.retrieve(&q, 5, Pool::AllRules),
+        ["ped_crossing", "crossing_risk"]
+    );
+}
+
+/// Rules with identical text tie on every score; ties go to rule order, on every call and on a
+/// rebuilt index.
+#[test]
+fn ties_are_broken_by_rule_order() {
+    let rules = vec![
+        rule(
+            "lead_risk_b",
+            RuleKind::Risk,
+            &[3, 4, 102],
+            100,
+            "vehicle ahead brakes hard",
+        ),
+        rule(
+            "lead_risk_a",
+            RuleKind::Risk,
+            &[3, 4, 102],
+            100,
+            "vehicle ahead brakes hard",
+        ),
+        rule("cyclist_risk", RuleKind::Risk, &[5, 102], 100, "cyclist"),
+    ];
+    let rb = rule_base_with(rules);
+    let q = SceneQuery::new(
+        &["Vehicle", "HardBraking"],
+        "A vehicle ahead brakes hard.",
+        QuerySource::Vlm,
+    );
+    for _ in 0..3 {
+        let kv = KnowValIndex::new(RuleCorpus::from_rule_base(&rb), KnowValParams::default());
+        assert_eq!(
+            kv.retrieve(&q, 2, Pool::RiskRules),
+            ["lead_risk_b", "lead_risk_a"]
+        );
+        let dr = DriveRegIndex::new(RuleCorpus::from_rule_base(&rb), Default::default());
+        assert_eq!(
+            dr.retrieve(&q, 2, Pool::RiskRules),
+            ["lead_risk_b", "lead_risk_a"]
+        );
+    }
+}
+
+/// DriveReg consults at most `max_paragraphs` paragraphs, and stops once the consulted ones hold
+/// k rules: with one paragraph allowed, a summary naming both topics gets rules of one topic only.
+#[test]
+fn drivereg_paragraph_cap_bounds_the_candidates() {
+    let corpus = RuleCorpus::from_rule_base(&rule_base());
+    let q = SceneQuery::new(
+        &[],
+        "A pedestrian is on the crosswalk; a vehicle ahead in lane brakes hard.",
+        QuerySource::Vlm,
+    );
+    let wide = DriveRegIndex::new(corpus.clone(), Default::default());
+    let paragraph_of = |index: &DriveRegIndex, id: &str| {
+        let i = corpus.docs.iter().position(|d| d.id == id).unwrap();
+        index
+            .paragraphs()
+            .iter()
+            .position(|p| p.contains(&i))
+            .unwrap()
+    };
+    let got = wide.retrieve(&q, 5, Pool::AllRules);
+    let spanned: BTreeSet<usize> = got.iter().map(|id| paragraph_of(&wide, id)).collect();
+    assert!(spanned.len() >= 2, "{got:?} from paragraphs {spanned:?}");
+
+    let narrow = DriveRegIndex::new(
+        corpus.clone(),
+        DriveRegParams {
+            max_paragraphs: 1,
+            ..Default::default()
+        },
+    );
+    let got = narrow.retrieve(&q, 5, Pool::AllRules);
+    let spanned: BTreeSet<usize> = got.iter().map(|id| paragraph_of(&narrow, id)).collect();
+    assert_eq!(spanned.len(), 1, "{got:?}");
+    let p = *spanned.iter().next().unwrap();
+    assert_eq!(
+        got.len(),
+        narrow.paragraphs()[p].len(),
+        "all of it, no more"
+    );
+    // k = 1 is satisfied by the best paragraph even with the default cap.
+    let one = wide.retrieve(&q, 1, Pool::AllRules);
+    assert_eq!(one.len(), 1);
+}
+
+#[test]
+fn method_names_parse_and_drive_the_same_retrievers() {
+    assert_eq!(
+        MethodAt::parse("KnowVal@5").unwrap(),
+        MethodAt {
+            method: Method::KnowVal,
+            k: 5
+        }
+    );
+    assert_eq!(
+        MethodAt::parse("drivereg@16").unwrap().to_string(),
+        "DriveReg@16"
+    );
+    for bad in ["knowval", "knowval@0", "bm25@5", "drivereg@x"] {
+        let e = MethodAt::parse(bad).unwrap_err();
+        assert!(e.contains(bad) && e.contains("knowval@5"), "{e}");
+    }
+    let rb = rule_base();
+    let b = Baselines::new(&rb);
+    let facts = vec![Fact {
+        pred: PredId(0),
+        args: vec![Value::Ind("ped_1".into())],
+    }];
+    let q = SceneQuery::from_facts(&rb, &facts);
+    let at = MethodAt::parse("knowval@3").unwrap();
+    assert_eq!(
+        b.risk_rules_for(at, &rb, &facts),
+        b.knowval.retrieve(&q, 3, Pool::RiskRules)
+    );
+    assert_eq!(b.risk_rules_for(at, &rb, &facts), ["ped_risk"]);
 }
