@@ -354,7 +354,8 @@ def main():
         else:
             passed += 1
             result["status"] = "ok"
-            print(f"ok   {name}: {len(native)} assertions agree (native {native_ms:.3f} ms, Pellet {seconds:.2f} s)")
+            native_text = f"native {native_ms:.3f} ms, " if case.get("native_us") else ""
+            print(f"ok   {name}: {len(native)} assertions agree ({native_text}Pellet {seconds:.2f} s)")
         results.append(result)
 
     if args.negative_control:

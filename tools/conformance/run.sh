@@ -8,6 +8,8 @@
 #   CONFORMANCE_SAMPLE     how many cases Pellet checks (default 24; 0 = every case); the
 #                          generated ones and the paper's qualitative cases (`paper` in the
 #                          name) are always among them
+#   CONFORMANCE_SCENES     how many bundled scenes (examples/scenes) to add through `drkl facts`
+#                          and `drkl closure` when target/debug/drkl is built (default 10)
 #   CONFORMANCE_GENERATED  how many merged, jittered scenes to add to the test scenes (default 6)
 #   CONFORMANCE_PROFILE    cargo profile for the case generator: dev (default) or release
 #                          (release gives native timings worth reporting)
@@ -24,7 +26,16 @@ profile="${CONFORMANCE_PROFILE:-dev}"
 cargo run -q --profile "$profile" -p drkl-swrl --example conformance_cases -- \
     . --out "$out" --generated "${CONFORMANCE_GENERATED:-6}"
 
-args=("$out" --sample "${CONFORMANCE_SAMPLE:-24}" --report "$out/report.json" --negative-control)
+# Bundled scenes through the runtime's own `drkl facts` / `drkl closure` (the generated reasoner).
+drkl="${DRKL_BIN:-target/debug/drkl}"
+if [ -x "$drkl" ] && "$drkl" closure --help >/dev/null 2>&1; then
+    "$root/.venv/bin/python" tools/conformance/scene_cases.py "$out" --drkl "$drkl" \
+        --max "${CONFORMANCE_SCENES:-10}" examples/scenes/*.json
+else
+    echo "conformance: $drkl is not built; bundled scenes skipped (cargo build -p drkl first)"
+fi
+
+args=("$out" --include "paper,scene-" --sample "${CONFORMANCE_SAMPLE:-24}" --report "$out/report.json" --negative-control)
 if [ -n "${CONFORMANCE_BENCH:-}" ]; then
     args+=(--bench-md "$CONFORMANCE_BENCH")
 fi
