@@ -16,6 +16,9 @@ pub const BEV_RESOLUTION_M: f64 = 1.0;
 /// Ego-frame x of the raster's first column (metres behind the rear axle).
 pub const BEV_X_MIN_M: f64 = -16.0;
 pub const BEV_Y_MAX_M: f64 = 32.0;
+/// A cell is on a centreline within this distance of its centre: half a diagonal, so a line
+/// through cell corners (a lane centre at a whole metre) still marks a cell.
+const LINE_HALF_WIDTH_M: f64 = BEV_RESOLUTION_M * std::f64::consts::FRAC_1_SQRT_2;
 
 /// Ego-frame coordinates of a cell centre; row 0 is the left edge (+y), column 0 the rear.
 pub fn cell_centre(row: usize, col: usize) -> (f64, f64) {
@@ -77,7 +80,7 @@ pub fn rasterize(scene: &Scene, origin: &Pose, t_now: f64) -> Vec<f32> {
                         p,
                         Point::new(w[0][0], w[0][1]),
                         Point::new(w[1][0], w[1][1]),
-                    ) < BEV_RESOLUTION_M / 2.0
+                    ) <= LINE_HALF_WIDTH_M
                 })
             });
             if on_centreline {
@@ -123,6 +126,15 @@ mod tests {
             0.0,
             "20 m left is off the 3-lane road"
         );
+        // Every lane centre of the road (y = −3.5, 0, 3.5 m; the heading is 0) is drawn.
+        for lane_y in [-3.5, 0.0, 3.5] {
+            let (row, col) = cell_of(10.0, lane_y - origin.y).unwrap();
+            assert_eq!(
+                bev[plane + row * BEV_SIZE + col],
+                1.0,
+                "centreline at y = {lane_y}"
+            );
+        }
         let occupied = bev[2 * plane..3 * plane]
             .iter()
             .filter(|&&v| v > 0.0)

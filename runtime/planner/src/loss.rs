@@ -28,7 +28,7 @@ impl Default for LossWeights {
         Self {
             traj: 1.0,
             cmd: 0.5,
-            comf: 0.1,
+            comf: 1.0,
             coll: 1.0,
         }
     }
