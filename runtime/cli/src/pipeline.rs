@@ -172,8 +172,14 @@ impl Pipeline {
 
     /// The whole per-scene path.
     pub fn reason(&self, scene: &Scene, file: &str) -> CliResult<Outcome> {
-        let (facts, ir_facts, warnings) = self.facts(scene, file)?;
+        let (facts, ir_facts, mut warnings) = self.facts(scene, file)?;
         let closure = self.closure(&ir_facts, ProvenanceLevel::Full)?;
+        for i in closure.inconsistencies() {
+            warnings.push(format!(
+                "{file}: inconsistent closure: {}",
+                closure.inconsistency_text(self.rule_base(), i)
+            ));
+        }
         let evidence = extract(
             self.rule_base(),
             &closure,
