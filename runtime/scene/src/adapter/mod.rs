@@ -1014,7 +1014,10 @@ impl<'s> Adapter<'s> {
             }
             // Inside an intersection: by its connector lane, or by its outline when known.
             let mut inside: Vec<&str> = Vec::new();
-            if let Some(x) = o.lane.and_then(|l| self.lanes[l].lane.intersection.as_deref()) {
+            if let Some(x) = o
+                .lane
+                .and_then(|l| self.lanes[l].lane.intersection.as_deref())
+            {
                 inside.push(x);
             }
             for x in &self.scene.map.intersections {
@@ -1026,7 +1029,8 @@ impl<'s> Adapter<'s> {
                 }
             }
             for x in inside {
-                self.out.object("in_intersection", &o.name, &format!("int_{x}"));
+                self.out
+                    .object("in_intersection", &o.name, &format!("int_{x}"));
             }
             if !self.entities[o.entity].is_ego {
                 if let Some(w) = self.lane_of(o.pos, o.heading, &[], true) {
