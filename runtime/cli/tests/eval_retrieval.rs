@@ -134,3 +134,65 @@ fn depth_zero_is_rejected() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--k"));
 }
+
+/// The ids a baseline retrieved for a scene feed `drkl prompt --mode retrieved --retrieved @FILE`,
+/// which lists exactly those rules.
+#[test]
+fn retrieved_ids_feed_the_prompt() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = dir.path().join("scenes");
+    std::fs::create_dir(&scenes).unwrap();
+    let scene = root().join("examples/scenes/a2_lead_hard_braking.json");
+    std::fs::copy(&scene, scenes.join("a2_lead_hard_braking.json")).unwrap();
+    let ids_dir = dir.path().join("ids");
+    let out = Command::cargo_bin("drkl")
+        .unwrap()
+        .args(["eval", "retrieval"])
+        .arg(&scenes)
+        .args(["--k", "5", "--format", "json", "--ids-dir"])
+        .arg(&ids_dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for method in ["KnowVal@5", "DriveReg@5"] {
+        let file = ids_dir.join(format!("a2_lead_hard_braking.{method}.txt"));
+        let ids: Vec<String> = std::fs::read_to_string(&file)
+            .unwrap()
+            .lines()
+            .map(str::to_string)
+            .collect();
+        assert!(!ids.is_empty() && ids.len() <= 5, "{method}: {ids:?}");
+        let prompt = Command::cargo_bin("drkl")
+            .unwrap()
+            .arg("prompt")
+            .arg(&scene)
+            .args(["--mode", "retrieved", "--retrieved"])
+            .arg(format!("@{}", file.display()))
+            .output()
+            .unwrap();
+        assert!(
+            prompt.status.success(),
+            "{}",
+            String::from_utf8_lossy(&prompt.stderr)
+        );
+        let text = String::from_utf8_lossy(&prompt.stdout);
+        assert!(text.contains("Retrieved risk rules"), "{text}");
+        // The evidence block: the lines after its title, up to the blank line.
+        let listed = text
+            .lines()
+            .skip_while(|l| !l.starts_with("Retrieved risk rules"))
+            .skip(1)
+            .take_while(|l| !l.is_empty())
+            .filter(|l| l.starts_with("- "))
+            .count();
+        assert_eq!(
+            listed,
+            ids.len(),
+            "{method}: one line per retrieved rule\n{text}"
+        );
+    }
+}

@@ -46,6 +46,10 @@ pub struct EvalRetrievalArgs {
     /// Write one JSON line per scene (query, reference, retrievals) here.
     #[arg(long)]
     pub per_scene: Option<PathBuf>,
+    /// Write, per scene and method, the retrieved risk-rule ids (one per line) to
+    /// DIR/<scene>.<Method@k>.txt: the input of `drkl prompt SCENE --mode retrieved --retrieved @FILE`.
+    #[arg(long)]
+    pub ids_dir: Option<PathBuf>,
     /// Run this rule base through the reference interpreter instead of the generated reasoner.
     #[arg(long)]
     pub rules: Option<PathBuf>,
@@ -74,7 +78,10 @@ pub struct Table {
     pub rows: Vec<TableRow>,
 }
 
-fn load_scenes(a: &EvalRetrievalArgs) -> CliResult<(Vec<(String, Scene)>, Vec<String>)> {
+/// Named scenes, and the files that could not be read (with why).
+type Loaded = (Vec<(String, Scene)>, Vec<String>);
+
+fn load_scenes(a: &EvalRetrievalArgs) -> CliResult<Loaded> {
     let mut scenes = Vec::new();
     let mut skipped = Vec::new();
     if let Some(dir) = &a.dir {
@@ -144,6 +151,7 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
     let mut references = Vec::new();
     let mut retrievals: BTreeMap<String, Vec<SceneRetrieval>> = BTreeMap::new();
     let mut lines = String::new();
+    let mut id_files: Vec<(PathBuf, String)> = Vec::new();
     for (name, scene) in &scenes {
         let facts = match pipeline.facts(scene, name) {
             Ok((_, ir, _)) => ir,
@@ -169,6 +177,13 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
                     chain_rules: m.retrieve(&query, k, Pool::AllRules),
                 };
                 let key = format!("{}@{k}", m.name());
+                if let Some(dir) = &a.ids_dir {
+                    let file = dir.join(format!("{}.{key}.txt", file_stem(name)));
+                    id_files.push((
+                        file,
+                        got.risk_rules.iter().map(|r| format!("{r}\n")).collect(),
+                    ));
+                }
                 record.retrieved.insert(key.clone(), got.clone());
                 retrievals.entry(key).or_default().push(got);
             }
@@ -212,10 +227,33 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
     if let Some(path) = &a.per_scene {
         write_atomic(path, lines.as_bytes())?;
     }
+    if let Some(dir) = &a.ids_dir {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| CliError::msg(format!("{}: cannot create: {e}", dir.display())))?;
+        for (file, ids) in &id_files {
+            write_atomic(file, ids.as_bytes())?;
+        }
+    }
     for s in &table.skipped {
         eprintln!("warning: skipped {s}");
     }
     emit(a.output.as_deref(), &render(&table, a.format))
+}
+
+/// A scene's name as a file name: the file stem for scene files, `generated-7-3` for generated.
+fn file_stem(name: &str) -> String {
+    let stem = Path::new(name)
+        .file_stem()
+        .map_or_else(|| name.to_string(), |s| s.to_string_lossy().into_owned());
+    stem.chars()
+        .map(|c| {
+            if c.is_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect()
 }
 
 fn pct(x: Option<f64>) -> String {
