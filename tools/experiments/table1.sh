@@ -63,6 +63,9 @@ EOF
       if "$DRKL" import commonroad "$xml" "${args[@]}" -o "$OUT/corpus/commonroad/$base.$ego.json" \
         >>"$OUT/logs/commonroad.log" 2>&1; then
         n_ok=$((n_ok + 1))
+        # One scenario gives several scenes: give each its own id (the importer reuses the
+        # scenario's), since planning caches and splits by scene id.
+        python3 tools/experiments/set_scene_id.py "$OUT/corpus/commonroad/$base.$ego.json" "$base.$ego"
       else
         n_skip=$((n_skip + 1))
       fi
