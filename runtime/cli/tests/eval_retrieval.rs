@@ -196,3 +196,122 @@ fn retrieved_ids_feed_the_prompt() {
         );
     }
 }
+
+const DESCRIPTION: &str =
+    "KEYWORDS: pedestrian, crosswalk, braking truck\nSUMMARY: A truck brakes before a crosswalk.";
+
+/// A local chat-completions stand-in: answers every request with `DESCRIPTION` and sends each
+/// request body back on the channel.
+fn describe_server() -> (String, std::sync::mpsc::Receiver<String>) {
+    use std::io::{BufRead, BufReader, Read, Write};
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let url = format!("http://{}", listener.local_addr().unwrap());
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for stream in listener.incoming() {
+            let Ok(mut stream) = stream else { return };
+            let mut reader = BufReader::new(stream.try_clone().unwrap());
+            let mut length = 0;
+            loop {
+                let mut line = String::new();
+                if reader.read_line(&mut line).unwrap_or(0) == 0 {
+                    break;
+                }
+                let line = line.trim_end().to_ascii_lowercase();
+                if line.is_empty() {
+                    break;
+                }
+                if let Some(v) = line.strip_prefix("content-length:") {
+                    length = v.trim().parse().unwrap();
+                }
+            }
+            let mut body = vec![0; length];
+            if reader.read_exact(&mut body).is_err() {
+                continue;
+            }
+            let _ = tx.send(String::from_utf8_lossy(&body).into_owned());
+            let reply = serde_json::json!({"choices": [{"message": {"role": "assistant", "content": DESCRIPTION}, "finish_reason": "stop"}]}).to_string();
+            let _ = write!(
+                stream,
+                "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{reply}",
+                reply.len()
+            );
+        }
+    });
+    (url, rx)
+}
+
+/// `--query-source vlm`: each scene's frames and the describe prompt go to the server, and its
+/// keywords and summary become the query recorded per scene.
+#[test]
+fn vlm_query_source_asks_a_local_server() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = dir.path().join("scenes");
+    std::fs::create_dir(&scenes).unwrap();
+    for s in ["a2_lead_hard_braking.json", "a3_slower_truck_ahead.json"] {
+        std::fs::copy(root().join("examples/scenes").join(s), scenes.join(s)).unwrap();
+    }
+    let per_scene = dir.path().join("scenes.jsonl");
+    let (url, requests) = describe_server();
+    let out = Command::cargo_bin("drkl")
+        .unwrap()
+        .args(["eval", "retrieval"])
+        .arg(&scenes)
+        .args([
+            "--k",
+            "5",
+            "--format",
+            "json",
+            "--query-source",
+            "vlm",
+            "--vlm",
+            &url,
+        ])
+        .arg("--per-scene")
+        .arg(&per_scene)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(table["scenes"], 2);
+    assert!(table["query_source"].as_str().unwrap().contains("VLM"));
+    let bodies: Vec<String> = requests.try_iter().collect();
+    assert_eq!(bodies.len(), 2, "one request per scene");
+    for b in &bodies {
+        assert!(b.contains("KEYWORDS:") && b.contains("SUMMARY:"), "{b}");
+        assert!(b.contains("data:image/png;base64,"), "the frames are sent");
+    }
+    for line in std::fs::read_to_string(&per_scene).unwrap().lines() {
+        let l: Value = serde_json::from_str(line).unwrap();
+        assert_eq!(l["query"]["source"], "Vlm");
+        assert_eq!(
+            set(&l["query"]["keywords"]),
+            set(&serde_json::json!([
+                "brak",
+                "crosswalk",
+                "pedestrian",
+                "truck"
+            ]))
+        );
+        assert_eq!(l["query"]["summary"], "A truck brakes before a crosswalk.");
+    }
+    // Without a server the option is refused, naming what is missing.
+    let out = Command::cargo_bin("drkl")
+        .unwrap()
+        .args([
+            "eval",
+            "retrieval",
+            "--generate",
+            "1",
+            "--query-source",
+            "vlm",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--vlm URL"));
+}

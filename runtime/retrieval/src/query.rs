@@ -26,6 +26,13 @@ pub struct SceneQuery {
     pub source: QuerySource,
 }
 
+/// What the retrieval baselines ask a VLM about a scene's frames (the paper's VLM-extracted
+/// keywords and VLM-generated summary); [`SceneQuery::from_vlm_answer`] reads the answer.
+pub const VLM_DESCRIBE_PROMPT: &str = "You see the current front-camera frame of a driving scene and earlier frames. \
+Describe the scene for a search in a driving-risk rule base. Answer in exactly two parts, with no other text:\n\
+KEYWORDS: <comma-separated keywords: road users, their states and manoeuvres, road elements, visibility>\n\
+SUMMARY: <one paragraph describing the scene and what each road user is doing>";
+
 /// Classes that every scene has; they would match every rule.
 const UBIQUITOUS: &[&str] = &["Frame", "CurrentFrame", "State", "EgoVehicle"];
 
@@ -220,6 +227,40 @@ impl SceneQuery {
             summary,
             source: QuerySource::StructuredPerception,
         }
+    }
+
+    /// Reads a VLM's answer to [`VLM_DESCRIBE_PROMPT`]: a `KEYWORDS:` line (comma-separated) and a
+    /// `SUMMARY:` that runs to the end of the answer. Headers are case-insensitive; either one
+    /// missing or empty is an error that quotes the answer's start.
+    pub fn from_vlm_answer(text: &str) -> Result<Self, String> {
+        let mut keywords: Option<&str> = None;
+        let mut summary: Vec<&str> = Vec::new();
+        let mut in_summary = false;
+        for line in text.lines() {
+            let t = line.trim();
+            let upper = t.to_ascii_uppercase();
+            if upper.starts_with("KEYWORDS:") {
+                keywords = Some(t["KEYWORDS:".len()..].trim());
+                in_summary = false;
+            } else if upper.starts_with("SUMMARY:") {
+                summary.push(t["SUMMARY:".len()..].trim());
+                in_summary = true;
+            } else if in_summary && !t.is_empty() {
+                summary.push(t);
+            }
+        }
+        let start: String = text.chars().take(80).collect();
+        let keywords = keywords
+            .filter(|k| !k.is_empty())
+            .ok_or_else(|| format!("the VLM's description has no `KEYWORDS:` line: {start:?}"))?;
+        let summary = summary.join(" ");
+        if summary.trim().is_empty() {
+            return Err(format!(
+                "the VLM's description has no `SUMMARY:` text: {start:?}"
+            ));
+        }
+        let kws: Vec<&str> = keywords.split(',').map(str::trim).collect();
+        Ok(SceneQuery::new(&kws, summary.trim(), QuerySource::Vlm))
     }
 
     /// A query given directly (e.g. by a VLM backend, or in tests).

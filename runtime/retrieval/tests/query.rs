@@ -121,3 +121,18 @@ fn a_scene_without_motion_says_nothing_of_it() {
     assert!(!q.summary.contains("Motion"), "{}", q.summary);
     assert_eq!(q.keywords, ["ahead", "car", "pedestrian"]);
 }
+
+#[test]
+fn a_vlm_description_becomes_a_query() {
+    let q = SceneQuery::from_vlm_answer(
+        "keywords: Pedestrian, crosswalk, braking car\nSummary: A car brakes\nbefore a crosswalk.\n",
+    )
+    .unwrap();
+    assert_eq!(q.source, QuerySource::Vlm);
+    assert_eq!(q.keywords, ["brak", "car", "crosswalk", "pedestrian"]);
+    assert_eq!(q.summary, "A car brakes before a crosswalk.");
+    let e = SceneQuery::from_vlm_answer("SUMMARY: only prose").unwrap_err();
+    assert!(e.contains("KEYWORDS:"), "{e}");
+    let e = SceneQuery::from_vlm_answer("KEYWORDS: car\nSUMMARY:").unwrap_err();
+    assert!(e.contains("SUMMARY:"), "{e}");
+}

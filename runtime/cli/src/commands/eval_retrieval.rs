@@ -10,19 +10,34 @@ use crate::error::{CliError, CliResult};
 use crate::output::{emit, write_atomic};
 use crate::pipeline::Pipeline;
 use drkl_ir::closure::ProvenanceLevel;
+use drkl_retrieval::query::VLM_DESCRIBE_PROMPT;
 use drkl_retrieval::{
     evaluate, Baselines, Pool, Retriever, SceneQuery, SceneReference, SceneRetrieval, TableRow,
 };
 use drkl_scene::Scene;
+use drkl_vlm::backend::openai::OpenAiChat;
+use drkl_vlm::backend::HttpConfig;
+use drkl_vlm::bev::{scene_frames, BevStyle};
+use drkl_vlm::{Vlm, VlmRequest};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
     Text,
     Json,
     Csv,
+}
+
+/// Where the baselines' scene keywords and summaries come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum QuerySourceArg {
+    /// The scene's initial facts (categories, relations, current motion states).
+    Structured,
+    /// A VLM's description of the scene's frames (needs --vlm URL).
+    Vlm,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -50,6 +65,18 @@ pub struct EvalRetrievalArgs {
     /// DIR/<scene>.<Method@k>.txt: the input of `drkl prompt SCENE --mode retrieved --retrieved @FILE`.
     #[arg(long)]
     pub ids_dir: Option<PathBuf>,
+    /// Scene keywords and summaries from structured perception (default) or from a VLM.
+    #[arg(long, value_enum, default_value = "structured")]
+    pub query_source: QuerySourceArg,
+    /// OpenAI-compatible VLM server for `--query-source vlm` (e.g. http://127.0.0.1:8000).
+    #[arg(long)]
+    pub vlm: Option<String>,
+    /// Model name sent with chat completions.
+    #[arg(long, default_value = "default")]
+    pub model: String,
+    /// Limit for one VLM request, seconds.
+    #[arg(long, default_value_t = 120.0)]
+    pub timeout_s: f64,
     /// Run this rule base through the reference interpreter instead of the generated reasoner.
     #[arg(long)]
     pub rules: Option<PathBuf>,
@@ -130,12 +157,52 @@ fn read_any(path: &Path) -> Result<Scene, String> {
     }
 }
 
+/// The VLM that describes scenes for `--query-source vlm`; `None` for structured perception.
+fn describer(a: &EvalRetrievalArgs) -> CliResult<Option<OpenAiChat>> {
+    match (a.query_source, &a.vlm) {
+        (QuerySourceArg::Structured, _) => Ok(None),
+        (QuerySourceArg::Vlm, None) => Err(CliError::msg(
+            "--query-source vlm needs --vlm URL (an OpenAI-compatible server)",
+        )),
+        (QuerySourceArg::Vlm, Some(url)) => {
+            if !(a.timeout_s.is_finite() && a.timeout_s > 0.0) {
+                return Err(CliError::msg(format!(
+                    "--timeout-s {}: must be a positive number of seconds",
+                    a.timeout_s
+                )));
+            }
+            let config = HttpConfig {
+                model: a.model.clone(),
+                timeout: Duration::from_secs_f64(a.timeout_s),
+                ..HttpConfig::new(url.clone())
+            };
+            OpenAiChat::new(config)
+                .map(Some)
+                .map_err(|e| CliError::msg(e.to_string()))
+        }
+    }
+}
+
+/// Asks the VLM to describe a scene's frames and reads its keywords and summary.
+fn vlm_query(vlm: &OpenAiChat, name: &str, scene: &Scene) -> Result<SceneQuery, String> {
+    let request = VlmRequest {
+        id: scene.id.clone(),
+        frames: scene_frames(scene, BevStyle::default())?,
+        prompt: VLM_DESCRIBE_PROMPT.to_string(),
+    };
+    let reply = vlm
+        .generate(&request)
+        .map_err(|e| format!("{}: {e}", vlm.describe()))?;
+    SceneQuery::from_vlm_answer(&reply.text).map_err(|e| format!("{name}: {e}"))
+}
+
 pub fn run(a: EvalRetrievalArgs) -> CliResult {
     if a.k.is_empty() || a.k.contains(&0) {
         return Err(CliError::msg(
             "--k: give one or more depths above 0, e.g. --k 5,16",
         ));
     }
+    let vlm = describer(&a)?;
     let mut pipeline = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut pipeline)?;
     let (scenes, mut skipped) = load_scenes(&a)?;
@@ -163,7 +230,16 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
         // Chains need every derivation, not only the rules per fact.
         let closure = pipeline.closure(&facts, ProvenanceLevel::Full)?;
         let reference = SceneReference::from_closure(rb, &closure);
-        let query = SceneQuery::from_facts(rb, &facts);
+        let query = match &vlm {
+            None => SceneQuery::from_facts(rb, &facts),
+            Some(v) => match vlm_query(v, name, scene) {
+                Ok(q) => q,
+                Err(e) => {
+                    skipped.push(format!("{name}: {e}"));
+                    continue;
+                }
+            },
+        };
         let mut record = SceneRecord {
             scene: name,
             query: &query,
@@ -221,7 +297,12 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
             .filter(|r| !r.risk_rules.is_empty())
             .count(),
         skipped,
-        query_source: "structured perception (the scene's initial facts: categories, relations, current motion states)",
+        query_source: match a.query_source {
+            QuerySourceArg::Structured => {
+                "structured perception (the scene's initial facts: categories, relations, current motion states)"
+            }
+            QuerySourceArg::Vlm => "a VLM's description of the scene's frames",
+        },
         rows,
     };
     if let Some(path) = &a.per_scene {
