@@ -58,9 +58,13 @@ fn bench_project(name: &str, dir: &Path, runs: usize) {
         std::hint::black_box(drkl_owl::load_ontology_files(&inputs.ontology));
     });
     let vocab = drkl_owl::load_ontology_files(&inputs.ontology).0;
-    measure(&format!("{name}:   rules only (parse..lower, axioms)"), runs, || {
-        std::hint::black_box(drklc::check_with_vocabulary(vocab.clone(), &inputs.rules));
-    });
+    measure(
+        &format!("{name}:   rules only (parse..lower, axioms)"),
+        runs,
+        || {
+            std::hint::black_box(drklc::check_with_vocabulary(vocab.clone(), &inputs.rules));
+        },
+    );
     measure(&format!("{name}:   parse only"), runs, || {
         for (i, (_, text)) in inputs.rules.iter().enumerate() {
             std::hint::black_box(drklc::syntax::parse(drklc::FileId(i as u32), text));

@@ -169,6 +169,11 @@ pub struct Checker<'a> {
     bad_unit_props: BTreeSet<String>,
     /// Unknown ontology names already reported: the diagnostic's index and the uses since.
     unknown_terms: HashMap<String, (usize, usize)>,
+    /// An ontology file failed to load (E0902): names it would have declared are unknown, and
+    /// reporting each of them would bury the one real mistake.
+    ontology_broken: bool,
+    /// Unknown names not reported because the ontology is broken; the item still fails.
+    suppressed: usize,
     has_state_class: bool,
 }
 
@@ -179,6 +184,7 @@ pub fn check(
     files: &[(FileId, &Parsed)],
     diags: &mut Vec<Diagnostic>,
 ) -> Hir {
+    let ontology_broken = diags.iter().any(|d| d.code == Code::E0902);
     let mut c = Checker {
         vocab,
         globals,
@@ -186,6 +192,8 @@ pub fn check(
         bad_unit_props: BTreeSet::new(),
         unknown_terms: HashMap::new(),
         has_state_class: vocab.classes.contains_key("State"),
+        ontology_broken,
+        suppressed: 0,
     };
     let mut hir = Hir::default();
     let mut consts: Vec<_> = globals.constants.values().cloned().collect();
@@ -228,6 +236,10 @@ impl<'a> Checker<'a> {
     /// first report instead of errors of their own.
     fn seen_unknown(&mut self, file: FileId, name: &str, span: Span) -> bool {
         const MAX_LABELS: usize = 4;
+        if self.ontology_broken {
+            self.suppressed += 1;
+            return true;
+        }
         let Some((idx, uses)) = self.unknown_terms.get_mut(name) else {
             self.unknown_terms
                 .insert(name.to_string(), (self.diags.len(), 0));
@@ -471,6 +483,7 @@ struct RuleCx<'r> {
 impl<'a> Checker<'a> {
     fn rule(&mut self, file: FileId, r: &ast::RuleDecl) -> Option<Rule> {
         let before = self.diags.iter().filter(|d| d.is_error()).count();
+        let suppressed_before = self.suppressed;
         let mut cx = RuleCx {
             file,
             rule_name: r.name.name.clone(),
@@ -545,7 +558,7 @@ impl<'a> Checker<'a> {
         self.kind_contract(&cx, r, &head);
         self.unused(&cx);
         let after = self.diags.iter().filter(|d| d.is_error()).count();
-        if after > before || cx.errors > 0 {
+        if after > before || cx.errors > 0 || self.suppressed > suppressed_before {
             return None;
         }
         Some(Rule {
@@ -2060,6 +2073,7 @@ struct TestCx {
 impl<'a> Checker<'a> {
     fn test(&mut self, file: FileId, t: &ast::TestDecl) -> Option<Test> {
         let before = self.diags.iter().filter(|d| d.is_error()).count();
+        let suppressed_before = self.suppressed;
         let mut cx = TestCx {
             file,
             individuals: BTreeMap::new(),
@@ -2171,7 +2185,7 @@ impl<'a> Checker<'a> {
         }
         out.states = cx.states;
         let after = self.diags.iter().filter(|d| d.is_error()).count();
-        (after == before).then_some(out)
+        (after == before && self.suppressed == suppressed_before).then_some(out)
     }
 
     fn test_ident(&mut self, cx: &mut TestCx, id: &ast::Ident) -> Option<(Value, TermTy)> {

@@ -78,7 +78,9 @@ pub fn check_sources(ontology: &[(String, String)], rules: &[(String, String)]) 
     }
     let (vocabulary, errors) = drkl_owl::load_ontology_files(ontology);
     for e in errors {
-        let d = Diagnostic::new(Code::E0902, e.message.clone());
+        let d = Diagnostic::new(Code::E0902, e.message.clone()).with_note(
+            "names this file would declare are not reported as unknown in the rules until it loads",
+        );
         diags.push(match sources.by_path(&e.file) {
             Some(f) => {
                 let len = sources.get(f).text.len();
