@@ -125,8 +125,11 @@ impl ChainSource {
     }
 }
 
+/// A retrieval baseline: its method name and depth.
+type RetrievalSpec<'a> = Option<(&'a str, usize)>;
+
 /// A condition's prompt mode, and for a retrieval baseline its method and depth.
-fn mode_of(condition: &Condition) -> Result<(Mode, Option<(&str, usize)>), String> {
+fn mode_of(condition: &Condition) -> Result<(Mode, RetrievalSpec<'_>), String> {
     if let Some((method, k)) = condition.name.split_once("_top") {
         let k: usize = k
             .parse()
