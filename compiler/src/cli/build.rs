@@ -21,8 +21,9 @@ pub fn run(args: Args) -> ExitCode {
         Ok(p) => p,
         Err(code) => return code,
     };
-    let out = match crate::check(&project) {
-        Ok(o) => o,
+    // Not `crate::check`: stale descriptions are what this command repairs, not an error.
+    let out = match project.read() {
+        Ok(inputs) => crate::check_inputs(&inputs),
         Err(e) => return usage_error(&e.message),
     };
     print_diagnostics(&out, args.project.message_format);

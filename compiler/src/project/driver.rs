@@ -62,7 +62,35 @@ impl CheckOutput {
 /// Reads and checks a project. `Err` only for I/O and project-file problems.
 pub fn check(project: &Project) -> Result<CheckOutput, ProjectError> {
     let inputs = project.read()?;
-    Ok(check_inputs(&inputs))
+    let mut out = check_inputs(&inputs);
+    if let (Some(dir), Some(rb)) = (&project.descriptions, &out.rule_base) {
+        out.diagnostics
+            .extend(stale_descriptions(dir, &out.vocabulary, rb));
+    }
+    Ok(out)
+}
+
+/// The checked-in descriptions must match the rules, as `cargo fmt --check` holds formatting:
+/// one E0903 per missing or differing file (only for a clean rule base, whose descriptions
+/// are defined).
+fn stale_descriptions(dir: &std::path::Path, vocab: &Vocabulary, rb: &RuleBase) -> Vec<Diagnostic> {
+    drkl_swrl::describe::check_descriptions(dir, vocab, rb)
+        .into_iter()
+        .map(|stale| {
+            let what = match stale.problem {
+                drkl_swrl::describe::Staleness::Missing => "is missing",
+                drkl_swrl::describe::Staleness::Differs => "does not match the rules",
+            };
+            Diagnostic::new(
+                Code::E0903,
+                format!(
+                    "the rule description file `{}` {what}",
+                    stale.path.display()
+                ),
+            )
+            .with_help("run `drklc build` to regenerate the descriptions, then commit them")
+        })
+        .collect()
 }
 
 pub fn check_inputs(inputs: &Inputs) -> CheckOutput {
