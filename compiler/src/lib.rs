@@ -38,6 +38,8 @@ pub mod source;
 pub mod syntax;
 
 pub use diagnostics::{Code, Diagnostic, Label, Severity};
-pub use project::driver::{check, check_inputs, check_sources, check_with_vocabulary, CheckOutput};
+pub use project::driver::{
+    check, check_descriptions, check_inputs, check_sources, check_with_vocabulary, CheckOutput,
+};
 pub use project::{Inputs, Project, ProjectError};
 pub use source::{FileId, SourceMap};

@@ -21,9 +21,8 @@ pub fn run(args: Args) -> ExitCode {
         Ok(p) => p,
         Err(code) => return code,
     };
-    // Not `crate::check`: stale descriptions are what this command repairs, not an error.
-    let out = match project.read() {
-        Ok(inputs) => crate::check_inputs(&inputs),
+    let out = match crate::check(&project) {
+        Ok(o) => o,
         Err(e) => return usage_error(&e.message),
     };
     print_diagnostics(&out, args.project.message_format);

@@ -12,10 +12,16 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> ExitCode {
-    let out = match args.project.check() {
-        Ok(o) => o,
+    let project = match args.project.open() {
+        Ok(p) => p,
         Err(code) => return code,
     };
+    let mut out = match crate::check(&project) {
+        Ok(o) => o,
+        Err(e) => return super::common::usage_error(&e.message),
+    };
+    let stale = crate::check_descriptions(&project, &out);
+    out.diagnostics.extend(stale);
     print_diagnostics(&out, args.project.message_format);
     if args.project.message_format == MessageFormat::Human {
         let rule_files = out

@@ -62,19 +62,18 @@ impl CheckOutput {
 /// Reads and checks a project. `Err` only for I/O and project-file problems.
 pub fn check(project: &Project) -> Result<CheckOutput, ProjectError> {
     let inputs = project.read()?;
-    let mut out = check_inputs(&inputs);
-    if let (Some(dir), Some(rb)) = (&project.descriptions, &out.rule_base) {
-        out.diagnostics
-            .extend(stale_descriptions(dir, &out.vocabulary, rb));
-    }
-    Ok(out)
+    Ok(check_inputs(&inputs))
 }
 
 /// The checked-in descriptions must match the rules, as `cargo fmt --check` holds formatting:
-/// one E0903 per missing or differing file (only for a clean rule base, whose descriptions
-/// are defined).
-fn stale_descriptions(dir: &std::path::Path, vocab: &Vocabulary, rb: &RuleBase) -> Vec<Diagnostic> {
-    drkl_swrl::describe::check_descriptions(dir, vocab, rb)
+/// one E0903 per missing or differing file. Only `drklc check` asks (building, testing and the
+/// reasoner's build script must not fail on it), and only for a clean rule base, whose
+/// descriptions are defined.
+pub fn check_descriptions(project: &Project, out: &CheckOutput) -> Vec<Diagnostic> {
+    let (Some(dir), Some(rb)) = (&project.descriptions, &out.rule_base) else {
+        return Vec::new();
+    };
+    drkl_swrl::describe::check_descriptions(dir, &out.vocabulary, rb)
         .into_iter()
         .map(|stale| {
             let what = match stale.problem {
