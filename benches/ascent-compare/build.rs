@@ -40,7 +40,13 @@ fn generate() {
         println!("cargo:rerun-if-changed={}", f.display());
     }
     let out = drklc::check(&project).unwrap_or_else(|e| panic!("{e}"));
-    if out.has_errors() || out.rule_base.is_none() {
+    // Stale descriptions (E0903) do not change the closure.
+    let blocking = out
+        .diagnostics
+        .iter()
+        .filter(|d| d.severity == drklc::Severity::Error && d.code != drklc::Code::E0903)
+        .count();
+    if blocking > 0 || out.rule_base.is_none() {
         eprintln!("{}", out.render_text());
         panic!(
             "the rule base at {} has errors (shown above)",

@@ -71,13 +71,20 @@ fn compile_project(path: &Path) -> drkl_ir::RuleBase {
         println!("cargo:rerun-if-changed={}", c.display());
     }
     let output = drklc::check(&project).unwrap_or_else(|e| panic!("{e}"));
-    if output.has_errors() || output.rule_base.is_none() {
+    // Stale or missing descriptions (E0903) are for `drklc build` to fix; they do not change
+    // the closure, so they do not stop the reasoner from building.
+    let blocking = output
+        .diagnostics
+        .iter()
+        .filter(|d| d.severity == drklc::Severity::Error && d.code != drklc::Code::E0903)
+        .count();
+    if blocking > 0 || output.rule_base.is_none() {
         eprintln!("{}", output.render_text());
         panic!(
             "the DRKL rule base at {} has {} error(s) (shown above); fix them, or set \
              DRKL_RULES=examples/starter to build the reasoner from the starter rules",
             path.display(),
-            output.error_count()
+            blocking
         );
     }
     if output.warning_count() > 0 {

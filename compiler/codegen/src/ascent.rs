@@ -30,9 +30,31 @@ pub fn generate_ascent(rb: &RuleBase) -> Result<String, Vec<AnalysisError>> {
         };
         w.line(format!("relation p{i}({cols}); // {}", p.name));
     }
-    for rule in &rb.rules {
+    // Ascent joins body atoms in the order written: write them in the order of DRKL's own
+    // join plan, so both engines get the same (bound-first) order.
+    let mut order: Vec<Option<Vec<usize>>> = vec![None; rb.rules.len()];
+    for sr in an.strata.iter().flat_map(|s| &s.rules) {
+        let slot = &mut order[sr.rule.0 as usize];
+        if slot.is_none() {
+            let plan = sr
+                .plans
+                .iter()
+                .find(|p| p.delta.is_none())
+                .unwrap_or(&sr.plans[0]);
+            let atoms = plan
+                .steps
+                .iter()
+                .filter_map(|st| match st {
+                    drkl_ir::analysis::Step::Scan { body, .. } => Some(*body),
+                    _ => None,
+                })
+                .collect();
+            *slot = Some(atoms);
+        }
+    }
+    for (i, rule) in rb.rules.iter().enumerate() {
         w.line(format!("// {}", rule.name));
-        w.line(rule_text(rb, &an.constants, rule));
+        w.line(rule_text(rb, &an.constants, rule, order[i].as_deref()));
     }
     w.close();
     w.line("");
@@ -90,18 +112,27 @@ fn num(t: &Term) -> String {
     }
 }
 
-fn rule_text(rb: &RuleBase, constants: &[String], rule: &Rule) -> String {
+fn rule_text(rb: &RuleBase, constants: &[String], rule: &Rule, order: Option<&[usize]>) -> String {
     let mut body = Vec::new();
     let mut conds = Vec::new();
     let mut fresh = 0;
     let mut seen = std::collections::BTreeSet::new();
-    for b in &rule.body {
-        let BodyAtom::Atom(a) = b else { continue };
+    let source: Vec<usize> = (0..rule.body.len()).collect();
+    for &i in order.unwrap_or(&source) {
+        let BodyAtom::Atom(a) = &rule.body[i] else {
+            continue;
+        };
+        // Shared variables across atoms stay shared (Ascent joins on them, with indexes);
+        // only a variable repeated inside one atom, and constants, become a test.
+        let mut in_atom = std::collections::BTreeSet::new();
         let args: Vec<String> = a
             .args
             .iter()
             .map(|t| match t {
-                Term::Var(v) if seen.insert(v.0) => format!("v{}", v.0),
+                Term::Var(v) if in_atom.insert(v.0) => {
+                    seen.insert(v.0);
+                    format!("v{}", v.0)
+                }
                 _ => {
                     // Constants and repeated variables: a fresh variable and an equality test.
                     fresh += 1;

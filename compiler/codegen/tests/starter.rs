@@ -8,7 +8,13 @@ fn starter() -> drkl_ir::RuleBase {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/starter");
     let project = drklc::Project::load(&root).expect("starter project opens");
     let out = drklc::check(&project).expect("starter files read");
-    assert!(!out.has_errors(), "{}", out.render_text());
+    // Missing descriptions (E0903) are the descriptions backend's business, not the closure's.
+    let blocking = out
+        .diagnostics
+        .iter()
+        .filter(|d| d.severity == drklc::Severity::Error && d.code != drklc::Code::E0903)
+        .count();
+    assert_eq!(blocking, 0, "{}", out.render_text());
     out.rule_base.expect("clean check yields a rule base")
 }
 
