@@ -94,19 +94,40 @@ pub struct Individual {
 /// TBox axioms that the rule IR turns into rules (OWL 2 RL), by term name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Axiom {
-    SubClassOf { sub: String, sup: String },
+    SubClassOf {
+        sub: String,
+        sup: String,
+    },
     EquivalentClasses(Vec<String>),
     DisjointClasses(Vec<String>),
-    SubObjectPropertyOf { sub: String, sup: String },
-    SubDataPropertyOf { sub: String, sup: String },
+    SubObjectPropertyOf {
+        sub: String,
+        sup: String,
+    },
+    SubDataPropertyOf {
+        sub: String,
+        sup: String,
+    },
     /// `sub` is implied by the chain `chain[0] ∘ chain[1] ∘ ...`.
-    PropertyChain { chain: Vec<String>, sup: String },
+    PropertyChain {
+        chain: Vec<String>,
+        sup: String,
+    },
     InverseObjectProperties(String, String),
     SymmetricObjectProperty(String),
     TransitiveObjectProperty(String),
-    ObjectPropertyDomain { property: String, class: String },
-    ObjectPropertyRange { property: String, class: String },
-    DataPropertyDomain { property: String, class: String },
+    ObjectPropertyDomain {
+        property: String,
+        class: String,
+    },
+    ObjectPropertyRange {
+        property: String,
+        class: String,
+    },
+    DataPropertyDomain {
+        property: String,
+        class: String,
+    },
     FunctionalObjectProperty(String),
     FunctionalDataProperty(String),
 }
@@ -186,8 +207,20 @@ impl Vocabulary {
         self.classes
             .keys()
             .map(|k| (k.as_str(), TermKind::Class))
-            .chain(self.object_properties.keys().map(|k| (k.as_str(), TermKind::ObjectProperty)))
-            .chain(self.data_properties.keys().map(|k| (k.as_str(), TermKind::DataProperty)))
-            .chain(self.individuals.keys().map(|k| (k.as_str(), TermKind::Individual)))
+            .chain(
+                self.object_properties
+                    .keys()
+                    .map(|k| (k.as_str(), TermKind::ObjectProperty)),
+            )
+            .chain(
+                self.data_properties
+                    .keys()
+                    .map(|k| (k.as_str(), TermKind::DataProperty)),
+            )
+            .chain(
+                self.individuals
+                    .keys()
+                    .map(|k| (k.as_str(), TermKind::Individual)),
+            )
     }
 }
