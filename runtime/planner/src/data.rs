@@ -50,13 +50,18 @@ pub fn files_with_extension(dir: &Path, ext: &str) -> std::io::Result<Vec<PathBu
     Ok(out)
 }
 
-/// Every scene file (`*.json`) under `dir`. A file that fails is an error naming it.
+/// Every scene file (`*.json`, sidecars skipped) under `dir`. A file that fails is an error
+/// naming it.
 pub fn read_scene_dir(dir: &Path) -> Result<Vec<Scene>, SceneError> {
     let files = files_with_extension(dir, "json").map_err(|source| SceneError::Io {
         file: dir.display().to_string(),
         source,
     })?;
-    files.iter().map(|f| drkl_scene::read_scene(f)).collect()
+    files
+        .iter()
+        .filter(|f| !drkl_scene::is_sidecar(f))
+        .map(|f| drkl_scene::read_scene(f))
+        .collect()
 }
 
 /// Every CommonRoad scenario (`*.xml`) under `dir`, through the scene crate's importer.

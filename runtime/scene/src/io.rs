@@ -49,6 +49,18 @@ pub fn read_scene(path: &Path) -> Result<Scene, SceneError> {
     parse_scene(&text, &file)
 }
 
+/// Whether a `.json` file beside scenes is a sidecar rather than a scene: the expectations of
+/// an example scene (`*.expect.json`), evidence an earlier `drkl batch` wrote
+/// (`*.evidence.json`), or a batch's `summary.json`. Every command that reads a folder of
+/// scenes skips them through this one test.
+pub fn is_sidecar(path: &Path) -> bool {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy())
+        .unwrap_or_default();
+    name.ends_with(".expect.json") || name.ends_with(".evidence.json") || name == "summary.json"
+}
+
 /// The scene as pretty JSON (the canonical written form).
 pub fn to_json(scene: &Scene) -> String {
     let mut s = serde_json::to_string_pretty(scene).expect("a scene always serializes");

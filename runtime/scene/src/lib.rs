@@ -16,7 +16,7 @@ pub mod validate;
 
 pub use error::{Issue, SceneError};
 pub use format::*;
-pub use io::{check, parse_scene, read_scene, to_json};
+pub use io::{check, is_sidecar, parse_scene, read_scene, to_json};
 
 /// The JSON Schema of the scene format, as pretty JSON (`docs/scene.schema.json`).
 pub fn json_schema() -> String {

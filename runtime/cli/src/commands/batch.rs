@@ -66,15 +66,7 @@ fn scene_files(dir: &Path) -> CliResult<Vec<PathBuf>> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "json"))
         // Sidecars of scenes (expectations, evidence written by an earlier batch) are not scenes.
-        .filter(|p| {
-            let name = p
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            !(name.ends_with(".expect.json")
-                || name.ends_with(".evidence.json")
-                || name == "summary.json")
-        })
+        .filter(|p| !drkl_scene::is_sidecar(p))
         .collect();
     files.sort();
     Ok(files)

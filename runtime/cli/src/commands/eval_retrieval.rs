@@ -120,7 +120,7 @@ fn load_scenes(a: &EvalRetrievalArgs) -> CliResult<Loaded> {
             );
         }
         // Expectation sidecars of the example scenes are not scenes.
-        files.retain(|f| !f.to_string_lossy().ends_with(".expect.json"));
+        files.retain(|f| !drkl_scene::is_sidecar(f));
         files.sort();
         for f in files {
             let name = f.display().to_string();
