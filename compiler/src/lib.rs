@@ -39,7 +39,8 @@ pub mod syntax;
 
 pub use diagnostics::{Code, Diagnostic, Label, Severity};
 pub use project::driver::{
-    check, check_descriptions, check_inputs, check_sources, check_with_vocabulary, CheckOutput,
+    check, check_descriptions, check_inputs, check_sources, check_with_vocabulary,
+    check_with_vocabulary_cached, CheckOutput, ParseCache,
 };
 pub use project::{Inputs, Project, ProjectError};
 pub use source::{FileId, SourceMap};

@@ -24,6 +24,8 @@ pub struct World {
     pub occurrences: BTreeMap<String, Vec<Occurrence>>,
     /// A message about the project, shown once (no drkl.toml found, unreadable files).
     pub project_note: Option<String>,
+    /// Parses of unchanged rule files, reused by the next analysis.
+    parse_cache: drklc::ParseCache,
 }
 
 impl World {
@@ -36,6 +38,7 @@ impl World {
             analysis: None,
             occurrences: BTreeMap::new(),
             project_note: None,
+            parse_cache: drklc::ParseCache::default(),
         }
     }
 
@@ -112,7 +115,11 @@ impl World {
             .iter()
             .map(|(p, t)| (p.clone(), t.clone()))
             .collect();
-        let out = drklc::check_with_vocabulary(self.vocabulary.clone(), &rules);
+        let out = drklc::check_with_vocabulary_cached(
+            self.vocabulary.clone(),
+            &rules,
+            &mut self.parse_cache,
+        );
         self.occurrences = out
             .files
             .iter()

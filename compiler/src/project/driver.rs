@@ -118,12 +118,29 @@ pub fn check_sources(ontology: &[(String, String)], rules: &[(String, String)]) 
             None => d.with_note(format!("in `{}`", e.file)),
         });
     }
-    check_against(vocabulary, sources, diags, rules)
+    check_against(vocabulary, sources, diags, rules, None)
 }
 
 /// Checks rule texts against an already loaded vocabulary (the language server caches it).
 pub fn check_with_vocabulary(vocabulary: Vocabulary, rules: &[(String, String)]) -> CheckOutput {
-    check_against(vocabulary, SourceMap::new(), Vec::new(), rules)
+    check_against(vocabulary, SourceMap::new(), Vec::new(), rules, None)
+}
+
+/// Parses kept between checks, so that a check after an edit re-parses only the edited file
+/// (parsing is most of a check's time). An entry is reused only when the file's path, its
+/// place in the list (its `FileId`, which its spans carry) and its text are all unchanged.
+#[derive(Debug, Default)]
+pub struct ParseCache {
+    entries: std::collections::HashMap<String, (FileId, String, Parsed)>,
+}
+
+/// [`check_with_vocabulary`] with a [`ParseCache`]: the same output, faster on repeated checks.
+pub fn check_with_vocabulary_cached(
+    vocabulary: Vocabulary,
+    rules: &[(String, String)],
+    cache: &mut ParseCache,
+) -> CheckOutput {
+    check_against(vocabulary, SourceMap::new(), Vec::new(), rules, Some(cache))
 }
 
 fn check_against(
@@ -131,11 +148,27 @@ fn check_against(
     mut sources: SourceMap,
     mut diags: Vec<Diagnostic>,
     rules: &[(String, String)],
+    mut cache: Option<&mut ParseCache>,
 ) -> CheckOutput {
     let mut files = Vec::new();
     for (path, text) in rules {
         let file = sources.add(path.clone(), text.clone(), FileKind::Rules);
-        let mut parsed = syntax::parse(file, text);
+        let cached = cache.as_deref().and_then(|c| c.entries.get(path)).and_then(
+            |(id, cached_text, parsed)| {
+                (*id == file && cached_text == text).then(|| parsed.clone())
+            },
+        );
+        let mut parsed = match cached {
+            Some(parsed) => parsed,
+            None => {
+                let parsed = syntax::parse(file, text);
+                if let Some(c) = cache.as_deref_mut() {
+                    c.entries
+                        .insert(path.clone(), (file, text.clone(), parsed.clone()));
+                }
+                parsed
+            }
+        };
         diags.append(&mut parsed.diagnostics);
         files.push(ParsedFile { file, parsed });
     }
