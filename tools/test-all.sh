@@ -35,6 +35,16 @@ cargo build -q -p drkl-lsp
 (cd lsp/e2e && DRKL_LSP="$root/target/debug/drkl-lsp" "$root/.venv/bin/python" -m pytest -q)
 DRKL_LSP="$root/target/debug/drkl-lsp" timeout 120 nvim --headless -u NONE -c "luafile lsp/e2e/nvim_e2e.lua"
 
+step "VS Code extension: vsce package builds the .vsix"
+if command -v npm >/dev/null 2>&1; then
+    (cd editors/vscode && npm install --no-audit --no-fund --silent && npx vsce package --allow-missing-repository -o "$root/target/drkl.vsix" >/dev/null)
+    unzip -l target/drkl.vsix | grep -q 'extension/extension.js' && unzip -l target/drkl.vsix | grep -q 'vscode-languageclient' \
+        && echo "target/drkl.vsix: extension and language client packaged"
+else
+    echo "npm not found: install Node.js (Debian: nodejs npm) to build the VS Code extension" >&2
+    exit 1
+fi
+
 step "Table I smoke run (bundled + 200 generated scenes$( [ -d ../shared/data/commonroad ] && echo ' + CommonRoad'))"
 extra=()
 if [ -d ../shared/data/commonroad ]; then extra+=(../shared/data/commonroad); else echo "(../shared/data/commonroad absent: CommonRoad scenes skipped)"; fi
