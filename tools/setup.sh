@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what the tests need on a fresh machine (idempotent; root or sudo for apt):
 #   - Debian packages: a Java runtime for Pellet (only when `java` is missing), Neovim (the
-#     LSP end-to-end test's editor), Graphviz (SVG from `drklc graph`);
+#     LSP end-to-end test's editor), Graphviz (SVG from `drklc graph`), npm and unzip (the
+#     VS Code extension's package);
 #   - .venv at the repository root with owlready2 0.49 (Pellet) and pytest-lsp.
 # A Rust toolchain (cargo) must already be there.
 set -euo pipefail
@@ -18,6 +19,8 @@ missing=()
 command -v java >/dev/null 2>&1 || missing+=(default-jre-headless)
 command -v nvim >/dev/null 2>&1 || missing+=(neovim)
 command -v dot >/dev/null 2>&1 || missing+=(graphviz)
+command -v unzip >/dev/null 2>&1 || missing+=(unzip)
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 if [ ${#missing[@]} -gt 0 ]; then
     echo "setup: installing ${missing[*]}"
     $SUDO apt-get update -qq
