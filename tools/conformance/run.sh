@@ -35,6 +35,31 @@ else
     echo "conformance: $drkl is not built; bundled scenes skipped (cargo build -p drkl first)"
 fi
 
+# CommonRoad scenarios (../shared/data/commonroad, when present) imported by `drkl import`:
+# every one whose initial facts stay under CONFORMANCE_MAX_TRIPLES (default 3000), so that
+# Pellet's time per scene stays in seconds (PELLET.md).
+cr="$root/../shared/data/commonroad"
+if [ -x "$drkl" ] && [ -d "$cr" ]; then
+    crdir="$out/commonroad-scenes"
+    rm -rf "$crdir" && mkdir -p "$crdir"
+    picked=()
+    for xml in "$cr"/*.xml; do
+        name="$(basename "$xml" .xml)"
+        if "$drkl" import commonroad "$xml" -o "$crdir/$name.json" >/dev/null 2>&1 \
+            && "$drkl" facts "$crdir/$name.json" -o "$crdir/$name.nt" 2>/dev/null \
+            && [ "$(wc -l < "$crdir/$name.nt")" -lt "${CONFORMANCE_MAX_TRIPLES:-3000}" ]; then
+            picked+=("$crdir/$name.json")
+        fi
+    done
+    echo "conformance: ${#picked[@]} CommonRoad scenarios under ${CONFORMANCE_MAX_TRIPLES:-3000} triples"
+    if [ ${#picked[@]} -gt 0 ]; then
+        "$root/.venv/bin/python" tools/conformance/scene_cases.py "$out" --drkl "$drkl" \
+            --max "${#picked[@]}" "${picked[@]}"
+    fi
+else
+    echo "conformance: ../shared/data/commonroad absent (or drkl not built): CommonRoad scenes skipped"
+fi
+
 args=("$out" --include "paper,scene-" --sample "${CONFORMANCE_SAMPLE:-24}" --report "$out/report.json" --negative-control)
 if [ -n "${CONFORMANCE_BENCH:-}" ]; then
     args+=(--bench-md "$CONFORMANCE_BENCH")
