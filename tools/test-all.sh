@@ -17,7 +17,7 @@ bash tools/setup.sh
 
 step "cargo test (workspace; the Ascent comparison crate is bench-only)"
 cargo build --workspace --exclude drkl-ascent-compare --bins
-cargo test --workspace --exclude drkl-ascent-compare
+cargo test --workspace --exclude drkl-ascent-compare --no-fail-fast
 
 step "drklc check / fmt --check / test --coverage / stats on the rule base"
 drklc=target/debug/drklc
