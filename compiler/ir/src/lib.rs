@@ -15,6 +15,7 @@ pub mod closure;
 pub mod dot;
 pub mod interp;
 pub mod ir;
+pub mod names;
 pub mod ontology;
 pub mod pretty;
 pub mod testing;

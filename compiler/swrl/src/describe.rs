@@ -105,24 +105,7 @@ fn join(clauses: &[String]) -> String {
     }
 }
 
-/// A readable name for a term without a label: `HardBraking` → "hard braking",
-/// `gap_to_lead` → "gap to lead".
-fn words_of(name: &str) -> String {
-    let mut out = String::new();
-    for (i, c) in name.chars().enumerate() {
-        if c == '_' {
-            out.push(' ');
-        } else if c.is_uppercase() {
-            if i > 0 && !out.ends_with(' ') {
-                out.push(' ');
-            }
-            out.extend(c.to_lowercase());
-        } else {
-            out.push(c);
-        }
-    }
-    out
-}
+use drkl_ir::names::words_of;
 
 /// A number with at most two decimals and its unit.
 fn number(x: f64, unit: Option<&str>) -> String {

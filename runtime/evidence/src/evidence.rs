@@ -244,23 +244,8 @@ pub fn render_template(
     s
 }
 
-/// `HardBraking` → `hard braking`; `lead_vehicle_braking_risk` → `lead vehicle braking risk`.
-pub fn words(name: &str) -> String {
-    let mut out = String::new();
-    for (i, c) in name.chars().enumerate() {
-        if c == '_' {
-            out.push(' ');
-        } else if c.is_uppercase() {
-            if i > 0 && !out.ends_with(' ') {
-                out.push(' ');
-            }
-            out.extend(c.to_lowercase());
-        } else {
-            out.push(c);
-        }
-    }
-    out
-}
+/// `HardBraking` → `hard braking` (one definition for descriptions and evidence).
+pub use drkl_ir::names::words_of as words;
 
 /// The chain's facts as a set, for callers that need the fact of a risk entry.
 pub fn risk_fact(rb: &RuleBase, closure: &Closure, risk: &Risk) -> Option<FactRef> {
