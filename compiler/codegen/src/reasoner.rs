@@ -214,8 +214,15 @@ impl Gen<'_> {
         for i in 0..self.rb.predicates.len() {
             w.line(format!("self.p{i}.start(level);"));
         }
-        for i in 0..self.an.strata.len() {
-            w.line(format!("self.stratum_{i}(&mut prov);"));
+        for (i, s) in self.an.strata.iter().enumerate() {
+            if s.provenance_only {
+                // Late typing rules derive no new fact: only provenance wants them.
+                w.line(format!(
+                    "if prov.keeps_rules() {{ self.stratum_{i}(&mut prov); }}"
+                ));
+            } else {
+                w.line(format!("self.stratum_{i}(&mut prov);"));
+            }
         }
         let rels: Vec<String> = (0..self.rb.predicates.len())
             .map(|i| format!("self.p{i}.finish()"))
@@ -237,7 +244,9 @@ impl Gen<'_> {
             .collect();
         w.line(format!(
             "/// Stratum {i} ({}): {}.",
-            if s.recursive {
+            if s.provenance_only {
+                "provenance only: late typing rules over derived facts"
+            } else if s.recursive {
                 "recursive, semi-naive"
             } else {
                 "non-recursive, one pass"
@@ -303,7 +312,7 @@ impl Gen<'_> {
         w.close();
         w.line("");
         for (name, sr, plan) in &plans {
-            self.plan(w, s, name, sr.rule, &sr.heads, plan, s.recursive);
+            self.plan(w, s, name, sr, plan, s.recursive);
         }
     }
 
@@ -315,11 +324,11 @@ impl Gen<'_> {
         w: &mut Writer,
         s: &Stratum,
         name: &str,
-        rule_id: RuleId,
-        heads: &[usize],
+        sr: &StratumRule,
         plan: &Plan,
         buffered: bool,
     ) {
+        let (rule_id, heads, premises) = (sr.rule, &sr.heads[..], &sr.premises[..]);
         let rule = self.rb.rule(rule_id);
         let delta = plan
             .delta
@@ -356,11 +365,16 @@ impl Gen<'_> {
                     let p = pred.0;
                     let field = format!("self.p{p}");
                     let in_stratum = s.recursive && s.preds.contains(pred);
-                    let bounds = in_stratum.then(|| match version {
-                        Version::Full => ("0".to_string(), format!("b.end[{p}]")),
-                        Version::Old => ("0".to_string(), format!("b.start[{p}]")),
-                        Version::Delta => (format!("b.start[{p}]"), format!("b.end[{p}]")),
-                    });
+                    let bounds = match version {
+                        Version::Asserted => Some(("0".to_string(), format!("{field}.asserted()"))),
+                        Version::Derived => {
+                            Some((format!("{field}.asserted()"), format!("{field}.len()")))
+                        }
+                        _ if !in_stratum => None,
+                        Version::Full => Some(("0".to_string(), format!("b.end[{p}]"))),
+                        Version::Old => Some(("0".to_string(), format!("b.start[{p}]"))),
+                        Version::Delta => Some((format!("b.start[{p}]"), format!("b.end[{p}]"))),
+                    };
                     let r = format!("r{body}");
                     let row = format!("row{body}");
                     let covered: Vec<bool> = (0..args.len())
@@ -447,13 +461,12 @@ impl Gen<'_> {
             }
         }
         // The head.
-        let premises: Vec<String> = rule
-            .body
+        let premises: Vec<String> = premises
             .iter()
-            .enumerate()
-            .filter(|(_, b)| matches!(b, BodyAtom::Atom(_)))
-            .map(|(i, b)| {
-                let BodyAtom::Atom(a) = b else { unreachable!() };
+            .map(|&i| {
+                let BodyAtom::Atom(a) = &rule.body[i] else {
+                    unreachable!("premises are atoms")
+                };
                 format!("FactRef {{ pred: PredId({}), row: r{i} }}", a.pred.0)
             })
             .collect();

@@ -5,6 +5,7 @@
 //! two engines enumerate exactly the same derivations.
 
 use crate::ir::*;
+use crate::typing::{analyse_typing, Typing};
 use petgraph::algo::tarjan_scc;
 use petgraph::graphmap::DiGraphMap;
 use std::collections::BTreeSet;
@@ -20,6 +21,10 @@ pub enum Version {
     Old,
     /// The previous round's new facts (`delta_start..round_start`).
     Delta,
+    /// Only the initial (asserted) facts: the early copy of a late typing rule.
+    Asserted,
+    /// Only the derived facts: a late typing rule in the provenance-only stratum.
+    Derived,
 }
 
 /// How a scan step finds its rows.
@@ -76,12 +81,18 @@ pub struct StratumRule {
     /// Non-recursive strata, and rules without a body atom of their own stratum: one plan
     /// over `Full` relations. Otherwise one plan per body atom of the stratum (its delta).
     pub plans: Vec<Plan>,
+    /// The body atoms a derivation records as its premises, ascending: every atom except
+    /// the guards other atoms imply (crate::typing).
+    pub premises: Vec<usize>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Stratum {
     pub preds: Vec<PredId>,
     pub recursive: bool,
+    /// The last stratum: late typing rules over derived facts. They derive no new fact, so
+    /// the engines run it only when provenance is kept.
+    pub provenance_only: bool,
     pub rules: Vec<StratumRule>,
 }
 
@@ -96,6 +107,8 @@ pub struct Analysis {
     pub indexes: Vec<[bool; 2]>,
     /// Individuals named in rules, in first-use order; engines intern them first.
     pub constants: Vec<String>,
+    /// Implied guards and late typing rules.
+    pub typing: Typing,
 }
 
 /// A rule the engines cannot evaluate.
@@ -116,6 +129,17 @@ impl std::error::Error for AnalysisError {}
 /// Analyses `rb`; errors name the rule and what is wrong (unbound variable, wrong arity,
 /// a number where an individual goes).
 pub fn analyse(rb: &RuleBase) -> Result<Analysis, Vec<AnalysisError>> {
+    analyse_with(rb, analyse_typing(rb))
+}
+
+/// [`analyse`] without the typing facts of crate::typing: every guard is matched and every
+/// typing rule runs in its dependency order. Same closure; the oracle that the typing
+/// schedule is tested against.
+pub fn analyse_literally(rb: &RuleBase) -> Result<Analysis, Vec<AnalysisError>> {
+    analyse_with(rb, Typing::none(rb))
+}
+
+fn analyse_with(rb: &RuleBase, typing: Typing) -> Result<Analysis, Vec<AnalysisError>> {
     let mut errors = Vec::new();
     for rule in &rb.rules {
         check_rule(rb, rule, &mut errors);
@@ -123,7 +147,8 @@ pub fn analyse(rb: &RuleBase) -> Result<Analysis, Vec<AnalysisError>> {
     if !errors.is_empty() {
         return Err(errors);
     }
-    let graph = dependency_graph(rb);
+    let sparse = sparse_predicates(rb);
+    let graph = scheduling_graph(rb, &typing);
     let mut heads_of: Vec<Vec<(RuleId, usize)>> = vec![Vec::new(); rb.predicates.len()];
     for id in rb.rule_ids() {
         for (h, atom) in rb.rule(id).head.iter().enumerate() {
@@ -135,6 +160,29 @@ pub fn analyse(rb: &RuleBase) -> Result<Analysis, Vec<AnalysisError>> {
     sccs.reverse();
     let mut strata = Vec::new();
     let mut indexes = vec![[false; 2]; rb.predicates.len()];
+    let mut note_indexes = |plans: &[Plan]| {
+        for p in plans {
+            for s in &p.steps {
+                if let Step::Scan {
+                    pred,
+                    access: Access::Index(c),
+                    ..
+                } = s
+                {
+                    indexes[pred.0 as usize][*c] = true;
+                }
+            }
+        }
+    };
+    let premises_of = |id: RuleId| -> Vec<usize> {
+        rb.rule(id)
+            .body
+            .iter()
+            .enumerate()
+            .filter(|(i, b)| matches!(b, BodyAtom::Atom(_)) && !typing.is_implied(id, *i))
+            .map(|(i, _)| i)
+            .collect()
+    };
     for mut scc in sccs {
         scc.sort();
         if scc.iter().all(|&p| heads_of[p as usize].is_empty()) {
@@ -156,41 +204,80 @@ pub fn analyse(rb: &RuleBase) -> Result<Analysis, Vec<AnalysisError>> {
         for (rule_id, mut heads) in slices {
             heads.sort();
             let rule = rb.rule(rule_id);
-            let own: Vec<usize> = rule
-                .body
-                .iter()
-                .enumerate()
-                .filter_map(|(i, b)| match b {
-                    BodyAtom::Atom(a) if recursive && preds.contains(&a.pred) => Some(i),
-                    _ => None,
-                })
-                .collect();
-            let plans = if own.is_empty() {
-                vec![plan(rule, None, &[])]
+            let implied = &typing.implied[rule_id.0 as usize];
+            let plans = if typing.is_late(rule_id) {
+                // The early copy: the asserted facts only, once.
+                vec![plan(
+                    rule,
+                    None,
+                    &[],
+                    implied,
+                    &sparse,
+                    Some(Version::Asserted),
+                )]
             } else {
-                own.iter().map(|&d| plan(rule, Some(d), &own)).collect()
-            };
-            for p in &plans {
-                for s in &p.steps {
-                    if let Step::Scan {
-                        pred,
-                        access: Access::Index(c),
-                        ..
-                    } = s
-                    {
-                        indexes[pred.0 as usize][*c] = true;
-                    }
+                let own: Vec<usize> = rule
+                    .body
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, b)| match b {
+                        BodyAtom::Atom(a)
+                            if recursive && preds.contains(&a.pred) && !implied.contains(&i) =>
+                        {
+                            Some(i)
+                        }
+                        _ => None,
+                    })
+                    .collect();
+                if own.is_empty() {
+                    vec![plan(rule, None, &[], implied, &sparse, None)]
+                } else {
+                    own.iter()
+                        .map(|&d| plan(rule, Some(d), &own, implied, &sparse, None))
+                        .collect()
                 }
-            }
+            };
+            note_indexes(&plans);
             rules.push(StratumRule {
                 rule: rule_id,
                 heads,
                 plans,
+                premises: premises_of(rule_id),
             });
         }
         strata.push(Stratum {
             preds,
             recursive,
+            provenance_only: false,
+            rules,
+        });
+    }
+    if !typing.late.is_empty() {
+        let rules = typing
+            .late
+            .iter()
+            .map(|&id| {
+                let plans = vec![plan(
+                    rb.rule(id),
+                    None,
+                    &[],
+                    &typing.implied[id.0 as usize],
+                    &sparse,
+                    Some(Version::Derived),
+                )];
+                note_indexes(&plans);
+                StratumRule {
+                    rule: id,
+                    heads: (0..rb.rule(id).head.len()).collect(),
+                    plans,
+                    premises: premises_of(id),
+                }
+            })
+            .collect();
+        strata.push(Stratum {
+            preds: Vec::new(),
+            recursive: false,
+            provenance_only: true,
             rules,
         });
     }
@@ -199,20 +286,79 @@ pub fn analyse(rb: &RuleBase) -> Result<Analysis, Vec<AnalysisError>> {
         strata,
         indexes,
         constants: constants(rb),
+        typing,
     })
+}
+
+/// Predicates expected to hold few facts: the conclusions of DSL rules (events, relations,
+/// risks), and what ontology rules derive only from such conclusions (a superclass of an
+/// event, the inverse of a derived relation). The rest are measured scene facts, one or more
+/// per state. Join plans start from a sparse atom when nothing is bound yet.
+pub fn sparse_predicates(rb: &RuleBase) -> Vec<bool> {
+    let mut sparse = vec![false; rb.predicates.len()];
+    let mut axiom_derivers: Vec<Vec<RuleId>> = vec![Vec::new(); rb.predicates.len()];
+    for id in rb.rule_ids() {
+        let rule = rb.rule(id);
+        for h in &rule.head {
+            if rule.kind == RuleKind::Axiom {
+                axiom_derivers[h.pred.0 as usize].push(id);
+            } else {
+                sparse[h.pred.0 as usize] = true;
+            }
+        }
+    }
+    // Least fixpoint: cycles of ontology rules alone (inverse pairs) stay dense.
+    loop {
+        let mut changed = false;
+        for p in 0..sparse.len() {
+            if sparse[p] || axiom_derivers[p].is_empty() {
+                continue;
+            }
+            let all_sparse = axiom_derivers[p].iter().all(|&id| {
+                rb.rule(id).body.iter().any(|b| match b {
+                    BodyAtom::Atom(a) => sparse[a.pred.0 as usize],
+                    BodyAtom::Builtin(_) => false,
+                })
+            });
+            if all_sparse {
+                sparse[p] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            return sparse;
+        }
+    }
+}
+
+/// The dependency graph the strata are cut from: [`dependency_graph`] without the edges of
+/// implied guards and late typing rules (crate::typing), which never feed a fact forward.
+pub fn scheduling_graph(rb: &RuleBase, typing: &Typing) -> DiGraphMap<u32, Vec<RuleId>> {
+    graph_where(rb, |id, i| !typing.is_late(id) && !typing.is_implied(id, i))
 }
 
 /// The predicate dependency graph: every predicate is a node; each rule adds an edge from each
 /// body predicate to each head predicate.
 pub fn dependency_graph(rb: &RuleBase) -> DiGraphMap<u32, Vec<RuleId>> {
+    graph_where(rb, |_, _| true)
+}
+
+/// The graph over the body atoms `keep(rule, body index)` accepts.
+fn graph_where(
+    rb: &RuleBase,
+    keep: impl Fn(RuleId, usize) -> bool,
+) -> DiGraphMap<u32, Vec<RuleId>> {
     let mut g = DiGraphMap::new();
     for i in 0..rb.predicates.len() as u32 {
         g.add_node(i);
     }
     for id in rb.rule_ids() {
         let rule = rb.rule(id);
-        for b in &rule.body {
+        for (i, b) in rule.body.iter().enumerate() {
             let BodyAtom::Atom(a) = b else { continue };
+            if !keep(id, i) {
+                continue;
+            }
             for h in &rule.head {
                 match g.edge_weight_mut(a.pred.0, h.pred.0) {
                     Some(rules) => {
@@ -434,16 +580,24 @@ fn check_rule_into(rb: &RuleBase, rule: &Rule, errors: &mut Vec<AnalysisError>) 
 }
 
 /// Orders a rule body greedily: the delta atom first; then, repeatedly, every built-in whose
-/// inputs are bound, and the atom with the most bound columns (fully bound first, ties in
-/// source order). `own` lists the body atoms of the rule's own (recursive) stratum.
-fn plan(rule: &Rule, delta: Option<usize>, own: &[usize]) -> Plan {
+/// inputs are bound, and the atom with the most bound columns (fully bound first; among equals
+/// a sparse predicate, then source order). `own` lists the body atoms of the rule's own (recursive) stratum; `implied`
+/// the guards to skip; `only`, for a late typing rule's copies, the rows its atom reads.
+fn plan(
+    rule: &Rule,
+    delta: Option<usize>,
+    own: &[usize],
+    implied: &BTreeSet<usize>,
+    sparse: &[bool],
+    only: Option<Version>,
+) -> Plan {
     let mut bound: BTreeSet<VarId> = BTreeSet::new();
     let mut steps = Vec::new();
     let mut atoms: Vec<usize> = rule
         .body
         .iter()
         .enumerate()
-        .filter_map(|(i, b)| matches!(b, BodyAtom::Atom(_)).then_some(i))
+        .filter_map(|(i, b)| (matches!(b, BodyAtom::Atom(_)) && !implied.contains(&i)).then_some(i))
         .collect();
     let mut builtins: Vec<usize> = rule
         .body
@@ -451,9 +605,10 @@ fn plan(rule: &Rule, delta: Option<usize>, own: &[usize]) -> Plan {
         .enumerate()
         .filter_map(|(i, b)| matches!(b, BodyAtom::Builtin(_)).then_some(i))
         .collect();
-    let version = |i: usize| match delta {
-        Some(d) if i == d => Version::Delta,
-        Some(d) if i < d && own.contains(&i) => Version::Old,
+    let version = |i: usize| match (delta, only) {
+        (_, Some(v)) => v,
+        (Some(d), _) if i == d => Version::Delta,
+        (Some(d), _) if i < d && own.contains(&i) => Version::Old,
         _ => Version::Full,
     };
     let is_bound = |t: &Term, bound: &BTreeSet<VarId>| match t {
@@ -486,10 +641,15 @@ fn plan(rule: &Rule, delta: Option<usize>, own: &[usize]) -> Plan {
             }
             next_atom = atoms.iter().copied().max_by_key(|&i| {
                 let BodyAtom::Atom(a) = &rule.body[i] else {
-                    return (false, 0, 0);
+                    return (false, 0, false, 0);
                 };
                 let n = a.args.iter().filter(|t| is_bound(t, &bound)).count();
-                (n == a.args.len(), n, usize::MAX - i)
+                (
+                    n == a.args.len(),
+                    n,
+                    sparse[a.pred.0 as usize],
+                    usize::MAX - i,
+                )
             });
         }
         let Some(i) = next_atom.take() else { break };
@@ -539,7 +699,9 @@ pub fn strata_text(rb: &RuleBase, an: &Analysis) -> String {
         let _ = writeln!(
             out,
             "stratum {i} ({}): {}",
-            if s.recursive {
+            if s.provenance_only {
+                "provenance only"
+            } else if s.recursive {
                 "recursive"
             } else {
                 "non-recursive"
@@ -588,6 +750,8 @@ fn step_text(rb: &RuleBase, rule: &Rule, st: &Step) -> String {
                 Version::Full => "",
                 Version::Old => "old ",
                 Version::Delta => "Δ ",
+                Version::Asserted => "asserted ",
+                Version::Derived => "derived ",
             };
             let acc = match access {
                 Access::Scan => "scan".to_string(),

@@ -25,7 +25,9 @@ pub fn dependency_dot(rb: &RuleBase, an: &Analysis) -> String {
     let mut in_stratum: BTreeSet<u32> = BTreeSet::new();
     for (i, s) in an.strata.iter().enumerate() {
         let _ = writeln!(out, "  subgraph cluster_{i} {{");
-        let kind = if s.recursive {
+        let kind = if s.provenance_only {
+            "provenance only"
+        } else if s.recursive {
             "recursive"
         } else {
             "non-recursive"

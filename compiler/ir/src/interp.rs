@@ -2,7 +2,9 @@
 //! provenance at any [`ProvenanceLevel`]. It is the oracle the generated reasoner is tested
 //! against, and the engine of `drklc test`, the language server and `drkl reason --rules`.
 
-use crate::analysis::{analyse, Access, Analysis, AnalysisError, Arg, Plan, Step, Version};
+use crate::analysis::{
+    analyse, Access, Analysis, AnalysisError, Arg, Plan, Step, StratumRule, Version,
+};
 use crate::builtins;
 use crate::closure::*;
 use crate::ir::*;
@@ -54,11 +56,14 @@ impl Engine for Interpreter<'_> {
     fn run(self, level: ProvenanceLevel) -> Closure {
         let mut ev = Eval::new(self.rb, &self.symbols, self.rels, level);
         for stratum in &self.an.strata {
+            if stratum.provenance_only && level == ProvenanceLevel::Off {
+                continue;
+            }
             ev.snapshot();
             if !stratum.recursive {
                 for sr in &stratum.rules {
                     for plan in &sr.plans {
-                        ev.run_plan(sr.rule, &sr.heads, plan);
+                        ev.run_plan(sr, plan);
                     }
                 }
                 continue;
@@ -69,7 +74,7 @@ impl Engine for Interpreter<'_> {
                     for plan in &sr.plans {
                         // A rule without a body atom of its own stratum runs once, first round.
                         if plan.delta.is_some() || round == 0 {
-                            ev.run_plan(sr.rule, &sr.heads, plan);
+                            ev.run_plan(sr, plan);
                         }
                     }
                 }
@@ -93,6 +98,15 @@ impl Engine for Interpreter<'_> {
         let (rels, derivations) = (ev.rels, ev.derivations);
         Closure::from_parts(self.rb, level, self.symbols, rels, extra, derivations)
     }
+}
+
+/// The rule a plan belongs to, as the recursive matcher needs it.
+struct Site<'a> {
+    rule: &'a Rule,
+    id: RuleId,
+    heads: &'a [usize],
+    /// Body atoms recorded as premises (StratumRule::premises).
+    premises: &'a [usize],
 }
 
 /// A derived head fact waiting to be inserted after its plan ran.
@@ -162,7 +176,8 @@ impl<'a> Eval<'a> {
         }
     }
 
-    fn run_plan(&mut self, rule: RuleId, heads: &[usize], plan: &Plan) {
+    fn run_plan(&mut self, sr: &StratumRule, plan: &Plan) {
+        let (rule, heads) = (sr.rule, &sr.heads[..]);
         let r = self.rb.rule(rule);
         let mut binds = vec![0u64; r.vars.len()];
         let mut premises = vec![
@@ -173,7 +188,13 @@ impl<'a> Eval<'a> {
             r.body.len()
         ];
         let mut out = Vec::new();
-        self.step(r, rule, heads, plan, 0, &mut binds, &mut premises, &mut out);
+        let site = Site {
+            rule: r,
+            id: rule,
+            heads,
+            premises: &sr.premises,
+        };
+        self.step(&site, plan, 0, &mut binds, &mut premises, &mut out);
         for p in out {
             self.add(p);
         }
@@ -193,20 +214,18 @@ impl<'a> Eval<'a> {
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn step(
         &self,
-        r: &Rule,
-        rule: RuleId,
-        heads: &[usize],
+        site: &Site,
         plan: &Plan,
         k: usize,
         binds: &mut [u64],
         premises: &mut [FactRef],
         out: &mut Vec<Pending>,
     ) {
+        let r = site.rule;
         let Some(step) = plan.steps.get(k) else {
-            self.emit(r, rule, heads, binds, premises, out);
+            self.emit(site, binds, premises, out);
             return;
         };
         match step {
@@ -222,6 +241,8 @@ impl<'a> Eval<'a> {
                     Version::Full => (0, self.end[p]),
                     Version::Old => (0, self.start[p]),
                     Version::Delta => (self.start[p], self.end[p]),
+                    Version::Asserted => (0, self.rels[p].asserted.min(self.end[p])),
+                    Version::Derived => (self.rels[p].asserted, self.end[p]),
                 };
                 let rel = &self.rels[p];
                 let want = |a: &Arg, binds: &[u64]| match a {
@@ -247,7 +268,7 @@ impl<'a> Eval<'a> {
                         pred: *pred,
                         row: row_id,
                     };
-                    self.step(r, rule, heads, plan, k + 1, binds, premises, out);
+                    self.step(site, plan, k + 1, binds, premises, out);
                 };
                 match access {
                     Access::Lookup => {
@@ -285,7 +306,7 @@ impl<'a> Eval<'a> {
                     return;
                 };
                 if self.filter(r, b, binds) {
-                    self.step(r, rule, heads, plan, k + 1, binds, premises, out);
+                    self.step(site, plan, k + 1, binds, premises, out);
                 }
             }
             Step::Compute { body, bind } => {
@@ -306,7 +327,7 @@ impl<'a> Eval<'a> {
                 } else if binds[v.0 as usize] != raw {
                     return;
                 }
-                self.step(r, rule, heads, plan, k + 1, binds, premises, out);
+                self.step(site, plan, k + 1, binds, premises, out);
             }
         }
     }
@@ -333,30 +354,17 @@ impl<'a> Eval<'a> {
         }
     }
 
-    fn emit(
-        &self,
-        r: &Rule,
-        rule: RuleId,
-        heads: &[usize],
-        binds: &[u64],
-        premises: &[FactRef],
-        out: &mut Vec<Pending>,
-    ) {
+    fn emit(&self, site: &Site, binds: &[u64], premises: &[FactRef], out: &mut Vec<Pending>) {
+        let (r, rule) = (site.rule, site.id);
         let full = self.level == ProvenanceLevel::Full;
-        for &h in heads {
+        for &h in site.heads {
             let atom = &r.head[h];
             let mut row = [0u64; 2];
             for (c, t) in atom.args.iter().enumerate() {
                 row[c] = self.term_raw(t, binds);
             }
             let (prem, bindings) = if full {
-                let prem = r
-                    .body
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, b)| matches!(b, BodyAtom::Atom(_)))
-                    .map(|(i, _)| premises[i])
-                    .collect();
+                let prem = site.premises.iter().map(|&i| premises[i]).collect();
                 (prem, binds.to_vec())
             } else {
                 (Vec::new(), Vec::new())

@@ -20,5 +20,6 @@ pub mod ontology;
 pub mod pretty;
 pub mod testing;
 pub mod text;
+pub mod typing;
 
 pub use ir::*;

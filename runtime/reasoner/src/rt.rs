@@ -67,6 +67,12 @@ impl<const I0: bool, const I1: bool> Rel<I0, I1> {
         &b[from..to.max(from)]
     }
 
+    /// How many rows were asserted before the strata ran ([`Rel::start`]).
+    #[inline]
+    pub fn asserted(&self) -> u32 {
+        self.asserted
+    }
+
     #[inline]
     pub fn find(&self, row: Row) -> Option<u32> {
         self.index.get(&row).copied()
@@ -110,6 +116,12 @@ impl Prov {
             extra: FxHashSet::default(),
             derivations: Vec::new(),
         }
+    }
+
+    /// Whether the rules behind each fact are kept (any level but `Off`).
+    #[inline]
+    pub fn keeps_rules(&self) -> bool {
+        self.level >= ProvenanceLevel::RulesPerFact
     }
 
     #[inline]

@@ -106,3 +106,74 @@ fn synthetic_scenes_follow_the_contract_and_both_engines_agree() {
             || drkl_reasoner::CONSTANTS.is_empty()
     );
 }
+
+/// Every fact with the sorted names of the rules that derive it.
+fn facts_with_rules(c: &drkl_ir::closure::Closure, rb: &drkl_ir::RuleBase) -> Vec<String> {
+    let mut out: Vec<String> = c
+        .facts()
+        .map(|f| {
+            let mut rules: Vec<&str> = c
+                .rules_for(f)
+                .into_iter()
+                .map(|r| rb.rule(r).name.as_str())
+                .collect();
+            rules.sort();
+            format!("{} <- {}", c.fact_text(rb, f), rules.join(", "))
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// The typing schedule (implied guards skipped, late typing rules last; drkl_ir::typing)
+/// against the rules as written: same closure and the same rules behind every fact, on every
+/// test block and on synthetic scenes. Initial facts of derived predicates (which the early
+/// copies of late rules exist for) are in the test blocks and the merged scenes.
+#[test]
+fn typing_schedule_changes_neither_closure_nor_rules_per_fact() {
+    let rb = rule_base();
+    let literal = drkl_ir::analysis::analyse_literally(rb).expect("the rule base analyses");
+    let typed = drkl_ir::analysis::analyse(rb).expect("the rule base analyses");
+    assert!(
+        !typed.typing.late.is_empty() && typed.typing.implied.iter().any(|s| !s.is_empty()),
+        "the rule base has implied guards and late typing rules"
+    );
+    assert!(
+        typed
+            .strata
+            .iter()
+            .filter(|s| s.recursive)
+            .map(|s| s.preds.len())
+            .max()
+            < literal
+                .strata
+                .iter()
+                .filter(|s| s.recursive)
+                .map(|s| s.preds.len())
+                .max(),
+        "the typing schedule splits the largest recursive stratum"
+    );
+    let mut scenes: Vec<Vec<drkl_ir::Fact>> = rb.tests.iter().map(|t| t.facts.clone()).collect();
+    // All test facts at once: derived predicates asserted next to the rules that derive them.
+    scenes.push(rb.tests.iter().flat_map(|t| t.facts.clone()).collect());
+    for seed in 1..4 {
+        scenes.push(drkl_reasoner::synthetic::scene(rb, 8, 5, seed).facts);
+    }
+    for (i, facts) in scenes.iter().enumerate() {
+        let mut want = Interpreter::with_analysis(rb, std::borrow::Cow::Borrowed(&literal));
+        let mut got = Reasoner::new();
+        for f in facts {
+            want.insert_fact(f).unwrap();
+            got.insert_fact(f).unwrap();
+        }
+        let (want, got) = (
+            want.run(ProvenanceLevel::RulesPerFact),
+            got.run(ProvenanceLevel::RulesPerFact),
+        );
+        assert_eq!(
+            facts_with_rules(&got, rb),
+            facts_with_rules(&want, rb),
+            "scene {i}"
+        );
+    }
+}
