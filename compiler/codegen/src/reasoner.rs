@@ -101,16 +101,33 @@ impl Gen<'_> {
     }
 
     fn inserts(&self, w: &mut Writer) {
+        let n = self.rb.predicates.len();
+        w.line(
+            "/// Per predicate, the most rows a run of this process has ended with: a new reasoner",
+        );
+        w.line(
+            "/// reserves that much up front, so steady-state runs do not grow (and rehash) their",
+        );
+        w.line("/// relations fact by fact. Only capacity depends on it, never a result.");
+        w.line(format!(
+            "static CAPACITY: [std::sync::atomic::AtomicU32; {n}] = [const {{ std::sync::atomic::AtomicU32::new(0) }}; {n}];"
+        ));
+        w.line("/// The same for the (fact, rule) pairs beyond each fact's first rule.");
+        w.line("static EXTRA_CAPACITY: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);");
+        w.line("");
         w.open("impl Reasoner");
         w.open("pub fn new() -> Self");
-        w.line("let mut symbols = Symbols::default();");
-        w.open("for c in CONSTANTS");
-        w.line("symbols.intern(c);");
+        w.line("Self::empty(Self::symbols_template())");
         w.close();
+        w.line("");
+        w.open("fn empty(symbols: Symbols) -> Self");
+        w.line(
+            "let cap = |p: usize| CAPACITY[p].load(std::sync::atomic::Ordering::Relaxed) as usize;",
+        );
         w.open("Reasoner");
         w.line("symbols,");
-        for i in 0..self.rb.predicates.len() {
-            w.line(format!("p{i}: Rel::default(),"));
+        for i in 0..n {
+            w.line(format!("p{i}: Rel::with_capacity(cap({i})),"));
         }
         w.close();
         w.close();
@@ -137,9 +154,7 @@ impl Gen<'_> {
         w.line("return Err(format!(\"the symbol table must start with the rules' constants; `{c}` is not at {i}\"));");
         w.close();
         w.close();
-        w.line("let mut r = Self::new();");
-        w.line("r.symbols = symbols;");
-        w.line("Ok(r)");
+        w.line("Ok(Self::empty(symbols))");
         w.close();
         w.line("");
         for (i, p) in self.rb.predicates.iter().enumerate() {
@@ -210,7 +225,7 @@ impl Gen<'_> {
         w.close();
         w.line("");
         w.open("fn run(mut self, level: ProvenanceLevel) -> Closure");
-        w.line("let mut prov = Prov::new(level);");
+        w.line("let mut prov = Prov::with_capacity(level, EXTRA_CAPACITY.load(std::sync::atomic::Ordering::Relaxed) as usize);");
         for i in 0..self.rb.predicates.len() {
             w.line(format!("self.p{i}.start(level);"));
         }
@@ -224,6 +239,12 @@ impl Gen<'_> {
                 w.line(format!("self.stratum_{i}(&mut prov);"));
             }
         }
+        for i in 0..self.rb.predicates.len() {
+            w.line(format!(
+                "CAPACITY[{i}].fetch_max(self.p{i}.len(), std::sync::atomic::Ordering::Relaxed);"
+            ));
+        }
+        w.line("EXTRA_CAPACITY.fetch_max(prov.extra_len() as u32, std::sync::atomic::Ordering::Relaxed);");
         let rels: Vec<String> = (0..self.rb.predicates.len())
             .map(|i| format!("self.p{i}.finish()"))
             .collect();
@@ -400,7 +421,7 @@ impl Gen<'_> {
                                 }
                                 None => format!("{field}.bucket({c}, {key})"),
                             };
-                            w.open(format!("for &{r} in {src}"));
+                            w.open(format!("for {r} in {src}"));
                             w.line(format!("let {row} = {field}.rows[{r} as usize];"));
                         }
                         Access::Lookup => {

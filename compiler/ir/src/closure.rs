@@ -349,8 +349,10 @@ impl Closure {
                 }
             }
         }
+        // One map for every property: its capacity is kept across them.
+        let mut first: FxHashMap<u64, u64> = FxHashMap::default();
         for &p in &rb.functional {
-            let mut first: FxHashMap<u64, u64> = FxHashMap::default();
+            first.clear();
             for row in &self.relations[p.0 as usize].rows {
                 match first.get(&row[0]) {
                     None => {

@@ -7,33 +7,113 @@ use drkl_ir::{PredId, RuleId};
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::collections::hash_map::Entry;
 
+/// Marks the end of an index chain.
+const END: u32 = u32::MAX;
+
 /// A predicate's facts. `I0`/`I1`: whether the index on column 0/1 is kept.
+///
+/// An index is a chain through the rows rather than a `Vec` per key: most keys of scene facts
+/// hold one or a few rows (a state's speed, an entity's states), so a bucket allocation per
+/// key would cost more than the facts themselves. `heads[c]` maps a key to the first and last
+/// row holding it; `next[c][row]` is the following row with the same key, in ascending order.
 #[derive(Debug, Default)]
 pub struct Rel<const I0: bool, const I1: bool> {
     pub rows: Vec<Row>,
     index: FxHashMap<Row, u32>,
-    idx: [FxHashMap<u64, Vec<u32>>; 2],
+    heads: [FxHashMap<u64, (u32, u32)>; 2],
+    next: [Vec<u32>; 2],
     first_rule: Vec<u32>,
     asserted: u32,
 }
 
-impl<const I0: bool, const I1: bool> Rel<I0, I1> {
-    /// Adds a row; its index when it is new.
+/// The rows of one index key in `lo..hi`, ascending.
+pub struct Bucket<'a> {
+    next: &'a [u32],
+    at: u32,
+    hi: u32,
+}
+
+impl Iterator for Bucket<'_> {
+    type Item = u32;
+
     #[inline]
-    pub fn insert(&mut self, row: Row) -> Option<u32> {
+    fn next(&mut self) -> Option<u32> {
+        let r = self.at;
+        if r >= self.hi {
+            return None;
+        }
+        self.at = self.next[r as usize];
+        Some(r)
+    }
+}
+
+impl<const I0: bool, const I1: bool> Rel<I0, I1> {
+    /// An empty relation with room for `rows` rows (and their index entries).
+    pub fn with_capacity(rows: usize) -> Self {
+        if rows == 0 {
+            return Self::default();
+        }
+        let map = |keep: bool| {
+            if keep {
+                FxHashMap::with_capacity_and_hasher(rows, Default::default())
+            } else {
+                FxHashMap::default()
+            }
+        };
+        let chain = |keep: bool| {
+            if keep {
+                Vec::with_capacity(rows)
+            } else {
+                Vec::new()
+            }
+        };
+        Rel {
+            rows: Vec::with_capacity(rows),
+            index: FxHashMap::with_capacity_and_hasher(rows, Default::default()),
+            heads: [map(I0), map(I1)],
+            next: [chain(I0), chain(I1)],
+            first_rule: Vec::new(),
+            asserted: 0,
+        }
+    }
+
+    /// Adds a row: `Ok(id)` when it is new, `Err(id)` of the existing row otherwise.
+    #[inline]
+    pub fn add(&mut self, row: Row) -> Result<u32, u32> {
         let id = self.rows.len() as u32;
         match self.index.entry(row) {
-            Entry::Occupied(_) => None,
+            Entry::Occupied(o) => Err(*o.get()),
             Entry::Vacant(v) => {
                 v.insert(id);
                 self.rows.push(row);
                 if I0 {
-                    self.idx[0].entry(row[0]).or_default().push(id);
+                    self.link(0, row[0], id);
                 }
                 if I1 {
-                    self.idx[1].entry(row[1]).or_default().push(id);
+                    self.link(1, row[1], id);
                 }
-                Some(id)
+                Ok(id)
+            }
+        }
+    }
+
+    /// Adds a row; its index when it is new.
+    #[inline]
+    pub fn insert(&mut self, row: Row) -> Option<u32> {
+        self.add(row).ok()
+    }
+
+    #[inline]
+    fn link(&mut self, col: usize, key: u64, id: u32) {
+        self.next[col].push(END);
+        match self.heads[col].entry(key) {
+            Entry::Occupied(mut o) => {
+                let (_, last) = o.get_mut();
+                self.next[col][*last as usize] = id;
+                *last = id;
+            }
+            Entry::Vacant(v) => {
+                v.insert((id, id));
             }
         }
     }
@@ -50,27 +130,19 @@ impl<const I0: bool, const I1: bool> Rel<I0, I1> {
 
     /// Rows whose column `col` holds `key`, ascending.
     #[inline]
-    pub fn bucket(&self, col: usize, key: u64) -> &[u32] {
-        self.idx[col].get(&key).map(|v| v.as_slice()).unwrap_or(&[])
+    pub fn bucket(&self, col: usize, key: u64) -> Bucket<'_> {
+        self.bucket_range(col, key, 0, END)
     }
 
     /// Those of [`Rel::bucket`] in `lo..hi`.
     #[inline]
-    pub fn bucket_range(&self, col: usize, key: u64, lo: u32, hi: u32) -> &[u32] {
-        let b = self.bucket(col, key);
-        let from = if lo == 0 {
-            0
-        } else {
-            b.partition_point(|&r| r < lo)
-        };
-        let to = b.partition_point(|&r| r < hi);
-        &b[from..to.max(from)]
-    }
-
-    /// How many rows were asserted before the strata ran ([`Rel::start`]).
-    #[inline]
-    pub fn asserted(&self) -> u32 {
-        self.asserted
+    pub fn bucket_range(&self, col: usize, key: u64, lo: u32, hi: u32) -> Bucket<'_> {
+        let next = &self.next[col][..];
+        let mut at = self.heads[col].get(&key).map_or(END, |&(first, _)| first);
+        while at < lo {
+            at = next[at as usize];
+        }
+        Bucket { next, at, hi }
     }
 
     #[inline]
@@ -83,11 +155,18 @@ impl<const I0: bool, const I1: bool> Rel<I0, I1> {
         self.find(row).filter(|&r| r >= lo && r < hi)
     }
 
+    /// How many rows were asserted before the strata ran ([`Rel::start`]).
+    #[inline]
+    pub fn asserted(&self) -> u32 {
+        self.asserted
+    }
+
     /// Marks the rows so far as asserted, before the first stratum runs.
     pub fn start(&mut self, level: ProvenanceLevel) {
         self.asserted = self.len();
         if level >= ProvenanceLevel::RulesPerFact {
-            self.first_rule = vec![NO_RULE; self.rows.len()];
+            self.first_rule = Vec::with_capacity(self.rows.capacity());
+            self.first_rule.resize(self.rows.len(), NO_RULE);
         }
     }
 
@@ -105,17 +184,36 @@ impl<const I0: bool, const I1: bool> Rel<I0, I1> {
 #[derive(Debug)]
 pub struct Prov {
     level: ProvenanceLevel,
+    /// The (fact, rule) pairs beyond each fact's first rule: the set dedups, the list keeps
+    /// them in the (deterministic) order found, so nothing needs sorting at the end.
     extra: FxHashSet<(FactRef, RuleId)>,
+    extra_list: Vec<(FactRef, RuleId)>,
     derivations: Vec<Derivation>,
 }
 
 impl Prov {
     pub fn new(level: ProvenanceLevel) -> Self {
+        Self::with_capacity(level, 0)
+    }
+
+    /// With room for `extra` (fact, rule) pairs beyond the first rules.
+    pub fn with_capacity(level: ProvenanceLevel, extra: usize) -> Self {
+        let extra = if level >= ProvenanceLevel::RulesPerFact {
+            extra
+        } else {
+            0
+        };
         Prov {
             level,
-            extra: FxHashSet::default(),
+            extra: FxHashSet::with_capacity_and_hasher(extra, Default::default()),
+            extra_list: Vec::with_capacity(extra),
             derivations: Vec::new(),
         }
+    }
+
+    /// How many extra (fact, rule) pairs were recorded.
+    pub fn extra_len(&self) -> usize {
+        self.extra_list.len()
     }
 
     /// Whether the rules behind each fact are kept (any level but `Off`).
@@ -129,11 +227,9 @@ impl Prov {
         self.level == ProvenanceLevel::Full
     }
 
-    /// The extra (fact, rule) pairs, sorted, and the derivations.
+    /// The extra (fact, rule) pairs, in the order found, and the derivations.
     pub fn finish(self) -> (Vec<(FactRef, RuleId)>, Vec<Derivation>) {
-        let mut extra: Vec<_> = self.extra.into_iter().collect();
-        extra.sort();
-        (extra, self.derivations)
+        (self.extra_list, self.derivations)
     }
 }
 
@@ -150,29 +246,31 @@ pub fn derive<const I0: bool, const I1: bool, F>(
 ) where
     F: FnOnce() -> (Vec<FactRef>, Vec<u64>),
 {
-    let row_id = match rel.insert(row) {
-        Some(id) => {
+    let row_id = match rel.add(row) {
+        Ok(id) => {
             if prov.level >= ProvenanceLevel::RulesPerFact {
                 rel.first_rule.push(rule);
             }
             id
         }
-        None => {
+        Err(id) => {
             if prov.level == ProvenanceLevel::Off {
                 return;
             }
-            let id = rel.index[&row];
             let first = &mut rel.first_rule[id as usize];
             if *first == NO_RULE {
                 *first = rule;
             } else if *first != rule {
-                prov.extra.insert((
+                let pair = (
                     FactRef {
                         pred: PredId(pred),
                         row: id,
                     },
                     RuleId(rule),
-                ));
+                );
+                if prov.extra.insert(pair) {
+                    prov.extra_list.push(pair);
+                }
             }
             id
         }

@@ -1,7 +1,8 @@
 //! Synthetic scenes for benchmarks: `agents` participants plus the ego on a four-lane road,
 //! over `frames` frames at 2 Hz, asserted as docs/scene-facts.md says (entities, states,
-//! kinematics, Frenet coordinates, look-ahead measures, `in_lane`, `ahead_of`, `left_of`,
-//! `directly_ahead_of` with `gap_to_lead`). Seeded, so every engine sees the same scene.
+//! kinematics, Frenet coordinates, look-ahead measures, `in_lane`, `ahead_of`, `left_of` (with
+//! the ego, and between others inside the interaction neighbourhood), `directly_ahead_of` with
+//! `gap_to_lead`). Seeded, so every engine sees the same scene.
 //!
 //! Facts naming a predicate the rule base lacks are counted in [`Scene::skipped`] rather than
 //! failing, so the generator survives ontology edits; benchmarks print that count.
@@ -62,6 +63,13 @@ impl Builder<'_> {
 fn ind(s: &str) -> Value {
     Value::Ind(s.to_string())
 }
+
+/// The interaction neighbourhood of docs/scene-facts.md §4, as the scene adapter
+/// (drkl_scene::adapter) applies it: longitudinal gap bound (m), its speed term (s), lateral
+/// gap bound (m).
+const INTERACTION_GAP_S: f64 = 50.0;
+const INTERACTION_TIME_S: f64 = 4.0;
+const INTERACTION_GAP_D: f64 = 7.5;
 
 struct Agent {
     name: String,
@@ -235,7 +243,9 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
                 b.data("distance_to_nearest_crosswalk", st, 40.0);
             }
         }
-        // Geometric relations between the states of the frame.
+        // Geometric relations between the states of the frame: `ahead_of` / `left_of` with the
+        // ego always, between others inside the interaction neighbourhood (scene-facts.md §4).
+        let ego_speed = states[0].3;
         for (i, ai) in all.iter().enumerate() {
             let mut lead: Option<(usize, f64)> = None;
             for (j, aj) in all.iter().enumerate() {
@@ -243,9 +253,19 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
                     continue;
                 }
                 let (si, sj) = (&states[i], &states[j]);
-                if sj.1 - si.1 > (ai.length + aj.length) / 2.0 {
-                    b.obj("ahead_of", &sj.0, &si.0);
-                    let gap = sj.1 - si.1 - (ai.length + aj.length) / 2.0;
+                let (half_l, half_w) = ((ai.length + aj.length) / 2.0, (ai.width + aj.width) / 2.0);
+                let side_by_side = ai.vehicle && aj.vehicle && ai.lane.abs_diff(aj.lane) <= 1;
+                let near = i == 0
+                    || j == 0
+                    || ((sj.1 - si.1).abs() - half_l
+                        <= INTERACTION_GAP_S
+                            .max(INTERACTION_TIME_S * si.3.max(sj.3).max(ego_speed))
+                        && ((sj.2 - si.2).abs() - half_w <= INTERACTION_GAP_D || side_by_side));
+                if sj.1 - si.1 > half_l {
+                    if near {
+                        b.obj("ahead_of", &sj.0, &si.0);
+                    }
+                    let gap = sj.1 - si.1 - half_l;
                     if ai.vehicle
                         && aj.lane == ai.lane
                         && aj.vehicle
@@ -254,7 +274,7 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
                         lead = Some((j, gap));
                     }
                 }
-                if sj.2 - si.2 > (ai.width + aj.width) / 2.0 {
+                if near && sj.2 - si.2 > half_w {
                     b.obj("left_of", &sj.0, &si.0);
                 }
             }
