@@ -6,11 +6,13 @@
 //! object near precedes
 //! data speed
 //! rule fast: Car(?x), speed(?x, ?v), ?w = mul(?v, 2.0), ?w > 3.0 => Fast(?x)
+//! axiom car_vehicle: Car(?x) => Vehicle(?x)
 //! disjoint Car Pedestrian
 //! functional speed
 //! ```
 //!
-//! Terms: `?x` is a variable (a number when it is used as one, an individual otherwise),
+//! `axiom` is a rule that stands for an ontology axiom (kind `Axiom`, as the front end lowers
+//! subclass, domain, range... axioms). Terms: `?x` is a variable (a number when it is used as one, an individual otherwise),
 //! a bare name an individual, a literal a number. Built-ins: comparisons `< <= > >= == !=`,
 //! `?o = op(a[, b])` for the arithmetic operators, `different(a, b)`, `same(a, b)`.
 
@@ -51,6 +53,15 @@ pub fn parse_rule_base(src: &str) -> Result<RuleBase, String> {
             }
             "rule" => {
                 let rule = parse_rule(&rb, rest).map_err(at)?;
+                rb.rules.push(rule);
+            }
+            "axiom" => {
+                let mut rule = parse_rule(&rb, rest).map_err(at)?;
+                rule.kind = RuleKind::Axiom;
+                rule.origin = Origin::Ontology {
+                    axiom: rule.name.clone(),
+                    file: "<ir text>".into(),
+                };
                 rb.rules.push(rule);
             }
             _ => return Err(at(format!("unknown item `{kw}`"))),

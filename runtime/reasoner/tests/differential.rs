@@ -90,6 +90,7 @@ fn inconsistencies(rb: &RuleBase, c: &Closure) -> Vec<String> {
 fn generated_reasoner_equals_interpreter_on_1000_fact_sets() {
     let rb = fixture::rule_base();
     let (mut derivations, mut derived, mut recursive_rounds) = (0usize, 0usize, 0usize);
+    let literal_an = drkl_ir::analysis::analyse_literally(rb).expect("fixture analyses");
     for seed in 0..1000 {
         let facts = random_facts(rb, seed);
         let (want, got) = both(&facts, ProvenanceLevel::Full);
@@ -133,6 +134,19 @@ fn generated_reasoner_equals_interpreter_on_1000_fact_sets() {
                 );
             }
         }
+        // The typing schedule against the rules as written (every guard matched, typing
+        // rules in dependency order): the same facts, each with the same rules.
+        let mut literal = Interpreter::with_analysis(rb, std::borrow::Cow::Borrowed(&literal_an));
+        for f in &facts {
+            literal.insert_fact(f).expect("fact fits");
+        }
+        let literal = literal.run(ProvenanceLevel::RulesPerFact);
+        assert_eq!(
+            got.fact_texts(rb),
+            literal.fact_texts(rb),
+            "typing schedule; {}",
+            context()
+        );
     }
     // The generator really exercises the rules (not a vacuous comparison).
     assert!(derived > 5_000, "only {derived} derived facts");
@@ -195,4 +209,24 @@ fn typed_inserts_match_name_based_ones() {
         pred: rb.pred_by_name("Fast").unwrap(),
         args: vec![Value::Ind("a".into())]
     }));
+}
+
+/// The fixture's typing cases are what drkl_ir::typing finds (so the comparison with the
+/// literal schedule above covers implied guards, late rules and their early copies).
+#[test]
+fn fixture_typing_has_implied_guards_and_late_rules() {
+    let rb = fixture::rule_base();
+    let an = drkl_ir::analysis::analyse(rb).expect("fixture analyses");
+    let id = |name: &str| {
+        rb.rule_ids()
+            .find(|&r| rb.rule(r).name == name)
+            .unwrap_or_else(|| panic!("no rule {name}"))
+    };
+    assert!(an.typing.is_late(id("threat_range")));
+    assert!(!an.typing.is_late(id("threat_domain")));
+    assert!(!an.typing.is_late(id("special_agent")));
+    // `Agent(?b)`, body atom 0 of threat_rule, is implied by has_state(?b, ?s).
+    assert!(an.typing.is_implied(id("threat_rule"), 0));
+    assert!(!an.typing.is_implied(id("threat_rule"), 3));
+    assert!(an.strata.last().is_some_and(|s| s.provenance_only));
 }
