@@ -11,7 +11,8 @@ fn quote(s: &str) -> String {
 
 /// DOT text: predicates as nodes (only those some rule reads or concludes), strata as clusters
 /// in evaluation order (recursive ones shaded), an edge per (body predicate, head predicate)
-/// labelled with the rules that make it (DSL rules by name; axiom rules counted).
+/// labelled with the rules that make it (DSL rules by name; axiom rules counted), and dotted
+/// edges for the typing rules that only add provenance.
 pub fn dependency_dot(rb: &RuleBase, an: &Analysis) -> String {
     let mut out = String::new();
     out.push_str("digraph drkl_rules {\n");
@@ -24,10 +25,12 @@ pub fn dependency_dot(rb: &RuleBase, an: &Analysis) -> String {
     }
     let mut in_stratum: BTreeSet<u32> = BTreeSet::new();
     for (i, s) in an.strata.iter().enumerate() {
+        if s.provenance_only {
+            // No predicate of its own: its rules are drawn as dotted edges below.
+            continue;
+        }
         let _ = writeln!(out, "  subgraph cluster_{i} {{");
-        let kind = if s.provenance_only {
-            "provenance only"
-        } else if s.recursive {
+        let kind = if s.recursive {
             "recursive"
         } else {
             "non-recursive"
@@ -87,6 +90,27 @@ pub fn dependency_dot(rb: &RuleBase, an: &Analysis) -> String {
             out,
             "  p{a} -> p{b} [label={}{style}];",
             quote(&names.join("\\n"))
+        );
+    }
+    // Late typing rules (crate::typing) re-derive known facts only; they do not order the
+    // strata, so they are drawn apart.
+    let mut late: Vec<(u32, u32)> = Vec::new();
+    for &r in &an.typing.late {
+        let rule = rb.rule(r);
+        for b in &rule.body {
+            let BodyAtom::Atom(a) = b else { continue };
+            for h in &rule.head {
+                if !late.contains(&(a.pred.0, h.pred.0)) {
+                    late.push((a.pred.0, h.pred.0));
+                }
+            }
+        }
+    }
+    late.sort();
+    for (a, b) in late {
+        let _ = writeln!(
+            out,
+            "  p{a} -> p{b} [label=\"provenance only\", style=dotted, color=gray70];"
         );
     }
     out.push_str("}\n");
