@@ -234,3 +234,59 @@ fn all_facts_of_the_occluded_scene() {
         .collect();
     insta::assert_snapshot!(text);
 }
+
+/// Pairwise `ahead_of` / `left_of`: always with the ego; between others only inside the
+/// interaction neighbourhood (docs/scene-facts.md §4). The ego drives at 10 m/s, so the
+/// longitudinal bound is max(50 m, 4 s × the pair's faster speed).
+fn neighbourhood_scene(far_left_lane: bool) -> Scene {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    let car = |id: u64, x: f64, y: f64, speed: f64| {
+        json!({ "id": id, "category": "car", "size": { "length": 4.0, "width": 1.8 },
+                "states": [ { "frame": 2, "position": [x, y], "heading": 0.0, "velocity": [speed, 0.0] } ] })
+    };
+    v["agents"] = json!([
+        car(1, 20.0, 0.0, 5.0),
+        car(2, 100.0, 0.0, 5.0),
+        car(3, 80.0, 3.5, 15.0),
+        { "id": 4, "category": "pedestrian", "size": { "length": 0.6, "width": 0.6 },
+          "states": [ { "frame": 2, "position": [30.0, 14.0], "heading": 0.0, "velocity": [0.0, 0.0] } ] },
+        car(5, 30.0, 20.0, 5.0),
+    ]);
+    if far_left_lane {
+        // A lane the map calls l2's left neighbour, 16.5 m away in the route frame.
+        v["map"]["lanes"][1]["left"] = json!({ "lane": "l3", "same_direction": true });
+        v["map"]["lanes"].as_array_mut().unwrap().push(
+            json!({ "id": "l3", "centerline": [[-50.0, 20.0], [150.0, 20.0]], "width": 3.5,
+                          "right": { "lane": "l2", "same_direction": true } }),
+        );
+    }
+    serde_json::from_value(v).unwrap()
+}
+
+#[test]
+fn pairwise_relations_stay_inside_the_interaction_neighbourhood() {
+    let f = facts_of(&neighbourhood_scene(false));
+    // With the ego: always, however far.
+    assert!(f.has("ahead_of", &["car_2_at_f0", "ego_at_f0"]));
+    assert!(f.has("left_of", &["ped_4_at_f0", "ego_at_f0"]));
+    assert!(f.has("left_of", &["car_5_at_f0", "ego_at_f0"]));
+    // Cars 1 and 2, both at 5 m/s: a 76 m gap is beyond max(50 m, 4 s × 10 m/s).
+    assert!(!f.has("ahead_of", &["car_2_at_f0", "car_1_at_f0"]));
+    // Car 3 at 15 m/s: 56 m from car 1 is inside 4 s × 15 m/s; 16 m from car 2 inside 50 m.
+    assert!(f.has("ahead_of", &["car_3_at_f0", "car_1_at_f0"]));
+    assert!(f.has("left_of", &["car_3_at_f0", "car_1_at_f0"]));
+    assert!(f.has("ahead_of", &["car_2_at_f0", "car_3_at_f0"]));
+    // The pedestrian 12.8 m to the side of car 1 (lateral bound 7.5 m), off every lane.
+    assert!(!f.has("left_of", &["ped_4_at_f0", "car_1_at_f0"]));
+    assert!(!f.has("ahead_of", &["ped_4_at_f0", "car_1_at_f0"]));
+    // Car 5, 14.7 m to the side of car 3 (lateral bound 7.5 m), in no lane of this map.
+    assert!(!f.has("left_of", &["car_5_at_f0", "car_3_at_f0"]));
+    // The lead is measured whatever the neighbourhood.
+    assert!(f.has("directly_ahead_of", &["car_2_at_f0", "car_1_at_f0"]));
+
+    // When the map makes car 5's lane the neighbour of car 3's, the pair is related.
+    let f = facts_of(&neighbourhood_scene(true));
+    assert!(f.has("in_lane", &["car_5_at_f0", "lane_l3"]));
+    assert!(f.has("left_of", &["car_5_at_f0", "car_3_at_f0"]));
+    assert!(!f.has("left_of", &["ped_4_at_f0", "car_1_at_f0"]));
+}

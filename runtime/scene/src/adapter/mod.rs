@@ -38,6 +38,26 @@ impl Default for AdapterConfig {
     }
 }
 
+/// Interaction neighbourhood of non-ego pairs (docs/scene-facts.md §4): the longitudinal
+/// bumper-to-bumper gap bound, m. The rule base relates two non-ego states over at most 20 m
+/// (approach from behind), 15 m (queue gaps), 10 m (same-point avoidance) or 2·v·1 s + 5 m
+/// (a visible cause ahead of a braking participant); 50 m covers the fixed ones with margin.
+pub const INTERACTION_GAP_S: f64 = 50.0;
+/// The speed term of the longitudinal bound, s: the gap may reach this time at the fastest
+/// speed of the pair and the ego, so that the 4 s windows of the rule base (cut-out TTC, the
+/// visible-cause range at highway speed) stay inside the neighbourhood.
+pub const INTERACTION_TIME_S: f64 = 4.0;
+/// The lateral side-to-side gap bound, m: adjacent lanes up to 4 m wide edge to edge
+/// (near-path uses 2 m). States in the same or neighbouring lanes by the map are also within
+/// it, whatever their gap in the route frame.
+pub const INTERACTION_GAP_D: f64 = 7.5;
+
+/// Whether a longitudinal gap (|Δs| less half lengths) lies within the neighbourhood, where
+/// `speed` is the fastest of the pair and the ego.
+pub fn within_longitudinal(gap_s: f64, speed: f64) -> bool {
+    gap_s <= INTERACTION_GAP_S.max(INTERACTION_TIME_S * speed)
+}
+
 /// Runs g on a scene; `file` names it in errors.
 pub fn scene_facts(
     scene: &Scene,
@@ -1100,21 +1120,56 @@ impl<'s> Adapter<'s> {
         total
     }
 
+    /// `ahead_of` and `left_of` between the states of one frame: every pair with the ego's
+    /// state, and other pairs inside the interaction neighbourhood (docs/scene-facts.md §4).
     fn pair_relations(&mut self, obs: &[Obs]) {
+        let ego_speed = obs
+            .iter()
+            .find(|o| self.entities[o.entity].is_ego)
+            .map_or(0.0, |o| o.speed);
         for a in obs {
             for b in obs {
                 if a.entity == b.entity {
                     continue;
                 }
                 let (ea, eb) = (&self.entities[a.entity], &self.entities[b.entity]);
-                if a.route.s - b.route.s > (ea.size.length + eb.size.length) / 2.0 {
+                let half_l = (ea.size.length + eb.size.length) / 2.0;
+                let half_w = (ea.size.width + eb.size.width) / 2.0;
+                let (ds, dd) = (a.route.s - b.route.s, a.route.d - b.route.d);
+                let speed = a.speed.max(b.speed).max(ego_speed);
+                let near = ea.is_ego
+                    || eb.is_ego
+                    || (within_longitudinal(ds.abs() - half_l, speed)
+                        && (dd.abs() - half_w <= INTERACTION_GAP_D
+                            || self.side_by_side(a.lane, b.lane)));
+                if !near {
+                    continue;
+                }
+                if ds > half_l {
                     self.out.object("ahead_of", &a.name, &b.name);
                 }
-                if a.route.d - b.route.d > (ea.size.width + eb.size.width) / 2.0 {
+                if dd > half_w {
                     self.out.object("left_of", &a.name, &b.name);
                 }
             }
         }
+    }
+
+    /// Whether two lanes are the same or neighbours (either direction), by the map: the
+    /// lateral test of the neighbourhood in lane terms, which the route frame distorts on
+    /// lanes that curve away from the ego route.
+    fn side_by_side(&self, a: Option<usize>, b: Option<usize>) -> bool {
+        let (Some(a), Some(b)) = (a, b) else {
+            return false;
+        };
+        let names = |x: usize, y: usize| {
+            let l = self.lanes[x].lane;
+            let id = self.lanes[y].lane.id.as_str();
+            [&l.left, &l.right]
+                .into_iter()
+                .any(|n| n.as_ref().is_some_and(|n| n.lane == id))
+        };
+        a == b || names(a, b) || names(b, a)
     }
 
     // ----- look-ahead along each vehicle's path -----
