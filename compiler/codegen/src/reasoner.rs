@@ -114,6 +114,8 @@ impl Gen<'_> {
         ));
         w.line("/// The same for the (fact, rule) pairs beyond each fact's first rule.");
         w.line("static EXTRA_CAPACITY: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);");
+        w.line("/// And for the derivations kept at `ProvenanceLevel::Full`.");
+        w.line("static DERIVATION_CAPACITY: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);");
         w.line("");
         w.open("impl Reasoner");
         w.open("pub fn new() -> Self");
@@ -225,7 +227,8 @@ impl Gen<'_> {
         w.close();
         w.line("");
         w.open("fn run(mut self, level: ProvenanceLevel) -> Closure");
-        w.line("let mut prov = Prov::with_capacity(level, EXTRA_CAPACITY.load(std::sync::atomic::Ordering::Relaxed) as usize);");
+        w.line("let hint = |c: &std::sync::atomic::AtomicU32| c.load(std::sync::atomic::Ordering::Relaxed) as usize;");
+        w.line("let mut prov = Prov::with_capacity(level, hint(&EXTRA_CAPACITY), hint(&DERIVATION_CAPACITY));");
         for i in 0..self.rb.predicates.len() {
             w.line(format!("self.p{i}.start(level);"));
         }
@@ -245,6 +248,7 @@ impl Gen<'_> {
             ));
         }
         w.line("EXTRA_CAPACITY.fetch_max(prov.extra_len() as u32, std::sync::atomic::Ordering::Relaxed);");
+        w.line("DERIVATION_CAPACITY.fetch_max(prov.derivation_count() as u32, std::sync::atomic::Ordering::Relaxed);");
         let rels: Vec<String> = (0..self.rb.predicates.len())
             .map(|i| format!("self.p{i}.finish()"))
             .collect();
@@ -359,13 +363,14 @@ impl Gen<'_> {
         w.line("#[inline(never)]");
         if buffered {
             w.open(format!("fn {name}(&mut self, prov: &mut Prov, b: &Bounds)"));
-            w.line("let full = prov.full();");
             let mut heads_seen = BTreeSet::new();
             for &h in heads {
                 let p = rule.head[h].pred.0;
                 if heads_seen.insert(p) {
                     w.line(format!(
-                        "let mut buf{p}: Vec<(Row, (Vec<FactRef>, Vec<u64>))> = Vec::new();"
+                        "let mut buf{p}: Vec<(Row, ([FactRef; {}], [u64; {}]))> = Vec::new();",
+                        premises.len(),
+                        rule.vars.len()
                     ));
                 }
             }
@@ -500,10 +505,15 @@ impl Gen<'_> {
                 }
             })
             .collect();
+        // Fixed-size arrays: recording a derivation copies them into the log, no allocation.
         let details = format!(
-            "(vec![{}], vec![{}])",
+            "([{}], [{}])",
             premises.join(", "),
-            bindings.join(", ")
+            if bindings.is_empty() {
+                "0u64; 0".to_string()
+            } else {
+                bindings.join(", ")
+            }
         );
         for &h in heads {
             let atom = &rule.head[h];
@@ -514,9 +524,7 @@ impl Gen<'_> {
             let row = format!("[{}]", cols.join(", "));
             let p = atom.pred.0;
             if buffered {
-                w.line(format!(
-                    "buf{p}.push(({row}, if full {{ {details} }} else {{ (Vec::new(), Vec::new()) }}));"
-                ));
+                w.line(format!("buf{p}.push(({row}, {details}));"));
             } else {
                 w.line(format!(
                     "derive(&mut self.p{p}, {p}, {row}, {}, prov, || {details});",

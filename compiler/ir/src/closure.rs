@@ -268,13 +268,98 @@ impl Relation {
 }
 
 /// One way a fact was derived: a rule, the facts matching its body atoms (in body order,
-/// built-ins skipped) and the value of every rule variable (raw encoding, in `Rule::vars` order).
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub struct Derivation {
+/// built-ins and implied guards skipped; `StratumRule::premises`) and the value of every rule
+/// variable (raw encoding, in `Rule::vars` order). Borrowed from a [`DerivationLog`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Derivation<'a> {
     pub head: FactRef,
     pub rule: RuleId,
-    pub premises: Vec<FactRef>,
-    pub bindings: Vec<u64>,
+    pub premises: &'a [FactRef],
+    pub bindings: &'a [u64],
+}
+
+/// Every derivation of a run, stored flat: the premises and bindings of all derivations sit in
+/// two shared arrays, so recording one costs no allocation of its own (at
+/// [`ProvenanceLevel::Full`] there are more derivations than facts).
+#[derive(Debug, Clone, Default)]
+pub struct DerivationLog {
+    entries: Vec<LogEntry>,
+    premises: Vec<FactRef>,
+    bindings: Vec<u64>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct LogEntry {
+    head: FactRef,
+    rule: RuleId,
+    /// Where this derivation's premises and bindings start; they end where the next one's do.
+    premises: u32,
+    bindings: u32,
+}
+
+impl DerivationLog {
+    /// Room for `derivations` derivations of about `width` premises and bindings each.
+    pub fn with_capacity(derivations: usize, width: usize) -> Self {
+        DerivationLog {
+            entries: Vec::with_capacity(derivations),
+            premises: Vec::with_capacity(derivations * width),
+            bindings: Vec::with_capacity(derivations * width),
+        }
+    }
+
+    #[inline]
+    pub fn push(&mut self, head: FactRef, rule: RuleId, premises: &[FactRef], bindings: &[u64]) {
+        self.entries.push(LogEntry {
+            head,
+            rule,
+            premises: self.premises.len() as u32,
+            bindings: self.bindings.len() as u32,
+        });
+        self.premises.extend_from_slice(premises);
+        self.bindings.extend_from_slice(bindings);
+    }
+
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// Total premises recorded (for capacity hints).
+    pub fn premise_count(&self) -> usize {
+        self.premises.len()
+    }
+
+    /// The `i`-th derivation, in the order the engine found them.
+    pub fn get(&self, i: usize) -> Derivation<'_> {
+        let e = self.entries[i];
+        let (p_end, b_end) = match self.entries.get(i + 1) {
+            Some(n) => (n.premises as usize, n.bindings as usize),
+            None => (self.premises.len(), self.bindings.len()),
+        };
+        Derivation {
+            head: e.head,
+            rule: e.rule,
+            premises: &self.premises[e.premises as usize..p_end],
+            bindings: &self.bindings[e.bindings as usize..b_end],
+        }
+    }
+
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = Derivation<'_>> + '_ {
+        (0..self.entries.len()).map(|i| self.get(i))
+    }
+}
+
+/// The derivations grouped by head fact (built once, on first use): facts are numbered
+/// predicate by predicate, `offsets[n]..offsets[n + 1]` of `order` are fact n's derivations.
+#[derive(Debug)]
+struct ByHead {
+    /// Number of the first fact of each predicate.
+    base: Vec<u32>,
+    offsets: Vec<u32>,
+    order: Vec<u32>,
 }
 
 /// A violation of the ontology found in the closure.
@@ -305,9 +390,9 @@ pub struct Closure {
     relations: Vec<Relation>,
     /// Rules beyond the first that derive a fact, each pair once.
     extra_rules: Vec<(FactRef, RuleId)>,
-    derivations: Vec<Derivation>,
+    derivations: DerivationLog,
     inconsistencies: Vec<Inconsistency>,
-    by_head: OnceLock<FxHashMap<FactRef, Vec<u32>>>,
+    by_head: OnceLock<ByHead>,
     extra_by_fact: OnceLock<FxHashMap<FactRef, Vec<RuleId>>>,
 }
 
@@ -319,7 +404,7 @@ impl Closure {
         symbols: Symbols,
         relations: Vec<Relation>,
         extra_rules: Vec<(FactRef, RuleId)>,
-        derivations: Vec<Derivation>,
+        derivations: DerivationLog,
     ) -> Closure {
         let mut c = Closure {
             level,
@@ -481,27 +566,53 @@ impl Closure {
         out
     }
 
-    /// Every derivation (empty below [`ProvenanceLevel::Full`]).
-    pub fn derivations(&self) -> &[Derivation] {
-        &self.derivations
+    /// Every derivation, in the order found (empty below [`ProvenanceLevel::Full`]).
+    pub fn derivations(&self) -> impl ExactSizeIterator<Item = Derivation<'_>> + '_ {
+        self.derivations.iter()
     }
 
     /// The derivations of `f`, in the order the engine found them (the first is the one that
     /// added the fact, so its premises were all known before it).
-    pub fn derivations_of(&self, f: FactRef) -> impl Iterator<Item = &Derivation> + '_ {
-        let by_head = self.by_head.get_or_init(|| {
-            let mut m: FxHashMap<FactRef, Vec<u32>> = FxHashMap::default();
-            for (i, d) in self.derivations.iter().enumerate() {
-                m.entry(d.head).or_default().push(i as u32);
-            }
-            m
-        });
-        by_head
-            .get(&f)
-            .map(|v| v.as_slice())
-            .unwrap_or(&[])
+    pub fn derivations_of(&self, f: FactRef) -> impl Iterator<Item = Derivation<'_>> + '_ {
+        let by_head = self.by_head.get_or_init(|| self.group_by_head());
+        let n = (by_head.base[f.pred.0 as usize] + f.row) as usize;
+        let (lo, hi) = match (by_head.offsets.get(n), by_head.offsets.get(n + 1)) {
+            (Some(&lo), Some(&hi)) => (lo as usize, hi as usize),
+            _ => (0, 0),
+        };
+        by_head.order[lo..hi]
             .iter()
-            .map(|&i| &self.derivations[i as usize])
+            .map(|&i| self.derivations.get(i as usize))
+    }
+
+    /// A counting sort of the derivations by head: two passes, no per-fact allocation.
+    fn group_by_head(&self) -> ByHead {
+        let mut base = Vec::with_capacity(self.relations.len());
+        let mut total = 0u32;
+        for r in &self.relations {
+            base.push(total);
+            total += r.rows.len() as u32;
+        }
+        let number = |f: FactRef| (base[f.pred.0 as usize] + f.row) as usize;
+        let mut offsets = vec![0u32; total as usize + 1];
+        for d in &self.derivations.entries {
+            offsets[number(d.head) + 1] += 1;
+        }
+        for i in 1..offsets.len() {
+            offsets[i] += offsets[i - 1];
+        }
+        let mut next = offsets.clone();
+        let mut order = vec![0u32; self.derivations.len()];
+        for (i, d) in self.derivations.entries.iter().enumerate() {
+            let slot = &mut next[number(d.head)];
+            order[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+        ByHead {
+            base,
+            offsets,
+            order,
+        }
     }
 
     /// The ontology violations found in the closure.
@@ -576,7 +687,7 @@ impl Closure {
             node.bindings = rule
                 .vars
                 .iter()
-                .zip(&d.bindings)
+                .zip(d.bindings)
                 .filter(|(v, _)| !v.synthetic)
                 .map(|(v, &raw)| {
                     (
@@ -599,8 +710,7 @@ impl Closure {
     /// engine-independent form the differential tests compare.
     pub fn derivation_texts(&self, rb: &RuleBase) -> Vec<String> {
         let mut out: Vec<String> = self
-            .derivations
-            .iter()
+            .derivations()
             .map(|d| {
                 let premises: Vec<String> =
                     d.premises.iter().map(|&p| self.fact_text(rb, p)).collect();
@@ -608,7 +718,7 @@ impl Closure {
                 let bindings: Vec<String> = rule
                     .vars
                     .iter()
-                    .zip(&d.bindings)
+                    .zip(d.bindings)
                     .map(|(v, &raw)| {
                         format!(
                             "{}={}",

@@ -129,7 +129,7 @@ struct Eval<'a> {
     start: Vec<u32>,
     end: Vec<u32>,
     extra: FxHashSet<(FactRef, RuleId)>,
-    derivations: Vec<Derivation>,
+    derivations: DerivationLog,
 }
 
 impl<'a> Eval<'a> {
@@ -164,7 +164,7 @@ impl<'a> Eval<'a> {
             start: vec![0; n],
             end: vec![0; n],
             extra: FxHashSet::default(),
-            derivations: Vec::new(),
+            derivations: DerivationLog::default(),
         }
     }
 
@@ -413,15 +413,12 @@ impl<'a> Eval<'a> {
             }
         };
         if self.level == ProvenanceLevel::Full {
-            self.derivations.push(Derivation {
-                head: FactRef {
-                    pred: p.pred,
-                    row: row_id,
-                },
-                rule: p.rule,
-                premises: p.premises,
-                bindings: p.bindings,
-            });
+            let head = FactRef {
+                pred: p.pred,
+                row: row_id,
+            };
+            self.derivations
+                .push(head, p.rule, &p.premises, &p.bindings);
         }
     }
 }

@@ -2,7 +2,7 @@
 //! predicate's join plans need (chosen by const parameters, so unused ones cost nothing), and
 //! the provenance recorder. Hand-written; the generated code calls it.
 
-use drkl_ir::closure::{Derivation, FactRef, ProvenanceLevel, Relation, Row, NO_RULE};
+use drkl_ir::closure::{DerivationLog, FactRef, ProvenanceLevel, Relation, Row, NO_RULE};
 use drkl_ir::{PredId, RuleId};
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::collections::hash_map::Entry;
@@ -188,27 +188,38 @@ pub struct Prov {
     /// them in the (deterministic) order found, so nothing needs sorting at the end.
     extra: FxHashSet<(FactRef, RuleId)>,
     extra_list: Vec<(FactRef, RuleId)>,
-    derivations: Vec<Derivation>,
+    derivations: DerivationLog,
 }
 
 impl Prov {
     pub fn new(level: ProvenanceLevel) -> Self {
-        Self::with_capacity(level, 0)
+        Self::with_capacity(level, 0, 0)
     }
 
-    /// With room for `extra` (fact, rule) pairs beyond the first rules.
-    pub fn with_capacity(level: ProvenanceLevel, extra: usize) -> Self {
+    /// With room for `extra` (fact, rule) pairs beyond the first rules and, at `Full`,
+    /// `derivations` derivations.
+    pub fn with_capacity(level: ProvenanceLevel, extra: usize, derivations: usize) -> Self {
         let extra = if level >= ProvenanceLevel::RulesPerFact {
             extra
         } else {
             0
         };
+        let derivations = if level == ProvenanceLevel::Full {
+            DerivationLog::with_capacity(derivations, 4)
+        } else {
+            DerivationLog::default()
+        };
         Prov {
             level,
             extra: FxHashSet::with_capacity_and_hasher(extra, Default::default()),
             extra_list: Vec::with_capacity(extra),
-            derivations: Vec::new(),
+            derivations,
         }
+    }
+
+    /// How many derivations were recorded.
+    pub fn derivation_count(&self) -> usize {
+        self.derivations.len()
     }
 
     /// How many extra (fact, rule) pairs were recorded.
@@ -228,7 +239,7 @@ impl Prov {
     }
 
     /// The extra (fact, rule) pairs, in the order found, and the derivations.
-    pub fn finish(self) -> (Vec<(FactRef, RuleId)>, Vec<Derivation>) {
+    pub fn finish(self) -> (Vec<(FactRef, RuleId)>, DerivationLog) {
         (self.extra_list, self.derivations)
     }
 }
@@ -236,7 +247,7 @@ impl Prov {
 /// Records that `rule` derives `row` of predicate `pred`; `details` gives the premises and
 /// bindings, asked for only at [`ProvenanceLevel::Full`].
 #[inline]
-pub fn derive<const I0: bool, const I1: bool, F>(
+pub fn derive<const I0: bool, const I1: bool, F, P, B>(
     rel: &mut Rel<I0, I1>,
     pred: u32,
     row: Row,
@@ -244,7 +255,9 @@ pub fn derive<const I0: bool, const I1: bool, F>(
     prov: &mut Prov,
     details: F,
 ) where
-    F: FnOnce() -> (Vec<FactRef>, Vec<u64>),
+    F: FnOnce() -> (P, B),
+    P: AsRef<[FactRef]>,
+    B: AsRef<[u64]>,
 {
     let row_id = match rel.add(row) {
         Ok(id) => {
@@ -277,15 +290,12 @@ pub fn derive<const I0: bool, const I1: bool, F>(
     };
     if prov.level == ProvenanceLevel::Full {
         let (premises, bindings) = details();
-        prov.derivations.push(Derivation {
-            head: FactRef {
-                pred: PredId(pred),
-                row: row_id,
-            },
-            rule: RuleId(rule),
-            premises,
-            bindings,
-        });
+        let head = FactRef {
+            pred: PredId(pred),
+            row: row_id,
+        };
+        prov.derivations
+            .push(head, RuleId(rule), premises.as_ref(), bindings.as_ref());
     }
 }
 
