@@ -245,17 +245,11 @@ fn main() {
     for round in 0..6 {
         for s in &scenes {
             let t0 = Instant::now();
-            let (facts, ir, _) = p.facts(s, "bench").unwrap();
+            let loaded = p.load(s, "bench").unwrap();
             let t1 = Instant::now();
-            let closure = p.closure(&ir, ProvenanceLevel::Full).unwrap();
+            let closed = p.run(loaded, ProvenanceLevel::Full, "bench");
             let t2 = Instant::now();
-            let z = extract(
-                rb,
-                &closure,
-                &Naming::from_facts(&facts),
-                &s.id,
-                &ExtractOptions::default(),
-            );
+            let z = p.extract(&closed, &s.id);
             let t3 = Instant::now();
             if round > 0 {
                 ta.push((t1 - t0).as_secs_f64() * 1e3);
@@ -263,20 +257,22 @@ fn main() {
                 te.push((t3 - t2).as_secs_f64() * 1e3);
                 tt.push((t3 - t0).as_secs_f64() * 1e3);
             }
-            facts_n += ir.len();
-            closure_n += closure.len();
+            closure_n += closed.closure.len();
             risks_n += z.risks.len();
         }
     }
     let n = (scenes.len() * 6) as f64;
+    for s in &scenes {
+        facts_n += p.facts(s, "bench").unwrap().1.len();
+    }
     println!(
         "per scene (30 agents x 5 frames, {} scenes x 5 timed rounds, median ms):",
         scenes.len()
     );
     println!(
-        "  adapter g        {:8.3} ms   ({:.0} initial facts)",
+        "  adapter g        {:8.3} ms   ({:.0} initial facts, straight into the engine)",
         median(ta),
-        facts_n as f64 / n
+        facts_n as f64 / scenes.len() as f64
     );
     println!(
         "  reasoner (Full)  {:8.3} ms   ({:.0} closure facts)",
@@ -289,15 +285,40 @@ fn main() {
         risks_n as f64 / n
     );
     println!("  total            {:8.3} ms", median(tt));
+    // The name-based path `Pipeline::reason` keeps for the prompt context: adapter g into
+    // SceneFacts, then IR facts, then the engine.
+    let mut t = vec![];
+    for s in &scenes {
+        let t0 = Instant::now();
+        let (facts, ir, _) = p.facts(s, "bench").unwrap();
+        let mut r = drkl_reasoner::Reasoner::new();
+        for f in &ir {
+            drkl_ir::closure::Engine::insert_fact(&mut r, f).unwrap();
+        }
+        t.push(t0.elapsed().as_secs_f64() * 1e3);
+        let c = drkl_ir::closure::Engine::run(r, ProvenanceLevel::Full);
+        let z = extract(
+            rb,
+            &c,
+            &Naming::from_facts(&facts),
+            &s.id,
+            &ExtractOptions::default(),
+        );
+        assert!(!z.events.is_empty());
+    }
+    println!(
+        "  adapter g via SceneFacts + IR facts (Pipeline::reason) {:8.3} ms",
+        median(t)
+    );
     // The reasoner alone at the lower provenance levels, for comparison.
     for level in [ProvenanceLevel::Off, ProvenanceLevel::RulesPerFact] {
         let mut t = vec![];
         for s in &scenes {
-            let (_, ir, _) = p.facts(s, "bench").unwrap();
+            let loaded = p.load(s, "bench").unwrap();
             let t0 = Instant::now();
-            let c = p.closure(&ir, level).unwrap();
+            let c = p.run(loaded, level, "bench");
             t.push(t0.elapsed().as_secs_f64() * 1e3);
-            assert!(!c.is_empty());
+            assert!(!c.closure.is_empty());
         }
         println!("  reasoner ({level:?}) {:8.3} ms", median(t));
     }

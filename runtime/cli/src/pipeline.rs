@@ -5,9 +5,10 @@ use crate::error::{CliError, CliResult};
 use drkl_evidence::{extract, Evidence, ExtractOptions, Naming};
 use drkl_ir::analysis::Analysis;
 use drkl_ir::closure::{Closure, Engine, ProvenanceLevel};
+use drkl_ir::interp::Interpreter;
 use drkl_ir::{Fact, RuleBase};
-use drkl_scene::adapter::facts::SceneFacts;
-use drkl_scene::adapter::{scene_facts, AdapterConfig};
+use drkl_scene::adapter::facts::{EngineFacts, SceneFacts};
+use drkl_scene::adapter::{scene_facts, scene_facts_into, AdapterConfig};
 use drkl_scene::Scene;
 use drkl_vocab::Vocabulary;
 use std::borrow::Cow;
@@ -41,6 +42,38 @@ pub struct Outcome {
     pub evidence: Evidence,
     /// Predicates the adapter asserts that the rule base lacks (a contract mismatch).
     pub warnings: Vec<String>,
+}
+
+/// The per-scene path's result without the name-based facts ([`Pipeline::evidence`]).
+pub struct Reasoned {
+    pub closure: Closure,
+    pub evidence: Evidence,
+    pub warnings: Vec<String>,
+}
+
+/// A scene's initial facts loaded into the engine, ready to run ([`Pipeline::load`]).
+pub struct Loaded<'p> {
+    engine: LoadedEngine<'p>,
+    pub naming: Naming,
+    pub warnings: Vec<String>,
+}
+
+enum LoadedEngine<'p> {
+    Generated(Box<drkl_reasoner::Reasoner>),
+    Interpreted(Box<Interpreter<'p>>),
+}
+
+/// A closure and the names evidence needs ([`Pipeline::run`]).
+pub struct Closed {
+    pub closure: Closure,
+    pub naming: Naming,
+    pub warnings: Vec<String>,
+}
+
+fn refused(e: drkl_ir::closure::FactError) -> CliError {
+    CliError::msg(format!(
+        "the adapter produced a fact the reasoner refuses: {e}"
+    ))
 }
 
 /// The repository this binary was built from (its generated reasoner's rule base).
@@ -131,24 +164,18 @@ impl Pipeline {
 
     /// The closure of a set of initial facts.
     pub fn closure(&self, facts: &[Fact], level: ProvenanceLevel) -> CliResult<Closure> {
-        let bad = |e: drkl_ir::closure::FactError| {
-            CliError::msg(format!(
-                "the adapter produced a fact the reasoner refuses: {e}"
-            ))
-        };
         match &self.rules {
             Rules::Generated => {
                 let mut r = drkl_reasoner::Reasoner::new();
                 for f in facts {
-                    r.insert_fact(f).map_err(bad)?;
+                    r.insert_fact(f).map_err(refused)?;
                 }
                 Ok(r.run(level))
             }
             Rules::Interpreted { rb, analysis, .. } => {
-                let mut it =
-                    drkl_ir::interp::Interpreter::with_analysis(rb, Cow::Borrowed(analysis));
+                let mut it = Interpreter::with_analysis(rb, Cow::Borrowed(analysis));
                 for f in facts {
-                    it.insert_fact(f).map_err(bad)?;
+                    it.insert_fact(f).map_err(refused)?;
                 }
                 Ok(it.run(level))
             }
@@ -170,16 +197,96 @@ impl Pipeline {
         Ok((facts, ir, warnings))
     }
 
-    /// The whole per-scene path.
-    pub fn reason(&self, scene: &Scene, file: &str) -> CliResult<Outcome> {
-        let (facts, ir_facts, mut warnings) = self.facts(scene, file)?;
-        let closure = self.closure(&ir_facts, ProvenanceLevel::Full)?;
+    /// Adapter g straight into the engine: each fact is encoded into a row as the adapter
+    /// measures it, with no name-based fact in between.
+    pub fn load(&self, scene: &Scene, file: &str) -> CliResult<Loaded<'_>> {
+        fn adapt<E: Engine>(
+            p: &Pipeline,
+            scene: &Scene,
+            file: &str,
+            engine: &mut E,
+        ) -> CliResult<(Naming, Vec<String>)> {
+            let sink = scene_facts_into(scene, &p.adapter, file, EngineFacts::new(engine))?;
+            let (names, missing) = sink.finish().map_err(refused)?;
+            let warnings = missing
+                .map(|m| format!("{file}: {m}"))
+                .into_iter()
+                .collect();
+            Ok((Naming::from_names(names), warnings))
+        }
+        let (engine, (naming, warnings)) = match &self.rules {
+            Rules::Generated => {
+                let mut r = Box::new(drkl_reasoner::Reasoner::new());
+                let names = adapt(self, scene, file, &mut *r)?;
+                (LoadedEngine::Generated(r), names)
+            }
+            Rules::Interpreted { rb, analysis, .. } => {
+                let mut it = Box::new(Interpreter::with_analysis(rb, Cow::Borrowed(analysis)));
+                let names = adapt(self, scene, file, &mut *it)?;
+                (LoadedEngine::Interpreted(it), names)
+            }
+        };
+        Ok(Loaded {
+            engine,
+            naming,
+            warnings,
+        })
+    }
+
+    /// The closure of a loaded scene; an inconsistent closure adds a warning.
+    pub fn run(&self, loaded: Loaded<'_>, level: ProvenanceLevel, file: &str) -> Closed {
+        let closure = match loaded.engine {
+            LoadedEngine::Generated(r) => r.run(level),
+            LoadedEngine::Interpreted(it) => it.run(level),
+        };
+        let mut warnings = loaded.warnings;
+        self.inconsistency_warnings(&closure, file, &mut warnings);
+        Closed {
+            closure,
+            naming: loaded.naming,
+            warnings,
+        }
+    }
+
+    /// Evidence Z_s of a closed scene.
+    pub fn extract(&self, closed: &Closed, scene_id: &str) -> Evidence {
+        extract(
+            self.rule_base(),
+            &closed.closure,
+            &closed.naming,
+            scene_id,
+            &self.extract,
+        )
+    }
+
+    /// The per-scene path (adapter g into the engine, closure with full provenance,
+    /// evidence), for callers that need no name-based facts.
+    pub fn evidence(&self, scene: &Scene, file: &str) -> CliResult<Reasoned> {
+        let loaded = self.load(scene, file)?;
+        let closed = self.run(loaded, ProvenanceLevel::Full, file);
+        let evidence = self.extract(&closed, &scene.id);
+        Ok(Reasoned {
+            closure: closed.closure,
+            evidence,
+            warnings: closed.warnings,
+        })
+    }
+
+    fn inconsistency_warnings(&self, closure: &Closure, file: &str, out: &mut Vec<String>) {
         for i in closure.inconsistencies() {
-            warnings.push(format!(
+            out.push(format!(
                 "{file}: inconsistent closure: {}",
                 closure.inconsistency_text(self.rule_base(), i)
             ));
         }
+    }
+
+    /// The whole per-scene path, keeping the adapter's name-based facts and their IR form
+    /// (for the prompt context and retrieval); [`Pipeline::evidence`] is the faster path.
+    pub fn reason(&self, scene: &Scene, file: &str) -> CliResult<Outcome> {
+        let (facts, ir_facts, mut warnings) = self.facts(scene, file)?;
+        let closure = self.closure(&ir_facts, ProvenanceLevel::Full)?;
+        self.inconsistency_warnings(&closure, file, &mut warnings);
         let evidence = extract(
             self.rule_base(),
             &closure,

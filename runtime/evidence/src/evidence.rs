@@ -151,7 +151,7 @@ fn risks(rb: &RuleBase, closure: &Closure, naming: &Naming) -> Vec<Risk> {
             let derivation = closure.derivations_of(f).find(|d| d.rule == r);
             let description = match (&rule.meta.describe, derivation) {
                 (Some(parts), Some(d)) => {
-                    render_template(rb, closure, naming, r, parts, Some(&d.bindings))
+                    render_template(rb, closure, naming, r, parts, Some(d.bindings))
                 }
                 (Some(parts), None) => render_template(rb, closure, naming, r, parts, None),
                 (None, _) => rule.meta.doc.clone().unwrap_or_default(),

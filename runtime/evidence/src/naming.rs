@@ -1,10 +1,10 @@
 //! How evidence names individuals: display names of entities, and which entity and frame a
 //! state individual belongs to (from the adapter's `has_state` / `at_frame` facts).
 
-use drkl_scene::adapter::facts::{Arg, SceneFacts};
+use drkl_scene::adapter::facts::{Arg, SceneFacts, SceneNames};
 use std::collections::BTreeMap;
 
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Naming {
     display: BTreeMap<String, String>,
     /// State → (entity, frame).
@@ -37,6 +37,16 @@ impl Naming {
             display: facts.display.clone(),
             states,
             current_frame: facts.current_frame.clone(),
+        }
+    }
+
+    /// From the names an adapter sink collected (`EngineFacts`), the same as
+    /// [`Naming::from_facts`] gives for the facts of that scene.
+    pub fn from_names(names: SceneNames) -> Self {
+        Naming {
+            display: names.display,
+            states: names.states,
+            current_frame: names.current_frame,
         }
     }
 

@@ -81,7 +81,7 @@ pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar
             let file = f.display().to_string();
             let r = (|| -> CliResult<Vec<String>> {
                 let scene = drkl_scene::read_scene(f)?;
-                let o = p.reason(&scene, &file)?;
+                let o = p.evidence(&scene, &file)?;
                 for w in &o.warnings {
                     progress.suspend(|| eprintln!("warning: {w}"));
                 }

@@ -55,7 +55,7 @@ pub fn run(a: ReasonArgs) -> CliResult {
     let mut p = a.scene.pipeline()?;
     p.extract.all_frames = a.all_frames;
     let scene = a.scene.read()?;
-    let out = p.reason(&scene, &a.scene.file())?;
+    let out = p.evidence(&scene, &a.scene.file())?;
     warn_all(&out.warnings);
     let rb = p.rule_base();
     let explanations: Vec<Explanation> = if a.explain {

@@ -1,8 +1,39 @@
-//! The adapter's output: initial facts F_s by predicate name, and their conversion to the
-//! rule IR's interned facts at the boundary with a compiled rule base.
+//! The adapter's output: initial facts F_s, written to a [`FactSink`]. Two sinks: the
+//! name-based [`SceneFacts`] (for inspection, N-Triples and the IR facts of any rule base), and
+//! [`EngineFacts`], which encodes each fact straight into a reasoning engine's rows (the
+//! per-scene path: no owned names per fact).
 
-use drkl_ir::{Fact, RuleBase, Value};
+use drkl_ir::closure::{num_raw, Engine, FactError};
+use drkl_ir::{Fact, PredId, PredKind, RuleBase, Value};
+use rustc_hash::FxHashMap;
 use std::collections::{BTreeMap, BTreeSet};
+
+/// Where the adapter writes what it asserts. Predicate names are the ontology's local names;
+/// numbers are finite SI values (the adapter never passes anything else).
+pub trait FactSink {
+    /// `class(ind)`.
+    fn class(&mut self, class: &'static str, ind: &str);
+    /// `prop(s, o)` between two individuals.
+    fn object(&mut self, prop: &'static str, s: &str, o: &str);
+    /// `prop(s, x)` with a number.
+    fn data(&mut self, prop: &'static str, s: &str, x: f64);
+    /// The display name of an entity individual (`car_12` → `car 12`), for descriptions.
+    fn display(&mut self, entity: &str, name: String);
+    /// A state individual, with its entity and frame (as `has_state` / `at_frame` assert).
+    fn state(&mut self, state: &str, entity: &str, frame: &str);
+    /// The current frame's individual.
+    fn current_frame(&mut self, frame: &str);
+}
+
+/// How evidence names individuals, as the adapter knows them.
+#[derive(Debug, Clone, Default)]
+pub struct SceneNames {
+    /// Entity → display name.
+    pub display: BTreeMap<String, String>,
+    /// State → (entity, frame).
+    pub states: BTreeMap<String, (String, String)>,
+    pub current_frame: String,
+}
 
 /// A fact argument: an individual (scene-local or ontology name) or a number (SI units).
 #[derive(Debug, Clone, PartialEq)]
@@ -46,15 +77,15 @@ impl std::fmt::Display for UnknownPredicates {
     }
 }
 
-impl SceneFacts {
-    pub fn class(&mut self, class: &'static str, ind: &str) {
+impl FactSink for SceneFacts {
+    fn class(&mut self, class: &'static str, ind: &str) {
         self.facts.push(SceneFact {
             pred: class,
             args: vec![Arg::Ind(ind.to_string())],
         });
     }
 
-    pub fn object(&mut self, prop: &'static str, s: &str, o: &str) {
+    fn object(&mut self, prop: &'static str, s: &str, o: &str) {
         self.facts.push(SceneFact {
             pred: prop,
             args: vec![Arg::Ind(s.to_string()), Arg::Ind(o.to_string())],
@@ -62,7 +93,7 @@ impl SceneFacts {
     }
 
     /// A data value; non-finite numbers are never asserted (guaranteed by the contract).
-    pub fn data(&mut self, prop: &'static str, s: &str, x: f64) {
+    fn data(&mut self, prop: &'static str, s: &str, x: f64) {
         debug_assert!(x.is_finite(), "{prop}({s}) = {x}");
         if x.is_finite() {
             self.facts.push(SceneFact {
@@ -72,6 +103,19 @@ impl SceneFacts {
         }
     }
 
+    fn display(&mut self, entity: &str, name: String) {
+        self.display.insert(entity.to_string(), name);
+    }
+
+    /// Kept in the facts themselves (`has_state`, `at_frame`).
+    fn state(&mut self, _state: &str, _entity: &str, _frame: &str) {}
+
+    fn current_frame(&mut self, frame: &str) {
+        self.current_frame = frame.to_string();
+    }
+}
+
+impl SceneFacts {
     /// Facts with one of these predicates.
     pub fn with_pred<'a>(&'a self, pred: &'a str) -> impl Iterator<Item = &'a SceneFact> + 'a {
         self.facts.iter().filter(move |f| f.pred == pred)
@@ -128,5 +172,159 @@ impl SceneFacts {
             out,
             (!missing.is_empty()).then_some(UnknownPredicates(missing)),
         )
+    }
+}
+
+/// A predicate as the sink resolved it against the engine's rule base.
+#[derive(Debug, Clone, Copy)]
+enum Resolved {
+    Pred(PredId),
+    /// The rule base lacks the name: left out, reported.
+    Missing,
+    /// The rule base has it with another kind: refused, reported as an error.
+    Refused,
+}
+
+/// A sink that encodes every fact into rows of a reasoning engine (its symbol table interns
+/// the names), checking each predicate's kind once. Facts over predicates the rule base lacks
+/// are left out and named by [`EngineFacts::finish`], as [`SceneFacts::to_ir`] does.
+pub struct EngineFacts<'e, E: Engine> {
+    engine: &'e mut E,
+    preds: FxHashMap<&'static str, Resolved>,
+    missing: BTreeSet<&'static str>,
+    refused: Option<FactError>,
+    names: SceneNames,
+    /// The last subject interned: consecutive facts mostly share it.
+    last: (String, u64),
+}
+
+impl<'e, E: Engine> EngineFacts<'e, E> {
+    pub fn new(engine: &'e mut E) -> Self {
+        EngineFacts {
+            engine,
+            preds: FxHashMap::default(),
+            missing: BTreeSet::new(),
+            refused: None,
+            names: SceneNames::default(),
+            last: (String::new(), u64::MAX),
+        }
+    }
+
+    /// The names for evidence and the predicates left out; an error when the rule base has a
+    /// predicate of the contract with another kind (class / object / data property).
+    pub fn finish(self) -> Result<(SceneNames, Option<UnknownPredicates>), FactError> {
+        match self.refused {
+            Some(e) => Err(e),
+            None => Ok((
+                self.names,
+                (!self.missing.is_empty()).then_some(UnknownPredicates(self.missing)),
+            )),
+        }
+    }
+
+    fn resolve(&mut self, name: &'static str, kind: PredKind) -> Option<PredId> {
+        let resolved = match self.preds.get(name) {
+            Some(&r) => r,
+            None => {
+                let rb = self.engine.rule_base();
+                let r = match rb.pred_by_name(name) {
+                    None => Resolved::Missing,
+                    Some(id) => match kind_mismatch(rb, id, kind) {
+                        None => Resolved::Pred(id),
+                        Some(e) => {
+                            self.refused.get_or_insert(e);
+                            Resolved::Refused
+                        }
+                    },
+                };
+                self.preds.insert(name, r);
+                r
+            }
+        };
+        match resolved {
+            Resolved::Pred(id) => Some(id),
+            Resolved::Missing => {
+                self.missing.insert(name);
+                None
+            }
+            Resolved::Refused => None,
+        }
+    }
+
+    fn intern(&mut self, name: &str) -> u64 {
+        self.engine.intern(name) as u64
+    }
+
+    fn subject(&mut self, name: &str) -> u64 {
+        if self.last.1 != u64::MAX && self.last.0 == name {
+            return self.last.1;
+        }
+        let sym = self.intern(name);
+        self.last.0.clear();
+        self.last.0.push_str(name);
+        self.last.1 = sym;
+        sym
+    }
+}
+
+/// Why a predicate of the given kind cannot take the rule base's predicate `id`, if it cannot.
+fn kind_mismatch(rb: &RuleBase, id: PredId, kind: PredKind) -> Option<FactError> {
+    let p = rb.pred(id);
+    if p.kind == kind {
+        return None;
+    }
+    Some(if p.kind.arity() != kind.arity() {
+        FactError::Arity {
+            pred: p.name.clone(),
+            expected: p.kind.arity(),
+            found: kind.arity(),
+        }
+    } else {
+        FactError::Sort {
+            pred: p.name.clone(),
+            position: 1,
+            expected: drkl_ir::closure::column_sort(p.kind, 1),
+        }
+    })
+}
+
+impl<E: Engine> FactSink for EngineFacts<'_, E> {
+    fn class(&mut self, class: &'static str, ind: &str) {
+        if let Some(p) = self.resolve(class, PredKind::Class) {
+            let row = [self.subject(ind), 0];
+            self.engine.insert_row(p, row);
+        }
+    }
+
+    fn object(&mut self, prop: &'static str, s: &str, o: &str) {
+        if let Some(p) = self.resolve(prop, PredKind::ObjectProperty) {
+            let row = [self.subject(s), self.intern(o)];
+            self.engine.insert_row(p, row);
+        }
+    }
+
+    fn data(&mut self, prop: &'static str, s: &str, x: f64) {
+        debug_assert!(x.is_finite(), "{prop}({s}) = {x}");
+        if !x.is_finite() {
+            return;
+        }
+        if let Some(p) = self.resolve(prop, PredKind::DataProperty) {
+            let row = [self.subject(s), num_raw(x)];
+            self.engine.insert_row(p, row);
+        }
+    }
+
+    fn display(&mut self, entity: &str, name: String) {
+        self.names.display.insert(entity.to_string(), name);
+    }
+
+    fn state(&mut self, state: &str, entity: &str, frame: &str) {
+        self.names
+            .states
+            .insert(state.to_string(), (entity.to_string(), frame.to_string()));
+    }
+
+    fn current_frame(&mut self, frame: &str) {
+        self.names.current_frame = frame.to_string();
     }
 }

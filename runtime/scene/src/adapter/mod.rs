@@ -7,7 +7,7 @@ pub mod geometry;
 
 use crate::error::{Issue, SceneError};
 use crate::format::*;
-use facts::SceneFacts;
+use facts::{FactSink, SceneFacts};
 use geometry::*;
 use std::collections::{BTreeMap, HashMap};
 
@@ -64,7 +64,18 @@ pub fn scene_facts(
     cfg: &AdapterConfig,
     file: &str,
 ) -> Result<SceneFacts, SceneError> {
-    Adapter::new(scene, cfg, file)?.run()
+    scene_facts_into(scene, cfg, file, SceneFacts::default())
+}
+
+/// Runs g on a scene, writing into `sink` (e.g. [`facts::EngineFacts`], straight into a
+/// reasoning engine); returns the sink.
+pub fn scene_facts_into<S: FactSink>(
+    scene: &Scene,
+    cfg: &AdapterConfig,
+    file: &str,
+    sink: S,
+) -> Result<S, SceneError> {
+    Adapter::new(scene, cfg, file, sink)?.run()
 }
 
 /// One participant (ego or agent) as the adapter sees it.
@@ -143,7 +154,7 @@ struct Path {
     starts: Vec<f64>,
 }
 
-struct Adapter<'s> {
+struct Adapter<'s, S> {
     scene: &'s Scene,
     cfg: &'s AdapterConfig,
     file: &'s str,
@@ -152,7 +163,7 @@ struct Adapter<'s> {
     lane_index: HashMap<&'s str, usize>,
     samples: Vec<Sample>,
     route: Path,
-    out: SceneFacts,
+    out: S,
 }
 
 fn kind_name(c: Category) -> &'static str {
@@ -185,8 +196,13 @@ fn class_of(c: Category) -> Option<&'static str> {
     })
 }
 
-impl<'s> Adapter<'s> {
-    fn new(scene: &'s Scene, cfg: &'s AdapterConfig, file: &'s str) -> Result<Self, SceneError> {
+impl<'s, S: FactSink> Adapter<'s, S> {
+    fn new(
+        scene: &'s Scene,
+        cfg: &'s AdapterConfig,
+        file: &'s str,
+        out: S,
+    ) -> Result<Self, SceneError> {
         let cur = scene
             .frame(scene.current_frame)
             .ok_or_else(|| SceneError::Invalid {
@@ -347,16 +363,14 @@ impl<'s> Adapter<'s> {
                 line: Polyline::new(vec![]),
                 starts: vec![],
             },
-            out: SceneFacts {
-                current_frame: "f0".into(),
-                ..Default::default()
-            },
+            out,
         };
+        a.out.current_frame("f0");
         a.route = a.ego_route(ego_now);
         Ok(a)
     }
 
-    fn run(mut self) -> Result<SceneFacts, SceneError> {
+    fn run(mut self) -> Result<S, SceneError> {
         self.frames();
         self.map_facts();
         let observations = self.observe();
@@ -596,6 +610,7 @@ impl<'s> Adapter<'s> {
                 let st = format!("{name}_at_{}", smp.name);
                 self.out.object("has_state", &name, &st);
                 self.out.object("at_frame", &st, &smp.name);
+                self.out.state(&st, &name, &smp.name);
                 let colour = t
                     .states
                     .iter()
@@ -903,7 +918,7 @@ impl<'s> Adapter<'s> {
                 ),
                 None => e.name.clone(),
             };
-            self.out.display.insert(e.name.clone(), display);
+            self.out.display(&e.name, display);
         }
     }
 
@@ -942,6 +957,7 @@ impl<'s> Adapter<'s> {
             let size = e.size;
             self.out.object("has_state", &ename, &o.name);
             self.out.object("at_frame", &o.name, &smp.name);
+            self.out.state(&o.name, &ename, &smp.name);
             if !e.is_ego {
                 self.out.class(
                     if o.visible {

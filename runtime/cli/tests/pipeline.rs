@@ -1,0 +1,66 @@
+//! The two per-scene paths agree: `Pipeline::evidence` (adapter g straight into the engine's
+//! rows) and `Pipeline::reason` (name-based facts, then IR facts, then the engine) give the
+//! same closure, names and evidence on every example scene, for the generated reasoner and
+//! for the reference interpreter (`--rules DIR`).
+
+use drkl::Pipeline;
+use drkl_evidence::Naming;
+use drkl_ir::closure::ProvenanceLevel;
+use std::path::Path;
+
+fn examples() -> Vec<(String, drkl_scene::Scene)> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes");
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|x| x == "json") && !drkl_scene::is_sidecar(&path) {
+            let scene = drkl_scene::read_scene(&path).unwrap();
+            out.push((path.display().to_string(), scene));
+        }
+    }
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    assert!(out.len() > 20, "the example scenes are there");
+    out
+}
+
+fn same_paths(p: &Pipeline, file: &str, scene: &drkl_scene::Scene) {
+    let slow = p.reason(scene, file).unwrap();
+    let fast = p.evidence(scene, file).unwrap();
+    let rb = p.rule_base();
+    assert_eq!(
+        fast.closure.fact_texts(rb),
+        slow.closure.fact_texts(rb),
+        "{file}"
+    );
+    assert_eq!(fast.evidence, slow.evidence, "{file}");
+    assert_eq!(fast.warnings, slow.warnings, "{file}");
+    let loaded = p.load(scene, file).unwrap();
+    assert_eq!(loaded.naming, Naming::from_facts(&slow.facts), "{file}");
+}
+
+#[test]
+fn engine_rows_and_named_facts_give_the_same_evidence() {
+    let p = Pipeline::generated();
+    let scenes = examples();
+    let mut risks = 0;
+    for (file, scene) in &scenes {
+        same_paths(&p, file, scene);
+        risks += p.evidence(scene, file).unwrap().evidence.risks.len();
+    }
+    assert!(risks > 40, "the examples derive risks ({risks})");
+    let closed = p.run(
+        p.load(&scenes[0].1, &scenes[0].0).unwrap(),
+        ProvenanceLevel::Off,
+        &scenes[0].0,
+    );
+    assert!(!closed.closure.is_empty());
+}
+
+#[test]
+fn the_interpreter_path_agrees_too() {
+    let rules = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../rules-src");
+    let p = Pipeline::interpreted(&rules).unwrap();
+    for (file, scene) in examples().iter().step_by(7) {
+        same_paths(&p, file, scene);
+    }
+}
