@@ -182,6 +182,18 @@ pub fn segment_hit(p: V2, q: V2, a: V2, b: V2) -> Option<f64> {
 
 /// Whether segment p→q crosses any edge of the polygon or lies inside it.
 pub fn segment_meets_polygon(p: V2, q: V2, poly: &[V2]) -> bool {
+    // Bounding boxes first: most segments (sight rays, edges) pass far from the polygon.
+    let (mut lo, mut hi) = (
+        V2::new(f64::INFINITY, f64::INFINITY),
+        -V2::new(f64::INFINITY, f64::INFINITY),
+    );
+    for v in poly {
+        lo = lo.inf(v);
+        hi = hi.sup(v);
+    }
+    if p.x.max(q.x) < lo.x || p.x.min(q.x) > hi.x || p.y.max(q.y) < lo.y || p.y.min(q.y) > hi.y {
+        return false;
+    }
     if point_in_polygon(p, poly) || point_in_polygon(q, poly) {
         return true;
     }
