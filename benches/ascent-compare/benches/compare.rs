@@ -44,6 +44,8 @@ fn main() {
         }
         let mut symbols = Reasoner::symbols_template();
         let input = scene.encode(rb, &mut symbols);
+        // Frozen, so each iteration's copy of the prepared table is a reference count.
+        let symbols = symbols.freeze();
 
         // Same closure in both engines.
         let mut r = Reasoner::with_symbols(symbols.clone()).expect("template");

@@ -45,6 +45,11 @@ pub fn generate(rb: &RuleBase, options: &Options) -> Result<String, Vec<Analysis
 pub fn method_name(pred: &str) -> String {
     const TAKEN: &[&str] = &[
         "new",
+        "default",
+        "empty",
+        "template",
+        "symbols_template",
+        "with_symbols",
         "intern",
         "run",
         "split",
@@ -117,9 +122,23 @@ pub fn method_name(pred: &str) -> String {
             .collect();
         return format!("pred_{clean}");
     }
-    if TAKEN.contains(&pred) {
+    if TAKEN.contains(&pred) || is_generated_fn(pred) {
         format!("pred_{pred}")
     } else {
         pred.to_string()
     }
+}
+
+/// Whether `name` has the shape of a function the generator writes into the reasoner's
+/// `impl`: `stratum_N` or a join plan's `sN_rN_N`.
+fn is_generated_fn(name: &str) -> bool {
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    if let Some(n) = name.strip_prefix("stratum_") {
+        return digits(n);
+    }
+    let parts: Vec<&str> = name.split('_').collect();
+    parts.len() == 3
+        && parts[0].strip_prefix('s').is_some_and(digits)
+        && parts[1].strip_prefix('r').is_some_and(digits)
+        && digits(parts[2])
 }

@@ -23,7 +23,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     w.line("use drkl_ir::closure::{num_raw, Closure, Engine, FactError, FactRef, ProvenanceLevel, Row, Sym, Symbols};");
     w.line("use drkl_ir::{PredId, RuleBase};");
     w.line(format!(
-        "use {}::{{derive, Bounds, Prov, Rel}};",
+        "use {}::{{derive, Bounds, Prov, Rel, CLASS, DATA, OBJECT}};",
         options.support
     ));
     w.line("");
@@ -77,7 +77,12 @@ impl Gen<'_> {
 
     fn rel_type(&self, p: usize) -> String {
         let [a, b] = self.an.indexes[p];
-        format!("Rel<{a}, {b}>")
+        let kind = match self.rb.predicates[p].kind {
+            drkl_ir::PredKind::Class => "CLASS",
+            drkl_ir::PredKind::ObjectProperty => "OBJECT",
+            drkl_ir::PredKind::DataProperty => "DATA",
+        };
+        format!("Rel<{a}, {b}, {kind}>")
     }
 
     fn reasoner_struct(&self, w: &mut Writer) {
@@ -114,6 +119,8 @@ impl Gen<'_> {
         ));
         w.line("/// The same for the (fact, rule) pairs beyond each fact's first rule.");
         w.line("static EXTRA_CAPACITY: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);");
+        w.line("/// And for the symbols (relations index individuals by symbol in arrays).");
+        w.line("static SYMBOL_CAPACITY: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);");
         w.line("/// And for the derivations kept at `ProvenanceLevel::Full`.");
         w.line("static DERIVATION_CAPACITY: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);");
         w.line("");
@@ -126,10 +133,11 @@ impl Gen<'_> {
         w.line(
             "let cap = |p: usize| CAPACITY[p].load(std::sync::atomic::Ordering::Relaxed) as usize;",
         );
+        w.line("let syms = symbols.len().max(SYMBOL_CAPACITY.load(std::sync::atomic::Ordering::Relaxed) as usize);");
         w.open("Reasoner");
         w.line("symbols,");
         for i in 0..n {
-            w.line(format!("p{i}: Rel::with_capacity(cap({i})),"));
+            w.line(format!("p{i}: Rel::with_capacity(cap({i}), syms),"));
         }
         w.close();
         w.close();
@@ -138,12 +146,21 @@ impl Gen<'_> {
             "/// A symbol table holding the rules' constants, to intern a scene's names into ahead",
         );
         w.line("/// of time and hand to [`Reasoner::with_symbols`].");
+        w.line("///");
+        w.line("/// Its names are a frozen prefix shared by every clone, so this costs a reference count.");
         w.open("pub fn symbols_template() -> Symbols");
+        w.line("Self::template().clone()");
+        w.close();
+        w.line("");
+        w.open("fn template() -> &'static Symbols");
+        w.line("static TEMPLATE: std::sync::OnceLock<Symbols> = std::sync::OnceLock::new();");
+        w.open("TEMPLATE.get_or_init(||");
         w.line("let mut symbols = Symbols::default();");
         w.open("for c in CONSTANTS");
         w.line("symbols.intern(c);");
         w.close();
-        w.line("symbols");
+        w.line("symbols.freeze()");
+        w.close_with("})");
         w.close();
         w.line("");
         w.line(
@@ -151,6 +168,9 @@ impl Gen<'_> {
         );
         w.line("/// [`Reasoner::symbols_template`]).");
         w.open("pub fn with_symbols(symbols: Symbols) -> Result<Self, String>");
+        w.open("if symbols.shares_prefix(Self::template())");
+        w.line("return Ok(Self::empty(symbols));");
+        w.close();
         w.open("for (i, c) in CONSTANTS.iter().enumerate()");
         w.open("if symbols.len() <= i || symbols.name(i as Sym) != *c");
         w.line("return Err(format!(\"the symbol table must start with the rules' constants; `{c}` is not at {i}\"));");
@@ -249,6 +269,7 @@ impl Gen<'_> {
         }
         w.line("EXTRA_CAPACITY.fetch_max(prov.extra_len() as u32, std::sync::atomic::Ordering::Relaxed);");
         w.line("DERIVATION_CAPACITY.fetch_max(prov.derivation_count() as u32, std::sync::atomic::Ordering::Relaxed);");
+        w.line("SYMBOL_CAPACITY.fetch_max(self.symbols.len() as u32, std::sync::atomic::Ordering::Relaxed);");
         let rels: Vec<String> = (0..self.rb.predicates.len())
             .map(|i| format!("self.p{i}.finish()"))
             .collect();

@@ -80,5 +80,11 @@ fn method_names_avoid_keywords_and_engine_methods() {
     assert_eq!(drkl_codegen::method_name("HardBraking"), "HardBraking");
     assert_eq!(drkl_codegen::method_name("type"), "pred_type");
     assert_eq!(drkl_codegen::method_name("run"), "pred_run");
+    assert_eq!(drkl_codegen::method_name("default"), "pred_default");
+    assert_eq!(drkl_codegen::method_name("template"), "pred_template");
+    assert_eq!(drkl_codegen::method_name("stratum_3"), "pred_stratum_3");
+    assert_eq!(drkl_codegen::method_name("s2_r14_0"), "pred_s2_r14_0");
+    assert_eq!(drkl_codegen::method_name("stratum_x"), "stratum_x");
+    assert_eq!(drkl_codegen::method_name("s2_road"), "s2_road");
     assert_eq!(drkl_codegen::method_name("odd-name"), "pred_odd_name");
 }

@@ -10,7 +10,7 @@ use crate::ir::*;
 use rustc_hash::FxHashMap;
 use std::collections::{BTreeSet, HashSet};
 use std::fmt;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 /// An interned individual: index into [`Symbols`].
 pub type Sym = u32;
@@ -49,37 +49,77 @@ pub fn raw_num(r: u64) -> f64 {
 }
 
 /// The individuals' names, interned.
+///
+/// A table may rest on a frozen prefix shared between its clones ([`Symbols::freeze`]): a
+/// reasoner per scene starts from the rule base's constants, and cloning that template then
+/// costs a reference count instead of a copy of every name.
 #[derive(Debug, Clone, Default)]
 pub struct Symbols {
-    names: Vec<String>,
-    ids: FxHashMap<String, Sym>,
+    frozen: Arc<SymbolTable>,
+    own: SymbolTable,
+}
+
+#[derive(Debug, Clone, Default)]
+struct SymbolTable {
+    names: Vec<Box<str>>,
+    ids: FxHashMap<Box<str>, Sym>,
 }
 
 impl Symbols {
     pub fn intern(&mut self, name: &str) -> Sym {
-        if let Some(&id) = self.ids.get(name) {
+        if let Some(id) = self.get(name) {
             return id;
         }
-        let id = self.names.len() as Sym;
-        self.names.push(name.to_string());
-        self.ids.insert(name.to_string(), id);
+        let id = self.len() as Sym;
+        self.own.names.push(name.into());
+        self.own.ids.insert(name.into(), id);
         id
     }
 
     pub fn get(&self, name: &str) -> Option<Sym> {
-        self.ids.get(name).copied()
+        self.frozen
+            .ids
+            .get(name)
+            .or_else(|| self.own.ids.get(name))
+            .copied()
     }
 
     pub fn name(&self, sym: Sym) -> &str {
-        &self.names[sym as usize]
+        let shared = self.frozen.names.len();
+        let i = sym as usize;
+        if i < shared {
+            &self.frozen.names[i]
+        } else {
+            &self.own.names[i - shared]
+        }
     }
 
     pub fn len(&self) -> usize {
-        self.names.len()
+        self.frozen.names.len() + self.own.names.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.names.is_empty()
+        self.len() == 0
+    }
+
+    /// The same table with every name in the shared prefix, so that clones share them.
+    pub fn freeze(self) -> Symbols {
+        if self.own.names.is_empty() {
+            return self;
+        }
+        let mut table = Arc::unwrap_or_clone(self.frozen);
+        table.names.extend(self.own.names);
+        table.ids.extend(self.own.ids);
+        Symbols {
+            frozen: Arc::new(table),
+            own: SymbolTable::default(),
+        }
+    }
+
+    /// Whether this table starts with all of `base`'s names, known without comparing them:
+    /// `base` is frozen and this table was cloned from it (or from a table cloned from it).
+    pub fn shares_prefix(&self, base: &Symbols) -> bool {
+        base.own.names.is_empty() && Arc::ptr_eq(&self.frozen, &base.frozen)
     }
 }
 
@@ -244,11 +284,123 @@ pub struct FactRef {
 pub struct Relation {
     pub rows: Vec<Row>,
     /// Row of each stored fact.
-    pub index: FxHashMap<Row, u32>,
+    pub index: RowIndex,
     /// The first `asserted` rows are the initial facts.
     pub asserted: u32,
     /// The first rule that derived each row, or [`NO_RULE`]; empty at [`ProvenanceLevel::Off`].
     pub first_rule: Vec<u32>,
+}
+
+/// Hashes rows: two 64-bit columns, folded word by word. A row's `Hash` writes its length
+/// and then its 16 bytes as one slice; rustc-hash's byte-string path is built for long
+/// strings and costs several times this on such keys.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RowHasher(u64);
+
+impl RowHasher {
+    #[inline]
+    fn add(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+}
+
+impl std::hash::Hasher for RowHasher {
+    #[inline]
+    fn write(&mut self, bytes: &[u8]) {
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            self.add(u64::from_ne_bytes(c.try_into().expect("8 bytes")));
+        }
+        for &b in chunks.remainder() {
+            self.add(b as u64);
+        }
+    }
+
+    #[inline]
+    fn write_u64(&mut self, x: u64) {
+        self.add(x);
+    }
+
+    #[inline]
+    fn write_usize(&mut self, x: usize) {
+        self.add(x as u64);
+    }
+
+    #[inline]
+    fn finish(&self) -> u64 {
+        // The multiply leaves the high bits best mixed; hashbrown takes buckets from the low.
+        self.0.rotate_left(26)
+    }
+}
+
+/// A map keyed by rows.
+pub type RowMap<V> = std::collections::HashMap<Row, V, std::hash::BuildHasherDefault<RowHasher>>;
+
+/// Where each row of a relation is, by its columns.
+#[derive(Debug, Clone)]
+pub enum RowIndex {
+    /// Any row.
+    Hash(RowMap<u32>),
+    /// A class's rows by individual (column 1 is 0): `ids[x]` is the row of `x` plus one, 0
+    /// where `x` is absent. Symbols are dense, so this is a plain array lookup.
+    Dense(Vec<u32>),
+}
+
+impl Default for RowIndex {
+    fn default() -> Self {
+        RowIndex::Hash(RowMap::default())
+    }
+}
+
+impl RowIndex {
+    /// The row stored with these columns.
+    #[inline]
+    pub fn get(&self, row: &Row) -> Option<u32> {
+        match self {
+            RowIndex::Hash(m) => m.get(row).copied(),
+            RowIndex::Dense(ids) => {
+                if row[1] != 0 {
+                    return None;
+                }
+                let slot = *usize::try_from(row[0]).ok().and_then(|i| ids.get(i))?;
+                slot.checked_sub(1)
+            }
+        }
+    }
+
+    #[inline]
+    pub fn contains_key(&self, row: &Row) -> bool {
+        self.get(row).is_some()
+    }
+
+    /// Records `id` for `row` unless a row is there: `Ok(id)`, or `Err` with the row found.
+    /// A dense index takes only class rows (`row[1] == 0`, `row[0]` a symbol).
+    #[inline]
+    pub fn insert(&mut self, row: Row, id: u32) -> Result<u32, u32> {
+        match self {
+            RowIndex::Hash(m) => match m.entry(row) {
+                std::collections::hash_map::Entry::Occupied(o) => Err(*o.get()),
+                std::collections::hash_map::Entry::Vacant(v) => {
+                    v.insert(id);
+                    Ok(id)
+                }
+            },
+            RowIndex::Dense(ids) => {
+                debug_assert!(row[1] == 0 && row[0] <= Sym::MAX as u64, "{row:?}");
+                let x = row[0] as usize;
+                if x >= ids.len() {
+                    ids.resize((x + 1).max(ids.len() * 2), 0);
+                }
+                match ids[x] {
+                    0 => {
+                        ids[x] = id + 1;
+                        Ok(id)
+                    }
+                    found => Err(found - 1),
+                }
+            }
+        }
+    }
 }
 
 impl Relation {
@@ -256,14 +408,9 @@ impl Relation {
     #[inline]
     pub fn insert(&mut self, row: Row) -> Option<u32> {
         let next = self.rows.len() as u32;
-        match self.index.entry(row) {
-            std::collections::hash_map::Entry::Occupied(_) => None,
-            std::collections::hash_map::Entry::Vacant(v) => {
-                v.insert(next);
-                self.rows.push(row);
-                Some(next)
-            }
-        }
+        let id = self.index.insert(row, next).ok()?;
+        self.rows.push(row);
+        Some(id)
     }
 }
 
@@ -434,21 +581,27 @@ impl Closure {
                 }
             }
         }
-        // One map for every property: its capacity is kept across them.
-        let mut first: FxHashMap<u64, u64> = FxHashMap::default();
+        // A functional property's subjects are symbols: their first row by symbol, reset
+        // after each property, so no hashing.
+        let mut first: Vec<u32> = vec![0; self.symbols.len()];
         for &p in &rb.functional {
-            first.clear();
-            for row in &self.relations[p.0 as usize].rows {
-                match first.get(&row[0]) {
-                    None => {
-                        first.insert(row[0], row[1]);
-                    }
-                    Some(&v) => out.push(Inconsistency::Functional {
+            let rows = &self.relations[p.0 as usize].rows;
+            for (i, row) in rows.iter().enumerate() {
+                let s = row[0] as usize;
+                if s >= first.len() {
+                    first.resize(s + 1, 0);
+                }
+                match first[s] {
+                    0 => first[s] = i as u32 + 1,
+                    j => out.push(Inconsistency::Functional {
                         pred: p,
                         subject: row[0] as Sym,
-                        values: (raw_num(v), raw_num(row[1])),
+                        values: (raw_num(rows[j as usize - 1][1]), raw_num(row[1])),
                     }),
                 }
+            }
+            for row in rows {
+                first[row[0] as usize] = 0;
             }
         }
         out
@@ -531,7 +684,7 @@ impl Closure {
                 Value::Num(x) => num_raw(*x),
             };
         }
-        rel.index.get(&row).map(|&r| FactRef {
+        rel.index.get(&row).map(|r| FactRef {
             pred: fact.pred,
             row: r,
         })
@@ -842,5 +995,80 @@ impl fmt::Display for DerivationTree {
         out.push('\n');
         self.draw("", &mut out);
         f.write_str(&out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frozen_symbols_are_shared_by_clones_and_keep_their_ids() {
+        let mut base = Symbols::default();
+        let (a, b) = (base.intern("a"), base.intern("b"));
+        let base = base.freeze();
+        assert_eq!((base.get("a"), base.get("b")), (Some(a), Some(b)));
+        let mut scene = base.clone();
+        assert!(scene.shares_prefix(&base));
+        let c = scene.intern("c");
+        assert_eq!(c, 2);
+        assert_eq!(
+            scene.intern("a"),
+            a,
+            "a frozen name is found, not added again"
+        );
+        assert_eq!((scene.name(a), scene.name(c)), ("a", "c"));
+        assert_eq!((scene.len(), base.len()), (3, 2));
+        assert_eq!(
+            base.get("c"),
+            None,
+            "the template does not see a clone's names"
+        );
+        // Freezing again keeps every id; the new table no longer shares the old prefix.
+        let refrozen = scene.clone().freeze();
+        assert_eq!(
+            (refrozen.get("a"), refrozen.get("c"), refrozen.name(c)),
+            (Some(a), Some(c), "c")
+        );
+        assert!(!refrozen.shares_prefix(&base));
+        assert!(
+            !Symbols::default().shares_prefix(&scene),
+            "a table with own names is no template"
+        );
+    }
+
+    #[test]
+    fn dense_and_hashed_row_indexes_agree() {
+        let mut dense = RowIndex::Dense(Vec::new());
+        let mut hash = RowIndex::default();
+        for (id, x) in [7u64, 0, 3, 7, 100, 0].into_iter().enumerate() {
+            let row = [x, 0];
+            assert_eq!(
+                dense.insert(row, id as u32),
+                hash.insert(row, id as u32),
+                "{row:?}"
+            );
+        }
+        for x in [0u64, 1, 3, 7, 99, 100, 101, u64::MAX] {
+            assert_eq!(dense.get(&[x, 0]), hash.get(&[x, 0]), "{x}");
+        }
+        assert_eq!(dense.get(&[7, 0]), Some(0));
+        assert_eq!(dense.get(&[7, 1]), None, "a class row has 0 in column 1");
+    }
+
+    #[test]
+    fn row_hasher_separates_columns() {
+        use std::hash::{BuildHasher, BuildHasherDefault};
+        let h = BuildHasherDefault::<RowHasher>::default();
+        let rows: Vec<Row> = (0..64u64)
+            .flat_map(|a| (0..64u64).map(move |b| [a, b]))
+            .collect();
+        let hashes: BTreeSet<u64> = rows.iter().map(|r| h.hash_one(r)).collect();
+        assert_eq!(
+            hashes.len(),
+            rows.len(),
+            "no collisions on small symbol pairs"
+        );
+        assert_ne!(h.hash_one([1u64, 2]), h.hash_one([2u64, 1]));
     }
 }

@@ -36,6 +36,8 @@ fn main() {
         }
         let mut symbols = Reasoner::symbols_template();
         let input = scene.encode(rb, &mut symbols);
+        // Frozen, so each iteration's copy of the prepared table is a reference count.
+        let symbols = symbols.freeze();
         for level in [
             ProvenanceLevel::Off,
             ProvenanceLevel::RulesPerFact,

@@ -2,25 +2,43 @@
 //! predicate's join plans need (chosen by const parameters, so unused ones cost nothing), and
 //! the provenance recorder. Hand-written; the generated code calls it.
 
-use drkl_ir::closure::{DerivationLog, FactRef, ProvenanceLevel, Relation, Row, NO_RULE};
+use drkl_ir::closure::{
+    DerivationLog, FactRef, ProvenanceLevel, Relation, Row, RowIndex, RowMap, NO_RULE,
+};
 use drkl_ir::{PredId, RuleId};
-use rustc_hash::{FxHashMap, FxHashSet};
+use rustc_hash::FxHashMap;
 use std::collections::hash_map::Entry;
 
 /// Marks the end of an index chain.
 const END: u32 = u32::MAX;
 
-/// A predicate's facts. `I0`/`I1`: whether the index on column 0/1 is kept.
+/// `Rel`'s `KIND`: a class (one column, an individual).
+pub const CLASS: u8 = 0;
+/// `Rel`'s `KIND`: an object property (two individuals).
+pub const OBJECT: u8 = 1;
+/// `Rel`'s `KIND`: a data property (an individual and a number).
+pub const DATA: u8 = 2;
+
+/// A predicate's facts. `I0`/`I1`: whether the index on column 0/1 is kept; `KIND`: what the
+/// columns hold ([`CLASS`], [`OBJECT`], [`DATA`]).
+///
+/// Individuals are dense symbols, so whatever is keyed by one is an array lookup rather than
+/// a hash: a class's rows by individual ([`RowIndex::Dense`]; typing rules derive the same
+/// class facts many times over), and every index on an individual column. Only whole rows of
+/// properties, and a data property's numbers, are hashed.
 ///
 /// An index is a chain through the rows rather than a `Vec` per key: most keys of scene facts
 /// hold one or a few rows (a state's speed, an entity's states), so a bucket allocation per
-/// key would cost more than the facts themselves. `heads[c]` maps a key to the first and last
-/// row holding it; `next[c][row]` is the following row with the same key, in ascending order.
+/// key would cost more than the facts themselves. `heads[c][key]` (or `number_heads` for a
+/// data property's column 1) holds the first and last row with that key; `next[c][row]` is
+/// the following row with the same key, in ascending order.
 #[derive(Debug, Default)]
-pub struct Rel<const I0: bool, const I1: bool> {
+pub struct Rel<const I0: bool, const I1: bool, const KIND: u8> {
     pub rows: Vec<Row>,
-    index: FxHashMap<Row, u32>,
-    heads: [FxHashMap<u64, (u32, u32)>; 2],
+    index: RowMap<u32>,
+    class_index: RowIndex,
+    heads: [Vec<(u32, u32)>; 2],
+    number_heads: FxHashMap<u64, (u32, u32)>,
     next: [Vec<u32>; 2],
     first_rule: Vec<u32>,
     asserted: u32,
@@ -47,19 +65,16 @@ impl Iterator for Bucket<'_> {
     }
 }
 
-impl<const I0: bool, const I1: bool> Rel<I0, I1> {
-    /// An empty relation with room for `rows` rows (and their index entries).
-    pub fn with_capacity(rows: usize) -> Self {
-        if rows == 0 {
-            return Self::default();
-        }
-        let map = |keep: bool| {
-            if keep {
-                FxHashMap::with_capacity_and_hasher(rows, Default::default())
-            } else {
-                FxHashMap::default()
-            }
-        };
+impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
+    /// Whether column `col`'s index is keyed by numbers (hashed) rather than by symbols.
+    const fn numbers(col: usize) -> bool {
+        col == 1 && KIND == DATA
+    }
+
+    /// An empty relation with room for `rows` rows (and their index entries) and, when it
+    /// will hold any, for individuals up to symbol `symbols` in its arrays.
+    pub fn with_capacity(rows: usize, symbols: usize) -> Self {
+        let symbols = if rows == 0 { 0 } else { symbols };
         let chain = |keep: bool| {
             if keep {
                 Vec::with_capacity(rows)
@@ -67,10 +82,31 @@ impl<const I0: bool, const I1: bool> Rel<I0, I1> {
                 Vec::new()
             }
         };
+        let heads = |keep: bool, col: usize| {
+            if keep && !Self::numbers(col) {
+                vec![(END, END); symbols]
+            } else {
+                Vec::new()
+            }
+        };
         Rel {
             rows: Vec::with_capacity(rows),
-            index: FxHashMap::with_capacity_and_hasher(rows, Default::default()),
-            heads: [map(I0), map(I1)],
+            index: if KIND == CLASS {
+                RowMap::default()
+            } else {
+                RowMap::with_capacity_and_hasher(rows, Default::default())
+            },
+            class_index: if KIND == CLASS {
+                RowIndex::Dense(vec![0; symbols])
+            } else {
+                RowIndex::default()
+            },
+            heads: [heads(I0, 0), heads(I1, 1)],
+            number_heads: if I1 && Self::numbers(1) {
+                FxHashMap::with_capacity_and_hasher(rows, Default::default())
+            } else {
+                FxHashMap::default()
+            },
             next: [chain(I0), chain(I1)],
             first_rule: Vec::new(),
             asserted: 0,
@@ -81,20 +117,24 @@ impl<const I0: bool, const I1: bool> Rel<I0, I1> {
     #[inline]
     pub fn add(&mut self, row: Row) -> Result<u32, u32> {
         let id = self.rows.len() as u32;
-        match self.index.entry(row) {
-            Entry::Occupied(o) => Err(*o.get()),
-            Entry::Vacant(v) => {
-                v.insert(id);
-                self.rows.push(row);
-                if I0 {
-                    self.link(0, row[0], id);
+        if KIND == CLASS {
+            self.class_index.insert(row, id)?;
+        } else {
+            match self.index.entry(row) {
+                Entry::Occupied(o) => return Err(*o.get()),
+                Entry::Vacant(v) => {
+                    v.insert(id);
                 }
-                if I1 {
-                    self.link(1, row[1], id);
-                }
-                Ok(id)
             }
         }
+        self.rows.push(row);
+        if I0 {
+            self.link(0, row[0], id);
+        }
+        if I1 {
+            self.link(1, row[1], id);
+        }
+        Ok(id)
     }
 
     /// Adds a row; its index when it is new.
@@ -106,15 +146,22 @@ impl<const I0: bool, const I1: bool> Rel<I0, I1> {
     #[inline]
     fn link(&mut self, col: usize, key: u64, id: u32) {
         self.next[col].push(END);
-        match self.heads[col].entry(key) {
-            Entry::Occupied(mut o) => {
-                let (_, last) = o.get_mut();
-                self.next[col][*last as usize] = id;
-                *last = id;
+        let head = if Self::numbers(col) {
+            self.number_heads.entry(key).or_insert((END, END))
+        } else {
+            // A symbol: the column holds individuals.
+            let heads = &mut self.heads[col];
+            let k = key as usize;
+            if k >= heads.len() {
+                heads.resize((k + 1).max(heads.len() * 2), (END, END));
             }
-            Entry::Vacant(v) => {
-                v.insert((id, id));
-            }
+            &mut heads[k]
+        };
+        if head.0 == END {
+            *head = (id, id);
+        } else {
+            self.next[col][head.1 as usize] = id;
+            head.1 = id;
         }
     }
 
@@ -138,7 +185,14 @@ impl<const I0: bool, const I1: bool> Rel<I0, I1> {
     #[inline]
     pub fn bucket_range(&self, col: usize, key: u64, lo: u32, hi: u32) -> Bucket<'_> {
         let next = &self.next[col][..];
-        let mut at = self.heads[col].get(&key).map_or(END, |&(first, _)| first);
+        let head = if Self::numbers(col) {
+            self.number_heads.get(&key)
+        } else {
+            usize::try_from(key)
+                .ok()
+                .and_then(|k| self.heads[col].get(k))
+        };
+        let mut at = head.map_or(END, |&(first, _)| first);
         while at < lo {
             at = next[at as usize];
         }
@@ -147,7 +201,11 @@ impl<const I0: bool, const I1: bool> Rel<I0, I1> {
 
     #[inline]
     pub fn find(&self, row: Row) -> Option<u32> {
-        self.index.get(&row).copied()
+        if KIND == CLASS {
+            self.class_index.get(&row)
+        } else {
+            self.index.get(&row).copied()
+        }
     }
 
     #[inline]
@@ -173,7 +231,11 @@ impl<const I0: bool, const I1: bool> Rel<I0, I1> {
     pub fn finish(self) -> Relation {
         Relation {
             rows: self.rows,
-            index: self.index,
+            index: if KIND == CLASS {
+                self.class_index
+            } else {
+                RowIndex::Hash(self.index)
+            },
             asserted: self.asserted,
             first_rule: self.first_rule,
         }
@@ -184,10 +246,10 @@ impl<const I0: bool, const I1: bool> Rel<I0, I1> {
 #[derive(Debug)]
 pub struct Prov {
     level: ProvenanceLevel,
-    /// The (fact, rule) pairs beyond each fact's first rule: the set dedups, the list keeps
-    /// them in the (deterministic) order found, so nothing needs sorting at the end.
-    extra: FxHashSet<(FactRef, RuleId)>,
+    /// The (fact, rule) pairs beyond each fact's first rule, in the (deterministic) order
+    /// found, so nothing needs sorting at the end; `seen` dedups them.
     extra_list: Vec<(FactRef, RuleId)>,
+    seen: SeenPairs,
     derivations: DerivationLog,
 }
 
@@ -211,8 +273,8 @@ impl Prov {
         };
         Prov {
             level,
-            extra: FxHashSet::with_capacity_and_hasher(extra, Default::default()),
             extra_list: Vec::with_capacity(extra),
+            seen: SeenPairs::default(),
             derivations,
         }
     }
@@ -244,11 +306,70 @@ impl Prov {
     }
 }
 
+/// Which (fact, rule) pairs are recorded: per rule and head predicate, a bit per row. A rule
+/// derives the same fact again and again (a class from each of an entity's states), and a bit
+/// test is much cheaper than a hash-set insert. `first[rule]` holds the rule's first head
+/// predicate seen; further heads of a multi-head rule go to `more`.
+#[derive(Debug, Default)]
+struct SeenPairs {
+    first: Vec<(u32, Vec<u64>)>,
+    more: Vec<(u32, u32, Vec<u64>)>,
+}
+
+impl SeenPairs {
+    /// Marks the pair; whether it is new.
+    #[inline]
+    fn insert(&mut self, rule: u32, pred: u32, row: u32) -> bool {
+        let word = row as usize / 64;
+        let mask = 1u64 << (row % 64);
+        if let Some((p, bits)) = self.first.get_mut(rule as usize) {
+            if *p == pred && word < bits.len() {
+                let new = bits[word] & mask == 0;
+                bits[word] |= mask;
+                return new;
+            }
+        }
+        self.insert_slow(rule, pred, word, mask)
+    }
+
+    #[cold]
+    fn insert_slow(&mut self, rule: u32, pred: u32, word: usize, mask: u64) -> bool {
+        let r = rule as usize;
+        if r >= self.first.len() {
+            self.first.resize_with(r + 1, || (u32::MAX, Vec::new()));
+        }
+        let bits = match &mut self.first[r] {
+            (p, bits) if *p == pred => bits,
+            (p, bits) if *p == u32::MAX => {
+                *p = pred;
+                bits
+            }
+            _ => match self
+                .more
+                .iter()
+                .position(|(r2, p2, _)| *r2 == rule && *p2 == pred)
+            {
+                Some(at) => &mut self.more[at].2,
+                None => {
+                    self.more.push((rule, pred, Vec::new()));
+                    &mut self.more.last_mut().expect("just pushed").2
+                }
+            },
+        };
+        if word >= bits.len() {
+            bits.resize((word + 1).max(bits.len() * 2), 0);
+        }
+        let new = bits[word] & mask == 0;
+        bits[word] |= mask;
+        new
+    }
+}
+
 /// Records that `rule` derives `row` of predicate `pred`; `details` gives the premises and
 /// bindings, asked for only at [`ProvenanceLevel::Full`].
 #[inline]
-pub fn derive<const I0: bool, const I1: bool, F, P, B>(
-    rel: &mut Rel<I0, I1>,
+pub fn derive<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
+    rel: &mut Rel<I0, I1, KIND>,
     pred: u32,
     row: Row,
     rule: u32,
@@ -281,7 +402,7 @@ pub fn derive<const I0: bool, const I1: bool, F, P, B>(
                     },
                     RuleId(rule),
                 );
-                if prov.extra.insert(pair) {
+                if prov.seen.insert(rule, pred, id) {
                     prov.extra_list.push(pair);
                 }
             }
