@@ -23,7 +23,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     w.line("use drkl_ir::closure::{num_raw, Closure, Engine, FactError, FactRef, ProvenanceLevel, Row, Sym, Symbols};");
     w.line("use drkl_ir::{PredId, RuleBase};");
     w.line(format!(
-        "use {}::{{derive, Bounds, Prov, Rel, CLASS, DATA, OBJECT}};",
+        "use {}::{{derive, Bounds, Prov, Rel, CLASS, DATA, FUNCTIONAL, OBJECT}};",
         options.support
     ));
     w.line("");
@@ -80,6 +80,11 @@ impl Gen<'_> {
         let kind = match self.rb.predicates[p].kind {
             drkl_ir::PredKind::Class => "CLASS",
             drkl_ir::PredKind::ObjectProperty => "OBJECT",
+            drkl_ir::PredKind::DataProperty
+                if self.rb.functional.contains(&drkl_ir::PredId(p as u32)) =>
+            {
+                "FUNCTIONAL"
+            }
             drkl_ir::PredKind::DataProperty => "DATA",
         };
         format!("Rel<{a}, {b}, {kind}>")

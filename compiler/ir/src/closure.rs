@@ -344,7 +344,17 @@ pub enum RowIndex {
     /// A class's rows by individual (column 1 is 0): `ids[x]` is the row of `x` plus one, 0
     /// where `x` is absent. Symbols are dense, so this is a plain array lookup.
     Dense(Vec<u32>),
+    /// A functional property's rows by subject: `heads[x]` is the first and last row whose
+    /// column 0 is `x` ([`NO_ROW`] where none), `next[r]` the following one. A consistent
+    /// closure has one row per subject, so a lookup reads one row.
+    BySubject {
+        heads: Vec<(u32, u32)>,
+        next: Vec<u32>,
+    },
 }
+
+/// No row: the end of a [`RowIndex::BySubject`] chain.
+pub const NO_ROW: u32 = u32::MAX;
 
 impl Default for RowIndex {
     fn default() -> Self {
@@ -353,30 +363,33 @@ impl Default for RowIndex {
 }
 
 impl RowIndex {
-    /// The row stored with these columns.
+    /// The row stored with these columns (`rows`: the relation's rows, which the index is of).
     #[inline]
-    pub fn get(&self, row: &Row) -> Option<u32> {
+    pub fn get(&self, rows: &[Row], row: &Row) -> Option<u32> {
         match self {
             RowIndex::Hash(m) => m.get(row).copied(),
-            RowIndex::Dense(ids) => {
-                if row[1] != 0 {
-                    return None;
+            RowIndex::Dense(ids) => dense_get(ids, row),
+            RowIndex::BySubject { heads, next } => {
+                let mut at = usize::try_from(row[0])
+                    .ok()
+                    .and_then(|i| heads.get(i))
+                    .map_or(NO_ROW, |h| h.0);
+                while at != NO_ROW {
+                    if rows[at as usize] == *row {
+                        return Some(at);
+                    }
+                    at = next[at as usize];
                 }
-                let slot = *usize::try_from(row[0]).ok().and_then(|i| ids.get(i))?;
-                slot.checked_sub(1)
+                None
             }
         }
     }
 
+    /// Records `id` (the next row of `rows`) for `row` unless a row is there: `Ok(id)`, or
+    /// `Err` with the row found. A dense index takes only class rows (`row[1] == 0`); dense
+    /// and by-subject indexes need `row[0]` to be a symbol.
     #[inline]
-    pub fn contains_key(&self, row: &Row) -> bool {
-        self.get(row).is_some()
-    }
-
-    /// Records `id` for `row` unless a row is there: `Ok(id)`, or `Err` with the row found.
-    /// A dense index takes only class rows (`row[1] == 0`, `row[0]` a symbol).
-    #[inline]
-    pub fn insert(&mut self, row: Row, id: u32) -> Result<u32, u32> {
+    pub fn insert(&mut self, rows: &[Row], row: Row, id: u32) -> Result<u32, u32> {
         match self {
             RowIndex::Hash(m) => match m.entry(row) {
                 std::collections::hash_map::Entry::Occupied(o) => Err(*o.get()),
@@ -385,22 +398,64 @@ impl RowIndex {
                     Ok(id)
                 }
             },
-            RowIndex::Dense(ids) => {
-                debug_assert!(row[1] == 0 && row[0] <= Sym::MAX as u64, "{row:?}");
+            RowIndex::Dense(ids) => dense_insert(ids, row, id),
+            RowIndex::BySubject { .. } => {
+                if let Some(found) = self.get(rows, &row) {
+                    return Err(found);
+                }
+                let RowIndex::BySubject { heads, next } = self else {
+                    unreachable!("matched above")
+                };
                 let x = row[0] as usize;
-                if x >= ids.len() {
-                    ids.resize((x + 1).max(ids.len() * 2), 0);
+                if x >= heads.len() {
+                    heads.resize((x + 1).max(heads.len() * 2), (NO_ROW, NO_ROW));
                 }
-                match ids[x] {
-                    0 => {
-                        ids[x] = id + 1;
-                        Ok(id)
-                    }
-                    found => Err(found - 1),
+                next.resize(id as usize + 1, NO_ROW);
+                let h = &mut heads[x];
+                if h.0 == NO_ROW {
+                    *h = (id, id);
+                } else {
+                    next[h.1 as usize] = id;
+                    h.1 = id;
                 }
+                Ok(id)
             }
         }
     }
+}
+
+/// A row of a [`RowIndex::Dense`] index's array.
+#[inline]
+pub fn dense_get(ids: &[u32], row: &Row) -> Option<u32> {
+    if row[1] != 0 {
+        return None;
+    }
+    let slot = *usize::try_from(row[0]).ok().and_then(|i| ids.get(i))?;
+    slot.checked_sub(1)
+}
+
+/// [`RowIndex::insert`] on a [`RowIndex::Dense`] index's array.
+#[inline]
+pub fn dense_insert(ids: &mut Vec<u32>, row: Row, id: u32) -> Result<u32, u32> {
+    debug_assert!(row[1] == 0 && row[0] <= Sym::MAX as u64, "{row:?}");
+    let x = row[0] as usize;
+    if x >= ids.len() {
+        grow_dense(ids, x);
+    }
+    match ids[x] {
+        0 => {
+            ids[x] = id + 1;
+            Ok(id)
+        }
+        found => Err(found - 1),
+    }
+}
+
+/// Makes room for individual `x` in a dense index.
+#[cold]
+#[inline(never)]
+fn grow_dense(ids: &mut Vec<u32>, x: usize) {
+    ids.resize((x + 1).max(ids.len() * 2), 0);
 }
 
 impl Relation {
@@ -408,9 +463,15 @@ impl Relation {
     #[inline]
     pub fn insert(&mut self, row: Row) -> Option<u32> {
         let next = self.rows.len() as u32;
-        let id = self.index.insert(row, next).ok()?;
+        let id = self.index.insert(&self.rows, row, next).ok()?;
         self.rows.push(row);
         Some(id)
+    }
+
+    /// The row stored with these columns.
+    #[inline]
+    pub fn find(&self, row: &Row) -> Option<u32> {
+        self.index.get(&self.rows, row)
     }
 }
 
@@ -572,7 +633,7 @@ impl Closure {
         for &(a, b) in &rb.disjoint_classes {
             let (ra, rbb) = (&self.relations[a.0 as usize], &self.relations[b.0 as usize]);
             for row in &ra.rows {
-                if rbb.index.contains_key(row) {
+                if rbb.find(row).is_some() {
                     out.push(Inconsistency::Disjoint {
                         a,
                         b,
@@ -684,7 +745,7 @@ impl Closure {
                 Value::Num(x) => num_raw(*x),
             };
         }
-        rel.index.get(&row).map(|r| FactRef {
+        rel.find(&row).map(|r| FactRef {
             pred: fact.pred,
             row: r,
         })
@@ -1044,16 +1105,52 @@ mod tests {
         for (id, x) in [7u64, 0, 3, 7, 100, 0].into_iter().enumerate() {
             let row = [x, 0];
             assert_eq!(
-                dense.insert(row, id as u32),
-                hash.insert(row, id as u32),
+                dense.insert(&[], row, id as u32),
+                hash.insert(&[], row, id as u32),
                 "{row:?}"
             );
         }
         for x in [0u64, 1, 3, 7, 99, 100, 101, u64::MAX] {
-            assert_eq!(dense.get(&[x, 0]), hash.get(&[x, 0]), "{x}");
+            assert_eq!(dense.get(&[], &[x, 0]), hash.get(&[], &[x, 0]), "{x}");
         }
-        assert_eq!(dense.get(&[7, 0]), Some(0));
-        assert_eq!(dense.get(&[7, 1]), None, "a class row has 0 in column 1");
+        assert_eq!(dense.get(&[], &[7, 0]), Some(0));
+        assert_eq!(
+            dense.get(&[], &[7, 1]),
+            None,
+            "a class row has 0 in column 1"
+        );
+    }
+
+    #[test]
+    fn by_subject_and_hashed_row_indexes_agree() {
+        let mut chains = Relation {
+            index: RowIndex::BySubject {
+                heads: Vec::new(),
+                next: Vec::new(),
+            },
+            ..Relation::default()
+        };
+        let mut hash = Relation::default();
+        // Subject 3 gets two values (an inconsistent functional property), then a repeat.
+        let input = [
+            [3u64, 10],
+            [0, 11],
+            [3, 12],
+            [9, 10],
+            [3, 10],
+            [0, 11],
+            [3, 12],
+        ];
+        for row in input {
+            assert_eq!(chains.insert(row), hash.insert(row), "{row:?}");
+        }
+        assert_eq!(chains.rows, hash.rows);
+        for a in 0..12u64 {
+            for b in 9..14u64 {
+                assert_eq!(chains.find(&[a, b]), hash.find(&[a, b]), "{a} {b}");
+            }
+        }
+        assert_eq!(chains.find(&[u64::MAX, 10]), None);
     }
 
     #[test]

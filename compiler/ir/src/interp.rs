@@ -276,7 +276,7 @@ impl<'a> Eval<'a> {
                         for (c, a) in args.iter().enumerate() {
                             key[c] = want(a, binds);
                         }
-                        if let Some(row_id) = rel.index.get(&key) {
+                        if let Some(row_id) = rel.find(&key) {
                             if row_id >= lo && row_id < hi {
                                 try_row(row_id, binds, premises, out);
                             }
@@ -394,10 +394,7 @@ impl<'a> Eval<'a> {
                 row_id
             }
             None => {
-                let row_id = rel
-                    .index
-                    .get(&p.row)
-                    .expect("a row that is not new is stored");
+                let row_id = rel.find(&p.row).expect("a row that is not new is stored");
                 if self.level >= ProvenanceLevel::RulesPerFact {
                     let first = &mut rel.first_rule[row_id as usize];
                     if *first == NO_RULE {

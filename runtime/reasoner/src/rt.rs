@@ -3,7 +3,8 @@
 //! the provenance recorder. Hand-written; the generated code calls it.
 
 use drkl_ir::closure::{
-    DerivationLog, FactRef, ProvenanceLevel, Relation, Row, RowIndex, RowMap, NO_RULE,
+    dense_get, dense_insert, DerivationLog, FactRef, ProvenanceLevel, Relation, Row, RowIndex,
+    RowMap, NO_RULE,
 };
 use drkl_ir::{PredId, RuleId};
 use rustc_hash::FxHashMap;
@@ -18,9 +19,13 @@ pub const CLASS: u8 = 0;
 pub const OBJECT: u8 = 1;
 /// `Rel`'s `KIND`: a data property (an individual and a number).
 pub const DATA: u8 = 2;
+/// `Rel`'s `KIND`: a functional data property — one number per individual in a consistent
+/// closure, so its rows are found by walking the subject's chain in the column-0 index (kept
+/// whatever `I0` says) instead of hashing them. Most asserted scene facts are of this kind.
+pub const FUNCTIONAL: u8 = 3;
 
 /// A predicate's facts. `I0`/`I1`: whether the index on column 0/1 is kept; `KIND`: what the
-/// columns hold ([`CLASS`], [`OBJECT`], [`DATA`]).
+/// columns hold ([`CLASS`], [`OBJECT`], [`DATA`], [`FUNCTIONAL`]).
 ///
 /// Individuals are dense symbols, so whatever is keyed by one is an array lookup rather than
 /// a hash: a class's rows by individual ([`RowIndex::Dense`]; typing rules derive the same
@@ -36,12 +41,20 @@ pub const DATA: u8 = 2;
 pub struct Rel<const I0: bool, const I1: bool, const KIND: u8> {
     pub rows: Vec<Row>,
     index: RowMap<u32>,
-    class_index: RowIndex,
+    /// A class's rows by individual ([`RowIndex::Dense`]).
+    class_rows: Vec<u32>,
     heads: [Vec<(u32, u32)>; 2],
     number_heads: FxHashMap<u64, (u32, u32)>,
     next: [Vec<u32>; 2],
     first_rule: Vec<u32>,
     asserted: u32,
+}
+
+/// Makes room for key `k` in an array of index heads.
+#[cold]
+#[inline(never)]
+fn grow_heads(heads: &mut Vec<(u32, u32)>, k: usize) {
+    heads.resize((k + 1).max(heads.len() * 2), (END, END));
 }
 
 /// The rows of one index key in `lo..hi`, ascending.
@@ -68,7 +81,16 @@ impl Iterator for Bucket<'_> {
 impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     /// Whether column `col`'s index is keyed by numbers (hashed) rather than by symbols.
     const fn numbers(col: usize) -> bool {
-        col == 1 && KIND == DATA
+        col == 1 && (KIND == DATA || KIND == FUNCTIONAL)
+    }
+
+    /// Whether column `col`'s index is kept.
+    const fn indexed(col: usize) -> bool {
+        if col == 0 {
+            I0 || KIND == FUNCTIONAL
+        } else {
+            I1
+        }
     }
 
     /// An empty relation with room for `rows` rows (and their index entries) and, when it
@@ -91,23 +113,23 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         };
         Rel {
             rows: Vec::with_capacity(rows),
-            index: if KIND == CLASS {
+            index: if KIND == CLASS || KIND == FUNCTIONAL {
                 RowMap::default()
             } else {
                 RowMap::with_capacity_and_hasher(rows, Default::default())
             },
-            class_index: if KIND == CLASS {
-                RowIndex::Dense(vec![0; symbols])
+            class_rows: if KIND == CLASS {
+                vec![0; symbols]
             } else {
-                RowIndex::default()
+                Vec::new()
             },
-            heads: [heads(I0, 0), heads(I1, 1)],
+            heads: [heads(Self::indexed(0), 0), heads(I1, 1)],
             number_heads: if I1 && Self::numbers(1) {
                 FxHashMap::with_capacity_and_hasher(rows, Default::default())
             } else {
                 FxHashMap::default()
             },
-            next: [chain(I0), chain(I1)],
+            next: [chain(Self::indexed(0)), chain(I1)],
             first_rule: Vec::new(),
             asserted: 0,
         }
@@ -116,9 +138,21 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     /// Adds a row: `Ok(id)` when it is new, `Err(id)` of the existing row otherwise.
     #[inline]
     pub fn add(&mut self, row: Row) -> Result<u32, u32> {
+        self.add_inline(row)
+    }
+
+    /// [`Rel::add`], always inlined: for the insertion of asserted facts (one call site per
+    /// predicate), where the call itself — saving registers — cost a fifth of an insert. The
+    /// many derivation sites keep the call, which keeps the generated crate's compile time.
+    #[inline(always)]
+    fn add_inline(&mut self, row: Row) -> Result<u32, u32> {
         let id = self.rows.len() as u32;
         if KIND == CLASS {
-            self.class_index.insert(row, id)?;
+            dense_insert(&mut self.class_rows, row, id)?;
+        } else if KIND == FUNCTIONAL {
+            if let Some(found) = self.find_by_subject(row) {
+                return Err(found);
+            }
         } else {
             match self.index.entry(row) {
                 Entry::Occupied(o) => return Err(*o.get()),
@@ -128,7 +162,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
             }
         }
         self.rows.push(row);
-        if I0 {
+        if Self::indexed(0) {
             self.link(0, row[0], id);
         }
         if I1 {
@@ -140,7 +174,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     /// Adds a row; its index when it is new.
     #[inline]
     pub fn insert(&mut self, row: Row) -> Option<u32> {
-        self.add(row).ok()
+        self.add_inline(row).ok()
     }
 
     #[inline]
@@ -150,12 +184,11 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
             self.number_heads.entry(key).or_insert((END, END))
         } else {
             // A symbol: the column holds individuals.
-            let heads = &mut self.heads[col];
             let k = key as usize;
-            if k >= heads.len() {
-                heads.resize((k + 1).max(heads.len() * 2), (END, END));
+            if k >= self.heads[col].len() {
+                grow_heads(&mut self.heads[col], k);
             }
-            &mut heads[k]
+            &mut self.heads[col][k]
         };
         if head.0 == END {
             *head = (id, id);
@@ -201,11 +234,20 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
 
     #[inline]
     pub fn find(&self, row: Row) -> Option<u32> {
-        if KIND == CLASS {
-            self.class_index.get(&row)
+        if KIND == FUNCTIONAL {
+            self.find_by_subject(row)
+        } else if KIND == CLASS {
+            dense_get(&self.class_rows, &row)
         } else {
             self.index.get(&row).copied()
         }
+    }
+
+    /// A row found through its subject's chain ([`FUNCTIONAL`]).
+    #[inline]
+    fn find_by_subject(&self, row: Row) -> Option<u32> {
+        self.bucket(0, row[0])
+            .find(|&r| self.rows[r as usize] == row)
     }
 
     #[inline]
@@ -229,10 +271,14 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     }
 
     pub fn finish(self) -> Relation {
+        let [heads, _] = self.heads;
+        let [next, _] = self.next;
         Relation {
             rows: self.rows,
             index: if KIND == CLASS {
-                self.class_index
+                RowIndex::Dense(self.class_rows)
+            } else if KIND == FUNCTIONAL {
+                RowIndex::BySubject { heads, next }
             } else {
                 RowIndex::Hash(self.index)
             },
