@@ -74,29 +74,38 @@ fn main() {
         }
 
         let (mut off, mut rpf, mut asc) = (Vec::new(), Vec::new(), Vec::new());
-        for _ in 0..iters {
-            for (level, out) in [
-                (ProvenanceLevel::Off, &mut off),
-                (ProvenanceLevel::RulesPerFact, &mut rpf),
-            ] {
-                let syms = symbols.clone();
-                let t = Instant::now();
-                let mut r = Reasoner::with_symbols(syms).expect("template");
-                for &(p, row) in &input {
-                    r.insert_row(p, row);
-                }
-                let c = r.run(level);
-                out.push(t.elapsed());
-                std::hint::black_box(&c);
+        let drkl = |level: ProvenanceLevel| {
+            let syms = symbols.clone();
+            let t = Instant::now();
+            let mut r = Reasoner::with_symbols(syms).expect("template");
+            for &(p, row) in &input {
+                r.insert_row(p, row);
             }
+            let c = r.run(level);
+            let d = t.elapsed();
+            std::hint::black_box(&c);
+            d
+        };
+        let ascent = || {
             let t = Instant::now();
             let mut prog = AscentProgram::default();
             for &(p, row) in &input {
                 push_row(&mut prog, p.0, row);
             }
             prog.run();
-            asc.push(t.elapsed());
+            let d = t.elapsed();
             std::hint::black_box(&prog);
+            d
+        };
+        for i in 0..iters {
+            // The order rotates, so no engine always runs right after another's cache use.
+            for k in 0..3 {
+                match (i + k) % 3 {
+                    0 => off.push(drkl(ProvenanceLevel::Off)),
+                    1 => rpf.push(drkl(ProvenanceLevel::RulesPerFact)),
+                    _ => asc.push(ascent()),
+                }
+            }
         }
         let (off, rpf, asc) = (median(off), median(rpf), median(asc));
         println!(
