@@ -38,14 +38,19 @@ fn main() {
         let input = scene.encode(rb, &mut symbols);
         // Frozen, so each iteration's copy of the prepared table is a reference count.
         let symbols = symbols.freeze();
-        for level in [
+        let levels = [
             ProvenanceLevel::Off,
             ProvenanceLevel::RulesPerFact,
             ProvenanceLevel::Full,
-        ] {
-            let (mut total, mut run) = (Vec::new(), Vec::new());
-            let mut closure_len = 0;
-            for _ in 0..iters {
+        ];
+        // The levels are interleaved (in rotating order), so a slow phase of a shared machine
+        // does not fall on one of them.
+        let mut total = vec![Vec::new(); 3];
+        let mut run = vec![Vec::new(); 3];
+        let mut closure_len = 0;
+        for i in 0..iters {
+            for k in 0..3 {
+                let l = (i + k) % 3;
                 let syms = symbols.clone();
                 let t0 = Instant::now();
                 let mut r = Reasoner::with_symbols(syms).expect("template");
@@ -53,18 +58,20 @@ fn main() {
                     r.insert_row(p, row);
                 }
                 let t1 = Instant::now();
-                let c = r.run(level);
+                let c = r.run(levels[l]);
                 let t2 = Instant::now();
-                total.push(t2 - t0);
-                run.push(t2 - t1);
+                total[l].push(t2 - t0);
+                run[l].push(t2 - t1);
                 closure_len = c.len();
                 std::hint::black_box(&c);
             }
+        }
+        for (l, level) in levels.iter().enumerate() {
             println!(
                 "| {agents} × 5 | {} | {closure_len} | {level:?} | {:.1} | {:.1} |",
                 input.len(),
-                median(total),
-                median(run)
+                median(std::mem::take(&mut total[l])),
+                median(std::mem::take(&mut run[l]))
             );
         }
     }
