@@ -147,7 +147,7 @@ fn analyse_with(rb: &RuleBase, typing: Typing) -> Result<Analysis, Vec<AnalysisE
     if !errors.is_empty() {
         return Err(errors);
     }
-    let sparse = sparse_predicates(rb);
+    let sparse = Selectivity::of(rb);
     let graph = scheduling_graph(rb, &typing);
     let mut heads_of: Vec<Vec<(RuleId, usize)>> = vec![Vec::new(); rb.predicates.len()];
     for id in rb.rule_ids() {
@@ -288,6 +288,49 @@ fn analyse_with(rb: &RuleBase, typing: Typing) -> Result<Analysis, Vec<AnalysisE
         constants: constants(rb),
         typing,
     })
+}
+
+/// What join plans know about how many rows an atom matches.
+struct Selectivity {
+    /// [`sparse_predicates`].
+    sparse: Vec<bool>,
+    /// Per predicate and column: a value there determines the row (at most one row per key):
+    /// the subject of a functional property, the object of an inverse of one.
+    keys: Vec<[bool; 2]>,
+}
+
+impl Selectivity {
+    fn of(rb: &RuleBase) -> Self {
+        let mut keys = vec![[false; 2]; rb.predicates.len()];
+        for &p in rb.functional.iter().chain(&rb.functional_objects) {
+            keys[p.0 as usize][0] = true;
+        }
+        // `p(x, y) :- q(y, x)` (an inverse axiom): p's object determines the row if q's
+        // subject does, and the reverse.
+        for rule in rb.rules.iter().filter(|r| r.kind == RuleKind::Axiom) {
+            let ([BodyAtom::Atom(q)], [p]) = (&rule.body[..], &rule.head[..]) else {
+                continue;
+            };
+            let swapped = q.args.len() == 2
+                && p.args.len() == 2
+                && q.args[0] == p.args[1]
+                && q.args[1] == p.args[0]
+                && q.args[0] != q.args[1];
+            if swapped {
+                let (qp, pp) = (q.pred.0 as usize, p.pred.0 as usize);
+                if keys[qp][0] {
+                    keys[pp][1] = true;
+                }
+                if keys[qp][1] {
+                    keys[pp][0] = true;
+                }
+            }
+        }
+        Selectivity {
+            sparse: sparse_predicates(rb),
+            keys,
+        }
+    }
 }
 
 /// Predicates expected to hold few facts: the conclusions of DSL rules (events, relations,
@@ -580,15 +623,18 @@ fn check_rule_into(rb: &RuleBase, rule: &Rule, errors: &mut Vec<AnalysisError>) 
 }
 
 /// Orders a rule body greedily: the delta atom first; then, repeatedly, every built-in whose
-/// inputs are bound, and the atom with the most bound columns (fully bound first; among equals
-/// a sparse predicate, then source order). `own` lists the body atoms of the rule's own (recursive) stratum; `implied`
-/// the guards to skip; `only`, for a late typing rule's copies, the rows its atom reads.
+/// inputs are bound, and the atom that matches fewest rows by what is known: fully bound or
+/// bound on a key column (one row at most) first; then the most bound columns; among those,
+/// not an atom bound only on the many side of a keyed property (`at_frame(s, f)` with only `f`
+/// bound: every state of the frame); then a sparse predicate; then source order. `own` lists
+/// the body atoms of the rule's own (recursive) stratum; `implied` the guards to skip;
+/// `only`, for a late typing rule's copies, the rows its atom reads.
 fn plan(
     rule: &Rule,
     delta: Option<usize>,
     own: &[usize],
     implied: &BTreeSet<usize>,
-    sparse: &[bool],
+    sel: &Selectivity,
     only: Option<Version>,
 ) -> Plan {
     let mut bound: BTreeSet<VarId> = BTreeSet::new();
@@ -641,13 +687,18 @@ fn plan(
             }
             next_atom = atoms.iter().copied().max_by_key(|&i| {
                 let BodyAtom::Atom(a) = &rule.body[i] else {
-                    return (false, 0, false, 0);
+                    return (false, 0, false, false, 0);
                 };
+                let keys = sel.keys[a.pred.0 as usize];
+                let at = |c: usize| a.args.get(c).is_some_and(|t| is_bound(t, &bound));
                 let n = a.args.iter().filter(|t| is_bound(t, &bound)).count();
+                let one_row = n == a.args.len() || (0..a.args.len()).any(|c| keys[c] && at(c));
+                let many_side = n > 0 && !one_row && (0..a.args.len()).any(|c| keys[c]);
                 (
-                    n == a.args.len(),
+                    one_row,
                     n,
-                    sparse[a.pred.0 as usize],
+                    !many_side,
+                    sel.sparse[a.pred.0 as usize],
                     usize::MAX - i,
                 )
             });

@@ -239,6 +239,10 @@ pub struct RuleBase {
     pub disjoint_classes: Vec<(PredId, PredId)>,
     /// Data properties declared functional (the adapter guarantees one value per subject).
     pub functional: Vec<PredId>,
+    /// Object properties declared functional (one object per subject, which the adapter
+    /// guarantees; nothing checks it). Join plans use it: a bound subject is a lookup.
+    #[serde(default)]
+    pub functional_objects: Vec<PredId>,
     /// The rule base's `test` blocks.
     pub tests: Vec<TestCase>,
 }

@@ -53,7 +53,8 @@ fn push_pred(rb: &mut RuleBase, info: &drkl_vocab::TermInfo, kind: PredKind, uni
 /// Returns one message per axiom it cannot lower (outside the OWL 2 RL fragment DRKL supports,
 /// or naming a term of the wrong kind), each naming the axiom in functional syntax.
 /// `FunctionalObjectProperty` yields no rule and no message: the scene adapter guarantees one
-/// value per subject (ARCHITECTURE §2), so no equality reasoning is needed.
+/// value per subject (ARCHITECTURE §2), so no equality reasoning is needed; the property is
+/// listed in `functional_objects` for the join planner.
 pub fn lower_axioms(vocab: &Vocabulary, rb: &mut RuleBase) -> Vec<String> {
     let mut lowering = Lowering {
         vocab,
@@ -273,7 +274,12 @@ impl Lowering<'_> {
                 self.domain_range(&text, property, class, PredKind::DataProperty, 0)
             }
             Axiom::FunctionalObjectProperty(p) => {
-                self.pred(&text, p, PredKind::ObjectProperty);
+                let Some(id) = self.pred(&text, p, PredKind::ObjectProperty) else {
+                    return;
+                };
+                if !self.rb.functional_objects.contains(&id) {
+                    self.rb.functional_objects.push(id);
+                }
             }
             Axiom::FunctionalDataProperty(p) => {
                 let Some(id) = self.pred(&text, p, PredKind::DataProperty) else {

@@ -49,7 +49,11 @@ pub fn parse_rule_base(src: &str) -> Result<RuleBase, String> {
             }
             "functional" => {
                 let p = pred(&rb, rest.trim()).map_err(at)?;
-                rb.functional.push(p);
+                if rb.pred(p).kind == PredKind::ObjectProperty {
+                    rb.functional_objects.push(p);
+                } else {
+                    rb.functional.push(p);
+                }
             }
             "rule" => {
                 let rule = parse_rule(&rb, rest).map_err(at)?;

@@ -475,3 +475,40 @@ fn name_based_insertion_checks_sorts() {
         args: vec![Value::Ind("a".into())]
     }));
 }
+
+/// Join plans use the keys of functional properties: after `at(?s, ?f)`, `near(?s, ?t)` (a few
+/// rows per state) comes before `at(?t, ?f)` with only the frame bound (every state of the
+/// frame), which then is a lookup; an inverse of a functional property is keyed by its object.
+#[test]
+fn plans_prefer_key_lookups_over_the_many_side_of_a_functional_property() {
+    let rb = parse_rule_base(
+        "class Close
+object at near owner owns
+functional at
+functional owner
+axiom owns_inverse: owner(?s, ?e) => owns(?e, ?s)
+rule close: at(?s, ?f), at(?t, ?f), near(?s, ?t), owns(?e, ?t) => Close(?e)",
+    )
+    .unwrap();
+    let an = analyse(&rb).unwrap();
+    let text = strata_text(&rb, &an);
+    let plan = text
+        .lines()
+        .find(|l| l.contains("plan: at(?s, ?f)"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(
+        plan.contains(
+            "at(?s, ?f) [scan] ; near(?s, ?t) [idx0] ; at(?t, ?f) [lookup] ; owns(?e, ?t) [idx1]"
+        ),
+        "{plan}"
+    );
+    // The closure is the same as ever.
+    let facts = "at(s1, f). at(s2, f). at(s3, f). near(s1, s2). owner(s2, e2). owner(s3, e3)";
+    let c = close(&rb, facts, ProvenanceLevel::Full);
+    let close_facts: Vec<String> = c
+        .fact_texts(&rb)
+        .into_iter()
+        .filter(|f| f.starts_with("Close"))
+        .collect();
+    assert_eq!(close_facts, ["Close(e2) [close]"]);
+}
