@@ -126,8 +126,8 @@ impl Gen<'_> {
         w.line("static EXTRA_CAPACITY: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);");
         w.line("/// And for the symbols (relations index individuals by symbol in arrays).");
         w.line("static SYMBOL_CAPACITY: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);");
-        w.line("/// And for the derivations kept at `ProvenanceLevel::Full`.");
-        w.line("static DERIVATION_CAPACITY: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);");
+        w.line("/// And for the derivations kept at `ProvenanceLevel::Full`: derivations, premises, bindings.");
+        w.line("static DERIVATION_CAPACITY: [std::sync::atomic::AtomicU32; 3] = [const { std::sync::atomic::AtomicU32::new(0) }; 3];");
         w.line("");
         w.open("impl Reasoner");
         w.open("pub fn new() -> Self");
@@ -253,7 +253,7 @@ impl Gen<'_> {
         w.line("");
         w.open("fn run(mut self, level: ProvenanceLevel) -> Closure");
         w.line("let hint = |c: &std::sync::atomic::AtomicU32| c.load(std::sync::atomic::Ordering::Relaxed) as usize;");
-        w.line("let mut prov = Prov::with_capacity(level, hint(&EXTRA_CAPACITY), hint(&DERIVATION_CAPACITY));");
+        w.line("let mut prov = Prov::with_capacity(level, hint(&EXTRA_CAPACITY), DERIVATION_CAPACITY.each_ref().map(hint));");
         for i in 0..self.rb.predicates.len() {
             w.line(format!("self.p{i}.start(level);"));
         }
@@ -273,7 +273,9 @@ impl Gen<'_> {
             ));
         }
         w.line("EXTRA_CAPACITY.fetch_max(prov.extra_len() as u32, std::sync::atomic::Ordering::Relaxed);");
-        w.line("DERIVATION_CAPACITY.fetch_max(prov.derivation_count() as u32, std::sync::atomic::Ordering::Relaxed);");
+        w.open("for (c, n) in DERIVATION_CAPACITY.iter().zip(prov.derivation_sizes())");
+        w.line("c.fetch_max(n as u32, std::sync::atomic::Ordering::Relaxed);");
+        w.close();
         w.line("SYMBOL_CAPACITY.fetch_max(self.symbols.len() as u32, std::sync::atomic::Ordering::Relaxed);");
         let rels: Vec<String> = (0..self.rb.predicates.len())
             .map(|i| format!("self.p{i}.finish()"))

@@ -506,12 +506,13 @@ struct LogEntry {
 }
 
 impl DerivationLog {
-    /// Room for `derivations` derivations of about `width` premises and bindings each.
-    pub fn with_capacity(derivations: usize, width: usize) -> Self {
+    /// Room for `derivations` derivations with `premises` premises and `bindings` bindings
+    /// in all.
+    pub fn with_capacity(derivations: usize, premises: usize, bindings: usize) -> Self {
         DerivationLog {
             entries: Vec::with_capacity(derivations),
-            premises: Vec::with_capacity(derivations * width),
-            bindings: Vec::with_capacity(derivations * width),
+            premises: Vec::with_capacity(premises),
+            bindings: Vec::with_capacity(bindings),
         }
     }
 
@@ -538,6 +539,11 @@ impl DerivationLog {
     /// Total premises recorded (for capacity hints).
     pub fn premise_count(&self) -> usize {
         self.premises.len()
+    }
+
+    /// Total bindings recorded (for capacity hints).
+    pub fn binding_count(&self) -> usize {
+        self.bindings.len()
     }
 
     /// The `i`-th derivation, in the order the engine found them.

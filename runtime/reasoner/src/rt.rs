@@ -301,19 +301,20 @@ pub struct Prov {
 
 impl Prov {
     pub fn new(level: ProvenanceLevel) -> Self {
-        Self::with_capacity(level, 0, 0)
+        Self::with_capacity(level, 0, [0; 3])
     }
 
-    /// With room for `extra` (fact, rule) pairs beyond the first rules and, at `Full`,
-    /// `derivations` derivations.
-    pub fn with_capacity(level: ProvenanceLevel, extra: usize, derivations: usize) -> Self {
+    /// With room for `extra` (fact, rule) pairs beyond the first rules and, at `Full`, for
+    /// `derivations` = [derivations, premises, bindings] ([`Prov::derivation_sizes`]).
+    pub fn with_capacity(level: ProvenanceLevel, extra: usize, derivations: [usize; 3]) -> Self {
         let extra = if level >= ProvenanceLevel::RulesPerFact {
             extra
         } else {
             0
         };
         let derivations = if level == ProvenanceLevel::Full {
-            DerivationLog::with_capacity(derivations, 4)
+            let [n, premises, bindings] = derivations;
+            DerivationLog::with_capacity(n, premises, bindings)
         } else {
             DerivationLog::default()
         };
@@ -325,9 +326,13 @@ impl Prov {
         }
     }
 
-    /// How many derivations were recorded.
-    pub fn derivation_count(&self) -> usize {
-        self.derivations.len()
+    /// How many derivations, premises and bindings were recorded.
+    pub fn derivation_sizes(&self) -> [usize; 3] {
+        [
+            self.derivations.len(),
+            self.derivations.premise_count(),
+            self.derivations.binding_count(),
+        ]
     }
 
     /// How many extra (fact, rule) pairs were recorded.
