@@ -28,6 +28,10 @@ pub enum ProvenanceLevel {
     Off,
     /// For every fact, the set of rules that derive it.
     RulesPerFact,
+    /// The rules per fact and, for every (fact, rule) pair, the first derivation found (rule,
+    /// premises, bindings): what evidence and derivation trees read, without the repeats by
+    /// which typing axioms re-derive each fact many times over.
+    FirstPerRule,
     /// Every derivation: rule, premise facts and variable bindings.
     Full,
 }
@@ -786,7 +790,8 @@ impl Closure {
         out
     }
 
-    /// Every derivation, in the order found (empty below [`ProvenanceLevel::Full`]).
+    /// Every derivation, in the order found (at [`ProvenanceLevel::FirstPerRule`] the first
+    /// of each (fact, rule) pair; empty below it).
     pub fn derivations(&self) -> impl ExactSizeIterator<Item = Derivation<'_>> + '_ {
         self.derivations.iter()
     }
@@ -867,9 +872,10 @@ impl Closure {
 
     /// A readable derivation tree for `f`: each derived fact shows the derivation that first
     /// added it (with its bindings) and its premises below it; the other rules that also derive
-    /// it are listed. Needs [`ProvenanceLevel::Full`]; `None` below it.
+    /// it are listed. Needs [`ProvenanceLevel::FirstPerRule`] (the tree is the same at `Full`);
+    /// `None` below it.
     pub fn explain(&self, rb: &RuleBase, f: FactRef) -> Option<DerivationTree> {
-        if self.level < ProvenanceLevel::Full {
+        if self.level < ProvenanceLevel::FirstPerRule {
             return None;
         }
         let mut on_path = HashSet::new();

@@ -356,7 +356,7 @@ impl<'a> Eval<'a> {
 
     fn emit(&self, site: &Site, binds: &[u64], premises: &[FactRef], out: &mut Vec<Pending>) {
         let (r, rule) = (site.rule, site.id);
-        let full = self.level == ProvenanceLevel::Full;
+        let full = self.level >= ProvenanceLevel::FirstPerRule;
         for &h in site.heads {
             let atom = &r.head[h];
             let mut row = [0u64; 2];
@@ -383,7 +383,8 @@ impl<'a> Eval<'a> {
         let pi = p.pred.0 as usize;
         let arity = self.rb.predicates[pi].kind.arity();
         let rel = &mut self.rels[pi];
-        let row_id = match rel.insert(p.row) {
+        // Whether (fact, rule) is a new pair: the first derivation by this rule.
+        let (row_id, new_pair) = match rel.insert(p.row) {
             Some(row_id) => {
                 for c in 0..arity {
                     self.idx[pi][c].entry(p.row[c]).or_default().push(row_id);
@@ -391,16 +392,18 @@ impl<'a> Eval<'a> {
                 if self.level >= ProvenanceLevel::RulesPerFact {
                     rel.first_rule.push(p.rule.0);
                 }
-                row_id
+                (row_id, true)
             }
             None => {
                 let row_id = rel.find(&p.row).expect("a row that is not new is stored");
+                let mut new_pair = false;
                 if self.level >= ProvenanceLevel::RulesPerFact {
                     let first = &mut rel.first_rule[row_id as usize];
                     if *first == NO_RULE {
                         *first = p.rule.0;
+                        new_pair = true;
                     } else if *first != p.rule.0 {
-                        self.extra.insert((
+                        new_pair = self.extra.insert((
                             FactRef {
                                 pred: p.pred,
                                 row: row_id,
@@ -409,10 +412,12 @@ impl<'a> Eval<'a> {
                         ));
                     }
                 }
-                row_id
+                (row_id, new_pair)
             }
         };
-        if self.level == ProvenanceLevel::Full {
+        if self.level == ProvenanceLevel::Full
+            || (new_pair && self.level == ProvenanceLevel::FirstPerRule)
+        {
             let head = FactRef {
                 pred: p.pred,
                 row: row_id,

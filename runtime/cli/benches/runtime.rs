@@ -247,7 +247,7 @@ fn main() {
             let t0 = Instant::now();
             let loaded = p.load(s, "bench").unwrap();
             let t1 = Instant::now();
-            let closed = p.run(loaded, ProvenanceLevel::Full, "bench");
+            let closed = p.run(loaded, drkl::EVIDENCE_PROVENANCE, "bench");
             let t2 = Instant::now();
             let z = p.extract(&closed, &s.id);
             let t3 = Instant::now();
@@ -275,7 +275,7 @@ fn main() {
         facts_n as f64 / scenes.len() as f64
     );
     println!(
-        "  reasoner (Full)  {:8.3} ms   ({:.0} closure facts)",
+        "  reasoner (FirstPerRule) {:8.3} ms   ({:.0} closure facts)",
         median(tr),
         closure_n as f64 / n
     );
@@ -296,7 +296,7 @@ fn main() {
             drkl_ir::closure::Engine::insert_fact(&mut r, f).unwrap();
         }
         t.push(t0.elapsed().as_secs_f64() * 1e3);
-        let c = drkl_ir::closure::Engine::run(r, ProvenanceLevel::Full);
+        let c = drkl_ir::closure::Engine::run(r, drkl::EVIDENCE_PROVENANCE);
         let z = extract(
             rb,
             &c,
@@ -310,17 +310,29 @@ fn main() {
         "  adapter g via SceneFacts + IR facts (Pipeline::reason) {:8.3} ms",
         median(t)
     );
-    // The reasoner alone at the lower provenance levels, for comparison.
-    for level in [ProvenanceLevel::Off, ProvenanceLevel::RulesPerFact] {
-        let mut t = vec![];
-        for s in &scenes {
-            let loaded = p.load(s, "bench").unwrap();
-            let t0 = Instant::now();
-            let c = p.run(loaded, level, "bench");
-            t.push(t0.elapsed().as_secs_f64() * 1e3);
-            assert!(!c.closure.is_empty());
+    // The reasoner alone at each provenance level, interleaved in rotating order so that a
+    // slow phase of a shared machine does not fall on one level.
+    let levels = [
+        ProvenanceLevel::Off,
+        ProvenanceLevel::RulesPerFact,
+        ProvenanceLevel::FirstPerRule,
+        ProvenanceLevel::Full,
+    ];
+    let mut t = vec![Vec::new(); levels.len()];
+    for round in 0..3 {
+        for (i, s) in scenes.iter().enumerate() {
+            for k in 0..levels.len() {
+                let l = (i + round + k) % levels.len();
+                let loaded = p.load(s, "bench").unwrap();
+                let t0 = Instant::now();
+                let c = p.run(loaded, levels[l], "bench");
+                t[l].push(t0.elapsed().as_secs_f64() * 1e3);
+                assert!(!c.closure.is_empty());
+            }
         }
-        println!("  reasoner ({level:?}) {:8.3} ms", median(t));
+    }
+    for (level, t) in levels.iter().zip(t) {
+        println!("  reasoner alone ({level:?}) {:8.3} ms", median(t));
     }
 
     let dir = std::env::temp_dir().join(format!("drkl-bench-{}", std::process::id()));

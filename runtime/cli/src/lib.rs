@@ -12,7 +12,7 @@ pub mod pipeline;
 use std::ffi::OsString;
 
 pub use error::{CliError, CliResult};
-pub use pipeline::Pipeline;
+pub use pipeline::{Pipeline, EVIDENCE_PROVENANCE};
 
 /// The whole command line, built from the registry.
 pub fn cli() -> clap::Command {

@@ -44,6 +44,10 @@ pub struct Outcome {
     pub warnings: Vec<String>,
 }
 
+/// The provenance the per-scene paths keep: evidence needs, per (fact, rule), the first
+/// derivation (descriptions, chains, `--explain`), not every repeat of it.
+pub const EVIDENCE_PROVENANCE: ProvenanceLevel = ProvenanceLevel::FirstPerRule;
+
 /// The per-scene path's result without the name-based facts ([`Pipeline::evidence`]).
 pub struct Reasoned {
     pub closure: Closure,
@@ -259,11 +263,12 @@ impl Pipeline {
         )
     }
 
-    /// The per-scene path (adapter g into the engine, closure with full provenance,
-    /// evidence), for callers that need no name-based facts.
+    /// The per-scene path (adapter g into the engine, closure with the first derivation of
+    /// each (fact, rule) pair — all that evidence and derivation trees read —, evidence), for
+    /// callers that need no name-based facts.
     pub fn evidence(&self, scene: &Scene, file: &str) -> CliResult<Reasoned> {
         let loaded = self.load(scene, file)?;
-        let closed = self.run(loaded, ProvenanceLevel::Full, file);
+        let closed = self.run(loaded, EVIDENCE_PROVENANCE, file);
         let evidence = self.extract(&closed, &scene.id);
         Ok(Reasoned {
             closure: closed.closure,
@@ -285,7 +290,7 @@ impl Pipeline {
     /// (for the prompt context and retrieval); [`Pipeline::evidence`] is the faster path.
     pub fn reason(&self, scene: &Scene, file: &str) -> CliResult<Outcome> {
         let (facts, ir_facts, mut warnings) = self.facts(scene, file)?;
-        let closure = self.closure(&ir_facts, ProvenanceLevel::Full)?;
+        let closure = self.closure(&ir_facts, EVIDENCE_PROVENANCE)?;
         self.inconsistency_warnings(&closure, file, &mut warnings);
         let evidence = extract(
             self.rule_base(),

@@ -56,6 +56,38 @@ fn engine_rows_and_named_facts_give_the_same_evidence() {
     assert!(!closed.closure.is_empty());
 }
 
+/// The per-scene path keeps the first derivation of each (fact, rule) pair; every
+/// derivation (`Full`) gives the same evidence and the same derivation trees.
+#[test]
+fn first_derivations_give_the_evidence_and_trees_of_every_derivation() {
+    let p = Pipeline::generated();
+    let rb = p.rule_base();
+    let (mut kept, mut all) = (0, 0);
+    for (file, scene) in &examples() {
+        let first = p.run(
+            p.load(scene, file).unwrap(),
+            drkl::EVIDENCE_PROVENANCE,
+            file,
+        );
+        let full = p.run(p.load(scene, file).unwrap(), ProvenanceLevel::Full, file);
+        assert_eq!(
+            p.extract(&first, &scene.id),
+            p.extract(&full, &scene.id),
+            "{file}"
+        );
+        kept += first.closure.derivations().len();
+        all += full.closure.derivations().len();
+        for f in first.closure.facts() {
+            let tree = |c: &drkl_ir::closure::Closure| c.explain(rb, f).map(|t| t.to_string());
+            assert_eq!(tree(&first.closure), tree(&full.closure), "{file}");
+        }
+    }
+    assert!(
+        kept < all,
+        "repeats are left out ({kept} of {all} derivations kept)"
+    );
+}
+
 #[test]
 fn the_interpreter_path_agrees_too() {
     let rules = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../rules-src");

@@ -68,8 +68,9 @@ pub struct ExtractOptions {
     pub all_frames: bool,
 }
 
-/// Extracts Z_s from a closure computed with `ProvenanceLevel::Full` (descriptions and
-/// chains need the derivations; at lower levels they fall back to placeholder names).
+/// Extracts Z_s from a closure computed with `ProvenanceLevel::FirstPerRule` or `Full` (the
+/// same evidence: descriptions and chains read the first derivation of each (fact, rule)
+/// pair; at lower levels they fall back to placeholder names).
 pub fn extract(
     rb: &RuleBase,
     closure: &Closure,

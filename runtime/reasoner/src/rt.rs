@@ -312,7 +312,7 @@ impl Prov {
         } else {
             0
         };
-        let derivations = if level == ProvenanceLevel::Full {
+        let derivations = if level >= ProvenanceLevel::FirstPerRule {
             let [n, premises, bindings] = derivations;
             DerivationLog::with_capacity(n, premises, bindings)
         } else {
@@ -346,9 +346,10 @@ impl Prov {
         self.level >= ProvenanceLevel::RulesPerFact
     }
 
+    /// Whether derivations are recorded (`FirstPerRule` and `Full`).
     #[inline]
-    pub fn full(&self) -> bool {
-        self.level == ProvenanceLevel::Full
+    pub fn records_derivations(&self) -> bool {
+        self.level >= ProvenanceLevel::FirstPerRule
     }
 
     /// The extra (fact, rule) pairs, in the order found, and the derivations.
@@ -417,7 +418,8 @@ impl SeenPairs {
 }
 
 /// Records that `rule` derives `row` of predicate `pred`; `details` gives the premises and
-/// bindings, asked for only at [`ProvenanceLevel::Full`].
+/// bindings, asked for only when the derivation is recorded (`Full`; `FirstPerRule` for a new
+/// (fact, rule) pair).
 #[inline]
 pub fn derive<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     rel: &mut Rel<I0, I1, KIND>,
@@ -431,20 +433,22 @@ pub fn derive<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     P: AsRef<[FactRef]>,
     B: AsRef<[u64]>,
 {
-    let row_id = match rel.add(row) {
+    // Whether (fact, rule) is a new pair: the first derivation by this rule.
+    let (row_id, new_pair) = match rel.add(row) {
         Ok(id) => {
             if prov.level >= ProvenanceLevel::RulesPerFact {
                 rel.first_rule.push(rule);
             }
-            id
+            (id, true)
         }
         Err(id) => {
             if prov.level == ProvenanceLevel::Off {
                 return;
             }
             let first = &mut rel.first_rule[id as usize];
-            if *first == NO_RULE {
+            let new_pair = if *first == NO_RULE {
                 *first = rule;
+                true
             } else if *first != rule {
                 let pair = (
                     FactRef {
@@ -453,14 +457,20 @@ pub fn derive<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
                     },
                     RuleId(rule),
                 );
-                if prov.seen.insert(rule, pred, id) {
+                let new = prov.seen.insert(rule, pred, id);
+                if new {
                     prov.extra_list.push(pair);
                 }
-            }
-            id
+                new
+            } else {
+                false
+            };
+            (id, new_pair)
         }
     };
-    if prov.level == ProvenanceLevel::Full {
+    if prov.level == ProvenanceLevel::Full
+        || (new_pair && prov.level == ProvenanceLevel::FirstPerRule)
+    {
         let (premises, bindings) = details();
         let head = FactRef {
             pred: PredId(pred),

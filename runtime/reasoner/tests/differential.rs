@@ -3,7 +3,7 @@
 //! exercises recursion of every shape and every built-in: identical closures, identical rules
 //! per fact, identical derivation sets and identical inconsistency reports.
 
-use drkl_ir::closure::{Closure, Engine, ProvenanceLevel};
+use drkl_ir::closure::{Closure, Engine, FactRef, ProvenanceLevel};
 use drkl_ir::interp::Interpreter;
 use drkl_ir::{Fact, PredKind, RuleBase, Value};
 use drkl_reasoner::fixture;
@@ -76,6 +76,21 @@ fn both(facts: &[Fact], level: ProvenanceLevel) -> (Closure, Closure) {
     (it.run(level), gen.run(level))
 }
 
+type OwnedDerivation = (FactRef, drkl_ir::RuleId, Vec<FactRef>, Vec<u64>);
+
+fn owned(d: drkl_ir::closure::Derivation<'_>) -> OwnedDerivation {
+    (d.head, d.rule, d.premises.to_vec(), d.bindings.to_vec())
+}
+
+/// Of every derivation, the first of each (fact, rule) pair, in the order found.
+fn first_per_rule(full: &Closure) -> Vec<OwnedDerivation> {
+    let mut seen = std::collections::HashSet::new();
+    full.derivations()
+        .filter(|d| seen.insert((d.head, d.rule)))
+        .map(owned)
+        .collect()
+}
+
 fn inconsistencies(rb: &RuleBase, c: &Closure) -> Vec<String> {
     let mut v: Vec<String> = c
         .inconsistencies()
@@ -124,6 +139,23 @@ fn generated_reasoner_equals_interpreter_on_1000_fact_sets() {
             .filter(|t| t.starts_with("precedes_trans") || t.starts_with("reach_step"))
             .count();
         if seed % 5 == 0 {
+            // First derivation per (fact, rule): the same in both engines, and exactly the
+            // first of each pair among every derivation.
+            let (want_first, got_first) = both(&facts, ProvenanceLevel::FirstPerRule);
+            assert_eq!(
+                got_first.derivation_texts(rb),
+                want_first.derivation_texts(rb),
+                "first derivations differ; {}",
+                context()
+            );
+            for (full, first) in [(&want, &want_first), (&got, &got_first)] {
+                assert_eq!(
+                    first_per_rule(full),
+                    first.derivations().map(owned).collect::<Vec<_>>(),
+                    "{}",
+                    context()
+                );
+            }
             for level in [ProvenanceLevel::RulesPerFact, ProvenanceLevel::Off] {
                 let (want, got) = both(&facts, level);
                 assert_eq!(
