@@ -41,16 +41,17 @@ fn main() {
         let levels = [
             ProvenanceLevel::Off,
             ProvenanceLevel::RulesPerFact,
+            ProvenanceLevel::FirstPerRule,
             ProvenanceLevel::Full,
         ];
         // The levels are interleaved (in rotating order), so a slow phase of a shared machine
         // does not fall on one of them.
-        let mut total = vec![Vec::new(); 3];
-        let mut run = vec![Vec::new(); 3];
+        let mut total = vec![Vec::new(); levels.len()];
+        let mut run = vec![Vec::new(); levels.len()];
         let mut closure_len = 0;
         for i in 0..iters {
-            for k in 0..3 {
-                let l = (i + k) % 3;
+            for k in 0..levels.len() {
+                let l = (i + k) % levels.len();
                 let syms = symbols.clone();
                 let t0 = Instant::now();
                 let mut r = Reasoner::with_symbols(syms).expect("template");
