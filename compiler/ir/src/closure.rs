@@ -570,14 +570,29 @@ impl DerivationLog {
     }
 }
 
-/// The derivations grouped by head fact (built once, on first use): facts are numbered
-/// predicate by predicate, `offsets[n]..offsets[n + 1]` of `order` are fact n's derivations.
+/// Records grouped by fact (built once, on first use; derivations by head, extra rules by
+/// fact): facts are numbered predicate by predicate, `offsets[n]..offsets[n + 1]` of `order`
+/// are the indexes of fact n's records.
 #[derive(Debug)]
-struct ByHead {
+struct ByFact {
     /// Number of the first fact of each predicate.
     base: Vec<u32>,
     offsets: Vec<u32>,
     order: Vec<u32>,
+}
+
+impl ByFact {
+    /// The indexes of `f`'s records, in the order recorded.
+    fn of(&self, f: FactRef) -> &[u32] {
+        let Some(&base) = self.base.get(f.pred.0 as usize) else {
+            return &[];
+        };
+        let n = (base + f.row) as usize;
+        match (self.offsets.get(n), self.offsets.get(n + 1)) {
+            (Some(&lo), Some(&hi)) => &self.order[lo as usize..hi as usize],
+            _ => &[],
+        }
+    }
 }
 
 /// A violation of the ontology found in the closure.
@@ -610,8 +625,8 @@ pub struct Closure {
     extra_rules: Vec<(FactRef, RuleId)>,
     derivations: DerivationLog,
     inconsistencies: Vec<Inconsistency>,
-    by_head: OnceLock<ByHead>,
-    extra_by_fact: OnceLock<FxHashMap<FactRef, Vec<RuleId>>>,
+    by_head: OnceLock<ByFact>,
+    extra_by_fact: OnceLock<ByFact>,
 }
 
 impl Closure {
@@ -775,16 +790,10 @@ impl Closure {
                 out.push(RuleId(first));
             }
         }
-        let extra = self.extra_by_fact.get_or_init(|| {
-            let mut m: FxHashMap<FactRef, Vec<RuleId>> = FxHashMap::default();
-            for &(fr, r) in &self.extra_rules {
-                m.entry(fr).or_default().push(r);
-            }
-            m
-        });
-        if let Some(more) = extra.get(&f) {
-            out.extend_from_slice(more);
-        }
+        let extra = self
+            .extra_by_fact
+            .get_or_init(|| self.group_by_fact(self.extra_rules.iter().map(|&(f, _)| f)));
+        out.extend(extra.of(f).iter().map(|&i| self.extra_rules[i as usize].1));
         out.sort();
         out.dedup();
         out
@@ -799,19 +808,17 @@ impl Closure {
     /// The derivations of `f`, in the order the engine found them (the first is the one that
     /// added the fact, so its premises were all known before it).
     pub fn derivations_of(&self, f: FactRef) -> impl Iterator<Item = Derivation<'_>> + '_ {
-        let by_head = self.by_head.get_or_init(|| self.group_by_head());
-        let n = (by_head.base[f.pred.0 as usize] + f.row) as usize;
-        let (lo, hi) = match (by_head.offsets.get(n), by_head.offsets.get(n + 1)) {
-            (Some(&lo), Some(&hi)) => (lo as usize, hi as usize),
-            _ => (0, 0),
-        };
-        by_head.order[lo..hi]
+        let by_head = self
+            .by_head
+            .get_or_init(|| self.group_by_fact(self.derivations.entries.iter().map(|d| d.head)));
+        by_head
+            .of(f)
             .iter()
             .map(|&i| self.derivations.get(i as usize))
     }
 
-    /// A counting sort of the derivations by head: two passes, no per-fact allocation.
-    fn group_by_head(&self) -> ByHead {
+    /// A counting sort of records by fact: two passes, no per-fact allocation.
+    fn group_by_fact(&self, facts: impl Iterator<Item = FactRef> + Clone) -> ByFact {
         let mut base = Vec::with_capacity(self.relations.len());
         let mut total = 0u32;
         for r in &self.relations {
@@ -820,20 +827,22 @@ impl Closure {
         }
         let number = |f: FactRef| (base[f.pred.0 as usize] + f.row) as usize;
         let mut offsets = vec![0u32; total as usize + 1];
-        for d in &self.derivations.entries {
-            offsets[number(d.head) + 1] += 1;
+        let mut records = 0;
+        for f in facts.clone() {
+            offsets[number(f) + 1] += 1;
+            records += 1;
         }
         for i in 1..offsets.len() {
             offsets[i] += offsets[i - 1];
         }
         let mut next = offsets.clone();
-        let mut order = vec![0u32; self.derivations.len()];
-        for (i, d) in self.derivations.entries.iter().enumerate() {
-            let slot = &mut next[number(d.head)];
+        let mut order = vec![0u32; records];
+        for (i, f) in facts.enumerate() {
+            let slot = &mut next[number(f)];
             order[*slot as usize] = i as u32;
             *slot += 1;
         }
-        ByHead {
+        ByFact {
             base,
             offsets,
             order,
