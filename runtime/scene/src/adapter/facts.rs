@@ -190,7 +190,10 @@ enum Resolved {
 /// are left out and named by [`EngineFacts::finish`], as [`SceneFacts::to_ir`] does.
 pub struct EngineFacts<'e, E: Engine> {
     engine: &'e mut E,
-    preds: FxHashMap<&'static str, Resolved>,
+    /// By the name's address: the adapter passes string literals, so hashing the pointer
+    /// finds a predicate without hashing its name (equal names at two addresses only cost a
+    /// second entry).
+    preds: FxHashMap<(usize, usize), Resolved>,
     missing: BTreeSet<&'static str>,
     refused: Option<FactError>,
     names: SceneNames,
@@ -223,7 +226,8 @@ impl<'e, E: Engine> EngineFacts<'e, E> {
     }
 
     fn resolve(&mut self, name: &'static str, kind: PredKind) -> Option<PredId> {
-        let resolved = match self.preds.get(name) {
+        let key = (name.as_ptr() as usize, name.len());
+        let resolved = match self.preds.get(&key) {
             Some(&r) => r,
             None => {
                 let rb = self.engine.rule_base();
@@ -237,7 +241,7 @@ impl<'e, E: Engine> EngineFacts<'e, E> {
                         }
                     },
                 };
-                self.preds.insert(name, r);
+                self.preds.insert(key, r);
                 r
             }
         };
