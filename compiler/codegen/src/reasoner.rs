@@ -138,7 +138,8 @@ impl Gen<'_> {
         w.line(
             "let cap = |p: usize| CAPACITY[p].load(std::sync::atomic::Ordering::Relaxed) as usize;",
         );
-        w.line("let syms = symbols.len().max(SYMBOL_CAPACITY.load(std::sync::atomic::Ordering::Relaxed) as usize);");
+        w.line("// Capped, so one giant scene does not make every later reasoner's arrays giant.");
+        w.line("let syms = symbols.len().max((SYMBOL_CAPACITY.load(std::sync::atomic::Ordering::Relaxed) as usize).min(1 << 16));");
         w.open("Reasoner");
         w.line("symbols,");
         for i in 0..n {
