@@ -147,7 +147,7 @@ fn analyse_with(rb: &RuleBase, typing: Typing) -> Result<Analysis, Vec<AnalysisE
     if !errors.is_empty() {
         return Err(errors);
     }
-    let sparse = Selectivity::of(rb);
+    let sel = Selectivity::of(rb);
     let graph = scheduling_graph(rb, &typing);
     let mut heads_of: Vec<Vec<(RuleId, usize)>> = vec![Vec::new(); rb.predicates.len()];
     for id in rb.rule_ids() {
@@ -212,7 +212,7 @@ fn analyse_with(rb: &RuleBase, typing: Typing) -> Result<Analysis, Vec<AnalysisE
                     None,
                     &[],
                     implied,
-                    &sparse,
+                    &sel,
                     Some(Version::Asserted),
                 )]
             } else {
@@ -230,10 +230,10 @@ fn analyse_with(rb: &RuleBase, typing: Typing) -> Result<Analysis, Vec<AnalysisE
                     })
                     .collect();
                 if own.is_empty() {
-                    vec![plan(rule, None, &[], implied, &sparse, None)]
+                    vec![plan(rule, None, &[], implied, &sel, None)]
                 } else {
                     own.iter()
-                        .map(|&d| plan(rule, Some(d), &own, implied, &sparse, None))
+                        .map(|&d| plan(rule, Some(d), &own, implied, &sel, None))
                         .collect()
                 }
             };
@@ -262,7 +262,7 @@ fn analyse_with(rb: &RuleBase, typing: Typing) -> Result<Analysis, Vec<AnalysisE
                     None,
                     &[],
                     &typing.implied[id.0 as usize],
-                    &sparse,
+                    &sel,
                     Some(Version::Derived),
                 )];
                 note_indexes(&plans);

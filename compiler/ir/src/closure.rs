@@ -235,6 +235,29 @@ pub fn encode_fact(
     Ok(row)
 }
 
+/// The error [`encode_fact`] gives `pred` for a value shaped as a fact of `kind` (a class's
+/// one individual, an object property's two, a data property's individual and number), if
+/// any: for a caller that checks a predicate's kind once rather than each fact.
+pub fn kind_error(rb: &RuleBase, pred: PredId, kind: PredKind) -> Option<FactError> {
+    let p = rb.pred(pred);
+    if p.kind == kind {
+        return None;
+    }
+    Some(if p.kind.arity() != kind.arity() {
+        FactError::Arity {
+            pred: p.name.clone(),
+            expected: p.kind.arity(),
+            found: kind.arity(),
+        }
+    } else {
+        FactError::Sort {
+            pred: p.name.clone(),
+            position: 1,
+            expected: column_sort(p.kind, 1),
+        }
+    })
+}
+
 /// A reasoning engine: takes initial facts by name (or typed, in the generated reasoner) and
 /// computes the closure. Both the reference interpreter and the generated reasoner implement it.
 pub trait Engine {
@@ -348,17 +371,78 @@ pub enum RowIndex {
     /// A class's rows by individual (column 1 is 0): `ids[x]` is the row of `x` plus one, 0
     /// where `x` is absent. Symbols are dense, so this is a plain array lookup.
     Dense(Vec<u32>),
-    /// A functional property's rows by subject: `heads[x]` is the first and last row whose
-    /// column 0 is `x` ([`NO_ROW`] where none), `next[r]` the following one. A consistent
-    /// closure has one row per subject, so a lookup reads one row.
-    BySubject {
-        heads: Vec<(u32, u32)>,
-        next: Vec<u32>,
-    },
+    /// A functional property's rows by subject (column 0). A consistent closure has one row
+    /// per subject, so a lookup reads one row.
+    BySubject(SymbolChains),
 }
 
-/// No row: the end of a [`RowIndex::BySubject`] chain.
+/// No row: the end of an index chain.
 pub const NO_ROW: u32 = u32::MAX;
+
+/// Chains through a relation's rows by the symbol in one column: `heads[x]` holds the first
+/// and last row whose column holds symbol `x` (`NO_ROW` where none), `next[r]` the row after
+/// `r` with the same symbol. Every row is linked, in ascending order. Symbols are dense, so a
+/// key is an array index; most keys of scene facts hold one or a few rows.
+#[derive(Debug, Clone, Default)]
+pub struct SymbolChains {
+    heads: Vec<(u32, u32)>,
+    next: Vec<u32>,
+}
+
+impl SymbolChains {
+    /// Room for `rows` rows and for symbols below `symbols`.
+    pub fn with_capacity(rows: usize, symbols: usize) -> Self {
+        SymbolChains {
+            heads: vec![(NO_ROW, NO_ROW); symbols],
+            next: Vec::with_capacity(rows),
+        }
+    }
+
+    /// Links row `id` — the next row of the relation — under symbol `key`.
+    #[inline]
+    pub fn link(&mut self, key: u64, id: u32) {
+        let k = key as usize;
+        if k >= self.heads.len() {
+            grow_heads(&mut self.heads, k);
+        }
+        chain_append(&mut self.heads[k], &mut self.next, id);
+    }
+
+    /// The first row with symbol `key`, or [`NO_ROW`].
+    #[inline]
+    pub fn first(&self, key: u64) -> u32 {
+        usize::try_from(key)
+            .ok()
+            .and_then(|k| self.heads.get(k))
+            .map_or(NO_ROW, |h| h.0)
+    }
+
+    /// The row after each row with the same key.
+    #[inline]
+    pub fn next(&self) -> &[u32] {
+        &self.next
+    }
+}
+
+/// Appends row `id` to the chain whose first and last rows `head` holds (`NO_ROW` when
+/// empty); `next` gets the row's own link, at its end.
+#[inline]
+pub fn chain_append(head: &mut (u32, u32), next: &mut Vec<u32>, id: u32) {
+    next.push(NO_ROW);
+    if head.0 == NO_ROW {
+        *head = (id, id);
+    } else {
+        next[head.1 as usize] = id;
+        head.1 = id;
+    }
+}
+
+/// Makes room for key `k` in an array of chain heads.
+#[cold]
+#[inline(never)]
+fn grow_heads(heads: &mut Vec<(u32, u32)>, k: usize) {
+    heads.resize((k + 1).max(heads.len() * 2), (NO_ROW, NO_ROW));
+}
 
 impl Default for RowIndex {
     fn default() -> Self {
@@ -373,16 +457,13 @@ impl RowIndex {
         match self {
             RowIndex::Hash(m) => m.get(row).copied(),
             RowIndex::Dense(ids) => dense_get(ids, row),
-            RowIndex::BySubject { heads, next } => {
-                let mut at = usize::try_from(row[0])
-                    .ok()
-                    .and_then(|i| heads.get(i))
-                    .map_or(NO_ROW, |h| h.0);
+            RowIndex::BySubject(chains) => {
+                let mut at = chains.first(row[0]);
                 while at != NO_ROW {
                     if rows[at as usize] == *row {
                         return Some(at);
                     }
-                    at = next[at as usize];
+                    at = chains.next[at as usize];
                 }
                 None
             }
@@ -403,24 +484,12 @@ impl RowIndex {
                 }
             },
             RowIndex::Dense(ids) => dense_insert(ids, row, id),
-            RowIndex::BySubject { .. } => {
+            RowIndex::BySubject(_) => {
                 if let Some(found) = self.get(rows, &row) {
                     return Err(found);
                 }
-                let RowIndex::BySubject { heads, next } = self else {
-                    unreachable!("matched above")
-                };
-                let x = row[0] as usize;
-                if x >= heads.len() {
-                    heads.resize((x + 1).max(heads.len() * 2), (NO_ROW, NO_ROW));
-                }
-                next.resize(id as usize + 1, NO_ROW);
-                let h = &mut heads[x];
-                if h.0 == NO_ROW {
-                    *h = (id, id);
-                } else {
-                    next[h.1 as usize] = id;
-                    h.1 = id;
+                if let RowIndex::BySubject(chains) = self {
+                    chains.link(row[0], id);
                 }
                 Ok(id)
             }
@@ -1145,10 +1214,7 @@ mod tests {
     #[test]
     fn by_subject_and_hashed_row_indexes_agree() {
         let mut chains = Relation {
-            index: RowIndex::BySubject {
-                heads: Vec::new(),
-                next: Vec::new(),
-            },
+            index: RowIndex::BySubject(SymbolChains::default()),
             ..Relation::default()
         };
         let mut hash = Relation::default();
@@ -1172,6 +1238,32 @@ mod tests {
             }
         }
         assert_eq!(chains.find(&[u64::MAX, 10]), None);
+    }
+
+    #[test]
+    fn kind_errors_are_the_errors_of_encoding_such_a_fact() {
+        let rb = crate::text::parse_rule_base("class Car\nobject near\ndata speed").unwrap();
+        let shaped = |kind: PredKind| match kind {
+            PredKind::Class => vec![Value::Ind("a".into())],
+            PredKind::ObjectProperty => vec![Value::Ind("a".into()), Value::Ind("b".into())],
+            PredKind::DataProperty => vec![Value::Ind("a".into()), Value::Num(1.0)],
+        };
+        let kinds = [
+            PredKind::Class,
+            PredKind::ObjectProperty,
+            PredKind::DataProperty,
+        ];
+        for p in 0..3 {
+            for kind in kinds {
+                let mut symbols = Symbols::default();
+                let encoded = encode_fact(&rb, &mut symbols, PredId(p), &shaped(kind));
+                assert_eq!(
+                    kind_error(&rb, PredId(p), kind),
+                    encoded.err(),
+                    "{p} {kind:?}"
+                );
+            }
+        }
     }
 
     #[test]

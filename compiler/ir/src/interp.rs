@@ -356,14 +356,14 @@ impl<'a> Eval<'a> {
 
     fn emit(&self, site: &Site, binds: &[u64], premises: &[FactRef], out: &mut Vec<Pending>) {
         let (r, rule) = (site.rule, site.id);
-        let full = self.level >= ProvenanceLevel::FirstPerRule;
+        let records = self.level >= ProvenanceLevel::FirstPerRule;
         for &h in site.heads {
             let atom = &r.head[h];
             let mut row = [0u64; 2];
             for (c, t) in atom.args.iter().enumerate() {
                 row[c] = self.term_raw(t, binds);
             }
-            let (prem, bindings) = if full {
+            let (prem, bindings) = if records {
                 let prem = site.premises.iter().map(|&i| premises[i]).collect();
                 (prem, binds.to_vec())
             } else {

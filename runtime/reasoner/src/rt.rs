@@ -3,15 +3,12 @@
 //! the provenance recorder. Hand-written; the generated code calls it.
 
 use drkl_ir::closure::{
-    dense_get, dense_insert, DerivationLog, FactRef, ProvenanceLevel, Relation, Row, RowIndex,
-    RowMap, NO_RULE,
+    chain_append, dense_get, dense_insert, DerivationLog, FactRef, ProvenanceLevel, Relation, Row,
+    RowIndex, RowMap, SymbolChains, NO_ROW, NO_RULE,
 };
 use drkl_ir::{PredId, RuleId};
 use rustc_hash::FxHashMap;
 use std::collections::hash_map::Entry;
-
-/// Marks the end of an index chain.
-const END: u32 = u32::MAX;
 
 /// `Rel`'s `KIND`: a class (one column, an individual).
 pub const CLASS: u8 = 0;
@@ -34,27 +31,20 @@ pub const FUNCTIONAL: u8 = 3;
 ///
 /// An index is a chain through the rows rather than a `Vec` per key: most keys of scene facts
 /// hold one or a few rows (a state's speed, an entity's states), so a bucket allocation per
-/// key would cost more than the facts themselves. `heads[c][key]` (or `number_heads` for a
-/// data property's column 1) holds the first and last row with that key; `next[c][row]` is
-/// the following row with the same key, in ascending order.
+/// key would cost more than the facts themselves. `chains[c]` indexes a column of individuals
+/// ([`SymbolChains`]); a data property's column 1 keeps its heads in `number_heads` (hashed)
+/// and the links in `number_next`.
 #[derive(Debug, Default)]
 pub struct Rel<const I0: bool, const I1: bool, const KIND: u8> {
     pub rows: Vec<Row>,
     index: RowMap<u32>,
     /// A class's rows by individual ([`RowIndex::Dense`]).
     class_rows: Vec<u32>,
-    heads: [Vec<(u32, u32)>; 2],
+    chains: [SymbolChains; 2],
     number_heads: FxHashMap<u64, (u32, u32)>,
-    next: [Vec<u32>; 2],
+    number_next: Vec<u32>,
     first_rule: Vec<u32>,
     asserted: u32,
-}
-
-/// Makes room for key `k` in an array of index heads.
-#[cold]
-#[inline(never)]
-fn grow_heads(heads: &mut Vec<(u32, u32)>, k: usize) {
-    heads.resize((k + 1).max(heads.len() * 2), (END, END));
 }
 
 /// The rows of one index key in `lo..hi`, ascending.
@@ -97,20 +87,14 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     /// will hold any, for individuals up to symbol `symbols` in its arrays.
     pub fn with_capacity(rows: usize, symbols: usize) -> Self {
         let symbols = if rows == 0 { 0 } else { symbols };
-        let chain = |keep: bool| {
-            if keep {
-                Vec::with_capacity(rows)
+        let chains = |col: usize| {
+            if Self::indexed(col) && !Self::numbers(col) {
+                SymbolChains::with_capacity(rows, symbols)
             } else {
-                Vec::new()
+                SymbolChains::default()
             }
         };
-        let heads = |keep: bool, col: usize| {
-            if keep && !Self::numbers(col) {
-                vec![(END, END); symbols]
-            } else {
-                Vec::new()
-            }
-        };
+        let numbers = I1 && Self::numbers(1);
         Rel {
             rows: Vec::with_capacity(rows),
             index: if KIND == CLASS || KIND == FUNCTIONAL {
@@ -123,13 +107,17 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
             } else {
                 Vec::new()
             },
-            heads: [heads(Self::indexed(0), 0), heads(I1, 1)],
-            number_heads: if I1 && Self::numbers(1) {
+            chains: [chains(0), chains(1)],
+            number_heads: if numbers {
                 FxHashMap::with_capacity_and_hasher(rows, Default::default())
             } else {
                 FxHashMap::default()
             },
-            next: [chain(Self::indexed(0)), chain(I1)],
+            number_next: if numbers {
+                Vec::with_capacity(rows)
+            } else {
+                Vec::new()
+            },
             first_rule: Vec::new(),
             asserted: 0,
         }
@@ -179,22 +167,11 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
 
     #[inline]
     fn link(&mut self, col: usize, key: u64, id: u32) {
-        self.next[col].push(END);
-        let head = if Self::numbers(col) {
-            self.number_heads.entry(key).or_insert((END, END))
+        if Self::numbers(col) {
+            let head = self.number_heads.entry(key).or_insert((NO_ROW, NO_ROW));
+            chain_append(head, &mut self.number_next, id);
         } else {
-            // A symbol: the column holds individuals.
-            let k = key as usize;
-            if k >= self.heads[col].len() {
-                grow_heads(&mut self.heads[col], k);
-            }
-            &mut self.heads[col][k]
-        };
-        if head.0 == END {
-            *head = (id, id);
-        } else {
-            self.next[col][head.1 as usize] = id;
-            head.1 = id;
+            self.chains[col].link(key, id);
         }
     }
 
@@ -211,21 +188,18 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     /// Rows whose column `col` holds `key`, ascending.
     #[inline]
     pub fn bucket(&self, col: usize, key: u64) -> Bucket<'_> {
-        self.bucket_range(col, key, 0, END)
+        self.bucket_range(col, key, 0, NO_ROW)
     }
 
     /// Those of [`Rel::bucket`] in `lo..hi`.
     #[inline]
     pub fn bucket_range(&self, col: usize, key: u64, lo: u32, hi: u32) -> Bucket<'_> {
-        let next = &self.next[col][..];
-        let head = if Self::numbers(col) {
-            self.number_heads.get(&key)
+        let (next, mut at) = if Self::numbers(col) {
+            let first = self.number_heads.get(&key).map_or(NO_ROW, |h| h.0);
+            (&self.number_next[..], first)
         } else {
-            usize::try_from(key)
-                .ok()
-                .and_then(|k| self.heads[col].get(k))
+            (self.chains[col].next(), self.chains[col].first(key))
         };
-        let mut at = head.map_or(END, |&(first, _)| first);
         while at < lo {
             at = next[at as usize];
         }
@@ -271,14 +245,13 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     }
 
     pub fn finish(self) -> Relation {
-        let [heads, _] = self.heads;
-        let [next, _] = self.next;
+        let [by_subject, _] = self.chains;
         Relation {
             rows: self.rows,
             index: if KIND == CLASS {
                 RowIndex::Dense(self.class_rows)
             } else if KIND == FUNCTIONAL {
-                RowIndex::BySubject { heads, next }
+                RowIndex::BySubject(by_subject)
             } else {
                 RowIndex::Hash(self.index)
             },
@@ -344,12 +317,6 @@ impl Prov {
     #[inline]
     pub fn keeps_rules(&self) -> bool {
         self.level >= ProvenanceLevel::RulesPerFact
-    }
-
-    /// Whether derivations are recorded (`FirstPerRule` and `Full`).
-    #[inline]
-    pub fn records_derivations(&self) -> bool {
-        self.level >= ProvenanceLevel::FirstPerRule
     }
 
     /// The extra (fact, rule) pairs, in the order found, and the derivations.
