@@ -3,7 +3,7 @@
 //! [`EngineFacts`], which encodes each fact straight into a reasoning engine's rows (the
 //! per-scene path: no owned names per fact).
 
-use drkl_ir::closure::{num_raw, Engine, FactError};
+use drkl_ir::closure::{kind_error, num_raw, Engine, FactError};
 use drkl_ir::{Fact, PredId, PredKind, RuleBase, Value};
 use rustc_hash::FxHashMap;
 use std::collections::{BTreeMap, BTreeSet};
@@ -19,14 +19,20 @@ pub trait FactSink {
     fn data(&mut self, prop: &'static str, s: &str, x: f64);
     /// The display name of an entity individual (`car_12` → `car 12`), for descriptions.
     fn display(&mut self, entity: &str, name: String);
-    /// A state individual, with its entity and frame (as `has_state` / `at_frame` assert).
+    /// Records a state individual's entity and frame for naming (see [`FactSink::state_of`]).
     fn state(&mut self, state: &str, entity: &str, frame: &str);
+    /// Asserts `has_state(entity, state)` and `at_frame(state, frame)`, and records them.
+    fn state_of(&mut self, entity: &str, state: &str, frame: &str) {
+        self.object("has_state", entity, state);
+        self.object("at_frame", state, frame);
+        self.state(state, entity, frame);
+    }
     /// The current frame's individual.
     fn current_frame(&mut self, frame: &str);
 }
 
 /// How evidence names individuals, as the adapter knows them.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct SceneNames {
     /// Entity → display name.
     pub display: BTreeMap<String, String>,
@@ -54,10 +60,8 @@ pub struct SceneFact {
 #[derive(Debug, Clone, Default)]
 pub struct SceneFacts {
     pub facts: Vec<SceneFact>,
-    /// Display name of each entity individual (`car_12` → `car 12`), for descriptions.
-    pub display: BTreeMap<String, String>,
-    /// The current frame's individual (`f0`).
-    pub current_frame: String,
+    /// Display names, the entity and frame of each state, the current frame.
+    pub names: SceneNames,
 }
 
 /// Facts whose predicate the rule base does not know (the contract and the compiled rule base
@@ -104,14 +108,26 @@ impl FactSink for SceneFacts {
     }
 
     fn display(&mut self, entity: &str, name: String) {
+        self.names.display(entity, name);
+    }
+
+    fn state(&mut self, state: &str, entity: &str, frame: &str) {
+        self.names.state(state, entity, frame);
+    }
+
+    fn current_frame(&mut self, frame: &str) {
+        self.names.current_frame = frame.to_string();
+    }
+}
+
+impl SceneNames {
+    fn display(&mut self, entity: &str, name: String) {
         self.display.insert(entity.to_string(), name);
     }
 
-    /// Kept in the facts themselves (`has_state`, `at_frame`).
-    fn state(&mut self, _state: &str, _entity: &str, _frame: &str) {}
-
-    fn current_frame(&mut self, frame: &str) {
-        self.current_frame = frame.to_string();
+    fn state(&mut self, state: &str, entity: &str, frame: &str) {
+        self.states
+            .insert(state.to_string(), (entity.to_string(), frame.to_string()));
     }
 }
 
@@ -233,7 +249,7 @@ impl<'e, E: Engine> EngineFacts<'e, E> {
                 let rb = self.engine.rule_base();
                 let r = match rb.pred_by_name(name) {
                     None => Resolved::Missing,
-                    Some(id) => match kind_mismatch(rb, id, kind) {
+                    Some(id) => match kind_error(rb, id, kind) {
                         None => Resolved::Pred(id),
                         Some(e) => {
                             self.refused.get_or_insert(e);
@@ -271,27 +287,6 @@ impl<'e, E: Engine> EngineFacts<'e, E> {
     }
 }
 
-/// Why a predicate of the given kind cannot take the rule base's predicate `id`, if it cannot.
-fn kind_mismatch(rb: &RuleBase, id: PredId, kind: PredKind) -> Option<FactError> {
-    let p = rb.pred(id);
-    if p.kind == kind {
-        return None;
-    }
-    Some(if p.kind.arity() != kind.arity() {
-        FactError::Arity {
-            pred: p.name.clone(),
-            expected: p.kind.arity(),
-            found: kind.arity(),
-        }
-    } else {
-        FactError::Sort {
-            pred: p.name.clone(),
-            position: 1,
-            expected: drkl_ir::closure::column_sort(p.kind, 1),
-        }
-    })
-}
-
 impl<E: Engine> FactSink for EngineFacts<'_, E> {
     fn class(&mut self, class: &'static str, ind: &str) {
         if let Some(p) = self.resolve(class, PredKind::Class) {
@@ -319,13 +314,11 @@ impl<E: Engine> FactSink for EngineFacts<'_, E> {
     }
 
     fn display(&mut self, entity: &str, name: String) {
-        self.names.display.insert(entity.to_string(), name);
+        self.names.display(entity, name);
     }
 
     fn state(&mut self, state: &str, entity: &str, frame: &str) {
-        self.names
-            .states
-            .insert(state.to_string(), (entity.to_string(), frame.to_string()));
+        self.names.state(state, entity, frame);
     }
 
     fn current_frame(&mut self, frame: &str) {
