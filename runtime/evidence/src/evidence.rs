@@ -7,7 +7,7 @@
 
 use crate::naming::Naming;
 use drkl_ir::closure::{Closure, FactRef};
-use drkl_ir::{PredKind, RuleBase, RuleId, RuleKind, Sort, TemplatePart, Value};
+use drkl_ir::{PredKind, RuleBase, RuleId, RuleKind, TemplatePart, Value};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 
@@ -235,7 +235,6 @@ pub fn render_template(
                         }
                     }
                     None => {
-                        let _ = Sort::Individual;
                         s.push_str(&format!("{{{}}}", var.name));
                     }
                 }

@@ -1,7 +1,8 @@
 //! How evidence names individuals: display names of entities, and which entity and frame a
-//! state individual belongs to (from the adapter's `has_state` / `at_frame` facts).
+//! state individual belongs to, as the adapter recorded them when it asserted `has_state` /
+//! `at_frame`.
 
-use drkl_scene::adapter::facts::{Arg, SceneFacts, SceneNames};
+use drkl_scene::adapter::facts::{SceneFacts, SceneNames};
 use std::collections::BTreeMap;
 
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -13,35 +14,12 @@ pub struct Naming {
 }
 
 impl Naming {
+    /// The names of a scene's facts.
     pub fn from_facts(facts: &SceneFacts) -> Self {
-        let mut entity_of = BTreeMap::new();
-        let mut frame_of = BTreeMap::new();
-        for f in &facts.facts {
-            if let [Arg::Ind(a), Arg::Ind(b)] = &f.args[..] {
-                match f.pred {
-                    "has_state" => {
-                        entity_of.insert(b.clone(), a.clone());
-                    }
-                    "at_frame" => {
-                        frame_of.insert(a.clone(), b.clone());
-                    }
-                    _ => {}
-                }
-            }
-        }
-        let states = entity_of
-            .into_iter()
-            .filter_map(|(s, e)| frame_of.get(&s).map(|f| (s, (e, f.clone()))))
-            .collect();
-        Naming {
-            display: facts.display.clone(),
-            states,
-            current_frame: facts.current_frame.clone(),
-        }
+        Self::from_names(facts.names.clone())
     }
 
-    /// From the names an adapter sink collected (`EngineFacts`), the same as
-    /// [`Naming::from_facts`] gives for the facts of that scene.
+    /// From the names an adapter sink collected (`SceneFacts::names`, `EngineFacts::finish`).
     pub fn from_names(names: SceneNames) -> Self {
         Naming {
             display: names.display,

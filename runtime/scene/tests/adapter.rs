@@ -43,7 +43,10 @@ fn entities_frames_and_states() {
         .args
         .iter()
         .any(|a| matches!(a, Arg::Ind(s) if s == "car_7_at_f_2"))));
-    assert_eq!(f.display.get("car_7").map(String::as_str), Some("car 7"));
+    assert_eq!(
+        f.names.display.get("car_7").map(String::as_str),
+        Some("car 7")
+    );
 }
 
 #[test]

@@ -608,9 +608,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             self.out.class("TrafficLight", &name);
             for smp in &self.samples {
                 let st = format!("{name}_at_{}", smp.name);
-                self.out.object("has_state", &name, &st);
-                self.out.object("at_frame", &st, &smp.name);
-                self.out.state(&st, &name, &smp.name);
+                self.out.state_of(&name, &st, &smp.name);
                 let colour = t
                     .states
                     .iter()
@@ -955,9 +953,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             let e = &self.entities[o.entity];
             let (ename, is_static, is_vru) = (e.name.clone(), e.is_static(), e.is_vru());
             let size = e.size;
-            self.out.object("has_state", &ename, &o.name);
-            self.out.object("at_frame", &o.name, &smp.name);
-            self.out.state(&o.name, &ename, &smp.name);
+            self.out.state_of(&ename, &o.name, &smp.name);
             if !e.is_ego {
                 self.out.class(
                     if o.visible {
