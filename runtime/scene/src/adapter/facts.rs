@@ -17,18 +17,24 @@ pub trait FactSink {
     fn object(&mut self, prop: &'static str, s: &str, o: &str);
     /// `prop(s, x)` with a number.
     fn data(&mut self, prop: &'static str, s: &str, x: f64);
+    /// Where the names evidence needs are recorded.
+    fn names(&mut self) -> &mut SceneNames;
     /// The display name of an entity individual (`car_12` → `car 12`), for descriptions.
-    fn display(&mut self, entity: &str, name: String);
-    /// Records a state individual's entity and frame for naming (see [`FactSink::state_of`]).
-    fn state(&mut self, state: &str, entity: &str, frame: &str);
+    fn display(&mut self, entity: &str, name: String) {
+        self.names().display.insert(entity.to_string(), name);
+    }
     /// Asserts `has_state(entity, state)` and `at_frame(state, frame)`, and records them.
     fn state_of(&mut self, entity: &str, state: &str, frame: &str) {
         self.object("has_state", entity, state);
         self.object("at_frame", state, frame);
-        self.state(state, entity, frame);
+        self.names()
+            .states
+            .insert(state.to_string(), (entity.to_string(), frame.to_string()));
     }
     /// The current frame's individual.
-    fn current_frame(&mut self, frame: &str);
+    fn current_frame(&mut self, frame: &str) {
+        self.names().current_frame = frame.to_string();
+    }
 }
 
 /// How evidence names individuals, as the adapter knows them.
@@ -107,27 +113,8 @@ impl FactSink for SceneFacts {
         }
     }
 
-    fn display(&mut self, entity: &str, name: String) {
-        self.names.display(entity, name);
-    }
-
-    fn state(&mut self, state: &str, entity: &str, frame: &str) {
-        self.names.state(state, entity, frame);
-    }
-
-    fn current_frame(&mut self, frame: &str) {
-        self.names.current_frame = frame.to_string();
-    }
-}
-
-impl SceneNames {
-    fn display(&mut self, entity: &str, name: String) {
-        self.display.insert(entity.to_string(), name);
-    }
-
-    fn state(&mut self, state: &str, entity: &str, frame: &str) {
-        self.states
-            .insert(state.to_string(), (entity.to_string(), frame.to_string()));
+    fn names(&mut self) -> &mut SceneNames {
+        &mut self.names
     }
 }
 
@@ -313,15 +300,7 @@ impl<E: Engine> FactSink for EngineFacts<'_, E> {
         }
     }
 
-    fn display(&mut self, entity: &str, name: String) {
-        self.names.display(entity, name);
-    }
-
-    fn state(&mut self, state: &str, entity: &str, frame: &str) {
-        self.names.state(state, entity, frame);
-    }
-
-    fn current_frame(&mut self, frame: &str) {
-        self.names.current_frame = frame.to_string();
+    fn names(&mut self) -> &mut SceneNames {
+        &mut self.names
     }
 }
