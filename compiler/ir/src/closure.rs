@@ -639,28 +639,56 @@ impl DerivationLog {
     }
 }
 
-/// Records grouped by fact (built once, on first use; derivations by head, extra rules by
-/// fact): facts are numbered predicate by predicate, `offsets[n]..offsets[n + 1]` of `order`
-/// are the indexes of fact n's records.
+/// Records linked by fact (built once, on first use; derivations by head, extra rules by
+/// fact): facts are numbered predicate by predicate, `first[n]` is fact n's first record and
+/// `next[i]` the record after record i of the same fact, in the order recorded. One
+/// backwards pass builds it, with no per-fact allocation.
 #[derive(Debug)]
-struct ByFact {
+struct FactChains {
     /// Number of the first fact of each predicate.
     base: Vec<u32>,
-    offsets: Vec<u32>,
-    order: Vec<u32>,
+    first: Vec<u32>,
+    next: Vec<u32>,
 }
 
-impl ByFact {
-    /// The indexes of `f`'s records, in the order recorded.
-    fn of(&self, f: FactRef) -> &[u32] {
-        let Some(&base) = self.base.get(f.pred.0 as usize) else {
-            return &[];
-        };
-        let n = (base + f.row) as usize;
-        match (self.offsets.get(n), self.offsets.get(n + 1)) {
-            (Some(&lo), Some(&hi)) => &self.order[lo as usize..hi as usize],
-            _ => &[],
+/// The end of a [`FactChains`] chain.
+const CHAIN_END: u32 = u32::MAX;
+
+impl FactChains {
+    fn new(
+        relations: &[Relation],
+        records: impl DoubleEndedIterator<Item = FactRef> + ExactSizeIterator,
+    ) -> FactChains {
+        let mut base = Vec::with_capacity(relations.len());
+        let mut total = 0u32;
+        for r in relations {
+            base.push(total);
+            total += r.rows.len() as u32;
         }
+        let mut first = vec![CHAIN_END; total as usize];
+        let mut next = vec![CHAIN_END; records.len()];
+        // Backwards, each record goes in front of the later ones of its fact.
+        for (i, f) in records.enumerate().rev() {
+            let n = (base[f.pred.0 as usize] + f.row) as usize;
+            next[i] = first[n];
+            first[n] = i as u32;
+        }
+        FactChains { base, first, next }
+    }
+
+    /// The indexes of `f`'s records, in the order recorded.
+    fn of(&self, f: FactRef) -> impl Iterator<Item = usize> + '_ {
+        let start = self
+            .base
+            .get(f.pred.0 as usize)
+            .and_then(|&b| self.first.get((b + f.row) as usize))
+            .copied()
+            .unwrap_or(CHAIN_END);
+        std::iter::successors((start != CHAIN_END).then_some(start), |&i| {
+            let n = self.next[i as usize];
+            (n != CHAIN_END).then_some(n)
+        })
+        .map(|i| i as usize)
     }
 }
 
@@ -694,8 +722,8 @@ pub struct Closure {
     extra_rules: Vec<(FactRef, RuleId)>,
     derivations: DerivationLog,
     inconsistencies: Vec<Inconsistency>,
-    by_head: OnceLock<ByFact>,
-    extra_by_fact: OnceLock<ByFact>,
+    by_head: OnceLock<FactChains>,
+    extra_by_fact: OnceLock<FactChains>,
 }
 
 impl Closure {
@@ -859,10 +887,10 @@ impl Closure {
                 out.push(RuleId(first));
             }
         }
-        let extra = self
-            .extra_by_fact
-            .get_or_init(|| self.group_by_fact(self.extra_rules.iter().map(|&(f, _)| f)));
-        out.extend(extra.of(f).iter().map(|&i| self.extra_rules[i as usize].1));
+        let extra = self.extra_by_fact.get_or_init(|| {
+            FactChains::new(&self.relations, self.extra_rules.iter().map(|&(f, _)| f))
+        });
+        out.extend(extra.of(f).map(|i| self.extra_rules[i].1));
         out.sort();
         out.dedup();
         out
@@ -877,45 +905,13 @@ impl Closure {
     /// The derivations of `f`, in the order the engine found them (the first is the one that
     /// added the fact, so its premises were all known before it).
     pub fn derivations_of(&self, f: FactRef) -> impl Iterator<Item = Derivation<'_>> + '_ {
-        let by_head = self
-            .by_head
-            .get_or_init(|| self.group_by_fact(self.derivations.entries.iter().map(|d| d.head)));
-        by_head
-            .of(f)
-            .iter()
-            .map(|&i| self.derivations.get(i as usize))
-    }
-
-    /// A counting sort of records by fact: two passes, no per-fact allocation.
-    fn group_by_fact(&self, facts: impl Iterator<Item = FactRef> + Clone) -> ByFact {
-        let mut base = Vec::with_capacity(self.relations.len());
-        let mut total = 0u32;
-        for r in &self.relations {
-            base.push(total);
-            total += r.rows.len() as u32;
-        }
-        let number = |f: FactRef| (base[f.pred.0 as usize] + f.row) as usize;
-        let mut offsets = vec![0u32; total as usize + 1];
-        let mut records = 0;
-        for f in facts.clone() {
-            offsets[number(f) + 1] += 1;
-            records += 1;
-        }
-        for i in 1..offsets.len() {
-            offsets[i] += offsets[i - 1];
-        }
-        let mut next = offsets.clone();
-        let mut order = vec![0u32; records];
-        for (i, f) in facts.enumerate() {
-            let slot = &mut next[number(f)];
-            order[*slot as usize] = i as u32;
-            *slot += 1;
-        }
-        ByFact {
-            base,
-            offsets,
-            order,
-        }
+        let by_head = self.by_head.get_or_init(|| {
+            FactChains::new(
+                &self.relations,
+                self.derivations.entries.iter().map(|d| d.head),
+            )
+        });
+        by_head.of(f).map(|i| self.derivations.get(i))
     }
 
     /// The ontology violations found in the closure.

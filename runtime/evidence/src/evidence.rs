@@ -6,7 +6,7 @@
 //! description rendered with that derivation's bindings, and the chain of rules behind it.
 
 use crate::naming::Naming;
-use drkl_ir::closure::{Closure, FactRef};
+use drkl_ir::closure::{Closure, FactRef, Sym};
 use drkl_ir::{PredKind, RuleBase, RuleId, RuleKind, TemplatePart, Value};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
@@ -101,10 +101,10 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
     for pred in event_classes {
         let p = rb.pred(pred);
         for f in closure.facts_of(pred) {
-            let Value::Ind(ind) = closure.fact(rb, f).args[0].clone() else {
-                continue;
-            };
-            let state = naming.state(&ind);
+            // A class row's one column is an individual's symbol: its name without decoding
+            // the fact (most event facts are on history frames and are skipped).
+            let ind = closure.symbols().name(closure.row(f)[0] as Sym);
+            let state = naming.state(ind);
             if let Some((_, frame)) = state {
                 if !opts.all_frames && frame != naming.current_frame {
                     continue;
@@ -118,12 +118,12 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
             if rules.is_empty() {
                 continue;
             }
-            let entity = state.map_or(ind.as_str(), |(e, _)| e).to_string();
+            let entity = state.map_or(ind, |(e, _)| e).to_string();
             out.push(Event {
                 event: p.name.clone(),
                 label: p.label.clone().unwrap_or_else(|| words(&p.name)),
                 entity_name: naming.display(&entity),
-                individual: ind.clone(),
+                individual: ind.to_string(),
                 entity,
                 frame: state.map(|(_, f)| f.to_string()),
                 rules: rules.iter().map(|&r| rb.rule(r).name.clone()).collect(),
