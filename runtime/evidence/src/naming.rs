@@ -3,13 +3,13 @@
 //! `at_frame`.
 
 use drkl_scene::adapter::facts::{SceneFacts, SceneNames};
-use std::collections::BTreeMap;
+use rustc_hash::FxHashMap;
 
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Naming {
-    display: BTreeMap<String, String>,
+    display: FxHashMap<String, String>,
     /// State → (entity, frame).
-    states: BTreeMap<String, (String, String)>,
+    states: FxHashMap<String, (String, String)>,
     pub current_frame: String,
 }
 

@@ -37,13 +37,14 @@ pub trait FactSink {
     }
 }
 
-/// How evidence names individuals, as the adapter knows them.
+/// How evidence names individuals, as the adapter knows them (hashed: only looked up, never
+/// listed in order).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SceneNames {
     /// Entity → display name.
-    pub display: BTreeMap<String, String>,
+    pub display: FxHashMap<String, String>,
     /// State → (entity, frame).
-    pub states: BTreeMap<String, (String, String)>,
+    pub states: FxHashMap<String, (String, String)>,
     pub current_frame: String,
 }
 

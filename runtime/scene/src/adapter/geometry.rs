@@ -38,8 +38,16 @@ pub struct Frenet {
     pub s: f64,
     /// Signed lateral offset, left positive.
     pub d: f64,
+    /// Unit direction of the polyline at the projection (its angle is [`Frenet::heading`],
+    /// computed only by the callers that need it: most read `s` and `d` only).
+    pub tangent: V2,
+}
+
+impl Frenet {
     /// Direction of the polyline at the projection, rad.
-    pub heading: f64,
+    pub fn heading(&self) -> f64 {
+        self.tangent.y.atan2(self.tangent.x)
+    }
 }
 
 impl Polyline {
@@ -97,7 +105,7 @@ impl Polyline {
         Frenet {
             s: self.s[i] + u * len,
             d: cross(t, p - foot),
-            heading: t.y.atan2(t.x),
+            tangent: t,
         }
     }
 
@@ -180,18 +188,46 @@ pub fn segment_hit(p: V2, q: V2, a: V2, b: V2) -> Option<f64> {
     (-EPS..=1.0 + EPS).contains(&u).then_some(t)
 }
 
+/// An axis-aligned bounding box.
+#[derive(Debug, Clone, Copy)]
+pub struct Aabb {
+    lo: V2,
+    hi: V2,
+}
+
+impl Aabb {
+    pub fn of(points: &[V2]) -> Aabb {
+        let (mut lo, mut hi) = (
+            V2::new(f64::INFINITY, f64::INFINITY),
+            -V2::new(f64::INFINITY, f64::INFINITY),
+        );
+        for v in points {
+            lo = lo.inf(v);
+            hi = hi.sup(v);
+        }
+        Aabb { lo, hi }
+    }
+
+    /// Whether segment p→q's box misses this one.
+    #[inline]
+    pub fn misses_segment(&self, p: V2, q: V2) -> bool {
+        p.x.max(q.x) < self.lo.x
+            || p.x.min(q.x) > self.hi.x
+            || p.y.max(q.y) < self.lo.y
+            || p.y.min(q.y) > self.hi.y
+    }
+}
+
 /// Whether segment p→q crosses any edge of the polygon or lies inside it.
 pub fn segment_meets_polygon(p: V2, q: V2, poly: &[V2]) -> bool {
+    segment_meets_boxed_polygon(p, q, poly, &Aabb::of(poly))
+}
+
+/// [`segment_meets_polygon`] with the polygon's box computed once by the caller (a polygon
+/// tested against many segments, such as a footprint against every sight ray).
+pub fn segment_meets_boxed_polygon(p: V2, q: V2, poly: &[V2], bbox: &Aabb) -> bool {
     // Bounding boxes first: most segments (sight rays, edges) pass far from the polygon.
-    let (mut lo, mut hi) = (
-        V2::new(f64::INFINITY, f64::INFINITY),
-        -V2::new(f64::INFINITY, f64::INFINITY),
-    );
-    for v in poly {
-        lo = lo.inf(v);
-        hi = hi.sup(v);
-    }
-    if p.x.max(q.x) < lo.x || p.x.min(q.x) > hi.x || p.y.max(q.y) < lo.y || p.y.min(q.y) > hi.y {
+    if bbox.misses_segment(p, q) {
         return false;
     }
     if point_in_polygon(p, poly) || point_in_polygon(q, poly) {
@@ -225,22 +261,18 @@ pub fn polygon_distance(a: &[V2], b: &[V2]) -> f64 {
     if polygons_overlap(a, b) {
         return 0.0;
     }
-    let edges = |poly: &[V2]| {
+    // Each polygon's points against the other's edges.
+    let to_edges = |p: V2, poly: &[V2]| {
         (0..poly.len())
-            .map(|i| (poly[i], poly[(i + 1) % poly.len()]))
-            .collect::<Vec<_>>()
+            .map(|i| point_segment_distance(p, poly[i], poly[(i + 1) % poly.len()]))
+            .fold(f64::INFINITY, f64::min)
     };
-    let (ea, eb) = (edges(a), edges(b));
     let mut best = f64::INFINITY;
     for &p in a {
-        for &(x, y) in &eb {
-            best = best.min(point_segment_distance(p, x, y));
-        }
+        best = best.min(to_edges(p, b));
     }
     for &p in b {
-        for &(x, y) in &ea {
-            best = best.min(point_segment_distance(p, x, y));
-        }
+        best = best.min(to_edges(p, a));
     }
     best
 }

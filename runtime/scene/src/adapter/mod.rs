@@ -161,6 +161,11 @@ struct Adapter<'s, S> {
     entities: Vec<Entity<'s>>,
     lanes: Vec<LaneGeo<'s>>,
     lane_index: HashMap<&'s str, usize>,
+    /// Per lane, the total width of the lanes beyond it on the [right, left] (a property of
+    /// the map, asked for each state).
+    side_width: Vec<[f64; 2]>,
+    /// Each crosswalk's polygon (`scene.map.crosswalks` order).
+    crosswalk_polys: Vec<Vec<V2>>,
     samples: Vec<Sample>,
     route: Path,
     out: S,
@@ -357,6 +362,13 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             entities,
             lanes,
             lane_index,
+            side_width: Vec::new(),
+            crosswalk_polys: scene
+                .map
+                .crosswalks
+                .iter()
+                .map(|c| c.polygon.iter().map(|&p| v(p)).collect())
+                .collect(),
             samples,
             route: Path {
                 lanes: vec![],
@@ -365,6 +377,9 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             },
             out,
         };
+        a.side_width = (0..a.lanes.len())
+            .map(|i| [a.widths_beyond(i, false), a.widths_beyond(i, true)])
+            .collect();
         a.out.current_frame("f0");
         a.route = a.ego_route(ego_now);
         Ok(a)
@@ -544,8 +559,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             self.out.class(class, &format!("int_{}", x.id));
         }
         // Crosswalks and the lanes they cross.
-        for c in &self.scene.map.crosswalks {
-            let poly: Vec<V2> = c.polygon.iter().map(|&p| v(p)).collect();
+        for (c, poly) in self.scene.map.crosswalks.iter().zip(&self.crosswalk_polys) {
             let name = format!("cw_{}", c.id);
             let mut crossed = Vec::new();
             for &i in &listed {
@@ -649,7 +663,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 continue;
             }
             let f = g.centre.project(pos);
-            let mut score = wrap(heading - f.heading).abs() * 10.0 + f.d.abs();
+            let mut score = wrap(heading - f.heading()).abs() * 10.0 + f.d.abs();
             if prefer.contains(&i) {
                 score -= 1000.0;
             }
@@ -830,16 +844,15 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         let ego_e = &self.entities[ego.entity];
         let cam =
             ego.pos + V2::new(ego.heading.cos(), ego.heading.sin()) * (ego_e.size.length / 2.0);
-        let shapes: Vec<(usize, [V2; 4], bool)> = obs
+        // The footprints that can block a ray (with their boxes), by observation.
+        let shapes: Vec<(usize, [V2; 4], bool, Aabb)> = obs
             .iter()
             .enumerate()
             .map(|(i, o)| {
                 let e = &self.entities[o.entity];
-                (
-                    i,
-                    footprint(o.pos, o.heading, e.size.length, e.size.width),
-                    self.occludes(e),
-                )
+                let fp = footprint(o.pos, o.heading, e.size.length, e.size.width);
+                let blocks = self.occludes(e) && !e.is_ego;
+                (i, fp, blocks, Aabb::of(&fp))
             })
             .collect();
         let vis: Vec<bool> = obs
@@ -856,11 +869,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     // Pull the target point slightly towards the camera so that its own edge
                     // does not count as a blocker.
                     let t = t + (cam - t) * 1e-3;
-                    !shapes.iter().any(|(j, poly, blocks)| {
-                        *j != i
-                            && *blocks
-                            && !self.entities[obs[*j].entity].is_ego
-                            && segment_meets_polygon(cam, t, poly)
+                    !shapes.iter().any(|(j, poly, blocks, bbox)| {
+                        *j != i && *blocks && segment_meets_boxed_polygon(cam, t, poly, bbox)
                     })
                 })
             })
@@ -1001,7 +1011,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             if let Some(li) = o.ref_lane {
                 let g = &self.lanes[li];
                 let f = g.centre.project(o.pos);
-                let normal = V2::new(-f.heading.sin(), f.heading.cos());
+                let lane_heading = f.heading();
+                let normal = V2::new(-lane_heading.sin(), lane_heading.cos());
                 let lane_name = g.name.clone();
                 let w = g.lane.width;
                 let left_extra = self.side_widths(li, true);
@@ -1011,7 +1022,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                         .data("lateral_velocity", &o.name, o.vel.dot(&normal));
                 }
                 self.out
-                    .data("heading_to_lane", &o.name, wrap(o.heading - f.heading));
+                    .data("heading_to_lane", &o.name, wrap(o.heading - lane_heading));
                 self.out.data("lane_offset", &o.name, f.d);
                 let half = size.width / 2.0;
                 self.out.data(
@@ -1072,14 +1083,13 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             }
             let fp = footprint(o.pos, o.heading, size.length, size.width);
             let mut nearest_crosswalk = self.cfg.horizon;
-            for c in &self.scene.map.crosswalks {
-                let poly: Vec<V2> = c.polygon.iter().map(|&p| v(p)).collect();
-                if polygons_overlap(&fp, &poly) {
+            for (c, poly) in self.scene.map.crosswalks.iter().zip(&self.crosswalk_polys) {
+                if polygons_overlap(&fp, poly) {
                     self.out
                         .object("on_crosswalk", &o.name, &format!("cw_{}", c.id));
                     nearest_crosswalk = 0.0;
                 } else {
-                    nearest_crosswalk = nearest_crosswalk.min(polygon_distance(&fp, &poly));
+                    nearest_crosswalk = nearest_crosswalk.min(polygon_distance(&fp, poly));
                 }
             }
             if is_vru {
@@ -1107,6 +1117,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
 
     /// Total width of the lanes beyond `lane` on one side (both directions), up to the edge.
     fn side_widths(&self, lane: usize, left: bool) -> f64 {
+        self.side_width[lane][left as usize]
+    }
+
+    /// [`Adapter::side_widths`], walked through the map's neighbours (once per lane).
+    fn widths_beyond(&self, lane: usize, left: bool) -> f64 {
         let mut total = 0.0;
         let mut cur = lane;
         let mut seen = vec![lane];
@@ -1303,18 +1318,17 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             }
             // Next crosswalk the path runs through.
             let mut cross: Option<(f64, String)> = None;
-            for c in &self.scene.map.crosswalks {
-                let poly: Vec<V2> = c.polygon.iter().map(|&p| v(p)).collect();
+            for (c, poly) in self.scene.map.crosswalks.iter().zip(&self.crosswalk_polys) {
                 let meets = path
                     .line
                     .pts
                     .windows(2)
-                    .any(|w| segment_meets_polygon(w[0], w[1], &poly));
+                    .any(|w| segment_meets_polygon(w[0], w[1], poly));
                 if !meets {
                     continue;
                 }
                 let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
-                for q in &poly {
+                for q in poly {
                     let s = path.line.project(*q).s;
                     near = near.min(s);
                     far = far.max(s);
@@ -1553,9 +1567,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             self.out.data("subject_distance_to_conflict", &c, sp);
             self.out.data("object_distance_to_conflict", &c, se);
             let mut at: Vec<String> = Vec::new();
-            for cw in &self.scene.map.crosswalks {
-                let poly: Vec<V2> = cw.polygon.iter().map(|&q| v(q)).collect();
-                if point_in_polygon(point, &poly) {
+            for (cw, poly) in self.scene.map.crosswalks.iter().zip(&self.crosswalk_polys) {
+                if point_in_polygon(point, poly) {
                     at.push(format!("cw_{}", cw.id));
                 }
             }
