@@ -568,7 +568,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     && g.centre
                         .pts
                         .windows(2)
-                        .any(|w| segment_meets_polygon(w[0], w[1], &poly))
+                        .any(|w| segment_meets_polygon(w[0], w[1], poly))
                 {
                     crossed.push(g.name.clone());
                 }
