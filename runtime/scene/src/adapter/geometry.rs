@@ -208,6 +208,15 @@ impl Aabb {
         Aabb { lo, hi }
     }
 
+    /// Whether the two boxes share no point.
+    #[inline]
+    pub fn misses(&self, other: &Aabb) -> bool {
+        other.hi.x < self.lo.x
+            || other.lo.x > self.hi.x
+            || other.hi.y < self.lo.y
+            || other.lo.y > self.hi.y
+    }
+
     /// Whether segment p→q's box misses this one.
     #[inline]
     pub fn misses_segment(&self, p: V2, q: V2) -> bool {
@@ -238,10 +247,16 @@ pub fn segment_meets_boxed_polygon(p: V2, q: V2, poly: &[V2], bbox: &Aabb) -> bo
 
 /// Whether two polygons overlap (a vertex inside the other, or crossing edges).
 pub fn polygons_overlap(a: &[V2], b: &[V2]) -> bool {
+    // Disjoint boxes first: most pairs (a footprint and a crosswalk, a shadow and a lane) are
+    // far apart.
+    let (box_a, box_b) = (Aabb::of(a), Aabb::of(b));
+    if box_a.misses(&box_b) {
+        return false;
+    }
     if a.iter().any(|&p| point_in_polygon(p, b)) || b.iter().any(|&p| point_in_polygon(p, a)) {
         return true;
     }
-    (0..a.len()).any(|i| segment_meets_polygon(a[i], a[(i + 1) % a.len()], b))
+    (0..a.len()).any(|i| segment_meets_boxed_polygon(a[i], a[(i + 1) % a.len()], b, &box_b))
 }
 
 /// Distance from point `p` to segment a→b.
