@@ -373,4 +373,47 @@ mod tests {
         assert!(polygons_overlap(&fp, &sq));
         assert!((wrap(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-9);
     }
+
+    #[test]
+    fn boxes_reject_only_what_cannot_meet() {
+        let sq = |x: f64, y: f64| {
+            [
+                V2::new(x, y),
+                V2::new(x + 2.0, y),
+                V2::new(x + 2.0, y + 2.0),
+                V2::new(x, y + 2.0),
+            ]
+        };
+        let a = sq(0.0, 0.0);
+        // Touching at a corner or along an edge still counts as meeting.
+        assert!(polygons_overlap(&a, &sq(2.0, 2.0)));
+        assert!(polygons_overlap(&a, &sq(2.0, 0.5)));
+        assert!(!polygons_overlap(&a, &sq(2.5, 0.0)));
+        assert!((polygon_distance(&a, &sq(5.0, 0.0)) - 3.0).abs() < 1e-12);
+        assert!((polygon_distance(&a, &sq(5.0, 6.0)) - 5.0).abs() < 1e-12);
+        assert_eq!(polygon_distance(&a, &sq(1.0, 1.0)), 0.0);
+        // A diamond whose box overlaps the square's but whose outline stays clear of it.
+        let diamond = [
+            V2::new(3.0, 1.5),
+            V2::new(4.5, 3.0),
+            V2::new(3.0, 4.5),
+            V2::new(1.5, 3.0),
+        ];
+        assert!(!polygons_overlap(&a, &diamond));
+        // A ray past a box, one ending on its edge, one through it.
+        let bbox = Aabb::of(&a);
+        assert!(bbox.misses_segment(V2::new(-1.0, 3.0), V2::new(3.0, 3.5)));
+        assert!(segment_meets_boxed_polygon(
+            V2::new(-1.0, 1.0),
+            V2::new(0.0, 1.0),
+            &a,
+            &bbox
+        ));
+        assert!(segment_meets_boxed_polygon(
+            V2::new(1.0, -1.0),
+            V2::new(1.0, 3.0),
+            &a,
+            &bbox
+        ));
+    }
 }
