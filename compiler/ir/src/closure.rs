@@ -1263,6 +1263,70 @@ mod tests {
     }
 
     #[test]
+    fn records_are_found_by_fact_in_the_order_recorded() {
+        let rb = crate::text::parse_rule_base("class Car\nobject near").unwrap();
+        let fact = |pred: u32, row: u32| FactRef {
+            pred: PredId(pred),
+            row,
+        };
+        let relations = vec![
+            Relation {
+                rows: vec![[0, 0], [1, 0], [2, 0]],
+                first_rule: vec![NO_RULE, 5, 5],
+                ..Relation::default()
+            },
+            Relation {
+                rows: vec![[0, 1], [1, 2]],
+                first_rule: vec![2, NO_RULE],
+                ..Relation::default()
+            },
+        ];
+        // Heads interleaved, one fact with three derivations, one asserted fact with none.
+        let mut log = DerivationLog::default();
+        for (f, rule) in [
+            (fact(0, 1), 5),
+            (fact(1, 0), 2),
+            (fact(0, 1), 7),
+            (fact(0, 2), 5),
+            (fact(1, 0), 3),
+            (fact(0, 1), 9),
+        ] {
+            log.push(f, RuleId(rule), &[], &[u64::from(rule)]);
+        }
+        let extra = vec![
+            (fact(0, 1), RuleId(9)),
+            (fact(1, 0), RuleId(3)),
+            (fact(0, 1), RuleId(7)),
+        ];
+        let c = Closure::from_parts(
+            &rb,
+            ProvenanceLevel::Full,
+            Symbols::default(),
+            relations,
+            extra,
+            log,
+        );
+        let rules_of = |f| {
+            c.derivations_of(f)
+                .map(|d| (d.rule.0, d.bindings.to_vec()))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(
+            rules_of(fact(0, 1)),
+            [(5, vec![5]), (7, vec![7]), (9, vec![9])]
+        );
+        assert_eq!(rules_of(fact(1, 0)), [(2, vec![2]), (3, vec![3])]);
+        assert_eq!(rules_of(fact(0, 2)), [(5, vec![5])]);
+        assert_eq!(rules_of(fact(0, 0)), []);
+        assert_eq!(rules_of(fact(1, 1)), []);
+        assert_eq!(rules_of(fact(1, 7)), [], "a row past the relation");
+        let ids = |v: Vec<RuleId>| v.into_iter().map(|r| r.0).collect::<Vec<_>>();
+        assert_eq!(ids(c.rules_for(fact(0, 1))), [5, 7, 9]);
+        assert_eq!(ids(c.rules_for(fact(1, 0))), [2, 3]);
+        assert_eq!(ids(c.rules_for(fact(0, 0))), Vec::<u32>::new());
+    }
+
+    #[test]
     fn row_hasher_separates_columns() {
         use std::hash::{BuildHasher, BuildHasherDefault};
         let h = BuildHasherDefault::<RowHasher>::default();
