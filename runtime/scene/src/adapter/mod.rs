@@ -1203,25 +1203,34 @@ impl<'s, S: FactSink> Adapter<'s, S> {
 
     fn look_ahead(&mut self, _k: usize, obs: &[Obs]) {
         let cap = self.cfg.horizon;
+        // A vehicle's path depends only on its lane, so the vehicles of one lane share it and
+        // the projections of every observation onto it; the ego's path is the route, onto
+        // which `observe` has projected them already.
+        let route_proj: Vec<Frenet> = obs.iter().map(|p| p.route).collect();
+        let mut lane_paths: Vec<Option<(Path, Vec<Frenet>)>> = Vec::new();
+        lane_paths.resize_with(self.lanes.len(), || None);
         for (i, o) in obs.iter().enumerate() {
             let e = &self.entities[o.entity];
             if !e.is_vehicle() {
                 continue;
             }
-            let own_path;
-            let path: &Path = if e.is_ego {
-                &self.route
+            let (path, proj): (&Path, &[Frenet]) = if e.is_ego {
+                (&self.route, &route_proj)
             } else {
                 match o.lane {
                     Some(l) => {
-                        // Follow the lane in the vehicle's direction of travel.
-                        own_path = self.path_from(l, &[], cap + 20.0, 0.0);
-                        &own_path
+                        let (path, proj) = lane_paths[l].get_or_insert_with(|| {
+                            // Follow the lane in the vehicle's direction of travel.
+                            let path = self.path_from(l, &[], cap + 20.0, 0.0);
+                            let proj = obs.iter().map(|p| path.line.project(p.pos)).collect();
+                            (path, proj)
+                        });
+                        (path, proj)
                     }
                     None => continue,
                 }
             };
-            let me = path.line.project(o.pos);
+            let me = proj[i];
             let front = me.s + e.size.length / 2.0;
             let half_w = |lane_idx: Option<usize>| {
                 lane_idx.map_or(1.75, |l: usize| self.lanes[l].lane.width / 2.0)
@@ -1233,7 +1242,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 if j == i {
                     continue;
                 }
-                let f = path.line.project(p.pos);
+                let f = proj[j];
                 let on_path = p.lane.is_some_and(|l| path.lanes.contains(&l))
                     || (path.lanes.is_empty() && f.d.abs() < half_w(None))
                     || f.d.abs() < half_w(o.lane) * 0.8;
