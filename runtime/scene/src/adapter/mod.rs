@@ -389,6 +389,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         self.frames();
         self.map_facts();
         let observations = self.observe();
+        let names = self.out.names();
+        names
+            .states
+            .reserve(observations.iter().map(Vec::len).sum());
+        names.display.reserve(self.entities.len());
         self.entity_facts(&observations);
         for (k, obs) in observations.iter().enumerate() {
             self.state_facts(k, obs);
