@@ -96,3 +96,34 @@ fn the_interpreter_path_agrees_too() {
         same_paths(&p, file, scene);
     }
 }
+
+/// A rule base that lacks most of the adapter's predicates (the starter): both paths leave
+/// the same facts out and name the same predicates, and the engine path names each once.
+#[test]
+fn predicates_the_rule_base_lacks_are_named_the_same_way_on_both_paths() {
+    let starter = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/starter");
+    let p = Pipeline::interpreted(&starter).unwrap();
+    let (file, scene) = &examples()[0];
+    same_paths(&p, file, scene);
+    let warnings = p.evidence(scene, file).unwrap().warnings;
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    let w = &warnings[0];
+    let (head, list) = w.split_once("asserts: ").expect("the names are listed");
+    let names: Vec<&str> = list.split(", ").collect();
+    // What the adapter asserted, less what the starter declares: each name once, in order.
+    let (facts, _, _) = p.facts(scene, file).unwrap();
+    let lacking: std::collections::BTreeSet<&str> = facts
+        .facts
+        .iter()
+        .map(|f| f.pred)
+        .filter(|&n| p.rule_base().pred_by_name(n).is_none())
+        .collect();
+    assert_eq!(names, lacking.into_iter().collect::<Vec<_>>(), "{w}");
+    assert!(
+        head.contains(&format!("does not declare {} predicate(s)", names.len())),
+        "{w}"
+    );
+    for name in ["ahead_of", "position_x", "VisibleFromEgo"] {
+        assert!(names.contains(&name), "{name} in {w}");
+    }
+}

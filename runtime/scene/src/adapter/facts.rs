@@ -198,6 +198,9 @@ pub struct EngineFacts<'e, E: Engine> {
     /// finds a predicate without hashing its name (equal names at two addresses only cost a
     /// second entry).
     preds: FxHashMap<(usize, usize), Resolved>,
+    /// A direct-mapped cache in front of `preds`: a scene asserts thousands of facts over a
+    /// hundred predicates, and a slot compare is a fraction of a map lookup.
+    recent: Box<[((usize, usize), Resolved); RECENT_SLOTS]>,
     missing: BTreeSet<&'static str>,
     refused: Option<FactError>,
     names: SceneNames,
@@ -205,11 +208,15 @@ pub struct EngineFacts<'e, E: Engine> {
     last: (String, u64),
 }
 
+/// Slots of [`EngineFacts`]'s predicate cache (a power of two).
+const RECENT_SLOTS: usize = 128;
+
 impl<'e, E: Engine> EngineFacts<'e, E> {
     pub fn new(engine: &'e mut E) -> Self {
         EngineFacts {
             engine,
             preds: FxHashMap::default(),
+            recent: Box::new([((0, 0), Resolved::Missing); RECENT_SLOTS]),
             missing: BTreeSet::new(),
             refused: None,
             names: SceneNames::default(),
@@ -231,7 +238,36 @@ impl<'e, E: Engine> EngineFacts<'e, E> {
 
     fn resolve(&mut self, name: &'static str, kind: PredKind) -> Option<PredId> {
         let key = (name.as_ptr() as usize, name.len());
-        let resolved = match self.preds.get(&key) {
+        // The slot: the top bits of the address after a multiplicative hash.
+        let slot = ((key.0 as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            >> (64 - RECENT_SLOTS.ilog2())) as usize;
+        let resolved = match self.recent[slot] {
+            (k, r) if k == key => r,
+            _ => {
+                let r = self.resolve_by_map(name, key, kind);
+                self.recent[slot] = (key, r);
+                r
+            }
+        };
+        match resolved {
+            Resolved::Pred(id) => Some(id),
+            Resolved::Missing => {
+                self.missing.insert(name);
+                None
+            }
+            Resolved::Refused => None,
+        }
+    }
+
+    /// [`EngineFacts::resolve`] through the map of every name seen, and the rule base for a
+    /// new one.
+    fn resolve_by_map(
+        &mut self,
+        name: &'static str,
+        key: (usize, usize),
+        kind: PredKind,
+    ) -> Resolved {
+        match self.preds.get(&key) {
             Some(&r) => r,
             None => {
                 let rb = self.engine.rule_base();
@@ -248,14 +284,6 @@ impl<'e, E: Engine> EngineFacts<'e, E> {
                 self.preds.insert(key, r);
                 r
             }
-        };
-        match resolved {
-            Resolved::Pred(id) => Some(id),
-            Resolved::Missing => {
-                self.missing.insert(name);
-                None
-            }
-            Resolved::Refused => None,
         }
     }
 

@@ -1093,7 +1093,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     self.out
                         .object("on_crosswalk", &o.name, &format!("cw_{}", c.id));
                     nearest_crosswalk = 0.0;
-                } else {
+                } else if is_vru {
+                    // Only vulnerable road users are given the distance.
                     nearest_crosswalk = nearest_crosswalk.min(polygon_distance(&fp, poly));
                 }
             }
