@@ -11,12 +11,15 @@ use crate::source::{FileId, FileKind, SourceMap};
 use crate::syntax::{self, Parsed};
 use drkl_ir::RuleBase;
 use drkl_vocab::Vocabulary;
+use std::sync::Arc;
 
 /// One rule file after parsing.
 #[derive(Debug, Clone)]
 pub struct ParsedFile {
     pub file: FileId,
-    pub parsed: Parsed,
+    /// Shared with the [`ParseCache`], so a re-check of unchanged files copies no syntax tree.
+    /// Its diagnostics are also in [`CheckOutput::diagnostics`].
+    pub parsed: Arc<Parsed>,
 }
 
 /// Everything `check` found out.
@@ -131,7 +134,7 @@ pub fn check_with_vocabulary(vocabulary: Vocabulary, rules: &[(String, String)])
 /// place in the list (its `FileId`, which its spans carry) and its text are all unchanged.
 #[derive(Debug, Default)]
 pub struct ParseCache {
-    entries: std::collections::HashMap<String, (FileId, String, Parsed)>,
+    entries: std::collections::HashMap<String, (FileId, String, Arc<Parsed>)>,
 }
 
 /// [`check_with_vocabulary`] with a [`ParseCache`]: the same output, faster on repeated checks.
@@ -155,24 +158,24 @@ fn check_against(
         let file = sources.add(path.clone(), text.clone(), FileKind::Rules);
         let cached = cache.as_deref().and_then(|c| c.entries.get(path)).and_then(
             |(id, cached_text, parsed)| {
-                (*id == file && cached_text == text).then(|| parsed.clone())
+                (*id == file && cached_text == text).then(|| Arc::clone(parsed))
             },
         );
-        let mut parsed = match cached {
+        let parsed = match cached {
             Some(parsed) => parsed,
             None => {
-                let parsed = syntax::parse(file, text);
+                let parsed = Arc::new(syntax::parse(file, text));
                 if let Some(c) = cache.as_deref_mut() {
                     c.entries
-                        .insert(path.clone(), (file, text.clone(), parsed.clone()));
+                        .insert(path.clone(), (file, text.clone(), Arc::clone(&parsed)));
                 }
                 parsed
             }
         };
-        diags.append(&mut parsed.diagnostics);
+        diags.extend(parsed.diagnostics.iter().cloned());
         files.push(ParsedFile { file, parsed });
     }
-    let refs: Vec<(FileId, &Parsed)> = files.iter().map(|f| (f.file, &f.parsed)).collect();
+    let refs: Vec<(FileId, &Parsed)> = files.iter().map(|f| (f.file, &*f.parsed)).collect();
     let globals = hir::resolve::collect(&refs, &mut diags);
     let hir = hir::typeck::check(&vocabulary, &globals, &refs, &mut diags);
 

@@ -199,7 +199,27 @@ impl Vocabulary {
 
     /// Whether `sub` is `sup` or a (transitive) subclass of it.
     pub fn is_subclass(&self, sub: &str, sup: &str) -> bool {
-        self.superclasses(sub).iter().any(|c| c == sup)
+        // The walk of `superclasses`, by reference and stopping at `sup` (type checking asks
+        // this for every atom argument, so it allocates nothing).
+        if sub == sup {
+            return true;
+        }
+        let mut seen: Vec<&str> = vec![sub];
+        let mut i = 0;
+        while i < seen.len() {
+            if let Some(c) = self.classes.get(seen[i]) {
+                for p in &c.parents {
+                    if p == sup {
+                        return true;
+                    }
+                    if !seen.contains(&p.as_str()) {
+                        seen.push(p);
+                    }
+                }
+            }
+            i += 1;
+        }
+        false
     }
 
     /// All term names, for did-you-mean suggestions and completion.
@@ -222,5 +242,57 @@ impl Vocabulary {
                     .keys()
                     .map(|k| (k.as_str(), TermKind::Individual)),
             )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `is_subclass` walks without allocating; it must agree with `superclasses` on a
+    /// hierarchy with a diamond, an equivalence cycle, an undeclared parent and a stranger.
+    #[test]
+    fn is_subclass_agrees_with_superclasses() {
+        let mut v = Vocabulary::default();
+        for (name, parents) in [
+            ("Car", vec!["Vehicle", "Machine"]),
+            ("Vehicle", vec!["Entity"]),
+            ("Machine", vec!["Entity"]),
+            ("Entity", vec!["Thing", "Being"]),
+            ("Being", vec!["Entity"]),
+            ("Thing", vec!["Undeclared"]),
+            ("Stone", vec![]),
+        ] {
+            v.classes.insert(
+                name.to_string(),
+                Class {
+                    info: TermInfo::default(),
+                    parents: parents.into_iter().map(String::from).collect(),
+                },
+            );
+        }
+        let names = [
+            "Car",
+            "Vehicle",
+            "Machine",
+            "Entity",
+            "Being",
+            "Thing",
+            "Stone",
+            "Undeclared",
+            "Nope",
+        ];
+        let mut related = 0;
+        for sub in names {
+            for sup in names {
+                let want = v.superclasses(sub).iter().any(|c| c == sup);
+                assert_eq!(v.is_subclass(sub, sup), want, "{sub} ⊑ {sup}");
+                related += usize::from(want);
+            }
+        }
+        assert!(v.is_subclass("Car", "Undeclared"));
+        assert!(v.is_subclass("Being", "Being") && v.is_subclass("Being", "Thing"));
+        assert!(!v.is_subclass("Stone", "Entity"));
+        assert_eq!(related, 30, "7 for Car, 5 each for Vehicle and Machine, 4 each for Entity and Being, 2 for Thing, 1 for each of the rest");
     }
 }
