@@ -106,6 +106,8 @@ impl World {
                 .push(d.clone());
         }
         self.vocabulary = out.vocabulary;
+        // Checked against the old vocabulary; `analyse` must not take that one back.
+        self.analysis = None;
     }
 
     /// Re-checks every rule text against the cached vocabulary.
@@ -115,11 +117,13 @@ impl World {
             .iter()
             .map(|(p, t)| (p.clone(), t.clone()))
             .collect();
-        let out = drklc::check_with_vocabulary_cached(
-            self.vocabulary.clone(),
-            &rules,
-            &mut self.parse_cache,
-        );
+        // The last analysis holds a copy of the current vocabulary (a reload drops it): take
+        // that back rather than cloning the vocabulary on every change.
+        let vocabulary = match self.analysis.take() {
+            Some(previous) => previous.vocabulary,
+            None => self.vocabulary.clone(),
+        };
+        let out = drklc::check_with_vocabulary_cached(vocabulary, &rules, &mut self.parse_cache);
         self.occurrences = out
             .files
             .iter()

@@ -306,3 +306,48 @@ fn queued_requests_are_cancelled_or_marked_stale() {
     assert!(r4.error.is_none() && r4.result.is_some_and(|v| !v.is_null()));
     c.shutdown();
 }
+
+/// An edit to an ontology file re-checks the rule files against the new vocabulary, and
+/// undoing it clears what it caused (the analysis never keeps a stale vocabulary).
+#[test]
+fn an_ontology_edit_rechecks_the_rules_against_the_new_vocabulary() {
+    let (rules, text) = file("events.drkl");
+    let ofn = starter_root().join("ontology/starter.ofn");
+    let ontology = std::fs::read_to_string(&ofn).unwrap();
+    let mut c = Client::start(&starter_root());
+    c.open(&rules, &text);
+    c.open(&ofn, &ontology);
+    assert!(
+        c.diagnostics_for(&rules).is_empty(),
+        "the starter rules are clean"
+    );
+
+    c.change(&ofn, 2, &ontology.replace("TrafficParticipant", "RoadUser"));
+    let diags = c.diagnostics_for(&rules);
+    assert!(
+        diags.iter().any(
+            |d| d.code == Some(lsp::NumberOrString::String("E0101".into()))
+                && d.message.contains("TrafficParticipant")
+        ),
+        "the class is gone from the vocabulary: {diags:#?}"
+    );
+
+    // A rule edit after it is checked against the edited vocabulary too: the new name is
+    // known, the old one is not.
+    let renamed = text.replace("TrafficParticipant", "RoadUser");
+    c.change(&rules, 2, &renamed);
+    assert!(
+        c.diagnostics_for(&rules).is_empty(),
+        "RoadUser is a class now"
+    );
+
+    c.change(&ofn, 3, &ontology);
+    let diags = c.diagnostics_for(&rules);
+    assert!(
+        diags.iter().any(|d| d.message.contains("RoadUser")),
+        "the edit is undone, so RoadUser is unknown again: {diags:#?}"
+    );
+    c.change(&rules, 3, &text);
+    assert!(c.diagnostics_for(&rules).is_empty(), "both undone, cleared");
+    c.shutdown();
+}
