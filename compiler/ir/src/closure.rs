@@ -36,6 +36,16 @@ pub enum ProvenanceLevel {
     Full,
 }
 
+impl ProvenanceLevel {
+    /// Every level, from the least kept to the most.
+    pub const ALL: [ProvenanceLevel; 4] = [
+        ProvenanceLevel::Off,
+        ProvenanceLevel::RulesPerFact,
+        ProvenanceLevel::FirstPerRule,
+        ProvenanceLevel::Full,
+    ];
+}
+
 /// Canonical raw bits of a number: `-0.0` is stored as `0.0`, so equal numbers have equal bits.
 /// Engines never store NaN or infinities (inputs are rejected, such results fail their rule).
 #[inline]
@@ -376,7 +386,7 @@ pub enum RowIndex {
     BySubject(SymbolChains),
 }
 
-/// No row: the end of an index chain.
+/// No row (no record): the end of an index chain, or of a [`FactChains`] chain.
 pub const NO_ROW: u32 = u32::MAX;
 
 /// Chains through a relation's rows by the symbol in one column: `heads[x]` holds the first
@@ -422,6 +432,15 @@ impl SymbolChains {
     pub fn next(&self) -> &[u32] {
         &self.next
     }
+
+    /// The rows with symbol `key`, ascending.
+    pub fn rows(&self, key: u64) -> impl Iterator<Item = u32> + '_ {
+        let first = self.first(key);
+        std::iter::successors((first != NO_ROW).then_some(first), |&r| {
+            let n = self.next[r as usize];
+            (n != NO_ROW).then_some(n)
+        })
+    }
 }
 
 /// Appends row `id` to the chain whose first and last rows `head` holds (`NO_ROW` when
@@ -457,16 +476,7 @@ impl RowIndex {
         match self {
             RowIndex::Hash(m) => m.get(row).copied(),
             RowIndex::Dense(ids) => dense_get(ids, row),
-            RowIndex::BySubject(chains) => {
-                let mut at = chains.first(row[0]);
-                while at != NO_ROW {
-                    if rows[at as usize] == *row {
-                        return Some(at);
-                    }
-                    at = chains.next[at as usize];
-                }
-                None
-            }
+            RowIndex::BySubject(chains) => chains.rows(row[0]).find(|&r| rows[r as usize] == *row),
         }
     }
 
@@ -640,55 +650,38 @@ impl DerivationLog {
 }
 
 /// Records linked by fact (built once, on first use; derivations by head, extra rules by
-/// fact): facts are numbered predicate by predicate, `first[n]` is fact n's first record and
-/// `next[i]` the record after record i of the same fact, in the order recorded. One
-/// backwards pass builds it, with no per-fact allocation.
+/// fact): facts are numbered predicate by predicate, and record `i` is linked under its
+/// fact's number in [`SymbolChains`], the mechanism the relations' indexes use, so each fact's
+/// records come back in the order recorded. One pass builds it, with no per-fact allocation.
 #[derive(Debug)]
 struct FactChains {
     /// Number of the first fact of each predicate.
     base: Vec<u32>,
-    first: Vec<u32>,
-    next: Vec<u32>,
+    chains: SymbolChains,
 }
 
-/// The end of a [`FactChains`] chain.
-const CHAIN_END: u32 = u32::MAX;
-
 impl FactChains {
-    fn new(
-        relations: &[Relation],
-        records: impl DoubleEndedIterator<Item = FactRef> + ExactSizeIterator,
-    ) -> FactChains {
+    fn new(relations: &[Relation], records: impl ExactSizeIterator<Item = FactRef>) -> FactChains {
         let mut base = Vec::with_capacity(relations.len());
         let mut total = 0u32;
         for r in relations {
             base.push(total);
             total += r.rows.len() as u32;
         }
-        let mut first = vec![CHAIN_END; total as usize];
-        let mut next = vec![CHAIN_END; records.len()];
-        // Backwards, each record goes in front of the later ones of its fact.
-        for (i, f) in records.enumerate().rev() {
-            let n = (base[f.pred.0 as usize] + f.row) as usize;
-            next[i] = first[n];
-            first[n] = i as u32;
+        let mut chains = SymbolChains::with_capacity(records.len(), total as usize);
+        for (i, f) in records.enumerate() {
+            chains.link(u64::from(base[f.pred.0 as usize] + f.row), i as u32);
         }
-        FactChains { base, first, next }
+        FactChains { base, chains }
     }
 
     /// The indexes of `f`'s records, in the order recorded.
     fn of(&self, f: FactRef) -> impl Iterator<Item = usize> + '_ {
-        let start = self
+        let key = self
             .base
             .get(f.pred.0 as usize)
-            .and_then(|&b| self.first.get((b + f.row) as usize))
-            .copied()
-            .unwrap_or(CHAIN_END);
-        std::iter::successors((start != CHAIN_END).then_some(start), |&i| {
-            let n = self.next[i as usize];
-            (n != CHAIN_END).then_some(n)
-        })
-        .map(|i| i as usize)
+            .map_or(u64::MAX, |&b| u64::from(b + f.row));
+        self.chains.rows(key).map(|i| i as usize)
     }
 }
 

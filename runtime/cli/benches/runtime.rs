@@ -312,12 +312,7 @@ fn main() {
     );
     // The reasoner alone at each provenance level, interleaved in rotating order so that a
     // slow phase of a shared machine does not fall on one level.
-    let levels = [
-        ProvenanceLevel::Off,
-        ProvenanceLevel::RulesPerFact,
-        ProvenanceLevel::FirstPerRule,
-        ProvenanceLevel::Full,
-    ];
+    let levels = ProvenanceLevel::ALL;
     let mut t = vec![Vec::new(); levels.len()];
     for round in 0..3 {
         for (i, s) in scenes.iter().enumerate() {

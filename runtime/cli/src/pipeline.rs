@@ -7,7 +7,7 @@ use drkl_ir::analysis::Analysis;
 use drkl_ir::closure::{Closure, Engine, ProvenanceLevel};
 use drkl_ir::interp::Interpreter;
 use drkl_ir::{Fact, RuleBase};
-use drkl_scene::adapter::facts::{EngineFacts, SceneFacts};
+use drkl_scene::adapter::facts::{EngineFacts, SceneFacts, UnknownPredicates};
 use drkl_scene::adapter::{scene_facts, scene_facts_into, AdapterConfig};
 use drkl_scene::Scene;
 use drkl_vocab::Vocabulary;
@@ -78,6 +78,14 @@ fn refused(e: drkl_ir::closure::FactError) -> CliError {
     CliError::msg(format!(
         "the adapter produced a fact the reasoner refuses: {e}"
     ))
+}
+
+/// The warning for facts left out because the rule base lacks their predicates (both paths).
+fn missing_warnings(file: &str, missing: Option<UnknownPredicates>) -> Vec<String> {
+    missing
+        .map(|m| format!("{file}: {m}"))
+        .into_iter()
+        .collect()
 }
 
 /// The repository this binary was built from (its generated reasoner's rule base).
@@ -194,11 +202,7 @@ impl Pipeline {
     ) -> CliResult<(SceneFacts, Vec<Fact>, Vec<String>)> {
         let facts = scene_facts(scene, &self.adapter, file)?;
         let (ir, missing) = facts.to_ir(self.rule_base());
-        let warnings = missing
-            .map(|m| format!("{file}: {m}"))
-            .into_iter()
-            .collect();
-        Ok((facts, ir, warnings))
+        Ok((facts, ir, missing_warnings(file, missing)))
     }
 
     /// Adapter g straight into the engine: each fact is encoded into a row as the adapter
@@ -212,11 +216,7 @@ impl Pipeline {
         ) -> CliResult<(Naming, Vec<String>)> {
             let sink = scene_facts_into(scene, &p.adapter, file, EngineFacts::new(engine))?;
             let (names, missing) = sink.finish().map_err(refused)?;
-            let warnings = missing
-                .map(|m| format!("{file}: {m}"))
-                .into_iter()
-                .collect();
-            Ok((Naming::from_names(names), warnings))
+            Ok((Naming::from_names(names), missing_warnings(file, missing)))
         }
         let (engine, (naming, warnings)) = match &self.rules {
             Rules::Generated => {

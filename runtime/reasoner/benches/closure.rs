@@ -38,12 +38,7 @@ fn main() {
         let input = scene.encode(rb, &mut symbols);
         // Frozen, so each iteration's copy of the prepared table is a reference count.
         let symbols = symbols.freeze();
-        let levels = [
-            ProvenanceLevel::Off,
-            ProvenanceLevel::RulesPerFact,
-            ProvenanceLevel::FirstPerRule,
-            ProvenanceLevel::Full,
-        ];
+        let levels = ProvenanceLevel::ALL;
         // The levels are interleaved (in rotating order), so a slow phase of a shared machine
         // does not fall on one of them.
         let mut total = vec![Vec::new(); levels.len()];

@@ -220,10 +220,10 @@ impl Aabb {
     /// Whether segment p→q's box misses this one.
     #[inline]
     pub fn misses_segment(&self, p: V2, q: V2) -> bool {
-        p.x.max(q.x) < self.lo.x
-            || p.x.min(q.x) > self.hi.x
-            || p.y.max(q.y) < self.lo.y
-            || p.y.min(q.y) > self.hi.y
+        self.misses(&Aabb {
+            lo: p.inf(&q),
+            hi: p.sup(&q),
+        })
     }
 }
 
