@@ -408,6 +408,26 @@ impl SymbolChains {
         }
     }
 
+    /// Chains for rows `0..n` whose keys (all below `symbols`) come in row order, built in one
+    /// backwards pass: each row goes in front of the later ones with its key. The same
+    /// chains as linking the rows one by one, for a batch known in advance.
+    pub fn from_keys(
+        keys: impl DoubleEndedIterator<Item = u64> + ExactSizeIterator,
+        symbols: usize,
+    ) -> Self {
+        let mut heads = vec![(NO_ROW, NO_ROW); symbols];
+        let mut next = vec![NO_ROW; keys.len()];
+        for (i, k) in keys.enumerate().rev() {
+            let head = &mut heads[k as usize];
+            if head.1 == NO_ROW {
+                head.1 = i as u32;
+            }
+            next[i] = head.0;
+            head.0 = i as u32;
+        }
+        SymbolChains { heads, next }
+    }
+
     /// Links row `id` — the next row of the relation — under symbol `key`.
     #[inline]
     pub fn link(&mut self, key: u64, id: u32) {
@@ -652,7 +672,8 @@ impl DerivationLog {
 /// Records linked by fact (built once, on first use; derivations by head, extra rules by
 /// fact): facts are numbered predicate by predicate, and record `i` is linked under its
 /// fact's number in [`SymbolChains`], the mechanism the relations' indexes use, so each fact's
-/// records come back in the order recorded. One pass builds it, with no per-fact allocation.
+/// records come back in the order recorded. One backwards pass builds it, with no per-fact
+/// allocation.
 #[derive(Debug)]
 struct FactChains {
     /// Number of the first fact of each predicate.
@@ -661,17 +682,18 @@ struct FactChains {
 }
 
 impl FactChains {
-    fn new(relations: &[Relation], records: impl ExactSizeIterator<Item = FactRef>) -> FactChains {
+    fn new(
+        relations: &[Relation],
+        records: impl DoubleEndedIterator<Item = FactRef> + ExactSizeIterator,
+    ) -> FactChains {
         let mut base = Vec::with_capacity(relations.len());
         let mut total = 0u32;
         for r in relations {
             base.push(total);
             total += r.rows.len() as u32;
         }
-        let mut chains = SymbolChains::with_capacity(records.len(), total as usize);
-        for (i, f) in records.enumerate() {
-            chains.link(u64::from(base[f.pred.0 as usize] + f.row), i as u32);
-        }
+        let keys = records.map(|f| u64::from(base[f.pred.0 as usize] + f.row));
+        let chains = SymbolChains::from_keys(keys, total as usize);
         FactChains { base, chains }
     }
 
@@ -1253,6 +1275,28 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn chains_built_in_a_batch_equal_chains_linked_one_by_one() {
+        let keys = [3u64, 0, 3, 5, 0, 3, 7, 5];
+        let mut linked = SymbolChains::default();
+        for (i, &k) in keys.iter().enumerate() {
+            linked.link(k, i as u32);
+        }
+        let batch = SymbolChains::from_keys(keys.iter().copied(), 8);
+        for k in 0..9 {
+            let rows: Vec<u32> = batch.rows(k).collect();
+            assert_eq!(rows, linked.rows(k).collect::<Vec<_>>(), "key {k}");
+            let want: Vec<u32> = (0..keys.len() as u32)
+                .filter(|&i| keys[i as usize] == k)
+                .collect();
+            assert_eq!(rows, want, "key {k}");
+        }
+        // Appending after a batch build keeps the order (the heads' last rows are right).
+        let mut batch = batch;
+        batch.link(3, keys.len() as u32);
+        assert_eq!(batch.rows(3).collect::<Vec<_>>(), [0, 2, 5, 8]);
     }
 
     #[test]
