@@ -23,7 +23,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     w.line("use drkl_ir::closure::{num_raw, Closure, Engine, FactError, FactRef, ProvenanceLevel, Row, Sym, Symbols};");
     w.line("use drkl_ir::{PredId, RuleBase};");
     w.line(format!(
-        "use {}::{{derive, Bounds, Prov, Rel, CLASS, DATA, FUNCTIONAL, OBJECT}};",
+        "use {}::{{derive, Bounds, Prov, Rel, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
         options.support
     ));
     w.line("");
@@ -79,6 +79,14 @@ impl Gen<'_> {
         let [a, b] = self.an.indexes[p];
         let kind = match self.rb.predicates[p].kind {
             drkl_ir::PredKind::Class => "CLASS",
+            drkl_ir::PredKind::ObjectProperty
+                if self
+                    .rb
+                    .functional_objects
+                    .contains(&drkl_ir::PredId(p as u32)) =>
+            {
+                "FUNCTIONAL_OBJECT"
+            }
             drkl_ir::PredKind::ObjectProperty => "OBJECT",
             drkl_ir::PredKind::DataProperty
                 if self.rb.functional.contains(&drkl_ir::PredId(p as u32)) =>
@@ -370,8 +378,10 @@ impl Gen<'_> {
         }
     }
 
-    /// One plan: nested loops and tests, then the head. `buffered`: recursive strata collect
-    /// their head facts and insert them after the loops (the head relation is being read).
+    /// One plan: nested loops and tests, then the head. `recursive`: in a recursive stratum a
+    /// head whose relation the plan itself reads is collected and inserted after the loops
+    /// (the loops hold that relation borrowed, and must not see their own output); every
+    /// other head is derived in place, which saves a buffer that grows per call.
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -380,28 +390,41 @@ impl Gen<'_> {
         name: &str,
         sr: &StratumRule,
         plan: &Plan,
-        buffered: bool,
+        recursive: bool,
     ) {
         let (rule_id, heads, premises) = (sr.rule, &sr.heads[..], &sr.premises[..]);
         let rule = self.rb.rule(rule_id);
+        let read: BTreeSet<u32> = rule
+            .body
+            .iter()
+            .filter_map(|b| match b {
+                BodyAtom::Atom(a) => Some(a.pred.0),
+                BodyAtom::Builtin(_) => None,
+            })
+            .collect();
+        let buffered_heads: BTreeSet<u32> = if recursive {
+            heads
+                .iter()
+                .map(|&h| rule.head[h].pred.0)
+                .filter(|p| read.contains(p))
+                .collect()
+        } else {
+            BTreeSet::new()
+        };
         let delta = plan
             .delta
             .map(|d| format!(", Δ at body atom {d}"))
             .unwrap_or_default();
         w.line(format!("/// Rule {} `{}`{delta}.", rule_id.0, rule.name));
         w.line("#[inline(never)]");
-        if buffered {
+        if recursive {
             w.open(format!("fn {name}(&mut self, prov: &mut Prov, b: &Bounds)"));
-            let mut heads_seen = BTreeSet::new();
-            for &h in heads {
-                let p = rule.head[h].pred.0;
-                if heads_seen.insert(p) {
-                    w.line(format!(
-                        "let mut buf{p}: Vec<(Row, ([FactRef; {}], [u64; {}]))> = Vec::new();",
-                        premises.len(),
-                        rule.vars.len()
-                    ));
-                }
+            for p in &buffered_heads {
+                w.line(format!(
+                    "let mut buf{p}: Vec<(Row, ([FactRef; {}], [u64; {}]))> = Vec::new();",
+                    premises.len(),
+                    rule.vars.len()
+                ));
             }
         } else {
             w.open(format!("fn {name}(&mut self, prov: &mut Prov)"));
@@ -552,7 +575,7 @@ impl Gen<'_> {
             }
             let row = format!("[{}]", cols.join(", "));
             let p = atom.pred.0;
-            if buffered {
+            if buffered_heads.contains(&p) {
                 w.line(format!("buf{p}.push(({row}, {details}));"));
             } else {
                 w.line(format!(
@@ -564,18 +587,17 @@ impl Gen<'_> {
         for _ in 0..opened {
             w.close();
         }
-        if buffered {
-            let mut flushed = BTreeSet::new();
-            for &h in heads {
-                let p = rule.head[h].pred.0;
-                if flushed.insert(p) {
-                    w.open(format!("for (row, details) in buf{p}.drain(..)"));
-                    w.line(format!(
-                        "derive(&mut self.p{p}, {p}, row, {}, prov, move || details);",
-                        rule_id.0
-                    ));
-                    w.close();
-                }
+        // Flushed in head order, as the facts were found.
+        let mut flushed = BTreeSet::new();
+        for &h in heads {
+            let p = rule.head[h].pred.0;
+            if buffered_heads.contains(&p) && flushed.insert(p) {
+                w.open(format!("for (row, details) in buf{p}.drain(..)"));
+                w.line(format!(
+                    "derive(&mut self.p{p}, {p}, row, {}, prov, move || details);",
+                    rule_id.0
+                ));
+                w.close();
             }
         }
         w.close();

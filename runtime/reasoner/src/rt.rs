@@ -20,6 +20,11 @@ pub const DATA: u8 = 2;
 /// closure, so its rows are found by walking the subject's chain in the column-0 index (kept
 /// whatever `I0` says) instead of hashing them. Most asserted scene facts are of this kind.
 pub const FUNCTIONAL: u8 = 3;
+/// `Rel`'s `KIND`: a functional object property — one object per subject (a state's frame,
+/// an event's subject), found through the subject's chain like [`FUNCTIONAL`]. Joins look
+/// these up with both columns bound (`at_frame(s, f)` for a state of frame `f`), where a
+/// walk of one row beats hashing the pair.
+pub const FUNCTIONAL_OBJECT: u8 = 4;
 
 /// A predicate's facts. `I0`/`I1`: whether the index on column 0/1 is kept; `KIND`: what the
 /// columns hold ([`CLASS`], [`OBJECT`], [`DATA`], [`FUNCTIONAL`]).
@@ -74,10 +79,15 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         col == 1 && (KIND == DATA || KIND == FUNCTIONAL)
     }
 
+    /// Whether rows are found through the subject's chain rather than hashed.
+    const fn by_subject() -> bool {
+        KIND == FUNCTIONAL || KIND == FUNCTIONAL_OBJECT
+    }
+
     /// Whether column `col`'s index is kept.
     const fn indexed(col: usize) -> bool {
         if col == 0 {
-            I0 || KIND == FUNCTIONAL
+            I0 || Self::by_subject()
         } else {
             I1
         }
@@ -97,7 +107,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         let numbers = I1 && Self::numbers(1);
         Rel {
             rows: Vec::with_capacity(rows),
-            index: if KIND == CLASS || KIND == FUNCTIONAL {
+            index: if KIND == CLASS || Self::by_subject() {
                 RowMap::default()
             } else {
                 RowMap::with_capacity_and_hasher(rows, Default::default())
@@ -137,7 +147,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         let id = self.rows.len() as u32;
         if KIND == CLASS {
             dense_insert(&mut self.class_rows, row, id)?;
-        } else if KIND == FUNCTIONAL {
+        } else if Self::by_subject() {
             if let Some(found) = self.find_by_subject(row) {
                 return Err(found);
             }
@@ -208,7 +218,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
 
     #[inline]
     pub fn find(&self, row: Row) -> Option<u32> {
-        if KIND == FUNCTIONAL {
+        if Self::by_subject() {
             self.find_by_subject(row)
         } else if KIND == CLASS {
             dense_get(&self.class_rows, &row)
@@ -217,7 +227,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         }
     }
 
-    /// A row found through its subject's chain ([`FUNCTIONAL`]).
+    /// A row found through its subject's chain ([`FUNCTIONAL`], [`FUNCTIONAL_OBJECT`]).
     #[inline]
     fn find_by_subject(&self, row: Row) -> Option<u32> {
         self.bucket(0, row[0])
@@ -250,7 +260,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
             rows: self.rows,
             index: if KIND == CLASS {
                 RowIndex::Dense(self.class_rows)
-            } else if KIND == FUNCTIONAL {
+            } else if Self::by_subject() {
                 RowIndex::BySubject(by_subject)
             } else {
                 RowIndex::Hash(self.index)
