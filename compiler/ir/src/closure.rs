@@ -676,7 +676,8 @@ impl DerivationLog {
 /// allocation.
 #[derive(Debug)]
 struct FactChains {
-    /// Number of the first fact of each predicate.
+    /// Number of the first fact of each predicate, and then the number of facts: predicate
+    /// `p`'s facts are `base[p]..base[p + 1]`.
     base: Vec<u32>,
     chains: SymbolChains,
 }
@@ -686,23 +687,26 @@ impl FactChains {
         relations: &[Relation],
         records: impl DoubleEndedIterator<Item = FactRef> + ExactSizeIterator,
     ) -> FactChains {
-        let mut base = Vec::with_capacity(relations.len());
+        let mut base = Vec::with_capacity(relations.len() + 1);
         let mut total = 0u32;
         for r in relations {
             base.push(total);
             total += r.rows.len() as u32;
         }
+        base.push(total);
         let keys = records.map(|f| u64::from(base[f.pred.0 as usize] + f.row));
         let chains = SymbolChains::from_keys(keys, total as usize);
         FactChains { base, chains }
     }
 
-    /// The indexes of `f`'s records, in the order recorded.
+    /// The indexes of `f`'s records, in the order recorded; none for a fact the closure does
+    /// not hold (a row past its relation would otherwise read a later predicate's chain).
     fn of(&self, f: FactRef) -> impl Iterator<Item = usize> + '_ {
-        let key = self
-            .base
-            .get(f.pred.0 as usize)
-            .map_or(u64::MAX, |&b| u64::from(b + f.row));
+        let p = f.pred.0 as usize;
+        let key = match (self.base.get(p), self.base.get(p + 1)) {
+            (Some(&lo), Some(&hi)) if f.row < hi - lo => u64::from(lo + f.row),
+            _ => u64::MAX,
+        };
         self.chains.rows(key).map(|i| i as usize)
     }
 }
@@ -1357,10 +1361,17 @@ mod tests {
         assert_eq!(rules_of(fact(0, 0)), []);
         assert_eq!(rules_of(fact(1, 1)), []);
         assert_eq!(rules_of(fact(1, 7)), [], "a row past the relation");
+        assert_eq!(
+            rules_of(fact(0, 3)),
+            [],
+            "a row past the relation, not the next one's"
+        );
+        assert_eq!(rules_of(fact(5, 0)), [], "a predicate past the rule base");
         let ids = |v: Vec<RuleId>| v.into_iter().map(|r| r.0).collect::<Vec<_>>();
         assert_eq!(ids(c.rules_for(fact(0, 1))), [5, 7, 9]);
         assert_eq!(ids(c.rules_for(fact(1, 0))), [2, 3]);
         assert_eq!(ids(c.rules_for(fact(0, 0))), Vec::<u32>::new());
+        assert_eq!(ids(c.rules_for(fact(0, 3))), Vec::<u32>::new());
     }
 
     #[test]
