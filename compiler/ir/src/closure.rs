@@ -328,56 +328,125 @@ pub struct Relation {
     pub first_rule: Vec<u32>,
 }
 
-/// Hashes rows: two 64-bit columns, folded word by word. A row's `Hash` writes its length
-/// and then its 16 bytes as one slice; rustc-hash's byte-string path is built for long
-/// strings and costs several times this on such keys.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct RowHasher(u64);
-
-impl RowHasher {
-    #[inline]
-    fn add(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
-    }
+/// A relation's rows by their columns: an open-addressing table of (row, id) slots with
+/// linear probing, at most half full. Rows are two 64-bit words and most are pairs of small
+/// symbols, so one multiply spreads them (Fibonacci hashing on the top bits); a probe reads one
+/// slot, which holds the row itself. `std`'s map paid for its generic entry API (hash, group
+/// probe and a room check, separately) several times over on these keys.
+#[derive(Debug, Clone, Default)]
+pub struct RowTable {
+    slots: Vec<RowSlot>,
+    len: u32,
+    /// 64 − log2(slots): the hash's top bits index the slots.
+    shift: u32,
 }
 
-impl std::hash::Hasher for RowHasher {
-    #[inline]
-    fn write(&mut self, bytes: &[u8]) {
-        let mut chunks = bytes.chunks_exact(8);
-        for c in &mut chunks {
-            self.add(u64::from_ne_bytes(c.try_into().expect("8 bytes")));
-        }
-        for &b in chunks.remainder() {
-            self.add(b as u64);
-        }
-    }
-
-    #[inline]
-    fn write_u64(&mut self, x: u64) {
-        self.add(x);
-    }
-
-    #[inline]
-    fn write_usize(&mut self, x: usize) {
-        self.add(x as u64);
-    }
-
-    #[inline]
-    fn finish(&self) -> u64 {
-        // The multiply leaves the high bits best mixed; hashbrown takes buckets from the low.
-        self.0.rotate_left(26)
-    }
+#[derive(Debug, Clone, Copy)]
+struct RowSlot {
+    row: Row,
+    /// [`NO_ROW`] in a free slot.
+    id: u32,
 }
 
-/// A map keyed by rows.
-pub type RowMap<V> = std::collections::HashMap<Row, V, std::hash::BuildHasherDefault<RowHasher>>;
+const FREE_SLOT: RowSlot = RowSlot {
+    row: [0, 0],
+    id: NO_ROW,
+};
+
+impl RowTable {
+    /// Room for `rows` rows without growing.
+    pub fn with_capacity(rows: usize) -> Self {
+        let mut t = RowTable::default();
+        if rows > 0 {
+            t.allocate((rows * 2).next_power_of_two().max(16));
+        }
+        t
+    }
+
+    fn allocate(&mut self, slots: usize) {
+        self.slots = vec![FREE_SLOT; slots];
+        self.shift = 64 - slots.trailing_zeros();
+    }
+
+    #[inline]
+    fn slot_of(&self, row: &Row) -> usize {
+        let h = (row[0].wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(29) ^ row[1])
+            .wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        (h >> self.shift) as usize
+    }
+
+    /// How many rows are stored.
+    pub fn len(&self) -> usize {
+        self.len as usize
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The id stored for `row`.
+    #[inline]
+    pub fn get(&self, row: &Row) -> Option<u32> {
+        if self.slots.is_empty() {
+            return None;
+        }
+        let mask = self.slots.len() - 1;
+        let mut i = self.slot_of(row);
+        loop {
+            let slot = &self.slots[i];
+            if slot.id == NO_ROW {
+                return None;
+            }
+            if slot.row == *row {
+                return Some(slot.id);
+            }
+            i = (i + 1) & mask;
+        }
+    }
+
+    /// Stores `id` for `row` unless it holds one: `Ok(id)`, or `Err` with the id found.
+    #[inline]
+    pub fn insert(&mut self, row: Row, id: u32) -> Result<u32, u32> {
+        if (self.len as usize + 1) * 2 > self.slots.len() {
+            self.grow();
+        }
+        let mask = self.slots.len() - 1;
+        let mut i = self.slot_of(&row);
+        loop {
+            let slot = &mut self.slots[i];
+            if slot.id == NO_ROW {
+                *slot = RowSlot { row, id };
+                self.len += 1;
+                return Ok(id);
+            }
+            if slot.row == row {
+                return Err(slot.id);
+            }
+            i = (i + 1) & mask;
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn grow(&mut self) {
+        let old = std::mem::take(&mut self.slots);
+        self.allocate((old.len() * 2).max(16));
+        let mask = self.slots.len() - 1;
+        for slot in old.into_iter().filter(|s| s.id != NO_ROW) {
+            let mut i = self.slot_of(&slot.row);
+            while self.slots[i].id != NO_ROW {
+                i = (i + 1) & mask;
+            }
+            self.slots[i] = slot;
+        }
+    }
+}
 
 /// Where each row of a relation is, by its columns.
 #[derive(Debug, Clone)]
 pub enum RowIndex {
     /// Any row.
-    Hash(RowMap<u32>),
+    Hash(RowTable),
     /// A class's rows by individual (column 1 is 0): `ids[x]` is the row of `x` plus one, 0
     /// where `x` is absent. Symbols are dense, so this is a plain array lookup.
     Dense(Vec<u32>),
@@ -485,7 +554,7 @@ fn grow_heads(heads: &mut Vec<(u32, u32)>, k: usize) {
 
 impl Default for RowIndex {
     fn default() -> Self {
-        RowIndex::Hash(RowMap::default())
+        RowIndex::Hash(RowTable::default())
     }
 }
 
@@ -494,7 +563,7 @@ impl RowIndex {
     #[inline]
     pub fn get(&self, rows: &[Row], row: &Row) -> Option<u32> {
         match self {
-            RowIndex::Hash(m) => m.get(row).copied(),
+            RowIndex::Hash(t) => t.get(row),
             RowIndex::Dense(ids) => dense_get(ids, row),
             RowIndex::BySubject(chains) => chains.rows(row[0]).find(|&r| rows[r as usize] == *row),
         }
@@ -506,13 +575,7 @@ impl RowIndex {
     #[inline]
     pub fn insert(&mut self, rows: &[Row], row: Row, id: u32) -> Result<u32, u32> {
         match self {
-            RowIndex::Hash(m) => match m.entry(row) {
-                std::collections::hash_map::Entry::Occupied(o) => Err(*o.get()),
-                std::collections::hash_map::Entry::Vacant(v) => {
-                    v.insert(id);
-                    Ok(id)
-                }
-            },
+            RowIndex::Hash(t) => t.insert(row, id),
             RowIndex::Dense(ids) => dense_insert(ids, row, id),
             RowIndex::BySubject(_) => {
                 if let Some(found) = self.get(rows, &row) {
@@ -1375,18 +1438,37 @@ mod tests {
     }
 
     #[test]
-    fn row_hasher_separates_columns() {
-        use std::hash::{BuildHasher, BuildHasherDefault};
-        let h = BuildHasherDefault::<RowHasher>::default();
-        let rows: Vec<Row> = (0..64u64)
+    fn row_table_finds_what_it_stores_through_growth_and_collisions() {
+        // Small symbol pairs (the common key), both orders of a pair, numbers' bit patterns,
+        // and the extremes; a table that starts empty grows many times on the way.
+        let mut rows: Vec<Row> = (0..64u64)
             .flat_map(|a| (0..64u64).map(move |b| [a, b]))
             .collect();
-        let hashes: BTreeSet<u64> = rows.iter().map(|r| h.hash_one(r)).collect();
-        assert_eq!(
-            hashes.len(),
-            rows.len(),
-            "no collisions on small symbol pairs"
-        );
-        assert_ne!(h.hash_one([1u64, 2]), h.hash_one([2u64, 1]));
+        rows.extend([[u64::MAX, u64::MAX], [u64::MAX, 0], [0, u64::MAX]]);
+        rows.extend((0..100).map(|i| [7, num_raw(i as f64 * 0.25)]));
+        let mut t = RowTable::default();
+        let mut reference = std::collections::HashMap::new();
+        for (id, row) in rows.iter().chain(rows.iter().step_by(3)).enumerate() {
+            let expected = match reference.get(row) {
+                Some(&old) => Err(old),
+                None => {
+                    reference.insert(*row, id as u32);
+                    Ok(id as u32)
+                }
+            };
+            assert_eq!(t.insert(*row, id as u32), expected, "{row:?}");
+        }
+        assert_eq!(t.len(), reference.len());
+        for (row, id) in &reference {
+            assert_eq!(t.get(row), Some(*id), "{row:?}");
+        }
+        for row in [[64u64, 0], [0, 64], [1, u64::MAX], [8, num_raw(0.25)]] {
+            assert_eq!(t.get(&row), None, "{row:?}");
+        }
+        assert_eq!(RowTable::default().get(&[0, 0]), None);
+        let mut sized = RowTable::with_capacity(10);
+        assert_eq!(sized.insert([1, 2], 0), Ok(0));
+        assert_eq!(sized.insert([2, 1], 1), Ok(1));
+        assert_eq!(sized.insert([1, 2], 2), Err(0));
     }
 }

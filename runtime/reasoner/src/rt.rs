@@ -4,11 +4,10 @@
 
 use drkl_ir::closure::{
     chain_append, dense_get, dense_insert, DerivationLog, FactRef, ProvenanceLevel, Relation, Row,
-    RowIndex, RowMap, SymbolChains, NO_ROW, NO_RULE,
+    RowIndex, RowTable, SymbolChains, NO_ROW, NO_RULE,
 };
 use drkl_ir::{PredId, RuleId};
 use rustc_hash::FxHashMap;
-use std::collections::hash_map::Entry;
 
 /// `Rel`'s `KIND`: a class (one column, an individual).
 pub const CLASS: u8 = 0;
@@ -42,7 +41,7 @@ pub const FUNCTIONAL_OBJECT: u8 = 4;
 #[derive(Debug, Default)]
 pub struct Rel<const I0: bool, const I1: bool, const KIND: u8> {
     pub rows: Vec<Row>,
-    index: RowMap<u32>,
+    index: RowTable,
     /// A class's rows by individual ([`RowIndex::Dense`]).
     class_rows: Vec<u32>,
     chains: [SymbolChains; 2],
@@ -108,9 +107,9 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         Rel {
             rows: Vec::with_capacity(rows),
             index: if KIND == CLASS || Self::by_subject() {
-                RowMap::default()
+                RowTable::default()
             } else {
-                RowMap::with_capacity_and_hasher(rows, Default::default())
+                RowTable::with_capacity(rows)
             },
             class_rows: if KIND == CLASS {
                 vec![0; symbols]
@@ -152,12 +151,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
                 return Err(found);
             }
         } else {
-            match self.index.entry(row) {
-                Entry::Occupied(o) => return Err(*o.get()),
-                Entry::Vacant(v) => {
-                    v.insert(id);
-                }
-            }
+            self.index.insert(row, id)?;
         }
         self.rows.push(row);
         if Self::indexed(0) {
@@ -223,7 +217,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         } else if KIND == CLASS {
             dense_get(&self.class_rows, &row)
         } else {
-            self.index.get(&row).copied()
+            self.index.get(&row)
         }
     }
 
