@@ -328,11 +328,12 @@ pub struct Relation {
     pub first_rule: Vec<u32>,
 }
 
-/// A relation's rows by their columns: an open-addressing table of (row, id) slots with
-/// linear probing, at most half full. Rows are two 64-bit words and most are pairs of small
-/// symbols, so one multiply spreads them (Fibonacci hashing on the top bits); a probe reads one
-/// slot, which holds the row itself. `std`'s map paid for its generic entry API (hash, group
-/// probe and a room check, separately) several times over on these keys.
+/// A relation's rows by their columns: an open-addressing table with linear probing, at most
+/// half full, whose slots hold a row's id and 32 bits of its hash; the row itself is read
+/// from the relation's rows only when those bits match. Rows are two 64-bit words and most
+/// are pairs of small symbols, so one multiply spreads them (Fibonacci hashing on the top
+/// bits). `std`'s map paid for its generic entry API (hash, group probe and a room check,
+/// separately) several times over on these keys, and kept the 16-byte rows a second time.
 #[derive(Debug, Clone, Default)]
 pub struct RowTable {
     slots: Vec<RowSlot>,
@@ -343,15 +344,22 @@ pub struct RowTable {
 
 #[derive(Debug, Clone, Copy)]
 struct RowSlot {
-    row: Row,
+    /// The low 32 bits of the row's hash.
+    check: u32,
     /// [`NO_ROW`] in a free slot.
     id: u32,
 }
 
 const FREE_SLOT: RowSlot = RowSlot {
-    row: [0, 0],
+    check: 0,
     id: NO_ROW,
 };
+
+#[inline]
+fn row_hash(row: &Row) -> u64 {
+    (row[0].wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(29) ^ row[1])
+        .wrapping_mul(0x9e37_79b9_7f4a_7c15)
+}
 
 impl RowTable {
     /// Room for `rows` rows without growing.
@@ -368,13 +376,6 @@ impl RowTable {
         self.shift = 64 - slots.trailing_zeros();
     }
 
-    #[inline]
-    fn slot_of(&self, row: &Row) -> usize {
-        let h = (row[0].wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(29) ^ row[1])
-            .wrapping_mul(0x9e37_79b9_7f4a_7c15);
-        (h >> self.shift) as usize
-    }
-
     /// How many rows are stored.
     pub fn len(&self) -> usize {
         self.len as usize
@@ -384,42 +385,48 @@ impl RowTable {
         self.len == 0
     }
 
-    /// The id stored for `row`.
+    /// The id of `row`, whose rows are `rows` (row `id` is `rows[id]`).
     #[inline]
-    pub fn get(&self, row: &Row) -> Option<u32> {
+    pub fn get(&self, rows: &[Row], row: &Row) -> Option<u32> {
         if self.slots.is_empty() {
             return None;
         }
+        let h = row_hash(row);
         let mask = self.slots.len() - 1;
-        let mut i = self.slot_of(row);
+        let mut i = (h >> self.shift) as usize;
         loop {
-            let slot = &self.slots[i];
+            let slot = self.slots[i];
             if slot.id == NO_ROW {
                 return None;
             }
-            if slot.row == *row {
+            if slot.check == h as u32 && rows.get(slot.id as usize) == Some(row) {
                 return Some(slot.id);
             }
             i = (i + 1) & mask;
         }
     }
 
-    /// Stores `id` for `row` unless it holds one: `Ok(id)`, or `Err` with the id found.
+    /// Records `id` for `row` unless `rows` holds it already: `Ok(id)`, or `Err` with the id
+    /// found. `rows` are the rows recorded so far; `row` becomes `rows[id]` afterwards.
     #[inline]
-    pub fn insert(&mut self, row: Row, id: u32) -> Result<u32, u32> {
+    pub fn insert(&mut self, rows: &[Row], row: Row, id: u32) -> Result<u32, u32> {
         if (self.len as usize + 1) * 2 > self.slots.len() {
-            self.grow();
+            self.grow(rows);
         }
+        let h = row_hash(&row);
         let mask = self.slots.len() - 1;
-        let mut i = self.slot_of(&row);
+        let mut i = (h >> self.shift) as usize;
         loop {
             let slot = &mut self.slots[i];
             if slot.id == NO_ROW {
-                *slot = RowSlot { row, id };
+                *slot = RowSlot {
+                    check: h as u32,
+                    id,
+                };
                 self.len += 1;
                 return Ok(id);
             }
-            if slot.row == row {
+            if slot.check == h as u32 && rows.get(slot.id as usize) == Some(&row) {
                 return Err(slot.id);
             }
             i = (i + 1) & mask;
@@ -428,12 +435,15 @@ impl RowTable {
 
     #[cold]
     #[inline(never)]
-    fn grow(&mut self) {
+    fn grow(&mut self, rows: &[Row]) {
         let old = std::mem::take(&mut self.slots);
         self.allocate((old.len() * 2).max(16));
         let mask = self.slots.len() - 1;
         for slot in old.into_iter().filter(|s| s.id != NO_ROW) {
-            let mut i = self.slot_of(&slot.row);
+            let Some(row) = rows.get(slot.id as usize) else {
+                continue;
+            };
+            let mut i = (row_hash(row) >> self.shift) as usize;
             while self.slots[i].id != NO_ROW {
                 i = (i + 1) & mask;
             }
@@ -563,7 +573,7 @@ impl RowIndex {
     #[inline]
     pub fn get(&self, rows: &[Row], row: &Row) -> Option<u32> {
         match self {
-            RowIndex::Hash(t) => t.get(row),
+            RowIndex::Hash(t) => t.get(rows, row),
             RowIndex::Dense(ids) => dense_get(ids, row),
             RowIndex::BySubject(chains) => chains.rows(row[0]).find(|&r| rows[r as usize] == *row),
         }
@@ -575,7 +585,7 @@ impl RowIndex {
     #[inline]
     pub fn insert(&mut self, rows: &[Row], row: Row, id: u32) -> Result<u32, u32> {
         match self {
-            RowIndex::Hash(t) => t.insert(row, id),
+            RowIndex::Hash(t) => t.insert(rows, row, id),
             RowIndex::Dense(ids) => dense_insert(ids, row, id),
             RowIndex::BySubject(_) => {
                 if let Some(found) = self.get(rows, &row) {
@@ -1268,25 +1278,20 @@ mod tests {
 
     #[test]
     fn dense_and_hashed_row_indexes_agree() {
-        let mut dense = RowIndex::Dense(Vec::new());
-        let mut hash = RowIndex::default();
-        for (id, x) in [7u64, 0, 3, 7, 100, 0].into_iter().enumerate() {
+        let mut dense = Relation {
+            index: RowIndex::Dense(Vec::new()),
+            ..Relation::default()
+        };
+        let mut hash = Relation::default();
+        for x in [7u64, 0, 3, 7, 100, 0] {
             let row = [x, 0];
-            assert_eq!(
-                dense.insert(&[], row, id as u32),
-                hash.insert(&[], row, id as u32),
-                "{row:?}"
-            );
+            assert_eq!(dense.insert(row), hash.insert(row), "{row:?}");
         }
         for x in [0u64, 1, 3, 7, 99, 100, 101, u64::MAX] {
-            assert_eq!(dense.get(&[], &[x, 0]), hash.get(&[], &[x, 0]), "{x}");
+            assert_eq!(dense.find(&[x, 0]), hash.find(&[x, 0]), "{x}");
         }
-        assert_eq!(dense.get(&[], &[7, 0]), Some(0));
-        assert_eq!(
-            dense.get(&[], &[7, 1]),
-            None,
-            "a class row has 0 in column 1"
-        );
+        assert_eq!(dense.find(&[7, 0]), Some(0));
+        assert_eq!(dense.find(&[7, 1]), None, "a class row has 0 in column 1");
     }
 
     #[test]
@@ -1441,34 +1446,44 @@ mod tests {
     fn row_table_finds_what_it_stores_through_growth_and_collisions() {
         // Small symbol pairs (the common key), both orders of a pair, numbers' bit patterns,
         // and the extremes; a table that starts empty grows many times on the way.
-        let mut rows: Vec<Row> = (0..64u64)
+        let mut input: Vec<Row> = (0..64u64)
             .flat_map(|a| (0..64u64).map(move |b| [a, b]))
             .collect();
-        rows.extend([[u64::MAX, u64::MAX], [u64::MAX, 0], [0, u64::MAX]]);
-        rows.extend((0..100).map(|i| [7, num_raw(i as f64 * 0.25)]));
+        input.extend([[u64::MAX, u64::MAX], [u64::MAX, 0], [0, u64::MAX]]);
+        input.extend((0..100).map(|i| [7, num_raw(i as f64 * 0.25)]));
+        let repeats: Vec<Row> = input.iter().step_by(3).copied().collect();
         let mut t = RowTable::default();
+        let mut rows: Vec<Row> = Vec::new();
         let mut reference = std::collections::HashMap::new();
-        for (id, row) in rows.iter().chain(rows.iter().step_by(3)).enumerate() {
+        for row in input.iter().chain(&repeats) {
+            let id = rows.len() as u32;
             let expected = match reference.get(row) {
                 Some(&old) => Err(old),
                 None => {
-                    reference.insert(*row, id as u32);
-                    Ok(id as u32)
+                    reference.insert(*row, id);
+                    Ok(id)
                 }
             };
-            assert_eq!(t.insert(*row, id as u32), expected, "{row:?}");
+            let got = t.insert(&rows, *row, id);
+            assert_eq!(got, expected, "{row:?}");
+            if got.is_ok() {
+                rows.push(*row);
+            }
         }
         assert_eq!(t.len(), reference.len());
         for (row, id) in &reference {
-            assert_eq!(t.get(row), Some(*id), "{row:?}");
+            assert_eq!(t.get(&rows, row), Some(*id), "{row:?}");
         }
         for row in [[64u64, 0], [0, 64], [1, u64::MAX], [8, num_raw(0.25)]] {
-            assert_eq!(t.get(&row), None, "{row:?}");
+            assert_eq!(t.get(&rows, &row), None, "{row:?}");
         }
-        assert_eq!(RowTable::default().get(&[0, 0]), None);
+        assert_eq!(RowTable::default().get(&rows, &[0, 0]), None);
         let mut sized = RowTable::with_capacity(10);
-        assert_eq!(sized.insert([1, 2], 0), Ok(0));
-        assert_eq!(sized.insert([2, 1], 1), Ok(1));
-        assert_eq!(sized.insert([1, 2], 2), Err(0));
+        let mut r = Vec::new();
+        assert_eq!(sized.insert(&r, [1, 2], 0), Ok(0));
+        r.push([1, 2]);
+        assert_eq!(sized.insert(&r, [2, 1], 1), Ok(1));
+        r.push([2, 1]);
+        assert_eq!(sized.insert(&r, [1, 2], 2), Err(0));
     }
 }

@@ -151,7 +151,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
                 return Err(found);
             }
         } else {
-            self.index.insert(row, id)?;
+            self.index.insert(&self.rows, row, id)?;
         }
         self.rows.push(row);
         if Self::indexed(0) {
@@ -217,7 +217,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         } else if KIND == CLASS {
             dense_get(&self.class_rows, &row)
         } else {
-            self.index.get(&row)
+            self.index.get(&self.rows, &row)
         }
     }
 
