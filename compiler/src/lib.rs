@@ -21,6 +21,7 @@
 //! - [`check_sources`]`(ontology: &[(path, text)], rules: &[(path, text)]) -> CheckOutput`:
 //!   the in-memory variant (language server, tests).
 //! - [`check_with_vocabulary`]`(vocab, rules)`: against an already loaded vocabulary.
+//! - [`check_rules_cached`]`(vocab, rules, cache)`: the editor's check (no lowering to IR).
 //! - [`CheckOutput`] `{ vocabulary, rule_base: Option<RuleBase>, diagnostics, sources, files, hir }`.
 //! - [`Diagnostic`] `{ code, severity, message, primary: Option<Label>, secondary, help, notes }`
 //!   with `Label { file: FileId, span, message }`; `sources.get(file)` gives path, text, line_col.
@@ -39,8 +40,8 @@ pub mod syntax;
 
 pub use diagnostics::{Code, Diagnostic, Label, Severity};
 pub use project::driver::{
-    check, check_descriptions, check_inputs, check_sources, check_with_vocabulary,
-    check_with_vocabulary_cached, CheckOutput, ParseCache,
+    check, check_descriptions, check_inputs, check_rules_cached, check_sources,
+    check_with_vocabulary, check_with_vocabulary_cached, CheckOutput, ParseCache,
 };
 pub use project::{Inputs, Project, ProjectError};
 pub use source::{FileId, SourceMap};

@@ -123,7 +123,7 @@ impl World {
             Some(previous) => previous.vocabulary,
             None => self.vocabulary.clone(),
         };
-        let out = drklc::check_with_vocabulary_cached(vocabulary, &rules, &mut self.parse_cache);
+        let out = drklc::check_rules_cached(vocabulary, &rules, &mut self.parse_cache);
         self.occurrences = out
             .files
             .iter()

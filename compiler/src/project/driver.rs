@@ -121,12 +121,19 @@ pub fn check_sources(ontology: &[(String, String)], rules: &[(String, String)]) 
             None => d.with_note(format!("in `{}`", e.file)),
         });
     }
-    check_against(vocabulary, sources, diags, rules, None)
+    check_against(vocabulary, sources, diags, rules, None, Depth::Lower)
 }
 
 /// Checks rule texts against an already loaded vocabulary (the language server caches it).
 pub fn check_with_vocabulary(vocabulary: Vocabulary, rules: &[(String, String)]) -> CheckOutput {
-    check_against(vocabulary, SourceMap::new(), Vec::new(), rules, None)
+    check_against(
+        vocabulary,
+        SourceMap::new(),
+        Vec::new(),
+        rules,
+        None,
+        Depth::Lower,
+    )
 }
 
 /// Parses kept between checks, so that a check after an edit re-parses only the edited file
@@ -143,7 +150,43 @@ pub fn check_with_vocabulary_cached(
     rules: &[(String, String)],
     cache: &mut ParseCache,
 ) -> CheckOutput {
-    check_against(vocabulary, SourceMap::new(), Vec::new(), rules, Some(cache))
+    check_against(
+        vocabulary,
+        SourceMap::new(),
+        Vec::new(),
+        rules,
+        Some(cache),
+        Depth::Lower,
+    )
+}
+
+/// What an editor shows for rule texts: [`check_with_vocabulary_cached`] without lowering
+/// to IR, so `rule_base` is `None`. The diagnostics placed in the rule files are the same;
+/// the ontology's own (an axiom outside OWL 2 RL) are not repeated here without a place:
+/// checking the ontology files ([`check_sources`]) reports them in those files. The
+/// language server runs this on every change; lowering was a third of its time.
+pub fn check_rules_cached(
+    vocabulary: Vocabulary,
+    rules: &[(String, String)],
+    cache: &mut ParseCache,
+) -> CheckOutput {
+    check_against(
+        vocabulary,
+        SourceMap::new(),
+        Vec::new(),
+        rules,
+        Some(cache),
+        Depth::TypeCheck,
+    )
+}
+
+/// How far a check goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Depth {
+    /// Through type checking: every diagnostic of the rule files.
+    TypeCheck,
+    /// Also lower the rules and the ontology's axioms to the rule IR.
+    Lower,
 }
 
 fn check_against(
@@ -152,6 +195,7 @@ fn check_against(
     mut diags: Vec<Diagnostic>,
     rules: &[(String, String)],
     mut cache: Option<&mut ParseCache>,
+    depth: Depth,
 ) -> CheckOutput {
     let mut files = Vec::new();
     for (path, text) in rules {
@@ -178,6 +222,17 @@ fn check_against(
     let refs: Vec<(FileId, &Parsed)> = files.iter().map(|f| (f.file, &*f.parsed)).collect();
     let globals = hir::resolve::collect(&refs, &mut diags);
     let hir = hir::typeck::check(&vocabulary, &globals, &refs, &mut diags);
+    if depth == Depth::TypeCheck {
+        diagnostics::sort(&mut diags);
+        return CheckOutput {
+            vocabulary,
+            rule_base: None,
+            diagnostics: diags,
+            sources,
+            files,
+            hir,
+        };
+    }
 
     let mut rb = lower::lower(&hir, &vocabulary, &sources);
     let messages = drkl_ir::ontology::lower_axioms(&vocabulary, &mut rb);
