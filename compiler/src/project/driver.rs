@@ -126,14 +126,7 @@ pub fn check_sources(ontology: &[(String, String)], rules: &[(String, String)]) 
 
 /// Checks rule texts against an already loaded vocabulary (the language server caches it).
 pub fn check_with_vocabulary(vocabulary: Vocabulary, rules: &[(String, String)]) -> CheckOutput {
-    check_against(
-        vocabulary,
-        SourceMap::new(),
-        Vec::new(),
-        rules,
-        None,
-        Depth::Lower,
-    )
+    against_vocabulary(vocabulary, rules, None, Depth::Lower)
 }
 
 /// Parses kept between checks, so that a check after an edit re-parses only the edited file
@@ -150,14 +143,7 @@ pub fn check_with_vocabulary_cached(
     rules: &[(String, String)],
     cache: &mut ParseCache,
 ) -> CheckOutput {
-    check_against(
-        vocabulary,
-        SourceMap::new(),
-        Vec::new(),
-        rules,
-        Some(cache),
-        Depth::Lower,
-    )
+    against_vocabulary(vocabulary, rules, Some(cache), Depth::Lower)
 }
 
 /// What an editor shows for rule texts: [`check_with_vocabulary_cached`] without lowering
@@ -170,13 +156,23 @@ pub fn check_rules_cached(
     rules: &[(String, String)],
     cache: &mut ParseCache,
 ) -> CheckOutput {
+    against_vocabulary(vocabulary, rules, Some(cache), Depth::TypeCheck)
+}
+
+/// Rule texts alone against a loaded vocabulary (no ontology sources to place diagnostics in).
+fn against_vocabulary(
+    vocabulary: Vocabulary,
+    rules: &[(String, String)],
+    cache: Option<&mut ParseCache>,
+    depth: Depth,
+) -> CheckOutput {
     check_against(
         vocabulary,
         SourceMap::new(),
         Vec::new(),
         rules,
-        Some(cache),
-        Depth::TypeCheck,
+        cache,
+        depth,
     )
 }
 
