@@ -26,7 +26,7 @@ pub const FUNCTIONAL: u8 = 3;
 pub const FUNCTIONAL_OBJECT: u8 = 4;
 
 /// A predicate's facts. `I0`/`I1`: whether the index on column 0/1 is kept; `KIND`: what the
-/// columns hold ([`CLASS`], [`OBJECT`], [`DATA`], [`FUNCTIONAL`]).
+/// columns hold ([`CLASS`], [`OBJECT`], [`DATA`], [`FUNCTIONAL`], [`FUNCTIONAL_OBJECT`]).
 ///
 /// Individuals are dense symbols, so whatever is keyed by one is an array lookup rather than
 /// a hash: a class's rows by individual ([`RowIndex::Dense`]; typing rules derive the same
