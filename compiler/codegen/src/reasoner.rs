@@ -5,7 +5,7 @@ use crate::{method_name, Options};
 use drkl_ir::analysis::{
     term_sort, Access, Analysis, Arg, Plan, Step, Stratum, StratumRule, Version,
 };
-use drkl_ir::closure::num_raw;
+use drkl_ir::closure::{num_raw, LateRule};
 use drkl_ir::*;
 use std::collections::BTreeSet;
 
@@ -20,14 +20,15 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
         an.strata.len()
     ));
     w.line("");
-    w.line("use drkl_ir::closure::{num_raw, Closure, Engine, FactError, FactRef, ProvenanceLevel, Row, Sym, Symbols};");
-    w.line("use drkl_ir::{PredId, RuleBase};");
+    w.line("use drkl_ir::closure::{num_raw, Closure, Engine, FactError, FactRef, LateRule, ProvenanceLevel, Row, Sym, Symbols};");
+    w.line("use drkl_ir::{PredId, RuleBase, RuleId};");
     w.line(format!(
         "use {}::{{derive, Bounds, Prov, Rel, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
         options.support
     ));
     w.line("");
     g.rule_base_json(&mut w);
+    g.late_rules(&mut w);
     g.reasoner_struct(&mut w);
     g.inserts(&mut w);
     g.engine_impl(&mut w);
@@ -72,6 +73,34 @@ impl Gen<'_> {
             "pub const CONSTANTS: &[&str] = &[{}];",
             consts.join(", ")
         ));
+        w.line("");
+    }
+
+    /// The late typing rules of the provenance-only stratum that the closure computes on
+    /// demand (`LateRule`): their plans run only at `Full`.
+    fn lazy_late_rules(&self) -> Vec<LateRule> {
+        self.an
+            .strata
+            .iter()
+            .filter(|s| s.provenance_only)
+            .flat_map(|s| &s.rules)
+            .filter_map(|sr| LateRule::of(self.rb, sr.rule))
+            .collect()
+    }
+
+    fn late_rules(&self, w: &mut Writer) {
+        w.line(
+            "/// Late typing rules whose pairs the closure computes when asked (their plans run",
+        );
+        w.line("/// only at `Full`): see `drkl_ir::closure::LateRule`.");
+        w.line("pub static LATE_RULES: &[LateRule] = &[");
+        for l in self.lazy_late_rules() {
+            w.line(format!(
+                "    LateRule {{ rule: RuleId({}), head: PredId({}), body: PredId({}), col: {}, vars: {}, binds: [{}, {}] }},",
+                l.rule.0, l.head.0, l.body.0, l.col, l.vars, l.binds[0], l.binds[1]
+            ));
+        }
+        w.line("];");
         w.line("");
     }
 
@@ -292,7 +321,7 @@ impl Gen<'_> {
         w.line(format!("let relations = vec![{}];", rels.join(", ")));
         w.line("let (extra, derivations) = prov.finish();");
         w.line(
-            "Closure::from_parts(rule_base(), level, self.symbols, relations, extra, derivations)",
+            "Closure::from_parts(rule_base(), level, self.symbols, relations, extra, derivations).with_late_rules(LATE_RULES)",
         );
         w.close();
         w.close();
@@ -324,8 +353,15 @@ impl Gen<'_> {
             }
         }
         if !s.recursive {
-            for (name, _, _) in &plans {
-                w.line(format!("self.{name}(prov);"));
+            for (name, sr, _) in &plans {
+                if s.provenance_only && LateRule::of(self.rb, sr.rule).is_some() {
+                    // Below `Full` the closure computes this rule's pairs (LATE_RULES).
+                    w.line(format!(
+                        "if prov.keeps_every_derivation() {{ self.{name}(prov); }}"
+                    ));
+                } else {
+                    w.line(format!("self.{name}(prov);"));
+                }
             }
         } else {
             w.line(format!(

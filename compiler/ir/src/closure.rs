@@ -816,7 +816,74 @@ pub struct Closure {
     inconsistencies: Vec<Inconsistency>,
     by_head: OnceLock<FactChains>,
     extra_by_fact: OnceLock<FactChains>,
+    /// Late typing rules whose pairs the engine left to the closure ([`Closure::with_late_rules`]),
+    /// and what each gives, computed on first use.
+    late: &'static [LateRule],
+    late_pairs: Vec<OnceLock<LatePairs>>,
 }
+
+/// A late typing rule `P(.. x ..) ⇒ C(x)` (drkl_ir::typing: on derived `P` facts it derives
+/// only facts already known) whose (fact, rule) pairs, and at `FirstPerRule` first
+/// derivations, an engine leaves to the closure instead of recording them in its last
+/// stratum. They follow from `P`'s derived rows alone, and most are never asked for: evidence
+/// reads events and risks, not the ~60 domain and range axioms that type every state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LateRule {
+    pub rule: RuleId,
+    pub head: PredId,
+    pub body: PredId,
+    /// The body column that holds the head's individual.
+    pub col: u8,
+    /// How many variables the rule has, and the body column each binds (`Rule::vars` order).
+    pub vars: u8,
+    pub binds: [u8; 2],
+}
+
+impl LateRule {
+    /// The shape of rule `id` when the closure can compute it: one body atom whose arguments
+    /// are distinct variables, and one class in the head on one of them.
+    pub fn of(rb: &RuleBase, id: RuleId) -> Option<LateRule> {
+        let r = rb.rule(id);
+        let ([BodyAtom::Atom(b)], [h]) = (&r.body[..], &r.head[..]) else {
+            return None;
+        };
+        let [Term::Var(x)] = h.args.as_slice() else {
+            return None;
+        };
+        let mut binds = [0u8; 2];
+        if r.vars.len() > 2 || b.args.len() != r.vars.len() {
+            return None;
+        }
+        for (v, bind) in binds.iter_mut().enumerate().take(r.vars.len()) {
+            let var = Term::Var(VarId(v as u32));
+            let mut cols = b.args.iter().enumerate().filter(|(_, t)| **t == var);
+            let (Some((c, _)), None) = (cols.next(), cols.next()) else {
+                return None;
+            };
+            *bind = c as u8;
+        }
+        let col = b.args.iter().position(|t| t == &Term::Var(*x))?;
+        Some(LateRule {
+            rule: id,
+            head: h.pred,
+            body: b.pred,
+            col: col as u8,
+            vars: r.vars.len() as u8,
+            binds,
+        })
+    }
+}
+
+/// What one [`LateRule`] adds: the head facts it is a new rule of, and their derivations.
+#[derive(Debug, Default)]
+struct LatePairs {
+    /// Per row of the head relation: the record in `log` (`FirstPerRule`), `NO_ROW` where
+    /// the rule adds nothing, `NO_ROW - 1` for a pair without a record (`RulesPerFact`).
+    record: Vec<u32>,
+    log: DerivationLog,
+}
+
+const PAIR_WITHOUT_RECORD: u32 = NO_ROW - 1;
 
 impl Closure {
     /// Assembles a closure from an engine's storage and runs the consistency checks.
@@ -837,9 +904,95 @@ impl Closure {
             inconsistencies: Vec::new(),
             by_head: OnceLock::new(),
             extra_by_fact: OnceLock::new(),
+            late: &[],
+            late_pairs: Vec::new(),
         };
         c.inconsistencies = c.check(rb);
         c
+    }
+
+    /// Leaves the pairs of `late` (which the engine did not run on derived facts) to be
+    /// computed on first use. Only at `RulesPerFact` and `FirstPerRule`: `Full` records every
+    /// derivation as it goes, `Off` none.
+    pub fn with_late_rules(mut self, late: &'static [LateRule]) -> Closure {
+        if matches!(
+            self.level,
+            ProvenanceLevel::RulesPerFact | ProvenanceLevel::FirstPerRule
+        ) {
+            self.late = late;
+            self.late_pairs = late.iter().map(|_| OnceLock::new()).collect();
+        }
+        self
+    }
+
+    /// The pairs and derivations late rule `i` adds, as its stratum would have recorded them:
+    /// over the body's derived rows in order, a pair for each head fact the rule is not yet a
+    /// rule of (neither its first rule nor an extra pair), the first such row its derivation.
+    fn late_pairs(&self, i: usize) -> &LatePairs {
+        self.late_pairs[i].get_or_init(|| {
+            let l = self.late[i];
+            let (body, head) = (
+                &self.relations[l.body.0 as usize],
+                &self.relations[l.head.0 as usize],
+            );
+            let mut out = LatePairs {
+                record: vec![NO_ROW; head.rows.len()],
+                log: DerivationLog::default(),
+            };
+            let extra = self.extra_chains();
+            for r in body.asserted..body.rows.len() as u32 {
+                let row = body.rows[r as usize];
+                let Some(h) = head.find(&[row[l.col as usize], 0]) else {
+                    continue;
+                };
+                let known = out.record[h as usize] != NO_ROW
+                    || head.first_rule.get(h as usize) == Some(&l.rule.0)
+                    || extra
+                        .of(FactRef {
+                            pred: l.head,
+                            row: h,
+                        })
+                        .any(|k| self.extra_rules[k].1 == l.rule);
+                if known {
+                    continue;
+                }
+                out.record[h as usize] = if self.level == ProvenanceLevel::FirstPerRule {
+                    let bindings = [row[l.binds[0] as usize], row[l.binds[1] as usize]];
+                    let at = out.log.len() as u32;
+                    out.log.push(
+                        FactRef {
+                            pred: l.head,
+                            row: h,
+                        },
+                        l.rule,
+                        &[FactRef {
+                            pred: l.body,
+                            row: r,
+                        }],
+                        &bindings[..l.vars as usize],
+                    );
+                    at
+                } else {
+                    PAIR_WITHOUT_RECORD
+                };
+            }
+            out
+        })
+    }
+
+    /// The late rules whose head is `pred`, by index.
+    fn late_of(&self, pred: PredId) -> impl Iterator<Item = usize> + '_ {
+        self.late
+            .iter()
+            .enumerate()
+            .filter(move |(_, l)| l.head == pred)
+            .map(|(i, _)| i)
+    }
+
+    fn extra_chains(&self) -> &FactChains {
+        self.extra_by_fact.get_or_init(|| {
+            FactChains::new(&self.relations, self.extra_rules.iter().map(|&(f, _)| f))
+        })
     }
 
     fn check(&self, rb: &RuleBase) -> Vec<Inconsistency> {
@@ -979,10 +1132,17 @@ impl Closure {
                 out.push(RuleId(first));
             }
         }
-        let extra = self.extra_by_fact.get_or_init(|| {
-            FactChains::new(&self.relations, self.extra_rules.iter().map(|&(f, _)| f))
-        });
-        out.extend(extra.of(f).map(|i| self.extra_rules[i].1));
+        out.extend(self.extra_chains().of(f).map(|i| self.extra_rules[i].1));
+        for i in self.late_of(f.pred) {
+            if self
+                .late_pairs(i)
+                .record
+                .get(f.row as usize)
+                .is_some_and(|&r| r != NO_ROW)
+            {
+                out.push(self.late[i].rule);
+            }
+        }
         out.sort();
         out.dedup();
         out
@@ -990,8 +1150,9 @@ impl Closure {
 
     /// Every derivation, in the order found (at [`ProvenanceLevel::FirstPerRule`] the first
     /// of each (fact, rule) pair; empty below it).
-    pub fn derivations(&self) -> impl ExactSizeIterator<Item = Derivation<'_>> + '_ {
-        self.derivations.iter()
+    pub fn derivations(&self) -> impl Iterator<Item = Derivation<'_>> + '_ {
+        let late = (0..self.late.len()).flat_map(move |i| self.late_pairs(i).log.iter());
+        self.derivations.iter().chain(late)
     }
 
     /// The derivations of `f`, in the order the engine found them (the first is the one that
@@ -1003,7 +1164,14 @@ impl Closure {
                 self.derivations.entries.iter().map(|d| d.head),
             )
         });
-        by_head.of(f).map(|i| self.derivations.get(i))
+        let late = self.late_of(f.pred).filter_map(move |i| {
+            let pairs = self.late_pairs(i);
+            match pairs.record.get(f.row as usize) {
+                Some(&r) if r < PAIR_WITHOUT_RECORD => Some(pairs.log.get(r as usize)),
+                _ => None,
+            }
+        });
+        by_head.of(f).map(|i| self.derivations.get(i)).chain(late)
     }
 
     /// The ontology violations found in the closure.
@@ -1440,6 +1608,72 @@ mod tests {
         assert_eq!(ids(c.rules_for(fact(1, 0))), [2, 3]);
         assert_eq!(ids(c.rules_for(fact(0, 0))), Vec::<u32>::new());
         assert_eq!(ids(c.rules_for(fact(0, 3))), Vec::<u32>::new());
+    }
+
+    #[test]
+    fn late_rule_pairs_skip_what_the_engine_recorded() {
+        // `C(x) :- P(x, y)`, late; rule 5 is another rule of C.
+        const L: RuleId = RuleId(7);
+        static LATE: [LateRule; 1] = [LateRule {
+            rule: L,
+            head: PredId(0),
+            body: PredId(1),
+            col: 0,
+            vars: 2,
+            binds: [0, 1],
+        }];
+        let rb = crate::text::parse_rule_base("class C\nobject P").unwrap();
+        let fact = |pred: u32, row: u32| FactRef {
+            pred: PredId(pred),
+            row,
+        };
+        let closure = |level| {
+            let mut c = Relation::default();
+            for x in [1u64, 2, 3] {
+                c.insert([x, 0]);
+            }
+            c.asserted = 3;
+            // C(1): first rule L (its early copy); C(2): asserted, no rule; C(3): rule 5.
+            c.first_rule = vec![L.0, NO_RULE, 5];
+            let mut p = Relation::default();
+            for row in [[1u64, 10], [1, 11], [2, 12], [3, 13], [3, 14]] {
+                p.insert(row);
+            }
+            p.asserted = 1;
+            p.first_rule = vec![NO_RULE; 5];
+            // The early copy's pair with C(3), from an asserted row.
+            let extra = vec![(fact(0, 2), L)];
+            Closure::from_parts(
+                &rb,
+                level,
+                Symbols::default(),
+                vec![c, p],
+                extra,
+                DerivationLog::default(),
+            )
+            .with_late_rules(&LATE)
+        };
+        let ids = |v: Vec<RuleId>| v.into_iter().map(|r| r.0).collect::<Vec<_>>();
+        for level in [ProvenanceLevel::RulesPerFact, ProvenanceLevel::FirstPerRule] {
+            let c = closure(level);
+            assert_eq!(ids(c.rules_for(fact(0, 0))), [7], "{level:?}");
+            assert_eq!(ids(c.rules_for(fact(0, 1))), [7], "{level:?}");
+            assert_eq!(ids(c.rules_for(fact(0, 2))), [5, 7], "{level:?}");
+        }
+        let c = closure(ProvenanceLevel::FirstPerRule);
+        let of = |f| {
+            c.derivations_of(f)
+                .map(|d| (d.rule.0, d.premises.to_vec(), d.bindings.to_vec()))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(of(fact(0, 1)), [(7, vec![fact(1, 2)], vec![2, 12])]);
+        assert_eq!(of(fact(0, 0)), [], "the engine's first rule: no new pair");
+        assert_eq!(of(fact(0, 2)), [], "the early copy's pair: no new pair");
+        assert_eq!(c.derivations().count(), 1);
+        // `Full` and `Off` keep what the engine recorded.
+        let full = closure(ProvenanceLevel::Full);
+        assert_eq!(ids(full.rules_for(fact(0, 1))), Vec::<u32>::new());
+        assert_eq!(full.derivations().count(), 0);
     }
 
     #[test]

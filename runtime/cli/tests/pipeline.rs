@@ -75,8 +75,8 @@ fn first_derivations_give_the_evidence_and_trees_of_every_derivation() {
             p.extract(&full, &scene.id),
             "{file}"
         );
-        kept += first.closure.derivations().len();
-        all += full.closure.derivations().len();
+        kept += first.closure.derivations().count();
+        all += full.closure.derivations().count();
         for f in first.closure.facts() {
             let tree = |c: &drkl_ir::closure::Closure| c.explain(rb, f).map(|t| t.to_string());
             assert_eq!(tree(&first.closure), tree(&full.closure), "{file}");

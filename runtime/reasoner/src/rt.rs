@@ -317,6 +317,13 @@ impl Prov {
         self.extra_list.len()
     }
 
+    /// Whether every derivation is recorded (`Full`); below it the closure computes the late
+    /// typing rules' pairs itself (`drkl_ir::closure::LateRule`).
+    #[inline]
+    pub fn keeps_every_derivation(&self) -> bool {
+        self.level == ProvenanceLevel::Full
+    }
+
     /// Whether the rules behind each fact are kept (any level but `Off`).
     #[inline]
     pub fn keeps_rules(&self) -> bool {

@@ -262,3 +262,53 @@ fn fixture_typing_has_implied_guards_and_late_rules() {
     assert!(!an.typing.is_implied(id("threat_rule"), 3));
     assert!(an.strata.last().is_some_and(|s| s.provenance_only));
 }
+
+/// The late typing rule `tagged_domain`, which the generated reasoner leaves to the closure
+/// (`LateRule`), on the cases its pairs depend on: a head fact whose first rule is another
+/// one, an extra pair its early copy already made from an asserted row, an asserted head fact
+/// with no rule yet, and several derived rows for one head fact (the first is its derivation).
+#[test]
+fn late_typing_pairs_left_to_the_closure_equal_the_interpreters() {
+    let rb = fixture::rule_base();
+    let facts = drkl_ir::text::parse_facts(
+        rb,
+        "has_state(x, s1)\nhas_state(x, s2)\nFast(x)\ntagged(x, s0)\n\
+         Agent(y)\nhas_state(y, t1)\nFast(y)\n\
+         has_state(z, u1)\nFast(z)",
+    )
+    .expect("fixture facts");
+    for level in [
+        ProvenanceLevel::RulesPerFact,
+        ProvenanceLevel::FirstPerRule,
+        ProvenanceLevel::Full,
+    ] {
+        let (want, got) = both(&facts, level);
+        assert_eq!(got.fact_texts(rb), want.fact_texts(rb), "{level:?}");
+        assert_eq!(
+            got.derivation_texts(rb),
+            want.derivation_texts(rb),
+            "{level:?}"
+        );
+        for f in want.facts() {
+            let of = |c: &Closure| c.derivations_of(f).map(owned).collect::<Vec<_>>();
+            assert_eq!(of(&got), of(&want), "{level:?} {}", want.fact_text(rb, f));
+        }
+    }
+    let (_, got) = both(&facts, ProvenanceLevel::FirstPerRule);
+    let agent_x = got
+        .find(&drkl_ir::text::parse_facts(rb, "Agent(x)").expect("fact")[0])
+        .expect("Agent(x) is derived");
+    let rules: Vec<&str> = got
+        .rules_for(agent_x)
+        .iter()
+        .map(|&r| rb.rule(r).name.as_str())
+        .collect();
+    assert!(rules.contains(&"tagged_domain"), "{rules:?}");
+    assert_eq!(
+        got.derivations_of(agent_x)
+            .filter(|d| rb.rule(d.rule).name == "tagged_domain")
+            .count(),
+        1,
+        "one first derivation per (fact, rule) pair"
+    );
+}
