@@ -82,10 +82,16 @@ impl Gen<'_> {
         self.an
             .strata
             .iter()
-            .filter(|s| s.provenance_only)
-            .flat_map(|s| &s.rules)
-            .filter_map(|sr| LateRule::of(self.rb, sr.rule))
+            .flat_map(|s| s.rules.iter().filter_map(move |sr| self.lazy_late(s, sr)))
             .collect()
+    }
+
+    /// A rule of stratum `s` that the closure computes below `Full`: a late typing rule (of
+    /// the provenance-only stratum) of the shape `LateRule` takes.
+    fn lazy_late(&self, s: &Stratum, sr: &StratumRule) -> Option<LateRule> {
+        s.provenance_only
+            .then(|| LateRule::of(self.rb, sr.rule))
+            .flatten()
     }
 
     fn late_rules(&self, w: &mut Writer) {
@@ -354,7 +360,7 @@ impl Gen<'_> {
         }
         if !s.recursive {
             for (name, sr, _) in &plans {
-                if s.provenance_only && LateRule::of(self.rb, sr.rule).is_some() {
+                if self.lazy_late(s, sr).is_some() {
                     // Below `Full` the closure computes this rule's pairs (LATE_RULES).
                     w.line(format!(
                         "if prov.keeps_every_derivation() {{ self.{name}(prov); }}"

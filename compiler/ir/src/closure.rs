@@ -440,10 +440,8 @@ impl RowTable {
         self.allocate((old.len() * 2).max(16));
         let mask = self.slots.len() - 1;
         for slot in old.into_iter().filter(|s| s.id != NO_ROW) {
-            let Some(row) = rows.get(slot.id as usize) else {
-                continue;
-            };
-            let mut i = (row_hash(row) >> self.shift) as usize;
+            // Every stored id is a row already pushed (`insert` precedes the push).
+            let mut i = (row_hash(&rows[slot.id as usize]) >> self.shift) as usize;
             while self.slots[i].id != NO_ROW {
                 i = (i + 1) & mask;
             }

@@ -218,20 +218,29 @@ fn check_against(
     let refs: Vec<(FileId, &Parsed)> = files.iter().map(|f| (f.file, &*f.parsed)).collect();
     let globals = hir::resolve::collect(&refs, &mut diags);
     let hir = hir::typeck::check(&vocabulary, &globals, &refs, &mut diags);
-    if depth == Depth::TypeCheck {
-        diagnostics::sort(&mut diags);
-        return CheckOutput {
-            vocabulary,
-            rule_base: None,
-            diagnostics: diags,
-            sources,
-            files,
-            hir,
-        };
+    let rb = (depth == Depth::Lower).then(|| lower_to_ir(&hir, &vocabulary, &sources, &mut diags));
+    diagnostics::sort(&mut diags);
+    let has_errors = diags.iter().any(Diagnostic::is_error);
+    CheckOutput {
+        vocabulary,
+        rule_base: rb.filter(|_| !has_errors),
+        diagnostics: diags,
+        sources,
+        files,
+        hir,
     }
+}
 
-    let mut rb = lower::lower(&hir, &vocabulary, &sources);
-    let messages = drkl_ir::ontology::lower_axioms(&vocabulary, &mut rb);
+/// The rule IR of checked rules: the DSL rules, then the ontology's axiom rules; an axiom
+/// outside the supported fragment is a diagnostic (placed in its file when `sources` has it).
+fn lower_to_ir(
+    hir: &Hir,
+    vocabulary: &Vocabulary,
+    sources: &SourceMap,
+    diags: &mut Vec<Diagnostic>,
+) -> RuleBase {
+    let mut rb = lower::lower(hir, vocabulary, sources);
+    let messages = drkl_ir::ontology::lower_axioms(vocabulary, &mut rb);
     for u in &vocabulary.unsupported {
         let mut d = Diagnostic::new(Code::E0901, format!("axiom outside the supported OWL 2 RL fragment: {}", u.text))
             .with_help("rewrite the axiom within OWL 2 RL (subclass, equivalence of named classes, property axioms), or drop it");
@@ -255,14 +264,5 @@ fn check_against(
         }
         diags.push(Diagnostic::new(Code::E0901, m));
     }
-    diagnostics::sort(&mut diags);
-    let has_errors = diags.iter().any(Diagnostic::is_error);
-    CheckOutput {
-        vocabulary,
-        rule_base: (!has_errors).then_some(rb),
-        diagnostics: diags,
-        sources,
-        files,
-        hir,
-    }
+    rb
 }
