@@ -5,7 +5,7 @@ use crate::{method_name, Options};
 use drkl_ir::analysis::{
     term_sort, Access, Analysis, Arg, Plan, Step, Stratum, StratumRule, Version,
 };
-use drkl_ir::closure::{num_raw, LateRule};
+use drkl_ir::closure::{num_raw, LazyRows, LazyTypingRule};
 use drkl_ir::*;
 use std::collections::BTreeSet;
 
@@ -20,15 +20,15 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
         an.strata.len()
     ));
     w.line("");
-    w.line("use drkl_ir::closure::{num_raw, Closure, Engine, FactError, FactRef, LateRule, ProvenanceLevel, Row, Sym, Symbols};");
+    w.line("use drkl_ir::closure::{num_raw, Closure, Engine, FactError, FactRef, LazyRows, LazyTypingRule, ProvenanceLevel, Row, Sym, Symbols};");
     w.line("use drkl_ir::{PredId, RuleBase, RuleId};");
     w.line(format!(
-        "use {}::{{derive, Bounds, Prov, Rel, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
+        "use {}::{{derive, derive_lazily, Bounds, Prov, Rel, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
         options.support
     ));
     w.line("");
     g.rule_base_json(&mut w);
-    g.late_rules(&mut w);
+    g.lazy_typing_rules(&mut w);
     g.reasoner_struct(&mut w);
     g.inserts(&mut w);
     g.engine_impl(&mut w);
@@ -76,33 +76,39 @@ impl Gen<'_> {
         w.line("");
     }
 
-    /// The late typing rules of the provenance-only stratum that the closure computes on
-    /// demand (`LateRule`): their plans run only at `Full`.
-    fn lazy_late_rules(&self) -> Vec<LateRule> {
-        self.an
+    /// The typing rules whose pairs the closure computes below `Full` (`LazyTypingRule`),
+    /// sorted by head, each head's in stratum order (the closure finds a head's by search).
+    fn lazy_rules(&self) -> Vec<LazyTypingRule> {
+        let mut out: Vec<LazyTypingRule> = self
+            .an
             .strata
             .iter()
-            .flat_map(|s| s.rules.iter().filter_map(move |sr| self.lazy_late(s, sr)))
-            .collect()
+            .flat_map(|s| s.rules.iter().filter_map(move |sr| self.lazy(s, sr)))
+            .collect();
+        out.sort_by_key(|l| l.head);
+        out
     }
 
-    /// A rule of stratum `s` that the closure computes below `Full`: a late typing rule (of
-    /// the provenance-only stratum) of the shape `LateRule` takes.
-    fn lazy_late(&self, s: &Stratum, sr: &StratumRule) -> Option<LateRule> {
-        s.provenance_only
-            .then(|| LateRule::of(self.rb, sr.rule))
-            .flatten()
+    /// Rule `sr` of stratum `s` when the closure computes its pairs below `Full`.
+    fn lazy(&self, s: &Stratum, sr: &StratumRule) -> Option<LazyTypingRule> {
+        LazyTypingRule::in_stratum(self.rb, s, sr)
     }
 
-    fn late_rules(&self, w: &mut Writer) {
+    fn lazy_typing_rules(&self, w: &mut Writer) {
+        w.line("/// Typing rules whose pairs the closure computes when asked: below `Full` the");
         w.line(
-            "/// Late typing rules whose pairs the closure computes when asked (their plans run",
+            "/// provenance-only stratum's do not run, and the others record only the derivations",
         );
-        w.line("/// only at `Full`): see `drkl_ir::closure::LateRule`.");
-        w.line("pub static LATE_RULES: &[LateRule] = &[");
-        for l in self.lazy_late_rules() {
+        w.line("/// that add a fact. See `drkl_ir::closure::LazyTypingRule`.");
+        w.line("pub static LAZY_TYPING_RULES: &[LazyTypingRule] = &[");
+        for l in self.lazy_rules() {
+            let rows = match l.rows {
+                LazyRows::Asserted => "Asserted",
+                LazyRows::Derived => "Derived",
+                LazyRows::All => "All",
+            };
             w.line(format!(
-                "    LateRule {{ rule: RuleId({}), head: PredId({}), body: PredId({}), col: {}, vars: {}, binds: [{}, {}] }},",
+                "    LazyTypingRule {{ rule: RuleId({}), head: PredId({}), body: PredId({}), col: {}, vars: {}, binds: [{}, {}], rows: LazyRows::{rows} }},",
                 l.rule.0, l.head.0, l.body.0, l.col, l.vars, l.binds[0], l.binds[1]
             ));
         }
@@ -327,7 +333,7 @@ impl Gen<'_> {
         w.line(format!("let relations = vec![{}];", rels.join(", ")));
         w.line("let (extra, derivations) = prov.finish();");
         w.line(
-            "Closure::from_parts(rule_base(), level, self.symbols, relations, extra, derivations).with_late_rules(LATE_RULES)",
+            "Closure::from_parts(rule_base(), level, self.symbols, relations, extra, derivations).with_lazy_typing_rules(LAZY_TYPING_RULES)",
         );
         w.close();
         w.close();
@@ -360,8 +366,8 @@ impl Gen<'_> {
         }
         if !s.recursive {
             for (name, sr, _) in &plans {
-                if self.lazy_late(s, sr).is_some() {
-                    // Below `Full` the closure computes this rule's pairs (LATE_RULES).
+                if s.provenance_only && self.lazy(s, sr).is_some() {
+                    // Below `Full` the closure computes this rule's pairs (LAZY_TYPING_RULES).
                     w.line(format!(
                         "if prov.keeps_every_derivation() {{ self.{name}(prov); }}"
                     ));
@@ -620,8 +626,15 @@ impl Gen<'_> {
             if buffered_heads.contains(&p) {
                 w.line(format!("buf{p}.push(({row}, {details}));"));
             } else {
+                // Below `Full` a lazy rule records only the derivations that add a fact; the
+                // closure computes its other pairs (LAZY_TYPING_RULES).
+                let derive = if !s.provenance_only && self.lazy(s, sr).is_some() {
+                    "derive_lazily"
+                } else {
+                    "derive"
+                };
                 w.line(format!(
-                    "derive(&mut self.p{p}, {p}, {row}, {}, prov, || {details});",
+                    "{derive}(&mut self.p{p}, {p}, {row}, {}, prov, || {details});",
                     rule_id.0
                 ));
             }

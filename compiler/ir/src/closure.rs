@@ -6,6 +6,7 @@
 //! row leaves its second column 0. Rows are append-only, so a [`FactRef`] (predicate, row)
 //! stays valid and the asserted facts are the first [`Relation::asserted`] rows.
 
+use crate::analysis::{Step, Stratum, StratumRule, Version};
 use crate::ir::*;
 use rustc_hash::FxHashMap;
 use std::collections::{BTreeSet, HashSet};
@@ -814,19 +815,30 @@ pub struct Closure {
     inconsistencies: Vec<Inconsistency>,
     by_head: OnceLock<FactChains>,
     extra_by_fact: OnceLock<FactChains>,
-    /// Late typing rules whose pairs the engine left to the closure ([`Closure::with_late_rules`]),
-    /// and what each gives, computed on first use.
-    late: &'static [LateRule],
-    late_pairs: Vec<OnceLock<LatePairs>>,
+    /// Typing rules whose pairs the engine left to the closure
+    /// ([`Closure::with_lazy_typing_rules`]), and what each gives, computed on first use.
+    lazy: &'static [LazyTypingRule],
+    lazy_pairs: Vec<OnceLock<LazyPairs>>,
 }
 
-/// A late typing rule `P(.. x ..) ⇒ C(x)` (drkl_ir::typing: on derived `P` facts it derives
-/// only facts already known) whose (fact, rule) pairs, and at `FirstPerRule` first
-/// derivations, an engine leaves to the closure instead of recording them in its last
-/// stratum. They follow from `P`'s derived rows alone, and most are never asked for: evidence
-/// reads events and risks, not the ~60 domain and range axioms that type every state.
+/// A typing rule `P(.. x ..) ⇒ C(x)` whose (fact, rule) pairs, and at `FirstPerRule` first
+/// derivations, an engine leaves to the closure below `Full`. They follow from the final rows
+/// of `P` and `C` alone, and most are never asked for: evidence reads events and risks, not
+/// the ~100 domain and range axioms that type every state. Two kinds
+/// ([`LazyTypingRule::in_stratum`]):
+///
+/// - a **late** rule of the provenance-only stratum (drkl_ir::typing), over `P`'s derived rows:
+///   it derives only facts already known, so the engine does not run it at all;
+/// - a rule of a one-pass stratum that concludes one class by such rules alone (the early
+///   copies and the typing of asserted facts): the engine runs only its derivations that add a
+///   fact ([`LazyRows`] says which rows it reads).
+///
+/// The closure records exactly what the engine would have: per rule in stratum order, a pair
+/// for each head fact the rule is not yet a rule of, the first such row its derivation. A
+/// fact's derivations keep their order too: its first, then the rules of its stratum in order
+/// (none of them adds a pair before the one that added the fact), then the late ones.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct LateRule {
+pub struct LazyTypingRule {
     pub rule: RuleId,
     pub head: PredId,
     pub body: PredId,
@@ -835,12 +847,24 @@ pub struct LateRule {
     /// How many variables the rule has, and the body column each binds (`Rule::vars` order).
     pub vars: u8,
     pub binds: [u8; 2],
+    pub rows: LazyRows,
 }
 
-impl LateRule {
+/// The rows of its body a [`LazyTypingRule`]'s plan scans.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LazyRows {
+    /// The asserted rows (an early copy of a late rule).
+    Asserted,
+    /// The derived rows (a late rule).
+    Derived,
+    /// Every row.
+    All,
+}
+
+impl LazyTypingRule {
     /// The shape of rule `id` when the closure can compute it: one body atom whose arguments
     /// are distinct variables, and one class in the head on one of them.
-    pub fn of(rb: &RuleBase, id: RuleId) -> Option<LateRule> {
+    pub fn of(rb: &RuleBase, id: RuleId, rows: LazyRows) -> Option<LazyTypingRule> {
         let r = rb.rule(id);
         let ([BodyAtom::Atom(b)], [h]) = (&r.body[..], &r.head[..]) else {
             return None;
@@ -861,20 +885,62 @@ impl LateRule {
             *bind = c as u8;
         }
         let col = b.args.iter().position(|t| t == &Term::Var(*x))?;
-        Some(LateRule {
+        Some(LazyTypingRule {
             rule: id,
             head: h.pred,
             body: b.pred,
             col: col as u8,
             vars: r.vars.len() as u8,
             binds,
+            rows,
         })
+    }
+
+    /// Rule `sr` of stratum `s` when the closure computes its pairs below `Full`: a late
+    /// rule of the provenance-only stratum, or a rule of a one-pass stratum of one class whose
+    /// every rule has the lazy shape. The second condition keeps each fact's derivations in
+    /// order: its stratum's rules are all lazy, so none records a pair before the closure's.
+    pub fn in_stratum(rb: &RuleBase, s: &Stratum, sr: &StratumRule) -> Option<LazyTypingRule> {
+        let rows = |sr: &StratumRule| match sr.plans.as_slice() {
+            [plan] => match plan.steps.as_slice() {
+                [Step::Scan { version, .. }] => Some(match version {
+                    Version::Asserted => LazyRows::Asserted,
+                    Version::Derived => LazyRows::Derived,
+                    _ => LazyRows::All,
+                }),
+                _ => None,
+            },
+            _ => None,
+        };
+        if s.provenance_only {
+            return LazyTypingRule::of(rb, sr.rule, rows(sr)?);
+        }
+        let one_class = matches!(s.preds.as_slice(), [c] if rb.pred(*c).kind == PredKind::Class);
+        let all_lazy = || {
+            s.rules.iter().all(|other| {
+                rows(other).is_some_and(|r| LazyTypingRule::of(rb, other.rule, r).is_some())
+            })
+        };
+        if s.recursive || !one_class || !all_lazy() {
+            return None;
+        }
+        LazyTypingRule::of(rb, sr.rule, rows(sr)?)
+    }
+
+    /// The rows of `body` this rule reads.
+    fn range(&self, body: &Relation) -> std::ops::Range<u32> {
+        let (asserted, len) = (body.asserted, body.rows.len() as u32);
+        match self.rows {
+            LazyRows::Asserted => 0..asserted.min(len),
+            LazyRows::Derived => asserted.min(len)..len,
+            LazyRows::All => 0..len,
+        }
     }
 }
 
-/// What one [`LateRule`] adds: the head facts it is a new rule of, and their derivations.
+/// What one [`LazyTypingRule`] adds: the head facts it is a new rule of, and their derivations.
 #[derive(Debug, Default)]
-struct LatePairs {
+struct LazyPairs {
     /// Per row of the head relation: the record in `log` (`FirstPerRule`), `NO_ROW` where
     /// the rule adds nothing, `NO_ROW - 1` for a pair without a record (`RulesPerFact`).
     record: Vec<u32>,
@@ -902,49 +968,60 @@ impl Closure {
             inconsistencies: Vec::new(),
             by_head: OnceLock::new(),
             extra_by_fact: OnceLock::new(),
-            late: &[],
-            late_pairs: Vec::new(),
+            lazy: &[],
+            lazy_pairs: Vec::new(),
         };
         c.inconsistencies = c.check(rb);
         c
     }
 
-    /// Leaves the pairs of `late` (which the engine did not run on derived facts) to be
-    /// computed on first use. Only at `RulesPerFact` and `FirstPerRule`: `Full` records every
-    /// derivation as it goes, `Off` none.
-    pub fn with_late_rules(mut self, late: &'static [LateRule]) -> Closure {
+    /// Leaves the pairs of `lazy` (whose derivations the engine recorded only where they add
+    /// a fact) to be computed on first use. Only at `RulesPerFact` and `FirstPerRule`: `Full`
+    /// records every derivation as it goes, `Off` none. `lazy` is sorted by head (stably:
+    /// each head's rules stay in stratum order), as the generated reasoner lists them.
+    pub fn with_lazy_typing_rules(mut self, lazy: &'static [LazyTypingRule]) -> Closure {
+        debug_assert!(
+            lazy.is_sorted_by_key(|l| l.head),
+            "lazy rules sorted by head"
+        );
         if matches!(
             self.level,
             ProvenanceLevel::RulesPerFact | ProvenanceLevel::FirstPerRule
         ) {
-            self.late = late;
-            self.late_pairs = late.iter().map(|_| OnceLock::new()).collect();
+            self.lazy = lazy;
+            self.lazy_pairs = lazy.iter().map(|_| OnceLock::new()).collect();
         }
         self
     }
 
-    /// The pairs and derivations late rule `i` adds, as its stratum would have recorded them:
-    /// over the body's derived rows in order, a pair for each head fact the rule is not yet a
-    /// rule of (neither its first rule nor an extra pair), the first such row its derivation.
-    fn late_pairs(&self, i: usize) -> &LatePairs {
-        self.late_pairs[i].get_or_init(|| {
-            let l = self.late[i];
+    /// The pairs and derivations lazy rule `i` adds, as its stratum would have recorded them:
+    /// over the body's rows in order, a pair for each head fact the rule is not yet a rule of
+    /// (neither its first rule, nor an extra pair, nor a pair of an earlier entry of the same
+    /// rule: a late rule's early copy), the first such row its derivation.
+    fn lazy_pairs(&self, i: usize) -> &LazyPairs {
+        self.lazy_pairs[i].get_or_init(|| {
+            let l = self.lazy[i];
             let (body, head) = (
                 &self.relations[l.body.0 as usize],
                 &self.relations[l.head.0 as usize],
             );
-            let mut out = LatePairs {
+            let mut out = LazyPairs {
                 record: vec![NO_ROW; head.rows.len()],
                 log: DerivationLog::default(),
             };
             let extra = self.extra_chains();
-            for r in body.asserted..body.rows.len() as u32 {
+            let copies: Vec<&LazyPairs> = (0..i)
+                .filter(|&j| self.lazy[j].rule == l.rule)
+                .map(|j| self.lazy_pairs(j))
+                .collect();
+            for r in l.range(body) {
                 let row = body.rows[r as usize];
                 let Some(h) = head.find(&[row[l.col as usize], 0]) else {
                     continue;
                 };
                 let known = out.record[h as usize] != NO_ROW
                     || head.first_rule.get(h as usize) == Some(&l.rule.0)
+                    || copies.iter().any(|c| c.record[h as usize] != NO_ROW)
                     || extra
                         .of(FactRef {
                             pred: l.head,
@@ -978,13 +1055,11 @@ impl Closure {
         })
     }
 
-    /// The late rules whose head is `pred`, by index.
-    fn late_of(&self, pred: PredId) -> impl Iterator<Item = usize> + '_ {
-        self.late
-            .iter()
-            .enumerate()
-            .filter(move |(_, l)| l.head == pred)
-            .map(|(i, _)| i)
+    /// The lazy rules whose head is `pred`, by index (the list is sorted by head).
+    fn lazy_of(&self, pred: PredId) -> std::ops::Range<usize> {
+        let lo = self.lazy.partition_point(|l| l.head < pred);
+        let hi = lo + self.lazy[lo..].partition_point(|l| l.head == pred);
+        lo..hi
     }
 
     fn extra_chains(&self) -> &FactChains {
@@ -1123,22 +1198,35 @@ impl Closure {
     /// The rules that derive `f`, sorted; empty for a fact only asserted, and always empty at
     /// [`ProvenanceLevel::Off`].
     pub fn rules_for(&self, f: FactRef) -> Vec<RuleId> {
+        self.rules_for_where(f, |_| true)
+    }
+
+    /// The rules that derive `f` and that `keep` takes, sorted. A lazy typing rule's pairs
+    /// are computed only when `keep` takes the rule, so a caller that wants only event rules
+    /// (evidence) never pays for the typing rules' pairs.
+    pub fn rules_for_where(&self, f: FactRef, keep: impl Fn(RuleId) -> bool) -> Vec<RuleId> {
         let rel = &self.relations[f.pred.0 as usize];
         let mut out = Vec::new();
         if let Some(&first) = rel.first_rule.get(f.row as usize) {
-            if first != NO_RULE {
+            if first != NO_RULE && keep(RuleId(first)) {
                 out.push(RuleId(first));
             }
         }
-        out.extend(self.extra_chains().of(f).map(|i| self.extra_rules[i].1));
-        for i in self.late_of(f.pred) {
-            if self
-                .late_pairs(i)
-                .record
-                .get(f.row as usize)
-                .is_some_and(|&r| r != NO_ROW)
+        out.extend(
+            self.extra_chains()
+                .of(f)
+                .map(|i| self.extra_rules[i].1)
+                .filter(|&r| keep(r)),
+        );
+        for i in self.lazy_of(f.pred) {
+            if keep(self.lazy[i].rule)
+                && self
+                    .lazy_pairs(i)
+                    .record
+                    .get(f.row as usize)
+                    .is_some_and(|&r| r != NO_ROW)
             {
-                out.push(self.late[i].rule);
+                out.push(self.lazy[i].rule);
             }
         }
         out.sort();
@@ -1146,11 +1234,12 @@ impl Closure {
         out
     }
 
-    /// Every derivation, in the order found (at [`ProvenanceLevel::FirstPerRule`] the first
-    /// of each (fact, rule) pair; empty below it).
+    /// Every derivation (at [`ProvenanceLevel::FirstPerRule`] the first of each (fact, rule)
+    /// pair; empty below it): the engine's in the order found, then the lazy typing rules'
+    /// ([`LazyTypingRule`]). Each fact's come in the order its engine found them either way.
     pub fn derivations(&self) -> impl Iterator<Item = Derivation<'_>> + '_ {
-        let late = (0..self.late.len()).flat_map(move |i| self.late_pairs(i).log.iter());
-        self.derivations.iter().chain(late)
+        let lazy = (0..self.lazy.len()).flat_map(move |i| self.lazy_pairs(i).log.iter());
+        self.derivations.iter().chain(lazy)
     }
 
     /// The derivations of `f`, in the order the engine found them (the first is the one that
@@ -1162,14 +1251,14 @@ impl Closure {
                 self.derivations.entries.iter().map(|d| d.head),
             )
         });
-        let late = self.late_of(f.pred).filter_map(move |i| {
-            let pairs = self.late_pairs(i);
+        let lazy = self.lazy_of(f.pred).filter_map(move |i| {
+            let pairs = self.lazy_pairs(i);
             match pairs.record.get(f.row as usize) {
                 Some(&r) if r < PAIR_WITHOUT_RECORD => Some(pairs.log.get(r as usize)),
                 _ => None,
             }
         });
-        by_head.of(f).map(|i| self.derivations.get(i)).chain(late)
+        by_head.of(f).map(|i| self.derivations.get(i)).chain(lazy)
     }
 
     /// The ontology violations found in the closure.
@@ -1612,13 +1701,14 @@ mod tests {
     fn late_rule_pairs_skip_what_the_engine_recorded() {
         // `C(x) :- P(x, y)`, late; rule 5 is another rule of C.
         const L: RuleId = RuleId(7);
-        static LATE: [LateRule; 1] = [LateRule {
+        static LATE: [LazyTypingRule; 1] = [LazyTypingRule {
             rule: L,
             head: PredId(0),
             body: PredId(1),
             col: 0,
             vars: 2,
             binds: [0, 1],
+            rows: LazyRows::Derived,
         }];
         let rb = crate::text::parse_rule_base("class C\nobject P").unwrap();
         let fact = |pred: u32, row: u32| FactRef {
@@ -1649,7 +1739,7 @@ mod tests {
                 extra,
                 DerivationLog::default(),
             )
-            .with_late_rules(&LATE)
+            .with_lazy_typing_rules(&LATE)
         };
         let ids = |v: Vec<RuleId>| v.into_iter().map(|r| r.0).collect::<Vec<_>>();
         for level in [ProvenanceLevel::RulesPerFact, ProvenanceLevel::FirstPerRule] {
@@ -1672,6 +1762,87 @@ mod tests {
         let full = closure(ProvenanceLevel::Full);
         assert_eq!(ids(full.rules_for(fact(0, 1))), Vec::<u32>::new());
         assert_eq!(full.derivations().count(), 0);
+    }
+
+    #[test]
+    fn lazy_pairs_of_a_class_stratum_follow_its_rule_order() {
+        // `C(x) :- P(x, y)` as rule L (an early copy over asserted rows, and its late copy over
+        // derived ones) and rule M over every row, in that stratum order. The engine recorded
+        // only the derivations that added a fact: C(2) and C(3) by L, C(4) by M; C(1) is
+        // asserted.
+        const L: RuleId = RuleId(3);
+        const M: RuleId = RuleId(4);
+        const fn lazy(rule: RuleId, rows: LazyRows) -> LazyTypingRule {
+            LazyTypingRule {
+                rule,
+                head: PredId(0),
+                body: PredId(1),
+                col: 0,
+                vars: 2,
+                binds: [0, 1],
+                rows,
+            }
+        }
+        static LAZY: [LazyTypingRule; 3] = [
+            lazy(L, LazyRows::Asserted),
+            lazy(M, LazyRows::All),
+            lazy(L, LazyRows::Derived),
+        ];
+        let rb = crate::text::parse_rule_base("class C\nobject P").unwrap();
+        let fact = |pred: u32, row: u32| FactRef {
+            pred: PredId(pred),
+            row,
+        };
+        let closure = |level| {
+            let mut c = Relation::default();
+            for x in [1u64, 2, 3, 4] {
+                c.insert([x, 0]);
+            }
+            c.asserted = 1;
+            c.first_rule = vec![NO_RULE, L.0, L.0, M.0];
+            let mut p = Relation::default();
+            for row in [[1u64, 10], [2, 11], [3, 12], [1, 13], [4, 14]] {
+                p.insert(row);
+            }
+            p.asserted = 3;
+            p.first_rule = vec![NO_RULE; 5];
+            Closure::from_parts(
+                &rb,
+                level,
+                Symbols::default(),
+                vec![c, p],
+                Vec::new(),
+                DerivationLog::default(),
+            )
+            .with_lazy_typing_rules(&LAZY)
+        };
+        let ids = |v: Vec<RuleId>| v.into_iter().map(|r| r.0).collect::<Vec<_>>();
+        for level in [ProvenanceLevel::RulesPerFact, ProvenanceLevel::FirstPerRule] {
+            let c = closure(level);
+            for row in 0..4 {
+                assert_eq!(
+                    ids(c.rules_for(fact(0, row))),
+                    [3, 4],
+                    "{level:?}, C row {row}"
+                );
+            }
+        }
+        let c = closure(ProvenanceLevel::FirstPerRule);
+        let of = |f| {
+            c.derivations_of(f)
+                .map(|d| (d.rule.0, d.premises[0].row))
+                .collect::<Vec<_>>()
+        };
+        // C(1): both rules on its first row; L's late copy does not repeat L's pair.
+        assert_eq!(of(fact(0, 0)), [(3, 0), (4, 0)]);
+        assert_eq!(of(fact(0, 1)), [(4, 1)], "L added C(2): only M's pair");
+        assert_eq!(of(fact(0, 2)), [(4, 2)]);
+        assert_eq!(
+            of(fact(0, 3)),
+            [(3, 4)],
+            "M added C(4); L's pair from a derived row"
+        );
+        assert_eq!(c.derivations().count(), 5);
     }
 
     #[test]

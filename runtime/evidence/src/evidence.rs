@@ -110,11 +110,7 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
                     continue;
                 }
             }
-            let rules: Vec<RuleId> = closure
-                .rules_for(f)
-                .into_iter()
-                .filter(|&r| rb.rule(r).kind == RuleKind::Event)
-                .collect();
+            let rules = closure.rules_for_where(f, |r| rb.rule(r).kind == RuleKind::Event);
             if rules.is_empty() {
                 continue;
             }

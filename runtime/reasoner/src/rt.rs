@@ -317,8 +317,8 @@ impl Prov {
         self.extra_list.len()
     }
 
-    /// Whether every derivation is recorded (`Full`); below it the closure computes the late
-    /// typing rules' pairs itself (`drkl_ir::closure::LateRule`).
+    /// Whether every derivation is recorded (`Full`); below it the closure computes the lazy
+    /// typing rules' pairs itself (`drkl_ir::closure::LazyTypingRule`).
     #[inline]
     pub fn keeps_every_derivation(&self) -> bool {
         self.level == ProvenanceLevel::Full
@@ -456,6 +456,27 @@ pub fn derive<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
         };
         prov.derivations
             .push(head, RuleId(rule), premises.as_ref(), bindings.as_ref());
+    }
+}
+
+/// [`derive`] for a lazy typing rule outside the provenance-only stratum
+/// (`drkl_ir::closure::LazyTypingRule`): below `Full` only a derivation that adds a fact is
+/// recorded, and the closure computes the rule's other pairs when they are asked for.
+#[inline]
+pub fn derive_lazily<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
+    rel: &mut Rel<I0, I1, KIND>,
+    pred: u32,
+    row: Row,
+    rule: u32,
+    prov: &mut Prov,
+    details: F,
+) where
+    F: FnOnce() -> (P, B),
+    P: AsRef<[FactRef]>,
+    B: AsRef<[u64]>,
+{
+    if prov.keeps_every_derivation() || rel.find(row).is_none() {
+        derive(rel, pred, row, rule, prov, details);
     }
 }
 

@@ -82,13 +82,22 @@ fn owned(d: drkl_ir::closure::Derivation<'_>) -> OwnedDerivation {
     (d.head, d.rule, d.premises.to_vec(), d.bindings.to_vec())
 }
 
-/// Of every derivation, the first of each (fact, rule) pair, in the order found.
-fn first_per_rule(full: &Closure) -> Vec<OwnedDerivation> {
+/// Derivations by head fact, each fact's in the order found. (Only each fact's order is
+/// kept: the closure appends the lazy typing rules' derivations after the engine's.)
+fn by_head<'c>(
+    ds: impl Iterator<Item = drkl_ir::closure::Derivation<'c>>,
+) -> std::collections::HashMap<FactRef, Vec<OwnedDerivation>> {
+    let mut out = std::collections::HashMap::<FactRef, Vec<OwnedDerivation>>::new();
+    for d in ds {
+        out.entry(d.head).or_default().push(owned(d));
+    }
+    out
+}
+
+/// Of every derivation, the first of each (fact, rule) pair, by head fact in the order found.
+fn first_per_rule(full: &Closure) -> std::collections::HashMap<FactRef, Vec<OwnedDerivation>> {
     let mut seen = std::collections::HashSet::new();
-    full.derivations()
-        .filter(|d| seen.insert((d.head, d.rule)))
-        .map(owned)
-        .collect()
+    by_head(full.derivations().filter(|d| seen.insert((d.head, d.rule))))
 }
 
 fn inconsistencies(rb: &RuleBase, c: &Closure) -> Vec<String> {
@@ -151,7 +160,7 @@ fn generated_reasoner_equals_interpreter_on_1000_fact_sets() {
             for (full, first) in [(&want, &want_first), (&got, &got_first)] {
                 assert_eq!(
                     first_per_rule(full),
-                    first.derivations().map(owned).collect::<Vec<_>>(),
+                    by_head(first.derivations()),
                     "{}",
                     context()
                 );
@@ -264,7 +273,7 @@ fn fixture_typing_has_implied_guards_and_late_rules() {
 }
 
 /// The late typing rule `tagged_domain`, which the generated reasoner leaves to the closure
-/// (`LateRule`), on the cases its pairs depend on: a head fact whose first rule is another
+/// (`LazyTypingRule`), on the cases its pairs depend on: a head fact whose first rule is another
 /// one, an extra pair its early copy already made from an asserted row, an asserted head fact
 /// with no rule yet, and several derived rows for one head fact (the first is its derivation).
 #[test]
@@ -311,4 +320,59 @@ fn late_typing_pairs_left_to_the_closure_equal_the_interpreters() {
         1,
         "one first derivation per (fact, rule) pair"
     );
+}
+
+/// The stratum of `Tracked`, whose typing rules the generated reasoner runs below `Full` only
+/// for the derivations that add a fact (`LazyTypingRule`), on the cases its pairs depend on:
+/// an asserted head fact, a fact added by the first rule of the stratum and typed again by the
+/// second from an asserted row, a fact added by the second rule's early copy, the second
+/// rule's late copy over a derived row of a fact its early copy already typed, and a
+/// derived body row.
+#[test]
+fn lazy_class_stratum_pairs_left_to_the_closure_equal_the_interpreters() {
+    let rb = fixture::rule_base();
+    let facts = drkl_ir::text::parse_facts(
+        rb,
+        "Tracked(w)\nhas_state(w, v1)\nSlow(w)\n\
+         tagged(x, s0)\nhas_state(x, s1)\nFast(x)\n\
+         tagged(q, s9)\nSlow(q)\n\
+         state_of(s7, r)",
+    )
+    .expect("fixture facts");
+    let tracked = rb.pred_by_name("Tracked").expect("Tracked");
+    for level in ProvenanceLevel::ALL {
+        let (want, got) = both(&facts, level);
+        assert_eq!(got.fact_texts(rb), want.fact_texts(rb), "{level:?}");
+        assert_eq!(
+            got.derivation_texts(rb),
+            want.derivation_texts(rb),
+            "{level:?}"
+        );
+        for f in want.facts() {
+            let of = |c: &Closure| c.derivations_of(f).map(owned).collect::<Vec<_>>();
+            assert_eq!(of(&got), of(&want), "{level:?} {}", want.fact_text(rb, f));
+            assert_eq!(
+                got.rules_for(f),
+                want.rules_for(f),
+                "{level:?} {}",
+                want.fact_text(rb, f)
+            );
+        }
+        assert_eq!(got.facts_of(tracked).count(), 4, "{level:?}");
+    }
+    let (_, got) = both(&facts, ProvenanceLevel::RulesPerFact);
+    let rules_of = |fact: &str| -> Vec<String> {
+        let f = got
+            .find(&drkl_ir::text::parse_facts(rb, fact).expect("fact")[0])
+            .unwrap_or_else(|| panic!("{fact} is in the closure"));
+        got.rules_for(f)
+            .iter()
+            .map(|&r| rb.rule(r).name.clone())
+            .collect()
+    };
+    assert_eq!(rules_of("Tracked(w)"), ["tracked_state"]);
+    assert_eq!(rules_of("Tracked(x)"), ["tracked_state", "tagged_tracked"]);
+    assert_eq!(rules_of("Tracked(q)"), ["tagged_tracked"]);
+    assert_eq!(rules_of("Tracked(r)"), ["tracked_state"]);
+    assert_eq!(rules_of("Risky(q)"), ["tracked_slow"]);
 }
