@@ -8,7 +8,6 @@
 
 use crate::analysis::{Step, Stratum, StratumRule, Version};
 use crate::ir::*;
-use rustc_hash::FxHashMap;
 use std::collections::{BTreeSet, HashSet};
 use std::fmt;
 use std::sync::{Arc, OnceLock};
@@ -74,43 +73,126 @@ pub struct Symbols {
     own: SymbolTable,
 }
 
+/// One table of names: their text end to end (one allocation for all of them, not one per
+/// name) and an open-addressing index of (hash bits, position), at most half full, probed
+/// with a hash computed once per lookup for both of a [`Symbols`]' tables. A scene interns
+/// a name for nearly every fact it asserts, so this lookup is on the adapter's hot path.
 #[derive(Debug, Clone, Default)]
 struct SymbolTable {
-    names: Vec<Box<str>>,
-    ids: FxHashMap<Box<str>, Sym>,
+    text: String,
+    /// Where each name ends in `text`; it starts where the one before it ends.
+    ends: Vec<u32>,
+    /// 0 in a free slot, else the hash's low 32 bits above the position plus one.
+    slots: Vec<u64>,
+    /// 64 − log2(slots): the hash's top bits index the slots.
+    shift: u32,
+}
+
+#[inline]
+fn name_hash(name: &str) -> u64 {
+    use std::hash::Hasher;
+    let mut h = rustc_hash::FxHasher::default();
+    h.write(name.as_bytes());
+    // Spread into the top bits, which index the slots.
+    h.finish().wrapping_mul(0x9e37_79b9_7f4a_7c15)
+}
+
+impl SymbolTable {
+    fn len(&self) -> usize {
+        self.ends.len()
+    }
+
+    fn name(&self, i: usize) -> &str {
+        let start = if i == 0 { 0 } else { self.ends[i - 1] as usize };
+        &self.text[start..self.ends[i] as usize]
+    }
+
+    /// The position of `name`, whose [`name_hash`] is `h`.
+    #[inline]
+    fn find(&self, name: &str, h: u64) -> Option<u32> {
+        if self.slots.is_empty() {
+            return None;
+        }
+        let mask = self.slots.len() - 1;
+        let mut i = (h >> self.shift) as usize;
+        loop {
+            let slot = self.slots[i];
+            if slot == 0 {
+                return None;
+            }
+            let at = (slot as u32 - 1) as usize;
+            if (slot >> 32) as u32 == h as u32 && self.name(at) == name {
+                return Some(at as u32);
+            }
+            i = (i + 1) & mask;
+        }
+    }
+
+    /// Appends `name` (not in the table), whose hash is `h`; returns its position.
+    fn push(&mut self, name: &str, h: u64) -> u32 {
+        if (self.len() + 1) * 2 > self.slots.len() {
+            self.grow();
+        }
+        let at = self.len() as u32;
+        self.text.push_str(name);
+        self.ends.push(self.text.len() as u32);
+        self.place(h, at);
+        at
+    }
+
+    fn place(&mut self, h: u64, at: u32) {
+        let mask = self.slots.len() - 1;
+        let mut i = (h >> self.shift) as usize;
+        while self.slots[i] != 0 {
+            i = (i + 1) & mask;
+        }
+        self.slots[i] = (h as u32 as u64) << 32 | (at as u64 + 1);
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn grow(&mut self) {
+        let slots = (self.slots.len() * 2).max(16);
+        self.slots = vec![0; slots];
+        self.shift = 64 - slots.trailing_zeros();
+        for at in 0..self.len() {
+            self.place(name_hash(self.name(at)), at as u32);
+        }
+    }
 }
 
 impl Symbols {
     pub fn intern(&mut self, name: &str) -> Sym {
-        if let Some(id) = self.get(name) {
-            return id;
+        let h = name_hash(name);
+        match self.find(name, h) {
+            Some(id) => id,
+            None => self.own.push(name, h) + self.frozen.len() as Sym,
         }
-        let id = self.len() as Sym;
-        self.own.names.push(name.into());
-        self.own.ids.insert(name.into(), id);
-        id
     }
 
     pub fn get(&self, name: &str) -> Option<Sym> {
+        self.find(name, name_hash(name))
+    }
+
+    #[inline]
+    fn find(&self, name: &str, h: u64) -> Option<Sym> {
         self.frozen
-            .ids
-            .get(name)
-            .or_else(|| self.own.ids.get(name))
-            .copied()
+            .find(name, h)
+            .or_else(|| Some(self.own.find(name, h)? + self.frozen.len() as Sym))
     }
 
     pub fn name(&self, sym: Sym) -> &str {
-        let shared = self.frozen.names.len();
+        let shared = self.frozen.len();
         let i = sym as usize;
         if i < shared {
-            &self.frozen.names[i]
+            self.frozen.name(i)
         } else {
-            &self.own.names[i - shared]
+            self.own.name(i - shared)
         }
     }
 
     pub fn len(&self) -> usize {
-        self.frozen.names.len() + self.own.names.len()
+        self.frozen.len() + self.own.len()
     }
 
     pub fn is_empty(&self) -> bool {
@@ -119,12 +201,14 @@ impl Symbols {
 
     /// The same table with every name in the shared prefix, so that clones share them.
     pub fn freeze(self) -> Symbols {
-        if self.own.names.is_empty() {
+        if self.own.len() == 0 {
             return self;
         }
         let mut table = Arc::unwrap_or_clone(self.frozen);
-        table.names.extend(self.own.names);
-        table.ids.extend(self.own.ids);
+        for i in 0..self.own.len() {
+            let name = self.own.name(i);
+            table.push(name, name_hash(name));
+        }
         Symbols {
             frozen: Arc::new(table),
             own: SymbolTable::default(),
@@ -134,7 +218,7 @@ impl Symbols {
     /// Whether this table starts with all of `base`'s names, known without comparing them:
     /// `base` is frozen and this table was cloned from it (or from a table cloned from it).
     pub fn shares_prefix(&self, base: &Symbols) -> bool {
-        base.own.names.is_empty() && Arc::ptr_eq(&self.frozen, &base.frozen)
+        base.own.len() == 0 && Arc::ptr_eq(&self.frozen, &base.frozen)
     }
 }
 
@@ -1529,6 +1613,43 @@ mod tests {
             !Symbols::default().shares_prefix(&scene),
             "a table with own names is no template"
         );
+    }
+
+    #[test]
+    fn symbols_find_every_name_through_growth_in_both_tables() {
+        // Names that share prefixes and lengths, the empty name and non-ASCII text; the
+        // template and a clone's own table each grow many times on the way.
+        let names: Vec<String> = (0..3000)
+            .map(|i| match i % 4 {
+                0 => format!("car_{i}"),
+                1 => format!("car_{i}_at_f_{}", i % 5),
+                2 => format!("lane_{}", i / 4),
+                _ => format!("ß{i}é"),
+            })
+            .chain([String::new()])
+            .collect();
+        let (template, scene) = names.split_at(1500);
+        let mut base = Symbols::default();
+        for (i, n) in template.iter().enumerate() {
+            assert_eq!(base.intern(n), i as Sym, "{n}");
+        }
+        let base = base.freeze();
+        let mut own = base.clone();
+        for (i, n) in scene.iter().enumerate() {
+            assert_eq!(own.intern(n), (1500 + i) as Sym, "{n}");
+        }
+        for (i, n) in names.iter().enumerate() {
+            assert_eq!(own.intern(n), i as Sym, "interned again: {n}");
+            assert_eq!(own.get(n), Some(i as Sym), "{n}");
+            assert_eq!(own.name(i as Sym), n);
+        }
+        assert_eq!(own.len(), names.len());
+        assert_eq!(base.get(&scene[0]), None);
+        assert_eq!(own.get("car_1_at_f_2"), None, "a name never interned");
+        let refrozen = own.freeze();
+        for (i, n) in names.iter().enumerate() {
+            assert_eq!(refrozen.get(n), Some(i as Sym), "{n}");
+        }
     }
 
     #[test]
