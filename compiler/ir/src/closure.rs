@@ -411,6 +411,19 @@ pub struct Relation {
     pub asserted: u32,
     /// The first rule that derived each row, or [`NO_RULE`]; empty at [`ProvenanceLevel::Off`].
     pub first_rule: Vec<u32>,
+    /// The log record of each row's first derivation (the one that added it), or [`NO_ROW`];
+    /// empty below [`ProvenanceLevel::FirstPerRule`]. At `FirstPerRule` a fact's derivations
+    /// are this one and those of its extra pairs, so none of them needs the log linked by fact.
+    pub first_derivation: Vec<u32>,
+}
+
+/// A (fact, rule) pair beyond the fact's first rule, in the order found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ExtraPair {
+    pub fact: FactRef,
+    pub rule: RuleId,
+    /// The log record of the pair's first derivation, or [`NO_ROW`] (below `FirstPerRule`).
+    pub record: u32,
 }
 
 /// A relation's rows by their columns: an open-addressing table with linear probing, at most
@@ -894,7 +907,7 @@ pub struct Closure {
     symbols: Symbols,
     relations: Vec<Relation>,
     /// Rules beyond the first that derive a fact, each pair once.
-    extra_rules: Vec<(FactRef, RuleId)>,
+    extra_rules: Vec<ExtraPair>,
     derivations: DerivationLog,
     inconsistencies: Vec<Inconsistency>,
     by_head: OnceLock<FactChains>,
@@ -1040,7 +1053,7 @@ impl Closure {
         level: ProvenanceLevel,
         symbols: Symbols,
         relations: Vec<Relation>,
-        extra_rules: Vec<(FactRef, RuleId)>,
+        extra_rules: Vec<ExtraPair>,
         derivations: DerivationLog,
     ) -> Closure {
         let mut c = Closure {
@@ -1111,7 +1124,7 @@ impl Closure {
                             pred: l.head,
                             row: h,
                         })
-                        .any(|k| self.extra_rules[k].1 == l.rule);
+                        .any(|k| self.extra_rules[k].rule == l.rule);
                 if known {
                     continue;
                 }
@@ -1148,7 +1161,7 @@ impl Closure {
 
     fn extra_chains(&self) -> &FactChains {
         self.extra_by_fact.get_or_init(|| {
-            FactChains::new(&self.relations, self.extra_rules.iter().map(|&(f, _)| f))
+            FactChains::new(&self.relations, self.extra_rules.iter().map(|e| e.fact))
         })
     }
 
@@ -1299,7 +1312,7 @@ impl Closure {
         out.extend(
             self.extra_chains()
                 .of(f)
-                .map(|i| self.extra_rules[i].1)
+                .map(|i| self.extra_rules[i].rule)
                 .filter(|&r| keep(r)),
         );
         for i in self.lazy_of(f.pred) {
@@ -1329,11 +1342,32 @@ impl Closure {
     /// The derivations of `f`, in the order the engine found them (the first is the one that
     /// added the fact, so its premises were all known before it).
     pub fn derivations_of(&self, f: FactRef) -> impl Iterator<Item = Derivation<'_>> + '_ {
-        let by_head = self.by_head.get_or_init(|| {
-            FactChains::new(
-                &self.relations,
-                self.derivations.entries.iter().map(|d| d.head),
-            )
+        // At `FirstPerRule` a fact has one record per pair: its first derivation's, then its
+        // extra pairs', in the order found. At `Full` its records are linked through the log.
+        let per_pair = self.level == ProvenanceLevel::FirstPerRule;
+        let all = (!per_pair).then(|| {
+            let by_head = self.by_head.get_or_init(|| {
+                FactChains::new(
+                    &self.relations,
+                    self.derivations.entries.iter().map(|d| d.head),
+                )
+            });
+            by_head.of(f).map(|i| self.derivations.get(i))
+        });
+        let first = per_pair
+            .then(|| {
+                let rel = self.relations.get(f.pred.0 as usize)?;
+                match rel.first_derivation.get(f.row as usize) {
+                    Some(&r) if r != NO_ROW => Some(self.derivations.get(r as usize)),
+                    _ => None,
+                }
+            })
+            .flatten();
+        let extra = per_pair.then(|| {
+            self.extra_chains().of(f).filter_map(|k| {
+                let r = self.extra_rules[k].record;
+                (r != NO_ROW).then(|| self.derivations.get(r as usize))
+            })
         });
         let lazy = self.lazy_of(f.pred).filter_map(move |i| {
             let pairs = self.lazy_pairs(i);
@@ -1342,7 +1376,11 @@ impl Closure {
                 _ => None,
             }
         });
-        by_head.of(f).map(|i| self.derivations.get(i)).chain(lazy)
+        all.into_iter()
+            .flatten()
+            .chain(first)
+            .chain(extra.into_iter().flatten())
+            .chain(lazy)
     }
 
     /// The ontology violations found in the closure.
@@ -1754,18 +1792,22 @@ mod tests {
             pred: PredId(pred),
             row,
         };
-        let relations = vec![
-            Relation {
-                rows: vec![[0, 0], [1, 0], [2, 0]],
-                first_rule: vec![NO_RULE, 5, 5],
-                ..Relation::default()
-            },
-            Relation {
-                rows: vec![[0, 1], [1, 2]],
-                first_rule: vec![2, NO_RULE],
-                ..Relation::default()
-            },
-        ];
+        let relations = || {
+            vec![
+                Relation {
+                    rows: vec![[0, 0], [1, 0], [2, 0]],
+                    first_rule: vec![NO_RULE, 5, 5],
+                    first_derivation: vec![NO_ROW, 0, 3],
+                    ..Relation::default()
+                },
+                Relation {
+                    rows: vec![[0, 1], [1, 2]],
+                    first_rule: vec![2, NO_RULE],
+                    first_derivation: vec![1, NO_ROW],
+                    ..Relation::default()
+                },
+            ]
+        };
         // Heads interleaved, one fact with three derivations, one asserted fact with none.
         let mut log = DerivationLog::default();
         for (f, rule) in [
@@ -1778,19 +1820,36 @@ mod tests {
         ] {
             log.push(f, RuleId(rule), &[], &[u64::from(rule)]);
         }
+        // The extra pairs in the order found, each with its record; one derivation per pair,
+        // so `FirstPerRule` (which reads the records) and `Full` (which links the log) agree.
+        let pair = |f, rule, record| ExtraPair {
+            fact: f,
+            rule: RuleId(rule),
+            record,
+        };
         let extra = vec![
-            (fact(0, 1), RuleId(9)),
-            (fact(1, 0), RuleId(3)),
-            (fact(0, 1), RuleId(7)),
+            pair(fact(0, 1), 7, 2),
+            pair(fact(1, 0), 3, 4),
+            pair(fact(0, 1), 9, 5),
         ];
-        let c = Closure::from_parts(
-            &rb,
-            ProvenanceLevel::Full,
-            Symbols::default(),
-            relations,
-            extra,
-            log,
-        );
+        for level in [ProvenanceLevel::FirstPerRule, ProvenanceLevel::Full] {
+            let c = Closure::from_parts(
+                &rb,
+                level,
+                Symbols::default(),
+                relations(),
+                extra.clone(),
+                log.clone(),
+            );
+            records_by_fact(&c);
+        }
+    }
+
+    fn records_by_fact(c: &Closure) {
+        let fact = |pred: u32, row: u32| FactRef {
+            pred: PredId(pred),
+            row,
+        };
         let rules_of = |f| {
             c.derivations_of(f)
                 .map(|d| (d.rule.0, d.bindings.to_vec()))
@@ -1851,7 +1910,11 @@ mod tests {
             p.asserted = 1;
             p.first_rule = vec![NO_RULE; 5];
             // The early copy's pair with C(3), from an asserted row.
-            let extra = vec![(fact(0, 2), L)];
+            let extra = vec![ExtraPair {
+                fact: fact(0, 2),
+                rule: L,
+                record: NO_ROW,
+            }];
             Closure::from_parts(
                 &rb,
                 level,

@@ -93,9 +93,7 @@ impl Engine for Interpreter<'_> {
                 }
             }
         }
-        let mut extra: Vec<(FactRef, RuleId)> = ev.extra.into_iter().collect();
-        extra.sort();
-        let (rels, derivations) = (ev.rels, ev.derivations);
+        let (rels, extra, derivations) = (ev.rels, ev.extra, ev.derivations);
         Closure::from_parts(self.rb, level, self.symbols, rels, extra, derivations)
     }
 }
@@ -128,7 +126,10 @@ struct Eval<'a> {
     /// Delta of the current round: `start..end`; `Full` reads `0..end`, `Old` `0..start`.
     start: Vec<u32>,
     end: Vec<u32>,
-    extra: FxHashSet<(FactRef, RuleId)>,
+    /// The (fact, rule) pairs beyond each fact's first rule, in the order found (as the
+    /// generated reasoner records them); `seen` dedups them.
+    extra: Vec<ExtraPair>,
+    seen: FxHashSet<(FactRef, RuleId)>,
     derivations: DerivationLog,
 }
 
@@ -144,6 +145,9 @@ impl<'a> Eval<'a> {
             rel.asserted = rel.rows.len() as u32;
             if level >= ProvenanceLevel::RulesPerFact {
                 rel.first_rule = vec![NO_RULE; rel.rows.len()];
+            }
+            if level >= ProvenanceLevel::FirstPerRule {
+                rel.first_derivation = vec![NO_ROW; rel.rows.len()];
             }
             let mut ix: [FxHashMap<u64, Vec<u32>>; 2] = Default::default();
             let arity = rb.predicates[p].kind.arity();
@@ -163,7 +167,8 @@ impl<'a> Eval<'a> {
             idx,
             start: vec![0; n],
             end: vec![0; n],
-            extra: FxHashSet::default(),
+            extra: Vec::new(),
+            seen: FxHashSet::default(),
             derivations: DerivationLog::default(),
         }
     }
@@ -383,8 +388,10 @@ impl<'a> Eval<'a> {
         let pi = p.pred.0 as usize;
         let arity = self.rb.predicates[pi].kind.arity();
         let rel = &mut self.rels[pi];
-        // Whether (fact, rule) is a new pair: the first derivation by this rule.
-        let (row_id, new_pair) = match rel.insert(p.row) {
+        // Whether (fact, rule) is a new pair (the first derivation by this rule), and whether
+        // it is the fact's first pair (its record is the fact's first derivation).
+        let recording = self.level >= ProvenanceLevel::FirstPerRule;
+        let (row_id, new_pair, first_pair) = match rel.insert(p.row) {
             Some(row_id) => {
                 for c in 0..arity {
                     self.idx[pi][c].entry(p.row[c]).or_default().push(row_id);
@@ -392,32 +399,45 @@ impl<'a> Eval<'a> {
                 if self.level >= ProvenanceLevel::RulesPerFact {
                     rel.first_rule.push(p.rule.0);
                 }
-                (row_id, true)
+                if recording {
+                    rel.first_derivation.push(self.derivations.len() as u32);
+                }
+                (row_id, true, false)
             }
             None => {
                 let row_id = rel.find(&p.row).expect("a row that is not new is stored");
-                let mut new_pair = false;
+                let (mut new_pair, mut first_pair) = (false, false);
                 if self.level >= ProvenanceLevel::RulesPerFact {
                     let first = &mut rel.first_rule[row_id as usize];
+                    let fact = FactRef {
+                        pred: p.pred,
+                        row: row_id,
+                    };
                     if *first == NO_RULE {
                         *first = p.rule.0;
+                        (new_pair, first_pair) = (true, true);
+                    } else if *first != p.rule.0 && self.seen.insert((fact, p.rule)) {
                         new_pair = true;
-                    } else if *first != p.rule.0 {
-                        new_pair = self.extra.insert((
-                            FactRef {
-                                pred: p.pred,
-                                row: row_id,
+                        self.extra.push(ExtraPair {
+                            fact,
+                            rule: p.rule,
+                            record: if recording {
+                                self.derivations.len() as u32
+                            } else {
+                                NO_ROW
                             },
-                            p.rule,
-                        ));
+                        });
                     }
                 }
-                (row_id, new_pair)
+                (row_id, new_pair, first_pair)
             }
         };
         if self.level == ProvenanceLevel::Full
             || (new_pair && self.level == ProvenanceLevel::FirstPerRule)
         {
+            if first_pair {
+                rel.first_derivation[row_id as usize] = self.derivations.len() as u32;
+            }
             let head = FactRef {
                 pred: p.pred,
                 row: row_id,

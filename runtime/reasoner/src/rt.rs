@@ -3,8 +3,8 @@
 //! the provenance recorder. Hand-written; the generated code calls it.
 
 use drkl_ir::closure::{
-    chain_append, dense_get, dense_insert, DerivationLog, FactRef, ProvenanceLevel, Relation, Row,
-    RowIndex, RowTable, SymbolChains, NO_ROW, NO_RULE,
+    chain_append, dense_get, dense_insert, DerivationLog, ExtraPair, FactRef, ProvenanceLevel,
+    Relation, Row, RowIndex, RowTable, SymbolChains, NO_ROW, NO_RULE,
 };
 use drkl_ir::{PredId, RuleId};
 use rustc_hash::FxHashMap;
@@ -48,6 +48,7 @@ pub struct Rel<const I0: bool, const I1: bool, const KIND: u8> {
     number_heads: FxHashMap<u64, (u32, u32)>,
     number_next: Vec<u32>,
     first_rule: Vec<u32>,
+    first_derivation: Vec<u32>,
     asserted: u32,
 }
 
@@ -128,6 +129,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
                 Vec::new()
             },
             first_rule: Vec::new(),
+            first_derivation: Vec::new(),
             asserted: 0,
         }
     }
@@ -246,6 +248,10 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
             self.first_rule = Vec::with_capacity(self.rows.capacity());
             self.first_rule.resize(self.rows.len(), NO_RULE);
         }
+        if level >= ProvenanceLevel::FirstPerRule {
+            self.first_derivation = Vec::with_capacity(self.rows.capacity());
+            self.first_derivation.resize(self.rows.len(), NO_ROW);
+        }
     }
 
     pub fn finish(self) -> Relation {
@@ -261,6 +267,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
             },
             asserted: self.asserted,
             first_rule: self.first_rule,
+            first_derivation: self.first_derivation,
         }
     }
 }
@@ -271,7 +278,7 @@ pub struct Prov {
     level: ProvenanceLevel,
     /// The (fact, rule) pairs beyond each fact's first rule, in the (deterministic) order
     /// found, so nothing needs sorting at the end; `seen` dedups them.
-    extra_list: Vec<(FactRef, RuleId)>,
+    extra_list: Vec<ExtraPair>,
     seen: SeenPairs,
     derivations: DerivationLog,
 }
@@ -331,7 +338,7 @@ impl Prov {
     }
 
     /// The extra (fact, rule) pairs, in the order found, and the derivations.
-    pub fn finish(self) -> (Vec<(FactRef, RuleId)>, DerivationLog) {
+    pub fn finish(self) -> (Vec<ExtraPair>, DerivationLog) {
         (self.extra_list, self.derivations)
     }
 }
@@ -411,44 +418,56 @@ pub fn derive<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     P: AsRef<[FactRef]>,
     B: AsRef<[u64]>,
 {
-    // Whether (fact, rule) is a new pair: the first derivation by this rule.
-    let (row_id, new_pair) = match rel.add(row) {
+    // Whether (fact, rule) is a new pair (the first derivation by this rule), and whether it
+    // is the fact's first pair (its record is the fact's first derivation).
+    let (row_id, new_pair, first_pair) = match rel.add(row) {
         Ok(id) => {
             if prov.level >= ProvenanceLevel::RulesPerFact {
                 rel.first_rule.push(rule);
             }
-            (id, true)
+            if prov.level >= ProvenanceLevel::FirstPerRule {
+                rel.first_derivation.push(prov.derivations.len() as u32);
+            }
+            (id, true, false)
         }
         Err(id) => {
             if prov.level == ProvenanceLevel::Off {
                 return;
             }
             let first = &mut rel.first_rule[id as usize];
-            let new_pair = if *first == NO_RULE {
+            if *first == NO_RULE {
                 *first = rule;
-                true
+                (id, true, true)
             } else if *first != rule {
-                let pair = (
-                    FactRef {
-                        pred: PredId(pred),
-                        row: id,
-                    },
-                    RuleId(rule),
-                );
                 let new = prov.seen.insert(rule, pred, id);
                 if new {
-                    prov.extra_list.push(pair);
+                    let record = if prov.level >= ProvenanceLevel::FirstPerRule {
+                        prov.derivations.len() as u32
+                    } else {
+                        NO_ROW
+                    };
+                    prov.extra_list.push(ExtraPair {
+                        fact: FactRef {
+                            pred: PredId(pred),
+                            row: id,
+                        },
+                        rule: RuleId(rule),
+                        record,
+                    });
                 }
-                new
+                (id, new, false)
             } else {
-                false
-            };
-            (id, new_pair)
+                (id, false, false)
+            }
         }
     };
     if prov.level == ProvenanceLevel::Full
         || (new_pair && prov.level == ProvenanceLevel::FirstPerRule)
     {
+        if first_pair {
+            // An asserted fact's first derivation.
+            rel.first_derivation[row_id as usize] = prov.derivations.len() as u32;
+        }
         let (premises, bindings) = details();
         let head = FactRef {
             pred: PredId(pred),

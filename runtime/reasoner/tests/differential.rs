@@ -164,6 +164,18 @@ fn generated_reasoner_equals_interpreter_on_1000_fact_sets() {
                     "{}",
                     context()
                 );
+                // Each fact's own list, which `FirstPerRule` reads from the records of its
+                // pairs rather than from the log linked by fact.
+                for f in full.facts() {
+                    let mut seen = std::collections::HashSet::new();
+                    let want: Vec<_> = full
+                        .derivations_of(f)
+                        .filter(|d| seen.insert(d.rule))
+                        .map(owned)
+                        .collect();
+                    let got: Vec<_> = first.derivations_of(f).map(owned).collect();
+                    assert_eq!(got, want, "{}; {}", full.fact_text(rb, f), context());
+                }
             }
             for level in [ProvenanceLevel::RulesPerFact, ProvenanceLevel::Off] {
                 let (want, got) = both(&facts, level);
