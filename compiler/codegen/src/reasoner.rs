@@ -304,8 +304,19 @@ impl Gen<'_> {
         w.open("fn run(mut self, level: ProvenanceLevel) -> Closure");
         w.line("let hint = |c: &std::sync::atomic::AtomicU32| c.load(std::sync::atomic::Ordering::Relaxed) as usize;");
         w.line("let mut prov = Prov::with_capacity(level, hint(&EXTRA_CAPACITY), DERIVATION_CAPACITY.each_ref().map(hint));");
-        for i in 0..self.rb.predicates.len() {
-            w.line(format!("self.p{i}.start(level);"));
+        let derived: BTreeSet<u32> = self
+            .an
+            .strata
+            .iter()
+            .flat_map(|s| s.preds.iter().map(|p| p.0))
+            .collect();
+        for i in 0..self.rb.predicates.len() as u32 {
+            if derived.contains(&i) {
+                w.line(format!("self.p{i}.start(level);"));
+            } else {
+                // No rule derives it: there is no provenance to keep.
+                w.line(format!("self.p{i}.start(ProvenanceLevel::Off);"));
+            }
         }
         for (i, s) in self.an.strata.iter().enumerate() {
             if s.provenance_only {

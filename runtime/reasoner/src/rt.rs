@@ -241,7 +241,8 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         self.asserted
     }
 
-    /// Marks the rows so far as asserted, before the first stratum runs.
+    /// Marks the rows so far as asserted, before the first stratum runs, and makes room for
+    /// the provenance `level` keeps (a predicate no rule derives starts at `Off`: it has none).
     pub fn start(&mut self, level: ProvenanceLevel) {
         self.asserted = self.len();
         if level >= ProvenanceLevel::RulesPerFact {
