@@ -9,6 +9,17 @@ use drkl_ir::closure::{num_raw, LazyRows, LazyTypingRule};
 use drkl_ir::*;
 use std::collections::BTreeSet;
 
+/// What a rule's plans do below `Full` (`drkl_ir::closure::LazyTypingRule`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum BelowFull {
+    /// Derive and record as at `Full`.
+    Derives,
+    /// Do not run: a late typing rule, whose pairs the closure computes.
+    Skipped,
+    /// Record only the derivations that add a fact; the closure computes the other pairs.
+    AddsFactsOnly,
+}
+
 pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     let mut w = Writer::new();
     let g = Gen { rb, an };
@@ -92,6 +103,15 @@ impl Gen<'_> {
     /// Rule `sr` of stratum `s` when the closure computes its pairs below `Full`.
     fn lazy(&self, s: &Stratum, sr: &StratumRule) -> Option<LazyTypingRule> {
         LazyTypingRule::in_stratum(self.rb, s, sr)
+    }
+
+    /// What rule `sr` of stratum `s` does below `Full`.
+    fn below_full(&self, s: &Stratum, sr: &StratumRule) -> BelowFull {
+        match (self.lazy(s, sr), s.provenance_only) {
+            (None, _) => BelowFull::Derives,
+            (Some(_), true) => BelowFull::Skipped,
+            (Some(_), false) => BelowFull::AddsFactsOnly,
+        }
     }
 
     fn lazy_typing_rules(&self, w: &mut Writer) {
@@ -377,7 +397,7 @@ impl Gen<'_> {
         }
         if !s.recursive {
             for (name, sr, _) in &plans {
-                if s.provenance_only && self.lazy(s, sr).is_some() {
+                if self.below_full(s, sr) == BelowFull::Skipped {
                     // Below `Full` the closure computes this rule's pairs (LAZY_TYPING_RULES).
                     w.line(format!(
                         "if prov.keeps_every_derivation() {{ self.{name}(prov); }}"
@@ -637,12 +657,9 @@ impl Gen<'_> {
             if buffered_heads.contains(&p) {
                 w.line(format!("buf{p}.push(({row}, {details}));"));
             } else {
-                // Below `Full` a lazy rule records only the derivations that add a fact; the
-                // closure computes its other pairs (LAZY_TYPING_RULES).
-                let derive = if !s.provenance_only && self.lazy(s, sr).is_some() {
-                    "derive_lazily"
-                } else {
-                    "derive"
+                let derive = match self.below_full(s, sr) {
+                    BelowFull::AddsFactsOnly => "derive_lazily",
+                    BelowFull::Derives | BelowFull::Skipped => "derive",
                 };
                 w.line(format!(
                     "{derive}(&mut self.p{p}, {p}, {row}, {}, prov, || {details});",
