@@ -1618,6 +1618,13 @@ impl fmt::Display for DerivationTree {
 mod tests {
     use super::*;
 
+    fn fact(pred: u32, row: u32) -> FactRef {
+        FactRef {
+            pred: PredId(pred),
+            row,
+        }
+    }
+
     #[test]
     fn frozen_symbols_are_shared_by_clones_and_keep_their_ids() {
         let mut base = Symbols::default();
@@ -1788,10 +1795,6 @@ mod tests {
     #[test]
     fn records_are_found_by_fact_in_the_order_recorded() {
         let rb = crate::text::parse_rule_base("class Car\nobject near").unwrap();
-        let fact = |pred: u32, row: u32| FactRef {
-            pred: PredId(pred),
-            row,
-        };
         let relations = || {
             vec![
                 Relation {
@@ -1846,10 +1849,6 @@ mod tests {
     }
 
     fn records_by_fact(c: &Closure) {
-        let fact = |pred: u32, row: u32| FactRef {
-            pred: PredId(pred),
-            row,
-        };
         let rules_of = |f| {
             c.derivations_of(f)
                 .map(|d| (d.rule.0, d.bindings.to_vec()))
@@ -1891,10 +1890,6 @@ mod tests {
             rows: LazyRows::Derived,
         }];
         let rb = crate::text::parse_rule_base("class C\nobject P").unwrap();
-        let fact = |pred: u32, row: u32| FactRef {
-            pred: PredId(pred),
-            row,
-        };
         let closure = |level| {
             let mut c = Relation::default();
             for x in [1u64, 2, 3] {
@@ -1973,10 +1968,6 @@ mod tests {
             lazy(L, LazyRows::Derived),
         ];
         let rb = crate::text::parse_rule_base("class C\nobject P").unwrap();
-        let fact = |pred: u32, row: u32| FactRef {
-            pred: PredId(pred),
-            row,
-        };
         let closure = |level| {
             let mut c = Relation::default();
             for x in [1u64, 2, 3, 4] {

@@ -284,6 +284,30 @@ fn fixture_typing_has_implied_guards_and_late_rules() {
     assert!(an.strata.last().is_some_and(|s| s.provenance_only));
 }
 
+/// Both engines on `facts` at `level`: the same closure, derivations, and per fact the same
+/// derivations in the same order and the same rules. Returns the generated reasoner's closure.
+fn same_provenance(facts: &[Fact], level: ProvenanceLevel) -> Closure {
+    let rb = fixture::rule_base();
+    let (want, got) = both(facts, level);
+    assert_eq!(got.fact_texts(rb), want.fact_texts(rb), "{level:?}");
+    assert_eq!(
+        got.derivation_texts(rb),
+        want.derivation_texts(rb),
+        "{level:?}"
+    );
+    for f in want.facts() {
+        let of = |c: &Closure| c.derivations_of(f).map(owned).collect::<Vec<_>>();
+        assert_eq!(of(&got), of(&want), "{level:?} {}", want.fact_text(rb, f));
+        assert_eq!(
+            got.rules_for(f),
+            want.rules_for(f),
+            "{level:?} {}",
+            want.fact_text(rb, f)
+        );
+    }
+    got
+}
+
 /// The late typing rule `tagged_domain`, which the generated reasoner leaves to the closure
 /// (`LazyTypingRule`), on the cases its pairs depend on: a head fact whose first rule is another
 /// one, an extra pair its early copy already made from an asserted row, an asserted head fact
@@ -298,22 +322,8 @@ fn late_typing_pairs_left_to_the_closure_equal_the_interpreters() {
          has_state(z, u1)\nFast(z)",
     )
     .expect("fixture facts");
-    for level in [
-        ProvenanceLevel::RulesPerFact,
-        ProvenanceLevel::FirstPerRule,
-        ProvenanceLevel::Full,
-    ] {
-        let (want, got) = both(&facts, level);
-        assert_eq!(got.fact_texts(rb), want.fact_texts(rb), "{level:?}");
-        assert_eq!(
-            got.derivation_texts(rb),
-            want.derivation_texts(rb),
-            "{level:?}"
-        );
-        for f in want.facts() {
-            let of = |c: &Closure| c.derivations_of(f).map(owned).collect::<Vec<_>>();
-            assert_eq!(of(&got), of(&want), "{level:?} {}", want.fact_text(rb, f));
-        }
+    for level in ProvenanceLevel::ALL {
+        same_provenance(&facts, level);
     }
     let (_, got) = both(&facts, ProvenanceLevel::FirstPerRule);
     let agent_x = got
@@ -353,23 +363,7 @@ fn lazy_class_stratum_pairs_left_to_the_closure_equal_the_interpreters() {
     .expect("fixture facts");
     let tracked = rb.pred_by_name("Tracked").expect("Tracked");
     for level in ProvenanceLevel::ALL {
-        let (want, got) = both(&facts, level);
-        assert_eq!(got.fact_texts(rb), want.fact_texts(rb), "{level:?}");
-        assert_eq!(
-            got.derivation_texts(rb),
-            want.derivation_texts(rb),
-            "{level:?}"
-        );
-        for f in want.facts() {
-            let of = |c: &Closure| c.derivations_of(f).map(owned).collect::<Vec<_>>();
-            assert_eq!(of(&got), of(&want), "{level:?} {}", want.fact_text(rb, f));
-            assert_eq!(
-                got.rules_for(f),
-                want.rules_for(f),
-                "{level:?} {}",
-                want.fact_text(rb, f)
-            );
-        }
+        let got = same_provenance(&facts, level);
         assert_eq!(got.facts_of(tracked).count(), 4, "{level:?}");
     }
     let (_, got) = both(&facts, ProvenanceLevel::RulesPerFact);
