@@ -102,7 +102,7 @@ impl Gen<'_> {
 
     /// Rule `sr` of stratum `s` when the closure computes its pairs below `Full`.
     fn lazy(&self, s: &Stratum, sr: &StratumRule) -> Option<LazyTypingRule> {
-        LazyTypingRule::in_stratum(self.rb, s, sr)
+        drkl_ir::analysis::lazy_typing_rule(self.rb, s, sr)
     }
 
     /// What rule `sr` of stratum `s` does below `Full`.

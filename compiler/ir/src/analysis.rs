@@ -4,6 +4,7 @@
 //! The plans are what both the reference interpreter and the Rust backend execute, so the
 //! two engines enumerate exactly the same derivations.
 
+use crate::closure::{LazyRows, LazyTypingRule};
 use crate::ir::*;
 use crate::typing::{analyse_typing, Typing};
 use petgraph::algo::tarjan_scc;
@@ -815,4 +816,36 @@ fn step_text(rb: &RuleBase, rule: &Rule, st: &Step) -> String {
             crate::pretty::body_atom(rb, rule, &rule.body[*body])
         }
     }
+}
+
+/// Rule `sr` of stratum `s` when the closure computes its pairs below `Full`
+/// ([`LazyTypingRule`]): a late rule of the provenance-only stratum, or a rule of a one-pass
+/// stratum of one class whose every rule has the lazy shape. The second condition keeps each
+/// fact's derivations in order: its stratum's rules are all lazy, so none records a pair
+/// before the closure's. A scheduling decision, so it lives here; the closure only computes.
+pub fn lazy_typing_rule(rb: &RuleBase, s: &Stratum, sr: &StratumRule) -> Option<LazyTypingRule> {
+    let rows = |sr: &StratumRule| match sr.plans.as_slice() {
+        [plan] => match plan.steps.as_slice() {
+            [Step::Scan { version, .. }] => Some(match version {
+                Version::Asserted => LazyRows::Asserted,
+                Version::Derived => LazyRows::Derived,
+                _ => LazyRows::All,
+            }),
+            _ => None,
+        },
+        _ => None,
+    };
+    if s.provenance_only {
+        return LazyTypingRule::of(rb, sr.rule, rows(sr)?);
+    }
+    let one_class = matches!(s.preds.as_slice(), [c] if rb.pred(*c).kind == PredKind::Class);
+    let all_lazy = || {
+        s.rules.iter().all(|other| {
+            rows(other).is_some_and(|r| LazyTypingRule::of(rb, other.rule, r).is_some())
+        })
+    };
+    if s.recursive || !one_class || !all_lazy() {
+        return None;
+    }
+    LazyTypingRule::of(rb, sr.rule, rows(sr)?)
 }

@@ -6,7 +6,6 @@
 //! row leaves its second column 0. Rows are append-only, so a [`FactRef`] (predicate, row)
 //! stays valid and the asserted facts are the first [`Relation::asserted`] rows.
 
-use crate::analysis::{Step, Stratum, StratumRule, Version};
 use crate::ir::*;
 use std::collections::{BTreeSet, HashSet};
 use std::fmt;
@@ -74,18 +73,15 @@ pub struct Symbols {
 }
 
 /// One table of names: their text end to end (one allocation for all of them, not one per
-/// name) and an open-addressing index of (hash bits, position), at most half full, probed
-/// with a hash computed once per lookup for both of a [`Symbols`]' tables. A scene interns
-/// a name for nearly every fact it asserts, so this lookup is on the adapter's hot path.
+/// name) and an [`IdSlots`] index of their positions, probed with a hash computed once per
+/// lookup for both of a [`Symbols`]' tables. A scene interns a name for nearly every fact it
+/// asserts, so this lookup is on the adapter's hot path.
 #[derive(Debug, Clone, Default)]
 struct SymbolTable {
     text: String,
     /// Where each name ends in `text`; it starts where the one before it ends.
     ends: Vec<u32>,
-    /// 0 in a free slot, else the hash's low 32 bits above the position plus one.
-    slots: Vec<u64>,
-    /// 64 − log2(slots): the hash's top bits index the slots.
-    shift: u32,
+    index: IdSlots,
 }
 
 #[inline]
@@ -97,67 +93,36 @@ fn name_hash(name: &str) -> u64 {
     h.finish().wrapping_mul(0x9e37_79b9_7f4a_7c15)
 }
 
+/// Name `i` of a table's `text` and `ends`.
+fn name_at<'t>(text: &'t str, ends: &[u32], i: usize) -> &'t str {
+    let start = if i == 0 { 0 } else { ends[i - 1] as usize };
+    &text[start..ends[i] as usize]
+}
+
 impl SymbolTable {
     fn len(&self) -> usize {
         self.ends.len()
     }
 
     fn name(&self, i: usize) -> &str {
-        let start = if i == 0 { 0 } else { self.ends[i - 1] as usize };
-        &self.text[start..self.ends[i] as usize]
+        name_at(&self.text, &self.ends, i)
     }
 
     /// The position of `name`, whose [`name_hash`] is `h`.
     #[inline]
     fn find(&self, name: &str, h: u64) -> Option<u32> {
-        if self.slots.is_empty() {
-            return None;
-        }
-        let mask = self.slots.len() - 1;
-        let mut i = (h >> self.shift) as usize;
-        loop {
-            let slot = self.slots[i];
-            if slot == 0 {
-                return None;
-            }
-            let at = (slot as u32 - 1) as usize;
-            if (slot >> 32) as u32 == h as u32 && self.name(at) == name {
-                return Some(at as u32);
-            }
-            i = (i + 1) & mask;
-        }
+        self.index.find(h, |at| self.name(at as usize) == name)
     }
 
     /// Appends `name` (not in the table), whose hash is `h`; returns its position.
     fn push(&mut self, name: &str, h: u64) -> u32 {
-        if (self.len() + 1) * 2 > self.slots.len() {
-            self.grow();
-        }
         let at = self.len() as u32;
+        let (text, ends) = (&self.text, &self.ends);
+        self.index
+            .add(h, at, |i| name_hash(name_at(text, ends, i as usize)));
         self.text.push_str(name);
         self.ends.push(self.text.len() as u32);
-        self.place(h, at);
         at
-    }
-
-    fn place(&mut self, h: u64, at: u32) {
-        let mask = self.slots.len() - 1;
-        let mut i = (h >> self.shift) as usize;
-        while self.slots[i] != 0 {
-            i = (i + 1) & mask;
-        }
-        self.slots[i] = (h as u32 as u64) << 32 | (at as u64 + 1);
-    }
-
-    #[cold]
-    #[inline(never)]
-    fn grow(&mut self) {
-        let slots = (self.slots.len() * 2).max(16);
-        self.slots = vec![0; slots];
-        self.shift = 64 - slots.trailing_zeros();
-        for at in 0..self.len() {
-            self.place(name_hash(self.name(at)), at as u32);
-        }
     }
 }
 
@@ -426,32 +391,144 @@ pub struct ExtraPair {
     pub record: u32,
 }
 
-/// A relation's rows by their columns: an open-addressing table with linear probing, at most
-/// half full, whose slots hold a row's id and 32 bits of its hash; the row itself is read
-/// from the relation's rows only when those bits match. Rows are two 64-bit words and most
-/// are pairs of small symbols, so one multiply spreads them (Fibonacci hashing on the top
-/// bits). `std`'s map paid for its generic entry API (hash, group probe and a room check,
-/// separately) several times over on these keys, and kept the 16-byte rows a second time.
+/// Open addressing with linear probing, at most half full: each slot holds an id and 32 bits
+/// of its key's hash, and the key itself stays with the owner, which is asked to compare it
+/// only when those bits match. The row index ([`RowTable`]) and the symbol table share it.
+/// `std`'s map paid for its generic entry API (hash, group probe and a room check, separately)
+/// several times over on these small keys, and kept each key a second time.
 #[derive(Debug, Clone, Default)]
-pub struct RowTable {
-    slots: Vec<RowSlot>,
+struct IdSlots {
+    slots: Vec<IdSlot>,
     len: u32,
     /// 64 − log2(slots): the hash's top bits index the slots.
     shift: u32,
 }
 
 #[derive(Debug, Clone, Copy)]
-struct RowSlot {
-    /// The low 32 bits of the row's hash.
+struct IdSlot {
+    /// The low 32 bits of the key's hash.
     check: u32,
     /// [`NO_ROW`] in a free slot.
     id: u32,
 }
 
-const FREE_SLOT: RowSlot = RowSlot {
+const FREE_SLOT: IdSlot = IdSlot {
     check: 0,
     id: NO_ROW,
 };
+
+impl IdSlots {
+    /// Room for `n` ids without growing.
+    fn with_capacity(n: usize) -> Self {
+        let mut t = IdSlots::default();
+        if n > 0 {
+            t.allocate((n * 2).next_power_of_two().max(16));
+        }
+        t
+    }
+
+    fn allocate(&mut self, slots: usize) {
+        self.slots = vec![FREE_SLOT; slots];
+        self.shift = 64 - slots.trailing_zeros();
+    }
+
+    /// The id whose key has hash `h` and for which `is` holds.
+    #[inline]
+    fn find(&self, h: u64, is: impl Fn(u32) -> bool) -> Option<u32> {
+        if self.slots.is_empty() {
+            return None;
+        }
+        let mask = self.slots.len() - 1;
+        let mut i = (h >> self.shift) as usize;
+        loop {
+            let slot = self.slots[i];
+            if slot.id == NO_ROW {
+                return None;
+            }
+            if slot.check == h as u32 && is(slot.id) {
+                return Some(slot.id);
+            }
+            i = (i + 1) & mask;
+        }
+    }
+
+    /// Records `id` for a key of hash `h` unless an id for which `is` holds is there already:
+    /// `Ok(id)`, or `Err` with the id found. `rehash` gives the hash of a stored id's key.
+    #[inline]
+    fn insert(
+        &mut self,
+        h: u64,
+        id: u32,
+        is: impl Fn(u32) -> bool,
+        rehash: impl Fn(u32) -> u64,
+    ) -> Result<u32, u32> {
+        self.make_room(rehash);
+        let mask = self.slots.len() - 1;
+        let mut i = (h >> self.shift) as usize;
+        loop {
+            let slot = &mut self.slots[i];
+            if slot.id == NO_ROW {
+                *slot = IdSlot {
+                    check: h as u32,
+                    id,
+                };
+                self.len += 1;
+                return Ok(id);
+            }
+            if slot.check == h as u32 && is(slot.id) {
+                return Err(slot.id);
+            }
+            i = (i + 1) & mask;
+        }
+    }
+
+    /// Records `id`, whose key is known to be absent.
+    #[inline]
+    fn add(&mut self, h: u64, id: u32, rehash: impl Fn(u32) -> u64) {
+        self.make_room(rehash);
+        self.place(
+            IdSlot {
+                check: h as u32,
+                id,
+            },
+            h,
+        );
+        self.len += 1;
+    }
+
+    #[inline]
+    fn make_room(&mut self, rehash: impl Fn(u32) -> u64) {
+        if (self.len as usize + 1) * 2 > self.slots.len() {
+            self.grow(rehash);
+        }
+    }
+
+    #[inline]
+    fn place(&mut self, slot: IdSlot, h: u64) {
+        let mask = self.slots.len() - 1;
+        let mut i = (h >> self.shift) as usize;
+        while self.slots[i].id != NO_ROW {
+            i = (i + 1) & mask;
+        }
+        self.slots[i] = slot;
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn grow(&mut self, rehash: impl Fn(u32) -> u64) {
+        let old = std::mem::take(&mut self.slots);
+        self.allocate((old.len() * 2).max(16));
+        for slot in old.into_iter().filter(|s| s.id != NO_ROW) {
+            self.place(slot, rehash(slot.id));
+        }
+    }
+}
+
+/// A relation's rows by their columns: an [`IdSlots`] table of row ids, whose rows are read
+/// from the relation. Rows are two 64-bit words and most are pairs of small symbols, so one
+/// multiply spreads them (Fibonacci hashing on the top bits).
+#[derive(Debug, Clone, Default)]
+pub struct RowTable(IdSlots);
 
 #[inline]
 fn row_hash(row: &Row) -> u64 {
@@ -462,89 +539,36 @@ fn row_hash(row: &Row) -> u64 {
 impl RowTable {
     /// Room for `rows` rows without growing.
     pub fn with_capacity(rows: usize) -> Self {
-        let mut t = RowTable::default();
-        if rows > 0 {
-            t.allocate((rows * 2).next_power_of_two().max(16));
-        }
-        t
-    }
-
-    fn allocate(&mut self, slots: usize) {
-        self.slots = vec![FREE_SLOT; slots];
-        self.shift = 64 - slots.trailing_zeros();
+        RowTable(IdSlots::with_capacity(rows))
     }
 
     /// How many rows are stored.
     pub fn len(&self) -> usize {
-        self.len as usize
+        self.0.len as usize
     }
 
     pub fn is_empty(&self) -> bool {
-        self.len == 0
+        self.0.len == 0
     }
 
     /// The id of `row`, whose rows are `rows` (row `id` is `rows[id]`).
     #[inline]
     pub fn get(&self, rows: &[Row], row: &Row) -> Option<u32> {
-        if self.slots.is_empty() {
-            return None;
-        }
-        let h = row_hash(row);
-        let mask = self.slots.len() - 1;
-        let mut i = (h >> self.shift) as usize;
-        loop {
-            let slot = self.slots[i];
-            if slot.id == NO_ROW {
-                return None;
-            }
-            if slot.check == h as u32 && rows.get(slot.id as usize) == Some(row) {
-                return Some(slot.id);
-            }
-            i = (i + 1) & mask;
-        }
+        self.0
+            .find(row_hash(row), |id| rows.get(id as usize) == Some(row))
     }
 
     /// Records `id` for `row` unless `rows` holds it already: `Ok(id)`, or `Err` with the id
-    /// found. `rows` are the rows recorded so far; `row` becomes `rows[id]` afterwards.
+    /// found. `rows` are the rows recorded so far; `row` becomes `rows[id]` afterwards (every
+    /// stored id is a row already pushed, so growing can rehash it).
     #[inline]
     pub fn insert(&mut self, rows: &[Row], row: Row, id: u32) -> Result<u32, u32> {
-        if (self.len as usize + 1) * 2 > self.slots.len() {
-            self.grow(rows);
-        }
-        let h = row_hash(&row);
-        let mask = self.slots.len() - 1;
-        let mut i = (h >> self.shift) as usize;
-        loop {
-            let slot = &mut self.slots[i];
-            if slot.id == NO_ROW {
-                *slot = RowSlot {
-                    check: h as u32,
-                    id,
-                };
-                self.len += 1;
-                return Ok(id);
-            }
-            if slot.check == h as u32 && rows.get(slot.id as usize) == Some(&row) {
-                return Err(slot.id);
-            }
-            i = (i + 1) & mask;
-        }
-    }
-
-    #[cold]
-    #[inline(never)]
-    fn grow(&mut self, rows: &[Row]) {
-        let old = std::mem::take(&mut self.slots);
-        self.allocate((old.len() * 2).max(16));
-        let mask = self.slots.len() - 1;
-        for slot in old.into_iter().filter(|s| s.id != NO_ROW) {
-            // Every stored id is a row already pushed (`insert` precedes the push).
-            let mut i = (row_hash(&rows[slot.id as usize]) >> self.shift) as usize;
-            while self.slots[i].id != NO_ROW {
-                i = (i + 1) & mask;
-            }
-            self.slots[i] = slot;
-        }
+        self.0.insert(
+            row_hash(&row),
+            id,
+            |found| rows.get(found as usize) == Some(&row),
+            |stored| row_hash(&rows[stored as usize]),
+        )
     }
 }
 
@@ -922,7 +946,7 @@ pub struct Closure {
 /// derivations, an engine leaves to the closure below `Full`. They follow from the final rows
 /// of `P` and `C` alone, and most are never asked for: evidence reads events and risks, not
 /// the ~100 domain and range axioms that type every state. Two kinds
-/// ([`LazyTypingRule::in_stratum`]):
+/// (`drkl_ir::analysis::lazy_typing_rule` decides which):
 ///
 /// - a **late** rule of the provenance-only stratum (drkl_ir::typing), over `P`'s derived rows:
 ///   it derives only facts already known, so the engine does not run it at all;
@@ -991,37 +1015,6 @@ impl LazyTypingRule {
             binds,
             rows,
         })
-    }
-
-    /// Rule `sr` of stratum `s` when the closure computes its pairs below `Full`: a late
-    /// rule of the provenance-only stratum, or a rule of a one-pass stratum of one class whose
-    /// every rule has the lazy shape. The second condition keeps each fact's derivations in
-    /// order: its stratum's rules are all lazy, so none records a pair before the closure's.
-    pub fn in_stratum(rb: &RuleBase, s: &Stratum, sr: &StratumRule) -> Option<LazyTypingRule> {
-        let rows = |sr: &StratumRule| match sr.plans.as_slice() {
-            [plan] => match plan.steps.as_slice() {
-                [Step::Scan { version, .. }] => Some(match version {
-                    Version::Asserted => LazyRows::Asserted,
-                    Version::Derived => LazyRows::Derived,
-                    _ => LazyRows::All,
-                }),
-                _ => None,
-            },
-            _ => None,
-        };
-        if s.provenance_only {
-            return LazyTypingRule::of(rb, sr.rule, rows(sr)?);
-        }
-        let one_class = matches!(s.preds.as_slice(), [c] if rb.pred(*c).kind == PredKind::Class);
-        let all_lazy = || {
-            s.rules.iter().all(|other| {
-                rows(other).is_some_and(|r| LazyTypingRule::of(rb, other.rule, r).is_some())
-            })
-        };
-        if s.recursive || !one_class || !all_lazy() {
-            return None;
-        }
-        LazyTypingRule::of(rb, sr.rule, rows(sr)?)
     }
 
     /// The rows of `body` this rule reads.
