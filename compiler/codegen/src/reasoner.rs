@@ -32,7 +32,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     ));
     w.line("");
     w.line("use drkl_ir::closure::{num_raw, Closure, Engine, FactError, FactRef, LazyRows, LazyTypingRule, ProvenanceLevel, Row, Sym, Symbols};");
-    w.line("use drkl_ir::{PredId, RuleBase, RuleId};");
+    w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId};");
     w.line(format!(
         "use {}::{{derive, derive_lazily, Bounds, Prov, Rel, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
         options.support
@@ -306,6 +306,11 @@ impl Gen<'_> {
         w.open("impl Engine for Reasoner");
         w.open("fn rule_base(&self) -> &RuleBase");
         w.line("rule_base()");
+        w.close();
+        w.line("");
+        w.open("fn pred_by_name(&self, name: &str) -> Option<PredId>");
+        w.line("static INDEX: std::sync::OnceLock<PredicateIndex> = std::sync::OnceLock::new();");
+        w.line("INDEX.get_or_init(|| rule_base().predicate_index()).get(name)");
         w.close();
         w.line("");
         w.open("fn split(&mut self) -> (&RuleBase, &mut Symbols)");

@@ -335,6 +335,12 @@ pub trait Engine {
         self.split().1.intern(name)
     }
 
+    /// The rule base's predicate of this name ([`RuleBase::pred_by_name`]; an engine that
+    /// lives long may keep an index instead of scanning).
+    fn pred_by_name(&self, name: &str) -> Option<PredId> {
+        self.rule_base().pred_by_name(name)
+    }
+
     /// Inserts a fact whose individuals are given by name.
     fn insert_fact(&mut self, fact: &Fact) -> Result<(), FactError> {
         let (rb, symbols) = self.split();
@@ -349,7 +355,6 @@ pub trait Engine {
     /// Inserts `pred(args…)` with the predicate given by name.
     fn insert_named(&mut self, pred: &str, args: &[Value]) -> Result<(), FactError> {
         let id = self
-            .rule_base()
             .pred_by_name(pred)
             .ok_or_else(|| FactError::UnknownPredicate(pred.to_string()))?;
         self.insert_fact(&Fact {

@@ -247,6 +247,17 @@ pub struct RuleBase {
     pub tests: Vec<TestCase>,
 }
 
+/// The predicates of a rule base by name ([`RuleBase::predicate_index`]); it does not follow
+/// later changes to the rule base.
+#[derive(Debug, Clone, Default)]
+pub struct PredicateIndex(rustc_hash::FxHashMap<String, PredId>);
+
+impl PredicateIndex {
+    pub fn get(&self, name: &str) -> Option<PredId> {
+        self.0.get(name).copied()
+    }
+}
+
 impl RuleBase {
     pub fn pred(&self, id: PredId) -> &Predicate {
         &self.predicates[id.0 as usize]
@@ -261,6 +272,17 @@ impl RuleBase {
             .iter()
             .position(|p| p.name == name)
             .map(|i| PredId(i as u32))
+    }
+
+    /// A name index of the predicates, for callers that look up many names: this method scans.
+    pub fn predicate_index(&self) -> PredicateIndex {
+        PredicateIndex(
+            self.predicates
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (p.name.clone(), PredId(i as u32)))
+                .collect(),
+        )
     }
 
     pub fn rule_by_name(&self, name: &str) -> Option<RuleId> {

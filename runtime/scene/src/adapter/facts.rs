@@ -6,30 +6,136 @@
 use drkl_ir::closure::{kind_error, num_raw, Engine, FactError};
 use drkl_ir::{Fact, PredId, PredKind, RuleBase, Value};
 use rustc_hash::FxHashMap;
+use std::cell::Cell;
 use std::collections::{BTreeMap, BTreeSet};
+
+/// An individual as a sink knows it, from [`FactSink::individual`]: facts take handles, so a
+/// name is interned once however many facts mention it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Ind(u64);
+
+/// What names an individual in a fact: a name, interned by the sink at each use, or a
+/// [`Named`], interned at its first.
+pub trait Individual: Copy {
+    fn name(&self) -> &str;
+    fn handle<S: FactSink + ?Sized>(self, sink: &mut S) -> Ind;
+}
+
+impl Individual for &str {
+    fn name(&self) -> &str {
+        self
+    }
+    fn handle<S: FactSink + ?Sized>(self, sink: &mut S) -> Ind {
+        sink.individual(self)
+    }
+}
+
+impl Individual for &String {
+    fn name(&self) -> &str {
+        self
+    }
+    fn handle<S: FactSink + ?Sized>(self, sink: &mut S) -> Ind {
+        sink.individual(self)
+    }
+}
+
+/// A name that keeps its handle after the first fact that mentions it: the adapter's
+/// entities, states, lanes and frames, each named in dozens of facts. One adapter run writes
+/// to one sink, so the handle it keeps is always that sink's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Named {
+    name: String,
+    handle: Cell<Option<Ind>>,
+}
+
+impl Named {
+    pub fn new(name: String) -> Self {
+        Named {
+            name,
+            handle: Cell::new(None),
+        }
+    }
+
+    pub fn as_str(&self) -> &str {
+        &self.name
+    }
+}
+
+impl std::ops::Deref for Named {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.name
+    }
+}
+
+impl std::fmt::Display for Named {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.name)
+    }
+}
+
+impl Individual for &Named {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn handle<S: FactSink + ?Sized>(self, sink: &mut S) -> Ind {
+        match self.handle.get() {
+            Some(h) => h,
+            None => {
+                let h = sink.individual(&self.name);
+                self.handle.set(Some(h));
+                h
+            }
+        }
+    }
+}
 
 /// Where the adapter writes what it asserts. Predicate names are the ontology's local names;
 /// numbers are finite SI values (the adapter never passes anything else).
 pub trait FactSink {
+    /// The handle of the individual `name`: the same handle for the same name.
+    fn individual(&mut self, name: &str) -> Ind;
     /// `class(ind)`.
-    fn class(&mut self, class: &'static str, ind: &str);
+    fn class_fact(&mut self, class: &'static str, ind: Ind);
     /// `prop(s, o)` between two individuals.
-    fn object(&mut self, prop: &'static str, s: &str, o: &str);
+    fn object_fact(&mut self, prop: &'static str, s: Ind, o: Ind);
     /// `prop(s, x)` with a number.
-    fn data(&mut self, prop: &'static str, s: &str, x: f64);
+    fn data_fact(&mut self, prop: &'static str, s: Ind, x: f64);
     /// Where the names evidence needs are recorded.
     fn names(&mut self) -> &mut SceneNames;
+
+    /// `class(ind)`.
+    fn class(&mut self, class: &'static str, ind: impl Individual) {
+        let i = ind.handle(self);
+        self.class_fact(class, i);
+    }
+    /// `prop(s, o)` between two individuals.
+    fn object(&mut self, prop: &'static str, s: impl Individual, o: impl Individual) {
+        let (s, o) = (s.handle(self), o.handle(self));
+        self.object_fact(prop, s, o);
+    }
+    /// `prop(s, x)` with a number.
+    fn data(&mut self, prop: &'static str, s: impl Individual, x: f64) {
+        let s = s.handle(self);
+        self.data_fact(prop, s, x);
+    }
     /// The display name of an entity individual (`car_12` → `car 12`), for descriptions.
     fn display(&mut self, entity: &str, name: String) {
         self.names().display.insert(entity.to_string(), name);
     }
     /// Asserts `has_state(entity, state)` and `at_frame(state, frame)`, and records them.
-    fn state_of(&mut self, entity: &str, state: &str, frame: &str) {
+    fn state_of(
+        &mut self,
+        entity: impl Individual,
+        state: impl Individual,
+        frame: impl Individual,
+    ) {
         self.object("has_state", entity, state);
         self.object("at_frame", state, frame);
-        self.names()
-            .states
-            .insert(state.to_string(), (entity.to_string(), frame.to_string()));
+        self.names().states.insert(
+            state.name().to_string(),
+            (entity.name().to_string(), frame.name().to_string()),
+        );
     }
     /// The current frame's individual.
     fn current_frame(&mut self, frame: &str) {
@@ -69,6 +175,9 @@ pub struct SceneFacts {
     pub facts: Vec<SceneFact>,
     /// Display names, the entity and frame of each state, the current frame.
     pub names: SceneNames,
+    /// The names behind [`Ind`] handles, and each name's handle.
+    individual_names: Vec<String>,
+    individuals: FxHashMap<String, u32>,
 }
 
 /// Facts whose predicate the rule base does not know (the contract and the compiled rule base
@@ -89,28 +198,35 @@ impl std::fmt::Display for UnknownPredicates {
 }
 
 impl FactSink for SceneFacts {
-    fn class(&mut self, class: &'static str, ind: &str) {
+    fn individual(&mut self, name: &str) -> Ind {
+        if let Some(&i) = self.individuals.get(name) {
+            return Ind(i as u64);
+        }
+        let i = self.individual_names.len() as u32;
+        self.individual_names.push(name.to_string());
+        self.individuals.insert(name.to_string(), i);
+        Ind(i as u64)
+    }
+
+    fn class_fact(&mut self, class: &'static str, ind: Ind) {
+        let ind = self.ind_arg(ind);
         self.facts.push(SceneFact {
             pred: class,
-            args: vec![Arg::Ind(ind.to_string())],
+            args: vec![ind],
         });
     }
 
-    fn object(&mut self, prop: &'static str, s: &str, o: &str) {
-        self.facts.push(SceneFact {
-            pred: prop,
-            args: vec![Arg::Ind(s.to_string()), Arg::Ind(o.to_string())],
-        });
+    fn object_fact(&mut self, prop: &'static str, s: Ind, o: Ind) {
+        let args = vec![self.ind_arg(s), self.ind_arg(o)];
+        self.facts.push(SceneFact { pred: prop, args });
     }
 
     /// A data value; non-finite numbers are never asserted (guaranteed by the contract).
-    fn data(&mut self, prop: &'static str, s: &str, x: f64) {
-        debug_assert!(x.is_finite(), "{prop}({s}) = {x}");
+    fn data_fact(&mut self, prop: &'static str, s: Ind, x: f64) {
+        debug_assert!(x.is_finite(), "{prop}({s:?}) = {x}");
         if x.is_finite() {
-            self.facts.push(SceneFact {
-                pred: prop,
-                args: vec![Arg::Ind(s.to_string()), Arg::Num(x)],
-            });
+            let args = vec![self.ind_arg(s), Arg::Num(x)];
+            self.facts.push(SceneFact { pred: prop, args });
         }
     }
 
@@ -120,6 +236,10 @@ impl FactSink for SceneFacts {
 }
 
 impl SceneFacts {
+    fn ind_arg(&self, ind: Ind) -> Arg {
+        Arg::Ind(self.individual_names[ind.0 as usize].clone())
+    }
+
     /// Facts with one of these predicates.
     pub fn with_pred<'a>(&'a self, pred: &'a str) -> impl Iterator<Item = &'a SceneFact> + 'a {
         self.facts.iter().filter(move |f| f.pred == pred)
@@ -204,8 +324,6 @@ pub struct EngineFacts<'e, E: Engine> {
     missing: BTreeSet<&'static str>,
     refused: Option<FactError>,
     names: SceneNames,
-    /// The last subject interned: consecutive facts mostly share it.
-    last: (String, u64),
 }
 
 /// Slots of [`EngineFacts`]'s predicate cache (a power of two).
@@ -220,7 +338,6 @@ impl<'e, E: Engine> EngineFacts<'e, E> {
             missing: BTreeSet::new(),
             refused: None,
             names: SceneNames::default(),
-            last: (String::new(), u64::MAX),
         }
     }
 
@@ -236,11 +353,29 @@ impl<'e, E: Engine> EngineFacts<'e, E> {
         }
     }
 
+    /// A predicate from the slot its name's address hashes to; the rest is out of line, so
+    /// that the per-fact path stays a few instructions.
+    #[inline]
     fn resolve(&mut self, name: &'static str, kind: PredKind) -> Option<PredId> {
         let key = (name.as_ptr() as usize, name.len());
         // The slot: the top bits of the address after a multiplicative hash.
         let slot = ((key.0 as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
             >> (64 - RECENT_SLOTS.ilog2())) as usize;
+        match self.recent[slot] {
+            (k, Resolved::Pred(id)) if k == key => Some(id),
+            _ => self.resolve_slow(name, key, slot, kind),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn resolve_slow(
+        &mut self,
+        name: &'static str,
+        key: (usize, usize),
+        slot: usize,
+        kind: PredKind,
+    ) -> Option<PredId> {
         let resolved = match self.recent[slot] {
             (k, r) if k == key => r,
             _ => {
@@ -270,10 +405,9 @@ impl<'e, E: Engine> EngineFacts<'e, E> {
         match self.preds.get(&key) {
             Some(&r) => r,
             None => {
-                let rb = self.engine.rule_base();
-                let r = match rb.pred_by_name(name) {
+                let r = match self.engine.pred_by_name(name) {
                     None => Resolved::Missing,
-                    Some(id) => match kind_error(rb, id, kind) {
+                    Some(id) => match kind_error(self.engine.rule_base(), id, kind) {
                         None => Resolved::Pred(id),
                         Some(e) => {
                             self.refused.get_or_insert(e);
@@ -286,50 +420,63 @@ impl<'e, E: Engine> EngineFacts<'e, E> {
             }
         }
     }
-
-    fn intern(&mut self, name: &str) -> u64 {
-        self.engine.intern(name) as u64
-    }
-
-    fn subject(&mut self, name: &str) -> u64 {
-        if self.last.1 != u64::MAX && self.last.0 == name {
-            return self.last.1;
-        }
-        let sym = self.intern(name);
-        self.last.0.clear();
-        self.last.0.push_str(name);
-        self.last.1 = sym;
-        sym
-    }
 }
 
 impl<E: Engine> FactSink for EngineFacts<'_, E> {
-    fn class(&mut self, class: &'static str, ind: &str) {
+    fn individual(&mut self, name: &str) -> Ind {
+        Ind(self.engine.intern(name) as u64)
+    }
+
+    fn class_fact(&mut self, class: &'static str, ind: Ind) {
         if let Some(p) = self.resolve(class, PredKind::Class) {
-            let row = [self.subject(ind), 0];
-            self.engine.insert_row(p, row);
+            self.engine.insert_row(p, [ind.0, 0]);
         }
     }
 
-    fn object(&mut self, prop: &'static str, s: &str, o: &str) {
+    fn object_fact(&mut self, prop: &'static str, s: Ind, o: Ind) {
         if let Some(p) = self.resolve(prop, PredKind::ObjectProperty) {
-            let row = [self.subject(s), self.intern(o)];
-            self.engine.insert_row(p, row);
+            self.engine.insert_row(p, [s.0, o.0]);
         }
     }
 
-    fn data(&mut self, prop: &'static str, s: &str, x: f64) {
-        debug_assert!(x.is_finite(), "{prop}({s}) = {x}");
+    fn data_fact(&mut self, prop: &'static str, s: Ind, x: f64) {
+        debug_assert!(x.is_finite(), "{prop}({s:?}) = {x}");
         if !x.is_finite() {
             return;
         }
         if let Some(p) = self.resolve(prop, PredKind::DataProperty) {
-            let row = [self.subject(s), num_raw(x)];
-            self.engine.insert_row(p, row);
+            self.engine.insert_row(p, [s.0, num_raw(x)]);
         }
     }
 
     fn names(&mut self) -> &mut SceneNames {
         &mut self.names
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_named_individual_and_its_name_give_the_same_facts() {
+        let state = Named::new("car_1_at_f0".into());
+        let mut by_handle = SceneFacts::default();
+        by_handle.class("State", &state);
+        by_handle.data("speed", &state, 3.0);
+        by_handle.object("at_frame", &state, "f0");
+        let mut by_name = SceneFacts::default();
+        by_name.class("State", "car_1_at_f0");
+        by_name.data("speed", "car_1_at_f0", 3.0);
+        by_name.object("at_frame", "car_1_at_f0", "f0");
+        assert_eq!(by_handle.facts, by_name.facts);
+        assert_eq!(
+            by_handle.facts[2].args,
+            vec![Arg::Ind("car_1_at_f0".into()), Arg::Ind("f0".into())]
+        );
+        // One handle per name, however it is named.
+        assert_eq!(by_name.individual("f0"), by_name.individual("f0"));
+        assert_ne!(by_name.individual("f0"), by_name.individual("f_1"));
+        assert_eq!(by_handle.individual_names.len(), 2);
     }
 }

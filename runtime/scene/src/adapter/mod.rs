@@ -7,7 +7,7 @@ pub mod geometry;
 
 use crate::error::{Issue, SceneError};
 use crate::format::*;
-use facts::{FactSink, SceneFacts};
+use facts::{FactSink, Named, SceneFacts};
 use geometry::*;
 use std::collections::{BTreeMap, HashMap};
 
@@ -80,7 +80,7 @@ pub fn scene_facts_into<S: FactSink>(
 
 /// One participant (ego or agent) as the adapter sees it.
 struct Entity<'s> {
-    name: String,
+    name: Named,
     class: &'static str,
     size: Size,
     states: &'s [State],
@@ -116,7 +116,7 @@ impl Entity<'_> {
 /// A lane prepared for measurement.
 struct LaneGeo<'s> {
     lane: &'s Lane,
-    name: String,
+    name: Named,
     centre: Polyline,
     polygon: Vec<V2>,
     listed: bool,
@@ -125,7 +125,7 @@ struct LaneGeo<'s> {
 /// One asserted frame: its individual, the scene frame it samples, its offset from now.
 #[derive(Clone)]
 struct Sample {
-    name: String,
+    name: Named,
     frame: i64,
     offset: f64,
 }
@@ -134,7 +134,7 @@ struct Sample {
 #[derive(Clone)]
 struct Obs {
     entity: usize,
-    name: String,
+    name: Named,
     pos: V2,
     heading: f64,
     speed: f64,
@@ -230,11 +230,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 .min_by(|a, b| (a.t - target).abs().total_cmp(&(b.t - target).abs()));
             if let Some(f) = best.filter(|f| (f.t - target).abs() <= period / 4.0 + 1e-9) {
                 if samples.iter().all(|s: &Sample| s.frame != f.id) {
-                    let name = if k == 0 {
+                    let name = Named::new(if k == 0 {
                         "f0".to_string()
                     } else {
                         format!("f_{k}")
-                    };
+                    });
                     samples.push(Sample {
                         name,
                         frame: f.id,
@@ -262,7 +262,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         let ego_pos = v(ego_now.position);
 
         let mut entities = vec![Entity {
-            name: "ego".into(),
+            name: Named::new("ego".into()),
             class: "EgoVehicle",
             size: scene.ego.size,
             states: &scene.ego.states,
@@ -300,7 +300,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     kind_name(a.category)
                 };
                 entities.push(Entity {
-                    name: format!("{prefix}_{}", a.id),
+                    name: Named::new(format!("{prefix}_{}", a.id)),
                     class,
                     size: a.size,
                     states: &a.states,
@@ -334,11 +334,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                         .map(|p| (p - ego_pos).norm())
                         .fold(f64::INFINITY, f64::min)
                 };
-                let name = if l.kind == LaneKind::Sidewalk {
+                let name = Named::new(if l.kind == LaneKind::Sidewalk {
                     format!("walk_{}", l.id)
                 } else {
                     format!("lane_{}", l.id)
-                };
+                });
                 LaneGeo {
                     lane: l,
                     name,
@@ -479,7 +479,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     self.lanes[j].listed && self.lanes[j].lane.kind != LaneKind::Sidewalk
                 })
             };
-            let mut rels: Vec<(&'static str, String, String)> = Vec::new();
+            let mut rels: Vec<(&'static str, Named, Named)> = Vec::new();
             for s in &l.successors {
                 if let Some(j) = lane_ref(s) {
                     rels.push(("lane_successor", name.clone(), self.lanes[j].name.clone()));
@@ -512,7 +512,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 }
             }
             if let Some(x) = &l.intersection {
-                rels.push(("part_of_intersection", name.clone(), format!("int_{x}")));
+                rels.push((
+                    "part_of_intersection",
+                    name.clone(),
+                    Named::new(format!("int_{x}")),
+                ));
             }
             for (p, a, b) in rels {
                 self.out.object(p, &a, &b);
@@ -823,7 +827,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 let ref_lane = lane.or_else(|| self.nearest_lane(pos));
                 obs.push(Obs {
                     entity: ei,
-                    name: format!("{}_at_{}", e.name, smp.name),
+                    name: Named::new(format!("{}_at_{}", e.name, smp.name)),
                     pos,
                     heading: wrap(st.heading),
                     speed: if e.is_static() { 0.0 } else { st.speed() },
@@ -929,7 +933,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                         other => other,
                     }
                 ),
-                None => e.name.clone(),
+                None => e.name.to_string(),
             };
             self.out.display(&e.name, display);
         }
@@ -1483,7 +1487,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 .lanes
                 .iter()
                 .filter(|g| g.listed && polygons_overlap(&shadow, &g.polygon))
-                .map(|g| g.name.clone())
+                .map(|g| g.name.to_string())
                 .chain(
                     self.scene
                         .map
@@ -1592,7 +1596,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 .iter()
                 .filter(|g| g.listed && point_in_polygon(point, &g.polygon))
             {
-                at.push(g.name.clone());
+                at.push(g.name.to_string());
                 if let Some(x) = &g.lane.intersection {
                     at.push(format!("int_{x}"));
                 }
