@@ -12,6 +12,8 @@ pub enum FileKind {
     Rules,
     /// An `.ofn` ontology file.
     Ontology,
+    /// The join planner's statistics (JSON).
+    Statistics,
 }
 
 #[derive(Debug, Clone)]

@@ -6,7 +6,8 @@
 //!    `DRKL_RULES=<project folder or drkl.toml>` builds another project instead (e.g.
 //!    `examples/starter`): the fallback while the real rule base does not check clean.
 //! 2. `fixture.rs`: the differential-test rule set `fixtures/differential.ir` (IR text form),
-//!    so codegen is tested independently of the real rule base.
+//!    so codegen is tested independently of the real rule base; and `fixture_costed.rs`, the
+//!    same rules with row estimates, so that their join orders are chosen by cost.
 //!
 //! `rerun-if-changed` names every source file and the folders holding them (new files).
 
@@ -48,6 +49,29 @@ fn main() {
     let code = drkl_codegen::generate(&fixture, &options)
         .unwrap_or_else(|errs| fail("the fixture", &errs));
     write_if_changed(&out.join("fixture.rs"), &code);
+
+    // 3. `fixture_costed.rs`: the fixture planned by cost, from made-up but fixed estimates
+    //    that vary by predicate, so that the cost-based join orders meet the same tests.
+    let mut costed = fixture;
+    costed.row_estimates = (0..costed.predicates.len())
+        .map(|i| {
+            let rows = 1.0 + ((i * 7919) % 53) as f64;
+            let d0 = (rows / (1 + i % 3) as f64).max(1.0);
+            let d1 = (rows / (1 + (i / 3) % 4) as f64).max(1.0);
+            let class = costed.predicates[i].kind == drkl_ir::PredKind::Class;
+            Some(drkl_ir::RowEstimate {
+                rows,
+                distinct: [d0, if class { 0.0 } else { d1 }],
+            })
+        })
+        .collect();
+    let options = drkl_codegen::Options {
+        title: "The differential-test reasoner, planned by cost".into(),
+        ..Default::default()
+    };
+    let code = drkl_codegen::generate(&costed, &options)
+        .unwrap_or_else(|errs| fail("the cost-planned fixture", &errs));
+    write_if_changed(&out.join("fixture_costed.rs"), &code);
 }
 
 fn compile_project(path: &Path) -> drkl_ir::RuleBase {
@@ -69,6 +93,9 @@ fn compile_project(path: &Path) -> drkl_ir::RuleBase {
     }
     if let Some(c) = &project.config {
         println!("cargo:rerun-if-changed={}", c.display());
+    }
+    if let Some(s) = &project.statistics {
+        println!("cargo:rerun-if-changed={}", s.display());
     }
     let output = drklc::check(&project).unwrap_or_else(|e| panic!("{e}"));
     // Stale or missing descriptions (E0903) are for `drklc build` to fix; they do not change

@@ -292,16 +292,19 @@ fn analyse_with(rb: &RuleBase, typing: Typing) -> Result<Analysis, Vec<AnalysisE
 }
 
 /// What join plans know about how many rows an atom matches.
-struct Selectivity {
+struct Selectivity<'a> {
     /// [`sparse_predicates`].
     sparse: Vec<bool>,
     /// Per predicate and column: a value there determines the row (at most one row per key):
     /// the subject of a functional property, the object of an inverse of one.
     keys: Vec<[bool; 2]>,
+    /// The rule base's measured sizes ([`RuleBase::row_estimates`]), when it has them: plans
+    /// are then ordered by estimated cost ([`cost_based_order`]).
+    estimates: Option<&'a [Option<RowEstimate>]>,
 }
 
-impl Selectivity {
-    fn of(rb: &RuleBase) -> Self {
+impl<'a> Selectivity<'a> {
+    fn of(rb: &'a RuleBase) -> Self {
         let mut keys = vec![[false; 2]; rb.predicates.len()];
         for &p in rb.functional.iter().chain(&rb.functional_objects) {
             keys[p.0 as usize][0] = true;
@@ -330,6 +333,7 @@ impl Selectivity {
         Selectivity {
             sparse: sparse_predicates(rb),
             keys,
+            estimates: (!rb.row_estimates.is_empty()).then_some(&rb.row_estimates[..]),
         }
     }
 }
@@ -663,6 +667,10 @@ fn plan(
         Term::Var(v) => bound.contains(v),
     };
     let mut next_atom = delta;
+    // With measured sizes, the whole order is chosen up front; otherwise atom by atom below.
+    let mut ordered = sel
+        .estimates
+        .map(|est| cost_based_order(rule, delta, &atoms, est, &sel.keys).into_iter());
     loop {
         if next_atom.is_none() {
             // Built-ins as soon as their inputs are bound: filters prune early.
@@ -686,23 +694,27 @@ fn plan(
                     _ => steps.push(Step::Filter { body: i }),
                 }
             }
-            next_atom = atoms.iter().copied().max_by_key(|&i| {
-                let BodyAtom::Atom(a) = &rule.body[i] else {
-                    return (false, 0, false, false, 0);
-                };
-                let keys = sel.keys[a.pred.0 as usize];
-                let at = |c: usize| a.args.get(c).is_some_and(|t| is_bound(t, &bound));
-                let n = a.args.iter().filter(|t| is_bound(t, &bound)).count();
-                let one_row = n == a.args.len() || (0..a.args.len()).any(|c| keys[c] && at(c));
-                let many_side = n > 0 && !one_row && (0..a.args.len()).any(|c| keys[c]);
-                (
-                    one_row,
-                    n,
-                    !many_side,
-                    sel.sparse[a.pred.0 as usize],
-                    usize::MAX - i,
-                )
-            });
+            if let Some(order) = ordered.as_mut() {
+                next_atom = order.next();
+            } else {
+                next_atom = atoms.iter().copied().max_by_key(|&i| {
+                    let BodyAtom::Atom(a) = &rule.body[i] else {
+                        return (false, 0, false, false, 0);
+                    };
+                    let keys = sel.keys[a.pred.0 as usize];
+                    let at = |c: usize| a.args.get(c).is_some_and(|t| is_bound(t, &bound));
+                    let n = a.args.iter().filter(|t| is_bound(t, &bound)).count();
+                    let one_row = n == a.args.len() || (0..a.args.len()).any(|c| keys[c] && at(c));
+                    let many_side = n > 0 && !one_row && (0..a.args.len()).any(|c| keys[c]);
+                    (
+                        one_row,
+                        n,
+                        !many_side,
+                        sel.sparse[a.pred.0 as usize],
+                        usize::MAX - i,
+                    )
+                });
+            }
         }
         let Some(i) = next_atom.take() else { break };
         atoms.retain(|&j| j != i);
@@ -740,6 +752,213 @@ fn plan(
         });
     }
     Plan { delta, steps }
+}
+
+/// The join order of a rule's atoms by estimated cost, from measured predicate sizes
+/// (`RuleBase::row_estimates`): every left-deep order of the atoms after `delta` (which goes
+/// first) is costed by the rows it touches, and the cheapest wins (dynamic programming over
+/// sets of placed atoms, as System R orders joins; greedy above [`MAX_EXACT_ATOMS`]).
+///
+/// An atom matches its predicate's rows divided by the distinct values of each bound column
+/// (at most one row behind a key column); built-ins prune as soon as their inputs are bound.
+/// Cost is the partial bindings probed plus those produced, summed over the steps. What the
+/// static order cannot see and this does: that `has_state(a, s)` with `a` bound gives five
+/// states while `in_lane(s, l)` with `l` bound gives every state of the lane, or that a rare
+/// `directly_ahead_of` is a better start than the four rows of `next_frame`.
+fn cost_based_order(
+    rule: &Rule,
+    delta: Option<usize>,
+    atoms: &[usize],
+    est: &[Option<RowEstimate>],
+    keys: &[[bool; 2]],
+) -> Vec<usize> {
+    let rest: Vec<usize> = atoms
+        .iter()
+        .copied()
+        .filter(|&i| Some(i) != delta)
+        .collect();
+    let max_var = rule
+        .body
+        .iter()
+        .flat_map(body_vars)
+        .map(|v| v.0 as usize + 1)
+        .max()
+        .unwrap_or(0);
+    if rest.is_empty() || max_var > 128 {
+        return rest;
+    }
+    let bit = |v: VarId| 1u128 << v.0;
+    let atom_vars = |i: usize| body_vars(&rule.body[i]).fold(0u128, |m, v| m | bit(v));
+    // Bound variables after `vars`, with every built-in whose inputs they bind computed, and
+    // the combined selectivity of the filters that became ready (each counted once: when its
+    // inputs first are all bound).
+    let builtins: Vec<&Builtin> = rule
+        .body
+        .iter()
+        .filter_map(|b| match b {
+            BodyAtom::Builtin(bi) => Some(bi),
+            _ => None,
+        })
+        .collect();
+    let close = |mut vars: u128| -> u128 {
+        loop {
+            let before = vars;
+            for b in &builtins {
+                if let Builtin::Arith { out, args, .. } = b {
+                    if args.iter().all(|t| term_bound(t, vars)) {
+                        vars |= bit(*out);
+                    }
+                }
+            }
+            if vars == before {
+                return vars;
+            }
+        }
+    };
+    let filters = |vars: u128| -> f64 {
+        builtins
+            .iter()
+            .filter(|b| builtin_inputs(b).iter().all(|t| term_bound(t, vars)))
+            .map(|b| filter_selectivity(b))
+            .product()
+    };
+    // The rows an atom matches with `vars` bound.
+    let fanout = |i: usize, vars: u128| -> f64 {
+        let BodyAtom::Atom(a) = &rule.body[i] else {
+            return 1.0;
+        };
+        let Some(e) = est.get(a.pred.0 as usize).copied().flatten() else {
+            // Unmeasured: no scene had any; assume it is rare.
+            return 0.5;
+        };
+        let mut n = e.rows.max(0.5);
+        for (c, t) in a.args.iter().enumerate().take(2) {
+            if term_bound(t, vars) {
+                let d = if keys[a.pred.0 as usize][c] {
+                    e.rows.max(1.0)
+                } else {
+                    e.distinct[c].max(1.0)
+                };
+                n /= d;
+            }
+        }
+        n
+    };
+    let start_vars = close(delta.map_or(0, atom_vars));
+    let start = Partial {
+        cost: 0.0,
+        rows: delta.map_or(1.0, |d| fanout(d, 0)) * filters(start_vars),
+        vars: start_vars,
+    };
+    let step = |from: Partial, i: usize| -> Partial {
+        let vars = close(from.vars | atom_vars(i));
+        let newly = filters(vars) / filters(from.vars).max(f64::MIN_POSITIVE);
+        let rows = from.rows * fanout(i, from.vars) * newly;
+        Partial {
+            cost: from.cost + from.rows + rows,
+            rows,
+            vars,
+        }
+    };
+    if rest.len() > MAX_EXACT_ATOMS {
+        let mut order = Vec::new();
+        let mut at = start;
+        let mut left = rest;
+        while !left.is_empty() {
+            let k = (0..left.len())
+                .min_by(|&x, &y| step(at, left[x]).cost.total_cmp(&step(at, left[y]).cost))
+                .unwrap_or(0);
+            at = step(at, left[k]);
+            order.push(left.remove(k));
+        }
+        return order;
+    }
+    // best[set]: the cheapest way to place the atoms of `set` (bit k: `rest[k]`), with the
+    // atom placed last and the set before it.
+    let full = (1usize << rest.len()) - 1;
+    let mut best: Vec<Option<(Partial, usize, usize)>> = vec![None; full + 1];
+    best[0] = Some((start, usize::MAX, 0));
+    for set in 0..full {
+        let Some((at, _, _)) = best[set] else {
+            continue;
+        };
+        for (k, &i) in rest.iter().enumerate() {
+            if set & (1 << k) != 0 {
+                continue;
+            }
+            let p = step(at, i);
+            let next = set | (1 << k);
+            if best[next].is_none_or(|b| p.cost < b.0.cost) {
+                best[next] = Some((p, k, set));
+            }
+        }
+    }
+    let mut order = Vec::with_capacity(rest.len());
+    let mut set = full;
+    while set != 0 {
+        let Some((_, k, prev)) = best[set] else {
+            break;
+        };
+        order.push(rest[k]);
+        set = prev;
+    }
+    order.reverse();
+    order
+}
+
+/// A left-deep prefix of a plan, as [`cost_based_order`] costs it: the cost so far, the
+/// bindings it leaves, and the variables they bind.
+#[derive(Debug, Clone, Copy)]
+struct Partial {
+    cost: f64,
+    rows: f64,
+    vars: u128,
+}
+
+/// Above this many atoms after the delta, [`cost_based_order`] is greedy (2^n sets).
+const MAX_EXACT_ATOMS: usize = 14;
+
+/// How many bindings a filter keeps, by the usual textbook guesses: a third for a range
+/// comparison, a tenth for equality, nearly all for an inequality.
+fn filter_selectivity(b: &Builtin) -> f64 {
+    match b {
+        Builtin::Compare { op, .. } => match op {
+            CmpOp::Lt | CmpOp::Le | CmpOp::Gt | CmpOp::Ge => 1.0 / 3.0,
+            CmpOp::Eq => 0.1,
+            CmpOp::Ne => 0.9,
+        },
+        Builtin::Arith { .. } => 1.0,
+        Builtin::Different(..) => 0.9,
+        Builtin::Same(..) => 0.1,
+    }
+}
+
+fn term_bound(t: &Term, vars: u128) -> bool {
+    match t {
+        Term::Const(_) => true,
+        Term::Var(v) => v.0 < 128 && vars & (1u128 << v.0) != 0,
+    }
+}
+
+/// The variables a body atom or built-in mentions (an arithmetic result included).
+fn body_vars(b: &BodyAtom) -> impl Iterator<Item = VarId> + '_ {
+    let (terms, out): (Vec<&Term>, Option<VarId>) = match b {
+        BodyAtom::Atom(a) => (a.args.iter().collect(), None),
+        BodyAtom::Builtin(bi) => (
+            builtin_inputs(bi),
+            match bi {
+                Builtin::Arith { out, .. } => Some(*out),
+                _ => None,
+            },
+        ),
+    };
+    terms
+        .into_iter()
+        .filter_map(|t| match t {
+            Term::Var(v) => Some(*v),
+            Term::Const(_) => None,
+        })
+        .chain(out)
 }
 
 /// The strata as text, for snapshots and `drklc graph --strata`.

@@ -245,6 +245,21 @@ pub struct RuleBase {
     pub functional_objects: Vec<PredId>,
     /// The rule base's `test` blocks.
     pub tests: Vec<TestCase>,
+    /// Measured sizes of the predicates, by [`PredId`], for the join planner: empty when the
+    /// project has no statistics (the planner then orders atoms by what it knows statically);
+    /// `None` for a predicate the measurement did not see.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub row_estimates: Vec<Option<RowEstimate>>,
+}
+
+/// How large a predicate is in a typical scene's closure: the join planner's estimate of how
+/// many rows an atom matches (rows / distinct values of each bound column).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RowEstimate {
+    /// Mean rows per scene.
+    pub rows: f64,
+    /// Mean distinct values per column (a class has one column; the second is then 0).
+    pub distinct: [f64; 2],
 }
 
 /// The predicates of a rule base by name ([`RuleBase::predicate_index`]); it does not follow

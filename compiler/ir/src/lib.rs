@@ -18,6 +18,7 @@ pub mod ir;
 pub mod names;
 pub mod ontology;
 pub mod pretty;
+pub mod statistics;
 pub mod testing;
 pub mod text;
 pub mod typing;

@@ -49,8 +49,10 @@ codes! {
     E0901 = "E0901", "ontology axiom outside the supported OWL 2 RL fragment";
     E0902 = "E0902", "ontology file cannot be read or parsed";
     E0903 = "E0903", "stale descriptions";
+    E0904 = "E0904", "statistics file cannot be read";
     W0101 = "W0101", "unit-carrying literal in a risk rule body";
     W0102 = "W0102", "unused variable";
+    W0901 = "W0901", "statistics do not match the rule base";
 }
 
 impl Code {

@@ -175,11 +175,28 @@ pub fn explain(code: Code) -> Explanation {
             "(after editing a rule in rules-src/ without rebuilding)",
             "Run `drklc build` and commit the regenerated descriptions.",
         ),
+        Code::E0904 => (
+            "The join planner's statistics file (the `statistics` key of drkl.toml) is not valid JSON, or not \
+             a statistics file of the format this compiler reads. Statistics only order the atoms of each \
+             rule; they never change what the rules derive.",
+            "(a hand edit that broke the JSON, or a file from another version)",
+            "Regenerate it with `drkl statistics SCENES… -o FILE` (this repository: `drkl statistics \
+             --synthetic 40 -o rules-src/join-statistics.json`), or remove the `statistics` key to plan \
+             without it.",
+        ),
         Code::W0101 => (
             "A literal with a unit appears in the body of a risk rule. Risk thresholds are named constants \
              with a source, so that they are reviewed and can be tuned in one place.",
             "    thw < 2.0 s           // W0101",
             "Declare `const lead_braking_thw = 2.0 s source \"RISK_CATALOGUE ...\"` and write `thw < lead_braking_thw`.",
+        ),
+        Code::W0901 => (
+            "The statistics file names predicates the rule base does not declare, lacks some it declares, or \
+             gives a predicate the wrong number of columns: the ontology changed since it was measured. \
+             Plans still work; predicates without a measurement are planned as rare.",
+            "(after adding, renaming or removing a class or property in ontology/)",
+            "Regenerate it with `drkl statistics SCENES… -o FILE` over scenes like those you run (this \
+             repository: `drkl statistics --synthetic 40 -o rules-src/join-statistics.json`).",
         ),
         Code::W0102 => (
             "A variable is declared or bound but never used. A declaration still requires such an entity \

@@ -39,6 +39,8 @@ struct ProjectSection {
     ontology: Option<String>,
     rules: Option<String>,
     descriptions: Option<String>,
+    /// Measured predicate sizes for the join planner (`drkl statistics` writes the file).
+    statistics: Option<String>,
 }
 
 /// Where a rule base's files are.
@@ -54,6 +56,8 @@ pub struct Project {
     /// Rule files or folders (searched recursively for `*.drkl`).
     pub rules: Vec<PathBuf>,
     pub descriptions: Option<PathBuf>,
+    /// The join planner's statistics file, if the project names one.
+    pub statistics: Option<PathBuf>,
 }
 
 /// The texts of a project, read: `(path, text)` pairs in a fixed order.
@@ -61,6 +65,8 @@ pub struct Project {
 pub struct Inputs {
     pub ontology: Vec<(String, String)>,
     pub rules: Vec<(String, String)>,
+    /// The statistics file, `(path, text)`.
+    pub statistics: Option<(String, String)>,
 }
 
 impl Project {
@@ -95,6 +101,7 @@ impl Project {
             ontology: Some(start.join("ontology")).filter(|o| o.is_dir()),
             rules: vec![path.to_path_buf()],
             descriptions: None,
+            statistics: None,
         })
     }
 
@@ -122,6 +129,7 @@ impl Project {
             ontology: Some(join(p.ontology.as_deref().unwrap_or("ontology"))),
             rules: vec![join(p.rules.as_deref().unwrap_or("rules-src"))],
             descriptions: Some(join(p.descriptions.as_deref().unwrap_or("descriptions"))),
+            statistics: p.statistics.as_deref().map(join),
             root,
         })
     }
@@ -175,6 +183,7 @@ impl Project {
                 .iter()
                 .map(read)
                 .collect::<Result<_, _>>()?,
+            statistics: self.statistics.as_ref().map(read).transpose()?,
         })
     }
 }

@@ -375,3 +375,72 @@ fn every_commonroad_scenario_reasons_end_to_end() {
         assert!(!out.ir_facts.is_empty());
     }
 }
+
+#[test]
+fn statistics_measure_the_closure_predicate_by_predicate() {
+    let scene = root().join("examples/scenes/a5_cut_in.json");
+    let scene = scene.to_str().unwrap();
+    let stats: drkl_ir::statistics::Statistics =
+        serde_json::from_str(&stdout_of(&["statistics", scene])).unwrap();
+    assert_eq!(stats.scenes, 1);
+    // Against the closure itself: rows per predicate, and distinct values per column.
+    let closure = stdout_of(&["closure", scene, "--format", "text"]);
+    let rows_of = |pred: &str| -> Vec<Vec<String>> {
+        closure
+            .lines()
+            .filter_map(|l| l.strip_prefix(&format!("{pred}(")))
+            .map(|args| {
+                args.trim_end_matches(')')
+                    .split(", ")
+                    .map(str::to_string)
+                    .collect()
+            })
+            .collect()
+    };
+    for pred in [
+        "has_state",
+        "at_frame",
+        "in_lane",
+        "ahead_of",
+        "Car",
+        "State",
+    ] {
+        let rows = rows_of(pred);
+        assert!(!rows.is_empty(), "{pred} has rows in this scene");
+        let size = &stats.predicates[pred];
+        assert_eq!(size.rows, rows.len() as f64, "{pred}");
+        for (c, d) in size.distinct.iter().enumerate() {
+            let distinct: std::collections::BTreeSet<&String> =
+                rows.iter().map(|r| &r[c]).collect();
+            assert_eq!(*d, distinct.len() as f64, "{pred} column {c}");
+        }
+    }
+    // Every predicate of the rule base is listed, so that a later check can tell stale files.
+    assert_eq!(
+        stats.predicates.len(),
+        drkl_reasoner::rule_base().predicates.len()
+    );
+    // Generated scenes, and folders; with nothing to measure, a clear error.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("stats.json");
+    stdout_of(&[
+        "statistics",
+        "--synthetic",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let synthetic: drkl_ir::statistics::Statistics =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(synthetic.scenes, 2);
+    assert!(
+        synthetic.about.contains("--synthetic 2"),
+        "{}",
+        synthetic.about
+    );
+    // The ego, 30 agents and the traffic light each have states.
+    assert_eq!(synthetic.predicates["has_state"].distinct[0], 32.0);
+    let empty = tempfile::tempdir().unwrap();
+    let err = stderr_of_failure(&["statistics", empty.path().to_str().unwrap()]);
+    assert!(err.contains("no scenes to measure"), "{err}");
+}

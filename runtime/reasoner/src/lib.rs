@@ -27,6 +27,14 @@ pub mod fixture {
     include!(concat!(env!("OUT_DIR"), "/fixture.rs"));
 }
 
+/// The same rule set with made-up row estimates, so that the join planner orders its atoms by
+/// cost (drkl_ir::statistics): other plans, the same closures and derivations.
+#[doc(hidden)]
+#[allow(non_snake_case, unused, clippy::all)]
+pub mod fixture_costed {
+    include!(concat!(env!("OUT_DIR"), "/fixture_costed.rs"));
+}
+
 pub use drkl_ir::closure::{
     Closure, Derivation, DerivationTree, Engine, FactError, FactRef, Inconsistency,
     ProvenanceLevel, Sym,

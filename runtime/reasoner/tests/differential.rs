@@ -6,7 +6,31 @@
 use drkl_ir::closure::{Closure, Engine, FactRef, ProvenanceLevel};
 use drkl_ir::interp::Interpreter;
 use drkl_ir::{Fact, PredKind, RuleBase, Value};
-use drkl_reasoner::fixture;
+use drkl_reasoner::{fixture, fixture_costed};
+
+/// A reasoner generated from the fixture: planned statically, or by cost from row estimates.
+trait Generated: Engine + Sized {
+    fn fresh() -> Self;
+    fn rules() -> &'static RuleBase;
+}
+
+impl Generated for fixture::Reasoner {
+    fn fresh() -> Self {
+        fixture::Reasoner::new()
+    }
+    fn rules() -> &'static RuleBase {
+        fixture::rule_base()
+    }
+}
+
+impl Generated for fixture_costed::Reasoner {
+    fn fresh() -> Self {
+        fixture_costed::Reasoner::new()
+    }
+    fn rules() -> &'static RuleBase {
+        fixture_costed::rule_base()
+    }
+}
 
 /// xorshift64*: seeded and reproducible.
 struct Rng(u64);
@@ -66,9 +90,14 @@ fn random_facts(rb: &RuleBase, seed: u64) -> Vec<Fact> {
 }
 
 fn both(facts: &[Fact], level: ProvenanceLevel) -> (Closure, Closure) {
-    let rb = fixture::rule_base();
+    both_with::<fixture::Reasoner>(facts, level)
+}
+
+/// The interpreter (planned as `R` was: by the same analysis of the same rule base) and `R`.
+fn both_with<R: Generated>(facts: &[Fact], level: ProvenanceLevel) -> (Closure, Closure) {
+    let rb = R::rules();
     let mut it = Interpreter::new(rb).expect("fixture analyses");
-    let mut gen = fixture::Reasoner::new();
+    let mut gen = R::fresh();
     for f in facts {
         it.insert_fact(f).expect("fact fits");
         gen.insert_fact(f).expect("fact fits");
@@ -112,12 +141,36 @@ fn inconsistencies(rb: &RuleBase, c: &Closure) -> Vec<String> {
 
 #[test]
 fn generated_reasoner_equals_interpreter_on_1000_fact_sets() {
-    let rb = fixture::rule_base();
+    equals_interpreter_on_1000_fact_sets::<fixture::Reasoner>();
+}
+
+#[test]
+fn cost_planned_reasoner_equals_interpreter_on_1000_fact_sets() {
+    // The estimates really change the plans (else this repeats the test above).
+    let plans = |rb: &RuleBase| {
+        let an = drkl_ir::analysis::analyse(rb).expect("fixture analyses");
+        drkl_ir::analysis::strata_text(rb, &an)
+    };
+    let (static_plans, costed_plans) = (
+        plans(fixture::rule_base()),
+        plans(fixture_costed::rule_base()),
+    );
+    let differing = static_plans
+        .lines()
+        .zip(costed_plans.lines())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(differing >= 5, "only {differing} plan lines differ");
+    equals_interpreter_on_1000_fact_sets::<fixture_costed::Reasoner>();
+}
+
+fn equals_interpreter_on_1000_fact_sets<R: Generated>() {
+    let rb = R::rules();
     let (mut derivations, mut derived, mut recursive_rounds) = (0usize, 0usize, 0usize);
     let literal_an = drkl_ir::analysis::analyse_literally(rb).expect("fixture analyses");
     for seed in 0..1000 {
         let facts = random_facts(rb, seed);
-        let (want, got) = both(&facts, ProvenanceLevel::Full);
+        let (want, got) = both_with::<R>(&facts, ProvenanceLevel::Full);
         let context = || {
             let f: Vec<String> = facts.iter().map(|f| drkl_ir::pretty::fact(rb, f)).collect();
             format!("seed {seed}, facts:\n{}", f.join("\n"))
@@ -150,7 +203,7 @@ fn generated_reasoner_equals_interpreter_on_1000_fact_sets() {
         if seed % 5 == 0 {
             // First derivation per (fact, rule): the same in both engines, and exactly the
             // first of each pair among every derivation.
-            let (want_first, got_first) = both(&facts, ProvenanceLevel::FirstPerRule);
+            let (want_first, got_first) = both_with::<R>(&facts, ProvenanceLevel::FirstPerRule);
             assert_eq!(
                 got_first.derivation_texts(rb),
                 want_first.derivation_texts(rb),
@@ -178,7 +231,7 @@ fn generated_reasoner_equals_interpreter_on_1000_fact_sets() {
                 }
             }
             for level in [ProvenanceLevel::RulesPerFact, ProvenanceLevel::Off] {
-                let (want, got) = both(&facts, level);
+                let (want, got) = both_with::<R>(&facts, level);
                 assert_eq!(
                     got.fact_texts(rb),
                     want.fact_texts(rb),

@@ -12,6 +12,7 @@ pub mod error;
 pub mod format;
 pub mod import;
 pub mod io;
+pub mod synthetic;
 pub mod validate;
 
 pub use error::{Issue, SceneError};

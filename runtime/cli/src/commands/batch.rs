@@ -59,7 +59,7 @@ pub struct Failure {
     pub error: String,
 }
 
-fn scene_files(dir: &Path) -> CliResult<Vec<PathBuf>> {
+pub fn scene_files(dir: &Path) -> CliResult<Vec<PathBuf>> {
     let rd = std::fs::read_dir(dir)
         .map_err(|e| CliError::msg(format!("{}: cannot read the folder: {e}", dir.display())))?;
     let mut files: Vec<PathBuf> = rd

@@ -14,6 +14,7 @@ pub mod planning_chain;
 pub mod prompt;
 pub mod reason;
 pub mod schema;
+pub mod statistics;
 pub mod train_planner;
 
 use crate::error::CliResult;
@@ -40,6 +41,7 @@ pub const REGISTRY: &[Subcommand] = &[
     import::SUBCOMMAND,
     batch::SUBCOMMAND,
     schema::SUBCOMMAND,
+    statistics::SUBCOMMAND,
 ];
 
 /// Builds a [`Subcommand`] from a clap `Args` type and a function over it.

@@ -1,0 +1,102 @@
+//! `drkl statistics SCENES… -o FILE`: measures how large each predicate is in the closure of
+//! the given scenes, for the join planner (drkl_ir::statistics). A project names the file in
+//! its `drkl.toml` (`statistics = "…"`); the compiler then orders each rule's atoms by
+//! estimated cost instead of by what it knows statically. Plans change, closures do not.
+
+use super::common::{out_path, AdapterArgs};
+use crate::error::{CliError, CliResult};
+use crate::output::emit;
+use crate::pipeline::Pipeline;
+use drkl_ir::closure::ProvenanceLevel;
+use drkl_ir::statistics::Measurement;
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct StatisticsArgs {
+    /// Scene files, or folders of them (*.json; sidecars such as *.expect.json are skipped).
+    #[arg(required_unless_present = "synthetic")]
+    pub scenes: Vec<PathBuf>,
+    /// Also measure this many generated busy-road scenes (drkl_scene::synthetic, seeds from
+    /// 10000), the load the runtime is benchmarked on. Measure scenes like those you run:
+    /// plans fitted to small scenes can be slow on crowded ones.
+    #[arg(long, value_name = "N")]
+    pub synthetic: Option<usize>,
+    /// Participants per generated scene.
+    #[arg(long, default_value_t = 30, requires = "synthetic")]
+    pub agents: usize,
+    /// Where to write the statistics (JSON); stdout when absent.
+    #[arg(long, short)]
+    pub output: Option<PathBuf>,
+    /// Measure this rule base (a folder of .drkl files or a drkl.toml) through the reference
+    /// interpreter instead of the built-in generated reasoner.
+    #[arg(long)]
+    pub rules: Option<PathBuf>,
+    #[command(flatten)]
+    pub adapter: AdapterArgs,
+}
+
+pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
+    "statistics",
+    "Measure predicate sizes over scenes for the join planner",
+    StatisticsArgs,
+    run
+);
+
+/// The first seed of `--synthetic` scenes: apart from the benchmarks' seeds, so that the
+/// measured scenes are not the timed ones.
+const SYNTHETIC_SEED: u64 = 10_000;
+
+pub fn run(a: StatisticsArgs) -> CliResult {
+    let mut p = Pipeline::from_option(a.rules.as_deref())?;
+    a.adapter.apply(&mut p)?;
+    let mut files = Vec::new();
+    for s in &a.scenes {
+        if s.is_dir() {
+            files.extend(super::batch::scene_files(s)?);
+        } else {
+            files.push(s.clone());
+        }
+    }
+    let synthetic = a.synthetic.unwrap_or(0);
+    if files.is_empty() && synthetic == 0 {
+        return Err(CliError::msg(
+            "no scenes to measure: give scene files, folders that hold some, or --synthetic N",
+        ));
+    }
+    let rb = p.rule_base();
+    let mut m = Measurement::default();
+    let mut measure = |scene: &drkl_scene::Scene, file: &str| -> CliResult {
+        let loaded = p.load(scene, file)?;
+        for w in &loaded.warnings {
+            eprintln!("warning: {w}");
+        }
+        let closed = p.run(loaded, ProvenanceLevel::Off, file);
+        m.add(rb, &closed.closure);
+        Ok(())
+    };
+    for f in &files {
+        measure(&drkl_scene::read_scene(f)?, &f.display().to_string())?;
+    }
+    for i in 0..synthetic {
+        let scene = drkl_scene::synthetic::busy_road(SYNTHETIC_SEED + i as u64, a.agents);
+        let file = format!("<synthetic scene {i}>");
+        measure(&drkl_scene::check(scene, &file)?, &file)?;
+    }
+    let mut args: Vec<String> = a.scenes.iter().map(|s| s.display().to_string()).collect();
+    if synthetic > 0 {
+        args.push(format!("--synthetic {synthetic}"));
+        if a.agents != 30 {
+            args.push(format!("--agents {}", a.agents));
+        }
+    }
+    if a.rules.is_some() {
+        args.push("--rules …".into());
+    }
+    let about = format!(
+        "Mean predicate sizes per scene for the join planner, over the closures of {} scene(s); \
+         measured by `drkl statistics {} -o FILE`.",
+        files.len() + synthetic,
+        args.join(" "),
+    );
+    emit(out_path(&a.output), &m.finish(rb, about).to_json())
+}
