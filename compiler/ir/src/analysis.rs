@@ -759,8 +759,9 @@ fn plan(
 /// first) is costed by the rows it touches, and the cheapest wins (dynamic programming over
 /// sets of placed atoms, as System R orders joins; greedy above [`MAX_EXACT_ATOMS`]).
 ///
-/// An atom matches its predicate's rows divided by the distinct values of each bound column
-/// (at most one row behind a key column); built-ins prune as soon as their inputs are bound.
+/// An atom matches its predicate's rows divided, for each bound column, by the larger of that
+/// column's distinct values and the binding variable's (at most one row behind a key column);
+/// built-ins prune as soon as their inputs are bound.
 /// Cost is the partial bindings probed plus those produced, summed over the steps. What the
 /// static order cannot see and this does: that `has_state(a, s)` with `a` bound gives five
 /// states while `in_lane(s, l)` with `l` bound gives every state of the lane, or that a rare
@@ -822,8 +823,39 @@ fn cost_based_order(
             .map(|b| filter_selectivity(b))
             .product()
     };
-    // The rows an atom matches with `vars` bound.
-    let fanout = |i: usize, vars: u128| -> f64 {
+    // The distinct values of an atom's column (all its rows behind a key), if measured.
+    let column_values = |i: usize, c: usize| -> Option<f64> {
+        let BodyAtom::Atom(a) = &rule.body[i] else {
+            return None;
+        };
+        let e = est.get(a.pred.0 as usize).copied().flatten()?;
+        Some(if keys[a.pred.0 as usize][c] {
+            e.rows.max(1.0)
+        } else {
+            e.distinct[c].max(1.0)
+        })
+    };
+    // How many values a bound variable can have: the fewest of any placed atom's column that
+    // holds it (its values lie among those).
+    let values_of = |v: VarId, placed: &[usize]| -> Option<f64> {
+        placed
+            .iter()
+            .flat_map(|&j| match &rule.body[j] {
+                BodyAtom::Atom(a) => a
+                    .args
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, t)| **t == Term::Var(v))
+                    .filter_map(|(c, _)| column_values(j, c))
+                    .collect::<Vec<_>>(),
+                BodyAtom::Builtin(_) => Vec::new(),
+            })
+            .min_by(f64::total_cmp)
+    };
+    // The rows an atom matches with `vars` bound by the atoms `placed`: its rows, divided for
+    // each bound column by the larger of that column's distinct values and the binding
+    // variable's (the textbook join selectivity 1 / max(V(R, a), V(S, a))).
+    let fanout = |i: usize, vars: u128, placed: &[usize]| -> f64 {
         let BodyAtom::Atom(a) = &rule.body[i] else {
             return 1.0;
         };
@@ -833,43 +865,59 @@ fn cost_based_order(
         };
         let mut n = e.rows.max(0.5);
         for (c, t) in a.args.iter().enumerate().take(2) {
-            if term_bound(t, vars) {
-                let d = if keys[a.pred.0 as usize][c] {
-                    e.rows.max(1.0)
-                } else {
-                    e.distinct[c].max(1.0)
-                };
-                n /= d;
+            if !term_bound(t, vars) {
+                continue;
             }
+            let d = column_values(i, c).unwrap_or(1.0);
+            let source = match t {
+                Term::Var(v) => values_of(*v, placed).unwrap_or(d),
+                Term::Const(_) => d,
+            };
+            n /= d.max(source);
         }
         n
     };
     let start_vars = close(delta.map_or(0, atom_vars));
     let start = Partial {
         cost: 0.0,
-        rows: delta.map_or(1.0, |d| fanout(d, 0)) * filters(start_vars),
+        rows: delta.map_or(1.0, |d| fanout(d, 0, &[])) * filters(start_vars),
         vars: start_vars,
+        set: 0,
     };
-    let step = |from: Partial, i: usize| -> Partial {
+    // The atoms placed in a partial plan: the delta, then those of its set.
+    let placed = |set: usize| -> Vec<usize> {
+        delta
+            .into_iter()
+            .chain(
+                rest.iter()
+                    .enumerate()
+                    .filter(|(k, _)| set & (1 << k) != 0)
+                    .map(|(_, &i)| i),
+            )
+            .collect()
+    };
+    let step = |from: Partial, k: usize| -> Partial {
+        let i = rest[k];
         let vars = close(from.vars | atom_vars(i));
         let newly = filters(vars) / filters(from.vars).max(f64::MIN_POSITIVE);
-        let rows = from.rows * fanout(i, from.vars) * newly;
+        let rows = from.rows * fanout(i, from.vars, &placed(from.set)) * newly;
         Partial {
             cost: from.cost + from.rows + rows,
             rows,
             vars,
+            set: from.set | (1 << k),
         }
     };
     if rest.len() > MAX_EXACT_ATOMS {
         let mut order = Vec::new();
         let mut at = start;
-        let mut left = rest;
-        while !left.is_empty() {
-            let k = (0..left.len())
-                .min_by(|&x, &y| step(at, left[x]).cost.total_cmp(&step(at, left[y]).cost))
+        while order.len() < rest.len() {
+            let k = (0..rest.len())
+                .filter(|k| at.set & (1 << k) == 0)
+                .min_by(|&x, &y| step(at, x).cost.total_cmp(&step(at, y).cost))
                 .unwrap_or(0);
-            at = step(at, left[k]);
-            order.push(left.remove(k));
+            at = step(at, k);
+            order.push(rest[k]);
         }
         return order;
     }
@@ -882,12 +930,12 @@ fn cost_based_order(
         let Some((at, _, _)) = best[set] else {
             continue;
         };
-        for (k, &i) in rest.iter().enumerate() {
+        for k in 0..rest.len() {
             if set & (1 << k) != 0 {
                 continue;
             }
-            let p = step(at, i);
-            let next = set | (1 << k);
+            let p = step(at, k);
+            let next = p.set;
             if best[next].is_none_or(|b| p.cost < b.0.cost) {
                 best[next] = Some((p, k, set));
             }
@@ -913,17 +961,20 @@ struct Partial {
     cost: f64,
     rows: f64,
     vars: u128,
+    /// The atoms placed after the delta (bit k: the k-th).
+    set: usize,
 }
 
 /// Above this many atoms after the delta, [`cost_based_order`] is greedy (2^n sets).
 const MAX_EXACT_ATOMS: usize = 14;
 
-/// How many bindings a filter keeps, by the usual textbook guesses: a third for a range
-/// comparison, a tenth for equality, nearly all for an inequality.
+/// How many bindings a filter keeps: half for a range comparison (the DRKG compares two
+/// measurements, which rarely prunes harder; the textbook third planned 1 % more work on the
+/// bench scenes), a tenth for equality, nearly all for an inequality.
 fn filter_selectivity(b: &Builtin) -> f64 {
     match b {
         Builtin::Compare { op, .. } => match op {
-            CmpOp::Lt | CmpOp::Le | CmpOp::Gt | CmpOp::Ge => 1.0 / 3.0,
+            CmpOp::Lt | CmpOp::Le | CmpOp::Gt | CmpOp::Ge => 0.5,
             CmpOp::Eq => 0.1,
             CmpOp::Ne => 0.9,
         },
