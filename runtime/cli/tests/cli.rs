@@ -380,9 +380,13 @@ fn every_commonroad_scenario_reasons_end_to_end() {
 fn statistics_measure_the_closure_predicate_by_predicate() {
     let scene = root().join("examples/scenes/a5_cut_in.json");
     let scene = scene.to_str().unwrap();
-    let stats: drkl_ir::statistics::Statistics =
-        serde_json::from_str(&stdout_of(&["statistics", scene])).unwrap();
+    let out = drkl().args(["statistics", scene]).output().unwrap();
+    assert!(out.status.success());
+    let stats: drkl_ir::statistics::Statistics = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(stats.scenes, 1);
+    // Two participants: the plans would be fitted to a small scene, which is said.
+    let warning = String::from_utf8_lossy(&out.stderr);
+    assert!(warning.contains("2.0 participants on average"), "{warning}");
     // Against the closure itself: rows per predicate, and distinct values per column.
     let closure = stdout_of(&["closure", scene, "--format", "text"]);
     let rows_of = |pred: &str| -> Vec<Vec<String>> {
@@ -423,13 +427,22 @@ fn statistics_measure_the_closure_predicate_by_predicate() {
     // Generated scenes, and folders; with nothing to measure, a clear error.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("stats.json");
-    stdout_of(&[
-        "statistics",
-        "--synthetic",
-        "2",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let run = drkl()
+        .args([
+            "statistics",
+            "--synthetic",
+            "2",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(run.status.success());
+    assert!(
+        run.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let synthetic: drkl_ir::statistics::Statistics =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(synthetic.scenes, 2);

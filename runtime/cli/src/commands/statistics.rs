@@ -46,6 +46,11 @@ pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
 /// measured scenes are not the timed ones.
 const SYNTHETIC_SEED: u64 = 10_000;
 
+/// Below this many participants per scene, [`run`] warns that the plans may not fit crowded
+/// scenes: statistics from the 2-participant example scenes made the DRKG reasoner 2.3 times
+/// slower on 30-agent scenes than the static order (docs/reasoner-api.md, "Statistics").
+const SMALL_SCENE: f64 = 10.0;
+
 pub fn run(a: StatisticsArgs) -> CliResult {
     let mut p = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut p)?;
@@ -98,5 +103,19 @@ pub fn run(a: StatisticsArgs) -> CliResult {
         files.len() + synthetic,
         args.join(" "),
     );
-    emit(out_path(&a.output), &m.finish(rb, about).to_json())
+    let stats = m.finish(rb, about);
+    // Entities with states per scene: the adapter asserts `has_state` for every participant.
+    let participants = stats
+        .predicates
+        .get("has_state")
+        .and_then(|s| s.distinct.first().copied())
+        .unwrap_or(0.0);
+    if participants < SMALL_SCENE {
+        eprintln!(
+            "warning: the measured scenes have {participants:.1} participants on average; plans \
+             fitted to small scenes can be slow on crowded ones (measure scenes like those you \
+             run, or add --synthetic N)"
+        );
+    }
+    emit(out_path(&a.output), &stats.to_json())
 }
