@@ -785,6 +785,7 @@ fn cost_based_order(
         .map(|v| v.0 as usize + 1)
         .max()
         .unwrap_or(0);
+    // Variables are tracked in a 128-bit set; a rule with more keeps its source order.
     if rest.is_empty() || max_var > 128 {
         return rest;
     }
@@ -951,6 +952,11 @@ fn cost_based_order(
         set = prev;
     }
     order.reverse();
+    // Every set is reachable, so the order places every atom; a plan must never drop one.
+    debug_assert_eq!(order.len(), rest.len());
+    if order.len() != rest.len() {
+        return rest;
+    }
     order
 }
 
