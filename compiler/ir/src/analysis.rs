@@ -789,139 +789,31 @@ fn cost_based_order(
     if rest.is_empty() || max_var > 128 {
         return rest;
     }
-    let bit = |v: VarId| 1u128 << v.0;
-    let atom_vars = |i: usize| body_vars(&rule.body[i]).fold(0u128, |m, v| m | bit(v));
-    // Bound variables after `vars`, with every built-in whose inputs they bind computed, and
-    // the combined selectivity of the filters that became ready (each counted once: when its
-    // inputs first are all bound).
-    let builtins: Vec<&Builtin> = rule
-        .body
-        .iter()
-        .filter_map(|b| match b {
-            BodyAtom::Builtin(bi) => Some(bi),
-            _ => None,
-        })
-        .collect();
-    let close = |mut vars: u128| -> u128 {
-        loop {
-            let before = vars;
-            for b in &builtins {
-                if let Builtin::Arith { out, args, .. } = b {
-                    if args.iter().all(|t| term_bound(t, vars)) {
-                        vars |= bit(*out);
-                    }
-                }
-            }
-            if vars == before {
-                return vars;
-            }
-        }
-    };
-    let filters = |vars: u128| -> f64 {
-        builtins
-            .iter()
-            .filter(|b| builtin_inputs(b).iter().all(|t| term_bound(t, vars)))
-            .map(|b| filter_selectivity(b))
-            .product()
-    };
-    // The distinct values of an atom's column (all its rows behind a key), if measured.
-    let column_values = |i: usize, c: usize| -> Option<f64> {
-        let BodyAtom::Atom(a) = &rule.body[i] else {
-            return None;
-        };
-        let e = est.get(a.pred.0 as usize).copied().flatten()?;
-        Some(if keys[a.pred.0 as usize][c] {
-            e.rows.max(1.0)
-        } else {
-            e.distinct[c].max(1.0)
-        })
-    };
-    // How many values a bound variable can have: the fewest of any placed atom's column that
-    // holds it (its values lie among those).
-    let values_of = |v: VarId, placed: &[usize]| -> Option<f64> {
-        placed
-            .iter()
-            .flat_map(|&j| match &rule.body[j] {
-                BodyAtom::Atom(a) => a
-                    .args
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, t)| **t == Term::Var(v))
-                    .filter_map(|(c, _)| column_values(j, c))
-                    .collect::<Vec<_>>(),
-                BodyAtom::Builtin(_) => Vec::new(),
-            })
-            .min_by(f64::total_cmp)
-    };
-    // The rows an atom matches with `vars` bound by the atoms `placed`: its rows, divided for
-    // each bound column by the larger of that column's distinct values and the binding
-    // variable's (the textbook join selectivity 1 / max(V(R, a), V(S, a))).
-    let fanout = |i: usize, vars: u128, placed: &[usize]| -> f64 {
-        let BodyAtom::Atom(a) = &rule.body[i] else {
-            return 1.0;
-        };
-        let Some(e) = est.get(a.pred.0 as usize).copied().flatten() else {
-            // Unmeasured: no scene had any; assume it is rare.
-            return 0.5;
-        };
-        let mut n = e.rows.max(0.5);
-        for (c, t) in a.args.iter().enumerate().take(2) {
-            if !term_bound(t, vars) {
-                continue;
-            }
-            let d = column_values(i, c).unwrap_or(1.0);
-            let source = match t {
-                Term::Var(v) => values_of(*v, placed).unwrap_or(d),
-                Term::Const(_) => d,
-            };
-            n /= d.max(source);
-        }
-        n
-    };
-    let start_vars = close(delta.map_or(0, atom_vars));
+    let model = CostModel::new(rule, delta, &rest, est, keys);
+    let start_vars = model.close(model.delta_vars);
     let start = Partial {
         cost: 0.0,
-        rows: delta.map_or(1.0, |d| fanout(d, 0, &[])) * filters(start_vars),
+        rows: model.delta_rows * model.filters(start_vars),
         vars: start_vars,
         set: 0,
     };
-    // The atoms placed in a partial plan: the delta, then those of its set.
-    let placed = |set: usize| -> Vec<usize> {
-        delta
-            .into_iter()
-            .chain(
-                rest.iter()
-                    .enumerate()
-                    .filter(|(k, _)| set & (1 << k) != 0)
-                    .map(|(_, &i)| i),
-            )
-            .collect()
-    };
-    let step = |from: Partial, k: usize| -> Partial {
-        let i = rest[k];
-        let vars = close(from.vars | atom_vars(i));
-        let newly = filters(vars) / filters(from.vars).max(f64::MIN_POSITIVE);
-        let rows = from.rows * fanout(i, from.vars, &placed(from.set)) * newly;
-        Partial {
-            cost: from.cost + from.rows + rows,
-            rows,
-            vars,
-            set: from.set | (1 << k),
-        }
-    };
-    if rest.len() > MAX_EXACT_ATOMS {
-        let mut order = Vec::new();
-        let mut at = start;
-        while order.len() < rest.len() {
-            let k = (0..rest.len())
-                .filter(|k| at.set & (1 << k) == 0)
-                .min_by(|&x, &y| step(at, x).cost.total_cmp(&step(at, y).cost))
-                .unwrap_or(0);
-            at = step(at, k);
-            order.push(rest[k]);
-        }
-        return order;
+    // Greedy first: the cheapest next atom at each step. Above MAX_EXACT_ATOMS that is the
+    // plan; below, its cost bounds the exact search (a prefix dearer than a whole plan
+    // cannot lead to a better one, and costs only grow), which skips most sets.
+    let mut greedy = Vec::new();
+    let mut at = start;
+    while greedy.len() < rest.len() {
+        let k = (0..rest.len())
+            .filter(|k| at.set & (1 << k) == 0)
+            .min_by(|&x, &y| model.step(at, x).cost.total_cmp(&model.step(at, y).cost))
+            .unwrap_or(0);
+        at = model.step(at, k);
+        greedy.push(rest[k]);
     }
+    if rest.len() > MAX_EXACT_ATOMS {
+        return greedy;
+    }
+    let bound = at.cost;
     // best[set]: the cheapest way to place the atoms of `set` (bit k: `rest[k]`), with the
     // atom placed last and the set before it.
     let full = (1usize << rest.len()) - 1;
@@ -935,10 +827,9 @@ fn cost_based_order(
             if set & (1 << k) != 0 {
                 continue;
             }
-            let p = step(at, k);
-            let next = p.set;
-            if best[next].is_none_or(|b| p.cost < b.0.cost) {
-                best[next] = Some((p, k, set));
+            let p = model.step(at, k);
+            if p.cost <= bound && best[p.set].is_none_or(|b| p.cost < b.0.cost) {
+                best[p.set] = Some((p, k, set));
             }
         }
     }
@@ -952,12 +843,202 @@ fn cost_based_order(
         set = prev;
     }
     order.reverse();
-    // Every set is reachable, so the order places every atom; a plan must never drop one.
-    debug_assert_eq!(order.len(), rest.len());
+    // The greedy plan is within the bound, so the full set is always reached; should rounding
+    // ever lose it, the greedy plan stands (a plan must never drop an atom).
     if order.len() != rest.len() {
-        return rest;
+        return greedy;
     }
     order
+}
+
+/// What [`cost_based_order`] knows of one rule, prepared once: each atom's variables and
+/// measured columns, each built-in's inputs as a variable set. Costing a step is then a few
+/// mask tests, which matters: the orders of a 14-atom rule are 16 384 sets.
+struct CostModel {
+    /// The atoms to place (`rest` of [`cost_based_order`]).
+    atoms: Vec<AtomCost>,
+    /// The delta atom's variables and rows (none: 0 and 1).
+    delta_vars: u128,
+    delta_rows: f64,
+    /// Per variable: the distinct values of the delta atom's columns that hold it.
+    delta_values: Vec<Option<f64>>,
+    /// Built-ins: input variables, and an arithmetic one's output.
+    arith: Vec<(u128, u128)>,
+    filters: Vec<(u128, f64)>,
+}
+
+/// One atom for [`CostModel`]: its predicate's rows, and per column the variable it holds
+/// (`None`: a constant) and that column's distinct values (`None`: not measured).
+struct AtomCost {
+    vars: u128,
+    rows: Option<f64>,
+    columns: Vec<(Option<VarId>, Option<f64>)>,
+}
+
+impl CostModel {
+    fn new(
+        rule: &Rule,
+        delta: Option<usize>,
+        rest: &[usize],
+        est: &[Option<RowEstimate>],
+        keys: &[[bool; 2]],
+    ) -> Self {
+        let bit = |v: VarId| 1u128 << v.0;
+        let mask = |terms: &[&Term]| {
+            terms.iter().fold(0u128, |m, t| match t {
+                Term::Var(v) => m | bit(*v),
+                Term::Const(_) => m,
+            })
+        };
+        let atom = |i: usize| -> AtomCost {
+            let BodyAtom::Atom(a) = &rule.body[i] else {
+                return AtomCost {
+                    vars: 0,
+                    rows: Some(1.0),
+                    columns: Vec::new(),
+                };
+            };
+            let e = est.get(a.pred.0 as usize).copied().flatten();
+            let columns = a
+                .args
+                .iter()
+                .take(2)
+                .enumerate()
+                .map(|(c, t)| {
+                    let values = e.map(|e| {
+                        if keys[a.pred.0 as usize][c] {
+                            e.rows.max(1.0)
+                        } else {
+                            e.distinct[c].max(1.0)
+                        }
+                    });
+                    let var = match t {
+                        Term::Var(v) => Some(*v),
+                        Term::Const(_) => None,
+                    };
+                    (var, values)
+                })
+                .collect();
+            let terms: Vec<&Term> = a.args.iter().collect();
+            AtomCost {
+                vars: mask(&terms),
+                rows: e.map(|e| e.rows),
+                columns,
+            }
+        };
+        let atoms: Vec<AtomCost> = rest.iter().map(|&i| atom(i)).collect();
+        let (delta_vars, delta_rows, mut delta_values) = match delta {
+            Some(d) => {
+                let a = atom(d);
+                let mut values = vec![None; 128];
+                for &(v, n) in &a.columns {
+                    if let (Some(v), Some(n)) = (v, n) {
+                        let slot: &mut Option<f64> = &mut values[v.0 as usize];
+                        *slot = Some(slot.map_or(n, |m| m.min(n)));
+                    }
+                }
+                (a.vars, a.rows.map_or(0.5, |r| r.max(0.5)), values)
+            }
+            None => (0, 1.0, Vec::new()),
+        };
+        delta_values.resize(128, None);
+        let mut arith = Vec::new();
+        let mut filters = Vec::new();
+        for b in &rule.body {
+            if let BodyAtom::Builtin(bi) = b {
+                let inputs = mask(&builtin_inputs(bi));
+                match bi {
+                    Builtin::Arith { out, .. } => arith.push((inputs, bit(*out))),
+                    _ => filters.push((inputs, filter_selectivity(bi))),
+                }
+            }
+        }
+        CostModel {
+            atoms,
+            delta_vars,
+            delta_rows,
+            delta_values,
+            arith,
+            filters,
+        }
+    }
+
+    /// `vars` with every arithmetic result its inputs allow.
+    fn close(&self, mut vars: u128) -> u128 {
+        loop {
+            let before = vars;
+            for &(inputs, out) in &self.arith {
+                if inputs & !vars == 0 {
+                    vars |= out;
+                }
+            }
+            if vars == before {
+                return vars;
+            }
+        }
+    }
+
+    /// The combined selectivity of the filters whose inputs `vars` binds.
+    fn filters(&self, vars: u128) -> f64 {
+        self.filters
+            .iter()
+            .filter(|(inputs, _)| inputs & !vars == 0)
+            .map(|(_, s)| s)
+            .product()
+    }
+
+    /// How many values a bound variable can have: the fewest of any placed atom's column that
+    /// holds it (its values lie among those).
+    fn values_of(&self, v: VarId, set: usize) -> Option<f64> {
+        let mut best = self.delta_values[v.0 as usize];
+        for (k, a) in self.atoms.iter().enumerate() {
+            if set & (1 << k) == 0 {
+                continue;
+            }
+            for &(var, n) in &a.columns {
+                if let (true, Some(n)) = (var == Some(v), n) {
+                    best = Some(best.map_or(n, |m| m.min(n)));
+                }
+            }
+        }
+        best
+    }
+
+    /// The rows atom `k` matches after `from`: its rows, divided for each bound column by the
+    /// larger of that column's distinct values and the binding variable's (the textbook join
+    /// selectivity 1 / max(V(R, a), V(S, a))).
+    fn fanout(&self, k: usize, from: &Partial) -> f64 {
+        let a = &self.atoms[k];
+        let Some(rows) = a.rows else {
+            // Unmeasured: no scene had any; assume it is rare.
+            return 0.5;
+        };
+        let mut n = rows.max(0.5);
+        for &(var, d) in &a.columns {
+            let d = d.unwrap_or(1.0);
+            match var {
+                None => n /= d,
+                Some(v) if from.vars & (1u128 << v.0) != 0 => {
+                    n /= d.max(self.values_of(v, from.set).unwrap_or(d));
+                }
+                Some(_) => {}
+            }
+        }
+        n
+    }
+
+    /// `from` with atom `k` placed next.
+    fn step(&self, from: Partial, k: usize) -> Partial {
+        let vars = self.close(from.vars | self.atoms[k].vars);
+        let newly = self.filters(vars) / self.filters(from.vars).max(f64::MIN_POSITIVE);
+        let rows = from.rows * self.fanout(k, &from) * newly;
+        Partial {
+            cost: from.cost + from.rows + rows,
+            rows,
+            vars,
+            set: from.set | (1 << k),
+        }
+    }
 }
 
 /// A left-deep prefix of a plan, as [`cost_based_order`] costs it: the cost so far, the
@@ -987,13 +1068,6 @@ fn filter_selectivity(b: &Builtin) -> f64 {
         Builtin::Arith { .. } => 1.0,
         Builtin::Different(..) => 0.9,
         Builtin::Same(..) => 0.1,
-    }
-}
-
-fn term_bound(t: &Term, vars: u128) -> bool {
-    match t {
-        Term::Const(_) => true,
-        Term::Var(v) => v.0 < 128 && vars & (1u128 << v.0) != 0,
     }
 }
 
