@@ -970,9 +970,9 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         let smp = self.samples[k].clone();
         for o in obs {
             let e = &self.entities[o.entity];
-            let (ename, is_static, is_vru) = (e.name.clone(), e.is_static(), e.is_vru());
+            let (is_static, is_vru) = (e.is_static(), e.is_vru());
             let size = e.size;
-            self.out.state_of(&ename, &o.name, &smp.name);
+            self.out.state_of(&e.name, &o.name, &smp.name);
             if !e.is_ego {
                 self.out.class(
                     if o.visible {
@@ -1022,7 +1022,6 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 let f = g.centre.project(o.pos);
                 let lane_heading = f.heading();
                 let normal = V2::new(-lane_heading.sin(), lane_heading.cos());
-                let lane_name = g.name.clone();
                 let w = g.lane.width;
                 let left_extra = self.side_widths(li, true);
                 let right_extra = self.side_widths(li, false);
@@ -1055,7 +1054,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     w / 2.0 + f.d - half + right_extra,
                 );
                 if o.lane.is_some() {
-                    self.out.object("in_lane", &o.name, &lane_name);
+                    self.out.object("in_lane", &o.name, &self.lanes[li].name);
                 }
                 let off = if o.lane.is_some() {
                     0.0
@@ -1270,16 +1269,15 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     visible_lead = Some(gap);
                 }
             }
-            let name = o.name.clone();
+            let name = &o.name;
             if let Some((gap, j)) = lead {
-                let other = obs[j].name.clone();
-                self.out.object("directly_ahead_of", &other, &name);
-                self.out.data("gap_to_lead", &name, gap);
+                self.out.object("directly_ahead_of", &obs[j].name, name);
+                self.out.data("gap_to_lead", name, gap);
             }
             let clamp = |x: f64| x.clamp(0.0, cap);
             self.out.data(
                 "free_distance_ahead",
-                &name,
+                name,
                 clamp(visible_lead.unwrap_or(cap)),
             );
 
@@ -1300,11 +1298,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             }
             self.out.data(
                 "distance_to_stop_line",
-                &name,
+                name,
                 stop.as_ref().map_or(cap, |s| s.0),
             );
             if let Some((_, sl)) = stop {
-                self.out.object("next_stop_line", &name, &sl);
+                self.out.object("next_stop_line", name, &sl);
             }
             // Next intersection: the first path lane inside one, from the vehicle on.
             let mut inter: Option<(f64, String)> = None;
@@ -1329,11 +1327,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             }
             self.out.data(
                 "distance_to_intersection",
-                &name,
+                name,
                 inter.as_ref().map_or(cap, |x| x.0),
             );
             if let Some((_, x)) = inter {
-                self.out.object("next_intersection", &name, &x);
+                self.out.object("next_intersection", name, &x);
             }
             // Next crosswalk the path runs through.
             let mut cross: Option<(f64, String)> = None;
@@ -1362,11 +1360,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             }
             self.out.data(
                 "distance_to_crosswalk",
-                &name,
+                name,
                 cross.as_ref().map_or(cap, |x| x.0),
             );
             if let Some((_, c)) = cross {
-                self.out.object("next_crosswalk", &name, &c);
+                self.out.object("next_crosswalk", name, &c);
             }
             // Lane end: the path ends without successor, or at a lane that merges away.
             let mut end = path.line.length();
@@ -1383,7 +1381,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 .is_some_and(|&l| self.lanes[l].lane.successors.is_empty())
                 || end < path.line.length();
             let d_end = if ends { clamp(end - front) } else { cap };
-            self.out.data("distance_to_lane_end", &name, d_end);
+            self.out.data("distance_to_lane_end", name, d_end);
             // Curvature and width ahead.
             let (mut kmax, mut kat) = (0.0f64, cap);
             for (s, k) in path.line.curvatures() {
@@ -1392,10 +1390,10 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     kat = s - me.s;
                 }
             }
-            self.out.data("max_curvature_ahead", &name, kmax);
+            self.out.data("max_curvature_ahead", name, kmax);
             self.out.data(
                 "distance_to_max_curvature",
-                &name,
+                name,
                 if kmax > 0.0 { kat } else { cap },
             );
             let (mut wmin, mut wat) = (f64::INFINITY, 0.0);
@@ -1412,8 +1410,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 }
             }
             if wmin.is_finite() {
-                self.out.data("min_lane_width_ahead", &name, wmin);
-                self.out.data("distance_to_min_lane_width", &name, wat);
+                self.out.data("min_lane_width_ahead", name, wmin);
+                self.out.data("distance_to_min_lane_width", name, wat);
             }
         }
     }
