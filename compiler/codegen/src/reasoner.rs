@@ -503,9 +503,28 @@ impl Gen<'_> {
         w.line("#[inline(never)]");
         if recursive {
             w.open(format!("fn {name}(&mut self, prov: &mut Prov, b: &Bounds)"));
+            // A plan of one atom, its delta (a symmetric or inverse axiom), derives at most one
+            // head per delta row: room for them all up front, instead of a buffer that doubles
+            // its way up to a thousand rows.
+            let scans = plan
+                .steps
+                .iter()
+                .filter(|st| matches!(st, Step::Scan { .. }))
+                .count();
+            let single_delta =
+                plan.delta
+                    .filter(|_| scans == 1)
+                    .and_then(|d| match &rule.body[d] {
+                        BodyAtom::Atom(a) => Some(a.pred.0),
+                        BodyAtom::Builtin(_) => None,
+                    });
+            let init = match single_delta {
+                Some(q) => format!("Vec::with_capacity((b.end[{q}] - b.start[{q}]) as usize)"),
+                None => "Vec::new()".to_string(),
+            };
             for p in &buffered_heads {
                 w.line(format!(
-                    "let mut buf{p}: Vec<(Row, ([FactRef; {}], [u64; {}]))> = Vec::new();",
+                    "let mut buf{p}: Vec<(Row, ([FactRef; {}], [u64; {}]))> = {init};",
                     premises.len(),
                     rule.vars.len()
                 ));
