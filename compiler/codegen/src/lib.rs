@@ -57,6 +57,7 @@ pub fn method_name(pred: &str) -> String {
         "insert_row",
         "insert_fact",
         "insert_named",
+        "pred_by_name",
         "as",
         "break",
         "const",

@@ -82,6 +82,10 @@ fn method_names_avoid_keywords_and_engine_methods() {
     assert_eq!(drkl_codegen::method_name("run"), "pred_run");
     assert_eq!(drkl_codegen::method_name("default"), "pred_default");
     assert_eq!(drkl_codegen::method_name("template"), "pred_template");
+    assert_eq!(
+        drkl_codegen::method_name("pred_by_name"),
+        "pred_pred_by_name"
+    );
     assert_eq!(drkl_codegen::method_name("stratum_3"), "pred_stratum_3");
     assert_eq!(drkl_codegen::method_name("s2_r14_0"), "pred_s2_r14_0");
     assert_eq!(drkl_codegen::method_name("stratum_x"), "stratum_x");
