@@ -54,6 +54,19 @@ impl SourceFile {
         (line + 1, col + 1)
     }
 
+    /// The byte offset of a 1-based line and column (in characters): the inverse of
+    /// [`SourceFile::line_col`], clamped to the text (for positions other tools report, such
+    /// as a JSON parser's).
+    pub fn offset(&self, line: usize, column: usize) -> usize {
+        let Some(&start) = self.line_starts.get(line.saturating_sub(1)) else {
+            return self.text.len();
+        };
+        self.text[start..]
+            .char_indices()
+            .nth(column.saturating_sub(1))
+            .map_or(self.text.len(), |(i, _)| start + i)
+    }
+
     pub fn slice(&self, span: Span) -> &str {
         self.text.get(span.start..span.end).unwrap_or("")
     }
@@ -105,5 +118,26 @@ impl SourceMap {
 
     pub fn is_empty(&self) -> bool {
         self.files.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offset_inverts_line_col() {
+        let f = SourceFile::new("f".into(), "ab\nçd\n\nxyz".into(), FileKind::Rules);
+        for offset in [0, 1, 2, 3, 5, 6, 7, 8, 9, 10] {
+            let (line, col) = f.line_col(offset);
+            assert_eq!(
+                f.offset(line, col),
+                offset,
+                "offset {offset} at {line}:{col}"
+            );
+        }
+        // Past the end of a line, of the text, or a line that is not there: clamped.
+        assert_eq!(f.offset(4, 9), f.text.len());
+        assert_eq!(f.offset(9, 1), f.text.len());
     }
 }

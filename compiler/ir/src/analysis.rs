@@ -694,27 +694,10 @@ fn plan(
                     _ => steps.push(Step::Filter { body: i }),
                 }
             }
-            if let Some(order) = ordered.as_mut() {
-                next_atom = order.next();
-            } else {
-                next_atom = atoms.iter().copied().max_by_key(|&i| {
-                    let BodyAtom::Atom(a) = &rule.body[i] else {
-                        return (false, 0, false, false, 0);
-                    };
-                    let keys = sel.keys[a.pred.0 as usize];
-                    let at = |c: usize| a.args.get(c).is_some_and(|t| is_bound(t, &bound));
-                    let n = a.args.iter().filter(|t| is_bound(t, &bound)).count();
-                    let one_row = n == a.args.len() || (0..a.args.len()).any(|c| keys[c] && at(c));
-                    let many_side = n > 0 && !one_row && (0..a.args.len()).any(|c| keys[c]);
-                    (
-                        one_row,
-                        n,
-                        !many_side,
-                        sel.sparse[a.pred.0 as usize],
-                        usize::MAX - i,
-                    )
-                });
-            }
+            next_atom = match ordered.as_mut() {
+                Some(order) => order.next(),
+                None => static_choice(rule, &atoms, &bound, sel),
+            };
         }
         let Some(i) = next_atom.take() else { break };
         atoms.retain(|&j| j != i);
@@ -752,6 +735,38 @@ fn plan(
         });
     }
     Plan { delta, steps }
+}
+
+/// The next atom by what is known without statistics ([`plan`]'s static order): one row at
+/// most first, then the most bound columns, then not bound only on the many side of a key,
+/// then a sparse predicate, then source order.
+fn static_choice(
+    rule: &Rule,
+    atoms: &[usize],
+    bound: &BTreeSet<VarId>,
+    sel: &Selectivity,
+) -> Option<usize> {
+    let is_bound = |t: &Term| match t {
+        Term::Const(_) => true,
+        Term::Var(v) => bound.contains(v),
+    };
+    atoms.iter().copied().max_by_key(|&i| {
+        let BodyAtom::Atom(a) = &rule.body[i] else {
+            return (false, 0, false, false, 0);
+        };
+        let keys = sel.keys[a.pred.0 as usize];
+        let at = |c: usize| a.args.get(c).is_some_and(is_bound);
+        let n = a.args.iter().filter(|t| is_bound(t)).count();
+        let one_row = n == a.args.len() || (0..a.args.len()).any(|c| keys[c] && at(c));
+        let many_side = n > 0 && !one_row && (0..a.args.len()).any(|c| keys[c]);
+        (
+            one_row,
+            n,
+            !many_side,
+            sel.sparse[a.pred.0 as usize],
+            usize::MAX - i,
+        )
+    })
 }
 
 /// The join order of a rule's atoms by estimated cost, from measured predicate sizes

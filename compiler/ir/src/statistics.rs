@@ -136,8 +136,9 @@ impl Statistics {
     pub fn estimates(&self, rb: &RuleBase) -> (Vec<Option<RowEstimate>>, Unmatched) {
         let mut out = vec![None; rb.predicates.len()];
         let mut unmatched = Unmatched::default();
+        let index = rb.predicate_index();
         for (name, size) in &self.predicates {
-            let Some(id) = rb.pred_by_name(name) else {
+            let Some(id) = index.get(name) else {
                 unmatched.unknown.push(name.clone());
                 continue;
             };

@@ -1,6 +1,7 @@
 //! The project: `drkl.toml`, the files it names, and the driver that runs every stage.
 
 pub mod driver;
+pub mod statistics;
 
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

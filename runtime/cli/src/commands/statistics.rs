@@ -3,7 +3,7 @@
 //! its `drkl.toml` (`statistics = "…"`); the compiler then orders each rule's atoms by
 //! estimated cost instead of by what it knows statically. Plans change, closures do not.
 
-use super::common::{out_path, AdapterArgs};
+use super::common::{out_path, warn_all, AdapterArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::emit;
 use crate::pipeline::Pipeline;
@@ -72,9 +72,7 @@ pub fn run(a: StatisticsArgs) -> CliResult {
     let mut m = Measurement::default();
     let mut measure = |scene: &drkl_scene::Scene, file: &str| -> CliResult {
         let loaded = p.load(scene, file)?;
-        for w in &loaded.warnings {
-            eprintln!("warning: {w}");
-        }
+        warn_all(&loaded.warnings);
         let closed = p.run(loaded, ProvenanceLevel::Off, file);
         m.add(rb, &closed.closure);
         Ok(())
