@@ -8,8 +8,11 @@
 use crate::naming::Naming;
 use drkl_ir::closure::{Closure, FactRef, Sym};
 use drkl_ir::{PredKind, RuleBase, RuleId, RuleKind, TemplatePart, Value};
+use rustc_hash::FxHashMap;
 use serde::{Deserialize, Serialize};
+use std::cmp::Ordering;
 use std::collections::BTreeSet;
+use std::sync::Arc;
 
 /// The evidence format's version.
 pub const EVIDENCE_VERSION: u32 = 1;
@@ -26,23 +29,27 @@ pub struct Evidence {
 }
 
 /// A recognised event: an event class on an entity's state (or on another individual).
+///
+/// Its strings are shared (`Arc<str>`): a scene has hundreds of events, and they repeat a few
+/// class names, entities and rule names, which a copy per event made most of evidence's
+/// allocations.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Event {
     /// The event class (`HardBraking`).
-    pub event: String,
+    pub event: Arc<str>,
     /// Its words (`hard braking`).
-    pub label: String,
+    pub label: Arc<str>,
     /// The individual it is about (`car_7_at_f0`, `occ_1`).
-    pub individual: String,
+    pub individual: Arc<str>,
     /// The entity, for a state (`car_7`); otherwise the individual.
-    pub entity: String,
+    pub entity: Arc<str>,
     /// The entity's display name (`car 7`).
-    pub entity_name: String,
+    pub entity_name: Arc<str>,
     /// The frame of a state (`f0`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub frame: Option<String>,
+    pub frame: Option<Arc<str>>,
     /// The event rules that conclude it.
-    pub rules: Vec<String>,
+    pub rules: Vec<Arc<str>>,
 }
 
 /// One (risk relation, rule) pair.
@@ -97,16 +104,20 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
         .collect();
     event_classes.sort();
     event_classes.dedup();
+    // What events share, made once: rule names by rule, display names by entity.
+    let mut rule_names: FxHashMap<RuleId, Arc<str>> = FxHashMap::default();
+    let mut entity_names: FxHashMap<Arc<str>, Arc<str>> = FxHashMap::default();
     let mut out = Vec::new();
     for pred in event_classes {
         let p = rb.pred(pred);
+        let mut class: Option<(Arc<str>, Arc<str>)> = None;
         for f in closure.facts_of(pred) {
             // A class row's one column is an individual's symbol: its name without decoding
             // the fact (most event facts are on history frames and are skipped).
             let ind = closure.symbols().name(closure.row(f)[0] as Sym);
-            let state = naming.state(ind);
-            if let Some((_, frame)) = state {
-                if !opts.all_frames && frame != naming.current_frame {
+            let state = naming.state_shared(ind);
+            if let Some((_, _, frame)) = state {
+                if !opts.all_frames && **frame != *naming.current_frame {
                     continue;
                 }
             }
@@ -114,20 +125,65 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
             if rules.is_empty() {
                 continue;
             }
-            let entity = state.map_or(ind, |(e, _)| e).to_string();
+            let (individual, entity, frame) = match state {
+                Some((s, e, f)) => (s.clone(), e.clone(), Some(f.clone())),
+                None => {
+                    let ind: Arc<str> = Arc::from(ind);
+                    (ind.clone(), ind, None)
+                }
+            };
+            let entity_name = match entity_names.get(&*entity) {
+                Some(name) => name.clone(),
+                None => {
+                    let name: Arc<str> = Arc::from(naming.display(&entity));
+                    entity_names.insert(entity.clone(), name.clone());
+                    name
+                }
+            };
+            let (event, label) = class
+                .get_or_insert_with(|| {
+                    let label = p.label.clone().unwrap_or_else(|| words(&p.name));
+                    (Arc::from(p.name.as_str()), Arc::from(label))
+                })
+                .clone();
             out.push(Event {
-                event: p.name.clone(),
-                label: p.label.clone().unwrap_or_else(|| words(&p.name)),
-                entity_name: naming.display(&entity),
-                individual: ind.to_string(),
+                event,
+                label,
+                entity_name,
+                individual,
                 entity,
-                frame: state.map(|(_, f)| f.to_string()),
-                rules: rules.iter().map(|&r| rb.rule(r).name.clone()).collect(),
+                frame,
+                rules: rules
+                    .iter()
+                    .map(|&r| {
+                        rule_names
+                            .entry(r)
+                            .or_insert_with(|| Arc::from(rb.rule(r).name.as_str()))
+                            .clone()
+                    })
+                    .collect(),
             });
         }
     }
-    out.sort_by(|a, b| (&a.entity, &a.frame, &a.event).cmp(&(&b.entity, &b.frame, &b.event)));
+    out.sort_by(|a, b| {
+        by_text(&a.entity, &b.entity)
+            .then_with(|| match (&a.frame, &b.frame) {
+                (Some(x), Some(y)) => by_text(x, y),
+                (x, y) => x.cmp(y),
+            })
+            .then_with(|| by_text(&a.event, &b.event))
+    });
     out
+}
+
+/// The order of two shared strings by their text; the same string (most compares of the
+/// events' sort: one entity's events, one frame) without reading it.
+fn by_text(a: &Arc<str>, b: &Arc<str>) -> Ordering {
+    if Arc::ptr_eq(a, b) {
+        Ordering::Equal
+    } else {
+        a.cmp(b)
+    }
 }
 
 fn risks(rb: &RuleBase, closure: &Closure, naming: &Naming) -> Vec<Risk> {

@@ -4,12 +4,13 @@
 
 use drkl_scene::adapter::facts::{SceneFacts, SceneNames};
 use rustc_hash::FxHashMap;
+use std::sync::Arc;
 
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Naming {
     display: FxHashMap<String, String>,
-    /// State → (entity, frame).
-    states: FxHashMap<String, (String, String)>,
+    /// State → (entity, frame), the adapter's shared names.
+    states: FxHashMap<Arc<str>, (Arc<str>, Arc<str>)>,
     pub current_frame: String,
 }
 
@@ -30,7 +31,13 @@ impl Naming {
 
     /// The entity and frame of a state individual.
     pub fn state(&self, ind: &str) -> Option<(&str, &str)> {
-        self.states.get(ind).map(|(e, f)| (e.as_str(), f.as_str()))
+        self.states.get(ind).map(|(e, f)| (&**e, &**f))
+    }
+
+    /// [`Naming::state`] as the shared names of the state, its entity and its frame, for
+    /// output that repeats them (an event per state and event class).
+    pub fn state_shared(&self, ind: &str) -> Option<(&Arc<str>, &Arc<str>, &Arc<str>)> {
+        self.states.get_key_value(ind).map(|(s, (e, f))| (s, e, f))
     }
 
     /// The display name of an individual: the adapter's (`car 7`), else its name with spaces

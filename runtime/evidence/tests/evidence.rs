@@ -101,13 +101,9 @@ fn events_are_current_frame_event_classes_only() {
     let (_, z, _) = run();
     // car 7 brakes hard at f0 and f_1 (forward difference), but only f0 is the current frame;
     // Vehicle(car_7) comes from an axiom, not an event rule.
-    let got: Vec<(&str, &str)> = z
-        .events
-        .iter()
-        .map(|e| (e.entity.as_str(), e.event.as_str()))
-        .collect();
+    let got: Vec<(&str, &str)> = z.events.iter().map(|e| (&*e.entity, &*e.event)).collect();
     assert_eq!(got, [("car_7", "HardBraking")]);
-    assert_eq!(z.events[0].label, "hard braking");
+    assert_eq!(&*z.events[0].label, "hard braking");
     assert_eq!(z.events[0].frame.as_deref(), Some("f0"));
 }
 

@@ -8,6 +8,7 @@ use drkl_ir::{Fact, PredId, PredKind, RuleBase, Value};
 use rustc_hash::FxHashMap;
 use std::cell::Cell;
 use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
 
 /// An individual as a sink knows it, from [`FactSink::individual`]: facts take handles, so a
 /// name is interned once however many facts mention it.
@@ -19,6 +20,10 @@ pub struct Ind(u64);
 pub trait Individual: Copy {
     fn name(&self) -> &str;
     fn handle<S: FactSink + ?Sized>(self, sink: &mut S) -> Ind;
+    /// The name as a shared string, for the names kept for evidence.
+    fn shared(&self) -> Arc<str> {
+        Arc::from(self.name())
+    }
 }
 
 impl Individual for &str {
@@ -41,17 +46,19 @@ impl Individual for &String {
 
 /// A name that keeps its handle after the first fact that mentions it: the adapter's
 /// entities, states, lanes and frames, each named in dozens of facts. One adapter run writes
-/// to one sink, so the handle it keeps is always that sink's.
+/// to one sink, so the handle it keeps is always that sink's. The name is shared: the names
+/// kept for evidence ([`SceneNames`]) and the events that mention a state hold the same string
+/// rather than a copy each.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Named {
-    name: String,
+    name: Arc<str>,
     handle: Cell<Option<Ind>>,
 }
 
 impl Named {
-    pub fn new(name: String) -> Self {
+    pub fn new(name: &str) -> Self {
         Named {
-            name,
+            name: Arc::from(name),
             handle: Cell::new(None),
         }
     }
@@ -77,6 +84,9 @@ impl std::fmt::Display for Named {
 impl Individual for &Named {
     fn name(&self) -> &str {
         &self.name
+    }
+    fn shared(&self) -> Arc<str> {
+        self.name.clone()
     }
     fn handle<S: FactSink + ?Sized>(self, sink: &mut S) -> Ind {
         match self.handle.get() {
@@ -132,10 +142,9 @@ pub trait FactSink {
     ) {
         self.object("has_state", entity, state);
         self.object("at_frame", state, frame);
-        self.names().states.insert(
-            state.name().to_string(),
-            (entity.name().to_string(), frame.name().to_string()),
-        );
+        self.names()
+            .states
+            .insert(state.shared(), (entity.shared(), frame.shared()));
     }
     /// The current frame's individual.
     fn current_frame(&mut self, frame: &str) {
@@ -149,8 +158,8 @@ pub trait FactSink {
 pub struct SceneNames {
     /// Entity → display name.
     pub display: FxHashMap<String, String>,
-    /// State → (entity, frame).
-    pub states: FxHashMap<String, (String, String)>,
+    /// State → (entity, frame), shared with the adapter's [`Named`] individuals.
+    pub states: FxHashMap<Arc<str>, (Arc<str>, Arc<str>)>,
     pub current_frame: String,
 }
 
@@ -460,7 +469,7 @@ mod tests {
 
     #[test]
     fn a_named_individual_and_its_name_give_the_same_facts() {
-        let state = Named::new("car_1_at_f0".into());
+        let state = Named::new("car_1_at_f0");
         let mut by_handle = SceneFacts::default();
         by_handle.class("State", &state);
         by_handle.data("speed", &state, 3.0);

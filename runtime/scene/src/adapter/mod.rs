@@ -10,6 +10,7 @@ use crate::format::*;
 use facts::{FactSink, Named, SceneFacts};
 use geometry::*;
 use std::collections::{BTreeMap, HashMap};
+use std::fmt::Write as _;
 
 /// How the adapter samples and measures.
 #[derive(Debug, Clone)]
@@ -230,11 +231,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 .min_by(|a, b| (a.t - target).abs().total_cmp(&(b.t - target).abs()));
             if let Some(f) = best.filter(|f| (f.t - target).abs() <= period / 4.0 + 1e-9) {
                 if samples.iter().all(|s: &Sample| s.frame != f.id) {
-                    let name = Named::new(if k == 0 {
-                        "f0".to_string()
+                    let name = if k == 0 {
+                        Named::new("f0")
                     } else {
-                        format!("f_{k}")
-                    });
+                        Named::new(&format!("f_{k}"))
+                    };
                     samples.push(Sample {
                         name,
                         frame: f.id,
@@ -262,7 +263,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         let ego_pos = v(ego_now.position);
 
         let mut entities = vec![Entity {
-            name: Named::new("ego".into()),
+            name: Named::new("ego"),
             class: "EgoVehicle",
             size: scene.ego.size,
             states: &scene.ego.states,
@@ -300,7 +301,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     kind_name(a.category)
                 };
                 entities.push(Entity {
-                    name: Named::new(format!("{prefix}_{}", a.id)),
+                    name: Named::new(&format!("{prefix}_{}", a.id)),
                     class,
                     size: a.size,
                     states: &a.states,
@@ -334,7 +335,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                         .map(|p| (p - ego_pos).norm())
                         .fold(f64::INFINITY, f64::min)
                 };
-                let name = Named::new(if l.kind == LaneKind::Sidewalk {
+                let name = Named::new(&if l.kind == LaneKind::Sidewalk {
                     format!("walk_{}", l.id)
                 } else {
                     format!("lane_{}", l.id)
@@ -515,7 +516,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 rels.push((
                     "part_of_intersection",
                     name.clone(),
-                    Named::new(format!("int_{x}")),
+                    Named::new(&format!("int_{x}")),
                 ));
             }
             for (p, a, b) in rels {
@@ -815,6 +816,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
     fn observe(&self) -> Vec<Vec<Obs>> {
         let prefer_route = self.route.lanes.clone();
         let mut frames = Vec::new();
+        // Each state's name is written here and copied once into its shared string.
+        let mut name = String::new();
         for smp in &self.samples {
             let mut obs = Vec::new();
             for (ei, e) in self.entities.iter().enumerate() {
@@ -825,9 +828,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 let prefer: &[usize] = if e.is_ego { &prefer_route } else { &[] };
                 let lane = self.lane_of(pos, st.heading, prefer, false);
                 let ref_lane = lane.or_else(|| self.nearest_lane(pos));
+                name.clear();
+                let _ = write!(name, "{}_at_{}", e.name, smp.name);
                 obs.push(Obs {
                     entity: ei,
-                    name: Named::new(format!("{}_at_{}", e.name, smp.name)),
+                    name: Named::new(&name),
                     pos,
                     heading: wrap(st.heading),
                     speed: if e.is_static() { 0.0 } else { st.speed() },
