@@ -858,17 +858,34 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         let ego_e = &self.entities[ego.entity];
         let cam =
             ego.pos + V2::new(ego.heading.cos(), ego.heading.sin()) * (ego_e.size.length / 2.0);
-        // The footprints that can block a ray (with their boxes), by observation.
-        let shapes: Vec<(usize, [V2; 4], bool, Aabb)> = obs
+        let footprints: Vec<[V2; 4]> = obs
             .iter()
-            .enumerate()
-            .map(|(i, o)| {
+            .map(|o| {
                 let e = &self.entities[o.entity];
-                let fp = footprint(o.pos, o.heading, e.size.length, e.size.width);
-                let blocks = self.occludes(e) && !e.is_ego;
-                (i, fp, blocks, Aabb::of(&fp))
+                footprint(o.pos, o.heading, e.size.length, e.size.width)
             })
             .collect();
+        // The footprints that can block a ray, with their boxes, nearest first by a lower
+        // bound on their distance from the camera (the centre's distance less the farthest
+        // corner's): a ray to a point nearer than a footprint's bound cannot reach it, so the
+        // search for a blocker stops there. Whether a ray is blocked does not depend on the
+        // order, so the result is that of testing every footprint.
+        let mut blockers: Vec<(usize, f64, Aabb)> = obs
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| {
+                let e = &self.entities[o.entity];
+                self.occludes(e) && !e.is_ego
+            })
+            .map(|(i, o)| {
+                let fp = &footprints[i];
+                let reach = fp.iter().map(|c| (c - o.pos).norm()).fold(0.0, f64::max);
+                // A margin far above rounding, so the bound never exceeds the true distance.
+                let near = (o.pos - cam).norm() - reach - 1e-6;
+                (i, near, Aabb::of(fp))
+            })
+            .collect();
+        blockers.sort_by(|a, b| a.1.total_cmp(&b.1));
         let vis: Vec<bool> = obs
             .iter()
             .enumerate()
@@ -877,15 +894,19 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 if e.is_ego {
                     return true;
                 }
-                let fp = &shapes[i].1;
+                let fp = &footprints[i];
                 let targets = [o.pos, fp[0], fp[1], fp[2], fp[3]];
                 targets.iter().any(|&t| {
                     // Pull the target point slightly towards the camera so that its own edge
                     // does not count as a blocker.
                     let t = t + (cam - t) * 1e-3;
-                    !shapes.iter().any(|(j, poly, blocks, bbox)| {
-                        *j != i && *blocks && segment_meets_boxed_polygon(cam, t, poly, bbox)
-                    })
+                    let reach = (t - cam).norm();
+                    !blockers
+                        .iter()
+                        .take_while(|(_, near, _)| *near <= reach)
+                        .any(|(j, _, bbox)| {
+                            *j != i && segment_meets_boxed_polygon(cam, t, &footprints[*j], bbox)
+                        })
                 })
             })
             .collect();
