@@ -58,6 +58,7 @@ pub fn method_name(pred: &str) -> String {
         "insert_fact",
         "insert_named",
         "pred_by_name",
+        "recycle",
         "as",
         "break",
         "const",

@@ -34,7 +34,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     w.line("use drkl_ir::closure::{num_raw, Closure, Engine, FactError, FactRef, LazyRows, LazyTypingRule, ProvenanceLevel, Row, Sym, Symbols};");
     w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId};");
     w.line(format!(
-        "use {}::{{derive, derive_lazily, Bounds, Prov, Rel, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
+        "use {}::{{derive, derive_lazily, Bounds, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
         options.support
     ));
     w.line("");
@@ -165,6 +165,8 @@ impl Gen<'_> {
         );
         w.open("pub struct Reasoner");
         w.line("symbols: Symbols,");
+        w.line("/// The provenance buffers of a recycled closure, for `run`.");
+        w.line("recycled: Spare,");
         for (i, p) in self.rb.predicates.iter().enumerate() {
             w.line(format!("/// `{}` ({:?})", p.name, p.kind));
             w.line(format!("p{i}: {},", self.rel_type(i)));
@@ -197,10 +199,26 @@ impl Gen<'_> {
         w.line("static SYMBOL_CAPACITY: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);");
         w.line("/// And for the derivations kept at `ProvenanceLevel::Full`: derivations, premises, bindings.");
         w.line("static DERIVATION_CAPACITY: [std::sync::atomic::AtomicU32; 3] = [const { std::sync::atomic::AtomicU32::new(0) }; 3];");
+        w.open("thread_local!");
+        w.line(
+            "/// The buffers of the last closure this thread handed back ([`Reasoner::recycle`]).",
+        );
+        w.line(
+            "static SPARE: std::cell::RefCell<Spare> = std::cell::RefCell::new(Spare::default());",
+        );
+        w.close();
         w.line("");
         w.open("impl Reasoner");
         w.open("pub fn new() -> Self");
         w.line("Self::empty(Self::symbols_template())");
+        w.close();
+        w.line("");
+        w.line("/// Hands back a closure this reasoner computed: the next reasoner made on this thread");
+        w.line("/// fills its buffers (emptied) instead of allocating its own. The same closures; less");
+        w.line("/// allocation, zeroing and freeing per scene for a caller that runs scene after scene.");
+        w.open("pub fn recycle(closure: Closure)");
+        w.line("let spare = Spare::from_closure(closure);");
+        w.line("SPARE.with(|s| *s.borrow_mut() = spare);");
         w.close();
         w.line("");
         w.open("fn empty(symbols: Symbols) -> Self");
@@ -209,11 +227,15 @@ impl Gen<'_> {
         );
         w.line("// Capped, so one giant scene does not make every later reasoner's arrays giant.");
         w.line("let syms = symbols.len().max((SYMBOL_CAPACITY.load(std::sync::atomic::Ordering::Relaxed) as usize).min(1 << 16));");
+        w.line("let mut spare = SPARE.with(|s| std::mem::take(&mut *s.borrow_mut()));");
         w.open("Reasoner");
         w.line("symbols,");
         for i in 0..n {
-            w.line(format!("p{i}: Rel::with_capacity(cap({i}), syms),"));
+            w.line(format!(
+                "p{i}: Rel::reusing(spare.relation({i}), cap({i}), syms),"
+            ));
         }
+        w.line("recycled: spare,");
         w.close();
         w.close();
         w.line("");
@@ -328,7 +350,8 @@ impl Gen<'_> {
         w.line("");
         w.open("fn run(mut self, level: ProvenanceLevel) -> Closure");
         w.line("let hint = |c: &std::sync::atomic::AtomicU32| c.load(std::sync::atomic::Ordering::Relaxed) as usize;");
-        w.line("let mut prov = Prov::with_capacity(level, hint(&EXTRA_CAPACITY), DERIVATION_CAPACITY.each_ref().map(hint));");
+        w.line("let (extra, log) = std::mem::take(&mut self.recycled).provenance();");
+        w.line("let mut prov = Prov::reusing(level, hint(&EXTRA_CAPACITY), DERIVATION_CAPACITY.each_ref().map(hint), extra, log);");
         let derived: BTreeSet<u32> = self
             .an
             .strata

@@ -387,6 +387,14 @@ pub struct Relation {
     pub first_derivation: Vec<u32>,
 }
 
+/// What [`Closure::into_storage`] hands back: the buffers an engine filled.
+#[derive(Debug, Default)]
+pub struct ClosureStorage {
+    pub relations: Vec<Relation>,
+    pub extra_rules: Vec<ExtraPair>,
+    pub derivations: DerivationLog,
+}
+
 /// A (fact, rule) pair beyond the fact's first rule, in the order found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ExtraPair {
@@ -435,6 +443,21 @@ impl IdSlots {
     fn allocate(&mut self, slots: usize) {
         self.slots = vec![FREE_SLOT; slots];
         self.shift = 64 - slots.trailing_zeros();
+    }
+
+    /// Empty, keeping the slots (and so the room) it has, and with room for `n` ids.
+    fn clear_with_room(&mut self, n: usize) {
+        let want = if n > 0 {
+            (n * 2).next_power_of_two().max(16)
+        } else {
+            0
+        };
+        if want > self.slots.len() {
+            self.allocate(want);
+        } else {
+            self.slots.fill(FREE_SLOT);
+        }
+        self.len = 0;
     }
 
     /// The id whose key has hash `h` and for which `is` holds.
@@ -547,6 +570,11 @@ impl RowTable {
         RowTable(IdSlots::with_capacity(rows))
     }
 
+    /// Empty, with room for `rows` rows, keeping what it has allocated (a recycled index).
+    pub fn clear_with_room(&mut self, rows: usize) {
+        self.0.clear_with_room(rows);
+    }
+
     /// How many rows are stored.
     pub fn len(&self) -> usize {
         self.0.len as usize
@@ -610,6 +638,15 @@ impl SymbolChains {
             heads: vec![(NO_ROW, NO_ROW); symbols],
             next: Vec::with_capacity(rows),
         }
+    }
+
+    /// Empty, with room for `rows` rows and for symbols below `symbols`, keeping what it has
+    /// allocated (recycled chains).
+    pub fn clear_with_room(&mut self, rows: usize, symbols: usize) {
+        self.heads.clear();
+        self.heads.resize(symbols, (NO_ROW, NO_ROW));
+        self.next.clear();
+        self.next.reserve(rows);
     }
 
     /// Chains for rows `0..n` whose keys (all below `symbols`) come in row order, built in one
@@ -807,6 +844,17 @@ struct LogEntry {
 }
 
 impl DerivationLog {
+    /// Empty, with room for `derivations`, `premises` and `bindings` in all, keeping what it
+    /// has allocated (a recycled log).
+    pub fn clear_with_room(&mut self, derivations: usize, premises: usize, bindings: usize) {
+        self.entries.clear();
+        self.entries.reserve(derivations);
+        self.premises.clear();
+        self.premises.reserve(premises);
+        self.bindings.clear();
+        self.bindings.reserve(bindings);
+    }
+
     /// Room for `derivations` derivations with `premises` premises and `bindings` bindings
     /// in all.
     pub fn with_capacity(derivations: usize, premises: usize, bindings: usize) -> Self {
@@ -1213,6 +1261,17 @@ impl Closure {
 
     pub fn relation(&self, pred: PredId) -> &Relation {
         &self.relations[pred.0 as usize]
+    }
+
+    /// The engine's storage back, for an engine to reuse its buffers in the next run
+    /// (`drkl_reasoner::recycle`): allocating and zeroing them anew is a tenth of a scene's
+    /// path.
+    pub fn into_storage(self) -> ClosureStorage {
+        ClosureStorage {
+            relations: self.relations,
+            extra_rules: self.extra_rules,
+            derivations: self.derivations,
+        }
     }
 
     /// Number of facts (asserted and derived).

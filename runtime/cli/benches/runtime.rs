@@ -23,8 +23,14 @@ fn main() {
         .map(|s| check(busy_road(s, 30), "bench").expect("valid bench scene"))
         .collect();
     let (mut ta, mut tr, mut te, mut tt) = (vec![], vec![], vec![], vec![]);
+    // The same path without handing each closure back (`Pipeline::recycle`), so that every
+    // scene allocates its reasoner's buffers afresh: the odd rounds, alternating with the
+    // main path's even ones (round 0 is a warm-up).
+    let mut fresh_total = vec![];
     let (mut facts_n, mut closure_n, mut risks_n) = (0usize, 0usize, 0usize);
-    for round in 0..6 {
+    let rounds = 8;
+    for round in 0..rounds {
+        let recycle = round % 2 == 0;
         for s in &scenes {
             let t0 = Instant::now();
             let loaded = p.load(s, "bench").unwrap();
@@ -33,22 +39,27 @@ fn main() {
             let t2 = Instant::now();
             let z = p.extract(&closed, &s.id);
             let t3 = Instant::now();
-            if round > 0 {
+            if round > 0 && recycle {
                 ta.push((t1 - t0).as_secs_f64() * 1e3);
                 tr.push((t2 - t1).as_secs_f64() * 1e3);
                 te.push((t3 - t2).as_secs_f64() * 1e3);
                 tt.push((t3 - t0).as_secs_f64() * 1e3);
+            } else if round > 0 {
+                fresh_total.push((t3 - t0).as_secs_f64() * 1e3);
             }
             closure_n += closed.closure.len();
             risks_n += z.risks.len();
+            if recycle {
+                p.recycle(closed.closure);
+            }
         }
     }
-    let n = (scenes.len() * 6) as f64;
+    let n = (scenes.len() * rounds) as f64;
     for s in &scenes {
         facts_n += p.facts(s, "bench").unwrap().1.len();
     }
     println!(
-        "per scene (30 agents x 5 frames, {} scenes x 5 timed rounds, median ms):",
+        "per scene (30 agents x 5 frames, {} scenes x 3 timed rounds, buffers recycled, median ms):",
         scenes.len()
     );
     println!(
@@ -67,6 +78,10 @@ fn main() {
         risks_n as f64 / n
     );
     println!("  total            {:8.3} ms", median(tt));
+    println!(
+        "  total, buffers allocated per scene (4 rounds between) {:8.3} ms",
+        median(fresh_total)
+    );
     // The name-based path `Pipeline::reason` keeps for the prompt context: adapter g into
     // SceneFacts, then IR facts, then the engine.
     let mut t = vec![];
@@ -105,6 +120,7 @@ fn main() {
                 let c = p.run(loaded, levels[l], "bench");
                 t[l].push(t0.elapsed().as_secs_f64() * 1e3);
                 assert!(!c.closure.is_empty());
+                p.recycle(c.closure);
             }
         }
     }

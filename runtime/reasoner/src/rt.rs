@@ -3,8 +3,8 @@
 //! the provenance recorder. Hand-written; the generated code calls it.
 
 use drkl_ir::closure::{
-    chain_append, dense_get, dense_insert, DerivationLog, ExtraPair, FactRef, ProvenanceLevel,
-    Relation, Row, RowIndex, RowTable, SymbolChains, NO_ROW, NO_RULE,
+    chain_append, dense_get, dense_insert, ClosureStorage, DerivationLog, ExtraPair, FactRef,
+    ProvenanceLevel, Relation, Row, RowIndex, RowTable, SymbolChains, NO_ROW, NO_RULE,
 };
 use drkl_ir::{PredId, RuleId};
 use rustc_hash::FxHashMap;
@@ -134,6 +134,71 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         }
     }
 
+    /// [`Rel::with_capacity`] in the buffers of a finished relation (`drkl_reasoner::recycle`):
+    /// emptied, so the relation is the same as a new one, with room it need not allocate.
+    /// Buffers another kind of relation kept are left for a fresh allocation; with no spare
+    /// relation this is [`Rel::with_capacity`].
+    pub fn reusing(spare: Option<Relation>, rows: usize, symbols: usize) -> Self {
+        let Some(spare) = spare else {
+            return Self::with_capacity(rows, symbols);
+        };
+        let Relation {
+            rows: mut kept_rows,
+            index,
+            mut first_rule,
+            mut first_derivation,
+            ..
+        } = spare;
+        let symbols = if rows == 0 { 0 } else { symbols };
+        // Allocates nothing: every buffer is either recycled or made below.
+        let mut rel = Self::with_capacity(0, 0);
+        let mut by_subject = None;
+        match index {
+            RowIndex::Dense(mut class_rows) if KIND == CLASS => {
+                class_rows.clear();
+                class_rows.resize(symbols, 0);
+                rel.class_rows = class_rows;
+            }
+            RowIndex::BySubject(mut chains) if Self::by_subject() => {
+                chains.clear_with_room(rows, symbols);
+                by_subject = Some(chains);
+            }
+            RowIndex::Hash(mut table) if KIND != CLASS && !Self::by_subject() => {
+                table.clear_with_room(rows);
+                rel.index = table;
+            }
+            _ if KIND == CLASS => rel.class_rows = vec![0; symbols],
+            _ if !Self::by_subject() => rel.index = RowTable::with_capacity(rows),
+            _ => {}
+        }
+        rel.chains = [
+            by_subject.unwrap_or_else(|| Self::fresh_chains(0, rows, symbols)),
+            Self::fresh_chains(1, rows, symbols),
+        ];
+        if I1 && Self::numbers(1) {
+            rel.number_heads.reserve(rows);
+            rel.number_next.reserve(rows);
+        }
+        kept_rows.clear();
+        kept_rows.reserve(rows);
+        rel.rows = kept_rows;
+        first_rule.clear();
+        rel.first_rule = first_rule;
+        first_derivation.clear();
+        rel.first_derivation = first_derivation;
+        rel
+    }
+
+    /// Column `col`'s chains for a relation of room `rows`, as [`Rel::with_capacity`] makes
+    /// them.
+    fn fresh_chains(col: usize, rows: usize, symbols: usize) -> SymbolChains {
+        if Self::indexed(col) && !Self::numbers(col) {
+            SymbolChains::with_capacity(rows, symbols)
+        } else {
+            SymbolChains::default()
+        }
+    }
+
     /// Adds a row: `Ok(id)` when it is new, `Err(id)` of the existing row otherwise.
     #[inline]
     pub fn add(&mut self, row: Row) -> Result<u32, u32> {
@@ -245,12 +310,13 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     /// the provenance `level` keeps (a predicate no rule derives starts at `Off`: it has none).
     pub fn start(&mut self, level: ProvenanceLevel) {
         self.asserted = self.len();
+        // Empty here (new, or emptied by `reusing`), perhaps with room already.
         if level >= ProvenanceLevel::RulesPerFact {
-            self.first_rule = Vec::with_capacity(self.rows.capacity());
+            self.first_rule.reserve(self.rows.capacity());
             self.first_rule.resize(self.rows.len(), NO_RULE);
         }
         if level >= ProvenanceLevel::FirstPerRule {
-            self.first_derivation = Vec::with_capacity(self.rows.capacity());
+            self.first_derivation.reserve(self.rows.capacity());
             self.first_derivation.resize(self.rows.len(), NO_ROW);
         }
     }
@@ -270,6 +336,40 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
             first_rule: self.first_rule,
             first_derivation: self.first_derivation,
         }
+    }
+}
+
+/// A finished closure's buffers, kept for the next reasoner of a thread
+/// (`Reasoner::recycle`). Only room is reused: every buffer is emptied before use.
+#[derive(Debug, Default)]
+pub struct Spare {
+    relations: Vec<Relation>,
+    extra: Vec<ExtraPair>,
+    log: DerivationLog,
+}
+
+impl Spare {
+    pub fn from_closure(closure: drkl_ir::closure::Closure) -> Self {
+        let ClosureStorage {
+            relations,
+            extra_rules,
+            derivations,
+        } = closure.into_storage();
+        Spare {
+            relations,
+            extra: extra_rules,
+            log: derivations,
+        }
+    }
+
+    /// The buffers of relation `i` (none when there is no closure, or it had fewer).
+    pub fn relation(&mut self, i: usize) -> Option<Relation> {
+        self.relations.get_mut(i).map(std::mem::take)
+    }
+
+    /// The buffers of the extra (fact, rule) pairs and of the derivation log.
+    pub fn provenance(self) -> (Vec<ExtraPair>, DerivationLog) {
+        (self.extra, self.log)
     }
 }
 
@@ -309,6 +409,29 @@ impl Prov {
             seen: SeenPairs::default(),
             derivations,
         }
+    }
+
+    /// [`Prov::with_capacity`] in the buffers of a finished closure
+    /// (`drkl_reasoner::recycle`), emptied.
+    pub fn reusing(
+        level: ProvenanceLevel,
+        extra: usize,
+        derivations: [usize; 3],
+        mut spare_extra: Vec<ExtraPair>,
+        mut spare_log: DerivationLog,
+    ) -> Self {
+        let mut prov = Self::with_capacity(level, 0, [0; 3]);
+        if level >= ProvenanceLevel::RulesPerFact {
+            spare_extra.clear();
+            spare_extra.reserve(extra);
+            prov.extra_list = spare_extra;
+        }
+        if level >= ProvenanceLevel::FirstPerRule {
+            let [n, premises, bindings] = derivations;
+            spare_log.clear_with_room(n, premises, bindings);
+            prov.derivations = spare_log;
+        }
+        prov
     }
 
     /// How many derivations, premises and bindings were recorded.

@@ -435,3 +435,55 @@ fn lazy_class_stratum_pairs_left_to_the_closure_equal_the_interpreters() {
     assert_eq!(rules_of("Tracked(r)"), ["tracked_state"]);
     assert_eq!(rules_of("Risky(q)"), ["tracked_slow"]);
 }
+
+/// Everything a closure tells: facts, each fact's rules, derivations, inconsistencies.
+fn closure_texts(
+    rb: &RuleBase,
+    c: &Closure,
+) -> (Vec<String>, Vec<String>, Vec<String>, Vec<String>) {
+    let rules: Vec<String> = c
+        .facts()
+        .map(|f| format!("{} {:?}", c.fact_text(rb, f), c.rules_for(f)))
+        .collect();
+    (
+        c.fact_texts(rb),
+        rules,
+        c.derivation_texts(rb),
+        inconsistencies(rb, c),
+    )
+}
+
+#[test]
+fn recycled_buffers_give_the_closures_of_fresh_ones() {
+    // Each run reuses the buffers of the one before: another fact set (larger or smaller,
+    // other symbols) at another provenance level, so every buffer is emptied and regrown.
+    let rb = fixture::rule_base();
+    let levels = ProvenanceLevel::ALL;
+    let mut previous: Option<Closure> = None;
+    for seed in 0..300u64 {
+        let facts = random_facts(rb, seed);
+        let level = levels[(seed as usize * 7 / 3) % levels.len()];
+        let fresh = {
+            let mut r = fixture::Reasoner::new();
+            for f in &facts {
+                r.insert_fact(f).expect("fact fits");
+            }
+            // Made before the spare is handed back, so this one is a fresh reasoner.
+            r.run(level)
+        };
+        if let Some(c) = previous.take() {
+            fixture::Reasoner::recycle(c);
+        }
+        let mut r = fixture::Reasoner::new();
+        for f in &facts {
+            r.insert_fact(f).expect("fact fits");
+        }
+        let recycled = r.run(level);
+        assert_eq!(
+            closure_texts(rb, &recycled),
+            closure_texts(rb, &fresh),
+            "seed {seed}, {level:?}"
+        );
+        previous = Some(recycled);
+    }
+}
