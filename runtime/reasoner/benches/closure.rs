@@ -4,7 +4,9 @@
 //!     cargo bench -p drkl-reasoner --bench closure
 //!
 //! "insert + run" starts from a prepared symbol table (the scene's names interned once) and
-//! the encoded rows, as an adapter that keeps its names would; "run" is the closure alone.
+//! the encoded rows, as an adapter that keeps its names would; "run" is the closure alone;
+//! "recycled" is "insert + run" on the buffers of the closure before it (`Reasoner::recycle`),
+//! as a caller that runs scene after scene would, in the same iterations.
 
 use drkl_ir::closure::{Engine, ProvenanceLevel};
 use drkl_reasoner::{rule_base, synthetic, Reasoner};
@@ -23,9 +25,9 @@ fn main() {
         rb.predicates.len()
     );
     println!(
-        "| agents × frames | facts in | closure | level | insert + run (µs) | run only (µs) |"
+        "| agents × frames | facts in | closure | level | insert + run (µs) | run only (µs) | recycled (µs) |"
     );
-    println!("|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|");
     for (agents, iters) in [(10, 400), (30, 200), (100, 40)] {
         let scene = synthetic::scene(rb, agents, 5, 7);
         if !scene.skipped.is_empty() {
@@ -43,6 +45,7 @@ fn main() {
         // does not fall on one of them.
         let mut total = vec![Vec::new(); levels.len()];
         let mut run = vec![Vec::new(); levels.len()];
+        let mut recycled = vec![Vec::new(); levels.len()];
         let mut closure_len = 0;
         for i in 0..iters {
             for k in 0..levels.len() {
@@ -60,14 +63,28 @@ fn main() {
                 run[l].push(t2 - t1);
                 closure_len = c.len();
                 std::hint::black_box(&c);
+                // The same on this closure's buffers; its own are dropped, so the next
+                // iteration's first reasoner is a fresh one again.
+                Reasoner::recycle(c);
+                let syms = symbols.clone();
+                let t0 = Instant::now();
+                let mut r = Reasoner::with_symbols(syms).expect("template");
+                for &(p, row) in &input {
+                    r.insert_row(p, row);
+                }
+                let c = r.run(levels[l]);
+                recycled[l].push(t0.elapsed());
+                assert_eq!(c.len(), closure_len);
+                std::hint::black_box(&c);
             }
         }
         for (l, level) in levels.iter().enumerate() {
             println!(
-                "| {agents} × 5 | {} | {closure_len} | {level:?} | {:.1} | {:.1} |",
+                "| {agents} × 5 | {} | {closure_len} | {level:?} | {:.1} | {:.1} | {:.1} |",
                 input.len(),
                 median(std::mem::take(&mut total[l])),
-                median(std::mem::take(&mut run[l]))
+                median(std::mem::take(&mut run[l])),
+                median(std::mem::take(&mut recycled[l]))
             );
         }
     }
