@@ -5,6 +5,36 @@
 use crate::error::Issue;
 use crate::format::*;
 use std::collections::{HashMap, HashSet};
+use std::fmt;
+
+/// A field path (`agents[2].states[0].velocity[1]`), written out only for an issue: a scene
+/// holds thousands of numbers, and formatting each one's path cost more than checking it.
+#[derive(Clone, Copy)]
+enum Path<'a> {
+    Root(&'a str),
+    Field(&'a Path<'a>, &'a str),
+    Index(&'a Path<'a>, usize),
+}
+
+impl<'a> Path<'a> {
+    fn field(&'a self, name: &'a str) -> Path<'a> {
+        Path::Field(self, name)
+    }
+
+    fn index(&'a self, i: usize) -> Path<'a> {
+        Path::Index(self, i)
+    }
+}
+
+impl fmt::Display for Path<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Path::Root(name) => f.write_str(name),
+            Path::Field(parent, name) => write!(f, "{parent}.{name}"),
+            Path::Index(parent, i) => write!(f, "{parent}[{i}]"),
+        }
+    }
+}
 
 /// Every problem of the scene, in document order; empty when the scene is valid.
 pub fn validate(scene: &Scene) -> Vec<Issue> {
@@ -19,32 +49,32 @@ struct Validator {
 }
 
 impl Validator {
-    fn push(&mut self, path: impl Into<String>, problem: impl Into<String>) {
+    fn push(&mut self, path: impl fmt::Display, problem: impl Into<String>) {
         self.issues.push(Issue {
-            path: path.into(),
+            path: path.to_string(),
             problem: problem.into(),
         });
     }
 
-    fn finite(&mut self, path: &str, x: f64) {
+    fn finite(&mut self, path: Path, x: f64) {
         if !x.is_finite() {
             self.push(path, format!("{x} is not a finite number"));
         }
     }
 
-    fn positive(&mut self, path: &str, x: f64) {
+    fn positive(&mut self, path: Path, x: f64) {
         self.finite(path, x);
         if x.is_finite() && x <= 0.0 {
             self.push(path, format!("must be greater than 0, found {x}"));
         }
     }
 
-    fn point(&mut self, path: &str, p: &Point) {
-        self.finite(&format!("{path}[0]"), p[0]);
-        self.finite(&format!("{path}[1]"), p[1]);
+    fn point(&mut self, path: Path, p: &Point) {
+        self.finite(path.index(0), p[0]);
+        self.finite(path.index(1), p[1]);
     }
 
-    fn polyline(&mut self, path: &str, pts: &[Point], min: usize) {
+    fn polyline(&mut self, path: Path, pts: &[Point], min: usize) {
         if pts.len() < min {
             self.push(
                 path,
@@ -52,7 +82,7 @@ impl Validator {
             );
         }
         for (i, p) in pts.iter().enumerate() {
-            self.point(&format!("{path}[{i}]"), p);
+            self.point(path.index(i), p);
         }
     }
 
@@ -76,8 +106,9 @@ impl Validator {
                 format!("frame {} is not among `frames`", s.current_frame),
             );
         }
-        self.size("ego.size", &s.ego.size);
-        self.states("ego.states", &s.ego.states, &frames);
+        let ego = Path::Root("ego");
+        self.size(ego.field("size"), &s.ego.size);
+        self.states(ego.field("states"), &s.ego.states, &frames);
         if frames.contains(&s.current_frame)
             && s.ego.states.iter().all(|st| st.frame != s.current_frame)
         {
@@ -91,18 +122,19 @@ impl Validator {
         }
         let current_t = s.frame(s.current_frame).map(|f| f.t);
         let mut last_t = current_t;
+        let future = ego.field("future");
         for (i, p) in s.ego.future.iter().enumerate() {
-            let path = format!("ego.future[{i}]");
-            self.finite(&format!("{path}.t"), p.t);
-            self.point(&format!("{path}.position"), &p.position);
-            self.finite(&format!("{path}.heading"), p.heading);
+            let path = future.index(i);
+            self.finite(path.field("t"), p.t);
+            self.point(path.field("position"), &p.position);
+            self.finite(path.field("heading"), p.heading);
             if let Some(v) = &p.velocity {
-                self.point(&format!("{path}.velocity"), v);
+                self.point(path.field("velocity"), v);
             }
             if let Some(prev) = last_t {
                 if p.t.is_finite() && prev.is_finite() && p.t <= prev {
                     self.push(
-                        format!("{path}.t"),
+                        path.field("t"),
                         format!("timestamp {} is not after the previous one ({prev})", p.t),
                     );
                 }
@@ -110,22 +142,20 @@ impl Validator {
             last_t = Some(p.t);
         }
         let mut ids: HashMap<u64, usize> = HashMap::new();
+        let agents = Path::Root("agents");
         for (i, a) in s.agents.iter().enumerate() {
-            let path = format!("agents[{i}]");
+            let path = agents.index(i);
             if let Some(first) = ids.insert(a.id, i) {
                 self.push(
-                    format!("{path}.id"),
+                    path.field("id"),
                     format!("duplicate agent id {} (also agents[{first}])", a.id),
                 );
             }
-            self.size(&format!("{path}.size"), &a.size);
+            self.size(path.field("size"), &a.size);
             if a.states.is_empty() {
-                self.push(
-                    format!("{path}.states"),
-                    "an agent needs at least one state",
-                );
+                self.push(path.field("states"), "an agent needs at least one state");
             }
-            self.states(&format!("{path}.states"), &a.states, &frames);
+            self.states(path.field("states"), &a.states, &frames);
         }
         self.map(&s.map, &frames);
         if let Some(r) = &s.route {
@@ -144,8 +174,9 @@ impl Validator {
             self.push("frames", "a scene needs at least one frame");
         }
         let mut seen = HashSet::new();
+        let frames = Path::Root("frames");
         for (i, f) in s.frames.iter().enumerate() {
-            self.finite(&format!("frames[{i}].t"), f.t);
+            self.finite(frames.index(i).field("t"), f.t);
             if !seen.insert(f.id) {
                 self.push(
                     format!("frames[{i}].id"),
@@ -169,44 +200,44 @@ impl Validator {
         seen
     }
 
-    fn size(&mut self, path: &str, s: &Size) {
-        self.positive(&format!("{path}.length"), s.length);
-        self.positive(&format!("{path}.width"), s.width);
+    fn size(&mut self, path: Path, s: &Size) {
+        self.positive(path.field("length"), s.length);
+        self.positive(path.field("width"), s.width);
         if let Some(h) = s.height {
-            self.positive(&format!("{path}.height"), h);
+            self.positive(path.field("height"), h);
         }
     }
 
-    fn states(&mut self, path: &str, states: &[State], frames: &HashSet<i64>) {
+    fn states(&mut self, path: Path, states: &[State], frames: &HashSet<i64>) {
         let mut seen = HashSet::new();
         let mut prev: Option<i64> = None;
         for (i, st) in states.iter().enumerate() {
-            let p = format!("{path}[{i}]");
+            let p = path.index(i);
             if !frames.contains(&st.frame) {
                 self.push(
-                    format!("{p}.frame"),
+                    p.field("frame"),
                     format!("frame {} is not among `frames`", st.frame),
                 );
             }
             if !seen.insert(st.frame) {
                 self.push(
-                    format!("{p}.frame"),
+                    p.field("frame"),
                     format!("second state for frame {}", st.frame),
                 );
             } else if let Some(prev) = prev {
                 if st.frame < prev {
                     self.push(
-                        format!("{p}.frame"),
+                        p.field("frame"),
                         format!("states out of order: frame {} after frame {prev}", st.frame),
                     );
                 }
             }
             prev = Some(st.frame);
-            self.point(&format!("{p}.position"), &st.position);
-            self.finite(&format!("{p}.heading"), st.heading);
-            self.point(&format!("{p}.velocity"), &st.velocity);
+            self.point(p.field("position"), &st.position);
+            self.finite(p.field("heading"), st.heading);
+            self.point(p.field("velocity"), &st.velocity);
             if let Some(a) = &st.acceleration {
-                self.point(&format!("{p}.acceleration"), a);
+                self.point(p.field("acceleration"), a);
             }
         }
     }
@@ -221,137 +252,155 @@ impl Validator {
                 );
             }
         }
-        let known = |id: &str| lane_ids.contains_key(id);
-        let mut refs: Vec<(String, String)> = Vec::new();
+        // Lane references are checked where they are met; their issues come after the map's
+        // others.
+        let mut unknown: Vec<Issue> = Vec::new();
+        let map = Path::Root("map");
+        let lanes = map.field("lanes");
         for (i, l) in m.lanes.iter().enumerate() {
-            let p = format!("map.lanes[{i}]");
-            self.polyline(&format!("{p}.centerline"), &l.centerline, 2);
-            self.positive(&format!("{p}.width"), l.width);
+            let p = lanes.index(i);
+            self.polyline(p.field("centerline"), &l.centerline, 2);
+            self.positive(p.field("width"), l.width);
             if let Some(b) = &l.left_boundary {
-                self.polyline(&format!("{p}.left_boundary"), b, 2);
+                self.polyline(p.field("left_boundary"), b, 2);
             }
             if let Some(b) = &l.right_boundary {
-                self.polyline(&format!("{p}.right_boundary"), b, 2);
+                self.polyline(p.field("right_boundary"), b, 2);
             }
             if let Some(v) = l.speed_limit {
-                self.positive(&format!("{p}.speed_limit"), v);
+                self.positive(p.field("speed_limit"), v);
             }
             for (j, s) in l.successors.iter().enumerate() {
-                refs.push((format!("{p}.successors[{j}]"), s.clone()));
+                lane_ref(&mut unknown, &lane_ids, p.field("successors").index(j), s);
             }
             for (j, s) in l.predecessors.iter().enumerate() {
-                refs.push((format!("{p}.predecessors[{j}]"), s.clone()));
+                lane_ref(&mut unknown, &lane_ids, p.field("predecessors").index(j), s);
             }
             if let Some(m) = &l.merges_into {
-                refs.push((format!("{p}.merges_into"), m.clone()));
+                lane_ref(&mut unknown, &lane_ids, p.field("merges_into"), m);
             }
             for (j, y) in l.yields_to.iter().enumerate() {
-                refs.push((format!("{p}.yields_to[{j}]"), y.clone()));
+                lane_ref(&mut unknown, &lane_ids, p.field("yields_to").index(j), y);
             }
             if let Some(x) = &l.intersection {
                 if m.intersections.iter().all(|i| &i.id != x) {
                     self.push(
-                        format!("{p}.intersection"),
+                        p.field("intersection"),
                         format!("unknown intersection `{x}`"),
                     );
                 }
             }
             if let Some(n) = &l.left {
-                refs.push((format!("{p}.left.lane"), n.lane.clone()));
+                lane_ref(
+                    &mut unknown,
+                    &lane_ids,
+                    p.field("left").field("lane"),
+                    &n.lane,
+                );
             }
             if let Some(n) = &l.right {
-                refs.push((format!("{p}.right.lane"), n.lane.clone()));
+                lane_ref(
+                    &mut unknown,
+                    &lane_ids,
+                    p.field("right").field("lane"),
+                    &n.lane,
+                );
             }
         }
         let mut ids = HashSet::new();
+        let crosswalks = map.field("crosswalks");
         for (i, c) in m.crosswalks.iter().enumerate() {
-            let p = format!("map.crosswalks[{i}]");
+            let p = crosswalks.index(i);
             if !ids.insert(("crosswalk", c.id.as_str())) {
-                self.push(
-                    format!("{p}.id"),
-                    format!("duplicate crosswalk id `{}`", c.id),
-                );
+                self.push(p.field("id"), format!("duplicate crosswalk id `{}`", c.id));
             }
-            self.polyline(&format!("{p}.polygon"), &c.polygon, 3);
+            self.polyline(p.field("polygon"), &c.polygon, 3);
         }
+        let intersections = map.field("intersections");
         for (i, x) in m.intersections.iter().enumerate() {
-            let p = format!("map.intersections[{i}]");
+            let p = intersections.index(i);
             if !ids.insert(("intersection", x.id.as_str())) {
                 self.push(
-                    format!("{p}.id"),
+                    p.field("id"),
                     format!("duplicate intersection id `{}`", x.id),
                 );
             }
             for (j, l) in x.lanes.iter().enumerate() {
-                refs.push((format!("{p}.lanes[{j}]"), l.clone()));
+                lane_ref(&mut unknown, &lane_ids, p.field("lanes").index(j), l);
             }
             if let Some(poly) = &x.polygon {
-                self.polyline(&format!("{p}.polygon"), poly, 3);
+                self.polyline(p.field("polygon"), poly, 3);
             }
         }
+        let stop_lines = map.field("stop_lines");
         for (i, s) in m.stop_lines.iter().enumerate() {
-            let p = format!("map.stop_lines[{i}]");
+            let p = stop_lines.index(i);
             if !ids.insert(("stop_line", s.id.as_str())) {
-                self.push(
-                    format!("{p}.id"),
-                    format!("duplicate stop line id `{}`", s.id),
-                );
+                self.push(p.field("id"), format!("duplicate stop line id `{}`", s.id));
             }
-            refs.push((format!("{p}.lane"), s.lane.clone()));
-            self.polyline(&format!("{p}.points"), &s.points, 2);
+            lane_ref(&mut unknown, &lane_ids, p.field("lane"), &s.lane);
+            self.polyline(p.field("points"), &s.points, 2);
         }
+        let traffic_lights = map.field("traffic_lights");
         for (i, t) in m.traffic_lights.iter().enumerate() {
-            let p = format!("map.traffic_lights[{i}]");
+            let p = traffic_lights.index(i);
             if !ids.insert(("traffic_light", t.id.as_str())) {
                 self.push(
-                    format!("{p}.id"),
+                    p.field("id"),
                     format!("duplicate traffic light id `{}`", t.id),
                 );
             }
             for (j, l) in t.lanes.iter().enumerate() {
-                refs.push((format!("{p}.lanes[{j}]"), l.clone()));
+                lane_ref(&mut unknown, &lane_ids, p.field("lanes").index(j), l);
             }
             if let Some(pos) = &t.position {
-                self.point(&format!("{p}.position"), pos);
+                self.point(p.field("position"), pos);
             }
             let mut seen = HashSet::new();
             for (j, st) in t.states.iter().enumerate() {
                 if !frames.contains(&st.frame) {
                     self.push(
-                        format!("{p}.states[{j}].frame"),
+                        p.field("states").index(j).field("frame"),
                         format!("frame {} is not among `frames`", st.frame),
                     );
                 }
                 if !seen.insert(st.frame) {
                     self.push(
-                        format!("{p}.states[{j}].frame"),
+                        p.field("states").index(j).field("frame"),
                         format!("second light state for frame {}", st.frame),
                     );
                 }
             }
         }
+        let traffic_signs = map.field("traffic_signs");
         for (i, t) in m.traffic_signs.iter().enumerate() {
-            let p = format!("map.traffic_signs[{i}]");
+            let p = traffic_signs.index(i);
             if !ids.insert(("traffic_sign", t.id.as_str())) {
                 self.push(
-                    format!("{p}.id"),
+                    p.field("id"),
                     format!("duplicate traffic sign id `{}`", t.id),
                 );
             }
             if let Some(v) = t.value {
-                self.finite(&format!("{p}.value"), v);
+                self.finite(p.field("value"), v);
             }
             for (j, l) in t.lanes.iter().enumerate() {
-                refs.push((format!("{p}.lanes[{j}]"), l.clone()));
+                lane_ref(&mut unknown, &lane_ids, p.field("lanes").index(j), l);
             }
             if let Some(pos) = &t.position {
-                self.point(&format!("{p}.position"), pos);
+                self.point(p.field("position"), pos);
             }
         }
-        for (path, id) in refs {
-            if !known(&id) {
-                self.push(path, format!("unknown lane `{id}`"));
-            }
-        }
+        self.issues.extend(unknown);
+    }
+}
+
+/// Checks a lane reference; an unknown lane's issue goes to `unknown`.
+fn lane_ref(unknown: &mut Vec<Issue>, lanes: &HashMap<&str, usize>, path: Path, id: &str) {
+    if !lanes.contains_key(id) {
+        unknown.push(Issue {
+            path: path.to_string(),
+            problem: format!("unknown lane `{id}`"),
+        });
     }
 }
