@@ -218,7 +218,10 @@ impl Gen<'_> {
         w.line("/// allocation, zeroing and freeing per scene for a caller that runs scene after scene.");
         w.open("pub fn recycle(closure: Closure)");
         w.line("let spare = Spare::from_closure(closure);");
-        w.line("SPARE.with(|s| *s.borrow_mut() = spare);");
+        w.line(
+            "// Not after the thread's locals are gone (a destructor's closure is just dropped).",
+        );
+        w.line("let _ = SPARE.try_with(|s| *s.borrow_mut() = spare);");
         w.close();
         w.line("");
         w.open("fn empty(symbols: Symbols) -> Self");
@@ -227,7 +230,7 @@ impl Gen<'_> {
         );
         w.line("// Capped, so one giant scene does not make every later reasoner's arrays giant.");
         w.line("let syms = symbols.len().max((SYMBOL_CAPACITY.load(std::sync::atomic::Ordering::Relaxed) as usize).min(1 << 16));");
-        w.line("let mut spare = SPARE.with(|s| std::mem::take(&mut *s.borrow_mut()));");
+        w.line("let mut spare = SPARE.try_with(|s| std::mem::take(&mut *s.borrow_mut())).unwrap_or_default();");
         w.open("Reasoner");
         w.line("symbols,");
         for i in 0..n {

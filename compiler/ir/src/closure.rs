@@ -1263,9 +1263,9 @@ impl Closure {
         &self.relations[pred.0 as usize]
     }
 
-    /// The engine's storage back, for an engine to reuse its buffers in the next run
-    /// (`drkl_reasoner::recycle`): allocating and zeroing them anew is a tenth of a scene's
-    /// path.
+    /// The engine's storage back, for an engine to reuse its buffers in the next run (the
+    /// generated reasoner's `Reasoner::recycle`): allocating, zeroing and freeing them per scene
+    /// costs more than emptying them.
     pub fn into_storage(self) -> ClosureStorage {
         ClosureStorage {
             relations: self.relations,

@@ -134,7 +134,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         }
     }
 
-    /// [`Rel::with_capacity`] in the buffers of a finished relation (`drkl_reasoner::recycle`):
+    /// [`Rel::with_capacity`] in the buffers of a finished relation (`Reasoner::recycle`):
     /// emptied, so the relation is the same as a new one, with room it need not allocate.
     /// Buffers another kind of relation kept are left for a fresh allocation; with no spare
     /// relation this is [`Rel::with_capacity`].
@@ -412,7 +412,7 @@ impl Prov {
     }
 
     /// [`Prov::with_capacity`] in the buffers of a finished closure
-    /// (`drkl_reasoner::recycle`), emptied.
+    /// (`Reasoner::recycle`), emptied.
     pub fn reusing(
         level: ProvenanceLevel,
         extra: usize,
