@@ -8,7 +8,10 @@ fn main() {
              Speaks the Language Server Protocol over stdin/stdout. The project is found from the\n\
              client's root folder (a drkl.toml there or above an opened file). Features:\n\
              diagnostics (as `drklc check`), hover, go to definition, find references, completion,\n\
-             document symbols, formatting (as `drklc fmt`), semantic tokens, cancellation."
+             document symbols, formatting (as `drklc fmt`), semantic tokens, cancellation.\n\n\
+             Exit status: 0 when the session ends (`shutdown` then `exit`, or the client closes\n\
+             the stream); 1 for `exit` before `shutdown`, or an I/O or protocol error (printed on\n\
+             stderr)."
         );
         return;
     }

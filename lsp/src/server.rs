@@ -5,6 +5,7 @@ use crate::world::World;
 use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
 use lsp_types as lsp;
 use lsp_types::notification::Notification as _;
+use lsp_types::request::Request as _;
 use std::collections::{BTreeMap, VecDeque};
 use std::error::Error;
 use std::path::PathBuf;
@@ -75,6 +76,36 @@ struct Server {
     root_loaded: bool,
 }
 
+/// Answers `shutdown`, then waits for `exit`: the LSP end of a session, after which the
+/// server exits with status 0. A client that closes the stream instead, or sends nothing for
+/// 30 s, has ended the session too, so that is also a normal end (not an error, as
+/// `lsp_server::Connection::handle_shutdown` makes it). Requests meanwhile get
+/// `InvalidRequest`, as the protocol asks; other notifications are dropped.
+fn shutdown(conn: &Connection, req: Request) -> Result<()> {
+    conn.sender
+        .send(Response::new_ok(req.id, serde_json::Value::Null).into())?;
+    loop {
+        match conn
+            .receiver
+            .recv_timeout(std::time::Duration::from_secs(30))
+        {
+            Ok(Message::Notification(n)) if n.method == lsp::notification::Exit::METHOD => {
+                return Ok(())
+            }
+            Ok(Message::Request(r)) => {
+                respond_error(
+                    conn,
+                    r.id,
+                    ErrorCode::InvalidRequest,
+                    "the server is shut down",
+                )?;
+            }
+            Ok(_) => {}
+            Err(_) => return Ok(()),
+        }
+    }
+}
+
 fn show_message(conn: &Connection, typ: lsp::MessageType, message: &str) -> Result<()> {
     let params = lsp::ShowMessageParams {
         typ,
@@ -134,8 +165,8 @@ impl Server {
             while let Some(msg) = queue.pop_front() {
                 match msg {
                     Message::Request(req) => {
-                        if conn.handle_shutdown(&req)? {
-                            return Ok(());
+                        if req.method == lsp::request::Shutdown::METHOD {
+                            return shutdown(conn, req);
                         }
                         if cancelled.contains(&req.id) {
                             respond_error(conn, req.id, ErrorCode::RequestCanceled, "cancelled")?;
@@ -165,6 +196,9 @@ impl Server {
                             changed = false;
                         }
                         self.handle_request(conn, req)?;
+                    }
+                    Message::Notification(n) if n.method == lsp::notification::Exit::METHOD => {
+                        return Err("the client sent `exit` before `shutdown`".into());
                     }
                     Message::Notification(n) => changed |= self.handle_notification(n),
                     Message::Response(_) => {}

@@ -351,3 +351,51 @@ fn an_ontology_edit_rechecks_the_rules_against_the_new_vocabulary() {
     assert!(c.diagnostics_for(&rules).is_empty(), "both undone, cleared");
     c.shutdown();
 }
+
+#[test]
+fn the_session_ends_cleanly_after_shutdown_even_without_exit() {
+    // shutdown + exit: the normal end (every other test ends so).
+    // shutdown, then a request, then the client hangs up without `exit`: still a clean end,
+    // and the request is refused rather than answered.
+    let mut c = Client::start(&starter_root());
+    let resp = c.request::<lsp::request::Shutdown>(());
+    assert!(resp.error.is_none(), "{resp:?}");
+    let late = c.request::<lsp::request::DocumentSymbolRequest>(lsp::DocumentSymbolParams {
+        text_document: lsp::TextDocumentIdentifier::new(uri(&starter_root()
+            .join("rules")
+            .join("events.drkl"))),
+        work_done_progress_params: Default::default(),
+        partial_result_params: Default::default(),
+    });
+    let err = late.error.expect("a request after shutdown is refused");
+    assert_eq!(err.code, lsp_server::ErrorCode::InvalidRequest as i32);
+    assert_eq!(c.hang_up(), Ok(()));
+}
+
+#[test]
+fn exit_without_shutdown_is_an_error_and_a_hang_up_without_either_is_not() {
+    // Each client first waits for an answer, so the server is past its start-up messages.
+    let symbols = |c: &mut Client| {
+        c.request::<lsp::request::DocumentSymbolRequest>(lsp::DocumentSymbolParams {
+            text_document: lsp::TextDocumentIdentifier::new(uri(&starter_root()
+                .join("rules")
+                .join("events.drkl"))),
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+        })
+    };
+    let mut c = Client::start(&starter_root());
+    symbols(&mut c);
+    c.notify(lsp::notification::Exit::METHOD, ());
+    let ended = c.hang_up();
+    assert!(
+        ended
+            .as_ref()
+            .is_err_and(|e| e.contains("before `shutdown`")),
+        "{ended:?}"
+    );
+    // A client that just goes away (the editor was killed) ends the session quietly.
+    let mut c = Client::start(&starter_root());
+    symbols(&mut c);
+    assert_eq!(c.hang_up(), Ok(()));
+}

@@ -162,6 +162,14 @@ impl Client {
         self.notify(lsp::notification::Exit::METHOD, ());
         self.handle.take().unwrap().join().unwrap().unwrap();
     }
+
+    /// Closes the connection (as a client that quits does) and returns how the server's
+    /// run ended: `Err` is what makes `drkl-lsp` exit with status 1.
+    pub fn hang_up(mut self) -> Result<(), String> {
+        let handle = self.handle.take().unwrap();
+        drop(self.conn);
+        handle.join().unwrap()
+    }
 }
 
 fn is_diags_for(n: &Notification, uri: &lsp::Url) -> bool {
