@@ -115,7 +115,7 @@ impl Gen<'_> {
     }
 
     fn lazy_typing_rules(&self, w: &mut Writer) {
-        w.line("/// Typing rules whose pairs the closure computes when asked: below `Full` the");
+        w.line("/// Typing and copy rules whose pairs the closure computes when asked: below `Full` the");
         w.line(
             "/// provenance-only stratum's do not run, and the others record only the derivations",
         );
@@ -128,8 +128,8 @@ impl Gen<'_> {
                 LazyRows::All => "All",
             };
             w.line(format!(
-                "    LazyTypingRule {{ rule: RuleId({}), head: PredId({}), body: PredId({}), col: {}, vars: {}, binds: [{}, {}], rows: LazyRows::{rows} }},",
-                l.rule.0, l.head.0, l.body.0, l.col, l.vars, l.binds[0], l.binds[1]
+                "    LazyTypingRule {{ rule: RuleId({}), head: PredId({}), body: PredId({}), cols: [{}, {}], arity: {}, vars: {}, binds: [{}, {}], rows: LazyRows::{rows} }},",
+                l.rule.0, l.head.0, l.body.0, l.cols[0], l.cols[1], l.arity, l.vars, l.binds[0], l.binds[1]
             ));
         }
         w.line("];");
@@ -726,8 +726,12 @@ impl Gen<'_> {
             let p = rule.head[h].pred.0;
             if buffered_heads.contains(&p) && flushed.insert(p) {
                 w.open(format!("for (row, details) in buf{p}.drain(..)"));
+                let derive = match self.below_full(s, sr) {
+                    BelowFull::AddsFactsOnly => "derive_lazily",
+                    BelowFull::Derives | BelowFull::Skipped => "derive",
+                };
                 w.line(format!(
-                    "derive(&mut self.p{p}, {p}, row, {}, prov, move || details);",
+                    "{derive}(&mut self.p{p}, {p}, row, {}, prov, move || details);",
                     rule_id.0
                 ));
                 w.close();

@@ -1183,11 +1183,48 @@ fn step_text(rb: &RuleBase, rule: &Rule, st: &Step) -> String {
     }
 }
 
+/// A copy `P(x, y) ⇒ Q(..)` of recursive stratum `s` over the stratum's own facts, when the
+/// closure can compute its pairs: it must be the only rule of `Q` that reads the stratum. The
+/// others run once, in the first round, before any rule that reads the stratum (the
+/// generated loop's order), so each fact of `Q` has their pairs before this rule's, which is
+/// where the closure puts the pairs it computes. (With two such rules of one head, which
+/// comes first for a fact would depend on the rounds.)
+fn lazy_copy_rule(
+    rb: &RuleBase,
+    s: &Stratum,
+    sr: &StratumRule,
+    rows: LazyRows,
+) -> Option<LazyTypingRule> {
+    let reads_stratum = |r: RuleId| {
+        rb.rule(r)
+            .body
+            .iter()
+            .any(|b| matches!(b, BodyAtom::Atom(a) if s.preds.contains(&a.pred)))
+    };
+    let rule = rb.rule(sr.rule);
+    let [head] = rule.head.as_slice() else {
+        return None;
+    };
+    if head.args.len() != 2 || !reads_stratum(sr.rule) {
+        return None;
+    }
+    let alone = s.rules.iter().all(|o| {
+        o.rule == sr.rule
+            || !rb.rule(o.rule).head.iter().any(|h| h.pred == head.pred)
+            || !reads_stratum(o.rule)
+    });
+    if !alone {
+        return None;
+    }
+    LazyTypingRule::of(rb, sr.rule, rows)
+}
+
 /// Rule `sr` of stratum `s` when the closure computes its pairs below `Full`
-/// ([`LazyTypingRule`]): a late rule of the provenance-only stratum, or a rule of a one-pass
-/// stratum of one class whose every rule has the lazy shape. The second condition keeps each
-/// fact's derivations in order: its stratum's rules are all lazy, so none records a pair
-/// before the closure's. A scheduling decision, so it lives here; the closure only computes.
+/// ([`LazyTypingRule`]): a late rule of the provenance-only stratum, a rule of a one-pass
+/// stratum of one class whose every rule has the lazy shape, or a copy over a recursive
+/// stratum ([`lazy_copy_rule`]). The last two conditions keep each fact's derivations in
+/// order: no rule the engine runs records a pair after the closure's would have been. A
+/// scheduling decision, so it lives here; the closure only computes.
 pub fn lazy_typing_rule(rb: &RuleBase, s: &Stratum, sr: &StratumRule) -> Option<LazyTypingRule> {
     let rows = |sr: &StratumRule| match sr.plans.as_slice() {
         [plan] => match plan.steps.as_slice() {
@@ -1202,6 +1239,9 @@ pub fn lazy_typing_rule(rb: &RuleBase, s: &Stratum, sr: &StratumRule) -> Option<
     };
     if s.provenance_only {
         return LazyTypingRule::of(rb, sr.rule, rows(sr)?);
+    }
+    if s.recursive {
+        return lazy_copy_rule(rb, s, sr, rows(sr)?);
     }
     let one_class = matches!(s.preds.as_slice(), [c] if rb.pred(*c).kind == PredKind::Class);
     let all_lazy = || {

@@ -998,14 +998,18 @@ pub struct Closure {
 /// A typing rule `P(.. x ..) ⇒ C(x)` whose (fact, rule) pairs, and at `FirstPerRule` first
 /// derivations, an engine leaves to the closure below `Full`. They follow from the final rows
 /// of `P` and `C` alone, and most are never asked for: evidence reads events and risks, not
-/// the ~100 domain and range axioms that type every state. Two kinds
+/// the ~100 domain and range axioms that type every state. Three kinds
 /// (`drkl_ir::analysis::lazy_typing_rule` decides which):
 ///
 /// - a **late** rule of the provenance-only stratum (drkl_ir::typing), over `P`'s derived rows:
 ///   it derives only facts already known, so the engine does not run it at all;
 /// - a rule of a one-pass stratum that concludes one class by such rules alone (the early
 ///   copies and the typing of asserted facts): the engine runs only its derivations that add a
-///   fact ([`LazyRows`] says which rows it reads).
+///   fact ([`LazyRows`] says which rows it reads);
+/// - a **copy** `P(x, y) ⇒ Q(y, x)` or `P(x, y) ⇒ Q(x, y)` over its own recursive stratum
+///   (a symmetric, inverse or subproperty axiom) that is the stratum's only recursive rule of
+///   `Q`: the engine runs only its derivations that add a fact. Most of its derivations
+///   re-derive a pair the stratum's other rules found, once per pair.
 ///
 /// The closure records exactly what the engine would have: per rule in stratum order, a pair
 /// for each head fact the rule is not yet a rule of, the first such row its derivation. A
@@ -1016,8 +1020,10 @@ pub struct LazyTypingRule {
     pub rule: RuleId,
     pub head: PredId,
     pub body: PredId,
-    /// The body column that holds the head's individual.
-    pub col: u8,
+    /// The body columns that hold the head's arguments (the second unused for a class).
+    pub cols: [u8; 2],
+    /// How many arguments the head has: 1 (a class) or 2 (a property).
+    pub arity: u8,
     /// How many variables the rule has, and the body column each binds (`Rule::vars` order).
     pub vars: u8,
     pub binds: [u8; 2],
@@ -1037,15 +1043,16 @@ pub enum LazyRows {
 
 impl LazyTypingRule {
     /// The shape of rule `id` when the closure can compute it: one body atom whose arguments
-    /// are distinct variables, and one class in the head on one of them.
+    /// are distinct variables, and one head atom whose arguments are some of them (a class on
+    /// one, or a property on two).
     pub fn of(rb: &RuleBase, id: RuleId, rows: LazyRows) -> Option<LazyTypingRule> {
         let r = rb.rule(id);
         let ([BodyAtom::Atom(b)], [h]) = (&r.body[..], &r.head[..]) else {
             return None;
         };
-        let [Term::Var(x)] = h.args.as_slice() else {
+        if h.args.is_empty() || h.args.len() > 2 {
             return None;
-        };
+        }
         let mut binds = [0u8; 2];
         if r.vars.len() > 2 || b.args.len() != r.vars.len() {
             return None;
@@ -1058,12 +1065,19 @@ impl LazyTypingRule {
             };
             *bind = c as u8;
         }
-        let col = b.args.iter().position(|t| t == &Term::Var(*x))?;
+        let mut cols = [0u8; 2];
+        for (slot, arg) in cols.iter_mut().zip(&h.args) {
+            let Term::Var(_) = arg else {
+                return None;
+            };
+            *slot = b.args.iter().position(|t| t == arg)? as u8;
+        }
         Some(LazyTypingRule {
             rule: id,
             head: h.pred,
             body: b.pred,
-            col: col as u8,
+            cols,
+            arity: h.args.len() as u8,
             vars: r.vars.len() as u8,
             binds,
             rows,
@@ -1159,7 +1173,11 @@ impl Closure {
                 .collect();
             for r in l.range(body) {
                 let row = body.rows[r as usize];
-                let Some(h) = head.find(&[row[l.col as usize], 0]) else {
+                let key = match l.arity {
+                    1 => [row[l.cols[0] as usize], 0],
+                    _ => [row[l.cols[0] as usize], row[l.cols[1] as usize]],
+                };
+                let Some(h) = head.find(&key) else {
                     continue;
                 };
                 let known = out.record[h as usize] != NO_ROW
@@ -1941,7 +1959,8 @@ mod tests {
             rule: L,
             head: PredId(0),
             body: PredId(1),
-            col: 0,
+            cols: [0, 0],
+            arity: 1,
             vars: 2,
             binds: [0, 1],
             rows: LazyRows::Derived,
@@ -2013,7 +2032,8 @@ mod tests {
                 rule,
                 head: PredId(0),
                 body: PredId(1),
-                col: 0,
+                cols: [0, 0],
+                arity: 1,
                 vars: 2,
                 binds: [0, 1],
                 rows,

@@ -230,6 +230,16 @@ fn equals_interpreter_on_1000_fact_sets<R: Generated>() {
                     assert_eq!(got, want, "{}; {}", full.fact_text(rb, f), context());
                 }
             }
+            // Each fact's rules below `Full`, where the closure computes the lazy rules' pairs.
+            let rules = |c: &Closure| {
+                let mut v: Vec<String> = c
+                    .facts()
+                    .map(|f| format!("{} {:?}", c.fact_text(rb, f), c.rules_for(f)))
+                    .collect();
+                v.sort();
+                v
+            };
+            assert_eq!(rules(&got_first), rules(&want_first), "{}", context());
             for level in [ProvenanceLevel::RulesPerFact, ProvenanceLevel::Off] {
                 let (want, got) = both_with::<R>(&facts, level);
                 assert_eq!(
@@ -238,6 +248,7 @@ fn equals_interpreter_on_1000_fact_sets<R: Generated>() {
                     "{level:?}; {}",
                     context()
                 );
+                assert_eq!(rules(&got), rules(&want), "{level:?}; {}", context());
             }
         }
         // The typing schedule against the rules as written (every guard matched, typing
