@@ -31,7 +31,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
         an.strata.len()
     ));
     w.line("");
-    w.line("use drkl_ir::closure::{num_raw, Closure, Engine, FactError, FactRef, LazyRows, LazyTypingRule, ProvenanceLevel, Row, Sym, Symbols};");
+    w.line("use drkl_ir::closure::{num_raw, Closure, ClosureStorage, Engine, FactError, FactRef, LazyRows, LazyTypingRule, ProvenanceLevel, Row, Sym, Symbols};");
     w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId};");
     w.line(format!(
         "use {}::{{derive, derive_lazily, Bounds, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
@@ -201,7 +201,7 @@ impl Gen<'_> {
         w.line("static DERIVATION_CAPACITY: [std::sync::atomic::AtomicU32; 3] = [const { std::sync::atomic::AtomicU32::new(0) }; 3];");
         w.open("thread_local!");
         w.line(
-            "/// The buffers of the last closure this thread handed back ([`Reasoner::recycle`]).",
+            "/// The buffers of the last closure dropped on this thread ([`Reasoner::recycle`]).",
         );
         w.line(
             "static SPARE: std::cell::RefCell<Spare> = std::cell::RefCell::new(Spare::default());",
@@ -213,11 +213,16 @@ impl Gen<'_> {
         w.line("Self::empty(Self::symbols_template())");
         w.close();
         w.line("");
-        w.line("/// Hands back a closure this reasoner computed: the next reasoner made on this thread");
-        w.line("/// fills its buffers (emptied) instead of allocating its own. The same closures; less");
-        w.line("/// allocation, zeroing and freeing per scene for a caller that runs scene after scene.");
-        w.open("pub fn recycle(closure: Closure)");
-        w.line("let spare = Spare::from_closure(closure);");
+        w.line("/// Keeps a dropped closure's buffers for the next reasoner made on this thread, which");
+        w.line(
+            "/// fills them (emptied) instead of allocating its own: every closure this reasoner",
+        );
+        w.line(
+            "/// computes hands its buffers here when dropped (`Closure::with_recycler`). The same",
+        );
+        w.line("/// closures; less allocation, zeroing and freeing per scene.");
+        w.open("pub fn recycle(storage: ClosureStorage)");
+        w.line("let spare = Spare::from_storage(storage);");
         w.line(
             "// Not after the thread's locals are gone (a destructor's closure is just dropped).",
         );
@@ -395,7 +400,7 @@ impl Gen<'_> {
         w.line(format!("let relations = vec![{}];", rels.join(", ")));
         w.line("let (extra, derivations) = prov.finish();");
         w.line(
-            "Closure::from_parts(rule_base(), level, self.symbols, relations, extra, derivations).with_lazy_typing_rules(LAZY_TYPING_RULES)",
+            "Closure::from_parts(rule_base(), level, self.symbols, relations, extra, derivations).with_lazy_typing_rules(LAZY_TYPING_RULES).with_recycler(Reasoner::recycle)",
         );
         w.close();
         w.close();

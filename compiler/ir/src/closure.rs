@@ -993,6 +993,16 @@ pub struct Closure {
     /// ([`Closure::with_lazy_typing_rules`]), and what each gives, computed on first use.
     lazy: &'static [LazyTypingRule],
     lazy_pairs: Vec<OnceLock<LazyPairs>>,
+    /// Where the engine's buffers go when the closure is dropped ([`Closure::with_recycler`]).
+    recycler: Option<fn(ClosureStorage)>,
+}
+
+impl Drop for Closure {
+    fn drop(&mut self) {
+        if let Some(recycle) = self.recycler.take() {
+            recycle(self.take_storage());
+        }
+    }
 }
 
 /// A typing rule `P(.. x ..) ⇒ C(x)` whose (fact, rule) pairs, and at `FirstPerRule` first
@@ -1127,6 +1137,7 @@ impl Closure {
             extra_by_fact: OnceLock::new(),
             lazy: &[],
             lazy_pairs: Vec::new(),
+            recycler: None,
         };
         c.inconsistencies = c.check(rb);
         c
@@ -1281,14 +1292,26 @@ impl Closure {
         &self.relations[pred.0 as usize]
     }
 
-    /// The engine's storage back, for an engine to reuse its buffers in the next run (the
-    /// generated reasoner's `Reasoner::recycle`): allocating, zeroing and freeing them per scene
-    /// costs more than emptying them.
-    pub fn into_storage(self) -> ClosureStorage {
+    /// Hands the engine's buffers to `recycle` when the closure is dropped, for the engine's
+    /// next run to fill instead of allocating, zeroing and freeing its own (the generated
+    /// reasoner's `Reasoner::recycle`, which keeps them for the thread's next reasoner).
+    pub fn with_recycler(mut self, recycle: fn(ClosureStorage)) -> Closure {
+        self.recycler = Some(recycle);
+        self
+    }
+
+    /// The engine's storage, not recycled: for a caller that wants the buffers itself, or
+    /// wants them freed (a benchmark of fresh buffers).
+    pub fn into_storage(mut self) -> ClosureStorage {
+        self.recycler = None;
+        self.take_storage()
+    }
+
+    fn take_storage(&mut self) -> ClosureStorage {
         ClosureStorage {
-            relations: self.relations,
-            extra_rules: self.extra_rules,
-            derivations: self.derivations,
+            relations: std::mem::take(&mut self.relations),
+            extra_rules: std::mem::take(&mut self.extra_rules),
+            derivations: std::mem::take(&mut self.derivations),
         }
     }
 

@@ -23,9 +23,10 @@ fn main() {
         .map(|s| check(busy_road(s, 30), "bench").expect("valid bench scene"))
         .collect();
     let (mut ta, mut tr, mut te, mut tt) = (vec![], vec![], vec![], vec![]);
-    // The same path without handing each closure back (`Pipeline::recycle`), so that every
-    // scene allocates its reasoner's buffers afresh: the odd rounds, alternating with the
-    // main path's even ones (round 0 is a warm-up).
+    // The same path with each closure's buffers freed (`Closure::into_storage`) instead of
+    // recycled into the next scene's reasoner when it is dropped, so that every scene
+    // allocates them afresh: the odd rounds, alternating with the main path's even ones
+    // (round 0 is a warm-up).
     let mut fresh_total = vec![];
     let (mut facts_n, mut closure_n, mut risks_n) = (0usize, 0usize, 0usize);
     let rounds = 8;
@@ -49,8 +50,8 @@ fn main() {
             }
             closure_n += closed.closure.len();
             risks_n += z.risks.len();
-            if recycle {
-                p.recycle(closed.closure);
+            if !recycle {
+                drop(closed.closure.into_storage());
             }
         }
     }
@@ -120,7 +121,6 @@ fn main() {
                 let c = p.run(loaded, levels[l], "bench");
                 t[l].push(t0.elapsed().as_secs_f64() * 1e3);
                 assert!(!c.closure.is_empty());
-                p.recycle(c.closure);
             }
         }
     }

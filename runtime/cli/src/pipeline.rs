@@ -277,16 +277,6 @@ impl Pipeline {
         })
     }
 
-    /// Hands a finished closure back, so that the next scene on this thread fills its buffers
-    /// instead of allocating its own (the generated reasoner; the interpreter's are dropped).
-    /// For callers that run scene after scene (`batch`, benchmarks, an embedding stack).
-    pub fn recycle(&self, closure: Closure) {
-        match &self.rules {
-            Rules::Generated => drkl_reasoner::Reasoner::recycle(closure),
-            Rules::Interpreted { .. } => drop(closure),
-        }
-    }
-
     fn inconsistency_warnings(&self, closure: &Closure, file: &str, out: &mut Vec<String>) {
         for i in closure.inconsistencies() {
             out.push(format!(

@@ -5,8 +5,9 @@
 //!
 //! "insert + run" starts from a prepared symbol table (the scene's names interned once) and
 //! the encoded rows, as an adapter that keeps its names would; "run" is the closure alone;
-//! "recycled" is "insert + run" on the buffers of the closure before it (`Reasoner::recycle`),
-//! as a caller that runs scene after scene would, in the same iterations.
+//! "recycled" is "insert + run" on the buffers of the closure before it, which a dropped
+//! closure hands to the thread's next reasoner (`Reasoner::recycle`), in the same iterations;
+//! the other columns free each closure's buffers (`Closure::into_storage`) instead.
 
 use drkl_ir::closure::{Engine, ProvenanceLevel};
 use drkl_reasoner::{rule_base, synthetic, Reasoner};
@@ -63,9 +64,9 @@ fn main() {
                 run[l].push(t2 - t1);
                 closure_len = c.len();
                 std::hint::black_box(&c);
-                // The same on this closure's buffers; its own are dropped, so the next
-                // iteration's first reasoner is a fresh one again.
-                Reasoner::recycle(c);
+                // The same on this closure's buffers (dropped, it recycles them); the second
+                // closure's are freed, so the next iteration's first reasoner is a fresh one.
+                drop(c);
                 let syms = symbols.clone();
                 let t0 = Instant::now();
                 let mut r = Reasoner::with_symbols(syms).expect("template");
@@ -76,6 +77,7 @@ fn main() {
                 recycled[l].push(t0.elapsed());
                 assert_eq!(c.len(), closure_len);
                 std::hint::black_box(&c);
+                drop(c.into_storage());
             }
         }
         for (l, level) in levels.iter().enumerate() {

@@ -339,8 +339,8 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     }
 }
 
-/// A finished closure's buffers, kept for the next reasoner of a thread
-/// (`Reasoner::recycle`). Only room is reused: every buffer is emptied before use.
+/// A dropped closure's buffers, kept for the next reasoner of a thread (`Reasoner::recycle`).
+/// Only room is reused: every buffer is emptied before use.
 #[derive(Debug, Default)]
 pub struct Spare {
     relations: Vec<Relation>,
@@ -349,12 +349,12 @@ pub struct Spare {
 }
 
 impl Spare {
-    pub fn from_closure(closure: drkl_ir::closure::Closure) -> Self {
+    pub fn from_storage(storage: ClosureStorage) -> Self {
         let ClosureStorage {
             relations,
             extra_rules,
             derivations,
-        } = closure.into_storage();
+        } = storage;
         Spare {
             relations,
             extra: extra_rules,

@@ -466,35 +466,33 @@ fn closure_texts(
 
 #[test]
 fn recycled_buffers_give_the_closures_of_fresh_ones() {
-    // Each run reuses the buffers of the one before: another fact set (larger or smaller,
-    // other symbols) at another provenance level, so every buffer is emptied and regrown.
+    // Each run reuses the buffers of the one before, which its closure hands to the thread's
+    // next reasoner when dropped: another fact set (larger or smaller, other symbols) at
+    // another provenance level, so every buffer is emptied and regrown.
     let rb = fixture::rule_base();
     let levels = ProvenanceLevel::ALL;
+    let run = |facts: &[Fact], level| {
+        let mut r = fixture::Reasoner::new();
+        for f in facts {
+            r.insert_fact(f).expect("fact fits");
+        }
+        r.run(level)
+    };
     let mut previous: Option<Closure> = None;
     for seed in 0..300u64 {
         let facts = random_facts(rb, seed);
         let level = levels[(seed as usize * 7 / 3) % levels.len()];
-        let fresh = {
-            let mut r = fixture::Reasoner::new();
-            for f in &facts {
-                r.insert_fact(f).expect("fact fits");
-            }
-            // Made before the spare is handed back, so this one is a fresh reasoner.
-            r.run(level)
-        };
-        if let Some(c) = previous.take() {
-            fixture::Reasoner::recycle(c);
-        }
-        let mut r = fixture::Reasoner::new();
-        for f in &facts {
-            r.insert_fact(f).expect("fact fits");
-        }
-        let recycled = r.run(level);
+        // Made while the thread has no spare buffers (the last closure is still alive).
+        let fresh = run(&facts, level);
+        drop(previous.take());
+        let recycled = run(&facts, level);
         assert_eq!(
             closure_texts(rb, &recycled),
             closure_texts(rb, &fresh),
             "seed {seed}, {level:?}"
         );
+        // Freed rather than recycled, so the next fresh run finds no spare.
+        drop(fresh.into_storage());
         previous = Some(recycled);
     }
 }

@@ -93,7 +93,6 @@ pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar
                     .map(|s| s.to_string_lossy().into_owned())
                     .unwrap_or(scene.id.clone());
                 write_atomic(&out.join(format!("{stem}.evidence.json")), json.as_bytes())?;
-                p.recycle(o.closure);
                 Ok(o.evidence
                     .risks
                     .iter()
