@@ -114,6 +114,14 @@ impl Gen<'_> {
         }
     }
 
+    /// The runtime function rule `sr`'s derivations go through.
+    fn derive_fn(&self, s: &Stratum, sr: &StratumRule) -> &'static str {
+        match self.below_full(s, sr) {
+            BelowFull::AddsFactsOnly => "derive_lazily",
+            BelowFull::Derives | BelowFull::Skipped => "derive",
+        }
+    }
+
     fn lazy_typing_rules(&self, w: &mut Writer) {
         w.line("/// Typing and copy rules whose pairs the closure computes when asked: below `Full` the");
         w.line(
@@ -712,10 +720,7 @@ impl Gen<'_> {
             if buffered_heads.contains(&p) {
                 w.line(format!("buf{p}.push(({row}, {details}));"));
             } else {
-                let derive = match self.below_full(s, sr) {
-                    BelowFull::AddsFactsOnly => "derive_lazily",
-                    BelowFull::Derives | BelowFull::Skipped => "derive",
-                };
+                let derive = self.derive_fn(s, sr);
                 w.line(format!(
                     "{derive}(&mut self.p{p}, {p}, {row}, {}, prov, || {details});",
                     rule_id.0
@@ -731,10 +736,7 @@ impl Gen<'_> {
             let p = rule.head[h].pred.0;
             if buffered_heads.contains(&p) && flushed.insert(p) {
                 w.open(format!("for (row, details) in buf{p}.drain(..)"));
-                let derive = match self.below_full(s, sr) {
-                    BelowFull::AddsFactsOnly => "derive_lazily",
-                    BelowFull::Derives | BelowFull::Skipped => "derive",
-                };
+                let derive = self.derive_fn(s, sr);
                 w.line(format!(
                     "{derive}(&mut self.p{p}, {p}, row, {}, prov, move || details);",
                     rule_id.0

@@ -97,13 +97,6 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     /// will hold any, for individuals up to symbol `symbols` in its arrays.
     pub fn with_capacity(rows: usize, symbols: usize) -> Self {
         let symbols = if rows == 0 { 0 } else { symbols };
-        let chains = |col: usize| {
-            if Self::indexed(col) && !Self::numbers(col) {
-                SymbolChains::with_capacity(rows, symbols)
-            } else {
-                SymbolChains::default()
-            }
-        };
         let numbers = I1 && Self::numbers(1);
         Rel {
             rows: Vec::with_capacity(rows),
@@ -117,7 +110,10 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
             } else {
                 Vec::new()
             },
-            chains: [chains(0), chains(1)],
+            chains: [
+                Self::fresh_chains(0, rows, symbols),
+                Self::fresh_chains(1, rows, symbols),
+            ],
             number_heads: if numbers {
                 FxHashMap::with_capacity_and_hasher(rows, Default::default())
             } else {
@@ -189,8 +185,8 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         rel
     }
 
-    /// Column `col`'s chains for a relation of room `rows`, as [`Rel::with_capacity`] makes
-    /// them.
+    /// Column `col`'s chains, when that column is indexed by symbol: room for `rows` rows and
+    /// for symbols below `symbols`.
     fn fresh_chains(col: usize, rows: usize, symbols: usize) -> SymbolChains {
         if Self::indexed(col) && !Self::numbers(col) {
             SymbolChains::with_capacity(rows, symbols)
@@ -389,30 +385,21 @@ impl Prov {
         Self::with_capacity(level, 0, [0; 3])
     }
 
-    /// With room for `extra` (fact, rule) pairs beyond the first rules and, at `Full`, for
-    /// `derivations` = [derivations, premises, bindings] ([`Prov::derivation_sizes`]).
+    /// With room for `extra` (fact, rule) pairs beyond the first rules and, at `FirstPerRule`
+    /// and `Full`, for `derivations` = [derivations, premises, bindings]
+    /// ([`Prov::derivation_sizes`]).
     pub fn with_capacity(level: ProvenanceLevel, extra: usize, derivations: [usize; 3]) -> Self {
-        let extra = if level >= ProvenanceLevel::RulesPerFact {
-            extra
-        } else {
-            0
-        };
-        let derivations = if level >= ProvenanceLevel::FirstPerRule {
-            let [n, premises, bindings] = derivations;
-            DerivationLog::with_capacity(n, premises, bindings)
-        } else {
-            DerivationLog::default()
-        };
-        Prov {
+        Self::reusing(
             level,
-            extra_list: Vec::with_capacity(extra),
-            seen: SeenPairs::default(),
+            extra,
             derivations,
-        }
+            Vec::new(),
+            DerivationLog::default(),
+        )
     }
 
-    /// [`Prov::with_capacity`] in the buffers of a finished closure
-    /// (`Reasoner::recycle`), emptied.
+    /// [`Prov::with_capacity`] in the buffers of a dropped closure (`Reasoner::recycle`),
+    /// emptied.
     pub fn reusing(
         level: ProvenanceLevel,
         extra: usize,
@@ -420,18 +407,25 @@ impl Prov {
         mut spare_extra: Vec<ExtraPair>,
         mut spare_log: DerivationLog,
     ) -> Self {
-        let mut prov = Self::with_capacity(level, 0, [0; 3]);
+        // Only what the level keeps gets room; the rest is dropped.
+        spare_extra.clear();
         if level >= ProvenanceLevel::RulesPerFact {
-            spare_extra.clear();
             spare_extra.reserve(extra);
-            prov.extra_list = spare_extra;
+        } else {
+            spare_extra = Vec::new();
         }
         if level >= ProvenanceLevel::FirstPerRule {
             let [n, premises, bindings] = derivations;
             spare_log.clear_with_room(n, premises, bindings);
-            prov.derivations = spare_log;
+        } else {
+            spare_log = DerivationLog::default();
         }
-        prov
+        Prov {
+            level,
+            extra_list: spare_extra,
+            seen: SeenPairs::default(),
+            derivations: spare_log,
+        }
     }
 
     /// How many derivations, premises and bindings were recorded.
