@@ -107,20 +107,36 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
     // What events share, made once: rule names by rule, display names by entity.
     let mut rule_names: FxHashMap<RuleId, Arc<str>> = FxHashMap::default();
     let mut entity_names: FxHashMap<Arc<str>, Arc<str>> = FxHashMap::default();
+    // Each state's names by its symbol, and whether its frame is shown: one name lookup per
+    // state, where looking up each event fact's individual by name cost one per fact.
+    let symbols = closure.symbols();
+    let mut states = Vec::new();
+    let mut state_by_symbol = vec![NOT_A_STATE; symbols.len()];
+    for (s, e, frame) in naming.states() {
+        if let Some(sym) = symbols.get(s) {
+            state_by_symbol[sym as usize] = states.len() as u32;
+            let shown = opts.all_frames || **frame == *naming.current_frame;
+            states.push(((s, e, frame), shown));
+        }
+    }
     let mut out = Vec::new();
     for pred in event_classes {
         let p = rb.pred(pred);
         let mut class: Option<(Arc<str>, Arc<str>)> = None;
         for f in closure.facts_of(pred) {
-            // A class row's one column is an individual's symbol: its name without decoding
-            // the fact (most event facts are on history frames and are skipped).
-            let ind = closure.symbols().name(closure.row(f)[0] as Sym);
-            let state = naming.state_shared(ind);
-            if let Some((_, _, frame)) = state {
-                if !opts.all_frames && **frame != *naming.current_frame {
-                    continue;
+            // A class row's one column is an individual's symbol (most event facts are on
+            // history frames and are skipped).
+            let sym = closure.row(f)[0] as Sym;
+            let state = match state_by_symbol.get(sym as usize) {
+                Some(&i) if i != NOT_A_STATE => {
+                    let (names, shown) = states[i as usize];
+                    if !shown {
+                        continue;
+                    }
+                    Some(names)
                 }
-            }
+                _ => None,
+            };
             let rules = closure.rules_for_where(f, |r| rb.rule(r).kind == RuleKind::Event);
             if rules.is_empty() {
                 continue;
@@ -128,7 +144,7 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
             let (individual, entity, frame) = match state {
                 Some((s, e, f)) => (s.clone(), e.clone(), Some(f.clone())),
                 None => {
-                    let ind: Arc<str> = Arc::from(ind);
+                    let ind: Arc<str> = Arc::from(symbols.name(sym));
                     (ind.clone(), ind, None)
                 }
             };
@@ -175,6 +191,9 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
     });
     out
 }
+
+/// No state: a symbol the adapter did not name as a state.
+const NOT_A_STATE: u32 = u32::MAX;
 
 /// The order of two shared strings by their text; the same string (most compares of the
 /// events' sort: one entity's events, one frame) without reading it.

@@ -34,10 +34,10 @@ impl Naming {
         self.states.get(ind).map(|(e, f)| (&**e, &**f))
     }
 
-    /// [`Naming::state`] as the shared names of the state, its entity and its frame, for
-    /// output that repeats them (an event per state and event class).
-    pub fn state_shared(&self, ind: &str) -> Option<(&Arc<str>, &Arc<str>, &Arc<str>)> {
-        self.states.get_key_value(ind).map(|(s, (e, f))| (s, e, f))
+    /// Every state with its entity and frame, as shared names, for output that repeats them
+    /// (an event per state and event class); in no particular order.
+    pub fn states(&self) -> impl Iterator<Item = (&Arc<str>, &Arc<str>, &Arc<str>)> {
+        self.states.iter().map(|(s, (e, f))| (s, e, f))
     }
 
     /// The display name of an individual: the adapter's (`car 7`), else its name with spaces
