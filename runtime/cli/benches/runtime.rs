@@ -1,7 +1,12 @@
 //! The per-scene runtime path and batch throughput, printed as figures for BENCHMARKS.md:
 //! adapter g (scene → IR facts), generated reasoner (closure with full provenance), evidence
 //! extraction, on synthetic scenes of 30 agents × 5 frames; then `drkl batch` over 200 scene
-//! files. Run: `cargo bench -p drkl --bench runtime`.
+//! files. Run: `cargo bench -p drkl --bench runtime` (the `drkl` binary's allocator, mimalloc;
+//! `--no-default-features` for the system allocator).
+
+#[cfg(feature = "mimalloc")]
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 use drkl::commands::batch::batch;
 use drkl::Pipeline;
@@ -60,8 +65,9 @@ fn main() {
         facts_n += p.facts(s, "bench").unwrap().1.len();
     }
     println!(
-        "per scene (30 agents x 5 frames, {} scenes x 3 timed rounds, buffers recycled, median ms):",
-        scenes.len()
+        "per scene (30 agents x 5 frames, {} scenes x 3 timed rounds, buffers recycled, {} allocator, median ms):",
+        scenes.len(),
+        if cfg!(feature = "mimalloc") { "mimalloc" } else { "system" }
     );
     println!(
         "  adapter g        {:8.3} ms   ({:.0} initial facts, straight into the engine)",

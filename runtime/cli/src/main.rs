@@ -1,3 +1,10 @@
+/// mimalloc rather than the system allocator: the per-scene path allocates and frees thousands
+/// of small buffers a scene, and glibc returns large freed arrays to the kernel between scenes
+/// and faults them in again (BENCHMARKS.md, "Allocator").
+#[cfg(feature = "mimalloc")]
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() {
     std::process::exit(drkl::main_with(std::env::args_os()));
 }
