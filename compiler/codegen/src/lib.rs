@@ -52,6 +52,8 @@ pub fn method_name(pred: &str) -> String {
         "with_symbols",
         "intern",
         "run",
+        "run_boxed",
+        "close_in_place",
         "split",
         "rule_base",
         "insert_row",

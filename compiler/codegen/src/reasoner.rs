@@ -365,6 +365,17 @@ impl Gen<'_> {
         w.close();
         w.line("");
         w.open("fn run(mut self, level: ProvenanceLevel) -> Closure");
+        w.line("self.close_in_place(level)");
+        w.close();
+        w.line("");
+        w.open("fn run_boxed(mut self: Box<Self>, level: ProvenanceLevel) -> Closure");
+        w.line("self.close_in_place(level)");
+        w.close();
+        w.close();
+        w.line("");
+        w.open("impl Reasoner");
+        w.line("/// The closure of the facts inserted, its buffers taken out of the relations (left empty).");
+        w.open("fn close_in_place(&mut self, level: ProvenanceLevel) -> Closure");
         w.line("let hint = |c: &std::sync::atomic::AtomicU32| c.load(std::sync::atomic::Ordering::Relaxed) as usize;");
         w.line("let (extra, log) = std::mem::take(&mut self.recycled).provenance();");
         w.line("let mut prov = Prov::reusing(level, hint(&EXTRA_CAPACITY), DERIVATION_CAPACITY.each_ref().map(hint), extra, log);");
@@ -408,7 +419,7 @@ impl Gen<'_> {
         w.line(format!("let relations = vec![{}];", rels.join(", ")));
         w.line("let (extra, derivations) = prov.finish();");
         w.line(
-            "Closure::from_parts(rule_base(), level, self.symbols, relations, extra, derivations).with_lazy_typing_rules(LAZY_TYPING_RULES).with_recycler(Reasoner::recycle)",
+            "Closure::from_parts(rule_base(), level, std::mem::take(&mut self.symbols), relations, extra, derivations).with_lazy_typing_rules(LAZY_TYPING_RULES).with_recycler(Reasoner::recycle)",
         );
         w.close();
         w.close();
@@ -557,7 +568,12 @@ impl Gen<'_> {
                         BodyAtom::Atom(a) => Some(a.pred.0),
                         BodyAtom::Builtin(_) => None,
                     });
+            let lazy = self.derive_fn(s, sr) == "derive_lazily";
             let init = match single_delta {
+                // Below `Full` a lazy rule buffers only the rows it adds, which are few.
+                Some(q) if lazy => format!(
+                    "if prov.keeps_every_derivation() {{ Vec::with_capacity((b.end[{q}] - b.start[{q}]) as usize) }} else {{ Vec::new() }}"
+                ),
                 Some(q) => format!("Vec::with_capacity((b.end[{q}] - b.start[{q}]) as usize)"),
                 None => "Vec::new()".to_string(),
             };
@@ -718,7 +734,17 @@ impl Gen<'_> {
             let row = format!("[{}]", cols.join(", "));
             let p = atom.pred.0;
             if buffered_heads.contains(&p) {
-                w.line(format!("buf{p}.push(({row}, {details}));"));
+                if self.derive_fn(s, sr) == "derive_lazily" {
+                    // What `derive_lazily` would skip in the drain, skipped before buffering:
+                    // a row present now is present then (rows are never removed).
+                    w.open(format!(
+                        "if prov.keeps_every_derivation() || self.p{p}.find({row}).is_none()"
+                    ));
+                    w.line(format!("buf{p}.push(({row}, {details}));"));
+                    w.close();
+                } else {
+                    w.line(format!("buf{p}.push(({row}, {details}));"));
+                }
             } else {
                 let derive = self.derive_fn(s, sr);
                 w.line(format!(

@@ -331,6 +331,15 @@ pub trait Engine {
     where
         Self: Sized;
 
+    /// [`Engine::run`] on a boxed engine. The generated reasoner (a relation per predicate,
+    /// tens of KB) computes in its box instead of being moved out of it first.
+    fn run_boxed(self: Box<Self>, level: ProvenanceLevel) -> Closure
+    where
+        Self: Sized,
+    {
+        (*self).run(level)
+    }
+
     fn intern(&mut self, name: &str) -> Sym {
         self.split().1.intern(name)
     }

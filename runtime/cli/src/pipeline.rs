@@ -240,7 +240,7 @@ impl Pipeline {
     /// The closure of a loaded scene; an inconsistent closure adds a warning.
     pub fn run(&self, loaded: Loaded<'_>, level: ProvenanceLevel, file: &str) -> Closed {
         let closure = match loaded.engine {
-            LoadedEngine::Generated(r) => r.run(level),
+            LoadedEngine::Generated(r) => r.run_boxed(level),
             LoadedEngine::Interpreted(it) => it.run(level),
         };
         let mut warnings = loaded.warnings;

@@ -317,20 +317,22 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         }
     }
 
-    pub fn finish(self) -> Relation {
-        let [by_subject, _] = self.chains;
+    /// The relation as the closure keeps it, taken out of this one (which is left empty: the
+    /// reasoner computes its closure in place, see `Engine::run_boxed`).
+    pub fn finish(&mut self) -> Relation {
+        use std::mem::take;
         Relation {
-            rows: self.rows,
+            rows: take(&mut self.rows),
             index: if KIND == CLASS {
-                RowIndex::Dense(self.class_rows)
+                RowIndex::Dense(take(&mut self.class_rows))
             } else if Self::by_subject() {
-                RowIndex::BySubject(by_subject)
+                RowIndex::BySubject(take(&mut self.chains[0]))
             } else {
-                RowIndex::Hash(self.index)
+                RowIndex::Hash(take(&mut self.index))
             },
             asserted: self.asserted,
-            first_rule: self.first_rule,
-            first_derivation: self.first_derivation,
+            first_rule: take(&mut self.first_rule),
+            first_derivation: take(&mut self.first_derivation),
         }
     }
 }
