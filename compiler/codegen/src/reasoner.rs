@@ -484,11 +484,22 @@ impl Gen<'_> {
                 let BodyAtom::Atom(a) = &self.rb.rule(sr.rule).body[d] else {
                     continue;
                 };
-                // An empty delta derives nothing: skip the call.
-                w.line(format!(
-                    "if b.start[{0}] < b.end[{0}] {{ self.{name}(prov, &b); }}",
-                    a.pred.0
-                ));
+                // An empty delta derives nothing: skip the call. Nor does a copy that undoes
+                // the copies its body comes from, while the body has no asserted facts; below
+                // `Full` it records nothing else (drkl_ir::analysis::undoes_its_body_copies).
+                let undoes = self
+                    .lazy(s, sr)
+                    .filter(|l| drkl_ir::analysis::undoes_its_body_copies(self.rb, l));
+                match undoes {
+                    Some(l) => w.line(format!(
+                        "if b.start[{0}] < b.end[{0}] && (prov.keeps_every_derivation() || self.p{1}.asserted() > 0) {{ self.{name}(prov, &b); }}",
+                        a.pred.0, l.body.0
+                    )),
+                    None => w.line(format!(
+                        "if b.start[{0}] < b.end[{0}] {{ self.{name}(prov, &b); }}",
+                        a.pred.0
+                    )),
+                }
             }
             w.line("round += 1;");
             let grew: Vec<String> = s

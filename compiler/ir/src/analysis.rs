@@ -1254,3 +1254,30 @@ pub fn lazy_typing_rule(rb: &RuleBase, s: &Stratum, sr: &StratumRule) -> Option<
     }
     LazyTypingRule::of(rb, sr.rule, rows(sr)?)
 }
+
+/// Whether lazy copy rule `copy` (`Q ⇒ P`, [`lazy_copy_rule`]) only undoes the copies that
+/// derive its body: every rule that concludes `Q` is a copy `P ⇒ Q` that `copy` maps back to
+/// the same row of `P` (the two directions of an inverse, or of an equivalence). Then, while
+/// `Q` has no asserted facts, every fact of `Q` is the copy of a fact of `P` and `copy` derives
+/// only facts of `P` that are there already. Below `Full` it records only the derivations that
+/// add a fact, so the engine need not run it (the closure computes its pairs either way); the
+/// asserted facts are known only at run time, so the engine checks that part.
+pub fn undoes_its_body_copies(rb: &RuleBase, copy: &LazyTypingRule) -> bool {
+    if copy.arity != 2 || copy.head == copy.body {
+        return false;
+    }
+    let mut sources = rb
+        .rule_ids()
+        .filter(|&r| rb.rule(r).head.iter().any(|h| h.pred == copy.body));
+    sources.all(|r| {
+        let Some(back) = LazyTypingRule::of(rb, r, LazyRows::All) else {
+            return false;
+        };
+        // `back` makes Q-row q from P-row p by q[i] = p[back.cols[i]]; `copy` makes P-row
+        // [q[copy.cols[0]], q[copy.cols[1]]] from it, which must be p again.
+        back.body == copy.head
+            && back.arity == 2
+            && back.cols[copy.cols[0] as usize] == 0
+            && back.cols[copy.cols[1] as usize] == 1
+    })
+}

@@ -512,3 +512,36 @@ rule close: at(?s, ?f), at(?t, ?f), near(?s, ?t), owns(?e, ?t) => Close(?e)",
         .collect();
     assert_eq!(close_facts, ["Close(e2) [close]"]);
 }
+
+#[test]
+fn a_copy_undoes_its_body_only_when_its_inverse_is_the_bodys_only_source() {
+    use drkl_ir::analysis::undoes_its_body_copies;
+    use drkl_ir::closure::{LazyRows, LazyTypingRule};
+    let rb = parse_rule_base(
+        "class C
+object ahead behind near left right beside
+axiom ahead_behind: ahead(?a, ?b) => behind(?b, ?a)
+axiom behind_ahead: behind(?a, ?b) => ahead(?b, ?a)
+axiom near_symmetric: near(?a, ?b) => near(?b, ?a)
+axiom left_right: left(?a, ?b) => right(?b, ?a)
+axiom right_left: right(?a, ?b) => left(?b, ?a)
+axiom beside_right: beside(?a, ?b) => right(?a, ?b)
+axiom left_same: left(?a, ?b) => beside(?a, ?b)",
+    )
+    .unwrap();
+    let undoes = |name: &str| {
+        let id = rb.rule_by_name(name).unwrap();
+        undoes_its_body_copies(&rb, &LazyTypingRule::of(&rb, id, LazyRows::All).unwrap())
+    };
+    // Each direction of an inverse: its body's one source is the other direction.
+    assert!(undoes("ahead_behind"));
+    assert!(undoes("behind_ahead"));
+    // A symmetric property is its own source and may add the mirrored pair.
+    assert!(!undoes("near_symmetric"));
+    // `right` has a second source (`beside`), so copying it back may add a `left` pair.
+    assert!(!undoes("right_left"));
+    // `left`'s one source is `right_left`, which `left_right` maps back.
+    assert!(undoes("left_right"));
+    // Not a copy that maps back: `beside` comes from `left`, and `right(a, b)` is not `left`.
+    assert!(!undoes("beside_right"));
+}
