@@ -5,6 +5,7 @@ use crate::{method_name, Options};
 use drkl_ir::analysis::{
     term_sort, Access, Analysis, Arg, Plan, Step, Stratum, StratumRule, Version,
 };
+use drkl_ir::bindings::{binding_sources, stored_count, BindingSource};
 use drkl_ir::closure::{num_raw, LazyRows, LazyTypingRule};
 use drkl_ir::*;
 use std::collections::BTreeSet;
@@ -32,6 +33,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     ));
     w.line("");
     w.line("use drkl_ir::closure::{num_raw, Closure, ClosureStorage, Engine, FactError, FactRef, LazyRows, LazyTypingRule, ProvenanceLevel, Row, Sym, Symbols};");
+    w.line("use drkl_ir::bindings::BindingSource;");
     w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId};");
     w.line(format!(
         "use {}::{{derive, derive_lazily, Bounds, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
@@ -40,6 +42,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     w.line("");
     g.rule_base_json(&mut w);
     g.lazy_typing_rules(&mut w);
+    g.binding_sources(&mut w);
     g.reasoner_struct(&mut w);
     g.inserts(&mut w);
     g.engine_impl(&mut w);
@@ -139,6 +142,40 @@ impl Gen<'_> {
                 "    LazyTypingRule {{ rule: RuleId({}), head: PredId({}), body: PredId({}), cols: [{}, {}], arity: {}, vars: {}, binds: [{}, {}], rows: LazyRows::{rows} }},",
                 l.rule.0, l.head.0, l.body.0, l.cols[0], l.cols[1], l.arity, l.vars, l.binds[0], l.binds[1]
             ));
+        }
+        w.line("];");
+        w.line("");
+    }
+
+    /// Each rule's [`drkl_ir::bindings::binding_sources`] for the premises it records.
+    fn sources_of(&self, rule: RuleId) -> Vec<BindingSource> {
+        let premises = self
+            .an
+            .strata
+            .iter()
+            .flat_map(|s| &s.rules)
+            .find(|sr| sr.rule == rule)
+            .map(|sr| sr.premises.as_slice())
+            .unwrap_or_default();
+        binding_sources(self.rb.rule(rule), premises)
+    }
+
+    fn binding_sources(&self, w: &mut Writer) {
+        w.line("/// Where each rule's derivations keep their bindings (by rule id): the log stores only the");
+        w.line("/// values the premises' rows do not hold. See `drkl_ir::bindings`.");
+        w.line("pub static BINDING_SOURCES: &[&[BindingSource]] = &[");
+        for r in self.rb.rule_ids() {
+            let sources: Vec<String> = self
+                .sources_of(r)
+                .iter()
+                .map(|s| match s {
+                    BindingSource::Premise { premise, col } => {
+                        format!("BindingSource::Premise {{ premise: {premise}, col: {col} }}")
+                    }
+                    BindingSource::Stored(n) => format!("BindingSource::Stored({n})"),
+                })
+                .collect();
+            w.line(format!("    &[{}],", sources.join(", ")));
         }
         w.line("];");
         w.line("");
@@ -419,7 +456,7 @@ impl Gen<'_> {
         w.line(format!("let relations = vec![{}];", rels.join(", ")));
         w.line("let (extra, derivations) = prov.finish();");
         w.line(
-            "Closure::from_parts(rule_base(), level, std::mem::take(&mut self.symbols), relations, extra, derivations).with_lazy_typing_rules(LAZY_TYPING_RULES).with_recycler(Reasoner::recycle)",
+            "Closure::from_parts(rule_base(), level, std::mem::take(&mut self.symbols), relations, extra, derivations).with_lazy_typing_rules(LAZY_TYPING_RULES).with_binding_sources(BINDING_SOURCES).with_recycler(Reasoner::recycle)",
         );
         w.close();
         w.close();
@@ -539,6 +576,7 @@ impl Gen<'_> {
     ) {
         let (rule_id, heads, premises) = (sr.rule, &sr.heads[..], &sr.premises[..]);
         let rule = self.rb.rule(rule_id);
+        let sources = binding_sources(rule, premises);
         let read: BTreeSet<u32> = rule
             .body
             .iter()
@@ -592,7 +630,7 @@ impl Gen<'_> {
                 w.line(format!(
                     "let mut buf{p}: Vec<(Row, ([FactRef; {}], [u64; {}]))> = {init};",
                     premises.len(),
-                    rule.vars.len()
+                    stored_count(&sources)
                 ));
             }
         } else {
@@ -717,8 +755,11 @@ impl Gen<'_> {
                 format!("FactRef {{ pred: PredId({}), row: r{i} }}", a.pred.0)
             })
             .collect();
+        // Only the values the premises' rows do not hold (`BINDING_SOURCES`).
         let bindings: Vec<String> = (0..rule.vars.len() as u32)
-            .map(|v| {
+            .zip(&sources)
+            .filter(|(_, s)| matches!(s, BindingSource::Stored(_)))
+            .map(|(v, _)| {
                 if bound.contains(&v) {
                     format!("v{v}")
                 } else {

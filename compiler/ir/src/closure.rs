@@ -6,6 +6,7 @@
 //! row leaves its second column 0. Rows are append-only, so a [`FactRef`] (predicate, row)
 //! stays valid and the asserted facts are the first [`Relation::asserted`] rows.
 
+use crate::bindings::{BindingSource, Bindings};
 use crate::ir::*;
 use std::collections::{BTreeSet, HashSet};
 use std::fmt;
@@ -824,13 +825,14 @@ impl Relation {
 
 /// One way a fact was derived: a rule, the facts matching its body atoms (in body order,
 /// built-ins and implied guards skipped; `StratumRule::premises`) and the value of every rule
-/// variable (raw encoding, in `Rule::vars` order). Borrowed from a [`DerivationLog`].
+/// variable (raw encoding, in `Rule::vars` order). Borrowed from a [`DerivationLog`] (and, for
+/// the values an engine did not store, the premises' rows: [`crate::bindings`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Derivation<'a> {
     pub head: FactRef,
     pub rule: RuleId,
     pub premises: &'a [FactRef],
-    pub bindings: &'a [u64],
+    pub bindings: Bindings<'a>,
 }
 
 /// Every derivation of a run, stored flat: the premises and bindings of all derivations sit in
@@ -915,7 +917,7 @@ impl DerivationLog {
             head: e.head,
             rule: e.rule,
             premises: &self.premises[e.premises as usize..p_end],
-            bindings: &self.bindings[e.bindings as usize..b_end],
+            bindings: Bindings::stored(&self.bindings[e.bindings as usize..b_end]),
         }
     }
 
@@ -1004,6 +1006,9 @@ pub struct Closure {
     lazy_pairs: Vec<OnceLock<LazyPairs>>,
     /// Where the engine's buffers go when the closure is dropped ([`Closure::with_recycler`]).
     recycler: Option<fn(ClosureStorage)>,
+    /// How the engine recorded each rule's bindings ([`Closure::with_binding_sources`]);
+    /// empty: all stored.
+    binding_sources: &'static [&'static [BindingSource]],
 }
 
 impl Drop for Closure {
@@ -1147,9 +1152,32 @@ impl Closure {
             lazy: &[],
             lazy_pairs: Vec::new(),
             recycler: None,
+            binding_sources: &[],
         };
         c.inconsistencies = c.check(rb);
         c
+    }
+
+    /// The engine recorded each derivation's bindings as `sources` says for its rule (indexed
+    /// by rule id): only the values its premises' rows do not hold ([`crate::bindings`]).
+    /// Without this, every value is taken as stored.
+    pub fn with_binding_sources(mut self, sources: &'static [&'static [BindingSource]]) -> Closure {
+        self.binding_sources = sources;
+        self
+    }
+
+    /// The engine's `i`-th derivation, its bindings complete.
+    fn engine_derivation(&self, i: usize) -> Derivation<'_> {
+        let mut d = self.derivations.get(i);
+        if let Some(sources) = self.binding_sources.get(d.rule.0 as usize) {
+            d.bindings = Bindings::from_premises(
+                d.bindings.stored_values(),
+                sources,
+                d.premises,
+                &self.relations,
+            );
+        }
+        d
     }
 
     /// Leaves the pairs of `lazy` (whose derivations the engine recorded only where they add
@@ -1443,7 +1471,9 @@ impl Closure {
     /// ([`LazyTypingRule`]). Each fact's come in the order its engine found them either way.
     pub fn derivations(&self) -> impl Iterator<Item = Derivation<'_>> + '_ {
         let lazy = (0..self.lazy.len()).flat_map(move |i| self.lazy_pairs(i).log.iter());
-        self.derivations.iter().chain(lazy)
+        (0..self.derivations.len())
+            .map(|i| self.engine_derivation(i))
+            .chain(lazy)
     }
 
     /// The derivations of `f`, in the order the engine found them (the first is the one that
@@ -1459,13 +1489,13 @@ impl Closure {
                     self.derivations.entries.iter().map(|d| d.head),
                 )
             });
-            by_head.of(f).map(|i| self.derivations.get(i))
+            by_head.of(f).map(|i| self.engine_derivation(i))
         });
         let first = per_pair
             .then(|| {
                 let rel = self.relations.get(f.pred.0 as usize)?;
                 match rel.first_derivation.get(f.row as usize) {
-                    Some(&r) if r != NO_ROW => Some(self.derivations.get(r as usize)),
+                    Some(&r) if r != NO_ROW => Some(self.engine_derivation(r as usize)),
                     _ => None,
                 }
             })
@@ -1473,7 +1503,7 @@ impl Closure {
         let extra = per_pair.then(|| {
             self.extra_chains().of(f).filter_map(|k| {
                 let r = self.extra_rules[k].record;
-                (r != NO_ROW).then(|| self.derivations.get(r as usize))
+                (r != NO_ROW).then(|| self.engine_derivation(r as usize))
             })
         });
         let lazy = self.lazy_of(f.pred).filter_map(move |i| {
@@ -1565,7 +1595,7 @@ impl Closure {
                 .iter()
                 .zip(d.bindings)
                 .filter(|(v, _)| !v.synthetic)
-                .map(|(v, &raw)| {
+                .map(|(v, raw)| {
                     (
                         v.name.clone(),
                         crate::pretty::value(&self.decode(v.sort, raw)),
@@ -1595,7 +1625,7 @@ impl Closure {
                     .vars
                     .iter()
                     .zip(d.bindings)
-                    .map(|(v, &raw)| {
+                    .map(|(v, raw)| {
                         format!(
                             "{}={}",
                             v.name,

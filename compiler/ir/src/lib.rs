@@ -10,6 +10,7 @@
 //! A division by zero does not satisfy its rule.
 
 pub mod analysis;
+pub mod bindings;
 pub mod builtins;
 pub mod closure;
 pub mod dot;

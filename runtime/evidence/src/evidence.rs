@@ -6,6 +6,7 @@
 //! description rendered with that derivation's bindings, and the chain of rules behind it.
 
 use crate::naming::Naming;
+use drkl_ir::bindings::Bindings;
 use drkl_ir::closure::{Closure, FactRef, Sym};
 use drkl_ir::{PredKind, RuleBase, RuleId, RuleKind, TemplatePart, Value};
 use rustc_hash::FxHashMap;
@@ -283,7 +284,7 @@ pub fn render_template(
     naming: &Naming,
     rule: RuleId,
     parts: &[TemplatePart],
-    bindings: Option<&[u64]>,
+    bindings: Option<Bindings<'_>>,
 ) -> String {
     let r = rb.rule(rule);
     let mut s = String::new();
@@ -292,7 +293,7 @@ pub fn render_template(
             TemplatePart::Text(t) => s.push_str(t),
             TemplatePart::Var(v) => {
                 let var = &r.vars[v.0 as usize];
-                let raw = bindings.and_then(|b| b.get(v.0 as usize)).copied();
+                let raw = bindings.and_then(|b| b.get(v.0 as usize));
                 match raw.map(|x| closure.decode(var.sort, x)) {
                     Some(Value::Ind(name)) => {
                         let entity = naming.state(&name).map_or(name.as_str(), |(e, _)| e);
