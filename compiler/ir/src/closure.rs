@@ -1004,6 +1004,9 @@ pub struct Closure {
     /// ([`Closure::with_lazy_typing_rules`]), and what each gives, computed on first use.
     lazy: &'static [LazyTypingRule],
     lazy_pairs: Vec<OnceLock<LazyPairs>>,
+    /// Where each predicate's lazy rules start in `lazy`, and then its length (empty without
+    /// lazy rules): evidence asks for the lazy rules of every event fact.
+    lazy_by_head: Vec<u32>,
     /// Where the engine's buffers go when the closure is dropped ([`Closure::with_recycler`]).
     recycler: Option<fn(ClosureStorage)>,
     /// How the engine recorded each rule's bindings ([`Closure::with_binding_sources`]);
@@ -1151,6 +1154,7 @@ impl Closure {
             extra_by_fact: OnceLock::new(),
             lazy: &[],
             lazy_pairs: Vec::new(),
+            lazy_by_head: Vec::new(),
             recycler: None,
             binding_sources: &[],
         };
@@ -1195,6 +1199,15 @@ impl Closure {
         ) {
             self.lazy = lazy;
             self.lazy_pairs = lazy.iter().map(|_| OnceLock::new()).collect();
+            let mut at = 0;
+            self.lazy_by_head = (0..=self.relations.len())
+                .map(|p| {
+                    while at < lazy.len() && (lazy[at].head.0 as usize) < p {
+                        at += 1;
+                    }
+                    at as u32
+                })
+                .collect();
         }
         self
     }
@@ -1266,9 +1279,11 @@ impl Closure {
 
     /// The lazy rules whose head is `pred`, by index (the list is sorted by head).
     fn lazy_of(&self, pred: PredId) -> std::ops::Range<usize> {
-        let lo = self.lazy.partition_point(|l| l.head < pred);
-        let hi = lo + self.lazy[lo..].partition_point(|l| l.head == pred);
-        lo..hi
+        let p = pred.0 as usize;
+        match (self.lazy_by_head.get(p), self.lazy_by_head.get(p + 1)) {
+            (Some(&lo), Some(&hi)) => lo as usize..hi as usize,
+            _ => 0..0,
+        }
     }
 
     fn extra_chains(&self) -> &FactChains {
