@@ -155,6 +155,18 @@ struct Path {
     starts: Vec<f64>,
 }
 
+/// What the look-ahead reads off a path whatever the vehicle on it, in map order: computed
+/// once per path, which the vehicles of one lane share.
+struct PathAhead {
+    /// Arc length of the midpoint of each listed stop line on the path, and the line's index.
+    stop_lines: Vec<(f64, usize)>,
+    /// The arc lengths of the nearest and farthest corners of each crosswalk the path runs
+    /// through, and the crosswalk's index.
+    crosswalks: Vec<(f64, f64, usize)>,
+    /// Curvature at each inner vertex: (arc length, curvature).
+    curvatures: Vec<(f64, f64)>,
+}
+
 struct Adapter<'s, S> {
     scene: &'s Scene,
     cfg: &'s AdapterConfig,
@@ -1242,25 +1254,28 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         // the projections of every observation onto it; the ego's path is the route, onto
         // which `observe` has projected them already.
         let route_proj: Vec<Frenet> = obs.iter().map(|p| p.route).collect();
-        let mut lane_paths: Vec<Option<(Path, Vec<Frenet>)>> = Vec::new();
+        let mut route_ahead: Option<PathAhead> = None;
+        let mut lane_paths: Vec<Option<(Path, Vec<Frenet>, PathAhead)>> = Vec::new();
         lane_paths.resize_with(self.lanes.len(), || None);
         for (i, o) in obs.iter().enumerate() {
             let e = &self.entities[o.entity];
             if !e.is_vehicle() {
                 continue;
             }
-            let (path, proj): (&Path, &[Frenet]) = if e.is_ego {
-                (&self.route, &route_proj)
+            let (path, proj, ahead): (&Path, &[Frenet], &PathAhead) = if e.is_ego {
+                let ahead = route_ahead.get_or_insert_with(|| self.path_ahead(&self.route));
+                (&self.route, &route_proj, ahead)
             } else {
                 match o.lane {
                     Some(l) => {
-                        let (path, proj) = lane_paths[l].get_or_insert_with(|| {
+                        let (path, proj, ahead) = lane_paths[l].get_or_insert_with(|| {
                             // Follow the lane in the vehicle's direction of travel.
                             let path = self.path_from(l, &[], cap + 20.0, 0.0);
                             let proj = obs.iter().map(|p| path.line.project(p.pos)).collect();
-                            (path, proj)
+                            let ahead = self.path_ahead(&path);
+                            (path, proj, ahead)
                         });
-                        (path, proj)
+                        (path, proj, ahead)
                     }
                     None => continue,
                 }
@@ -1308,26 +1323,17 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             );
 
             // Stop lines on the path.
-            let mut stop: Option<(f64, String)> = None;
-            for sl in &self.scene.map.stop_lines {
-                let Some(&li) = self.lane_index.get(sl.lane.as_str()) else {
-                    continue;
-                };
-                if !path.lanes.contains(&li) || !self.lanes[li].listed {
-                    continue;
-                }
-                let mid = (v(sl.points[0]) + v(sl.points[1])) / 2.0;
-                let d = path.line.project(mid).s - front;
-                if d >= 0.0 && d <= cap && stop.as_ref().is_none_or(|(x, _)| d < *x) {
-                    stop = Some((d, format!("sl_{}", sl.id)));
+            let mut stop: Option<(f64, usize)> = None;
+            for &(s, sl) in &ahead.stop_lines {
+                let d = s - front;
+                if d >= 0.0 && d <= cap && stop.is_none_or(|(x, _)| d < x) {
+                    stop = Some((d, sl));
                 }
             }
-            self.out.data(
-                "distance_to_stop_line",
-                name,
-                stop.as_ref().map_or(cap, |s| s.0),
-            );
+            self.out
+                .data("distance_to_stop_line", name, stop.map_or(cap, |s| s.0));
             if let Some((_, sl)) = stop {
+                let sl = format!("sl_{}", self.scene.map.stop_lines[sl].id);
                 self.out.object("next_stop_line", name, &sl);
             }
             // Next intersection: the first path lane inside one, from the vehicle on.
@@ -1360,36 +1366,20 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 self.out.object("next_intersection", name, &x);
             }
             // Next crosswalk the path runs through.
-            let mut cross: Option<(f64, String)> = None;
-            for (c, poly) in self.scene.map.crosswalks.iter().zip(&self.crosswalk_polys) {
-                let meets = path
-                    .line
-                    .pts
-                    .windows(2)
-                    .any(|w| segment_meets_polygon(w[0], w[1], poly));
-                if !meets {
-                    continue;
-                }
-                let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
-                for q in poly {
-                    let s = path.line.project(*q).s;
-                    near = near.min(s);
-                    far = far.max(s);
-                }
+            let mut cross: Option<(f64, usize)> = None;
+            for &(near, far, c) in &ahead.crosswalks {
                 if far < front - e.size.length {
                     continue;
                 }
                 let d = (near - front).max(0.0);
-                if d <= cap && cross.as_ref().is_none_or(|(x, _)| d < *x) {
-                    cross = Some((d, format!("cw_{}", c.id)));
+                if d <= cap && cross.is_none_or(|(x, _)| d < x) {
+                    cross = Some((d, c));
                 }
             }
-            self.out.data(
-                "distance_to_crosswalk",
-                name,
-                cross.as_ref().map_or(cap, |x| x.0),
-            );
+            self.out
+                .data("distance_to_crosswalk", name, cross.map_or(cap, |x| x.0));
             if let Some((_, c)) = cross {
+                let c = format!("cw_{}", self.scene.map.crosswalks[c].id);
                 self.out.object("next_crosswalk", name, &c);
             }
             // Lane end: the path ends without successor, or at a lane that merges away.
@@ -1410,7 +1400,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             self.out.data("distance_to_lane_end", name, d_end);
             // Curvature and width ahead.
             let (mut kmax, mut kat) = (0.0f64, cap);
-            for (s, k) in path.line.curvatures() {
+            for &(s, k) in &ahead.curvatures {
                 if s > me.s && s - me.s <= cap && k > kmax {
                     kmax = k;
                     kat = s - me.s;
@@ -1439,6 +1429,50 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 self.out.data("min_lane_width_ahead", name, wmin);
                 self.out.data("distance_to_min_lane_width", name, wat);
             }
+        }
+    }
+
+    /// The stop lines, crosswalks and curvatures along `path` ([`PathAhead`]).
+    fn path_ahead(&self, path: &Path) -> PathAhead {
+        let stop_lines = self
+            .scene
+            .map
+            .stop_lines
+            .iter()
+            .enumerate()
+            .filter_map(|(i, sl)| {
+                let &li = self.lane_index.get(sl.lane.as_str())?;
+                if !path.lanes.contains(&li) || !self.lanes[li].listed {
+                    return None;
+                }
+                let mid = (v(sl.points[0]) + v(sl.points[1])) / 2.0;
+                Some((path.line.project(mid).s, i))
+            })
+            .collect();
+        let crosswalks = self
+            .crosswalk_polys
+            .iter()
+            .enumerate()
+            .filter(|(_, poly)| {
+                path.line
+                    .pts
+                    .windows(2)
+                    .any(|w| segment_meets_polygon(w[0], w[1], poly))
+            })
+            .map(|(c, poly)| {
+                let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
+                for q in poly {
+                    let s = path.line.project(*q).s;
+                    near = near.min(s);
+                    far = far.max(s);
+                }
+                (near, far, c)
+            })
+            .collect();
+        PathAhead {
+            stop_lines,
+            crosswalks,
+            curvatures: path.line.curvatures(),
         }
     }
 
