@@ -167,6 +167,13 @@ struct PathAhead {
     curvatures: Vec<(f64, f64)>,
 }
 
+/// The look-ahead's paths, made on first use: the route's features, and per lane the path
+/// that follows it with its features.
+struct LookAheadPaths {
+    route: Option<PathAhead>,
+    lanes: Vec<Option<(Path, PathAhead)>>,
+}
+
 struct Adapter<'s, S> {
     scene: &'s Scene,
     cfg: &'s AdapterConfig,
@@ -408,10 +415,16 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             .reserve(observations.iter().map(Vec::len).sum());
         names.display.reserve(self.entities.len());
         self.entity_facts(&observations);
+        // A vehicle's look-ahead path depends only on its lane (the ego's: the route), so
+        // every frame shares them.
+        let mut paths = LookAheadPaths {
+            route: None,
+            lanes: (0..self.lanes.len()).map(|_| None).collect(),
+        };
         for (k, obs) in observations.iter().enumerate() {
             self.state_facts(k, obs);
             self.pair_relations(obs);
-            self.look_ahead(k, obs);
+            self.look_ahead(k, obs, &mut paths);
         }
         if let Some(now) = observations.first() {
             self.occlusion(now);
@@ -1248,32 +1261,42 @@ impl<'s, S: FactSink> Adapter<'s, S> {
 
     // ----- look-ahead along each vehicle's path -----
 
-    fn look_ahead(&mut self, _k: usize, obs: &[Obs]) {
+    fn look_ahead(&mut self, _k: usize, obs: &[Obs], paths: &mut LookAheadPaths) {
         let cap = self.cfg.horizon;
-        // A vehicle's path depends only on its lane, so the vehicles of one lane share it and
-        // the projections of every observation onto it; the ego's path is the route, onto
-        // which `observe` has projected them already.
+        // The vehicles of one lane share its path (`paths`) and, in this frame, the
+        // projections of every observation onto it; the ego's path is the route, onto which
+        // `observe` has projected them already.
         let route_proj: Vec<Frenet> = obs.iter().map(|p| p.route).collect();
-        let mut route_ahead: Option<PathAhead> = None;
-        let mut lane_paths: Vec<Option<(Path, Vec<Frenet>, PathAhead)>> = Vec::new();
-        lane_paths.resize_with(self.lanes.len(), || None);
+        if paths.route.is_none() {
+            paths.route = Some(self.path_ahead(&self.route));
+        }
+        for o in obs {
+            let e = &self.entities[o.entity];
+            match o.lane {
+                Some(l) if e.is_vehicle() && !e.is_ego && paths.lanes[l].is_none() => {
+                    // Follow the lane in the vehicle's direction of travel.
+                    let path = self.path_from(l, &[], cap + 20.0, 0.0);
+                    let ahead = self.path_ahead(&path);
+                    paths.lanes[l] = Some((path, ahead));
+                }
+                _ => {}
+            }
+        }
+        let mut lane_proj: Vec<Option<Vec<Frenet>>> = Vec::new();
+        lane_proj.resize_with(self.lanes.len(), || None);
         for (i, o) in obs.iter().enumerate() {
             let e = &self.entities[o.entity];
             if !e.is_vehicle() {
                 continue;
             }
             let (path, proj, ahead): (&Path, &[Frenet], &PathAhead) = if e.is_ego {
-                let ahead = route_ahead.get_or_insert_with(|| self.path_ahead(&self.route));
+                let ahead = paths.route.as_ref().expect("made above");
                 (&self.route, &route_proj, ahead)
             } else {
-                match o.lane {
-                    Some(l) => {
-                        let (path, proj, ahead) = lane_paths[l].get_or_insert_with(|| {
-                            // Follow the lane in the vehicle's direction of travel.
-                            let path = self.path_from(l, &[], cap + 20.0, 0.0);
-                            let proj = obs.iter().map(|p| path.line.project(p.pos)).collect();
-                            let ahead = self.path_ahead(&path);
-                            (path, proj, ahead)
+                match o.lane.and_then(|l| Some((l, paths.lanes[l].as_ref()?))) {
+                    Some((l, (path, ahead))) => {
+                        let proj = lane_proj[l].get_or_insert_with(|| {
+                            obs.iter().map(|p| path.line.project(p.pos)).collect()
                         });
                         (path, proj, ahead)
                     }
