@@ -172,6 +172,22 @@ pub fn point_in_polygon(p: V2, poly: &[V2]) -> bool {
     inside
 }
 
+/// [`point_in_polygon`] with the polygon's box computed once by the caller (a lane polygon
+/// tested against every state). A point above or below the box crosses no edge; beside it, it
+/// is outside by more than the crossing test's rounding (`BOX_MARGIN`), so the answer is the
+/// same as without the box.
+pub fn point_in_boxed_polygon(p: V2, poly: &[V2], bbox: &Aabb) -> bool {
+    const BOX_MARGIN: f64 = 1e-6;
+    if p.y < bbox.lo.y
+        || p.y > bbox.hi.y
+        || p.x < bbox.lo.x - BOX_MARGIN
+        || p.x > bbox.hi.x + BOX_MARGIN
+    {
+        return false;
+    }
+    point_in_polygon(p, poly)
+}
+
 /// The parameter `t` along `p→q` where it meets segment `a→b`, if they intersect
 /// (touching counts).
 pub fn segment_hit(p: V2, q: V2, a: V2, b: V2) -> Option<f64> {
@@ -415,5 +431,43 @@ mod tests {
             &a,
             &bbox
         ));
+    }
+
+    #[test]
+    fn a_box_changes_no_answer_of_the_point_test() {
+        // A slanted lane-like polygon far from the origin (map coordinates), and points on a
+        // grid that runs through its box, its edges and beyond.
+        let poly: Vec<V2> = [
+            (1000.3, 250.1),
+            (1040.7, 262.9),
+            (1039.2, 267.4),
+            (998.6, 254.8),
+        ]
+        .iter()
+        .map(|&(x, y)| V2::new(x, y))
+        .collect();
+        let bbox = Aabb::of(&poly);
+        let (mut inside, mut tested) = (0, 0);
+        for i in 0..=120 {
+            for j in 0..=60 {
+                let p = V2::new(995.0 + i as f64 * 0.4, 248.0 + j as f64 * 0.35);
+                let want = point_in_polygon(p, &poly);
+                assert_eq!(point_in_boxed_polygon(p, &poly, &bbox), want, "{p:?}");
+                inside += usize::from(want);
+                tested += 1;
+            }
+        }
+        // The grid has points on both sides.
+        assert!(
+            inside > 100 && inside < tested - 100,
+            "{inside} of {tested}"
+        );
+        // The polygon's own corners answer as before too.
+        for &c in &poly {
+            assert_eq!(
+                point_in_boxed_polygon(c, &poly, &bbox),
+                point_in_polygon(c, &poly)
+            );
+        }
     }
 }

@@ -120,6 +120,8 @@ struct LaneGeo<'s> {
     name: Named,
     centre: Polyline,
     polygon: Vec<V2>,
+    /// The polygon's box (lane membership is tested for every state).
+    bbox: Aabb,
     listed: bool,
 }
 
@@ -363,6 +365,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     lane: l,
                     name,
                     centre,
+                    bbox: Aabb::of(&polygon),
                     polygon,
                     listed: near <= cfg.horizon,
                 }
@@ -693,7 +696,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         for (i, g) in self.lanes.iter().enumerate() {
             if !g.listed
                 || (g.lane.kind == LaneKind::Sidewalk) != sidewalks
-                || !point_in_polygon(pos, &g.polygon)
+                || !point_in_boxed_polygon(pos, &g.polygon, &g.bbox)
             {
                 continue;
             }
@@ -1675,7 +1678,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             for g in self
                 .lanes
                 .iter()
-                .filter(|g| g.listed && point_in_polygon(point, &g.polygon))
+                .filter(|g| g.listed && point_in_boxed_polygon(point, &g.polygon, &g.bbox))
             {
                 at.push(g.name.to_string());
                 if let Some(x) = &g.lane.intersection {
