@@ -188,6 +188,8 @@ struct Adapter<'s, S> {
     side_width: Vec<[f64; 2]>,
     /// Each crosswalk's polygon (`scene.map.crosswalks` order).
     crosswalk_polys: Vec<Vec<V2>>,
+    /// Each intersection's outline where the map gives one (`scene.map.intersections` order).
+    intersection_polys: Vec<Option<Vec<V2>>>,
     samples: Vec<Sample>,
     route: Path,
     out: S,
@@ -391,6 +393,16 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 .crosswalks
                 .iter()
                 .map(|c| c.polygon.iter().map(|&p| v(p)).collect())
+                .collect(),
+            intersection_polys: scene
+                .map
+                .intersections
+                .iter()
+                .map(|x| {
+                    x.polygon
+                        .as_ref()
+                        .map(|poly| poly.iter().map(|&p| v(p)).collect())
+                })
                 .collect(),
             samples,
             route: Path {
@@ -1125,10 +1137,15 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             {
                 inside.push(x);
             }
-            for x in &self.scene.map.intersections {
-                if let Some(poly) = &x.polygon {
-                    let pv: Vec<V2> = poly.iter().map(|&p| v(p)).collect();
-                    if !inside.contains(&x.id.as_str()) && point_in_polygon(o.pos, &pv) {
+            for (x, poly) in self
+                .scene
+                .map
+                .intersections
+                .iter()
+                .zip(&self.intersection_polys)
+            {
+                if let Some(poly) = poly {
+                    if !inside.contains(&x.id.as_str()) && point_in_polygon(o.pos, poly) {
                         inside.push(&x.id);
                     }
                 }
