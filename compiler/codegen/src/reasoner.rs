@@ -147,26 +147,18 @@ impl Gen<'_> {
         w.line("");
     }
 
-    /// Each rule's [`drkl_ir::bindings::binding_sources`] for the premises it records.
-    fn sources_of(&self, rule: RuleId) -> Vec<BindingSource> {
-        let premises = self
-            .an
-            .strata
-            .iter()
-            .flat_map(|s| &s.rules)
-            .find(|sr| sr.rule == rule)
-            .map(|sr| sr.premises.as_slice())
-            .unwrap_or_default();
-        binding_sources(self.rb.rule(rule), premises)
-    }
-
+    /// Each rule's [`binding_sources`] for the premises its stratum records (none for a rule
+    /// no stratum runs).
     fn binding_sources(&self, w: &mut Writer) {
+        let mut premises: Vec<&[usize]> = vec![&[]; self.rb.rules.len()];
+        for sr in self.an.strata.iter().flat_map(|s| &s.rules) {
+            premises[sr.rule.0 as usize] = &sr.premises;
+        }
         w.line("/// Where each rule's derivations keep their bindings (by rule id): the log stores only the");
         w.line("/// values the premises' rows do not hold. See `drkl_ir::bindings`.");
         w.line("pub static BINDING_SOURCES: &[&[BindingSource]] = &[");
         for r in self.rb.rule_ids() {
-            let sources: Vec<String> = self
-                .sources_of(r)
+            let sources: Vec<String> = binding_sources(self.rb.rule(r), premises[r.0 as usize])
                 .iter()
                 .map(|s| match s {
                     BindingSource::Premise { premise, col } => {
@@ -577,6 +569,7 @@ impl Gen<'_> {
         let (rule_id, heads, premises) = (sr.rule, &sr.heads[..], &sr.premises[..]);
         let rule = self.rb.rule(rule_id);
         let sources = binding_sources(rule, premises);
+        let lazy = self.below_full(s, sr) == BelowFull::AddsFactsOnly;
         let read: BTreeSet<u32> = rule
             .body
             .iter()
@@ -617,7 +610,6 @@ impl Gen<'_> {
                         BodyAtom::Atom(a) => Some(a.pred.0),
                         BodyAtom::Builtin(_) => None,
                     });
-            let lazy = self.derive_fn(s, sr) == "derive_lazily";
             let init = match single_delta {
                 // Below `Full` a lazy rule buffers only the rows it adds, which are few.
                 Some(q) if lazy => format!(
@@ -786,7 +778,7 @@ impl Gen<'_> {
             let row = format!("[{}]", cols.join(", "));
             let p = atom.pred.0;
             if buffered_heads.contains(&p) {
-                if self.derive_fn(s, sr) == "derive_lazily" {
+                if lazy {
                     // What `derive_lazily` would skip in the drain, skipped before buffering:
                     // a row present now is present then (rows are never removed).
                     w.open(format!(
