@@ -34,7 +34,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     w.line("");
     w.line("use drkl_ir::closure::{num_raw, Closure, ClosureStorage, Engine, FactError, FactRef, LazyRows, LazyTypingRule, ProvenanceLevel, Row, Sym, Symbols};");
     w.line("use drkl_ir::bindings::BindingSource;");
-    w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId};");
+    w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId, TestCase};");
     w.line(format!(
         "use {}::{{derive, derive_lazily, Bounds, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
         options.support
@@ -71,14 +71,33 @@ fn f64_lit(x: f64) -> String {
 
 impl Gen<'_> {
     fn rule_base_json(&self, w: &mut Writer) {
-        let json = serde_json::to_string(self.rb).expect("a RuleBase always serialises");
-        w.line("/// The rule base this code was generated from (its IR, as JSON).");
+        // The rule base's own tests are a third of its JSON and nothing at run time reads
+        // them, so they are kept apart: every process that reasons parses the rest.
+        let rules = RuleBase {
+            tests: Vec::new(),
+            ..self.rb.clone()
+        };
+        let json = serde_json::to_string(&rules).expect("a RuleBase always serialises");
+        let tests = serde_json::to_string(&self.rb.tests).expect("tests always serialise");
+        w.line(
+            "/// The rule base this code was generated from (its IR, as JSON), without its tests.",
+        );
         w.line(format!("pub const RULE_BASE_JSON: &str = {json:?};"));
         w.line("");
-        w.line("/// The rule base this code was generated from: names, metadata and tests.");
+        w.line("/// The rule base's `test` blocks (IR, as JSON).");
+        w.line(format!("pub const RULE_TESTS_JSON: &str = {tests:?};"));
+        w.line("");
+        w.line("/// The rule base this code was generated from: predicates, rules and their metadata. Its");
+        w.line("/// `tests` are empty; [`rule_tests`] has them.");
         w.open("pub fn rule_base() -> &'static RuleBase");
         w.line("static RB: std::sync::OnceLock<RuleBase> = std::sync::OnceLock::new();");
         w.line("RB.get_or_init(|| serde_json::from_str(RULE_BASE_JSON).expect(\"embedded rule base is valid\"))");
+        w.close();
+        w.line("");
+        w.line("/// The rule base's `test` blocks, over [`rule_base`]'s predicates and rules.");
+        w.open("pub fn rule_tests() -> &'static [TestCase]");
+        w.line("static TESTS: std::sync::OnceLock<Vec<TestCase>> = std::sync::OnceLock::new();");
+        w.line("TESTS.get_or_init(|| serde_json::from_str(RULE_TESTS_JSON).expect(\"embedded tests are valid\"))");
         w.close();
         w.line("");
         let consts: Vec<String> = self.an.constants.iter().map(|c| format!("{c:?}")).collect();

@@ -40,6 +40,8 @@ fn starter_generated_rust() {
         .map(|l| {
             if l.starts_with("pub const RULE_BASE_JSON") {
                 "pub const RULE_BASE_JSON: &str = \"…\";"
+            } else if l.starts_with("pub const RULE_TESTS_JSON") {
+                "pub const RULE_TESTS_JSON: &str = \"…\";"
             } else {
                 l
             }

@@ -39,4 +39,4 @@ pub use drkl_ir::closure::{
     Closure, Derivation, DerivationTree, Engine, FactError, FactRef, Inconsistency,
     ProvenanceLevel, Sym,
 };
-pub use generated::{rule_base, Reasoner, CONSTANTS, RULE_BASE_JSON};
+pub use generated::{rule_base, rule_tests, Reasoner, CONSTANTS, RULE_BASE_JSON, RULE_TESTS_JSON};

@@ -3,18 +3,19 @@
 
 use drkl_ir::closure::{Engine, ProvenanceLevel};
 use drkl_ir::interp::Interpreter;
-use drkl_reasoner::{rule_base, Reasoner};
+use drkl_reasoner::{rule_base, rule_tests, Reasoner};
 
 #[test]
 fn generated_reasoner_equals_interpreter_on_every_rule_base_test() {
     let rb = rule_base();
     assert!(
-        !rb.tests.is_empty(),
+        !rule_tests().is_empty(),
         "the compiled rule base carries its tests"
     );
+    assert!(rb.tests.is_empty(), "the tests are kept apart (rule_tests)");
     let an = drkl_ir::analysis::analyse(rb).expect("the rule base analyses");
     let mut derived = 0;
-    for test in &rb.tests {
+    for test in rule_tests() {
         let mut it = Interpreter::with_analysis(rb, std::borrow::Cow::Borrowed(&an));
         let mut gen = Reasoner::new();
         for f in &test.facts {
@@ -40,7 +41,7 @@ fn generated_reasoner_equals_interpreter_on_every_rule_base_test() {
         derived += got.facts().filter(|&f| !got.is_asserted(f)).count();
     }
     assert!(
-        derived > rb.tests.len(),
+        derived > rule_tests().len(),
         "the tests derive facts ({derived})"
     );
 }
@@ -48,7 +49,7 @@ fn generated_reasoner_equals_interpreter_on_every_rule_base_test() {
 #[test]
 fn every_positive_expectation_holds_in_the_generated_closure() {
     let rb = rule_base();
-    for test in &rb.tests {
+    for test in rule_tests() {
         let mut gen = Reasoner::new();
         for f in &test.facts {
             gen.insert_fact(f).unwrap();
@@ -153,9 +154,10 @@ fn typing_schedule_changes_neither_closure_nor_rules_per_fact() {
                 .max(),
         "the typing schedule splits the largest recursive stratum"
     );
-    let mut scenes: Vec<Vec<drkl_ir::Fact>> = rb.tests.iter().map(|t| t.facts.clone()).collect();
+    let mut scenes: Vec<Vec<drkl_ir::Fact>> =
+        rule_tests().iter().map(|t| t.facts.clone()).collect();
     // All test facts at once: derived predicates asserted next to the rules that derive them.
-    scenes.push(rb.tests.iter().flat_map(|t| t.facts.clone()).collect());
+    scenes.push(rule_tests().iter().flat_map(|t| t.facts.clone()).collect());
     for seed in 1..4 {
         scenes.push(drkl_reasoner::synthetic::scene(rb, 8, 5, seed).facts);
     }
