@@ -48,7 +48,6 @@ fn generated_reasoner_equals_interpreter_on_every_rule_base_test() {
 
 #[test]
 fn every_positive_expectation_holds_in_the_generated_closure() {
-    let rb = rule_base();
     for test in rule_tests() {
         let mut gen = Reasoner::new();
         for f in &test.facts {
