@@ -927,14 +927,15 @@ impl DerivationLog {
 }
 
 /// Records linked by fact (built once, on first use; derivations by head, extra rules by
-/// fact): facts are numbered predicate by predicate, and record `i` is linked under its
+/// fact): the facts of the predicates that have records are numbered predicate by predicate
+/// (the others get no number, and no records), and record `i` is linked under its
 /// fact's number in [`SymbolChains`], the mechanism the relations' indexes use, so each fact's
 /// records come back in the order recorded. One backwards pass builds it, with no per-fact
 /// allocation.
 #[derive(Debug)]
 struct FactChains {
     /// Number of the first fact of each predicate, and then the number of facts: predicate
-    /// `p`'s facts are `base[p]..base[p + 1]`.
+    /// `p`'s facts are `base[p]..base[p + 1]` (empty for a predicate without records).
     base: Vec<u32>,
     chains: SymbolChains,
 }
@@ -942,13 +943,21 @@ struct FactChains {
 impl FactChains {
     fn new(
         relations: &[Relation],
-        records: impl DoubleEndedIterator<Item = FactRef> + ExactSizeIterator,
+        records: impl DoubleEndedIterator<Item = FactRef> + ExactSizeIterator + Clone,
     ) -> FactChains {
+        // Only the facts of predicates with records are numbered, so the chains' heads cover
+        // those alone (a closure's extra pairs are over a few of its predicates).
+        let mut recorded = vec![false; relations.len()];
+        for f in records.clone() {
+            recorded[f.pred.0 as usize] = true;
+        }
         let mut base = Vec::with_capacity(relations.len() + 1);
         let mut total = 0u32;
-        for r in relations {
+        for (r, &recorded) in relations.iter().zip(&recorded) {
             base.push(total);
-            total += r.rows.len() as u32;
+            if recorded {
+                total += r.rows.len() as u32;
+            }
         }
         base.push(total);
         let keys = records.map(|f| u64::from(base[f.pred.0 as usize] + f.row));
