@@ -77,22 +77,26 @@ struct Server {
 }
 
 /// Answers `shutdown`, then waits for `exit`: the LSP end of a session, after which the
-/// server exits with status 0. A client that closes the stream instead, or sends nothing for
-/// 30 s, has ended the session too, so that is also a normal end (not an error, as
+/// server exits with status 0. `queued` are the messages that came in after `shutdown` and
+/// before it was read; they go first. A client that closes the stream instead, or sends
+/// nothing for 30 s, has ended the session too, so that is also a normal end (not an error, as
 /// `lsp_server::Connection::handle_shutdown` makes it). Requests meanwhile get
 /// `InvalidRequest`, as the protocol asks; other notifications are dropped.
-fn shutdown(conn: &Connection, req: Request) -> Result<()> {
+fn shutdown(conn: &Connection, req: Request, queued: VecDeque<Message>) -> Result<()> {
     conn.sender
         .send(Response::new_ok(req.id, serde_json::Value::Null).into())?;
+    let mut queued = queued.into_iter();
     loop {
-        match conn
-            .receiver
-            .recv_timeout(std::time::Duration::from_secs(30))
-        {
-            Ok(Message::Notification(n)) if n.method == lsp::notification::Exit::METHOD => {
+        let next = queued.next().or_else(|| {
+            conn.receiver
+                .recv_timeout(std::time::Duration::from_secs(30))
+                .ok()
+        });
+        match next {
+            Some(Message::Notification(n)) if n.method == lsp::notification::Exit::METHOD => {
                 return Ok(())
             }
-            Ok(Message::Request(r)) => {
+            Some(Message::Request(r)) => {
                 respond_error(
                     conn,
                     r.id,
@@ -100,8 +104,8 @@ fn shutdown(conn: &Connection, req: Request) -> Result<()> {
                     "the server is shut down",
                 )?;
             }
-            Ok(_) => {}
-            Err(_) => return Ok(()),
+            Some(_) => {}
+            None => return Ok(()),
         }
     }
 }
@@ -166,7 +170,7 @@ impl Server {
                 match msg {
                     Message::Request(req) => {
                         if req.method == lsp::request::Shutdown::METHOD {
-                            return shutdown(conn, req);
+                            return shutdown(conn, req, std::mem::take(&mut queue));
                         }
                         if cancelled.contains(&req.id) {
                             respond_error(conn, req.id, ErrorCode::RequestCanceled, "cancelled")?;

@@ -399,3 +399,27 @@ fn exit_without_shutdown_is_an_error_and_a_hang_up_without_either_is_not() {
     symbols(&mut c);
     assert_eq!(c.hang_up(), Ok(()));
 }
+
+#[test]
+fn messages_sent_right_behind_shutdown_are_not_lost() {
+    // shutdown, a request and exit in one burst: the server reads them together, answers
+    // shutdown, refuses the request and ends at `exit` (rather than waiting for another).
+    let mut c = Client::start(&starter_root());
+    let shut = c.send_request::<lsp::request::Shutdown>(());
+    let late = c.send_request::<lsp::request::DocumentSymbolRequest>(lsp::DocumentSymbolParams {
+        text_document: lsp::TextDocumentIdentifier::new(uri(&starter_root()
+            .join("rules")
+            .join("events.drkl"))),
+        work_done_progress_params: Default::default(),
+        partial_result_params: Default::default(),
+    });
+    c.notify(lsp::notification::Exit::METHOD, ());
+    let resp = c.response(shut);
+    assert!(resp.error.is_none(), "{resp:?}");
+    let err = c
+        .response(late)
+        .error
+        .expect("a request after shutdown is refused");
+    assert_eq!(err.code, lsp_server::ErrorCode::InvalidRequest as i32);
+    assert_eq!(c.hang_up(), Ok(()));
+}

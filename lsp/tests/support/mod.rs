@@ -98,6 +98,12 @@ impl Client {
     }
 
     pub fn request<R: lsp::request::Request>(&mut self, params: R::Params) -> Response {
+        let id = self.send_request::<R>(params);
+        self.response(id)
+    }
+
+    /// Sends a request without waiting for its answer ([`Client::response`] reads it).
+    pub fn send_request<R: lsp::request::Request>(&mut self, params: R::Params) -> RequestId {
         self.next_id += 1;
         let id = RequestId::from(self.next_id);
         self.conn
@@ -108,7 +114,7 @@ impl Client {
                 params,
             )))
             .unwrap();
-        self.response(id)
+        id
     }
 
     pub fn result<R: lsp::request::Request>(&mut self, params: R::Params) -> R::Result {
