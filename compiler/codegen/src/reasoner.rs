@@ -36,7 +36,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     w.line("use drkl_ir::bindings::BindingSource;");
     w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId, TestCase};");
     w.line(format!(
-        "use {}::{{derive, derive_lazily, Bounds, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
+        "use {}::{{adds_lazily, derive, derive_lazily, Bounds, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
         options.support
     ));
     w.line("");
@@ -797,16 +797,13 @@ impl Gen<'_> {
             let row = format!("[{}]", cols.join(", "));
             let p = atom.pred.0;
             if buffered_heads.contains(&p) {
+                // What `derive_lazily` would skip in the drain, skipped before buffering.
                 if lazy {
-                    // What `derive_lazily` would skip in the drain, skipped before buffering:
-                    // a row present now is present then (rows are never removed).
-                    w.open(format!(
-                        "if prov.keeps_every_derivation() || self.p{p}.find({row}).is_none()"
-                    ));
-                    w.line(format!("buf{p}.push(({row}, {details}));"));
+                    w.open(format!("if adds_lazily(&self.p{p}, {row}, prov)"));
+                }
+                w.line(format!("buf{p}.push(({row}, {details}));"));
+                if lazy {
                     w.close();
-                } else {
-                    w.line(format!("buf{p}.push(({row}, {details}));"));
                 }
             } else {
                 let derive = self.derive_fn(s, sr);

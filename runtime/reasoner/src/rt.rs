@@ -340,34 +340,21 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
 /// A dropped closure's buffers, kept for the next reasoner of a thread (`Reasoner::recycle`).
 /// Only room is reused: every buffer is emptied before use.
 #[derive(Debug, Default)]
-pub struct Spare {
-    relations: Vec<Relation>,
-    extra: Vec<ExtraPair>,
-    log: DerivationLog,
-}
+pub struct Spare(ClosureStorage);
 
 impl Spare {
     pub fn from_storage(storage: ClosureStorage) -> Self {
-        let ClosureStorage {
-            relations,
-            extra_rules,
-            derivations,
-        } = storage;
-        Spare {
-            relations,
-            extra: extra_rules,
-            log: derivations,
-        }
+        Spare(storage)
     }
 
     /// The buffers of relation `i` (none when there is no closure, or it had fewer).
     pub fn relation(&mut self, i: usize) -> Option<Relation> {
-        self.relations.get_mut(i).map(std::mem::take)
+        self.0.relations.get_mut(i).map(std::mem::take)
     }
 
     /// The buffers of the extra (fact, rule) pairs and of the derivation log.
     pub fn provenance(self) -> (Vec<ExtraPair>, DerivationLog) {
-        (self.extra, self.log)
+        (self.0.extra_rules, self.0.derivations)
     }
 }
 
@@ -614,9 +601,21 @@ pub fn derive_lazily<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     P: AsRef<[FactRef]>,
     B: AsRef<[u64]>,
 {
-    if prov.keeps_every_derivation() || rel.find(row).is_none() {
+    if adds_lazily(rel, row, prov) {
         derive(rel, pred, row, rule, prov, details);
     }
+}
+
+/// Whether [`derive_lazily`] would record a derivation of `row`: at `Full` each one, below
+/// it only one that adds the row. (Rows are never removed, so a row present now is present
+/// later: a buffered plan can ask before buffering.)
+#[inline]
+pub fn adds_lazily<const I0: bool, const I1: bool, const KIND: u8>(
+    rel: &Rel<I0, I1, KIND>,
+    row: Row,
+    prov: &Prov,
+) -> bool {
+    prov.keeps_every_derivation() || rel.find(row).is_none()
 }
 
 /// Per predicate, the delta of the current round of a recursive stratum: `start..end`
