@@ -252,9 +252,35 @@ pub fn segment_meets_polygon(p: V2, q: V2, poly: &[V2]) -> bool {
 /// tested against many segments, such as a footprint against every sight ray).
 pub fn segment_meets_boxed_polygon(p: V2, q: V2, poly: &[V2], bbox: &Aabb) -> bool {
     // Bounding boxes first: most segments (sight rays, edges) pass far from the polygon.
-    if bbox.misses_segment(p, q) {
+    if bbox.misses_segment(p, q) || line_passes_beside(p, q, poly) {
         return false;
     }
+    meets_polygon_exactly(p, q, poly)
+}
+
+/// Whether every vertex of `poly` lies on one side of the line through `p` and `q`, clear of
+/// it by far more than rounding: then the polygon (inside its vertices' hull) and the
+/// segment (on the line) share no point. A sight ray that passes beside a car whose box it
+/// crosses is the common case; four cross products settle it. Near the line the answer is
+/// "not shown", and the exact test decides.
+#[inline]
+fn line_passes_beside(p: V2, q: V2, poly: &[V2]) -> bool {
+    let d = q - p;
+    let scale = d.x.abs() + d.y.abs();
+    let (mut left, mut right) = (true, true);
+    for &c in poly {
+        let r = c - p;
+        // A cross product of these magnitudes is exact to about 1e-16 of them.
+        let margin = 1e-9 * scale * (r.x.abs() + r.y.abs());
+        let side = cross(d, r);
+        left &= side > margin;
+        right &= side < -margin;
+    }
+    !poly.is_empty() && (left || right)
+}
+
+/// [`segment_meets_polygon`] without the shortcuts: an end inside, or an edge crossed.
+fn meets_polygon_exactly(p: V2, q: V2, poly: &[V2]) -> bool {
     if point_in_polygon(p, poly) || point_in_polygon(q, poly) {
         return true;
     }
@@ -431,6 +457,47 @@ mod tests {
             &a,
             &bbox
         ));
+    }
+
+    #[test]
+    fn the_shortcuts_change_no_answer_of_the_segment_test() {
+        // A rotated car footprint far from the origin, and segments from camera positions
+        // around it to targets on a grid that runs through it, along its edges, through its
+        // corners and past it on both sides.
+        let fp = footprint(V2::new(512.25, -87.5), 0.37, 4.6, 1.9);
+        let bbox = Aabb::of(&fp);
+        let mut cams: Vec<V2> = (0..16)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 16.0;
+                V2::new(512.25, -87.5) + V2::new(a.cos(), a.sin()) * (3.0 + k as f64)
+            })
+            .collect();
+        // Rays along an edge's line and through corners: the near-line cases.
+        cams.push(fp[0] + (fp[0] - fp[1]) * 3.0);
+        cams.push(fp[2] + (fp[2] - fp[3]) * 2.5);
+        let mut targets: Vec<V2> = (0..=40)
+            .flat_map(|i| {
+                (0..=40).map(move |j| V2::new(505.0 + i as f64 * 0.37, -95.0 + j as f64 * 0.37))
+            })
+            .collect();
+        targets.extend(fp);
+        let (mut hits, mut tested, mut beside) = (0, 0, 0);
+        for &c in &cams {
+            for &t in &targets {
+                let want = meets_polygon_exactly(c, t, &fp);
+                beside += usize::from(!bbox.misses_segment(c, t) && line_passes_beside(c, t, &fp));
+                assert_eq!(
+                    segment_meets_boxed_polygon(c, t, &fp, &bbox),
+                    want,
+                    "{c:?} -> {t:?}"
+                );
+                hits += usize::from(want);
+                tested += 1;
+            }
+        }
+        // Both answers are common, and the line test settles many the boxes leave open.
+        assert!(hits > 1000 && hits < tested - 1000, "{hits} of {tested}");
+        assert!(beside > 1000, "{beside}");
     }
 
     #[test]

@@ -186,6 +186,10 @@ struct Adapter<'s, S> {
     /// Per lane, the total width of the lanes beyond it on the [right, left] (a property of
     /// the map, asked for each state).
     side_width: Vec<[f64; 2]>,
+    /// Per lane, the indices of its left and right neighbours (of either direction) in the
+    /// map: side by side is asked for thousands of pairs of states a scene, where resolving
+    /// the map's lane ids would cost a string comparison each.
+    neighbours: Vec<[Option<usize>; 2]>,
     /// Each crosswalk's polygon (`scene.map.crosswalks` order).
     crosswalk_polys: Vec<Vec<V2>>,
     /// Each intersection's outline where the map gives one (`scene.map.intersections` order).
@@ -388,6 +392,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             lanes,
             lane_index,
             side_width: Vec::new(),
+            neighbours: Vec::new(),
             crosswalk_polys: scene
                 .map
                 .crosswalks
@@ -414,6 +419,16 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         };
         a.side_width = (0..a.lanes.len())
             .map(|i| [a.widths_beyond(i, false), a.widths_beyond(i, true)])
+            .collect();
+        a.neighbours = a
+            .lanes
+            .iter()
+            .map(|g| {
+                [&g.lane.left, &g.lane.right].map(|n| {
+                    n.as_ref()
+                        .and_then(|n| a.lane_index.get(n.lane.as_str()).copied())
+                })
+            })
             .collect();
         a.out.current_frame("f0");
         a.route = a.ego_route(ego_now);
@@ -1269,14 +1284,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         let (Some(a), Some(b)) = (a, b) else {
             return false;
         };
-        let names = |x: usize, y: usize| {
-            let l = self.lanes[x].lane;
-            let id = self.lanes[y].lane.id.as_str();
-            [&l.left, &l.right]
-                .into_iter()
-                .any(|n| n.as_ref().is_some_and(|n| n.lane == id))
-        };
-        a == b || names(a, b) || names(b, a)
+        a == b || self.neighbours[a].contains(&Some(b)) || self.neighbours[b].contains(&Some(a))
     }
 
     // ----- look-ahead along each vehicle's path -----
