@@ -60,6 +60,7 @@ fn generate() {
     let options = drkl_codegen::Options {
         support: "drkl_reasoner::rt".into(),
         title: format!("The DRKL reasoner for {}", path.display()),
+        ..Default::default()
     };
     let native = drkl_codegen::generate(&rb, &options).unwrap_or_else(|e| panic!("{e:?}"));
     std::fs::write(dir.join("native.rs"), native).expect("OUT_DIR is writable");

@@ -44,6 +44,8 @@ fn main() {
         .unwrap_or_else(|e| panic!("{}: {e}", fixture_path.display()));
     let options = drkl_codegen::Options {
         title: "The differential-test reasoner".into(),
+        // Every join that can read a pair index does, so the tests meet them all.
+        pair_walks: drkl_codegen::PairWalks::Everywhere,
         ..Default::default()
     };
     let code = drkl_codegen::generate(&fixture, &options)
@@ -67,6 +69,7 @@ fn main() {
         .collect();
     let options = drkl_codegen::Options {
         title: "The differential-test reasoner, planned by cost".into(),
+        pair_walks: drkl_codegen::PairWalks::Everywhere,
         ..Default::default()
     };
     let code = drkl_codegen::generate(&costed, &options)

@@ -23,13 +23,33 @@ pub struct Options {
     pub support: String,
     /// First line of the module's doc, saying where the rules came from.
     pub title: String,
+    /// Which joins read a pair index (`rt::PairIndex`) instead of a bucket walk and the
+    /// membership test after it.
+    pub pair_walks: PairWalks,
 }
+
+/// Where the generated code fuses a bucket walk with the membership test that follows it
+/// into one walk of a pair index (`rt::PairIndex`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PairWalks {
+    /// Where the rule base's row estimates make the walk long ([`LONG_WALK`] rows or more):
+    /// a pair index costs a hash lookup per use and a pass over the walked relation per
+    /// closure, which a short walk does not repay. Without estimates, nowhere.
+    WhereLong,
+    /// Wherever the plan allows: for tests, so that every fusable join meets them.
+    Everywhere,
+}
+
+/// The estimated rows per key from which a walk is fused ([`PairWalks::WhereLong`]): a
+/// frame's states (tens) are, the states a state is ahead of (a handful) are not.
+pub const LONG_WALK: f64 = 16.0;
 
 impl Default for Options {
     fn default() -> Self {
         Options {
             support: "crate::rt".into(),
             title: "The DRKL reasoner".into(),
+            pair_walks: PairWalks::WhereLong,
         }
     }
 }
@@ -54,6 +74,8 @@ pub fn method_name(pred: &str) -> String {
         "run",
         "run_boxed",
         "close_in_place",
+        "boxed",
+        "refill",
         "split",
         "rule_base",
         "insert_row",

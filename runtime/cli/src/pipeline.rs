@@ -220,7 +220,7 @@ impl Pipeline {
         }
         let (engine, (naming, warnings)) = match &self.rules {
             Rules::Generated => {
-                let mut r = Box::new(drkl_reasoner::Reasoner::new());
+                let mut r = drkl_reasoner::Reasoner::boxed();
                 let names = adapt(self, scene, file, &mut *r)?;
                 (LoadedEngine::Generated(r), names)
             }

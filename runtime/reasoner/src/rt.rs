@@ -85,7 +85,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     }
 
     /// Whether column `col`'s index is kept.
-    const fn indexed(col: usize) -> bool {
+    pub const fn indexed(col: usize) -> bool {
         if col == 0 {
             I0 || Self::by_subject()
         } else {
@@ -334,6 +334,107 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
             first_rule: take(&mut self.first_rule),
             first_derivation: take(&mut self.first_derivation),
         }
+    }
+}
+
+/// The pairs of rows of two complete relations `A` and `B` that share an individual `x` in
+/// their column 0, by their column 1: for a join that walks `B`'s rows with column 1 bound
+/// and then tests `A(x, y)` with `y` bound,
+/// such as the states of a frame (`at_frame(s, f)`) that are in a lane (`in_lane(s, l)`).
+/// The walk visits every state of the frame to keep a few; the pairs of key (`l`, `f`) are
+/// those few.
+///
+/// The generated code builds it on first use in a closure, from relations of lower strata
+/// (which no longer change), and clears it when the next closure starts. A key's pairs are
+/// in ascending row of `B`, so a join over them meets its matches in the order of the walk
+/// it replaces: the same derivations, recorded in the same order.
+#[derive(Debug, Default)]
+pub struct PairIndex {
+    built: bool,
+    heads: FxHashMap<[u64; 2], (u32, u32)>,
+    /// (row of `A`, row of `B`).
+    pairs: Vec<(u32, u32)>,
+    next: Vec<u32>,
+}
+
+/// The pairs of one [`PairIndex`] key, in ascending row of `B`.
+pub struct Pairs<'a> {
+    index: &'a PairIndex,
+    at: u32,
+}
+
+impl Iterator for Pairs<'_> {
+    type Item = (u32, u32);
+
+    #[inline]
+    fn next(&mut self) -> Option<(u32, u32)> {
+        let i = self.at as usize;
+        let pair = *self.index.pairs.get(i)?;
+        self.at = self.index.next[i];
+        Some(pair)
+    }
+}
+
+impl PairIndex {
+    /// Builds the index of `a` (which must index column 0) and `b` unless it is built
+    /// already in this closure.
+    #[inline]
+    pub fn ensure<
+        const A0: bool,
+        const A1: bool,
+        const AK: u8,
+        const B0: bool,
+        const B1: bool,
+        const BK: u8,
+    >(
+        &mut self,
+        a: &Rel<A0, A1, AK>,
+        b: &Rel<B0, B1, BK>,
+    ) {
+        if !self.built {
+            self.build(a, b);
+        }
+    }
+
+    #[inline(never)]
+    fn build<
+        const A0: bool,
+        const A1: bool,
+        const AK: u8,
+        const B0: bool,
+        const B1: bool,
+        const BK: u8,
+    >(
+        &mut self,
+        a: &Rel<A0, A1, AK>,
+        b: &Rel<B0, B1, BK>,
+    ) {
+        debug_assert!(Rel::<A0, A1, AK>::indexed(0), "the generated code checks");
+        self.built = true;
+        for (rb, &[x, z]) in b.rows.iter().enumerate() {
+            for ra in a.bucket(0, x) {
+                let y = a.rows[ra as usize][1];
+                let id = self.pairs.len() as u32;
+                self.pairs.push((ra, rb as u32));
+                let head = self.heads.entry([y, z]).or_insert((NO_ROW, NO_ROW));
+                chain_append(head, &mut self.next, id);
+            }
+        }
+    }
+
+    /// The pairs whose row of `A` holds `y` and whose row of `B` holds `z`.
+    #[inline]
+    pub fn pairs(&self, y: u64, z: u64) -> Pairs<'_> {
+        let at = self.heads.get(&[y, z]).map_or(NO_ROW, |h| h.0);
+        Pairs { index: self, at }
+    }
+
+    /// Empty, for the next closure, keeping the room it has.
+    pub fn clear(&mut self) {
+        self.built = false;
+        self.heads.clear();
+        self.pairs.clear();
+        self.next.clear();
     }
 }
 

@@ -496,3 +496,38 @@ fn recycled_buffers_give_the_closures_of_fresh_ones() {
         previous = Some(recycled);
     }
 }
+
+#[test]
+fn a_reused_box_gives_the_closures_of_a_new_reasoner() {
+    // `Reasoner::boxed` refills the box of the last reasoner closed on this thread in place:
+    // every relation, the symbol table and the spare buffers must come out as a new
+    // reasoner's, whatever the last run held (other facts, another provenance level).
+    let rb = fixture::rule_base();
+    let levels = ProvenanceLevel::ALL;
+    let mut last_box: Option<*const fixture::Reasoner> = None;
+    let mut reused = 0;
+    for seed in 0..300u64 {
+        let facts = random_facts(rb, seed.wrapping_mul(31) + 5);
+        let level = levels[(seed as usize * 5 / 2) % levels.len()];
+        let mut boxed = fixture::Reasoner::boxed();
+        let at: *const fixture::Reasoner = &*boxed;
+        reused += usize::from(last_box == Some(at));
+        for f in &facts {
+            boxed.insert_fact(f).expect("fact fits");
+        }
+        let from_box = boxed.run_boxed(level);
+        last_box = Some(at);
+        let mut r = fixture::Reasoner::new();
+        for f in &facts {
+            r.insert_fact(f).expect("fact fits");
+        }
+        let new = r.run(level);
+        assert_eq!(
+            closure_texts(rb, &from_box),
+            closure_texts(rb, &new),
+            "seed {seed}, {level:?}"
+        );
+    }
+    // Every run after the first found the box the one before it closed.
+    assert_eq!(reused, 299);
+}
