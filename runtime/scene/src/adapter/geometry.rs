@@ -281,10 +281,14 @@ fn line_passes_beside(p: V2, q: V2, poly: &[V2]) -> bool {
 
 /// [`segment_meets_polygon`] without the shortcuts: an end inside, or an edge crossed.
 fn meets_polygon_exactly(p: V2, q: V2, poly: &[V2]) -> bool {
-    if point_in_polygon(p, poly) || point_in_polygon(q, poly) {
-        return true;
-    }
-    (0..poly.len()).any(|i| segment_hit(p, q, poly[i], poly[(i + 1) % poly.len()]).is_some())
+    // Edges first: a sight ray through a car crosses two of them, and most rays that get this
+    // far do; an end inside is the rare case (the answer is the same in either order).
+    let edges = poly.iter().zip(poly.iter().cycle().skip(1));
+    edges
+        .into_iter()
+        .any(|(&a, &b)| segment_hit(p, q, a, b).is_some())
+        || point_in_polygon(p, poly)
+        || point_in_polygon(q, poly)
 }
 
 /// Whether two polygons overlap (a vertex inside the other, or crossing edges).
