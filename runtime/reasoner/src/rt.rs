@@ -626,9 +626,27 @@ pub fn derive<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     P: AsRef<[FactRef]>,
     B: AsRef<[u64]>,
 {
+    let added = rel.add(row);
+    record(rel, pred, added, rule, prov, details);
+}
+
+/// What [`derive`] records once the row is added (`Ok`) or found (`Err`).
+#[inline]
+fn record<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
+    rel: &mut Rel<I0, I1, KIND>,
+    pred: u32,
+    added: Result<u32, u32>,
+    rule: u32,
+    prov: &mut Prov,
+    details: F,
+) where
+    F: FnOnce() -> (P, B),
+    P: AsRef<[FactRef]>,
+    B: AsRef<[u64]>,
+{
     // Whether (fact, rule) is a new pair (the first derivation by this rule), and whether it
     // is the fact's first pair (its record is the fact's first derivation).
-    let (row_id, new_pair, first_pair) = match rel.add(row) {
+    let (row_id, new_pair, first_pair) = match added {
         Ok(id) => {
             if prov.level >= ProvenanceLevel::RulesPerFact {
                 rel.first_rule.push(rule);
@@ -702,8 +720,18 @@ pub fn derive_lazily<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     P: AsRef<[FactRef]>,
     B: AsRef<[u64]>,
 {
-    if adds_lazily(rel, row, prov) {
-        derive(rel, pred, row, rule, prov, details);
+    if KIND == CLASS {
+        // Most rows are there already (the ~110 typing rules of `State`), and a class's
+        // lookup is an array read: ask first.
+        if adds_lazily(rel, row, prov) {
+            derive(rel, pred, row, rule, prov, details);
+        }
+        return;
+    }
+    // A property's row is hashed: added or found with one probe (asking first probed twice).
+    let added = rel.add(row);
+    if added.is_ok() || prov.keeps_every_derivation() {
+        record(rel, pred, added, rule, prov, details);
     }
 }
 
