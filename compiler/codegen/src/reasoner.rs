@@ -842,7 +842,7 @@ impl Gen<'_> {
                     f.a_body, f.b_body
                 ));
                 w.line(format!(
-                    "let row{} = self.p{b}.rows[r{} as usize];",
+                    "let row{} = self.p{b}.row(r{});",
                     f.b_body, f.b_body
                 ));
                 w.line(format!("let v{} = row{}[0];", f.x.0, f.b_body));
@@ -886,8 +886,7 @@ impl Gen<'_> {
                             let (lo, hi) = bounds
                                 .clone()
                                 .unwrap_or(("0".into(), format!("{field}.len()")));
-                            w.open(format!("for {r} in {lo}..{hi}"));
-                            w.line(format!("let {row} = {field}.rows[{r} as usize];"));
+                            w.open(format!("for ({r}, {row}) in {field}.scan({lo}, {hi})"));
                         }
                         Access::Index(c) => {
                             let key = self.raw(rule, &arg_term(&args[*c]));
@@ -897,8 +896,7 @@ impl Gen<'_> {
                                 }
                                 None => format!("{field}.bucket({c}, {key})"),
                             };
-                            w.open(format!("for {r} in {src}"));
-                            w.line(format!("let {row} = {field}.rows[{r} as usize];"));
+                            w.open(format!("for ({r}, {row}) in {src}"));
                         }
                         Access::Lookup => {
                             let mut keys: Vec<String> =

@@ -38,9 +38,15 @@ pub const FUNCTIONAL_OBJECT: u8 = 4;
 /// key would cost more than the facts themselves. `chains[c]` indexes a column of individuals
 /// ([`SymbolChains`]); a data property's column 1 keeps its heads in `number_heads` (hashed)
 /// and the links in `number_next`.
+///
+/// Every row id an index holds (a chain's head or link) is a row of the relation, and each
+/// index's links are one per row: a row is pushed before it is linked, and the rows and the
+/// indexes are only ever emptied together ([`Rel::reusing`], [`Rel::finish`]). The rows are
+/// private so that nothing else changes them; walking a chain ([`Bucket`]) therefore reads
+/// links and rows without checking bounds, a fifth of a join's instructions.
 #[derive(Debug, Default)]
 pub struct Rel<const I0: bool, const I1: bool, const KIND: u8> {
-    pub rows: Vec<Row>,
+    rows: Vec<Row>,
     index: RowTable,
     /// A class's rows by individual ([`RowIndex::Dense`]).
     class_rows: Vec<u32>,
@@ -52,24 +58,49 @@ pub struct Rel<const I0: bool, const I1: bool, const KIND: u8> {
     asserted: u32,
 }
 
-/// The rows of one index key in `lo..hi`, ascending.
+/// The rows of one index key in `lo..hi`, ascending, with their ids.
 pub struct Bucket<'a> {
+    rows: &'a [Row],
     next: &'a [u32],
     at: u32,
     hi: u32,
 }
 
 impl Iterator for Bucket<'_> {
-    type Item = u32;
+    type Item = (u32, Row);
 
     #[inline]
-    fn next(&mut self) -> Option<u32> {
+    fn next(&mut self) -> Option<(u32, Row)> {
         let r = self.at;
         if r >= self.hi {
             return None;
         }
-        self.at = self.next[r as usize];
-        Some(r)
+        // `r` is not `NO_ROW` (`hi` is at most that), so it came from the chain: a row id.
+        debug_assert!((r as usize) < self.rows.len() && (r as usize) < self.next.len());
+        // SAFETY: a chain holds only ids of its relation's rows, and its links are one per
+        // row (`Rel`'s invariant; `rows` and `next` are that relation's).
+        unsafe {
+            self.at = *self.next.get_unchecked(r as usize);
+            Some((r, *self.rows.get_unchecked(r as usize)))
+        }
+    }
+}
+
+/// The rows `lo..hi` of a relation with their ids ([`Rel::scan`]).
+pub struct Scan<'a> {
+    rows: std::slice::Iter<'a, Row>,
+    at: u32,
+}
+
+impl Iterator for Scan<'_> {
+    type Item = (u32, Row);
+
+    #[inline]
+    fn next(&mut self) -> Option<(u32, Row)> {
+        let row = *self.rows.next()?;
+        let r = self.at;
+        self.at += 1;
+        Some((r, row))
     }
 }
 
@@ -207,6 +238,10 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     #[inline(always)]
     fn add_inline(&mut self, row: Row) -> Result<u32, u32> {
         let id = self.rows.len() as u32;
+        if id == NO_ROW {
+            // Ids are u32 with `NO_ROW` for none: 2^32 - 1 rows (64 GiB of them) at most.
+            too_many_rows();
+        }
         if KIND == CLASS {
             dense_insert(&mut self.class_rows, row, id)?;
         } else if Self::by_subject() {
@@ -247,6 +282,27 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         self.rows.len() as u32
     }
 
+    /// The rows, by id.
+    #[inline]
+    pub fn rows(&self) -> &[Row] {
+        &self.rows
+    }
+
+    /// Row `r`.
+    #[inline]
+    pub fn row(&self, r: u32) -> Row {
+        self.rows[r as usize]
+    }
+
+    /// Rows `lo..hi` with their ids.
+    #[inline]
+    pub fn scan(&self, lo: u32, hi: u32) -> Scan<'_> {
+        Scan {
+            rows: self.rows[lo as usize..hi as usize].iter(),
+            at: lo,
+        }
+    }
+
     #[inline]
     pub fn is_empty(&self) -> bool {
         self.rows.is_empty()
@@ -270,7 +326,12 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         while at < lo {
             at = next[at as usize];
         }
-        Bucket { next, at, hi }
+        Bucket {
+            rows: &self.rows,
+            next,
+            at,
+            hi,
+        }
     }
 
     #[inline]
@@ -288,7 +349,8 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     #[inline]
     fn find_by_subject(&self, row: Row) -> Option<u32> {
         self.bucket(0, row[0])
-            .find(|&r| self.rows[r as usize] == row)
+            .find(|&(_, found)| found == row)
+            .map(|(r, _)| r)
     }
 
     #[inline]
@@ -321,7 +383,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     /// reasoner computes its closure in place, see `Engine::run_boxed`).
     pub fn finish(&mut self) -> Relation {
         use std::mem::take;
-        Relation {
+        let relation = Relation {
             rows: take(&mut self.rows),
             index: if KIND == CLASS {
                 RowIndex::Dense(take(&mut self.class_rows))
@@ -333,7 +395,10 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
             asserted: self.asserted,
             first_rule: take(&mut self.first_rule),
             first_derivation: take(&mut self.first_derivation),
-        }
+        };
+        // The indexes the closure does not keep go with the rows (`Bucket` relies on it).
+        *self = Self::default();
+        relation
     }
 }
 
@@ -412,8 +477,7 @@ impl PairIndex {
         debug_assert!(Rel::<A0, A1, AK>::indexed(0), "the generated code checks");
         self.built = true;
         for (rb, &[x, z]) in b.rows.iter().enumerate() {
-            for ra in a.bucket(0, x) {
-                let y = a.rows[ra as usize][1];
+            for (ra, [_, y]) in a.bucket(0, x) {
                 let id = self.pairs.len() as u32;
                 self.pairs.push((ra, rb as u32));
                 let head = self.heads.entry([y, z]).or_insert((NO_ROW, NO_ROW));
@@ -436,6 +500,12 @@ impl PairIndex {
         self.pairs.clear();
         self.next.clear();
     }
+}
+
+#[cold]
+#[inline(never)]
+fn too_many_rows() -> ! {
+    panic!("a relation holds at most 2^32 - 1 rows");
 }
 
 /// A dropped closure's buffers, kept for the next reasoner of a thread (`Reasoner::recycle`).
