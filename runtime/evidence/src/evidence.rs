@@ -11,7 +11,6 @@ use drkl_ir::closure::{Closure, FactRef, Sym};
 use drkl_ir::{PredKind, RuleBase, RuleId, RuleKind, TemplatePart, Value};
 use rustc_hash::FxHashMap;
 use serde::{Deserialize, Serialize};
-use std::cmp::Ordering;
 use std::collections::BTreeSet;
 use std::sync::Arc;
 
@@ -182,29 +181,57 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
             });
         }
     }
-    out.sort_by(|a, b| {
-        by_text(&a.entity, &b.entity)
-            .then_with(|| match (&a.frame, &b.frame) {
-                (Some(x), Some(y)) => by_text(x, y),
-                (x, y) => x.cmp(y),
-            })
-            .then_with(|| by_text(&a.event, &b.event))
-    });
-    out
+    // Sorted by the ranks of their texts: a scene's ~260 events name some 30 entities, a few
+    // frames and event classes, so ranking those few texts and sorting integers beats the
+    // ~2 000 string comparisons of sorting the events by text (and the same order: equal
+    // texts rank the same, and the sort is stable).
+    let entities = text_ranks(out.iter().map(|e| &e.entity));
+    let frames = text_ranks(out.iter().filter_map(|e| e.frame.as_ref()));
+    let classes = text_ranks(out.iter().map(|e| &e.event));
+    let rank =
+        |ranks: &FxHashMap<*const u8, u32>, a: &Arc<str>| ranks[&Arc::as_ptr(a).cast::<u8>()];
+    let keys: Vec<(u32, u32, u32)> = out
+        .iter()
+        .map(|e| {
+            (
+                rank(&entities, &e.entity),
+                // No frame first.
+                e.frame.as_ref().map_or(0, |f| 1 + rank(&frames, f)),
+                rank(&classes, &e.event),
+            )
+        })
+        .collect();
+    let mut order: Vec<u32> = (0..out.len() as u32).collect();
+    order.sort_by_key(|&i| keys[i as usize]);
+    let mut events: Vec<Option<Event>> = out.into_iter().map(Some).collect();
+    order
+        .into_iter()
+        .map(|i| events[i as usize].take().expect("a permutation"))
+        .collect()
+}
+
+/// The rank of each shared string's text among all of theirs, by the string's address:
+/// equal texts rank the same whichever `Arc` holds them.
+fn text_ranks<'a>(strings: impl Iterator<Item = &'a Arc<str>>) -> FxHashMap<*const u8, u32> {
+    let mut distinct: FxHashMap<*const u8, &'a str> = FxHashMap::default();
+    for a in strings {
+        distinct.entry(Arc::as_ptr(a).cast::<u8>()).or_insert(a);
+    }
+    let mut by_text: Vec<(&str, *const u8)> = distinct.into_iter().map(|(p, t)| (t, p)).collect();
+    by_text.sort_unstable();
+    let mut ranks = FxHashMap::default();
+    let mut rank = 0;
+    for (i, &(text, at)) in by_text.iter().enumerate() {
+        if i > 0 && by_text[i - 1].0 != text {
+            rank += 1;
+        }
+        ranks.insert(at, rank);
+    }
+    ranks
 }
 
 /// No state: a symbol the adapter did not name as a state.
 const NOT_A_STATE: u32 = u32::MAX;
-
-/// The order of two shared strings by their text; the same string (most compares of the
-/// events' sort: one entity's events, one frame) without reading it.
-fn by_text(a: &Arc<str>, b: &Arc<str>) -> Ordering {
-    if Arc::ptr_eq(a, b) {
-        Ordering::Equal
-    } else {
-        a.cmp(b)
-    }
-}
 
 fn risks(rb: &RuleBase, closure: &Closure, naming: &Naming) -> Vec<Risk> {
     let Some(pred) = rb.pred_by_name(RISK_PREDICATE) else {
@@ -329,4 +356,21 @@ pub fn risk_fact(rb: &RuleBase, closure: &Closure, risk: &Risk) -> Option<FactRe
             Value::Ind(risk.target.clone()),
         ],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn equal_texts_rank_the_same_whichever_string_holds_them() {
+        let (b1, b2): (Arc<str>, Arc<str>) = (Arc::from("car_2"), Arc::from("car_2"));
+        let (a, c): (Arc<str>, Arc<str>) = (Arc::from("car_10"), Arc::from("ped_1"));
+        let strings = [b1.clone(), c.clone(), a.clone(), b2.clone(), b1.clone()];
+        let ranks = text_ranks(strings.iter());
+        let rank = |s: &Arc<str>| ranks[&Arc::as_ptr(s).cast::<u8>()];
+        // By text: "car_10" < "car_2" < "ped_1"; both "car_2" strings share a rank.
+        assert_eq!([rank(&a), rank(&b1), rank(&b2), rank(&c)], [0, 1, 1, 2]);
+        assert_eq!(ranks.len(), 4);
+    }
 }
