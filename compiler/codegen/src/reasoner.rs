@@ -426,13 +426,14 @@ impl Gen<'_> {
             "/// Gives an empty reasoner (a closed one: `close_in_place` empties its relations)",
         );
         w.line("/// `symbols` and relations sized for the scenes seen so far, in place.");
-        w.open("fn refill(&mut self, symbols: Symbols)");
+        w.open("fn refill(&mut self, mut symbols: Symbols)");
         w.line(
             "let cap = |p: usize| CAPACITY[p].load(std::sync::atomic::Ordering::Relaxed) as usize;",
         );
         w.line("// Capped, so one giant scene does not make every later reasoner's arrays giant.");
         w.line("let syms = symbols.len().max((SYMBOL_CAPACITY.load(std::sync::atomic::Ordering::Relaxed) as usize).min(1 << 16));");
         w.line("let mut spare = SPARE.try_with(|s| std::mem::take(&mut *s.borrow_mut())).unwrap_or_default();");
+        w.line("symbols.reserve(syms - symbols.len());");
         w.line("self.symbols = symbols;");
         for i in 0..n {
             w.line(format!(

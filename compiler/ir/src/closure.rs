@@ -115,6 +115,15 @@ impl SymbolTable {
         self.index.find(h, |at| self.name(at as usize) == name)
     }
 
+    /// Room for `names` more names of about `bytes` bytes in all.
+    fn reserve(&mut self, names: usize, bytes: usize) {
+        let (text, ends) = (&self.text, &self.ends);
+        self.index
+            .reserve(names, |i| name_hash(name_at(text, ends, i as usize)));
+        self.text.reserve(bytes);
+        self.ends.reserve(names);
+    }
+
     /// Appends `name` (not in the table), whose hash is `h`; returns its position.
     fn push(&mut self, name: &str, h: u64) -> u32 {
         let at = self.len() as u32;
@@ -138,6 +147,14 @@ impl Symbols {
 
     pub fn get(&self, name: &str) -> Option<Sym> {
         self.find(name, name_hash(name))
+    }
+
+    /// Room for `names` more names without growing: a reasoner sizes a scene's table for the
+    /// scenes before it, where interning ~200 names grew it half a dozen times (rehashing).
+    pub fn reserve(&mut self, names: usize) {
+        // Scene names (`car_12_at_f_1`) are about this long.
+        const NAME_BYTES: usize = 16;
+        self.own.reserve(names, names * NAME_BYTES);
     }
 
     #[inline]
@@ -534,6 +551,14 @@ impl IdSlots {
         self.len += 1;
     }
 
+    /// Room for `n` more ids without growing.
+    fn reserve(&mut self, n: usize, rehash: impl Fn(u32) -> u64) {
+        let want = ((self.len as usize + n) * 2).next_power_of_two().max(16);
+        if n > 0 && want > self.slots.len() {
+            self.regrow(want, rehash);
+        }
+    }
+
     #[inline]
     fn make_room(&mut self, rehash: impl Fn(u32) -> u64) {
         if (self.len as usize + 1) * 2 > self.slots.len() {
@@ -554,8 +579,13 @@ impl IdSlots {
     #[cold]
     #[inline(never)]
     fn grow(&mut self, rehash: impl Fn(u32) -> u64) {
+        self.regrow((self.slots.len() * 2).max(16), rehash);
+    }
+
+    /// `slots` slots (a power of two, more than the ids stored), the ids placed again.
+    fn regrow(&mut self, slots: usize, rehash: impl Fn(u32) -> u64) {
         let old = std::mem::take(&mut self.slots);
-        self.allocate((old.len() * 2).max(16));
+        self.allocate(slots);
         for slot in old.into_iter().filter(|s| s.id != NO_ROW) {
             self.place(slot, rehash(slot.id));
         }
@@ -1819,6 +1849,30 @@ mod tests {
             !Symbols::default().shares_prefix(&scene),
             "a table with own names is no template"
         );
+    }
+
+    #[test]
+    fn reserving_room_keeps_every_name_and_id() {
+        // Room reserved before, between and after names: none is lost or renumbered, and
+        // the names interned into the reserved room are found.
+        let mut base = Symbols::default();
+        base.intern("ego");
+        let mut own = base.freeze().clone();
+        own.intern("car_1");
+        own.reserve(100);
+        let ids: Vec<Sym> = (0..300)
+            .map(|i| own.intern(&format!("car_{i}_at_f_1")))
+            .collect();
+        own.reserve(0);
+        own.reserve(1000);
+        assert_eq!(own.get("ego"), Some(0));
+        assert_eq!(own.get("car_1"), Some(1));
+        for (i, &id) in ids.iter().enumerate() {
+            assert_eq!(id, 2 + i as Sym);
+            assert_eq!(own.get(&format!("car_{i}_at_f_1")), Some(id));
+            assert_eq!(own.name(id), format!("car_{i}_at_f_1"));
+        }
+        assert_eq!(own.len(), 302);
     }
 
     #[test]
