@@ -1349,7 +1349,17 @@ impl Closure {
         // after each property, so no hashing.
         let mut first: Vec<u32> = vec![0; self.symbols.len()];
         for &p in &rb.functional {
-            let rows = &self.relations[p.0 as usize].rows;
+            let rel = &self.relations[p.0 as usize];
+            // Rows found by subject are chained per subject: without a link, no subject has
+            // two (one pass over the links, where the check below visits every row twice).
+            if let RowIndex::BySubject(chains) = &rel.index {
+                if chains.next().len() == rel.rows.len()
+                    && chains.next().iter().all(|&n| n == NO_ROW)
+                {
+                    continue;
+                }
+            }
+            let rows = &rel.rows;
             for (i, row) in rows.iter().enumerate() {
                 let s = row[0] as usize;
                 if s >= first.len() {

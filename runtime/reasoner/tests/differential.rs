@@ -531,3 +531,26 @@ fn a_reused_box_gives_the_closures_of_a_new_reasoner() {
     // Every run after the first found the box the one before it closed.
     assert_eq!(reused, 299);
 }
+
+#[test]
+fn two_values_of_a_functional_property_are_reported_by_both_engines() {
+    // `mirror` is functional: its rows are found by subject (`rt::FUNCTIONAL`), and a
+    // closure whose subjects each have one row skips the check by its links. Two values for
+    // `a`, one for `b`: one inconsistency, the same from both engines.
+    let rb = fixture::rule_base();
+    let facts: Vec<Fact> = [("a", 1.0), ("b", 2.0), ("a", 3.0)]
+        .iter()
+        .map(|&(s, x)| Fact {
+            pred: rb.pred_by_name("mirror").expect("fixture has mirror"),
+            args: vec![Value::Ind(s.into()), Value::Num(x)],
+        })
+        .collect();
+    let (want, got) = both(&facts, ProvenanceLevel::Off);
+    let texts = inconsistencies(rb, &got);
+    assert_eq!(texts, inconsistencies(rb, &want));
+    assert_eq!(texts.len(), 1, "{texts:?}");
+    assert!(texts[0].contains("mirror"), "{texts:?}");
+    // One value each: nothing to report.
+    let (_, clean) = both(&facts[..2], ProvenanceLevel::Off);
+    assert!(clean.is_consistent());
+}
