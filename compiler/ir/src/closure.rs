@@ -1501,8 +1501,21 @@ impl Closure {
     /// are computed only when `keep` takes the rule, so a caller that wants only event rules
     /// (evidence) never pays for the typing rules' pairs.
     pub fn rules_for_where(&self, f: FactRef, keep: impl Fn(RuleId) -> bool) -> Vec<RuleId> {
-        let rel = &self.relations[f.pred.0 as usize];
         let mut out = Vec::new();
+        self.rules_for_where_into(f, keep, &mut out);
+        out
+    }
+
+    /// [`Closure::rules_for_where`] into `out` (emptied first): for a caller asking about
+    /// many facts, one buffer instead of one per fact.
+    pub fn rules_for_where_into(
+        &self,
+        f: FactRef,
+        keep: impl Fn(RuleId) -> bool,
+        out: &mut Vec<RuleId>,
+    ) {
+        out.clear();
+        let rel = &self.relations[f.pred.0 as usize];
         if let Some(&first) = rel.first_rule.get(f.row as usize) {
             if first != NO_RULE && keep(RuleId(first)) {
                 out.push(RuleId(first));
@@ -1527,7 +1540,6 @@ impl Closure {
         }
         out.sort();
         out.dedup();
-        out
     }
 
     /// Every derivation (at [`ProvenanceLevel::FirstPerRule`] the first of each (fact, rule)

@@ -120,6 +120,7 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
         }
     }
     let mut out = Vec::new();
+    let mut rules = Vec::new();
     for pred in event_classes {
         let p = rb.pred(pred);
         let mut class: Option<(Arc<str>, Arc<str>)> = None;
@@ -137,7 +138,7 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
                 }
                 _ => None,
             };
-            let rules = closure.rules_for_where(f, |r| rb.rule(r).kind == RuleKind::Event);
+            closure.rules_for_where_into(f, |r| rb.rule(r).kind == RuleKind::Event, &mut rules);
             if rules.is_empty() {
                 continue;
             }
