@@ -1023,15 +1023,10 @@ impl<'s, S: FactSink> Adapter<'s, S> {
     /// The entity's raw states before and after the one at `frame`, for finite differences.
     fn neighbours(
         &self,
-        e: &Entity,
+        e: &Entity<'s>,
         frame: i64,
     ) -> (Option<&'s State>, &'s State, Option<&'s State>) {
-        let states: &'s [State] = self
-            .entities
-            .iter()
-            .find(|x| std::ptr::eq(x.states, e.states))
-            .map(|x| x.states)
-            .expect("own entity");
+        let states: &'s [State] = e.states;
         let i = states
             .iter()
             .position(|s| s.frame == frame)
