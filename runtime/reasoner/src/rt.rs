@@ -457,27 +457,17 @@ impl PairIndex {
         b: &Rel<B0, B1, BK>,
     ) {
         if !self.built {
-            self.build(a, b);
+            debug_assert!(Rel::<A0, A1, AK>::indexed(0), "the generated code checks");
+            self.build(b.rows(), |x| a.bucket(0, x));
         }
     }
 
+    /// The index of `b_rows` with the rows of `A` that `a_rows_of(x)` walks.
     #[inline(never)]
-    fn build<
-        const A0: bool,
-        const A1: bool,
-        const AK: u8,
-        const B0: bool,
-        const B1: bool,
-        const BK: u8,
-    >(
-        &mut self,
-        a: &Rel<A0, A1, AK>,
-        b: &Rel<B0, B1, BK>,
-    ) {
-        debug_assert!(Rel::<A0, A1, AK>::indexed(0), "the generated code checks");
+    fn build<'a>(&mut self, b_rows: &[Row], a_rows_of: impl Fn(u64) -> Bucket<'a>) {
         self.built = true;
-        for (rb, &[x, z]) in b.rows.iter().enumerate() {
-            for (ra, [_, y]) in a.bucket(0, x) {
+        for (rb, &[x, z]) in b_rows.iter().enumerate() {
+            for (ra, [_, y]) in a_rows_of(x) {
                 let id = self.pairs.len() as u32;
                 self.pairs.push((ra, rb as u32));
                 let head = self.heads.entry([y, z]).or_insert((NO_ROW, NO_ROW));
