@@ -115,11 +115,11 @@ fn fused_walk<'p>(
     let ([Arg::Bind(x), z], [a0, a1]) = (&b_args[..], &a_args[..]) else {
         return None;
     };
-    if a == b || s.preds.contains(a) || s.preds.contains(b) || matches!(z, Arg::Bind(_)) {
+    if a == b || s.preds.contains(a) || s.preds.contains(b) || !matches!(z, Arg::Bound(_)) {
         return None;
     }
-    // The shared individual in `A`'s column 0 and a variable in column 1: the joins the rule
-    // bases have (the differential tests meet no other kind).
+    // The shared individual in `A`'s column 0 and variables for `y` and `z`: the joins the
+    // rule bases have (the differential tests meet no other kind).
     let (Arg::Bound(v), y @ Arg::Bound(w)) = (a0, a1) else {
         return None;
     };
