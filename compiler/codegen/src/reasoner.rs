@@ -812,12 +812,13 @@ impl Gen<'_> {
         } else {
             w.open(format!("fn {name}(&mut self, prov: &mut Prov)"));
         }
-        // The pair indexes this plan reads, built (once per closure) before its loops.
-        let fused: BTreeSet<PairKey> = (0..plan.steps.len())
-            .filter_map(|i| fused_walk(self.rb, self.an, self.pair_walks, s, &plan.steps, i))
-            .map(|f| f.key)
+        // The fused walks by first step; their pair indexes are built (once per closure)
+        // before the plan's loops.
+        let fused: Vec<Option<FusedWalk>> = (0..plan.steps.len())
+            .map(|i| fused_walk(self.rb, self.an, self.pair_walks, s, &plan.steps, i))
             .collect();
-        for key in &fused {
+        let keys: BTreeSet<PairKey> = fused.iter().flatten().map(|f| f.key).collect();
+        for key in &keys {
             let k = self.pair_index(*key);
             w.line(format!(
                 "self.pair{k}.ensure(&self.p{}, &self.p{});",
@@ -831,7 +832,7 @@ impl Gen<'_> {
             if std::mem::take(&mut fused_with_last) {
                 continue;
             }
-            if let Some(f) = fused_walk(self.rb, self.an, self.pair_walks, s, &plan.steps, i) {
+            if let Some(f) = &fused[i] {
                 let k = self.pair_index(f.key);
                 let b = f.key.b;
                 let (y, z) = (

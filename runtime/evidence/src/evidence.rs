@@ -202,6 +202,8 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
             )
         })
         .collect();
+    // Their indices are sorted, not the events: an event is a dozen words, and sorting them
+    // moved those about (0.12 M instructions a scene more).
     let mut order: Vec<u32> = (0..out.len() as u32).collect();
     order.sort_by_key(|&i| keys[i as usize]);
     let mut events: Vec<Option<Event>> = out.into_iter().map(Some).collect();

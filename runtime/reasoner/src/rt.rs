@@ -116,7 +116,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     }
 
     /// Whether column `col`'s index is kept.
-    pub const fn indexed(col: usize) -> bool {
+    const fn indexed(col: usize) -> bool {
         if col == 0 {
             I0 || Self::by_subject()
         } else {
@@ -404,10 +404,9 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
 
 /// The pairs of rows of two complete relations `A` and `B` that share an individual `x` in
 /// their column 0, by their column 1: for a join that walks `B`'s rows with column 1 bound
-/// and then tests `A(x, y)` with `y` bound,
-/// such as the states of a frame (`at_frame(s, f)`) that are in a lane (`in_lane(s, l)`).
-/// The walk visits every state of the frame to keep a few; the pairs of key (`l`, `f`) are
-/// those few.
+/// and then tests `A(x, y)` with `y` bound, such as the states of a frame (`at_frame(s, f)`)
+/// that are in a lane (`in_lane(s, l)`). The walk visits every state of the frame to keep a
+/// few; the pairs of key (`l`, `f`) are those few.
 ///
 /// The generated code builds it on first use in a closure, from relations of lower strata
 /// (which no longer change), and clears it when the next closure starts. A key's pairs are

@@ -283,10 +283,8 @@ fn line_passes_beside(p: V2, q: V2, poly: &[V2]) -> bool {
 fn meets_polygon_exactly(p: V2, q: V2, poly: &[V2]) -> bool {
     // Edges first: a sight ray through a car crosses two of them, and most rays that get this
     // far do; an end inside is the rare case (the answer is the same in either order).
-    let edges = poly.iter().zip(poly.iter().cycle().skip(1));
-    edges
-        .into_iter()
-        .any(|(&a, &b)| segment_hit(p, q, a, b).is_some())
+    let mut edges = poly.iter().zip(poly.iter().cycle().skip(1));
+    edges.any(|(&a, &b)| segment_hit(p, q, a, b).is_some())
         || point_in_polygon(p, poly)
         || point_in_polygon(q, poly)
 }
