@@ -12,6 +12,7 @@ use drkl_ir::{PredKind, RuleBase, RuleId, RuleKind, TemplatePart, Value};
 use rustc_hash::FxHashMap;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 /// The evidence format's version.
@@ -119,7 +120,7 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
             states.push(((s, e, frame), shown));
         }
     }
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(EVENTS_SEEN.load(Ordering::Relaxed));
     let mut rules = Vec::new();
     for pred in event_classes {
         let p = rb.pred(pred);
@@ -185,33 +186,50 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
     // Sorted by the ranks of their texts: a scene's ~260 events name some 30 entities, a few
     // frames and event classes, so ranking those few texts and sorting integers beats the
     // ~2 000 string comparisons of sorting the events by text (and the same order: equal
-    // texts rank the same, and the sort is stable).
+    // texts rank the same). Each event's ranks and index are one integer, so the sort
+    // compares integers and is stable; then each event is swapped into place once, where
+    // sorting the events themselves would move a dozen words about at every step.
     let entities = text_ranks(out.iter().map(|e| &e.entity));
     let frames = text_ranks(out.iter().filter_map(|e| e.frame.as_ref()));
     let classes = text_ranks(out.iter().map(|e| &e.event));
-    let rank =
-        |ranks: &FxHashMap<*const u8, u32>, a: &Arc<str>| ranks[&Arc::as_ptr(a).cast::<u8>()];
-    let keys: Vec<(u32, u32, u32)> = out
+    let rank = |ranks: &FxHashMap<*const u8, u32>, a: &Arc<str>| {
+        u128::from(ranks[&Arc::as_ptr(a).cast::<u8>()])
+    };
+    let mut keys: Vec<u128> = out
         .iter()
-        .map(|e| {
-            (
-                rank(&entities, &e.entity),
-                // No frame first.
-                e.frame.as_ref().map_or(0, |f| 1 + rank(&frames, f)),
-                rank(&classes, &e.event),
-            )
+        .enumerate()
+        .map(|(i, e)| {
+            // No frame first.
+            let frame = e.frame.as_ref().map_or(0, |f| 1 + rank(&frames, f));
+            rank(&entities, &e.entity) << 96
+                | frame << 64
+                | rank(&classes, &e.event) << 32
+                | i as u128
         })
         .collect();
-    // Their indices are sorted, not the events: an event is a dozen words, and sorting them
-    // moved those about (0.12 M instructions a scene more).
-    let mut order: Vec<u32> = (0..out.len() as u32).collect();
-    order.sort_by_key(|&i| keys[i as usize]);
-    let mut events: Vec<Option<Event>> = out.into_iter().map(Some).collect();
-    order
-        .into_iter()
-        .map(|i| events[i as usize].take().expect("a permutation"))
-        .collect()
+    keys.sort_unstable();
+    permute(&mut out, keys.into_iter().map(|k| k as u32).collect());
+    EVENTS_SEEN.fetch_max(out.len(), Ordering::Relaxed);
+    out
 }
+
+/// Puts `items[order[i]]` at `i` for every `i`, in place by swaps (`order` is a permutation):
+/// an item already moved away is followed to where it went.
+fn permute<T>(items: &mut [T], mut order: Vec<u32>) {
+    debug_assert_eq!(items.len(), order.len());
+    for i in 0..items.len() {
+        let mut from = order[i];
+        while (from as usize) < i {
+            from = order[from as usize];
+        }
+        order[i] = from;
+        items.swap(i, from as usize);
+    }
+}
+
+/// The most events any scene had in this process: the next scene's list is made with that
+/// room, as it grew through a dozen doublings of ~120-byte events otherwise. A hint only.
+static EVENTS_SEEN: AtomicUsize = AtomicUsize::new(0);
 
 /// The rank of each shared string's text among all of theirs, by the string's address:
 /// equal texts rank the same whichever `Arc` holds them.
@@ -375,5 +393,36 @@ mod tests {
         // By text: "car_10" < "car_2" < "ped_1"; both "car_2" strings share a rank.
         assert_eq!([rank(&a), rank(&b1), rank(&b2), rank(&c)], [0, 1, 1, 2]);
         assert_eq!(ranks.len(), 4);
+    }
+
+    #[test]
+    fn permuting_in_place_puts_each_item_where_the_order_says() {
+        // Every permutation of five items, and some longer ones with long cycles.
+        let mut orders: Vec<Vec<u32>> = Vec::new();
+        let mut perm: Vec<u32> = (0..5).collect();
+        heap_permutations(&mut perm, 5, &mut orders);
+        assert_eq!(orders.len(), 120);
+        for n in [0u32, 1, 7, 64] {
+            orders.push((0..n).map(|i| (i * 5 + 3) % n.max(1)).collect());
+            orders.push((0..n).rev().collect());
+        }
+        for order in orders {
+            let items: Vec<String> = (0..order.len()).map(|i| format!("e{i}")).collect();
+            let want: Vec<String> = order.iter().map(|&i| items[i as usize].clone()).collect();
+            let mut got = items.clone();
+            permute(&mut got, order.clone());
+            assert_eq!(got, want, "order {order:?}");
+        }
+    }
+
+    fn heap_permutations(a: &mut Vec<u32>, k: usize, out: &mut Vec<Vec<u32>>) {
+        if k <= 1 {
+            out.push(a.clone());
+            return;
+        }
+        for i in 0..k {
+            heap_permutations(a, k - 1, out);
+            a.swap(if k % 2 == 0 { i } else { 0 }, k - 1);
+        }
     }
 }
