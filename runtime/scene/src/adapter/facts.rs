@@ -115,16 +115,19 @@ pub trait FactSink {
     fn names(&mut self) -> &mut SceneNames;
 
     /// `class(ind)`.
+    #[inline(always)]
     fn class(&mut self, class: &'static str, ind: impl Individual) {
         let i = ind.handle(self);
         self.class_fact(class, i);
     }
     /// `prop(s, o)` between two individuals.
+    #[inline(always)]
     fn object(&mut self, prop: &'static str, s: impl Individual, o: impl Individual) {
         let (s, o) = (s.handle(self), o.handle(self));
         self.object_fact(prop, s, o);
     }
     /// `prop(s, x)` with a number.
+    #[inline(always)]
     fn data(&mut self, prop: &'static str, s: impl Individual, x: f64) {
         let s = s.handle(self);
         self.data_fact(prop, s, x);

@@ -9,6 +9,7 @@ use crate::error::{Issue, SceneError};
 use crate::format::*;
 use facts::{FactSink, Named, SceneFacts};
 use geometry::*;
+use rustc_hash::FxHashMap;
 use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 
@@ -194,6 +195,13 @@ struct Adapter<'s, S> {
     crosswalk_polys: Vec<Vec<V2>>,
     /// Each intersection's outline where the map gives one (`scene.map.intersections` order).
     intersection_polys: Vec<Option<Vec<V2>>>,
+    /// The individuals of the map's crosswalks and stop lines (map order) and intersections
+    /// (by id, those of the map's list and of its lanes), named once: states refer to them
+    /// in hundreds of facts a scene, and naming one each time formatted and looked up a
+    /// new string.
+    crosswalk_names: Vec<Named>,
+    stop_line_names: Vec<Named>,
+    intersection_names: FxHashMap<&'s str, Named>,
     samples: Vec<Sample>,
     route: Path,
     out: S,
@@ -409,6 +417,32 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                         .map(|poly| poly.iter().map(|&p| v(p)).collect())
                 })
                 .collect(),
+            crosswalk_names: scene
+                .map
+                .crosswalks
+                .iter()
+                .map(|c| Named::new(&format!("cw_{}", c.id)))
+                .collect(),
+            stop_line_names: scene
+                .map
+                .stop_lines
+                .iter()
+                .map(|sl| Named::new(&format!("sl_{}", sl.id)))
+                .collect(),
+            intersection_names: scene
+                .map
+                .intersections
+                .iter()
+                .map(|x| x.id.as_str())
+                .chain(
+                    scene
+                        .map
+                        .lanes
+                        .iter()
+                        .filter_map(|l| l.intersection.as_deref()),
+                )
+                .map(|x| (x, Named::new(&format!("int_{x}"))))
+                .collect(),
             samples,
             route: Path {
                 lanes: vec![],
@@ -571,7 +605,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 rels.push((
                     "part_of_intersection",
                     name.clone(),
-                    Named::new(&format!("int_{x}")),
+                    self.intersection_names[x.as_str()].clone(),
                 ));
             }
             for (p, a, b) in rels {
@@ -621,11 +655,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             } else {
                 "UnsignalisedIntersection"
             };
-            self.out.class(class, &format!("int_{}", x.id));
+            self.out
+                .class(class, &self.intersection_names[x.id.as_str()]);
         }
         // Crosswalks and the lanes they cross.
-        for (c, poly) in self.scene.map.crosswalks.iter().zip(&self.crosswalk_polys) {
-            let name = format!("cw_{}", c.id);
+        for (poly, name) in self.crosswalk_polys.iter().zip(&self.crosswalk_names) {
             let mut crossed = Vec::new();
             for &i in &listed {
                 let g = &self.lanes[i];
@@ -642,21 +676,20 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 .iter()
                 .any(|p| (p - v(self.ego_now().position)).norm() <= self.cfg.horizon);
             if near || !crossed.is_empty() {
-                self.out.class("Crosswalk", &name);
+                self.out.class("Crosswalk", name);
                 for l in crossed {
-                    self.out.object("crosses_lane", &name, &l);
+                    self.out.object("crosses_lane", name, &l);
                 }
             }
         }
         // Stop lines and traffic lights.
-        for sl in &self.scene.map.stop_lines {
+        for (sl, name) in self.scene.map.stop_lines.iter().zip(&self.stop_line_names) {
             let Some(&li) = self.lane_index.get(sl.lane.as_str()) else {
                 continue;
             };
             if !self.lanes[li].listed {
                 continue;
             }
-            let name = format!("sl_{}", sl.id);
             let light = self.has_light(li);
             let class = if light.is_some() {
                 "SignalStopLine"
@@ -667,12 +700,12 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             } else {
                 "StopLine"
             };
-            self.out.class(class, &name);
+            self.out.class(class, name);
             let lane = self.lanes[li].name.clone();
-            self.out.object("stop_line_of", &name, &lane);
+            self.out.object("stop_line_of", name, &lane);
             if let Some(t) = light {
                 self.out
-                    .object("controlled_by_signal", &name, &format!("tl_{}", t.id));
+                    .object("controlled_by_signal", name, &format!("tl_{}", t.id));
             }
         }
         for t in &self.scene.map.traffic_lights {
@@ -1162,7 +1195,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             }
             for x in inside {
                 self.out
-                    .object("in_intersection", &o.name, &format!("int_{x}"));
+                    .object("in_intersection", &o.name, &self.intersection_names[x]);
             }
             if !self.entities[o.entity].is_ego {
                 if let Some(w) = self.lane_of(o.pos, o.heading, &[], true) {
@@ -1172,10 +1205,9 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             }
             let fp = footprint(o.pos, o.heading, size.length, size.width);
             let mut nearest_crosswalk = self.cfg.horizon;
-            for (c, poly) in self.scene.map.crosswalks.iter().zip(&self.crosswalk_polys) {
+            for (poly, c) in self.crosswalk_polys.iter().zip(&self.crosswalk_names) {
                 if polygons_overlap(&fp, poly) {
-                    self.out
-                        .object("on_crosswalk", &o.name, &format!("cw_{}", c.id));
+                    self.out.object("on_crosswalk", &o.name, c);
                     nearest_crosswalk = 0.0;
                 } else if is_vru {
                     // Only vulnerable road users are given the distance.
@@ -1379,11 +1411,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             self.out
                 .data("distance_to_stop_line", name, stop.map_or(cap, |s| s.0));
             if let Some((_, sl)) = stop {
-                let sl = format!("sl_{}", self.scene.map.stop_lines[sl].id);
-                self.out.object("next_stop_line", name, &sl);
+                self.out
+                    .object("next_stop_line", name, &self.stop_line_names[sl]);
             }
             // Next intersection: the first path lane inside one, from the vehicle on.
-            let mut inter: Option<(f64, String)> = None;
+            let mut inter: Option<(f64, &str)> = None;
             for (pi, &l) in path.lanes.iter().enumerate() {
                 let Some(x) = &self.lanes[l].lane.intersection else {
                     continue;
@@ -1399,7 +1431,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 }
                 let d = if start <= front { 0.0 } else { start - front };
                 if d <= cap {
-                    inter = Some((d, format!("int_{x}")));
+                    inter = Some((d, x.as_str()));
                 }
                 break;
             }
@@ -1409,7 +1441,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 inter.as_ref().map_or(cap, |x| x.0),
             );
             if let Some((_, x)) = inter {
-                self.out.object("next_intersection", name, &x);
+                self.out
+                    .object("next_intersection", name, &self.intersection_names[x]);
             }
             // Next crosswalk the path runs through.
             let mut cross: Option<(f64, usize)> = None;
@@ -1425,8 +1458,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             self.out
                 .data("distance_to_crosswalk", name, cross.map_or(cap, |x| x.0));
             if let Some((_, c)) = cross {
-                let c = format!("cw_{}", self.scene.map.crosswalks[c].id);
-                self.out.object("next_crosswalk", name, &c);
+                self.out
+                    .object("next_crosswalk", name, &self.crosswalk_names[c]);
             }
             // Lane end: the path ends without successor, or at a lane that merges away.
             let mut end = path.line.length();
