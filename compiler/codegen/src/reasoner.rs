@@ -41,7 +41,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     w.line("use drkl_ir::bindings::BindingSource;");
     w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId, TestCase};");
     w.line(format!(
-        "use {}::{{adds_lazily, derive, derive_lazily, Bounds, PairIndex, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
+        "use {}::{{adds_lazily, derive, derive_lazily, type_lazily, Bounds, PairIndex, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
         options.support
     ));
     w.line("");
@@ -252,6 +252,35 @@ impl Gen<'_> {
             BelowFull::AddsFactsOnly => "derive_lazily",
             BelowFull::Derives | BelowFull::Skipped => "derive",
         }
+    }
+
+    /// A lazy class typing rule `B(.. x ..) ⇒ C(x)` of a one-pass stratum as one call of
+    /// `rt::type_lazily`, which finds the few rows that add a fact by reading `C`'s array
+    /// alone (the ~110 typing rules of `State` scan every state's properties, and nearly
+    /// every row is typed already). None for any other rule.
+    fn typing_scan(
+        &self,
+        s: &Stratum,
+        sr: &StratumRule,
+        sources: &[BindingSource],
+    ) -> Option<String> {
+        if s.recursive || self.below_full(s, sr) != BelowFull::AddsFactsOnly {
+            return None;
+        }
+        let l = self.lazy(s, sr)?;
+        if l.arity != 1 || l.head == l.body || stored_count(sources) != 0 {
+            return None;
+        }
+        let (b, c) = (l.body.0, l.head.0);
+        let (lo, hi) = match l.rows {
+            LazyRows::All => ("0".to_string(), format!("self.p{b}.len()")),
+            LazyRows::Asserted => ("0".to_string(), format!("self.p{b}.asserted()")),
+            LazyRows::Derived => (format!("self.p{b}.asserted()"), format!("self.p{b}.len()")),
+        };
+        Some(format!(
+            "type_lazily(&self.p{b}, {b}, {lo}, {hi}, {}, &mut self.p{c}, {c}, {}, prov);",
+            l.cols[0], sr.rule.0
+        ))
     }
 
     fn lazy_typing_rules(&self, w: &mut Writer) {
@@ -811,6 +840,12 @@ impl Gen<'_> {
             }
         } else {
             w.open(format!("fn {name}(&mut self, prov: &mut Prov)"));
+            if let Some(call) = self.typing_scan(s, sr, &sources) {
+                w.line(call);
+                w.close();
+                w.line("");
+                return;
+            }
         }
         // The fused walks by first step; their pair indexes are built (once per closure)
         // before the plan's loops.

@@ -794,6 +794,62 @@ pub fn derive_lazily<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     }
 }
 
+/// A lazy typing rule `B(.. x ..) ⇒ C(x)` of a one-pass stratum ([`derive_lazily`]) over
+/// `B`'s rows `lo..hi`, `x` in column `col`: what the generated loop of `derive_lazily` calls
+/// does, with the same derivations in the same order. Below `Full` only a row whose
+/// individual is not in `C` yet derives anything, and nearly every row's is (the ~110 typing
+/// rules of `State` read every state's properties): the search for the next such row reads
+/// `C`'s array alone, where the loop around each call reloaded it and the level per row.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn type_lazily<
+    const I0: bool,
+    const I1: bool,
+    const KIND: u8,
+    const J0: bool,
+    const J1: bool,
+>(
+    body: &Rel<I0, I1, KIND>,
+    body_pred: u32,
+    lo: u32,
+    hi: u32,
+    col: usize,
+    class: &mut Rel<J0, J1, CLASS>,
+    pred: u32,
+    rule: u32,
+    prov: &mut Prov,
+) {
+    let rows = &body.rows[lo as usize..hi as usize];
+    let premise = |r: usize| {
+        (
+            [FactRef {
+                pred: PredId(body_pred),
+                row: lo + r as u32,
+            }],
+            [0u64; 0],
+        )
+    };
+    if prov.keeps_every_derivation() {
+        for (r, row) in rows.iter().enumerate() {
+            derive(class, pred, [row[col], 0], rule, prov, || premise(r));
+        }
+        return;
+    }
+    let mut at = 0;
+    loop {
+        let typed: &Rel<J0, J1, CLASS> = class;
+        let Some(k) = rows[at..]
+            .iter()
+            .position(|row| typed.find([row[col], 0]).is_none())
+        else {
+            return;
+        };
+        let r = at + k;
+        derive(class, pred, [rows[r][col], 0], rule, prov, || premise(r));
+        at = r + 1;
+    }
+}
+
 /// Whether [`derive_lazily`] would record a derivation of `row`: at `Full` each one, below
 /// it only one that adds the row. (Rows are never removed, so a row present now is present
 /// later: a buffered plan can ask before buffering.)
