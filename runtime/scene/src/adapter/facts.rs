@@ -339,7 +339,7 @@ pub struct EngineFacts<'e, E: Engine> {
 }
 
 /// Slots of [`EngineFacts`]'s predicate cache (a power of two).
-const RECENT_SLOTS: usize = 128;
+const RECENT_SLOTS: usize = 256;
 
 impl<'e, E: Engine> EngineFacts<'e, E> {
     pub fn new(engine: &'e mut E) -> Self {

@@ -283,8 +283,10 @@ fn line_passes_beside(p: V2, q: V2, poly: &[V2]) -> bool {
 fn meets_polygon_exactly(p: V2, q: V2, poly: &[V2]) -> bool {
     // Edges first: a sight ray through a car crosses two of them, and most rays that get this
     // far do; an end inside is the rare case (the answer is the same in either order).
-    let mut edges = poly.iter().zip(poly.iter().cycle().skip(1));
-    edges.any(|(&a, &b)| segment_hit(p, q, a, b).is_some())
+    // Each vertex with the next, the last with the first (by index: a cycled iterator paid
+    // for its skip on every test).
+    let n = poly.len();
+    (0..n).any(|i| segment_hit(p, q, poly[i], poly[if i + 1 == n { 0 } else { i + 1 }]).is_some())
         || point_in_polygon(p, poly)
         || point_in_polygon(q, poly)
 }
