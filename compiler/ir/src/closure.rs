@@ -713,6 +713,18 @@ impl SymbolChains {
     #[inline]
     pub fn link(&mut self, key: u64, id: u32) {
         let k = key as usize;
+        if k >= self.heads.len() || self.next.len() == self.next.capacity() {
+            // Growing is out of line, so the common case makes no call (and saves no
+            // registers for one): a chain is linked for most rows of most relations.
+            return self.link_growing(key, id);
+        }
+        chain_append(&mut self.heads[k], &mut self.next, id);
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn link_growing(&mut self, key: u64, id: u32) {
+        let k = key as usize;
         if k >= self.heads.len() {
             grow_heads(&mut self.heads, k);
         }
