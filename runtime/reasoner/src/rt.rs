@@ -232,9 +232,8 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         self.add_inline(row)
     }
 
-    /// [`Rel::add`], always inlined: for the insertion of asserted facts (one call site per
-    /// predicate), where the call itself — saving registers — cost a fifth of an insert. The
-    /// many derivation sites keep the call, which keeps the generated crate's compile time.
+    /// The insert itself, always inlined: into [`Rel::add`] (which the derivation sites
+    /// inline in turn) and into [`Rel::insert`].
     #[inline(always)]
     fn add_inline(&mut self, row: Row) -> Result<u32, u32> {
         let id = self.rows.len() as u32;
@@ -261,8 +260,11 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         Ok(id)
     }
 
-    /// Adds a row; its index when it is new.
-    #[inline]
+    /// Adds a row; its index when it is new. Out of line: the asserted facts'
+    /// `Engine::insert_row` matches on the predicate and calls this, one function per kind of
+    /// relation (a dozen). With the insert inlined into each of its 253 arms, the match was one
+    /// large function that saved every register on every call (~1.5 % of a scene's path).
+    #[inline(never)]
     pub fn insert(&mut self, row: Row) -> Option<u32> {
         self.add_inline(row).ok()
     }
