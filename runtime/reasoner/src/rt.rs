@@ -837,18 +837,22 @@ pub fn type_lazily<
         }
         return;
     }
-    let mut at = 0;
+    let mut r = 0;
     loop {
-        let typed: &Rel<J0, J1, CLASS> = class;
-        let Some(k) = rows[at..]
-            .iter()
-            .position(|row| typed.find([row[col], 0]).is_none())
-        else {
+        // The next row whose individual has no row in `C` (`dense_get` on its array).
+        let ids = &class.class_rows;
+        while r < rows.len() {
+            let x = rows[r][col];
+            if ids.get(x as usize).is_none_or(|&slot| slot == 0) {
+                break;
+            }
+            r += 1;
+        }
+        if r == rows.len() {
             return;
-        };
-        let r = at + k;
+        }
         derive(class, pred, [rows[r][col], 0], rule, prov, || premise(r));
-        at = r + 1;
+        r += 1;
     }
 }
 
