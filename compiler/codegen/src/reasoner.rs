@@ -466,7 +466,7 @@ impl Gen<'_> {
         w.line("self.symbols = symbols;");
         for i in 0..n {
             w.line(format!(
-                "self.p{i} = Rel::reusing(spare.relation({i}), cap({i}), syms);"
+                "self.p{i}.refill(spare.relation({i}), cap({i}), syms);"
             ));
         }
         w.line("self.recycled = spare;");

@@ -41,7 +41,7 @@ pub const FUNCTIONAL_OBJECT: u8 = 4;
 ///
 /// Every row id an index holds (a chain's head or link) is a row of the relation, and each
 /// index's links are one per row: a row is pushed before it is linked, and the rows and the
-/// indexes are only ever emptied together ([`Rel::reusing`], [`Rel::finish`]). The rows are
+/// indexes are only ever emptied together ([`Rel::refill`], [`Rel::finish`]). The rows are
 /// private so that nothing else changes them; walking a chain ([`Bucket`]) therefore reads
 /// links and rows without checking bounds, a fifth of a join's instructions.
 #[derive(Debug, Default)]
@@ -161,59 +161,61 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
         }
     }
 
-    /// [`Rel::with_capacity`] in the buffers of a finished relation (`Reasoner::recycle`):
-    /// emptied, so the relation is the same as a new one, with room it need not allocate.
-    /// Buffers another kind of relation kept are left for a fresh allocation; with no spare
-    /// relation this is [`Rel::with_capacity`].
-    pub fn reusing(spare: Option<Relation>, rows: usize, symbols: usize) -> Self {
-        let Some(spare) = spare else {
-            return Self::with_capacity(rows, symbols);
+    /// Sizes an empty relation (new, or emptied by [`Rel::finish`]) as
+    /// [`Rel::with_capacity`] would, in place: the buffers the closure kept come back in
+    /// `spare` (`Reasoner::recycle`), the indexes it did not keep are still here, emptied, and
+    /// both are reused, so a steady run allocates nothing. A relation that no run so far has
+    /// given a row (`rows` is the most any run ended with) is left as it is: half a rule
+    /// base's relations are empty in a scene. Buffers another kind of relation kept are left
+    /// for a fresh allocation.
+    pub fn refill(&mut self, spare: Option<Relation>, rows: usize, symbols: usize) {
+        debug_assert!(self.rows.is_empty(), "refilled while holding rows");
+        if rows == 0 {
+            return;
+        }
+        let (kept_rows, index, first_rule, first_derivation) = match spare {
+            Some(Relation {
+                rows,
+                index,
+                first_rule,
+                first_derivation,
+                ..
+            }) => (rows, Some(index), first_rule, first_derivation),
+            None => (Vec::new(), None, Vec::new(), Vec::new()),
         };
-        let Relation {
-            rows: mut kept_rows,
-            index,
-            mut first_rule,
-            mut first_derivation,
-            ..
-        } = spare;
-        let symbols = if rows == 0 { 0 } else { symbols };
-        // Allocates nothing: every buffer is either recycled or made below.
-        let mut rel = Self::with_capacity(0, 0);
-        let mut by_subject = None;
         match index {
-            RowIndex::Dense(mut class_rows) if KIND == CLASS => {
-                class_rows.clear();
-                class_rows.resize(symbols, 0);
-                rel.class_rows = class_rows;
+            Some(RowIndex::Dense(class_rows)) if KIND == CLASS => self.class_rows = class_rows,
+            Some(RowIndex::BySubject(chains)) if Self::by_subject() => self.chains[0] = chains,
+            Some(RowIndex::Hash(table)) if KIND != CLASS && !Self::by_subject() => {
+                self.index = table
             }
-            RowIndex::BySubject(mut chains) if Self::by_subject() => {
-                chains.clear_with_room(rows, symbols);
-                by_subject = Some(chains);
-            }
-            RowIndex::Hash(mut table) if KIND != CLASS && !Self::by_subject() => {
-                table.clear_with_room(rows);
-                rel.index = table;
-            }
-            _ if KIND == CLASS => rel.class_rows = vec![0; symbols],
-            _ if !Self::by_subject() => rel.index = RowTable::with_capacity(rows),
             _ => {}
         }
-        rel.chains = [
-            by_subject.unwrap_or_else(|| Self::fresh_chains(0, rows, symbols)),
-            Self::fresh_chains(1, rows, symbols),
-        ];
-        if I1 && Self::numbers(1) {
-            rel.number_heads.reserve(rows);
-            rel.number_next.reserve(rows);
+        if KIND == CLASS {
+            self.class_rows.clear();
+            self.class_rows.resize(symbols, 0);
+        } else if !Self::by_subject() {
+            self.index.clear_with_room(rows);
         }
-        kept_rows.clear();
-        kept_rows.reserve(rows);
-        rel.rows = kept_rows;
-        first_rule.clear();
-        rel.first_rule = first_rule;
-        first_derivation.clear();
-        rel.first_derivation = first_derivation;
-        rel
+        for col in 0..2 {
+            if Self::indexed(col) && !Self::numbers(col) {
+                self.chains[col].clear_with_room(rows, symbols);
+            }
+        }
+        if I1 && Self::numbers(1) {
+            self.number_heads.clear();
+            self.number_heads.reserve(rows);
+            self.number_next.clear();
+            self.number_next.reserve(rows);
+        }
+        self.rows = kept_rows;
+        self.rows.clear();
+        self.rows.reserve(rows);
+        self.first_rule = first_rule;
+        self.first_rule.clear();
+        self.first_derivation = first_derivation;
+        self.first_derivation.clear();
+        self.asserted = 0;
     }
 
     /// Column `col`'s chains, when that column is indexed by symbol: room for `rows` rows and
@@ -370,7 +372,7 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
     /// the provenance `level` keeps (a predicate no rule derives starts at `Off`: it has none).
     pub fn start(&mut self, level: ProvenanceLevel) {
         self.asserted = self.len();
-        // Empty here (new, or emptied by `reusing`), perhaps with room already.
+        // Empty here (new, or emptied by `finish` and sized by `refill`), perhaps with room already.
         if level >= ProvenanceLevel::RulesPerFact {
             self.first_rule.reserve(self.rows.capacity());
             self.first_rule.resize(self.rows.len(), NO_RULE);
@@ -398,8 +400,14 @@ impl<const I0: bool, const I1: bool, const KIND: u8> Rel<I0, I1, KIND> {
             first_rule: take(&mut self.first_rule),
             first_derivation: take(&mut self.first_derivation),
         };
-        // The indexes the closure does not keep go with the rows (`Bucket` relies on it).
-        *self = Self::default();
+        // The indexes the closure does not keep are emptied with the rows (`Bucket` relies on
+        // it); their buffers stay for `refill`.
+        for chains in &mut self.chains {
+            chains.clear_with_room(0, 0);
+        }
+        self.number_heads.clear();
+        self.number_next.clear();
+        self.asserted = 0;
         relation
     }
 }
