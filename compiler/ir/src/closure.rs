@@ -1347,6 +1347,16 @@ impl Closure {
         let mut out = Vec::new();
         for &(a, b) in &rb.disjoint_classes {
             let (ra, rbb) = (&self.relations[a.0 as usize], &self.relations[b.0 as usize]);
+            // The smaller class's rows looked up in the larger one settle it (an empty class at
+            // no cost); only a shared individual needs `a`'s rows in order, for the report.
+            let (small, large) = if ra.rows.len() <= rbb.rows.len() {
+                (ra, rbb)
+            } else {
+                (rbb, ra)
+            };
+            if small.rows.iter().all(|row| large.find(row).is_none()) {
+                continue;
+            }
             for row in &ra.rows {
                 if rbb.find(row).is_some() {
                     out.push(Inconsistency::Disjoint {
