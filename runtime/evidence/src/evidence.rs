@@ -49,8 +49,8 @@ pub struct Event {
     /// The frame of a state (`f0`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frame: Option<Arc<str>>,
-    /// The event rules that conclude it.
-    pub rules: Vec<Arc<str>>,
+    /// The event rules that conclude it (shared by the events that the same rules conclude).
+    pub rules: Arc<[Arc<str>]>,
 }
 
 /// One (risk relation, rule) pair.
@@ -105,9 +105,11 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
         .collect();
     event_classes.sort();
     event_classes.dedup();
-    // What events share, made once: rule names by rule, display names by entity.
-    let mut rule_names: FxHashMap<RuleId, Arc<str>> = FxHashMap::default();
-    let mut entity_names: FxHashMap<Arc<str>, Arc<str>> = FxHashMap::default();
+    // What events share, made once: the names of each list of rules, display names by entity
+    // (by the address of its shared name) and the names of individuals that are not states.
+    let mut rule_lists: FxHashMap<Vec<RuleId>, Arc<[Arc<str>]>> = FxHashMap::default();
+    let mut entity_names: FxHashMap<*const u8, Arc<str>> = FxHashMap::default();
+    let mut individuals: FxHashMap<Sym, Arc<str>> = FxHashMap::default();
     // Each state's names by its symbol, and whether its frame is shown: one name lookup per
     // state, where looking up each event fact's individual by name cost one per fact.
     let symbols = closure.symbols();
@@ -146,16 +148,26 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
             let (individual, entity, frame) = match state {
                 Some((s, e, f)) => (s.clone(), e.clone(), Some(f.clone())),
                 None => {
-                    let ind: Arc<str> = Arc::from(symbols.name(sym));
+                    let ind = individuals
+                        .entry(sym)
+                        .or_insert_with(|| Arc::from(symbols.name(sym)))
+                        .clone();
                     (ind.clone(), ind, None)
                 }
             };
-            let entity_name = match entity_names.get(&*entity) {
-                Some(name) => name.clone(),
+            let entity_name = entity_names
+                .entry(Arc::as_ptr(&entity).cast::<u8>())
+                .or_insert_with(|| Arc::from(naming.display(&entity)))
+                .clone();
+            let rule_names = match rule_lists.get(rules.as_slice()) {
+                Some(names) => names.clone(),
                 None => {
-                    let name: Arc<str> = Arc::from(naming.display(&entity));
-                    entity_names.insert(entity.clone(), name.clone());
-                    name
+                    let names: Arc<[Arc<str>]> = rules
+                        .iter()
+                        .map(|&r| Arc::from(rb.rule(r).name.as_str()))
+                        .collect();
+                    rule_lists.insert(rules.clone(), names.clone());
+                    names
                 }
             };
             let (event, label) = class
@@ -171,15 +183,7 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
                 individual,
                 entity,
                 frame,
-                rules: rules
-                    .iter()
-                    .map(|&r| {
-                        rule_names
-                            .entry(r)
-                            .or_insert_with(|| Arc::from(rb.rule(r).name.as_str()))
-                            .clone()
-                    })
-                    .collect(),
+                rules: rule_names,
             });
         }
     }
