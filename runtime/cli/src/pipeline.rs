@@ -2,7 +2,7 @@
 //! reasoner, or the reference interpreter for `--rules DIR`) → evidence Z_s.
 
 use crate::error::{CliError, CliResult};
-use drkl_evidence::{extract, Evidence, ExtractOptions, Naming};
+use drkl_evidence::{extract_with, EventVocabulary, Evidence, ExtractOptions, Naming};
 use drkl_ir::analysis::Analysis;
 use drkl_ir::closure::{Closure, Engine, ProvenanceLevel};
 use drkl_ir::interp::Interpreter;
@@ -32,6 +32,8 @@ pub struct Pipeline {
     pub adapter: AdapterConfig,
     pub extract: ExtractOptions,
     vocab: OnceLock<Result<Vocabulary, String>>,
+    /// What every scene's events name, made on first use.
+    events: OnceLock<EventVocabulary>,
 }
 
 /// Everything one scene produced.
@@ -101,6 +103,7 @@ impl Pipeline {
             adapter: AdapterConfig::default(),
             extract: ExtractOptions::default(),
             vocab: OnceLock::new(),
+            events: OnceLock::new(),
         }
     }
 
@@ -135,6 +138,7 @@ impl Pipeline {
             adapter: AdapterConfig::default(),
             extract: ExtractOptions::default(),
             vocab: OnceLock::new(),
+            events: OnceLock::new(),
         })
     }
 
@@ -254,13 +258,20 @@ impl Pipeline {
 
     /// Evidence Z_s of a closed scene.
     pub fn extract(&self, closed: &Closed, scene_id: &str) -> Evidence {
-        extract(
+        extract_with(
+            self.event_vocabulary(),
             self.rule_base(),
             &closed.closure,
             &closed.naming,
             scene_id,
             &self.extract,
         )
+    }
+
+    /// The event classes and rule names of the rule base, for evidence.
+    pub fn event_vocabulary(&self) -> &EventVocabulary {
+        self.events
+            .get_or_init(|| EventVocabulary::new(self.rule_base()))
     }
 
     /// The per-scene path (adapter g into the engine, closure with the first derivation of
@@ -292,7 +303,8 @@ impl Pipeline {
         let (facts, ir_facts, mut warnings) = self.facts(scene, file)?;
         let closure = self.closure(&ir_facts, EVIDENCE_PROVENANCE)?;
         self.inconsistency_warnings(&closure, file, &mut warnings);
-        let evidence = extract(
+        let evidence = extract_with(
+            self.event_vocabulary(),
             self.rule_base(),
             &closure,
             &Naming::from_facts(&facts),

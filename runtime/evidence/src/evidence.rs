@@ -76,6 +76,59 @@ pub struct ExtractOptions {
     pub all_frames: bool,
 }
 
+/// What the events of every scene name, for one rule base: the classes event rules conclude
+/// (the only classes an event can be of) with their names and labels, and the event rules'
+/// names. [`extract_with`] takes it made once (the pipeline keeps one per rule base), where
+/// every extraction made it again.
+#[derive(Debug, Clone)]
+pub struct EventVocabulary {
+    /// By predicate id.
+    classes: Vec<EventClass>,
+    rule_names: FxHashMap<RuleId, Arc<str>>,
+}
+
+#[derive(Debug, Clone)]
+struct EventClass {
+    pred: drkl_ir::PredId,
+    name: Arc<str>,
+    label: Arc<str>,
+}
+
+impl EventVocabulary {
+    pub fn new(rb: &RuleBase) -> Self {
+        let mut preds: Vec<drkl_ir::PredId> = rb
+            .rules
+            .iter()
+            .filter(|r| r.kind == RuleKind::Event)
+            .flat_map(|r| r.head.iter().map(|a| a.pred))
+            .filter(|&p| rb.pred(p).kind == PredKind::Class)
+            .collect();
+        preds.sort();
+        preds.dedup();
+        let classes = preds
+            .into_iter()
+            .map(|pred| {
+                let p = rb.pred(pred);
+                let label = p.label.clone().unwrap_or_else(|| words(&p.name));
+                EventClass {
+                    pred,
+                    name: Arc::from(p.name.as_str()),
+                    label: Arc::from(label),
+                }
+            })
+            .collect();
+        let rule_names = rb
+            .rule_ids()
+            .filter(|&r| rb.rule(r).kind == RuleKind::Event)
+            .map(|r| (r, Arc::from(rb.rule(r).name.as_str())))
+            .collect();
+        EventVocabulary {
+            classes,
+            rule_names,
+        }
+    }
+}
+
 /// Extracts Z_s from a closure computed with `ProvenanceLevel::FirstPerRule` or `Full` (the
 /// same evidence: descriptions and chains read the first derivation of each (fact, rule)
 /// pair; at lower levels they fall back to placeholder names).
@@ -86,25 +139,40 @@ pub fn extract(
     scene_id: &str,
     opts: &ExtractOptions,
 ) -> Evidence {
+    extract_with(
+        &EventVocabulary::new(rb),
+        rb,
+        closure,
+        naming,
+        scene_id,
+        opts,
+    )
+}
+
+/// [`extract`] with the rule base's [`EventVocabulary`] made already.
+pub fn extract_with(
+    vocab: &EventVocabulary,
+    rb: &RuleBase,
+    closure: &Closure,
+    naming: &Naming,
+    scene_id: &str,
+    opts: &ExtractOptions,
+) -> Evidence {
     Evidence {
         version: EVIDENCE_VERSION,
         scene: scene_id.to_string(),
-        events: events(rb, closure, naming, opts),
+        events: events(vocab, rb, closure, naming, opts),
         risks: risks(rb, closure, naming),
     }
 }
 
-fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptions) -> Vec<Event> {
-    // Only classes that some event rule concludes can be events; most classes are not.
-    let mut event_classes: Vec<drkl_ir::PredId> = rb
-        .rules
-        .iter()
-        .filter(|r| r.kind == RuleKind::Event)
-        .flat_map(|r| r.head.iter().map(|a| a.pred))
-        .filter(|&p| rb.pred(p).kind == PredKind::Class)
-        .collect();
-    event_classes.sort();
-    event_classes.dedup();
+fn events(
+    vocab: &EventVocabulary,
+    rb: &RuleBase,
+    closure: &Closure,
+    naming: &Naming,
+    opts: &ExtractOptions,
+) -> Vec<Event> {
     // What events share, made once: the names of each list of rules, display names by entity
     // (by the address of its shared name) and the names of individuals that are not states.
     let mut rule_lists: FxHashMap<Vec<RuleId>, Arc<[Arc<str>]>> = FxHashMap::default();
@@ -124,10 +192,8 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
     }
     let mut out = Vec::with_capacity(EVENTS_SEEN.load(Ordering::Relaxed));
     let mut rules = Vec::new();
-    for pred in event_classes {
-        let p = rb.pred(pred);
-        let mut class: Option<(Arc<str>, Arc<str>)> = None;
-        for f in closure.facts_of(pred) {
+    for class in &vocab.classes {
+        for f in closure.facts_of(class.pred) {
             // A class row's one column is an individual's symbol (most event facts are on
             // history frames and are skipped).
             let sym = closure.row(f)[0] as Sym;
@@ -164,21 +230,18 @@ fn events(rb: &RuleBase, closure: &Closure, naming: &Naming, opts: &ExtractOptio
                 None => {
                     let names: Arc<[Arc<str>]> = rules
                         .iter()
-                        .map(|&r| Arc::from(rb.rule(r).name.as_str()))
+                        .map(|r| match vocab.rule_names.get(r) {
+                            Some(name) => name.clone(),
+                            None => Arc::from(rb.rule(*r).name.as_str()),
+                        })
                         .collect();
                     rule_lists.insert(rules.clone(), names.clone());
                     names
                 }
             };
-            let (event, label) = class
-                .get_or_insert_with(|| {
-                    let label = p.label.clone().unwrap_or_else(|| words(&p.name));
-                    (Arc::from(p.name.as_str()), Arc::from(label))
-                })
-                .clone();
             out.push(Event {
-                event,
-                label,
+                event: class.name.clone(),
+                label: class.label.clone(),
                 entity_name,
                 individual,
                 entity,

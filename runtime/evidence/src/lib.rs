@@ -10,7 +10,7 @@ pub mod evidence;
 pub mod naming;
 pub mod prompt;
 
-pub use evidence::{extract, Event, Evidence, ExtractOptions, Risk};
+pub use evidence::{extract, extract_with, Event, EventVocabulary, Evidence, ExtractOptions, Risk};
 pub use naming::Naming;
 pub use prompt::{Context, Mode, TEMPLATE_V1, TEMPLATE_VERSION};
 
