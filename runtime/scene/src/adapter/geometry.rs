@@ -12,6 +12,11 @@ pub fn v(p: Point) -> V2 {
 
 /// Wraps an angle to (−π, π].
 pub fn wrap(a: f64) -> f64 {
+    // An angle in [0, π] is its own wrap (the division below returns it unchanged; only a
+    // negative one is moved by a rounded addition and back), and most are.
+    if (0.0..=std::f64::consts::PI).contains(&a) {
+        return a;
+    }
     let mut x = a.rem_euclid(std::f64::consts::TAU);
     if x > std::f64::consts::PI {
         x -= std::f64::consts::TAU;

@@ -1103,23 +1103,28 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 self.out
                     .data("longitudinal_velocity", &o.name, o.vel.dot(&dir));
                 let (prev, st, next) = self.neighbours(&self.entities[o.entity], smp.frame);
-                let acc = match st.acceleration {
-                    Some(a) => Some(v(a).dot(&dir)),
-                    None => {
-                        // Finite differences of speed: backward where an earlier state exists.
-                        let pair = prev.map(|p| (p, st)).or(next.map(|n| (st, n)));
-                        pair.and_then(|(a, b)| {
-                            let dt = self.frame_t(b.frame) - self.frame_t(a.frame);
-                            (dt > 0.0).then(|| (b.speed() - a.speed()) / dt)
-                        })
+                // Finite differences: backward where an earlier state exists. The state's own
+                // speed is the observation's (it is not static).
+                let pair = prev.map(|p| (p, st)).or(next.map(|n| (st, n)));
+                let dt = pair.map(|(a, b)| self.frame_t(b.frame) - self.frame_t(a.frame));
+                let speed_of = |x: &State| {
+                    if std::ptr::eq(x, st) {
+                        o.speed
+                    } else {
+                        x.speed()
                     }
+                };
+                let acc = match (st.acceleration, pair, dt) {
+                    (Some(a), _, _) => Some(v(a).dot(&dir)),
+                    (None, Some((a, b)), Some(dt)) if dt > 0.0 => {
+                        Some((speed_of(b) - speed_of(a)) / dt)
+                    }
+                    _ => None,
                 };
                 if let Some(a) = acc {
                     self.out.data("acceleration", &o.name, a);
                 }
-                let pair = prev.map(|p| (p, st)).or(next.map(|n| (st, n)));
-                if let Some((a, b)) = pair {
-                    let dt = self.frame_t(b.frame) - self.frame_t(a.frame);
+                if let (Some((a, b)), Some(dt)) = (pair, dt) {
                     if dt > 0.0 {
                         self.out
                             .data("yaw_rate", &o.name, wrap(b.heading - a.heading) / dt);
