@@ -489,7 +489,7 @@ mod tests {
         }
         for i in 0..k {
             heap_permutations(a, k - 1, out);
-            a.swap(if k % 2 == 0 { i } else { 0 }, k - 1);
+            a.swap(if k.is_multiple_of(2) { i } else { 0 }, k - 1);
         }
     }
 }
