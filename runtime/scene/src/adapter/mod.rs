@@ -984,17 +984,30 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 }
                 let fp = &footprints[i];
                 let targets = [o.pos, fp[0], fp[1], fp[2], fp[3]];
+                // The footprint that blocked the last ray to this participant is tried first
+                // for the next one (its corners are usually behind the same car); a ray is
+                // blocked by any of them, so the order changes no answer.
+                let mut last: Option<usize> = None;
                 targets.iter().any(|&t| {
                     // Pull the target point slightly towards the camera so that its own edge
                     // does not count as a blocker.
                     let t = t + (cam - t) * 1e-3;
                     let reach = (t - cam).norm();
-                    !blockers
+                    let blocks = |&(j, near, ref bbox): &(usize, f64, Aabb)| {
+                        near <= reach
+                            && j != i
+                            && segment_meets_boxed_polygon(cam, t, &footprints[j], bbox)
+                    };
+                    if last.is_some_and(|k| blocks(&blockers[k])) {
+                        return false;
+                    }
+                    let hit = blockers
                         .iter()
-                        .take_while(|(_, near, _)| *near <= reach)
-                        .any(|(j, _, bbox)| {
-                            *j != i && segment_meets_boxed_polygon(cam, t, &footprints[*j], bbox)
-                        })
+                        .enumerate()
+                        .take_while(|(_, (_, near, _))| *near <= reach)
+                        .find(|&(k, b)| Some(k) != last && blocks(b));
+                    last = hit.map(|(k, _)| k).or(last);
+                    hit.is_none()
                 })
             })
             .collect();
