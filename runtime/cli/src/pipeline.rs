@@ -269,7 +269,7 @@ impl Pipeline {
     }
 
     /// The event classes and rule names of the rule base, for evidence.
-    pub fn event_vocabulary(&self) -> &EventVocabulary {
+    fn event_vocabulary(&self) -> &EventVocabulary {
         self.events
             .get_or_init(|| EventVocabulary::new(self.rule_base()))
     }

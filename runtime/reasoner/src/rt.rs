@@ -847,13 +847,9 @@ pub fn type_lazily<
     }
     let mut r = 0;
     loop {
-        // The next row whose individual has no row in `C` (`dense_get` on its array).
-        let ids = &class.class_rows;
-        while r < rows.len() {
-            let x = rows[r][col];
-            if ids.get(x as usize).is_none_or(|&slot| slot == 0) {
-                break;
-            }
+        // The next row whose individual has no row in `C`.
+        let typed: &Rel<J0, J1, CLASS> = class;
+        while r < rows.len() && typed.find([rows[r][col], 0]).is_some() {
             r += 1;
         }
         if r == rows.len() {

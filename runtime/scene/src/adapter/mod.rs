@@ -1638,25 +1638,21 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             self.out.data("region_s_max", &r, s1);
             self.out.data("region_d_min", &r, d0);
             self.out.data("region_d_max", &r, d1);
-            let covered: Vec<String> = self
+            let covered: Vec<&Named> = self
                 .lanes
                 .iter()
                 .filter(|g| g.listed && polygons_overlap(&shadow, &g.polygon))
-                .map(|g| g.name.to_string())
+                .map(|g| &g.name)
                 .chain(
-                    self.scene
-                        .map
-                        .crosswalks
+                    self.crosswalk_polys
                         .iter()
-                        .filter(|c| {
-                            let poly: Vec<V2> = c.polygon.iter().map(|&p| v(p)).collect();
-                            polygons_overlap(&shadow, &poly)
-                        })
-                        .map(|c| format!("cw_{}", c.id)),
+                        .zip(&self.crosswalk_names)
+                        .filter(|(poly, _)| polygons_overlap(&shadow, poly))
+                        .map(|(_, name)| name),
                 )
                 .collect();
             for c in covered {
-                self.out.object("covers", &r, &c);
+                self.out.object("covers", &r, c);
             }
             for o in now {
                 if o.entity == occ.entity || self.entities[o.entity].is_ego {
@@ -1740,10 +1736,10 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             self.out.object("conflict_object", &c, &ego.name);
             self.out.data("subject_distance_to_conflict", &c, sp);
             self.out.data("object_distance_to_conflict", &c, se);
-            let mut at: Vec<String> = Vec::new();
-            for (cw, poly) in self.scene.map.crosswalks.iter().zip(&self.crosswalk_polys) {
+            let mut at: Vec<&Named> = Vec::new();
+            for (poly, name) in self.crosswalk_polys.iter().zip(&self.crosswalk_names) {
                 if point_in_polygon(point, poly) {
-                    at.push(format!("cw_{}", cw.id));
+                    at.push(name);
                 }
             }
             for g in self
@@ -1751,15 +1747,15 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 .iter()
                 .filter(|g| g.listed && point_in_boxed_polygon(point, &g.polygon, &g.bbox))
             {
-                at.push(g.name.to_string());
+                at.push(&g.name);
                 if let Some(x) = &g.lane.intersection {
-                    at.push(format!("int_{x}"));
+                    at.push(&self.intersection_names[x.as_str()]);
                 }
             }
-            at.sort();
-            at.dedup();
+            at.sort_by(|a, b| a.as_str().cmp(b.as_str()));
+            at.dedup_by(|a, b| a.as_str() == b.as_str());
             for e in at {
-                self.out.object("conflict_at", &c, &e);
+                self.out.object("conflict_at", &c, e);
             }
         }
     }
