@@ -37,7 +37,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
         an.strata.len()
     ));
     w.line("");
-    w.line("use drkl_ir::closure::{num_raw, Closure, ClosureStorage, Engine, FactError, FactRef, LazyRows, LazyTypingRule, ProvenanceLevel, Row, Sym, Symbols};");
+    w.line("use drkl_ir::closure::{num_raw, Closure, ClosureStorage, Engine, FactError, LazyRows, LazyTypingRule, PremisePreds, ProvenanceLevel, Row, Sym, Symbols};");
     w.line("use drkl_ir::bindings::BindingSource;");
     w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId, TestCase};");
     w.line(format!(
@@ -48,6 +48,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     g.rule_base_json(&mut w);
     g.lazy_typing_rules(&mut w);
     g.binding_sources(&mut w);
+    g.premise_preds(&mut w);
     g.reasoner_struct(&mut w);
     g.inserts(&mut w);
     g.engine_impl(&mut w);
@@ -278,7 +279,7 @@ impl Gen<'_> {
             LazyRows::Derived => (format!("self.p{b}.asserted()"), format!("self.p{b}.len()")),
         };
         Some(format!(
-            "type_lazily(&self.p{b}, {b}, {lo}, {hi}, {}, &mut self.p{c}, {c}, {}, prov);",
+            "type_lazily(&self.p{b}, {lo}, {hi}, {}, &mut self.p{c}, {c}, {}, prov);",
             l.cols[0], sr.rule.0
         ))
     }
@@ -326,6 +327,19 @@ impl Gen<'_> {
                 })
                 .collect();
             w.line(format!("    &[{}],", sources.join(", ")));
+        }
+        w.line("];");
+        w.line("");
+    }
+
+    /// Each rule's premise predicates (`Analysis::premise_preds`): the derive calls record a
+    /// premise's row alone.
+    fn premise_preds(&self, w: &mut Writer) {
+        w.line("/// The predicates of each rule's premises (by rule id): the log keeps a premise's row alone.");
+        w.line("pub static PREMISE_PREDS: &[&[PredId]] = &[");
+        for preds in self.an.premise_preds(self.rb) {
+            let preds: Vec<String> = preds.iter().map(|p| format!("PredId({})", p.0)).collect();
+            w.line(format!("    &[{}],", preds.join(", ")));
         }
         w.line("];");
         w.line("");
@@ -661,7 +675,7 @@ impl Gen<'_> {
         w.line(format!("let relations = vec![{}];", rels.join(", ")));
         w.line("let (extra, derivations) = prov.finish();");
         w.line(
-            "Closure::from_parts(rule_base(), level, std::mem::take(&mut self.symbols), relations, extra, derivations).with_lazy_typing_rules(LAZY_TYPING_RULES).with_binding_sources(BINDING_SOURCES).with_recycler(Reasoner::recycle)",
+            "Closure::from_parts(rule_base(), level, std::mem::take(&mut self.symbols), relations, extra, derivations, PremisePreds::Static(PREMISE_PREDS)).with_lazy_typing_rules(LAZY_TYPING_RULES).with_binding_sources(BINDING_SOURCES).with_recycler(Reasoner::recycle)",
         );
         w.close();
         w.close();
@@ -833,7 +847,7 @@ impl Gen<'_> {
             };
             for p in &buffered_heads {
                 w.line(format!(
-                    "let mut buf{p}: Vec<(Row, ([FactRef; {}], [u64; {}]))> = {init};",
+                    "let mut buf{p}: Vec<(Row, ([u32; {}], [u64; {}]))> = {init};",
                     premises.len(),
                     stored_count(&sources)
                 ));
@@ -993,15 +1007,8 @@ impl Gen<'_> {
             }
         }
         // The head.
-        let premises: Vec<String> = premises
-            .iter()
-            .map(|&i| {
-                let BodyAtom::Atom(a) = &rule.body[i] else {
-                    unreachable!("premises are atoms")
-                };
-                format!("FactRef {{ pred: PredId({}), row: r{i} }}", a.pred.0)
-            })
-            .collect();
+        // Each premise's row; its predicate is the rule's (`PREMISE_PREDS`).
+        let premises: Vec<String> = premises.iter().map(|&i| format!("r{i}")).collect();
         // Only the values the premises' rows do not hold (`BINDING_SOURCES`).
         let bindings: Vec<String> = (0..rule.vars.len() as u32)
             .zip(&sources)

@@ -112,6 +112,27 @@ pub struct Analysis {
     pub typing: Typing,
 }
 
+impl Analysis {
+    /// Per rule (by id), the predicates of the premises its derivations record
+    /// (`StratumRule::premises`, in body order): the table an engine's log is read by
+    /// (`closure::PremisePreds`). A rule in no stratum has none.
+    pub fn premise_preds(&self, rb: &RuleBase) -> Vec<Vec<PredId>> {
+        let mut out = vec![Vec::new(); rb.rules.len()];
+        for sr in self.strata.iter().flat_map(|s| &s.rules) {
+            let body = &rb.rule(sr.rule).body;
+            out[sr.rule.0 as usize] = sr
+                .premises
+                .iter()
+                .filter_map(|&i| match &body[i] {
+                    BodyAtom::Atom(a) => Some(a.pred),
+                    _ => None,
+                })
+                .collect();
+        }
+        out
+    }
+}
+
 /// A rule the engines cannot evaluate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AnalysisError {

@@ -8,7 +8,7 @@
 //! (the interpreter stores them all). [`binding_sources`] says which is which, for the engine and
 //! the closure alike.
 
-use crate::closure::{FactRef, Relation};
+use crate::closure::{Premises, Relation};
 use crate::ir::{BodyAtom, Rule, Term, VarId};
 use std::fmt;
 use std::hash::{Hash, Hasher};
@@ -73,7 +73,7 @@ pub struct Bindings<'a> {
 #[derive(Clone, Copy)]
 struct FromPremises<'a> {
     sources: &'a [BindingSource],
-    premises: &'a [FactRef],
+    premises: Premises<'a>,
     relations: &'a [Relation],
 }
 
@@ -91,7 +91,7 @@ impl<'a> Bindings<'a> {
     pub fn from_premises(
         stored: &'a [u64],
         sources: &'a [BindingSource],
-        premises: &'a [FactRef],
+        premises: Premises<'a>,
         relations: &'a [Relation],
     ) -> Self {
         Bindings {
@@ -216,7 +216,6 @@ mod tests {
     use super::*;
     use crate::closure::RowIndex;
     use crate::text::parse_rule_base;
-    use crate::PredId;
 
     #[test]
     fn premises_give_their_variables_and_the_rest_is_stored() {
@@ -265,14 +264,9 @@ rule fast: speed(?s, ?v), at(?s, ?f), ?w = mul(?v, 2.0), ?w > 1.0 => Fast(?s)",
             (0..rb.predicates.len()).map(|_| relation(vec![])).collect();
         relations[speed.0 as usize] = relation(vec![[9, 0], [7, 30]]);
         relations[at.0 as usize] = relation(vec![[7, 4]]);
-        let premises = [
-            FactRef {
-                pred: speed,
-                row: 1,
-            },
-            FactRef { pred: at, row: 0 },
-        ];
-        let b = Bindings::from_premises(&[60], &sources, &premises, &relations);
+        let (preds, rows) = ([speed, at], [1, 0]);
+        let premises = Premises::new(&preds, &rows);
+        let b = Bindings::from_premises(&[60], &sources, premises, &relations);
         let mut want = vec![0; rule.vars.len()];
         want[var("s")] = 7;
         want[var("v")] = 30;
@@ -282,11 +276,9 @@ rule fast: speed(?s, ?v), at(?s, ?f), ?w = mul(?v, 2.0), ?w > 1.0 => Fast(?s)",
         assert_eq!(b, Bindings::stored(&want));
         assert_eq!(b.get(rule.vars.len()), None);
         // A premise outside the closure gives no value.
-        let missing = [FactRef {
-            pred: PredId(speed.0),
-            row: 5,
-        }];
-        let b = Bindings::from_premises(&[], &sources[..1], &missing, &relations);
+        let (preds, rows) = ([speed], [5]);
+        let missing = Premises::new(&preds, &rows);
+        let b = Bindings::from_premises(&[], &sources[..1], missing, &relations);
         assert_eq!(b.get(0), None);
     }
 }

@@ -873,17 +873,129 @@ impl Relation {
 pub struct Derivation<'a> {
     pub head: FactRef,
     pub rule: RuleId,
-    pub premises: &'a [FactRef],
+    pub premises: Premises<'a>,
     pub bindings: Bindings<'a>,
+}
+
+/// The premises of a [`Derivation`], in body order. The log keeps each premise's row alone:
+/// its predicate is fixed by the rule ([`PremisePreds`]), which halves what a run writes per
+/// premise (~43 000 premises a busy-road scene).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Premises<'a> {
+    preds: &'a [PredId],
+    rows: &'a [u32],
+}
+
+impl<'a> Premises<'a> {
+    /// The premises with these predicates and rows, pairwise.
+    ///
+    /// # Panics
+    /// If the lengths differ: the rows were recorded for another rule's premises.
+    pub fn new(preds: &'a [PredId], rows: &'a [u32]) -> Self {
+        assert_eq!(
+            preds.len(),
+            rows.len(),
+            "a derivation's premise rows match its rule's premise predicates"
+        );
+        Premises { preds, rows }
+    }
+
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The `i`-th premise; `None` past the last.
+    pub fn get(&self, i: usize) -> Option<FactRef> {
+        Some(FactRef {
+            pred: *self.preds.get(i)?,
+            row: *self.rows.get(i)?,
+        })
+    }
+
+    pub fn iter(&self) -> PremisesIter<'a> {
+        PremisesIter {
+            premises: *self,
+            next: 0,
+        }
+    }
+
+    pub fn to_vec(&self) -> Vec<FactRef> {
+        self.iter().collect()
+    }
+}
+
+impl<'a> IntoIterator for Premises<'a> {
+    type Item = FactRef;
+    type IntoIter = PremisesIter<'a>;
+
+    fn into_iter(self) -> PremisesIter<'a> {
+        self.iter()
+    }
+}
+
+/// The facts of a [`Premises`], in body order.
+#[derive(Debug, Clone)]
+pub struct PremisesIter<'a> {
+    premises: Premises<'a>,
+    next: usize,
+}
+
+impl Iterator for PremisesIter<'_> {
+    type Item = FactRef;
+
+    fn next(&mut self) -> Option<FactRef> {
+        let f = self.premises.get(self.next)?;
+        self.next += 1;
+        Some(f)
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let left = self.premises.len() - self.next;
+        (left, Some(left))
+    }
+}
+
+impl ExactSizeIterator for PremisesIter<'_> {}
+
+/// Per rule (by id), the predicates of the premises its derivations record, in body order
+/// (`StratumRule::premises`; `Analysis::premise_preds` makes them): how a [`DerivationLog`]'s
+/// premise rows are read. The generated reasoner's are a static table; the interpreter's are
+/// made from its analysis.
+#[derive(Debug, Clone)]
+pub enum PremisePreds {
+    Static(&'static [&'static [PredId]]),
+    Shared(Arc<[Box<[PredId]>]>),
+}
+
+impl Default for PremisePreds {
+    fn default() -> Self {
+        PremisePreds::Static(&[])
+    }
+}
+
+impl PremisePreds {
+    /// The predicates of `rule`'s premises; none for a rule the table does not know.
+    pub fn of(&self, rule: RuleId) -> &[PredId] {
+        let r = rule.0 as usize;
+        match self {
+            PremisePreds::Static(t) => t.get(r).copied().unwrap_or(&[]),
+            PremisePreds::Shared(t) => t.get(r).map(|p| &p[..]).unwrap_or(&[]),
+        }
+    }
 }
 
 /// Every derivation of a run, stored flat: the premises and bindings of all derivations sit in
 /// two shared arrays, so recording one costs no allocation of its own (at
-/// [`ProvenanceLevel::Full`] there are more derivations than facts).
+/// [`ProvenanceLevel::Full`] there are more derivations than facts). A premise is its row
+/// alone; [`PremisePreds`] gives its predicate.
 #[derive(Debug, Clone, Default)]
 pub struct DerivationLog {
     entries: Vec<LogEntry>,
-    premises: Vec<FactRef>,
+    premises: Vec<u32>,
     bindings: Vec<u64>,
 }
 
@@ -918,15 +1030,17 @@ impl DerivationLog {
         }
     }
 
+    /// Records that `rule` derived `head` from the premises in `premise_rows` (the rows of
+    /// its rule's premise atoms, in body order).
     #[inline]
-    pub fn push(&mut self, head: FactRef, rule: RuleId, premises: &[FactRef], bindings: &[u64]) {
+    pub fn push(&mut self, head: FactRef, rule: RuleId, premise_rows: &[u32], bindings: &[u64]) {
         self.entries.push(LogEntry {
             head,
             rule,
             premises: self.premises.len() as u32,
             bindings: self.bindings.len() as u32,
         });
-        self.premises.extend_from_slice(premises);
+        self.premises.extend_from_slice(premise_rows);
         self.bindings.extend_from_slice(bindings);
     }
 
@@ -948,8 +1062,9 @@ impl DerivationLog {
         self.bindings.len()
     }
 
-    /// The `i`-th derivation, in the order the engine found them.
-    pub fn get(&self, i: usize) -> Derivation<'_> {
+    /// The `i`-th derivation, in the order the engine found them, its premises read with
+    /// `preds` (the table of the engine that recorded it).
+    pub fn get<'a>(&'a self, i: usize, preds: &'a PremisePreds) -> Derivation<'a> {
         let e = self.entries[i];
         let (p_end, b_end) = match self.entries.get(i + 1) {
             Some(n) => (n.premises as usize, n.bindings as usize),
@@ -958,13 +1073,16 @@ impl DerivationLog {
         Derivation {
             head: e.head,
             rule: e.rule,
-            premises: &self.premises[e.premises as usize..p_end],
+            premises: Premises::new(preds.of(e.rule), &self.premises[e.premises as usize..p_end]),
             bindings: Bindings::stored(&self.bindings[e.bindings as usize..b_end]),
         }
     }
 
-    pub fn iter(&self) -> impl ExactSizeIterator<Item = Derivation<'_>> + '_ {
-        (0..self.entries.len()).map(|i| self.get(i))
+    pub fn iter<'a>(
+        &'a self,
+        preds: &'a PremisePreds,
+    ) -> impl ExactSizeIterator<Item = Derivation<'a>> + 'a {
+        (0..self.entries.len()).map(move |i| self.get(i, preds))
     }
 }
 
@@ -1048,6 +1166,8 @@ pub struct Closure {
     /// Rules beyond the first that derive a fact, each pair once.
     extra_rules: Vec<ExtraPair>,
     derivations: DerivationLog,
+    /// How the log's premise rows (and the lazy rules' logs') are read.
+    premise_preds: PremisePreds,
     inconsistencies: Vec<Inconsistency>,
     by_head: OnceLock<FactChains>,
     extra_by_fact: OnceLock<FactChains>,
@@ -1185,7 +1305,8 @@ struct LazyPairs {
 const PAIR_WITHOUT_RECORD: u32 = NO_ROW - 1;
 
 impl Closure {
-    /// Assembles a closure from an engine's storage and runs the consistency checks.
+    /// Assembles a closure from an engine's storage and runs the consistency checks;
+    /// `premise_preds` is the table the engine recorded its premise rows by.
     pub fn from_parts(
         rb: &RuleBase,
         level: ProvenanceLevel,
@@ -1193,6 +1314,7 @@ impl Closure {
         relations: Vec<Relation>,
         extra_rules: Vec<ExtraPair>,
         derivations: DerivationLog,
+        premise_preds: PremisePreds,
     ) -> Closure {
         let mut c = Closure {
             level,
@@ -1200,6 +1322,7 @@ impl Closure {
             relations,
             extra_rules,
             derivations,
+            premise_preds,
             inconsistencies: Vec::new(),
             by_head: OnceLock::new(),
             extra_by_fact: OnceLock::new(),
@@ -1223,7 +1346,7 @@ impl Closure {
 
     /// The engine's `i`-th derivation, its bindings complete.
     fn engine_derivation(&self, i: usize) -> Derivation<'_> {
-        let mut d = self.derivations.get(i);
+        let mut d = self.derivations.get(i, &self.premise_preds);
         if let Some(sources) = self.binding_sources.get(d.rule.0 as usize) {
             d.bindings = Bindings::from_premises(
                 d.bindings.stored_values(),
@@ -1307,16 +1430,14 @@ impl Closure {
                 out.record[h as usize] = if self.level == ProvenanceLevel::FirstPerRule {
                     let bindings = [row[l.binds[0] as usize], row[l.binds[1] as usize]];
                     let at = out.log.len() as u32;
+                    debug_assert_eq!(self.premise_preds.of(l.rule), [l.body]);
                     out.log.push(
                         FactRef {
                             pred: l.head,
                             row: h,
                         },
                         l.rule,
-                        &[FactRef {
-                            pred: l.body,
-                            row: r,
-                        }],
+                        &[r],
                         &bindings[..l.vars as usize],
                     );
                     at
@@ -1568,7 +1689,8 @@ impl Closure {
     /// pair; empty below it): the engine's in the order found, then the lazy typing rules'
     /// ([`LazyTypingRule`]). Each fact's come in the order its engine found them either way.
     pub fn derivations(&self) -> impl Iterator<Item = Derivation<'_>> + '_ {
-        let lazy = (0..self.lazy.len()).flat_map(move |i| self.lazy_pairs(i).log.iter());
+        let lazy = (0..self.lazy.len())
+            .flat_map(move |i| self.lazy_pairs(i).log.iter(&self.premise_preds));
         (0..self.derivations.len())
             .map(|i| self.engine_derivation(i))
             .chain(lazy)
@@ -1607,7 +1729,9 @@ impl Closure {
         let lazy = self.lazy_of(f.pred).filter_map(move |i| {
             let pairs = self.lazy_pairs(i);
             match pairs.record.get(f.row as usize) {
-                Some(&r) if r < PAIR_WITHOUT_RECORD => Some(pairs.log.get(r as usize)),
+                Some(&r) if r < PAIR_WITHOUT_RECORD => {
+                    Some(pairs.log.get(r as usize, &self.premise_preds))
+                }
                 _ => None,
             }
         });
@@ -1642,7 +1766,7 @@ impl Closure {
             }
             for d in self.derivations_of(g) {
                 rules.insert(d.rule);
-                stack.extend(d.premises.iter().copied());
+                stack.extend(d.premises);
             }
         }
         Some(rules)
@@ -1703,7 +1827,7 @@ impl Closure {
             node.premises = d
                 .premises
                 .iter()
-                .map(|&p| self.tree(rb, p, on_path))
+                .map(|p| self.tree(rb, p, on_path))
                 .collect();
         }
         on_path.remove(&f);
@@ -1717,7 +1841,7 @@ impl Closure {
             .derivations()
             .map(|d| {
                 let premises: Vec<String> =
-                    d.premises.iter().map(|&p| self.fact_text(rb, p)).collect();
+                    d.premises.iter().map(|p| self.fact_text(rb, p)).collect();
                 let rule = rb.rule(d.rule);
                 let bindings: Vec<String> = rule
                     .vars
@@ -2080,8 +2204,13 @@ mod tests {
             (fact(1, 0), 3),
             (fact(0, 1), 9),
         ] {
-            log.push(f, RuleId(rule), &[], &[u64::from(rule)]);
+            // Rule 5 has one premise, a `near` fact; the log keeps its row alone.
+            let premise_rows: &[u32] = if rule == 5 { &[1] } else { &[] };
+            log.push(f, RuleId(rule), premise_rows, &[u64::from(rule)]);
         }
+        let mut table: Vec<Box<[PredId]>> = vec![Box::new([]); 10];
+        table[5] = Box::new([PredId(1)]);
+        let premise_preds = PremisePreds::Shared(table.into());
         // The extra pairs in the order found, each with its record; one derivation per pair,
         // so `FirstPerRule` (which reads the records) and `Full` (which links the log) agree.
         let pair = |f, rule, record| ExtraPair {
@@ -2102,8 +2231,16 @@ mod tests {
                 relations(),
                 extra.clone(),
                 log.clone(),
+                premise_preds.clone(),
             );
             records_by_fact(&c);
+            let premises_of = |f| {
+                c.derivations_of(f)
+                    .map(|d| d.premises.to_vec())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(premises_of(fact(0, 2)), [vec![fact(1, 1)]]);
+            assert_eq!(premises_of(fact(1, 0)), [vec![], vec![]]);
         }
     }
 
@@ -2133,6 +2270,12 @@ mod tests {
         assert_eq!(ids(c.rules_for(fact(1, 0))), [2, 3]);
         assert_eq!(ids(c.rules_for(fact(0, 0))), Vec::<u32>::new());
         assert_eq!(ids(c.rules_for(fact(0, 3))), Vec::<u32>::new());
+    }
+
+    /// The premise table of the lazy-rule tests: rules 3, 4 and 7 are `C(x) :- P(x, y)`.
+    fn lazy_rules_read_p() -> PremisePreds {
+        const P: &[PredId] = &[PredId(1)];
+        PremisePreds::Static(&[&[], &[], &[], P, P, &[], &[], P])
     }
 
     #[test]
@@ -2177,6 +2320,7 @@ mod tests {
                 vec![c, p],
                 extra,
                 DerivationLog::default(),
+                lazy_rules_read_p(),
             )
             .with_lazy_typing_rules(&LATE)
         };
@@ -2249,6 +2393,7 @@ mod tests {
                 vec![c, p],
                 Vec::new(),
                 DerivationLog::default(),
+                lazy_rules_read_p(),
             )
             .with_lazy_typing_rules(&LAZY)
         };
@@ -2266,7 +2411,7 @@ mod tests {
         let c = closure(ProvenanceLevel::FirstPerRule);
         let of = |f| {
             c.derivations_of(f)
-                .map(|d| (d.rule.0, d.premises[0].row))
+                .map(|d| (d.rule.0, d.premises.get(0).expect("one premise").row))
                 .collect::<Vec<_>>()
         };
         // C(1): both rules on its first row; L's late copy does not repeat L's pair.

@@ -14,6 +14,8 @@ use std::borrow::Cow;
 pub struct Interpreter<'rb> {
     rb: &'rb RuleBase,
     an: Cow<'rb, Analysis>,
+    /// The analysis's premise predicates, the table the closure reads the log by.
+    premise_preds: PremisePreds,
     symbols: Symbols,
     rels: Vec<Relation>,
 }
@@ -31,9 +33,16 @@ impl<'rb> Interpreter<'rb> {
         for c in &an.constants {
             symbols.intern(c);
         }
+        let premise_preds = PremisePreds::Shared(
+            an.premise_preds(rb)
+                .into_iter()
+                .map(Vec::into_boxed_slice)
+                .collect(),
+        );
         Interpreter {
             rb,
             an,
+            premise_preds,
             symbols,
             rels: vec![Relation::default(); rb.predicates.len()],
         }
@@ -94,7 +103,15 @@ impl Engine for Interpreter<'_> {
             }
         }
         let (rels, extra, derivations) = (ev.rels, ev.extra, ev.derivations);
-        Closure::from_parts(self.rb, level, self.symbols, rels, extra, derivations)
+        Closure::from_parts(
+            self.rb,
+            level,
+            self.symbols,
+            rels,
+            extra,
+            derivations,
+            self.premise_preds,
+        )
     }
 }
 
@@ -112,7 +129,8 @@ struct Pending {
     pred: PredId,
     row: Row,
     rule: RuleId,
-    premises: Vec<FactRef>,
+    /// The premises' rows (their predicates are the rule's premise atoms').
+    premises: Vec<u32>,
     bindings: Vec<u64>,
 }
 
@@ -369,7 +387,7 @@ impl<'a> Eval<'a> {
                 row[c] = self.term_raw(t, binds);
             }
             let (prem, bindings) = if records {
-                let prem = site.premises.iter().map(|&i| premises[i]).collect();
+                let prem = site.premises.iter().map(|&i| premises[i].row).collect();
                 (prem, binds.to_vec())
             } else {
                 (Vec::new(), Vec::new())

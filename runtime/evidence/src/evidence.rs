@@ -347,7 +347,7 @@ fn risks(rb: &RuleBase, closure: &Closure, naming: &Naming) -> Vec<Risk> {
             let mut chain = Vec::new();
             if let Some(d) = derivation {
                 let mut seen = BTreeSet::from([f]);
-                for &p in d.premises {
+                for p in d.premises {
                     chain_of(closure, p, &mut seen, &mut chain);
                 }
             }
@@ -384,7 +384,7 @@ fn chain_of(closure: &Closure, f: FactRef, seen: &mut BTreeSet<FactRef>, out: &m
         return;
     }
     if let Some(d) = closure.derivations_of(f).next() {
-        for &p in d.premises {
+        for p in d.premises {
             chain_of(closure, p, seen, out);
         }
         out.push(d.rule);

@@ -36,7 +36,9 @@ pub mod fixture_costed {
 }
 
 pub use drkl_ir::closure::{
-    Closure, Derivation, DerivationTree, Engine, FactError, FactRef, Inconsistency,
-    ProvenanceLevel, Sym,
+    Closure, Derivation, DerivationTree, Engine, FactError, FactRef, Inconsistency, PremisePreds,
+    Premises, ProvenanceLevel, Sym,
 };
-pub use generated::{rule_base, rule_tests, Reasoner, CONSTANTS, RULE_BASE_JSON, RULE_TESTS_JSON};
+pub use generated::{
+    rule_base, rule_tests, Reasoner, CONSTANTS, PREMISE_PREDS, RULE_BASE_JSON, RULE_TESTS_JSON,
+};

@@ -679,8 +679,8 @@ impl SeenPairs {
     }
 }
 
-/// Records that `rule` derives `row` of predicate `pred`; `details` gives the premises and
-/// bindings, asked for only when the derivation is recorded (`Full`; `FirstPerRule` for a new
+/// Records that `rule` derives `row` of predicate `pred`; `details` gives the premises' rows
+/// (their predicates are the rule's, `PREMISE_PREDS`) and the stored bindings, asked for only when the derivation is recorded (`Full`; `FirstPerRule` for a new
 /// (fact, rule) pair).
 #[inline]
 pub fn derive<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
@@ -692,7 +692,7 @@ pub fn derive<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     details: F,
 ) where
     F: FnOnce() -> (P, B),
-    P: AsRef<[FactRef]>,
+    P: AsRef<[u32]>,
     B: AsRef<[u64]>,
 {
     let added = rel.add(row);
@@ -710,7 +710,7 @@ fn record<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     details: F,
 ) where
     F: FnOnce() -> (P, B),
-    P: AsRef<[FactRef]>,
+    P: AsRef<[u32]>,
     B: AsRef<[u64]>,
 {
     // Whether (fact, rule) is a new pair (the first derivation by this rule), and whether it
@@ -786,7 +786,7 @@ pub fn derive_lazily<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     details: F,
 ) where
     F: FnOnce() -> (P, B),
-    P: AsRef<[FactRef]>,
+    P: AsRef<[u32]>,
     B: AsRef<[u64]>,
 {
     if KIND == CLASS {
@@ -820,7 +820,6 @@ pub fn type_lazily<
     const J1: bool,
 >(
     body: &Rel<I0, I1, KIND>,
-    body_pred: u32,
     lo: u32,
     hi: u32,
     col: usize,
@@ -830,15 +829,7 @@ pub fn type_lazily<
     prov: &mut Prov,
 ) {
     let rows = &body.rows[lo as usize..hi as usize];
-    let premise = |r: usize| {
-        (
-            [FactRef {
-                pred: PredId(body_pred),
-                row: lo + r as u32,
-            }],
-            [0u64; 0],
-        )
-    };
+    let premise = |r: usize| ([lo + r as u32], [0u64; 0]);
     if prov.keeps_every_derivation() {
         for (r, row) in rows.iter().enumerate() {
             derive(class, pred, [row[col], 0], rule, prov, || premise(r));
