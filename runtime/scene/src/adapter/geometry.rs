@@ -87,15 +87,28 @@ impl Polyline {
             let a = self.pts[i];
             let ab = self.pts[i + 1] - a;
             let len2 = ab.norm_squared();
-            let mut u = if len2 > 0.0 {
-                (p - a).dot(&ab) / len2
+            let (first, last) = (i == 0, i == n - 2);
+            // u = (p − a)·ab / |ab|², clamped to [0, 1] except where the first or last
+            // segment extends. Most segments of a polyline clamp, and the sign of the dot
+            // product settles that without the division: the same u either way.
+            let u = if len2 > 0.0 {
+                let dot = (p - a).dot(&ab);
+                if dot <= 0.0 && !first {
+                    0.0
+                } else if dot >= len2 && !last {
+                    1.0
+                } else {
+                    let u = dot / len2;
+                    let extends = (first && u < 0.0) || (last && u > 1.0);
+                    if extends {
+                        u
+                    } else {
+                        u.clamp(0.0, 1.0)
+                    }
+                }
             } else {
                 0.0
             };
-            let extends = (i == 0 && u < 0.0) || (i == n - 2 && u > 1.0);
-            if !extends {
-                u = u.clamp(0.0, 1.0);
-            }
             let dist = (a + ab * u - p).norm_squared();
             if dist < best.0 {
                 best = (dist, i, u);

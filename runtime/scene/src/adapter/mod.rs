@@ -150,6 +150,19 @@ struct Obs {
     visible: bool,
 }
 
+/// What [`Adapter::pair_relations`] reads of a state: its route coordinates and speed, its
+/// entity's size and whether it is the ego, and its lane.
+#[derive(Debug, Clone, Copy)]
+struct PairProbe {
+    s: f64,
+    d: f64,
+    speed: f64,
+    length: f64,
+    width: f64,
+    ego: bool,
+    lane: Option<usize>,
+}
+
 /// A driving path: lanes in order and their joined centreline.
 struct Path {
     lanes: Vec<usize>,
@@ -1294,18 +1307,37 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             .iter()
             .find(|o| self.entities[o.entity].is_ego)
             .map_or(0.0, |o| o.speed);
-        for a in obs {
-            for b in obs {
-                if a.entity == b.entity {
+        // What the test reads of each state, side by side: the loop visits every ordered
+        // pair of the frame's states (~900), and reading them through each observation and
+        // its entity cost more than the test.
+        let probes: Vec<PairProbe> = obs
+            .iter()
+            .map(|o| {
+                let e = &self.entities[o.entity];
+                PairProbe {
+                    s: o.route.s,
+                    d: o.route.d,
+                    speed: o.speed,
+                    length: e.size.length,
+                    width: e.size.width,
+                    ego: e.is_ego,
+                    lane: o.lane,
+                }
+            })
+            .collect();
+        // A frame observes each entity once, so a pair of distinct states is a pair of
+        // distinct entities.
+        for (i, a) in probes.iter().enumerate() {
+            for (j, b) in probes.iter().enumerate() {
+                if i == j {
                     continue;
                 }
-                let (ea, eb) = (&self.entities[a.entity], &self.entities[b.entity]);
-                let half_l = (ea.size.length + eb.size.length) / 2.0;
-                let half_w = (ea.size.width + eb.size.width) / 2.0;
-                let (ds, dd) = (a.route.s - b.route.s, a.route.d - b.route.d);
+                let half_l = (a.length + b.length) / 2.0;
+                let half_w = (a.width + b.width) / 2.0;
+                let (ds, dd) = (a.s - b.s, a.d - b.d);
                 let speed = a.speed.max(b.speed).max(ego_speed);
-                let near = ea.is_ego
-                    || eb.is_ego
+                let near = a.ego
+                    || b.ego
                     || (within_longitudinal(ds.abs() - half_l, speed)
                         && (dd.abs() - half_w <= INTERACTION_GAP_D
                             || self.side_by_side(a.lane, b.lane)));
@@ -1313,10 +1345,10 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     continue;
                 }
                 if ds > half_l {
-                    self.out.object("ahead_of", &a.name, &b.name);
+                    self.out.object("ahead_of", &obs[i].name, &obs[j].name);
                 }
                 if dd > half_w {
-                    self.out.object("left_of", &a.name, &b.name);
+                    self.out.object("left_of", &obs[i].name, &obs[j].name);
                 }
             }
         }
