@@ -3,12 +3,12 @@
 use crate::emit::Writer;
 use crate::{method_name, Options, PairWalks, LONG_WALK};
 use drkl_ir::analysis::{
-    term_sort, Access, Analysis, Arg, Plan, Step, Stratum, StratumRule, Version,
+    copies_undone_by, term_sort, Access, Analysis, Arg, Plan, Step, Stratum, StratumRule, Version,
 };
 use drkl_ir::bindings::{binding_sources, stored_count, BindingSource};
 use drkl_ir::closure::{num_raw, LazyRows, LazyTypingRule};
 use drkl_ir::*;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// What a rule's plans do below `Full` (`drkl_ir::closure::LazyTypingRule`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -41,7 +41,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     w.line("use drkl_ir::bindings::BindingSource;");
     w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId, TestCase};");
     w.line(format!(
-        "use {}::{{adds_lazily, derive, derive_lazily, type_lazily, Bounds, PairIndex, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
+        "use {}::{{adds_lazily, derive, derive_lazily, scan_around, type_lazily, Bounds, PairIndex, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
         options.support
     ));
     w.line("");
@@ -244,6 +244,34 @@ impl Gen<'_> {
             (None, _) => BelowFull::Derives,
             (Some(_), true) => BelowFull::Skipped,
             (Some(_), false) => BelowFull::AddsFactsOnly,
+        }
+    }
+
+    /// The one copy that lazy copy rule `sr` of recursive stratum `s` undoes, when that copy
+    /// is a rule of the stratum and `sr`'s plan scans its body's delta: the rows the copy adds
+    /// in a round are copies of rows that are there, so `sr` passes over them in the next
+    /// (drkl_ir::analysis::copies_undone_by, rt::scan_around). Below `Full` that leaves
+    /// nothing out: `sr` records only the derivations that add a fact.
+    fn undone_copy(&self, s: &Stratum, sr: &StratumRule) -> Option<RuleId> {
+        if !s.recursive || self.below_full(s, sr) != BelowFull::AddsFactsOnly {
+            return None;
+        }
+        let l = self.lazy(s, sr)?;
+        let [plan] = sr.plans.as_slice() else {
+            return None;
+        };
+        let [Step::Scan {
+            pred,
+            version: Version::Delta,
+            access: Access::Scan,
+            ..
+        }] = plan.steps.as_slice()
+        else {
+            return None;
+        };
+        match copies_undone_by(self.rb, &l).as_slice() {
+            [back] if *pred == l.body && s.rules.iter().any(|r| r.rule == *back) => Some(*back),
+            _ => None,
         }
     }
 
@@ -725,13 +753,43 @@ impl Gen<'_> {
             for p in &s.preds {
                 w.line(format!("b.end[{0}] = self.p{0}.len();", p.0));
             }
+            // The rows each copy that another rule undoes added this round and last round
+            // (`undone_copy`), and the predicate it adds them to.
+            let mut backs: BTreeMap<RuleId, u32> = BTreeMap::new();
+            for sr in &s.rules {
+                if let Some(back) = self.undone_copy(s, sr) {
+                    backs.insert(back, self.rb.rule(back).head[0].pred.0);
+                }
+            }
+            for back in backs.keys() {
+                w.line(format!(
+                    "let (mut made_r{0}, mut last_r{0}) = ((0u32, 0u32), (0u32, 0u32));",
+                    back.0
+                ));
+            }
+            // The call of a plan: with the rows its copy undoes passed over, and the rows it
+            // adds noted when it is such a copy (not at `Full`, which records everything).
+            let call = |name: &str, sr: &StratumRule| {
+                let skip = self
+                    .undone_copy(s, sr)
+                    .map(|back| format!(", last_r{}", back.0))
+                    .unwrap_or_default();
+                let call = format!("self.{name}(prov, &b{skip});");
+                match backs.get(&sr.rule) {
+                    Some(q) => format!(
+                        "let at = self.p{q}.len(); {call} if !prov.keeps_every_derivation() {{ made_r{} = (at, self.p{q}.len()); }}",
+                        sr.rule.0
+                    ),
+                    None => call,
+                }
+            };
             w.line("let mut round = 0u32;");
             w.open("loop");
             let base: Vec<_> = plans.iter().filter(|(_, _, p)| p.delta.is_none()).collect();
             if !base.is_empty() {
                 w.open("if round == 0");
-                for (name, _, _) in base {
-                    w.line(format!("self.{name}(prov, &b);"));
+                for (name, sr, _) in base {
+                    w.line(call(name, sr));
                 }
                 w.close();
             }
@@ -746,18 +804,22 @@ impl Gen<'_> {
                 let undoes = self
                     .lazy(s, sr)
                     .filter(|l| drkl_ir::analysis::undoes_its_body_copies(self.rb, l));
+                let call = call(name, sr);
                 match undoes {
                     Some(l) => w.line(format!(
-                        "if b.start[{0}] < b.end[{0}] && (prov.keeps_every_derivation() || self.p{1}.asserted() > 0) {{ self.{name}(prov, &b); }}",
+                        "if b.start[{0}] < b.end[{0}] && (prov.keeps_every_derivation() || self.p{1}.asserted() > 0) {{ {call} }}",
                         a.pred.0, l.body.0
                     )),
-                    None => w.line(format!(
-                        "if b.start[{0}] < b.end[{0}] {{ self.{name}(prov, &b); }}",
-                        a.pred.0
-                    )),
+                    None => w.line(format!("if b.start[{0}] < b.end[{0}] {{ {call} }}", a.pred.0)),
                 }
             }
             w.line("round += 1;");
+            for back in backs.keys() {
+                w.line(format!(
+                    "last_r{0} = std::mem::take(&mut made_r{0});",
+                    back.0
+                ));
+            }
             let grew: Vec<String> = s
                 .preds
                 .iter()
@@ -820,8 +882,12 @@ impl Gen<'_> {
             .unwrap_or_default();
         w.line(format!("/// Rule {} `{}`{delta}.", rule_id.0, rule.name));
         w.line("#[inline(never)]");
+        let skips = self.undone_copy(s, sr).is_some();
         if recursive {
-            w.open(format!("fn {name}(&mut self, prov: &mut Prov, b: &Bounds)"));
+            let skip = if skips { ", skip: (u32, u32)" } else { "" };
+            w.open(format!(
+                "fn {name}(&mut self, prov: &mut Prov, b: &Bounds{skip})"
+            ));
             // A plan of one atom, its delta (a symmetric or inverse axiom), derives at most one
             // head per delta row: room for them all up front, instead of a buffer that doubles
             // its way up to a thousand rows.
@@ -937,7 +1003,14 @@ impl Gen<'_> {
                             let (lo, hi) = bounds
                                 .clone()
                                 .unwrap_or(("0".into(), format!("{field}.len()")));
-                            w.open(format!("for ({r}, {row}) in {field}.scan({lo}, {hi})"));
+                            if skips {
+                                // The delta without the rows of the copy this rule undoes.
+                                w.open(format!("for (lo, hi) in scan_around({lo}, {hi}, skip)"));
+                                w.open(format!("for ({r}, {row}) in {field}.scan(lo, hi)"));
+                                opened += 1;
+                            } else {
+                                w.open(format!("for ({r}, {row}) in {field}.scan({lo}, {hi})"));
+                            }
                         }
                         Access::Index(c) => {
                             let key = self.raw(rule, &arg_term(&args[*c]));

@@ -1290,15 +1290,35 @@ pub fn undoes_its_body_copies(rb: &RuleBase, copy: &LazyTypingRule) -> bool {
     let mut sources = rb
         .rule_ids()
         .filter(|&r| rb.rule(r).head.iter().any(|h| h.pred == copy.body));
-    sources.all(|r| {
-        let Some(back) = LazyTypingRule::of(rb, r, LazyRows::All) else {
-            return false;
-        };
-        // `back` makes Q-row q from P-row p by q[i] = p[back.cols[i]]; `copy` makes P-row
-        // [q[copy.cols[0]], q[copy.cols[1]]] from it, which must be p again.
-        back.body == copy.head
-            && back.arity == 2
-            && back.cols[copy.cols[0] as usize] == 0
-            && back.cols[copy.cols[1] as usize] == 1
-    })
+    sources.all(|r| maps_back(rb, copy, r))
+}
+
+/// The rules among those that conclude lazy copy rule `copy`'s body (`Q ⇒ P` makes `P`; they
+/// make `Q`) that are copies `P ⇒ Q` which `copy` maps back to the same row of `P`: the other
+/// direction of an inverse or an equivalence, or a symmetric rule itself. A row of `Q` that
+/// one of them derived is the copy of a row of `P` that is there, so `copy` adds nothing from
+/// it. Below `Full` the engine skips such rows (their first rule tells), where
+/// [`undoes_its_body_copies`] skips the whole rule when every source is one.
+pub fn copies_undone_by(rb: &RuleBase, copy: &LazyTypingRule) -> Vec<RuleId> {
+    if copy.arity != 2 {
+        return Vec::new();
+    }
+    rb.rule_ids()
+        .filter(|&r| rb.rule(r).head.iter().any(|h| h.pred == copy.body))
+        .filter(|&r| maps_back(rb, copy, r))
+        .collect()
+}
+
+/// Whether rule `r` is a one-atom copy from `copy`'s head to its body that `copy` undoes.
+fn maps_back(rb: &RuleBase, copy: &LazyTypingRule, r: RuleId) -> bool {
+    let Some(back) = LazyTypingRule::of(rb, r, LazyRows::All) else {
+        return false;
+    };
+    // `back` makes Q-row q from P-row p by q[i] = p[back.cols[i]]; `copy` makes P-row
+    // [q[copy.cols[0]], q[copy.cols[1]]] from it, which must be p again.
+    back.body == copy.head
+        && back.head == copy.body
+        && back.arity == 2
+        && back.cols[copy.cols[0] as usize] == 0
+        && back.cols[copy.cols[1] as usize] == 1
 }

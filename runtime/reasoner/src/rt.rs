@@ -863,6 +863,16 @@ pub fn adds_lazily<const I0: bool, const I1: bool, const KIND: u8>(
     prov.keeps_every_derivation() || rel.find(row).is_none()
 }
 
+/// Rows `lo..hi` less the rows `skip` (a range, maybe empty or reaching past them), as the
+/// two ranges before and after it, in order: a lazy copy rule's delta without the rows that
+/// the copy it undoes added last round (`drkl_ir::analysis::copies_undone_by`).
+#[inline]
+pub fn scan_around(lo: u32, hi: u32, skip: (u32, u32)) -> [(u32, u32); 2] {
+    let from = skip.0.clamp(lo, hi);
+    let to = skip.1.clamp(from, hi);
+    [(lo, from), (to, hi)]
+}
+
 /// Per predicate, the delta of the current round of a recursive stratum: `start..end`
 /// (`Full` reads `0..end`, `Old` reads `0..start`).
 #[derive(Debug)]
