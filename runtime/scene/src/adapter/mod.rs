@@ -150,6 +150,10 @@ struct Obs {
     visible: bool,
 }
 
+/// [`Adapter::pair_relations`]'s bits for an ordered pair of states: `ahead_of`, `left_of`.
+const AHEAD: u8 = 1;
+const LEFT: u8 = 2;
+
 /// What [`Adapter::pair_relations`] reads of a state: its route coordinates and speed, its
 /// entity's size and whether it is the ego, and its lane.
 #[derive(Debug, Clone, Copy)]
@@ -181,6 +185,9 @@ struct PathAhead {
     crosswalks: Vec<(f64, f64, usize)>,
     /// Curvature at each inner vertex: (arc length, curvature).
     curvatures: Vec<(f64, f64)>,
+    /// Per lane of the map, whether the path runs along it (the lead search asks for every
+    /// pair of states).
+    on_path: Vec<bool>,
 }
 
 /// The look-ahead's paths, made on first use: the route's features, and per lane the path
@@ -1326,28 +1333,31 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             })
             .collect();
         // A frame observes each entity once, so a pair of distinct states is a pair of
-        // distinct entities.
+        // distinct entities. Each state's row of relations is worked out first, with no
+        // branch but the map's lanes (the outcomes are as good as random: one branch each
+        // missed often), then asserted in order.
+        let mut relations: Vec<u8> = Vec::with_capacity(probes.len());
         for (i, a) in probes.iter().enumerate() {
-            for (j, b) in probes.iter().enumerate() {
-                if i == j {
-                    continue;
-                }
+            relations.clear();
+            relations.extend(probes.iter().map(|b| {
                 let half_l = (a.length + b.length) / 2.0;
                 let half_w = (a.width + b.width) / 2.0;
                 let (ds, dd) = (a.s - b.s, a.d - b.d);
                 let speed = a.speed.max(b.speed).max(ego_speed);
-                let near = a.ego
-                    || b.ego
-                    || (within_longitudinal(ds.abs() - half_l, speed)
-                        && (dd.abs() - half_w <= INTERACTION_GAP_D
-                            || self.side_by_side(a.lane, b.lane)));
-                if !near {
-                    continue;
+                let within = within_longitudinal(ds.abs() - half_l, speed);
+                let beside = dd.abs() - half_w <= INTERACTION_GAP_D;
+                let mut near = a.ego | b.ego | (within & beside);
+                if within && !near {
+                    near = self.side_by_side(a.lane, b.lane);
                 }
-                if ds > half_l {
+                u8::from(near) * (u8::from(ds > half_l) | u8::from(dd > half_w) << 1)
+            }));
+            relations[i] = 0;
+            for (j, &r) in relations.iter().enumerate() {
+                if r & AHEAD != 0 {
                     self.out.object("ahead_of", &obs[i].name, &obs[j].name);
                 }
-                if dd > half_w {
+                if r & LEFT != 0 {
                     self.out.object("left_of", &obs[i].name, &obs[j].name);
                 }
             }
@@ -1413,18 +1423,22 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             let half_w = |lane_idx: Option<usize>| {
                 lane_idx.map_or(1.75, |l: usize| self.lanes[l].lane.width / 2.0)
             };
-            // Nearest entity ahead along the path (lead), and the nearest visible one.
+            // Nearest entity ahead along the path (lead), and the nearest visible one. What
+            // the test of each other state reads of this one and of the path, made once.
             let mut lead: Option<(f64, usize)> = None;
             let mut visible_lead: Option<f64> = None;
+            let no_lanes = path.lanes.is_empty();
+            let (default_half_w, own_half_w) = (half_w(None), half_w(o.lane) * 0.8);
+            let beyond = path.line.length() + 1.0;
             for (j, p) in obs.iter().enumerate() {
                 if j == i {
                     continue;
                 }
                 let f = proj[j];
-                let on_path = p.lane.is_some_and(|l| path.lanes.contains(&l))
-                    || (path.lanes.is_empty() && f.d.abs() < half_w(None))
-                    || f.d.abs() < half_w(o.lane) * 0.8;
-                if !on_path || f.s <= me.s || f.s > path.line.length() + 1.0 {
+                let on_path = p.lane.is_some_and(|l| ahead.on_path[l])
+                    || (no_lanes && f.d.abs() < default_half_w)
+                    || f.d.abs() < own_half_w;
+                if !on_path || f.s <= me.s || f.s > beyond {
                     continue;
                 }
                 let gap = f.s - me.s - (e.size.length + self.entities[p.entity].size.length) / 2.0;
@@ -1598,10 +1612,15 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 (near, far, c)
             })
             .collect();
+        let mut on_path = vec![false; self.lanes.len()];
+        for &l in &path.lanes {
+            on_path[l] = true;
+        }
         PathAhead {
             stop_lines,
             crosswalks,
             curvatures: path.line.curvatures(),
+            on_path,
         }
     }
 
