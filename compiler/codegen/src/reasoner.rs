@@ -3,7 +3,7 @@
 use crate::emit::Writer;
 use crate::{method_name, Options, PairWalks, LONG_WALK};
 use drkl_ir::analysis::{
-    copies_undone_by, term_sort, Access, Analysis, Arg, Plan, Step, Stratum, StratumRule, Version,
+    skippable_sources, term_sort, Access, Analysis, Arg, Plan, Step, Stratum, StratumRule, Version,
 };
 use drkl_ir::bindings::{binding_sources, stored_count, BindingSource};
 use drkl_ir::closure::{num_raw, LazyRows, LazyTypingRule};
@@ -41,7 +41,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     w.line("use drkl_ir::bindings::BindingSource;");
     w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId, TestCase};");
     w.line(format!(
-        "use {}::{{adds_lazily, derive, derive_lazily, scan_around, type_lazily, Bounds, PairIndex, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
+        "use {}::{{adds_lazily, derive, derive_lazily, scan_gaps, type_lazily, Bounds, PairIndex, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
         options.support
     ));
     w.line("");
@@ -247,18 +247,21 @@ impl Gen<'_> {
         }
     }
 
-    /// The one copy that lazy copy rule `sr` of recursive stratum `s` undoes, when that copy
-    /// is a rule of the stratum and `sr`'s plan scans its body's delta: the rows the copy adds
-    /// in a round are copies of rows that are there, so `sr` passes over them in the next
-    /// (drkl_ir::analysis::copies_undone_by, rt::scan_around). Below `Full` that leaves
-    /// nothing out: `sr` records only the derivations that add a fact.
-    fn undone_copy(&self, s: &Stratum, sr: &StratumRule) -> Option<RuleId> {
+    /// The rules whose rows lazy copy rule `sr` of recursive stratum `s` passes over, when its
+    /// plan scans its body's delta (drkl_ir::analysis::skippable_sources): the rows they add
+    /// in a round have their images there by the next, so `sr` skips them then
+    /// (rt::scan_gaps). Below `Full` that leaves nothing out: `sr` records only the
+    /// derivations that add a fact. In the order the stratum's loop calls them (rules run
+    /// once first), so that their rows' ranges ascend.
+    fn skipped_sources(&self, s: &Stratum, sr: &StratumRule) -> Vec<RuleId> {
         if !s.recursive || self.below_full(s, sr) != BelowFull::AddsFactsOnly {
-            return None;
+            return Vec::new();
         }
-        let l = self.lazy(s, sr)?;
+        let Some(l) = self.lazy(s, sr) else {
+            return Vec::new();
+        };
         let [plan] = sr.plans.as_slice() else {
-            return None;
+            return Vec::new();
         };
         let [Step::Scan {
             pred,
@@ -267,12 +270,25 @@ impl Gen<'_> {
             ..
         }] = plan.steps.as_slice()
         else {
-            return None;
+            return Vec::new();
         };
-        match copies_undone_by(self.rb, &l).as_slice() {
-            [back] if *pred == l.body && s.rules.iter().any(|r| r.rule == *back) => Some(*back),
-            _ => None,
+        if *pred != l.body {
+            return Vec::new();
         }
+        // Each source's rows must be one range per round: a rule of several plans is called
+        // several times, so it is left out.
+        let mut sources: Vec<(bool, usize, RuleId)> = skippable_sources(self.rb, s, &l)
+            .into_iter()
+            .filter_map(|r| {
+                let at = s.rules.iter().position(|x| x.rule == r)?;
+                match s.rules[at].plans.as_slice() {
+                    [p] => Some((p.delta.is_some(), at, r)),
+                    _ => None,
+                }
+            })
+            .collect();
+        sources.sort();
+        sources.into_iter().map(|(_, _, r)| r).collect()
     }
 
     /// The runtime function rule `sr`'s derivations go through.
@@ -754,10 +770,10 @@ impl Gen<'_> {
                 w.line(format!("b.end[{0}] = self.p{0}.len();", p.0));
             }
             // The rows each copy that another rule undoes added this round and last round
-            // (`undone_copy`), and the predicate it adds them to.
+            // (`skipped_sources`), and the predicate it adds them to.
             let mut backs: BTreeMap<RuleId, u32> = BTreeMap::new();
             for sr in &s.rules {
-                if let Some(back) = self.undone_copy(s, sr) {
+                for back in self.skipped_sources(s, sr) {
                     backs.insert(back, self.rb.rule(back).head[0].pred.0);
                 }
             }
@@ -770,10 +786,14 @@ impl Gen<'_> {
             // The call of a plan: with the rows its copy undoes passed over, and the rows it
             // adds noted when it is such a copy (not at `Full`, which records everything).
             let call = |name: &str, sr: &StratumRule| {
-                let skip = self
-                    .undone_copy(s, sr)
-                    .map(|back| format!(", last_r{}", back.0))
-                    .unwrap_or_default();
+                let sources = self.skipped_sources(s, sr);
+                let skip = if sources.is_empty() {
+                    String::new()
+                } else {
+                    let last: Vec<String> =
+                        sources.iter().map(|r| format!("last_r{}", r.0)).collect();
+                    format!(", &[{}]", last.join(", "))
+                };
                 let call = format!("self.{name}(prov, &b{skip});");
                 match backs.get(&sr.rule) {
                     Some(q) => format!(
@@ -882,9 +902,9 @@ impl Gen<'_> {
             .unwrap_or_default();
         w.line(format!("/// Rule {} `{}`{delta}.", rule_id.0, rule.name));
         w.line("#[inline(never)]");
-        let skips = self.undone_copy(s, sr).is_some();
+        let skips = !self.skipped_sources(s, sr).is_empty();
         if recursive {
-            let skip = if skips { ", skip: (u32, u32)" } else { "" };
+            let skip = if skips { ", skip: &[(u32, u32)]" } else { "" };
             w.open(format!(
                 "fn {name}(&mut self, prov: &mut Prov, b: &Bounds{skip})"
             ));
@@ -1004,8 +1024,8 @@ impl Gen<'_> {
                                 .clone()
                                 .unwrap_or(("0".into(), format!("{field}.len()")));
                             if skips {
-                                // The delta without the rows of the copy this rule undoes.
-                                w.open(format!("for (lo, hi) in scan_around({lo}, {hi}, skip)"));
+                                // The delta without the rows of the rules it passes over.
+                                w.open(format!("for (lo, hi) in scan_gaps({lo}, {hi}, skip)"));
                                 w.open(format!("for ({r}, {row}) in {field}.scan(lo, hi)"));
                                 opened += 1;
                             } else {

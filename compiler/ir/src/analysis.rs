@@ -1299,13 +1299,83 @@ pub fn undoes_its_body_copies(rb: &RuleBase, copy: &LazyTypingRule) -> bool {
 /// one of them derived is the copy of a row of `P` that is there, so `copy` adds nothing from
 /// it. Below `Full` the engine skips such rows (their first rule tells), where
 /// [`undoes_its_body_copies`] skips the whole rule when every source is one.
-pub fn copies_undone_by(rb: &RuleBase, copy: &LazyTypingRule) -> Vec<RuleId> {
+fn copies_undone_by(rb: &RuleBase, copy: &LazyTypingRule) -> Vec<RuleId> {
     if copy.arity != 2 {
         return Vec::new();
     }
     rb.rule_ids()
         .filter(|&r| rb.rule(r).head.iter().any(|h| h.pred == copy.body))
         .filter(|&r| maps_back(rb, copy, r))
+        .collect()
+}
+
+/// The rules of recursive stratum `s` whose rows lazy copy rule `copy` (`Q ⇒ P`) may pass
+/// over: every row such a rule adds to `Q` in a round has its image under `copy` in `P` by
+/// the next round, when `copy` reads it, so below `Full` `copy` would add and record nothing
+/// from it. Three kinds, in stratum order:
+/// - a copy `P ⇒ Q` that `copy` maps back ([`copies_undone_by`]);
+/// - for a symmetric `copy` (`Q = P`, its arguments swapped), a rule of the stratum run once
+///   (no body atom in the stratum) whose body a renaming that swaps its head's two variables
+///   maps onto itself (`symmetry::body_swaps_onto_itself`): it derives each row's mirror in
+///   the same pass (the DRKG's `same_lane`);
+/// - for a symmetric `copy`, the plain copies `L ⇒ P` and `R ⇒ P` of two properties of
+///   earlier strata that are each other's inverse (the swaps `L ⇒ R` and `R ⇒ L` are both
+///   rules, so their facts mirror each other): together they derive each row's mirror
+///   (`in_adjacent_lane` from its left and right kinds).
+pub fn skippable_sources(rb: &RuleBase, s: &Stratum, copy: &LazyTypingRule) -> Vec<RuleId> {
+    if copy.arity != 2 {
+        return Vec::new();
+    }
+    let undone = copies_undone_by(rb, copy);
+    let symmetric = copy.head == copy.body && copy.cols == [1, 0];
+    let in_stratum = |p: PredId| s.preds.contains(&p);
+    let runs_once = |r: RuleId| {
+        rb.rule(r)
+            .body
+            .iter()
+            .all(|b| !matches!(b, BodyAtom::Atom(a) if in_stratum(a.pred)))
+    };
+    // A one-atom swap `from(x, y) ⇒ to(y, x)`.
+    let swap = |from: PredId, to: PredId| {
+        rb.rule_ids().any(|r| {
+            LazyTypingRule::of(rb, r, LazyRows::All)
+                .is_some_and(|l| l.body == from && l.head == to && l.cols == [1, 0])
+        })
+    };
+    // The property a plain copy `L(x, y) ⇒ P(x, y)` of the stratum copies from.
+    let plain_copy_of = |r: RuleId| {
+        LazyTypingRule::of(rb, r, LazyRows::All)
+            .filter(|l| l.head == copy.body && l.cols == [0, 1] && !in_stratum(l.body))
+            .map(|l| l.body)
+    };
+    s.rules
+        .iter()
+        .map(|sr| sr.rule)
+        .filter(|&r| rb.rule(r).head.iter().any(|h| h.pred == copy.body))
+        .filter(|&r| {
+            if undone.contains(&r) {
+                return true;
+            }
+            if !symmetric || r == copy.rule || !runs_once(r) {
+                return false;
+            }
+            let rule = rb.rule(r);
+            let mirrored = match rule.head.as_slice() {
+                [h] => match h.args.as_slice() {
+                    [Term::Var(x), Term::Var(y)] => {
+                        crate::symmetry::body_swaps_onto_itself(rule, *x, *y)
+                    }
+                    _ => false,
+                },
+                _ => false,
+            };
+            mirrored
+                || plain_copy_of(r).is_some_and(|l| {
+                    s.rules.iter().any(|other| {
+                        plain_copy_of(other.rule).is_some_and(|m| swap(l, m) && swap(m, l))
+                    })
+                })
+        })
         .collect()
 }
 

@@ -20,6 +20,7 @@ pub mod names;
 pub mod ontology;
 pub mod pretty;
 pub mod statistics;
+pub mod symmetry;
 pub mod testing;
 pub mod text;
 pub mod typing;

@@ -863,14 +863,49 @@ pub fn adds_lazily<const I0: bool, const I1: bool, const KIND: u8>(
     prov.keeps_every_derivation() || rel.find(row).is_none()
 }
 
-/// Rows `lo..hi` less the rows `skip` (a range, maybe empty or reaching past them), as the
-/// two ranges before and after it, in order: a lazy copy rule's delta without the rows that
-/// the copy it undoes added last round (`drkl_ir::analysis::copies_undone_by`).
+/// Rows `lo..hi` less the ranges in `skips` (ascending and disjoint, each maybe empty or
+/// reaching past `lo..hi`), as the ranges between them, in order: a lazy copy rule's delta
+/// without the rows that its skippable sources added last round
+/// (`drkl_ir::analysis::skippable_sources`).
 #[inline]
-pub fn scan_around(lo: u32, hi: u32, skip: (u32, u32)) -> [(u32, u32); 2] {
-    let from = skip.0.clamp(lo, hi);
-    let to = skip.1.clamp(from, hi);
-    [(lo, from), (to, hi)]
+pub fn scan_gaps(lo: u32, hi: u32, skips: &[(u32, u32)]) -> Gaps<'_> {
+    Gaps {
+        at: lo,
+        hi,
+        skips: skips.iter(),
+        done: false,
+    }
+}
+
+/// The ranges of [`scan_gaps`].
+pub struct Gaps<'a> {
+    at: u32,
+    hi: u32,
+    skips: std::slice::Iter<'a, (u32, u32)>,
+    done: bool,
+}
+
+impl Iterator for Gaps<'_> {
+    type Item = (u32, u32);
+
+    #[inline]
+    fn next(&mut self) -> Option<(u32, u32)> {
+        if self.done {
+            return None;
+        }
+        match self.skips.next() {
+            Some(&(from, to)) => {
+                let from = from.clamp(self.at, self.hi);
+                let gap = (self.at, from);
+                self.at = to.clamp(from, self.hi);
+                Some(gap)
+            }
+            None => {
+                self.done = true;
+                Some((self.at, self.hi))
+            }
+        }
+    }
 }
 
 /// Per predicate, the delta of the current round of a recursive stratum: `start..end`
