@@ -1312,69 +1312,98 @@ fn copies_undone_by(rb: &RuleBase, copy: &LazyTypingRule) -> Vec<RuleId> {
 /// The rules of recursive stratum `s` whose rows lazy copy rule `copy` (`Q ⇒ P`) may pass
 /// over: every row such a rule adds to `Q` in a round has its image under `copy` in `P` by
 /// the next round, when `copy` reads it, so below `Full` `copy` would add and record nothing
-/// from it. Three kinds, in stratum order:
+/// from it. Two kinds, in stratum order:
 /// - a copy `P ⇒ Q` that `copy` maps back ([`copies_undone_by`]);
-/// - for a symmetric `copy` (`Q = P`, its arguments swapped), a rule of the stratum run once
-///   (no body atom in the stratum) whose body a renaming that swaps its head's two variables
-///   maps onto itself (`symmetry::body_swaps_onto_itself`): it derives each row's mirror in
-///   the same pass (the DRKG's `same_lane`);
-/// - for a symmetric `copy`, the plain copies `L ⇒ P` and `R ⇒ P` of two properties of
-///   earlier strata that are each other's inverse (the swaps `L ⇒ R` and `R ⇒ L` are both
-///   rules, so their facts mirror each other): together they derive each row's mirror
-///   (`in_adjacent_lane` from its left and right kinds).
+/// - a rule of the stratum run once (no body atom in the stratum) such that a rule of the
+///   stratum run once that concludes `P` fires wherever it does, with the head bound to the
+///   image (`symmetry::body_maps_into`; atoms of two mutually inverse properties of earlier
+///   strata are compared in one orientation). It may be the rule itself: the DRKG's
+///   `same_lane` derives each row's mirror; `left_adjacent_lane` and `right_adjacent_lane`
+///   derive each other's inverse rows; the plain copies of `in_left_adjacent_lane` and
+///   `in_right_adjacent_lane` into `in_adjacent_lane` each other's mirrors.
 pub fn skippable_sources(rb: &RuleBase, s: &Stratum, copy: &LazyTypingRule) -> Vec<RuleId> {
     if copy.arity != 2 {
         return Vec::new();
     }
     let undone = copies_undone_by(rb, copy);
-    let symmetric = copy.head == copy.body && copy.cols == [1, 0];
     let in_stratum = |p: PredId| s.preds.contains(&p);
-    let runs_once = |r: RuleId| {
-        rb.rule(r)
+    // A rule of the stratum run once, with one head over two variables.
+    let once = |r: RuleId| -> Option<(PredId, VarId, VarId)> {
+        let rule = rb.rule(r);
+        if rule
             .body
             .iter()
-            .all(|b| !matches!(b, BodyAtom::Atom(a) if in_stratum(a.pred)))
+            .any(|b| matches!(b, BodyAtom::Atom(a) if in_stratum(a.pred)))
+        {
+            return None;
+        }
+        match rule.head.as_slice() {
+            [h] => match h.args.as_slice() {
+                [Term::Var(x), Term::Var(y)] => Some((h.pred, *x, *y)),
+                _ => None,
+            },
+            _ => None,
+        }
     };
-    // A one-atom swap `from(x, y) ⇒ to(y, x)`.
+    // Properties of earlier strata that are each other's inverse (a one-atom swap each way
+    // is a rule, so their facts mirror each other by now): each pair's atoms are compared
+    // written as the one of the lower id.
     let swap = |from: PredId, to: PredId| {
         rb.rule_ids().any(|r| {
             LazyTypingRule::of(rb, r, LazyRows::All)
                 .is_some_and(|l| l.body == from && l.head == to && l.cols == [1, 0])
         })
     };
-    // The property a plain copy `L(x, y) ⇒ P(x, y)` of the stratum copies from.
-    let plain_copy_of = |r: RuleId| {
-        LazyTypingRule::of(rb, r, LazyRows::All)
-            .filter(|l| l.head == copy.body && l.cols == [0, 1] && !in_stratum(l.body))
-            .map(|l| l.body)
+    let mut partner: Vec<Option<PredId>> = vec![None; rb.predicates.len()];
+    for r in rb.rule_ids() {
+        if let Some(l) = LazyTypingRule::of(rb, r, LazyRows::All) {
+            let (p, q) = (l.body, l.head);
+            if l.arity == 2
+                && l.cols == [1, 0]
+                && p != q
+                && !in_stratum(p)
+                && !in_stratum(q)
+                && swap(q, p)
+            {
+                partner[p.0 as usize] = Some(q);
+            }
+        }
+    }
+    let canon = |a: &Atom| match (partner[a.pred.0 as usize], a.args.as_slice()) {
+        (Some(q), [u, v]) if q < a.pred => Atom {
+            pred: q,
+            args: vec![v.clone(), u.clone()],
+        },
+        _ => a.clone(),
     };
     s.rules
         .iter()
         .map(|sr| sr.rule)
-        .filter(|&r| rb.rule(r).head.iter().any(|h| h.pred == copy.body))
         .filter(|&r| {
             if undone.contains(&r) {
                 return true;
             }
-            if !symmetric || r == copy.rule || !runs_once(r) {
+            let Some((head, x, y)) = once(r) else {
+                return false;
+            };
+            if head != copy.body || r == copy.rule {
                 return false;
             }
-            let rule = rb.rule(r);
-            let mirrored = match rule.head.as_slice() {
-                [h] => match h.args.as_slice() {
-                    [Term::Var(x), Term::Var(y)] => {
-                        crate::symmetry::body_swaps_onto_itself(rule, *x, *y)
-                    }
-                    _ => false,
-                },
-                _ => false,
-            };
-            mirrored
-                || plain_copy_of(r).is_some_and(|l| {
-                    s.rules.iter().any(|other| {
-                        plain_copy_of(other.rule).is_some_and(|m| swap(l, m) && swap(m, l))
-                    })
+            // `copy` makes [h[cols[0]], h[cols[1]]] of the head row h = (x, y): some rule run
+            // once makes that row wherever `r` fires.
+            let h = [x, y];
+            let image = (h[copy.cols[0] as usize], h[copy.cols[1] as usize]);
+            s.rules.iter().any(|other| {
+                once(other.rule).is_some_and(|(head2, x2, y2)| {
+                    head2 == copy.head
+                        && crate::symmetry::body_maps_into(
+                            rb.rule(other.rule),
+                            rb.rule(r),
+                            &[(x2, image.0), (y2, image.1)],
+                            &canon,
+                        )
                 })
+            })
         })
         .collect()
 }

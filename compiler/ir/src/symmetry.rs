@@ -1,73 +1,84 @@
-//! Whether a rule's body is symmetric in two of its variables: some renaming of the variables
-//! that swaps them maps the body onto itself, atom for atom. Then every match of the body has
-//! a mirror match with the two values swapped, so a rule concluding `P(x, y)` also concludes
-//! `P(y, x)` in the same pass (the DRKG's `same_lane` over two states of one lane). The
-//! scheduler uses it to skip the symmetric axiom's probes over such rows
-//! (`analysis::skippable_sources`).
+//! Whether every match of one rule's body gives a match of another's (or of its own) with
+//! some variables fixed: a renaming of the first rule's variables that maps each of its body
+//! items onto an item of the second's (a homomorphism, as in conjunctive-query containment).
+//! Then the first rule fires wherever the second does, with its head's variables bound as the
+//! renaming says. The scheduler uses it to know that a rule derives each row's mirror in the
+//! same pass (the DRKG's `same_lane` over two states of one lane, or `left_adjacent_lane` and
+//! `right_adjacent_lane` over two neighbour lanes), so that a symmetric or inverse axiom need
+//! not probe for it (`analysis::skippable_sources`).
 //!
-//! The test is syntactic: built-ins must map onto built-ins of the same form (with the
-//! arguments of `!=`, `==`, `+` and `*` in either order), so `abs(a - b)` and `abs(b - a)` do
-//! not match. A body it rejects is only a missed shortcut.
+//! The test is syntactic. Atoms are compared in a normal form the caller gives (an inverse
+//! property's atom written as its partner's); built-ins must map onto built-ins of the same
+//! form, with the arguments of `!=`, `==`, `+` and `*` in either order, so `abs(a - b)` and
+//! `abs(b - a)` do not match. A body it rejects is only a missed shortcut.
 
 use crate::ir::*;
 
-/// Whether a renaming of `rule`'s variables with `x ↦ y` and `y ↦ x` maps its body onto
-/// itself (a bijection of its atoms).
-pub fn body_swaps_onto_itself(rule: &Rule, x: VarId, y: VarId) -> bool {
-    if x == y {
-        return false;
-    }
-    let mut m = Matching {
-        to: vec![None; rule.vars.len()],
-        from: vec![None; rule.vars.len()],
-        used: vec![false; rule.body.len()],
+/// Whether a renaming of `from`'s variables that sends each `(v, w)` of `fixed` to `w` maps
+/// every body item of `from` onto a body item of `into`, atoms compared after `canon`.
+pub fn body_maps_into(
+    from: &Rule,
+    into: &Rule,
+    fixed: &[(VarId, VarId)],
+    canon: &dyn Fn(&Atom) -> Atom,
+) -> bool {
+    let norm = |r: &Rule| -> Vec<BodyAtom> {
+        r.body
+            .iter()
+            .map(|b| match b {
+                BodyAtom::Atom(a) => BodyAtom::Atom(canon(a)),
+                other => other.clone(),
+            })
+            .collect()
     };
-    if !m.bind(x, y) || !m.bind(y, x) {
-        return false;
+    let (from_body, into_body) = (norm(from), norm(into));
+    let mut m = Matching {
+        to: vec![None; from.vars.len()],
+    };
+    for &(v, w) in fixed {
+        if !m.bind(v, w) {
+            return false;
+        }
     }
-    m.extend(&rule.body, 0)
+    m.extend(&from_body, &into_body, 0)
 }
 
-/// A partial renaming of variables (`to[v]`, its inverse `from`) and the body items already
-/// taken as images.
+/// Whether a renaming of `rule`'s variables with `x ↦ y` and `y ↦ x` maps its body into
+/// itself: each match has a mirror match with the two swapped.
+pub fn body_swaps_into_itself(rule: &Rule, x: VarId, y: VarId) -> bool {
+    x != y && body_maps_into(rule, rule, &[(x, y), (y, x)], &|a| a.clone())
+}
+
+/// A partial renaming of the first rule's variables into the second's.
 struct Matching {
     to: Vec<Option<VarId>>,
-    from: Vec<Option<VarId>>,
-    used: Vec<bool>,
 }
 
 impl Matching {
-    /// Maps `v` to `w`, unless that contradicts the renaming so far.
+    /// Maps `v` to `w`, unless `v` is mapped elsewhere already.
     fn bind(&mut self, v: VarId, w: VarId) -> bool {
-        let (vi, wi) = (v.0 as usize, w.0 as usize);
-        match (self.to[vi], self.from[wi]) {
-            (Some(t), _) => t == w,
-            (None, Some(_)) => false,
-            (None, None) => {
-                self.to[vi] = Some(w);
-                self.from[wi] = Some(v);
+        let t = &mut self.to[v.0 as usize];
+        match t {
+            Some(t) => *t == w,
+            None => {
+                *t = Some(w);
                 true
             }
         }
     }
 
-    /// Finds an image for every body item from `i` on, by trying each unused item of the
-    /// same shape in turn (bodies are a dozen items, of a few shapes).
-    fn extend(&mut self, body: &[BodyAtom], i: usize) -> bool {
-        let Some(item) = body.get(i) else {
+    /// Finds an image for every item of `from` from `i` on, by trying each item of `into` in
+    /// turn (bodies are a dozen items, of a few shapes).
+    fn extend(&mut self, from: &[BodyAtom], into: &[BodyAtom], i: usize) -> bool {
+        let Some(item) = from.get(i) else {
             return true;
         };
-        for j in 0..body.len() {
-            if self.used[j] {
-                continue;
-            }
-            let saved = (self.to.clone(), self.from.clone());
-            self.used[j] = true;
-            if self.items(item, &body[j]) && self.extend(body, i + 1) {
+        for target in into {
+            let saved = self.to.clone();
+            if self.items(item, target) && self.extend(from, into, i + 1) {
                 return true;
             }
-            self.used[j] = false;
-            (self.to, self.from) = saved;
+            self.to = saved;
         }
         false
     }
@@ -128,11 +139,11 @@ impl Matching {
     /// Whether `(a1, a2)` maps onto `(b1, b2)`, or onto `(b2, b1)` when the order does not
     /// matter.
     fn pair(&mut self, (a1, a2): (&Term, &Term), (b1, b2): (&Term, &Term), either: bool) -> bool {
-        let saved = (self.to.clone(), self.from.clone());
+        let saved = self.to.clone();
         if self.terms(a1, b1) && self.terms(a2, b2) {
             return true;
         }
-        (self.to, self.from) = saved;
+        self.to = saved;
         either && self.terms(a1, b2) && self.terms(a2, b1)
     }
 
@@ -159,7 +170,7 @@ mod tests {
         let (Term::Var(x), Term::Var(y)) = (&head.args[0], &head.args[1]) else {
             panic!("variables")
         };
-        body_swaps_onto_itself(r, *x, *y)
+        body_swaps_into_itself(r, *x, *y)
     }
 
     const RULES: &str = "\
@@ -179,6 +190,42 @@ rule typed: in_lane(?a, ?l), Lane(?l), in_lane(?b, ?l) => same(?a, ?b)
         assert!(swaps(RULES, "typed"));
         // `+` takes its arguments in either order.
         assert!(swaps(RULES, "sum"));
+    }
+
+    #[test]
+    fn a_mirror_rule_of_inverse_atoms_maps_into_the_other() {
+        let rb = parse_rule_base(
+            "object in_lane left_nb right_nb in_left in_right
+rule l: in_lane(?a, ?la), in_lane(?b, ?lb), left_nb(?lb, ?la) => in_left(?a, ?b)
+rule r: in_lane(?a, ?la), in_lane(?b, ?lb), right_nb(?lb, ?la) => in_right(?a, ?b)",
+        )
+        .unwrap();
+        let (l, r) = (&rb.rules[0], &rb.rules[1]);
+        let var = |rule: &Rule, name: &str| {
+            VarId(rule.vars.iter().position(|v| v.name == name).unwrap() as u32)
+        };
+        let (right_nb, left_nb) = (
+            rb.pred_by_name("right_nb").unwrap(),
+            rb.pred_by_name("left_nb").unwrap(),
+        );
+        // right_nb(u, v) written as left_nb(v, u).
+        let canon = |a: &Atom| {
+            if a.pred == right_nb {
+                Atom {
+                    pred: left_nb,
+                    args: vec![a.args[1].clone(), a.args[0].clone()],
+                }
+            } else {
+                a.clone()
+            }
+        };
+        // Every in_left(a, b) comes with in_right(b, a).
+        let fixed = [(var(r, "a"), var(l, "b")), (var(r, "b"), var(l, "a"))];
+        assert!(body_maps_into(r, l, &fixed, &canon));
+        // Not with in_right(a, b), nor without the inverse's normal form.
+        let same = [(var(r, "a"), var(l, "a")), (var(r, "b"), var(l, "b"))];
+        assert!(!body_maps_into(r, l, &same, &canon));
+        assert!(!body_maps_into(r, l, &fixed, &|a| a.clone()));
     }
 
     #[test]

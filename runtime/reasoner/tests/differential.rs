@@ -278,7 +278,9 @@ fn equals_interpreter_on_1000_fact_sets<R: Generated>() {
 fn every_rule_fires_somewhere_in_the_generated_sets() {
     let rb = fixture::rule_base();
     let mut fired = vec![false; rb.rules.len()];
-    for seed in 0..1000 {
+    // Twice the sets the comparisons use: the rarest joins (beside_states needs five facts
+    // that agree) meet their facts about once in a thousand.
+    for seed in 0..2000 {
         let (_, got) = both(&random_facts(rb, seed), ProvenanceLevel::Full);
         for d in got.derivations() {
             fired[d.rule.0 as usize] = true;
