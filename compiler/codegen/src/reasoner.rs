@@ -769,8 +769,8 @@ impl Gen<'_> {
             for p in &s.preds {
                 w.line(format!("b.end[{0}] = self.p{0}.len();", p.0));
             }
-            // The rows each copy that another rule undoes added this round and last round
-            // (`skipped_sources`), and the predicate it adds them to.
+            // The rows each skippable source of a copy (`skipped_sources`) added this round
+            // and last round, and the predicate it adds them to.
             let mut backs: BTreeMap<RuleId, u32> = BTreeMap::new();
             for sr in &s.rules {
                 for back in self.skipped_sources(s, sr) {
@@ -783,8 +783,9 @@ impl Gen<'_> {
                     back.0
                 ));
             }
-            // The call of a plan: with the rows its copy undoes passed over, and the rows it
-            // adds noted when it is such a copy (not at `Full`, which records everything).
+            // The call of a plan: with the rows of its skippable sources passed over, and the
+            // rows it adds noted when it is a skippable source itself (not at `Full`, where
+            // nothing is skipped).
             let call = |name: &str, sr: &StratumRule| {
                 let sources = self.skipped_sources(s, sr);
                 let skip = if sources.is_empty() {

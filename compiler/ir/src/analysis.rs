@@ -1297,8 +1297,9 @@ pub fn undoes_its_body_copies(rb: &RuleBase, copy: &LazyTypingRule) -> bool {
 /// make `Q`) that are copies `P ⇒ Q` which `copy` maps back to the same row of `P`: the other
 /// direction of an inverse or an equivalence, or a symmetric rule itself. A row of `Q` that
 /// one of them derived is the copy of a row of `P` that is there, so `copy` adds nothing from
-/// it. Below `Full` the engine skips such rows (their first rule tells), where
-/// [`undoes_its_body_copies`] skips the whole rule when every source is one.
+/// it. Below `Full` the engine skips the rows they added the round before
+/// ([`skippable_sources`]), where [`undoes_its_body_copies`] skips the whole rule when every
+/// source is one.
 fn copies_undone_by(rb: &RuleBase, copy: &LazyTypingRule) -> Vec<RuleId> {
     if copy.arity != 2 {
         return Vec::new();
