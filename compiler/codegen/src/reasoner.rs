@@ -353,10 +353,7 @@ impl Gen<'_> {
     /// Each rule's [`binding_sources`] for the premises its stratum records (none for a rule
     /// no stratum runs).
     fn binding_sources(&self, w: &mut Writer) {
-        let mut premises: Vec<&[usize]> = vec![&[]; self.rb.rules.len()];
-        for sr in self.an.strata.iter().flat_map(|s| &s.rules) {
-            premises[sr.rule.0 as usize] = &sr.premises;
-        }
+        let premises = self.an.premises_by_rule(self.rb);
         w.line("/// Where each rule's derivations keep their bindings (by rule id): the log stores only the");
         w.line("/// values the premises' rows do not hold. See `drkl_ir::bindings`.");
         w.line("pub static BINDING_SOURCES: &[&[BindingSource]] = &[");
@@ -819,20 +816,11 @@ impl Gen<'_> {
                 let BodyAtom::Atom(a) = &self.rb.rule(sr.rule).body[d] else {
                     continue;
                 };
-                // An empty delta derives nothing: skip the call. Nor does a copy that undoes
-                // the copies its body comes from, while the body has no asserted facts; below
-                // `Full` it records nothing else (drkl_ir::analysis::undoes_its_body_copies).
-                let undoes = self
-                    .lazy(s, sr)
-                    .filter(|l| drkl_ir::analysis::undoes_its_body_copies(self.rb, l));
-                let call = call(name, sr);
-                match undoes {
-                    Some(l) => w.line(format!(
-                        "if b.start[{0}] < b.end[{0}] && (prov.keeps_every_derivation() || self.p{1}.asserted() > 0) {{ {call} }}",
-                        a.pred.0, l.body.0
-                    )),
-                    None => w.line(format!("if b.start[{0}] < b.end[{0}] {{ {call} }}", a.pred.0)),
-                }
+                // An empty delta derives nothing: skip the call. (A copy whose every source it
+                // undoes scans nothing beyond the body's asserted rows: it passes over all the
+                // rest, `skipped_sources`.)
+                let (p, call) = (a.pred.0, call(name, sr));
+                w.line(format!("if b.start[{p}] < b.end[{p}] {{ {call} }}"));
             }
             w.line("round += 1;");
             for back in backs.keys() {

@@ -117,17 +117,27 @@ impl Analysis {
     /// (`StratumRule::premises`, in body order): the table an engine's log is read by
     /// (`closure::PremisePreds`). A rule in no stratum has none.
     pub fn premise_preds(&self, rb: &RuleBase) -> Vec<Vec<PredId>> {
-        let mut out = vec![Vec::new(); rb.rules.len()];
+        self.premises_by_rule(rb)
+            .into_iter()
+            .zip(&rb.rules)
+            .map(|(premises, rule)| {
+                premises
+                    .iter()
+                    .filter_map(|&i| match &rule.body[i] {
+                        BodyAtom::Atom(a) => Some(a.pred),
+                        _ => None,
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Per rule (by id), the body atoms its derivations record as premises
+    /// (`StratumRule::premises`); none for a rule in no stratum.
+    pub fn premises_by_rule(&self, rb: &RuleBase) -> Vec<&[usize]> {
+        let mut out: Vec<&[usize]> = vec![&[]; rb.rules.len()];
         for sr in self.strata.iter().flat_map(|s| &s.rules) {
-            let body = &rb.rule(sr.rule).body;
-            out[sr.rule.0 as usize] = sr
-                .premises
-                .iter()
-                .filter_map(|&i| match &body[i] {
-                    BodyAtom::Atom(a) => Some(a.pred),
-                    _ => None,
-                })
-                .collect();
+            out[sr.rule.0 as usize] = &sr.premises;
         }
         out
     }
@@ -1276,30 +1286,13 @@ pub fn lazy_typing_rule(rb: &RuleBase, s: &Stratum, sr: &StratumRule) -> Option<
     LazyTypingRule::of(rb, sr.rule, rows(sr)?)
 }
 
-/// Whether lazy copy rule `copy` (`Q ⇒ P`, [`lazy_copy_rule`]) only undoes the copies that
-/// derive its body: every rule that concludes `Q` is a copy `P ⇒ Q` that `copy` maps back to
-/// the same row of `P` (the two directions of an inverse, or of an equivalence). Then, while
-/// `Q` has no asserted facts, every fact of `Q` is the copy of a fact of `P` and `copy` derives
-/// only facts of `P` that are there already. Below `Full` it records only the derivations that
-/// add a fact, so the engine need not run it (the closure computes its pairs either way); the
-/// asserted facts are known only at run time, so the engine checks that part.
-pub fn undoes_its_body_copies(rb: &RuleBase, copy: &LazyTypingRule) -> bool {
-    if copy.arity != 2 || copy.head == copy.body {
-        return false;
-    }
-    let mut sources = rb
-        .rule_ids()
-        .filter(|&r| rb.rule(r).head.iter().any(|h| h.pred == copy.body));
-    sources.all(|r| maps_back(rb, copy, r))
-}
-
 /// The rules among those that conclude lazy copy rule `copy`'s body (`Q ⇒ P` makes `P`; they
 /// make `Q`) that are copies `P ⇒ Q` which `copy` maps back to the same row of `P`: the other
 /// direction of an inverse or an equivalence, or a symmetric rule itself. A row of `Q` that
 /// one of them derived is the copy of a row of `P` that is there, so `copy` adds nothing from
 /// it. Below `Full` the engine skips the rows they added the round before
-/// ([`skippable_sources`]), where [`undoes_its_body_copies`] skips the whole rule when every
-/// source is one.
+/// ([`skippable_sources`]); when every source of `Q` is one, a copy scans only `Q`'s asserted
+/// rows.
 fn copies_undone_by(rb: &RuleBase, copy: &LazyTypingRule) -> Vec<RuleId> {
     if copy.arity != 2 {
         return Vec::new();
@@ -1349,25 +1342,16 @@ pub fn skippable_sources(rb: &RuleBase, s: &Stratum, copy: &LazyTypingRule) -> V
     // Properties of earlier strata that are each other's inverse (a one-atom swap each way
     // is a rule, so their facts mirror each other by now): each pair's atoms are compared
     // written as the one of the lower id.
-    let swap = |from: PredId, to: PredId| {
-        rb.rule_ids().any(|r| {
-            LazyTypingRule::of(rb, r, LazyRows::All)
-                .is_some_and(|l| l.body == from && l.head == to && l.cols == [1, 0])
-        })
-    };
+    let swaps: BTreeSet<(PredId, PredId)> = rb
+        .rule_ids()
+        .filter_map(|r| LazyTypingRule::of(rb, r, LazyRows::All))
+        .filter(|l| l.arity == 2 && l.cols == [1, 0] && l.body != l.head)
+        .map(|l| (l.body, l.head))
+        .collect();
     let mut partner: Vec<Option<PredId>> = vec![None; rb.predicates.len()];
-    for r in rb.rule_ids() {
-        if let Some(l) = LazyTypingRule::of(rb, r, LazyRows::All) {
-            let (p, q) = (l.body, l.head);
-            if l.arity == 2
-                && l.cols == [1, 0]
-                && p != q
-                && !in_stratum(p)
-                && !in_stratum(q)
-                && swap(q, p)
-            {
-                partner[p.0 as usize] = Some(q);
-            }
+    for &(p, q) in &swaps {
+        if !in_stratum(p) && !in_stratum(q) && swaps.contains(&(q, p)) {
+            partner[p.0 as usize] = Some(q);
         }
     }
     let canon = |a: &Atom| match (partner[a.pred.0 as usize], a.args.as_slice()) {

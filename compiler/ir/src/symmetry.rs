@@ -43,12 +43,6 @@ pub fn body_maps_into(
     m.extend(&from_body, &into_body, 0)
 }
 
-/// Whether a renaming of `rule`'s variables with `x ↦ y` and `y ↦ x` maps its body into
-/// itself: each match has a mirror match with the two swapped.
-pub fn body_swaps_into_itself(rule: &Rule, x: VarId, y: VarId) -> bool {
-    x != y && body_maps_into(rule, rule, &[(x, y), (y, x)], &|a| a.clone())
-}
-
 /// A partial renaming of the first rule's variables into the second's.
 struct Matching {
     to: Vec<Option<VarId>>,
@@ -170,7 +164,8 @@ mod tests {
         let (Term::Var(x), Term::Var(y)) = (&head.args[0], &head.args[1]) else {
             panic!("variables")
         };
-        body_swaps_into_itself(r, *x, *y)
+        // Each match has a mirror match with the two swapped.
+        x != y && body_maps_into(r, r, &[(*x, *y), (*y, *x)], &|a| a.clone())
     }
 
     const RULES: &str = "\

@@ -514,8 +514,8 @@ rule close: at(?s, ?f), at(?t, ?f), near(?s, ?t), owns(?e, ?t) => Close(?e)",
 }
 
 #[test]
-fn a_copy_undoes_its_body_only_when_its_inverse_is_the_bodys_only_source() {
-    use drkl_ir::analysis::undoes_its_body_copies;
+fn a_copy_passes_over_the_rows_of_the_copies_it_undoes() {
+    use drkl_ir::analysis::{analyse, skippable_sources};
     use drkl_ir::closure::{LazyRows, LazyTypingRule};
     let rb = parse_rule_base(
         "class C
@@ -529,19 +529,28 @@ axiom beside_right: beside(?a, ?b) => right(?a, ?b)
 axiom left_same: left(?a, ?b) => beside(?a, ?b)",
     )
     .unwrap();
-    let undoes = |name: &str| {
+    let an = analyse(&rb).unwrap();
+    let skips = |name: &str| -> Vec<String> {
         let id = rb.rule_by_name(name).unwrap();
-        undoes_its_body_copies(&rb, &LazyTypingRule::of(&rb, id, LazyRows::All).unwrap())
+        let s = an
+            .strata
+            .iter()
+            .find(|s| s.rules.iter().any(|r| r.rule == id))
+            .unwrap();
+        let copy = LazyTypingRule::of(&rb, id, LazyRows::All).unwrap();
+        skippable_sources(&rb, s, &copy)
+            .into_iter()
+            .map(|r| rb.rule(r).name.clone())
+            .collect()
     };
-    // Each direction of an inverse: its body's one source is the other direction.
-    assert!(undoes("ahead_behind"));
-    assert!(undoes("behind_ahead"));
-    // A symmetric property is its own source and may add the mirrored pair.
-    assert!(!undoes("near_symmetric"));
-    // `right` has a second source (`beside`), so copying it back may add a `left` pair.
-    assert!(!undoes("right_left"));
-    // `left`'s one source is `right_left`, which `left_right` maps back.
-    assert!(undoes("left_right"));
-    // Not a copy that maps back: `beside` comes from `left`, and `right(a, b)` is not `left`.
-    assert!(!undoes("beside_right"));
+    // Each direction of an inverse passes over the rows of the other.
+    assert_eq!(skips("ahead_behind"), ["behind_ahead"]);
+    assert_eq!(skips("behind_ahead"), ["ahead_behind"]);
+    // A symmetric property's copy passes over its own rows (the mirrors of rows there).
+    assert_eq!(skips("near_symmetric"), ["near_symmetric"]);
+    // `right` has a second source (`beside`, read in the stratum): only `left_right`'s rows.
+    assert_eq!(skips("right_left"), ["left_right"]);
+    assert_eq!(skips("left_right"), ["right_left"]);
+    // `beside` comes from `left`, which `beside_right` does not map back.
+    assert!(skips("beside_right").is_empty());
 }

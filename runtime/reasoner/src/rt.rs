@@ -680,8 +680,8 @@ impl SeenPairs {
 }
 
 /// Records that `rule` derives `row` of predicate `pred`; `details` gives the premises' rows
-/// (their predicates are the rule's, `PREMISE_PREDS`) and the stored bindings, asked for only when the derivation is recorded (`Full`; `FirstPerRule` for a new
-/// (fact, rule) pair).
+/// (their predicates are the rule's, `PREMISE_PREDS`) and the stored bindings, asked for only
+/// when the derivation is recorded (`Full`; `FirstPerRule` for a new (fact, rule) pair).
 #[inline]
 pub fn derive<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     rel: &mut Rel<I0, I1, KIND>,
