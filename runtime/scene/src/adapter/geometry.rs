@@ -358,8 +358,13 @@ pub fn polygon_distance(a: &[V2], b: &[V2]) -> f64 {
 
 /// The four corners of an oriented rectangle (front-left, front-right, rear-right, rear-left).
 pub fn footprint(centre: V2, heading: f64, length: f64, width: f64) -> [V2; 4] {
-    let f = V2::new(heading.cos(), heading.sin()) * (length / 2.0);
-    let l = V2::new(-heading.sin(), heading.cos()) * (width / 2.0);
+    footprint_along(centre, V2::new(heading.cos(), heading.sin()), length, width)
+}
+
+/// [`footprint`] with the heading given as its unit vector `dir` (one the caller keeps).
+pub fn footprint_along(centre: V2, dir: V2, length: f64, width: f64) -> [V2; 4] {
+    let f = dir * (length / 2.0);
+    let l = V2::new(-dir.y, dir.x) * (width / 2.0);
     [
         centre + f + l,
         centre + f - l,
@@ -436,6 +441,22 @@ mod tests {
         let fp = footprint(V2::new(1.0, 1.0), 0.0, 4.0, 2.0);
         assert!(polygons_overlap(&fp, &sq));
         assert!((wrap(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_footprint_along_the_heading_vector_is_the_same_to_the_bit() {
+        // The adapter keeps each state's heading vector and turns its footprint from it; the
+        // corners must be those `footprint` gives from the angle, bit for bit.
+        for k in 0..64 {
+            let h = -3.2 + 0.1 * k as f64;
+            let c = V2::new(512.25 - k as f64, -87.5 + 0.3 * k as f64);
+            let (l, w) = (4.6 + 0.01 * k as f64, 1.9);
+            let a = footprint(c, h, l, w);
+            let b = footprint_along(c, V2::new(h.cos(), h.sin()), l, w);
+            for (p, q) in a.iter().zip(&b) {
+                assert_eq!((p.x.to_bits(), p.y.to_bits()), (q.x.to_bits(), q.y.to_bits()));
+            }
+        }
     }
 
     #[test]

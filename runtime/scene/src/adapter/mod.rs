@@ -141,6 +141,11 @@ struct Obs {
     name: Named,
     pos: V2,
     heading: f64,
+    /// The unit vector of `heading`, and the footprint it turns: worked out once per state,
+    /// where the sight rays, the shadows, the crosswalks and the predictions each took a sine
+    /// and a cosine again (several hundred a scene).
+    dir: V2,
+    footprint: [V2; 4],
     speed: f64,
     vel: V2,
     lane: Option<usize>,
@@ -938,11 +943,15 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 let ref_lane = lane.or_else(|| self.nearest_lane(pos));
                 name.clear();
                 let _ = write!(name, "{}_at_{}", e.name, smp.name);
+                let heading = wrap(st.heading);
+                let dir = V2::new(heading.cos(), heading.sin());
                 obs.push(Obs {
                     entity: ei,
                     name: Named::new(&name),
                     pos,
-                    heading: wrap(st.heading),
+                    heading,
+                    dir,
+                    footprint: footprint_along(pos, dir, e.size.length, e.size.width),
                     speed: if e.is_static() { 0.0 } else { st.speed() },
                     vel: v(st.velocity),
                     lane,
@@ -965,14 +974,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         };
         let ego_e = &self.entities[ego.entity];
         let cam =
-            ego.pos + V2::new(ego.heading.cos(), ego.heading.sin()) * (ego_e.size.length / 2.0);
-        let footprints: Vec<[V2; 4]> = obs
-            .iter()
-            .map(|o| {
-                let e = &self.entities[o.entity];
-                footprint(o.pos, o.heading, e.size.length, e.size.width)
-            })
-            .collect();
+            ego.pos + ego.dir * (ego_e.size.length / 2.0);
+        let footprints: Vec<[V2; 4]> = obs.iter().map(|o| o.footprint).collect();
         // The footprints that can block a ray, with their boxes, nearest first by a lower
         // bound on their distance from the camera (the centre's distance less the farthest
         // corner's): a ray to a point nearer than a footprint's bound cannot reach it, so the
@@ -1131,7 +1134,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             self.out.data("heading", &o.name, o.heading);
             self.out.data("route_s", &o.name, o.route.s);
             self.out.data("route_d", &o.name, o.route.d);
-            let dir = V2::new(o.heading.cos(), o.heading.sin());
+            let dir = o.dir;
             if !is_static {
                 self.out
                     .data("longitudinal_velocity", &o.name, o.vel.dot(&dir));
@@ -1241,7 +1244,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     self.out.object("on_sidewalk", &o.name, &n);
                 }
             }
-            let fp = footprint(o.pos, o.heading, size.length, size.width);
+            let fp = o.footprint;
             let mut nearest_crosswalk = self.cfg.horizon;
             for (poly, c) in self.crosswalk_polys.iter().zip(&self.crosswalk_names) {
                 if polygons_overlap(&fp, poly) {
@@ -1632,7 +1635,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         };
         let ego_e = &self.entities[ego.entity];
         let cam =
-            ego.pos + V2::new(ego.heading.cos(), ego.heading.sin()) * (ego_e.size.length / 2.0);
+            ego.pos + ego.dir * (ego_e.size.length / 2.0);
         let range = self.cfg.occlusion_range;
         let mut n = 0;
         for occ in now {
@@ -1643,7 +1646,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             if (occ.pos - ego.pos).norm() > range {
                 continue;
             }
-            let fp = footprint(occ.pos, occ.heading, e.size.length, e.size.width);
+            let fp = occ.footprint;
             let to_c = occ.pos - cam;
             let base = to_c.y.atan2(to_c.x);
             // The two corners of extreme bearing, relative to the bearing of the centre.
@@ -1709,11 +1712,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 if o.entity == occ.entity || self.entities[o.entity].is_ego {
                     continue;
                 }
-                let oe = &self.entities[o.entity];
-                if polygons_overlap(
-                    &footprint(o.pos, o.heading, oe.size.length, oe.size.width),
-                    &shadow,
-                ) {
+                if polygons_overlap(&o.footprint, &shadow) {
                     self.out.object("in_region", &o.name, &r);
                 }
             }
@@ -1728,7 +1727,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             return None;
         }
         let t = self.cfg.conflict_time;
-        let dir = V2::new(o.heading.cos(), o.heading.sin());
+        let dir = o.dir;
         let front = o.pos + dir * (e.size.length / 2.0);
         if e.is_vru() || o.lane.is_none() {
             let dist = if e.is_vru() {
