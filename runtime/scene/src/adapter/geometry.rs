@@ -454,7 +454,10 @@ mod tests {
             let a = footprint(c, h, l, w);
             let b = footprint_along(c, V2::new(h.cos(), h.sin()), l, w);
             for (p, q) in a.iter().zip(&b) {
-                assert_eq!((p.x.to_bits(), p.y.to_bits()), (q.x.to_bits(), q.y.to_bits()));
+                assert_eq!(
+                    (p.x.to_bits(), p.y.to_bits()),
+                    (q.x.to_bits(), q.y.to_bits())
+                );
             }
         }
     }

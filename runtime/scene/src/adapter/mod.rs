@@ -973,8 +973,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             return;
         };
         let ego_e = &self.entities[ego.entity];
-        let cam =
-            ego.pos + ego.dir * (ego_e.size.length / 2.0);
+        let cam = ego.pos + ego.dir * (ego_e.size.length / 2.0);
         let footprints: Vec<[V2; 4]> = obs.iter().map(|o| o.footprint).collect();
         // The footprints that can block a ray, with their boxes, nearest first by a lower
         // bound on their distance from the camera (the centre's distance less the farthest
@@ -1634,8 +1633,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             return;
         };
         let ego_e = &self.entities[ego.entity];
-        let cam =
-            ego.pos + ego.dir * (ego_e.size.length / 2.0);
+        let cam = ego.pos + ego.dir * (ego_e.size.length / 2.0);
         let range = self.cfg.occlusion_range;
         let mut n = 0;
         for occ in now {
