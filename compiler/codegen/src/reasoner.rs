@@ -10,6 +10,25 @@ use drkl_ir::closure::{num_raw, LazyRows, LazyTypingRule};
 use drkl_ir::*;
 use std::collections::{BTreeMap, BTreeSet};
 
+/// A lazy class typing rule's one call of `rt::type_lazily` ([`Gen::typing_scan`]): rows
+/// `lo..hi` of relation `body`, the individual in column `col`, typed `class`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct TypingScan {
+    body: u32,
+    class: u32,
+    col: usize,
+    lo: String,
+    hi: String,
+}
+
+impl TypingScan {
+    /// Whether `other` reads the same rows for the same class (whatever its column).
+    fn same_rows(&self, other: &TypingScan) -> bool {
+        (self.body, self.class, &self.lo, &self.hi)
+            == (other.body, other.class, &other.lo, &other.hi)
+    }
+}
+
 /// What a rule's plans do below `Full` (`drkl_ir::closure::LazyTypingRule`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum BelowFull {
@@ -41,8 +60,14 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     w.line("use drkl_ir::bindings::BindingSource;");
     w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId, TestCase};");
     w.line(format!(
-        "use {}::{{adds_lazily, derive, derive_lazily, scan_gaps, type_lazily, Bounds, PairIndex, Prov, Rel, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
+        "use {}::{{adds_lazily, all_typed, derive, derive_lazily, scan_gaps, type_lazily, PairIndex, Prov, Rel, SeenPairs, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
         options.support
+    ));
+    w.line("/// A recursive stratum's deltas, by predicate id: arrays on the stack.");
+    w.line(format!(
+        "type Bounds = {}::Bounds<{}>;",
+        options.support,
+        g.rb.predicates.len()
     ));
     w.line("");
     g.rule_base_json(&mut w);
@@ -303,17 +328,13 @@ impl Gen<'_> {
     /// `rt::type_lazily`, which finds the few rows that add a fact by reading `C`'s array
     /// alone (the ~110 typing rules of `State` scan every state's properties, and nearly
     /// every row is typed already). None for any other rule.
-    fn typing_scan(
-        &self,
-        s: &Stratum,
-        sr: &StratumRule,
-        sources: &[BindingSource],
-    ) -> Option<String> {
+    fn typing_scan(&self, s: &Stratum, sr: &StratumRule) -> Option<TypingScan> {
         if s.recursive || self.below_full(s, sr) != BelowFull::AddsFactsOnly {
             return None;
         }
         let l = self.lazy(s, sr)?;
-        if l.arity != 1 || l.head == l.body || stored_count(sources) != 0 {
+        let sources = binding_sources(self.rb.rule(sr.rule), &sr.premises);
+        if l.arity != 1 || l.head == l.body || stored_count(&sources) != 0 {
             return None;
         }
         let (b, c) = (l.body.0, l.head.0);
@@ -322,10 +343,41 @@ impl Gen<'_> {
             LazyRows::Asserted => ("0".to_string(), format!("self.p{b}.asserted()")),
             LazyRows::Derived => (format!("self.p{b}.asserted()"), format!("self.p{b}.len()")),
         };
-        Some(format!(
-            "type_lazily(&self.p{b}, {lo}, {hi}, {}, &mut self.p{c}, {c}, {}, prov);",
-            l.cols[0], sr.rule.0
-        ))
+        Some(TypingScan {
+            body: b,
+            class: c,
+            col: usize::from(l.cols[0]),
+            lo,
+            hi,
+        })
+    }
+
+    /// The typing scans of one-pass stratum `s` that read the same rows of one relation for
+    /// one class (a property's domain and range axioms): by the position of the first rule of
+    /// each group, the group's columns. Such a group is checked in one pass over the rows
+    /// first (`rt::all_typed`); below `Full` its rules run only when some row's individual is
+    /// not typed yet. When every one is, none of them would derive anything then or later
+    /// (a class only grows), so the skip changes nothing.
+    fn typing_groups(&self, s: &Stratum) -> BTreeMap<usize, (TypingScan, Vec<usize>)> {
+        let scans: Vec<Option<TypingScan>> =
+            s.rules.iter().map(|sr| self.typing_scan(s, sr)).collect();
+        let mut groups: BTreeMap<usize, (TypingScan, Vec<usize>)> = BTreeMap::new();
+        for t in &scans {
+            let Some(t) = t else { continue };
+            let first = scans
+                .iter()
+                .position(|o| o.as_ref().is_some_and(|o| o.same_rows(t)));
+            if let Some(first) = first {
+                let group = groups
+                    .entry(first)
+                    .or_insert_with(|| (t.clone(), Vec::new()));
+                if !group.1.contains(&t.col) {
+                    group.1.push(t.col);
+                }
+            }
+        }
+        groups.retain(|_, (_, cols)| cols.len() > 1);
+        groups
     }
 
     fn lazy_typing_rules(&self, w: &mut Writer) {
@@ -417,6 +469,10 @@ impl Gen<'_> {
         w.line("symbols: Symbols,");
         w.line("/// The provenance buffers of a recycled closure, for `run`.");
         w.line("recycled: Spare,");
+        w.line(
+            "/// The last run's marks of (fact, rule) pairs, cleared and reused by the next run.",
+        );
+        w.line("seen: SeenPairs,");
         for (i, p) in self.rb.predicates.iter().enumerate() {
             w.line(format!("/// `{}` ({:?})", p.name, p.kind));
             w.line(format!("p{i}: {},", self.rel_type(i)));
@@ -541,6 +597,7 @@ impl Gen<'_> {
             w.line(format!("pair{k}: PairIndex::default(),"));
         }
         w.line("recycled: Spare::default(),");
+        w.line("seen: SeenPairs::default(),");
         w.close_with("};");
         w.line("r.refill(symbols);");
         w.line("r");
@@ -672,7 +729,7 @@ impl Gen<'_> {
         w.open("fn close_in_place(&mut self, level: ProvenanceLevel) -> Closure");
         w.line("let hint = |c: &std::sync::atomic::AtomicU32| c.load(std::sync::atomic::Ordering::Relaxed) as usize;");
         w.line("let (extra, log) = std::mem::take(&mut self.recycled).provenance();");
-        w.line("let mut prov = Prov::reusing(level, hint(&EXTRA_CAPACITY), DERIVATION_CAPACITY.each_ref().map(hint), extra, log);");
+        w.line("let mut prov = Prov::reusing(level, hint(&EXTRA_CAPACITY), DERIVATION_CAPACITY.each_ref().map(hint), extra, log, std::mem::take(&mut self.seen));");
         for k in 0..self.pairs.len() {
             w.line(format!("self.pair{k}.clear();"));
         }
@@ -714,7 +771,8 @@ impl Gen<'_> {
             .map(|i| format!("self.p{i}.finish()"))
             .collect();
         w.line(format!("let relations = vec![{}];", rels.join(", ")));
-        w.line("let (extra, derivations) = prov.finish();");
+        w.line("let (extra, derivations, seen) = prov.finish();");
+        w.line("self.seen = seen;");
         w.line(
             "Closure::from_parts(rule_base(), level, std::mem::take(&mut self.symbols), relations, extra, derivations, PremisePreds::Static(PREMISE_PREDS)).with_lazy_typing_rules(LAZY_TYPING_RULES).with_binding_sources(BINDING_SOURCES).with_recycler(Reasoner::recycle)",
         );
@@ -748,7 +806,33 @@ impl Gen<'_> {
             }
         }
         if !s.recursive {
+            let groups = self.typing_groups(s);
+            // Each rule's group, by its first rule's position.
+            let group_of = |sr: &StratumRule| {
+                let at = s.rules.iter().position(|o| o.rule == sr.rule)?;
+                let t = self.typing_scan(s, sr)?;
+                groups
+                    .iter()
+                    .find(|(_, (g, _))| g.same_rows(&t))
+                    .map(|(&first, _)| (first, first == at))
+            };
             for (name, sr, _) in &plans {
+                if let Some((first, opens)) = group_of(sr) {
+                    let (g, cols) = &groups[&first];
+                    if opens {
+                        let cols: Vec<String> = cols.iter().map(|c| c.to_string()).collect();
+                        w.line(format!(
+                            "let typing{first} = prov.keeps_every_derivation() || !all_typed(&self.p{}, {}, {}, [{}], &self.p{});",
+                            g.body,
+                            g.lo,
+                            g.hi,
+                            cols.join(", "),
+                            g.class
+                        ));
+                    }
+                    w.line(format!("if typing{first} {{ self.{name}(prov); }}"));
+                    continue;
+                }
                 if self.below_full(s, sr) == BelowFull::Skipped {
                     // Below `Full` the closure computes this rule's pairs (LAZY_TYPING_RULES).
                     w.line(format!(
@@ -759,10 +843,7 @@ impl Gen<'_> {
                 }
             }
         } else {
-            w.line(format!(
-                "let mut b = Bounds::new({});",
-                self.rb.predicates.len()
-            ));
+            w.line("let mut b = Bounds::new();");
             for p in &s.preds {
                 w.line(format!("b.end[{0}] = self.p{0}.len();", p.0));
             }
@@ -929,8 +1010,16 @@ impl Gen<'_> {
             }
         } else {
             w.open(format!("fn {name}(&mut self, prov: &mut Prov)"));
-            if let Some(call) = self.typing_scan(s, sr, &sources) {
-                w.line(call);
+            if let Some(t) = self.typing_scan(s, sr) {
+                w.line(format!(
+                    "type_lazily(&self.p{b}, {lo}, {hi}, {col}, &mut self.p{c}, {c}, {}, prov);",
+                    sr.rule.0,
+                    b = t.body,
+                    lo = t.lo,
+                    hi = t.hi,
+                    col = t.col,
+                    c = t.class
+                ));
                 w.close();
                 w.line("");
                 return;

@@ -554,18 +554,21 @@ impl Prov {
             derivations,
             Vec::new(),
             DerivationLog::default(),
+            SeenPairs::default(),
         )
     }
 
-    /// [`Prov::with_capacity`] in the buffers of a dropped closure (`Reasoner::recycle`),
-    /// emptied.
+    /// [`Prov::with_capacity`] in the buffers of a dropped closure (`Reasoner::recycle`) and
+    /// the pair marks of the reasoner's last run ([`Prov::finish`]), emptied.
     pub fn reusing(
         level: ProvenanceLevel,
         extra: usize,
         derivations: [usize; 3],
         mut spare_extra: Vec<ExtraPair>,
         mut spare_log: DerivationLog,
+        mut seen: SeenPairs,
     ) -> Self {
+        seen.clear();
         // Only what the level keeps gets room; the rest is dropped.
         spare_extra.clear();
         if level >= ProvenanceLevel::RulesPerFact {
@@ -582,7 +585,7 @@ impl Prov {
         Prov {
             level,
             extra_list: spare_extra,
-            seen: SeenPairs::default(),
+            seen,
             derivations: spare_log,
         }
     }
@@ -614,23 +617,36 @@ impl Prov {
         self.level >= ProvenanceLevel::RulesPerFact
     }
 
-    /// The extra (fact, rule) pairs, in the order found, and the derivations.
-    pub fn finish(self) -> (Vec<ExtraPair>, DerivationLog) {
-        (self.extra_list, self.derivations)
+    /// The extra (fact, rule) pairs, in the order found, and the derivations; and the pair
+    /// marks, for the next run's [`Prov::reusing`].
+    pub fn finish(self) -> (Vec<ExtraPair>, DerivationLog, SeenPairs) {
+        (self.extra_list, self.derivations, self.seen)
     }
 }
 
 /// Which (fact, rule) pairs are recorded: per rule and head predicate, a bit per row. A rule
 /// derives the same fact again and again (a class from each of an entity's states), and a bit
 /// test is much cheaper than a hash-set insert. `first[rule]` holds the rule's first head
-/// predicate seen; further heads of a multi-head rule go to `more`.
+/// predicate seen; further heads of a multi-head rule go to `more`. A reasoner keeps its last
+/// run's, cleared, for the next: a scene's marks took some twenty allocations, each grown by
+/// doubling.
 #[derive(Debug, Default)]
-struct SeenPairs {
+pub struct SeenPairs {
     first: Vec<(u32, Vec<u64>)>,
     more: Vec<(u32, u32, Vec<u64>)>,
 }
 
 impl SeenPairs {
+    /// Every pair unmarked; the buffers (and each rule's first head predicate) kept.
+    fn clear(&mut self) {
+        for (_, bits) in &mut self.first {
+            bits.fill(0);
+        }
+        for (_, _, bits) in &mut self.more {
+            bits.fill(0);
+        }
+    }
+
     /// Marks the pair; whether it is new.
     #[inline]
     fn insert(&mut self, rule: u32, pred: u32, row: u32) -> bool {
@@ -851,6 +867,29 @@ pub fn type_lazily<
     }
 }
 
+/// Whether every row `lo..hi` of `body` has the individuals of its columns `cols` in `class`:
+/// the one pass that stands for the typing scans of a property's domain and range axioms
+/// ([`type_lazily`] on each column), which below `Full` derive nothing when it holds.
+#[inline]
+pub fn all_typed<
+    const I0: bool,
+    const I1: bool,
+    const KIND: u8,
+    const J0: bool,
+    const J1: bool,
+    const K: usize,
+>(
+    body: &Rel<I0, I1, KIND>,
+    lo: u32,
+    hi: u32,
+    cols: [usize; K],
+    class: &Rel<J0, J1, CLASS>,
+) -> bool {
+    body.rows[lo as usize..hi as usize]
+        .iter()
+        .all(|row| cols.iter().all(|&c| class.find([row[c], 0]).is_some()))
+}
+
 /// Whether [`derive_lazily`] would record a derivation of `row`: at `Full` each one, below
 /// it only one that adds the row. (Rows are never removed, so a row present now is present
 /// later: a buffered plan can ask before buffering.)
@@ -908,19 +947,27 @@ impl Iterator for Gaps<'_> {
     }
 }
 
-/// Per predicate, the delta of the current round of a recursive stratum: `start..end`
-/// (`Full` reads `0..end`, `Old` reads `0..start`).
+/// Per predicate (of `N`, the rule base's), the delta of the current round of a recursive
+/// stratum: `start..end` (`Full` reads `0..end`, `Old` reads `0..start`). Arrays, so that each
+/// of a scene's two dozen recursive strata zeroes a few kilobytes of stack rather than
+/// allocating and freeing two vectors.
 #[derive(Debug)]
-pub struct Bounds {
-    pub start: Vec<u32>,
-    pub end: Vec<u32>,
+pub struct Bounds<const N: usize> {
+    pub start: [u32; N],
+    pub end: [u32; N],
 }
 
-impl Bounds {
-    pub fn new(preds: usize) -> Self {
+impl<const N: usize> Bounds<N> {
+    pub fn new() -> Self {
         Bounds {
-            start: vec![0; preds],
-            end: vec![0; preds],
+            start: [0; N],
+            end: [0; N],
         }
+    }
+}
+
+impl<const N: usize> Default for Bounds<N> {
+    fn default() -> Self {
+        Self::new()
     }
 }
