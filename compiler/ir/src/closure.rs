@@ -448,13 +448,33 @@ struct IdSlots {
 struct IdSlot {
     /// The low 32 bits of the key's hash.
     check: u32,
-    /// [`NO_ROW`] in a free slot.
-    id: u32,
+    /// The id's complement: 0 (the complement of [`NO_ROW`], never an id) in a free slot, so
+    /// that a free slot is all zero bytes and emptying a table is a `memset`, which a
+    /// recycled reasoner does to every index of every relation per scene.
+    not_id: u32,
+}
+
+impl IdSlot {
+    #[inline]
+    fn new(check: u32, id: u32) -> Self {
+        debug_assert_ne!(id, NO_ROW, "NO_ROW is no id");
+        IdSlot { check, not_id: !id }
+    }
+
+    #[inline]
+    fn id(self) -> u32 {
+        !self.not_id
+    }
+
+    #[inline]
+    fn is_free(self) -> bool {
+        self.not_id == 0
+    }
 }
 
 const FREE_SLOT: IdSlot = IdSlot {
     check: 0,
-    id: NO_ROW,
+    not_id: 0,
 };
 
 impl IdSlots {
@@ -497,11 +517,11 @@ impl IdSlots {
         let mut i = (h >> self.shift) as usize;
         loop {
             let slot = self.slots[i];
-            if slot.id == NO_ROW {
+            if slot.is_free() {
                 return None;
             }
-            if slot.check == h as u32 && is(slot.id) {
-                return Some(slot.id);
+            if slot.check == h as u32 && is(slot.id()) {
+                return Some(slot.id());
             }
             i = (i + 1) & mask;
         }
@@ -522,16 +542,13 @@ impl IdSlots {
         let mut i = (h >> self.shift) as usize;
         loop {
             let slot = &mut self.slots[i];
-            if slot.id == NO_ROW {
-                *slot = IdSlot {
-                    check: h as u32,
-                    id,
-                };
+            if slot.is_free() {
+                *slot = IdSlot::new(h as u32, id);
                 self.len += 1;
                 return Ok(id);
             }
-            if slot.check == h as u32 && is(slot.id) {
-                return Err(slot.id);
+            if slot.check == h as u32 && is(slot.id()) {
+                return Err(slot.id());
             }
             i = (i + 1) & mask;
         }
@@ -541,13 +558,7 @@ impl IdSlots {
     #[inline]
     fn add(&mut self, h: u64, id: u32, rehash: impl Fn(u32) -> u64) {
         self.make_room(rehash);
-        self.place(
-            IdSlot {
-                check: h as u32,
-                id,
-            },
-            h,
-        );
+        self.place(IdSlot::new(h as u32, id), h);
         self.len += 1;
     }
 
@@ -570,7 +581,7 @@ impl IdSlots {
     fn place(&mut self, slot: IdSlot, h: u64) {
         let mask = self.slots.len() - 1;
         let mut i = (h >> self.shift) as usize;
-        while self.slots[i].id != NO_ROW {
+        while !self.slots[i].is_free() {
             i = (i + 1) & mask;
         }
         self.slots[i] = slot;
@@ -586,8 +597,8 @@ impl IdSlots {
     fn regrow(&mut self, slots: usize, rehash: impl Fn(u32) -> u64) {
         let old = std::mem::take(&mut self.slots);
         self.allocate(slots);
-        for slot in old.into_iter().filter(|s| s.id != NO_ROW) {
-            self.place(slot, rehash(slot.id));
+        for slot in old.into_iter().filter(|s| !s.is_free()) {
+            self.place(slot, rehash(slot.id()));
         }
     }
 }
