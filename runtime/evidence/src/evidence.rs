@@ -85,6 +85,9 @@ pub struct EventVocabulary {
     /// By predicate id.
     classes: Vec<EventClass>,
     rule_names: FxHashMap<RuleId, Arc<str>>,
+    /// Each event rule's name as a list of one, which most events share: looked up by the
+    /// rule where a scene's own table of lists hashed the list.
+    single_rules: FxHashMap<RuleId, Arc<[Arc<str>]>>,
 }
 
 #[derive(Debug, Clone)]
@@ -92,6 +95,8 @@ struct EventClass {
     pred: drkl_ir::PredId,
     name: Arc<str>,
     label: Arc<str>,
+    /// The rank of `name` among the classes' names, for sorting events.
+    rank: u32,
 }
 
 impl EventVocabulary {
@@ -105,6 +110,8 @@ impl EventVocabulary {
             .collect();
         preds.sort();
         preds.dedup();
+        let mut by_name: Vec<&str> = preds.iter().map(|&p| rb.pred(p).name.as_str()).collect();
+        by_name.sort_unstable();
         let classes = preds
             .into_iter()
             .map(|pred| {
@@ -114,17 +121,24 @@ impl EventVocabulary {
                     pred,
                     name: Arc::from(p.name.as_str()),
                     label: Arc::from(label),
+                    // Predicate names are distinct, so the position is the rank.
+                    rank: by_name.partition_point(|n| *n < p.name.as_str()) as u32,
                 }
             })
             .collect();
-        let rule_names = rb
+        let rule_names: FxHashMap<RuleId, Arc<str>> = rb
             .rule_ids()
             .filter(|&r| rb.rule(r).kind == RuleKind::Event)
             .map(|r| (r, Arc::from(rb.rule(r).name.as_str())))
             .collect();
+        let single_rules = rule_names
+            .iter()
+            .map(|(&r, name)| (r, Arc::from([name.clone()])))
+            .collect();
         EventVocabulary {
             classes,
             rule_names,
+            single_rules,
         }
     }
 }
@@ -173,10 +187,14 @@ fn events(
     naming: &Naming,
     opts: &ExtractOptions,
 ) -> Vec<Event> {
-    // What events share, made once: the names of each list of rules, display names by entity
-    // (by the address of its shared name) and the names of individuals that are not states.
+    // What events share, made once: the names of each list of several rules (a list of one
+    // is the vocabulary's), the entities and frames (by the address of their shared names,
+    // each with a slot, for the display name and the sort) and the names of individuals that
+    // are not states.
     let mut rule_lists: FxHashMap<Vec<RuleId>, Arc<[Arc<str>]>> = FxHashMap::default();
-    let mut entity_names: FxHashMap<*const u8, Arc<str>> = FxHashMap::default();
+    let mut entities = TextSlots::default();
+    let mut entity_names: Vec<Arc<str>> = Vec::new();
+    let mut frames = TextSlots::default();
     let mut individuals: FxHashMap<Sym, Arc<str>> = FxHashMap::default();
     // Each state's names by its symbol, and whether its frame is shown: one name lookup per
     // state, where looking up each event fact's individual by name cost one per fact.
@@ -191,6 +209,8 @@ fn events(
         }
     }
     let mut out = Vec::with_capacity(EVENTS_SEEN.load(Ordering::Relaxed));
+    // Per event: its entity's slot, 1 + its frame's slot (0: none), its class's rank.
+    let mut sort_slots: Vec<(u32, u32, u32)> = Vec::with_capacity(out.capacity());
     let mut rules = Vec::new();
     for class in &vocab.classes {
         for f in closure.facts_of(class.pred) {
@@ -212,7 +232,7 @@ fn events(
                 continue;
             }
             let (individual, entity, frame) = match state {
-                Some((s, e, f)) => (s.clone(), e.clone(), Some(f.clone())),
+                Some((s, e, f)) => (s.clone(), e.clone(), Some(f)),
                 None => {
                     let ind = individuals
                         .entry(sym)
@@ -221,31 +241,36 @@ fn events(
                     (ind.clone(), ind, None)
                 }
             };
-            let entity_name = entity_names
-                .entry(Arc::as_ptr(&entity).cast::<u8>())
-                .or_insert_with(|| Arc::from(naming.display(&entity)))
-                .clone();
-            let rule_names = match rule_lists.get(rules.as_slice()) {
-                Some(names) => names.clone(),
-                None => {
-                    let names: Arc<[Arc<str>]> = rules
-                        .iter()
-                        .map(|r| match vocab.rule_names.get(r) {
-                            Some(name) => name.clone(),
-                            None => Arc::from(rb.rule(*r).name.as_str()),
-                        })
-                        .collect();
-                    rule_lists.insert(rules.clone(), names.clone());
-                    names
-                }
+            let (entity_slot, new) = entities.slot(&entity);
+            if new {
+                entity_names.push(Arc::from(naming.display(&entity)));
+            }
+            let frame_slot = frame.map_or(0, |f| 1 + frames.slot(f).0);
+            let rule_names = match rules.as_slice() {
+                [one] => vocab.single_rules.get(one).cloned(),
+                _ => rule_lists.get(rules.as_slice()).cloned(),
             };
+            let rule_names = rule_names.unwrap_or_else(|| {
+                let names: Arc<[Arc<str>]> = rules
+                    .iter()
+                    .map(|r| match vocab.rule_names.get(r) {
+                        Some(name) => name.clone(),
+                        None => Arc::from(rb.rule(*r).name.as_str()),
+                    })
+                    .collect();
+                if rules.len() > 1 {
+                    rule_lists.insert(rules.clone(), names.clone());
+                }
+                names
+            });
+            sort_slots.push((entity_slot, frame_slot, class.rank));
             out.push(Event {
                 event: class.name.clone(),
                 label: class.label.clone(),
-                entity_name,
+                entity_name: entity_names[entity_slot as usize].clone(),
                 individual,
                 entity,
-                frame,
+                frame: frame.cloned(),
                 rules: rule_names,
             });
         }
@@ -256,21 +281,20 @@ fn events(
     // texts rank the same). Each event's ranks and index are one integer, so the sort
     // compares integers and is stable; then each event is swapped into place once, where
     // sorting the events themselves would move a dozen words about at every step.
-    let entities = text_ranks(out.iter().map(|e| &e.entity));
-    let frames = text_ranks(out.iter().filter_map(|e| e.frame.as_ref()));
-    let classes = text_ranks(out.iter().map(|e| &e.event));
-    let rank = |ranks: &FxHashMap<*const u8, u32>, a: &Arc<str>| {
-        u128::from(ranks[&Arc::as_ptr(a).cast::<u8>()])
-    };
-    let mut keys: Vec<u128> = out
+    let (entity_ranks, frame_ranks) = (entities.ranks(), frames.ranks());
+    let mut keys: Vec<u128> = sort_slots
         .iter()
         .enumerate()
-        .map(|(i, e)| {
+        .map(|(i, &(entity, frame, class))| {
             // No frame first.
-            let frame = e.frame.as_ref().map_or(0, |f| 1 + rank(&frames, f));
-            rank(&entities, &e.entity) << 96
+            let frame = if frame == 0 {
+                0
+            } else {
+                1 + u128::from(frame_ranks[frame as usize - 1])
+            };
+            u128::from(entity_ranks[entity as usize]) << 96
                 | frame << 64
-                | rank(&classes, &e.event) << 32
+                | u128::from(class) << 32
                 | i as u128
         })
         .collect();
@@ -278,6 +302,51 @@ fn events(
     permute(&mut out, keys.into_iter().map(|k| k as u32).collect());
     EVENTS_SEEN.fetch_max(out.len(), Ordering::Relaxed);
     out
+}
+
+/// Distinct shared strings, each given a slot by its address the first time it is seen,
+/// and the ranks of their texts by slot: equal texts rank the same whichever `Arc` holds
+/// them. A few dozen strings per scene (entities, frames), looked up once per event.
+#[derive(Default)]
+struct TextSlots {
+    by_address: FxHashMap<*const u8, u32>,
+    /// By slot (holding each string keeps its address its own).
+    texts: Vec<Arc<str>>,
+}
+
+impl TextSlots {
+    /// The slot of `s`, and whether it is new.
+    fn slot(&mut self, s: &Arc<str>) -> (u32, bool) {
+        let next = self.texts.len() as u32;
+        let slot = *self
+            .by_address
+            .entry(Arc::as_ptr(s).cast::<u8>())
+            .or_insert(next);
+        if slot == next {
+            self.texts.push(s.clone());
+        }
+        (slot, slot == next)
+    }
+
+    /// The rank of each slot's text among all of theirs.
+    fn ranks(&self) -> Vec<u32> {
+        let mut by_text: Vec<(&str, u32)> = self
+            .texts
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (&**t, i as u32))
+            .collect();
+        by_text.sort_unstable();
+        let mut ranks = vec![0; self.texts.len()];
+        let mut rank = 0;
+        for (i, &(text, slot)) in by_text.iter().enumerate() {
+            if i > 0 && by_text[i - 1].0 != text {
+                rank += 1;
+            }
+            ranks[slot as usize] = rank;
+        }
+        ranks
+    }
 }
 
 /// Puts `items[order[i]]` at `i` for every `i`, in place by swaps (`order` is a permutation):
@@ -297,26 +366,6 @@ fn permute<T>(items: &mut [T], mut order: Vec<u32>) {
 /// The most events any scene had in this process: the next scene's list is made with that
 /// room, as it grew through a dozen doublings of ~120-byte events otherwise. A hint only.
 static EVENTS_SEEN: AtomicUsize = AtomicUsize::new(0);
-
-/// The rank of each shared string's text among all of theirs, by the string's address:
-/// equal texts rank the same whichever `Arc` holds them.
-fn text_ranks<'a>(strings: impl Iterator<Item = &'a Arc<str>>) -> FxHashMap<*const u8, u32> {
-    let mut distinct: FxHashMap<*const u8, &'a str> = FxHashMap::default();
-    for a in strings {
-        distinct.entry(Arc::as_ptr(a).cast::<u8>()).or_insert(a);
-    }
-    let mut by_text: Vec<(&str, *const u8)> = distinct.into_iter().map(|(p, t)| (t, p)).collect();
-    by_text.sort_unstable();
-    let mut ranks = FxHashMap::default();
-    let mut rank = 0;
-    for (i, &(text, at)) in by_text.iter().enumerate() {
-        if i > 0 && by_text[i - 1].0 != text {
-            rank += 1;
-        }
-        ranks.insert(at, rank);
-    }
-    ranks
-}
 
 /// No state: a symbol the adapter did not name as a state.
 const NOT_A_STATE: u32 = u32::MAX;
@@ -454,12 +503,18 @@ mod tests {
     fn equal_texts_rank_the_same_whichever_string_holds_them() {
         let (b1, b2): (Arc<str>, Arc<str>) = (Arc::from("car_2"), Arc::from("car_2"));
         let (a, c): (Arc<str>, Arc<str>) = (Arc::from("car_10"), Arc::from("ped_1"));
-        let strings = [b1.clone(), c.clone(), a.clone(), b2.clone(), b1.clone()];
-        let ranks = text_ranks(strings.iter());
-        let rank = |s: &Arc<str>| ranks[&Arc::as_ptr(s).cast::<u8>()];
+        let mut slots = TextSlots::default();
+        let seen: Vec<(u32, bool)> = [&b1, &c, &a, &b2, &b1]
+            .into_iter()
+            .map(|s| slots.slot(s))
+            .collect();
+        // A slot per string (by address), new the first time only.
+        assert_eq!(
+            seen,
+            [(0, true), (1, true), (2, true), (3, true), (0, false)]
+        );
         // By text: "car_10" < "car_2" < "ped_1"; both "car_2" strings share a rank.
-        assert_eq!([rank(&a), rank(&b1), rank(&b2), rank(&c)], [0, 1, 1, 2]);
-        assert_eq!(ranks.len(), 4);
+        assert_eq!(slots.ranks(), [1, 2, 0, 1]);
     }
 
     #[test]
