@@ -11,7 +11,6 @@ use facts::{FactSink, Named, SceneFacts};
 use geometry::*;
 use rustc_hash::FxHashMap;
 use std::collections::{BTreeMap, HashMap};
-use std::fmt::Write as _;
 
 /// How the adapter samples and measures.
 #[derive(Debug, Clone)]
@@ -78,6 +77,16 @@ pub fn scene_facts_into<S: FactSink>(
     sink: S,
 ) -> Result<S, SceneError> {
     Adapter::new(scene, cfg, file, sink)?.run()
+}
+
+/// `parts` end to end in one allocation: the names the adapter gives its individuals (a few
+/// hundred a scene), where `format!` went through the formatting machinery for each.
+fn joined(parts: &[&str]) -> String {
+    let mut s = String::with_capacity(parts.iter().map(|p| p.len()).sum());
+    for p in parts {
+        s.push_str(p);
+    }
+    s
 }
 
 /// One participant (ego or agent) as the adapter sees it.
@@ -361,7 +370,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     kind_name(a.category)
                 };
                 entities.push(Entity {
-                    name: Named::new(&format!("{prefix}_{}", a.id)),
+                    name: Named::new(&joined(&[prefix, "_", itoa::Buffer::new().format(a.id)])),
                     class,
                     size: a.size,
                     states: &a.states,
@@ -395,11 +404,12 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                         .map(|p| (p - ego_pos).norm())
                         .fold(f64::INFINITY, f64::min)
                 };
-                let name = Named::new(&if l.kind == LaneKind::Sidewalk {
-                    format!("walk_{}", l.id)
+                let kind = if l.kind == LaneKind::Sidewalk {
+                    "walk_"
                 } else {
-                    format!("lane_{}", l.id)
-                });
+                    "lane_"
+                };
+                let name = Named::new(&joined(&[kind, &l.id]));
                 LaneGeo {
                     lane: l,
                     name,
@@ -942,7 +952,9 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 let lane = self.lane_of(pos, st.heading, prefer, false);
                 let ref_lane = lane.or_else(|| self.nearest_lane(pos));
                 name.clear();
-                let _ = write!(name, "{}_at_{}", e.name, smp.name);
+                for part in [e.name.as_str(), "_at_", smp.name.as_str()] {
+                    name.push_str(part);
+                }
                 let heading = wrap(st.heading);
                 let dir = V2::new(heading.cos(), heading.sin());
                 obs.push(Obs {
@@ -1072,16 +1084,17 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 self.out.data("height", &e.name, h);
             }
             let display = match e.name.split_once('_') {
-                Some((k, id)) => format!(
-                    "{} {id}",
+                Some((k, id)) => joined(&[
                     match k {
                         "ped" => "pedestrian",
                         "moto" => "motorcycle",
                         "veh" => "vehicle",
                         "obst" => "obstacle",
                         other => other,
-                    }
-                ),
+                    },
+                    " ",
+                    id,
+                ]),
                 None => e.name.to_string(),
             };
             self.out.display(&e.name, display);
