@@ -986,7 +986,6 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         };
         let ego_e = &self.entities[ego.entity];
         let cam = ego.pos + ego.dir * (ego_e.size.length / 2.0);
-        let footprints: Vec<[V2; 4]> = obs.iter().map(|o| o.footprint).collect();
         // The footprints that can block a ray, with their boxes, nearest first by a lower
         // bound on their distance from the camera (the centre's distance less the farthest
         // corner's): a ray to a point nearer than a footprint's bound cannot reach it, so the
@@ -1000,7 +999,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 self.occludes(e) && !e.is_ego
             })
             .map(|(i, o)| {
-                let fp = &footprints[i];
+                let fp = &o.footprint;
                 let reach = fp.iter().map(|c| (c - o.pos).norm()).fold(0.0, f64::max);
                 // A margin far above rounding, so the bound never exceeds the true distance.
                 let near = (o.pos - cam).norm() - reach - 1e-6;
@@ -1016,7 +1015,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 if e.is_ego {
                     return true;
                 }
-                let fp = &footprints[i];
+                let fp = &o.footprint;
                 let targets = [o.pos, fp[0], fp[1], fp[2], fp[3]];
                 // The footprint that blocked the last ray to this participant is tried first
                 // for the next one (its corners are usually behind the same car); a ray is
@@ -1030,7 +1029,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     let blocks = |&(j, near, ref bbox): &(usize, f64, Aabb)| {
                         near <= reach
                             && j != i
-                            && segment_meets_boxed_polygon(cam, t, &footprints[j], bbox)
+                            && segment_meets_boxed_polygon(cam, t, &obs[j].footprint, bbox)
                     };
                     if last.is_some_and(|k| blocks(&blockers[k])) {
                         return false;
