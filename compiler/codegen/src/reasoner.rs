@@ -6,7 +6,7 @@ use drkl_ir::analysis::{
     skippable_sources, term_sort, Access, Analysis, Arg, Plan, Step, Stratum, StratumRule, Version,
 };
 use drkl_ir::bindings::{binding_sources, stored_count, BindingSource};
-use drkl_ir::closure::{num_raw, LazyRows, LazyTypingRule};
+use drkl_ir::closure::{num_raw, LazyRows, LazyTypingRule, PremiseFromHead};
 use drkl_ir::*;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -56,7 +56,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
         an.strata.len()
     ));
     w.line("");
-    w.line("use drkl_ir::closure::{num_raw, Closure, ClosureStorage, Engine, FactError, LazyRows, LazyTypingRule, PremisePreds, ProvenanceLevel, Row, Sym, Symbols};");
+    w.line("use drkl_ir::closure::{num_raw, rule_bits, Closure, ClosureStorage, Engine, FactError, LazyRows, LazyTypingRule, PremiseFromHead, PremisePreds, ProvenanceLevel, Row, Sym, Symbols};");
     w.line("use drkl_ir::bindings::BindingSource;");
     w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId, TestCase};");
     w.line(format!(
@@ -72,6 +72,7 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
     w.line("");
     g.rule_base_json(&mut w);
     g.lazy_typing_rules(&mut w);
+    g.premises_from_head(&mut w);
     g.binding_sources(&mut w);
     g.premise_preds(&mut w);
     g.reasoner_struct(&mut w);
@@ -402,6 +403,30 @@ impl Gen<'_> {
         w.line("");
     }
 
+    /// The rules whose derivation follows from the fact derived (`PremiseFromHead`), by id,
+    /// and their bit set: at `FirstPerRule` the reasoner marks the first derivations of the
+    /// facts they add instead of logging them.
+    fn premises_from_head(&self, w: &mut Writer) {
+        let premises = self.an.premises_by_rule(self.rb);
+        w.line("/// Rules whose derivation of a fact follows from the fact (`drkl_ir::closure::PremiseFromHead`):");
+        w.line("/// at `FirstPerRule` the first derivations by them are marked, and the closure finds their premise.");
+        w.line("pub const PREMISES_FROM_HEAD: &[PremiseFromHead] = &[");
+        for r in self.rb.rule_ids() {
+            if let Some(h) = PremiseFromHead::of(self.rb, r, premises[r.0 as usize]) {
+                w.line(format!(
+                    "    PremiseFromHead {{ rule: RuleId({}), body: PredId({}), arity: {}, cols: [{}, {}] }},",
+                    h.rule.0, h.body.0, h.arity, h.cols[0], h.cols[1]
+                ));
+            }
+        }
+        w.line("];");
+        w.line(format!(
+            "static PREMISE_FROM_HEAD_BITS: [u64; {}] = rule_bits(PREMISES_FROM_HEAD);",
+            self.rb.rules.len().div_ceil(64)
+        ));
+        w.line("");
+    }
+
     /// Each rule's [`binding_sources`] for the premises its stratum records (none for a rule
     /// no stratum runs).
     fn binding_sources(&self, w: &mut Writer) {
@@ -729,7 +754,7 @@ impl Gen<'_> {
         w.open("fn close_in_place(&mut self, level: ProvenanceLevel) -> Closure");
         w.line("let hint = |c: &std::sync::atomic::AtomicU32| c.load(std::sync::atomic::Ordering::Relaxed) as usize;");
         w.line("let (extra, log) = std::mem::take(&mut self.recycled).provenance();");
-        w.line("let mut prov = Prov::reusing(level, hint(&EXTRA_CAPACITY), DERIVATION_CAPACITY.each_ref().map(hint), extra, log, std::mem::take(&mut self.seen));");
+        w.line("let mut prov = Prov::reusing(level, hint(&EXTRA_CAPACITY), DERIVATION_CAPACITY.each_ref().map(hint), extra, log, std::mem::take(&mut self.seen)).with_premises_from_head(&PREMISE_FROM_HEAD_BITS);");
         for k in 0..self.pairs.len() {
             w.line(format!("self.pair{k}.clear();"));
         }
@@ -774,7 +799,7 @@ impl Gen<'_> {
         w.line("let (extra, derivations, seen) = prov.finish();");
         w.line("self.seen = seen;");
         w.line(
-            "Closure::from_parts(rule_base(), level, std::mem::take(&mut self.symbols), relations, extra, derivations, PremisePreds::Static(PREMISE_PREDS)).with_lazy_typing_rules(LAZY_TYPING_RULES).with_binding_sources(BINDING_SOURCES).with_recycler(Reasoner::recycle)",
+            "Closure::from_parts(rule_base(), level, std::mem::take(&mut self.symbols), relations, extra, derivations, PremisePreds::Static(PREMISE_PREDS)).with_lazy_typing_rules(LAZY_TYPING_RULES).with_binding_sources(BINDING_SOURCES).with_premises_from_head(PREMISES_FROM_HEAD).with_recycler(Reasoner::recycle)",
         );
         w.close();
         w.close();

@@ -408,10 +408,75 @@ pub struct Relation {
     pub asserted: u32,
     /// The first rule that derived each row, or [`NO_RULE`]; empty at [`ProvenanceLevel::Off`].
     pub first_rule: Vec<u32>,
-    /// The log record of each row's first derivation (the one that added it), or [`NO_ROW`];
-    /// empty below [`ProvenanceLevel::FirstPerRule`]. At `FirstPerRule` a fact's derivations
-    /// are this one and those of its extra pairs, so none of them needs the log linked by fact.
+    /// The log record of each row's first derivation (the one that added it), or [`NO_ROW`],
+    /// or [`FROM_HEAD`]; empty below [`ProvenanceLevel::FirstPerRule`]. At `FirstPerRule` a
+    /// fact's derivations are this one and those of its extra pairs, so none of them needs
+    /// the log linked by fact.
     pub first_derivation: Vec<u32>,
+}
+
+/// In [`Relation::first_derivation`] at [`ProvenanceLevel::FirstPerRule`]: the row's first
+/// rule is a [`PremiseFromHead`] rule, whose derivation the engine did not log, since the
+/// closure finds its one premise from the row ([`Closure::with_premises_from_head`]).
+pub const FROM_HEAD: u32 = NO_ROW - 1;
+
+/// A rule whose derivation of a fact is fixed by the fact: one body atom, recorded as its
+/// one premise, whose arguments are all variables of the head (a subclass, subproperty,
+/// inverse, symmetric or equivalence axiom). It derives each head fact at most once, from the
+/// body row that the head's values give, so an engine at `FirstPerRule` need not log the
+/// first derivation of a fact it adds (a third of a busy-road scene's log): it marks the
+/// fact [`FROM_HEAD`] and the closure looks the premise up when asked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PremiseFromHead {
+    pub rule: RuleId,
+    pub body: PredId,
+    /// How many columns the body atom has (1: a class, 2: a property).
+    pub arity: u8,
+    /// The head column that holds each body column's value (the second unused for a class).
+    pub cols: [u8; 2],
+}
+
+impl PremiseFromHead {
+    /// The shape of rule `id` when its derivation follows from its head, `premises` being the
+    /// body atoms its derivations record (`StratumRule::premises`): the one body atom, whose
+    /// arguments are distinct variables, each in the (one) head atom. Then every variable is
+    /// in the premise, so the derivation stores no binding either.
+    pub fn of(rb: &RuleBase, id: RuleId, premises: &[usize]) -> Option<PremiseFromHead> {
+        let r = rb.rule(id);
+        let ([BodyAtom::Atom(b)], [h], [0]) = (&r.body[..], &r.head[..], premises) else {
+            return None;
+        };
+        if b.args.is_empty() || b.args.len() > 2 || b.args.len() != r.vars.len() {
+            return None;
+        }
+        let mut cols = [0u8; 2];
+        for (slot, arg) in cols.iter_mut().zip(&b.args) {
+            let Term::Var(_) = arg else {
+                return None;
+            };
+            *slot = h.args.iter().position(|t| t == arg)? as u8;
+        }
+        Some(PremiseFromHead {
+            rule: id,
+            body: b.pred,
+            arity: b.args.len() as u8,
+            cols,
+        })
+    }
+}
+
+/// The rules of `rules` (sorted by id) as a bit set by rule id, `W` words long: what an engine
+/// tests per derivation ([`PremiseFromHead`]). Const, so a generated table's bits are
+/// computed from the table itself.
+pub const fn rule_bits<const W: usize>(rules: &[PremiseFromHead]) -> [u64; W] {
+    let mut bits = [0u64; W];
+    let mut i = 0;
+    while i < rules.len() {
+        let r = rules[i].rule.0 as usize;
+        bits[r / 64] |= 1 << (r % 64);
+        i += 1;
+    }
+    bits
 }
 
 /// What [`Closure::into_storage`] hands back: the buffers an engine filled.
@@ -891,10 +956,18 @@ pub struct Derivation<'a> {
 /// The premises of a [`Derivation`], in body order. The log keeps each premise's row alone:
 /// its predicate is fixed by the rule ([`PremisePreds`]), which halves what a run writes per
 /// premise (~43 000 premises a busy-road scene).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy)]
 pub struct Premises<'a> {
     preds: &'a [PredId],
-    rows: &'a [u32],
+    rows: PremiseRows<'a>,
+}
+
+/// Where a [`Premises`]' rows are: in a log, or the one row the closure found for a
+/// [`PremiseFromHead`] rule.
+#[derive(Debug, Clone, Copy)]
+enum PremiseRows<'a> {
+    Logged(&'a [u32]),
+    FromHead(u32),
 }
 
 impl<'a> Premises<'a> {
@@ -908,22 +981,41 @@ impl<'a> Premises<'a> {
             rows.len(),
             "a derivation's premise rows match its rule's premise predicates"
         );
-        Premises { preds, rows }
+        Premises {
+            preds,
+            rows: PremiseRows::Logged(rows),
+        }
+    }
+
+    /// The one premise of a [`PremiseFromHead`] rule, `pred` its predicate's one-entry list.
+    fn from_head(pred: &'a [PredId], row: u32) -> Self {
+        debug_assert_eq!(pred.len(), 1, "one premise");
+        Premises {
+            preds: pred,
+            rows: PremiseRows::FromHead(row),
+        }
+    }
+
+    fn rows(&self) -> &[u32] {
+        match &self.rows {
+            PremiseRows::Logged(rows) => rows,
+            PremiseRows::FromHead(row) => std::slice::from_ref(row),
+        }
     }
 
     pub fn len(&self) -> usize {
-        self.rows.len()
+        self.preds.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
+        self.preds.is_empty()
     }
 
     /// The `i`-th premise; `None` past the last.
     pub fn get(&self, i: usize) -> Option<FactRef> {
         Some(FactRef {
             pred: *self.preds.get(i)?,
-            row: *self.rows.get(i)?,
+            row: *self.rows().get(i)?,
         })
     }
 
@@ -936,6 +1028,22 @@ impl<'a> Premises<'a> {
 
     pub fn to_vec(&self) -> Vec<FactRef> {
         self.iter().collect()
+    }
+}
+
+// By the facts, wherever their rows are kept.
+impl PartialEq for Premises<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        self.preds == other.preds && self.rows() == other.rows()
+    }
+}
+
+impl Eq for Premises<'_> {}
+
+impl std::hash::Hash for Premises<'_> {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.preds.hash(state);
+        self.rows().hash(state);
     }
 }
 
@@ -1194,6 +1302,9 @@ pub struct Closure {
     /// How the engine recorded each rule's bindings ([`Closure::with_binding_sources`]);
     /// empty: all stored.
     binding_sources: &'static [&'static [BindingSource]],
+    /// The rules whose first derivations the engine marked [`FROM_HEAD`], sorted by id
+    /// ([`Closure::with_premises_from_head`]).
+    from_head: &'static [PremiseFromHead],
 }
 
 impl Drop for Closure {
@@ -1342,6 +1453,7 @@ impl Closure {
             lazy_by_head: Vec::new(),
             recycler: None,
             binding_sources: &[],
+            from_head: &[],
         };
         c.inconsistencies = c.check(rb);
         c
@@ -1353,6 +1465,49 @@ impl Closure {
     pub fn with_binding_sources(mut self, sources: &'static [&'static [BindingSource]]) -> Closure {
         self.binding_sources = sources;
         self
+    }
+
+    /// The engine marked the first derivations by the rules of `rules` (sorted by id) that
+    /// it did not log [`FROM_HEAD`]: the closure finds their premises when asked. Needs the
+    /// engine's [`Closure::with_binding_sources`], which read the bindings from the premise.
+    pub fn with_premises_from_head(mut self, rules: &'static [PremiseFromHead]) -> Closure {
+        debug_assert!(rules.is_sorted_by_key(|r| r.rule), "sorted by rule");
+        self.from_head = rules;
+        self
+    }
+
+    /// The derivation of `f` by its first rule, which the engine marked [`FROM_HEAD`]: the
+    /// premise is the body row that `f`'s values give, and every binding is in it.
+    fn derivation_from_head(&self, f: FactRef) -> Option<Derivation<'_>> {
+        let rule = RuleId(
+            *self.relations[f.pred.0 as usize]
+                .first_rule
+                .get(f.row as usize)?,
+        );
+        let at = self
+            .from_head
+            .binary_search_by_key(&rule, |r| r.rule)
+            .ok()?;
+        let shape = self.from_head[at];
+        let head = self.row(f);
+        let mut key = [0u64; 2];
+        for (k, &c) in key.iter_mut().zip(&shape.cols).take(shape.arity as usize) {
+            *k = head[c as usize];
+        }
+        let row = self.relations[shape.body.0 as usize].find(&key);
+        debug_assert!(row.is_some(), "a derived fact's premise is in the closure");
+        let premises = Premises::from_head(self.premise_preds.of(rule), row?);
+        let sources = self.binding_sources.get(rule.0 as usize).copied();
+        debug_assert!(
+            sources.is_some_and(|s| s.iter().all(|b| !matches!(b, BindingSource::Stored(_)))),
+            "a premise-from-head rule's bindings are all in its premise"
+        );
+        Some(Derivation {
+            head: f,
+            rule,
+            premises,
+            bindings: Bindings::from_premises(&[], sources?, premises, &self.relations),
+        })
     }
 
     /// The engine's `i`-th derivation, its bindings complete.
@@ -1697,13 +1852,27 @@ impl Closure {
     }
 
     /// Every derivation (at [`ProvenanceLevel::FirstPerRule`] the first of each (fact, rule)
-    /// pair; empty below it): the engine's in the order found, then the lazy typing rules'
+    /// pair; empty below it): the first derivations the engine did not log
+    /// ([`PremiseFromHead`]), the engine's in the order found, then the lazy typing rules'
     /// ([`LazyTypingRule`]). Each fact's come in the order its engine found them either way.
     pub fn derivations(&self) -> impl Iterator<Item = Derivation<'_>> + '_ {
+        let from_head = self.relations.iter().enumerate().flat_map(move |(p, rel)| {
+            let pred = PredId(p as u32);
+            rel.first_derivation
+                .iter()
+                .enumerate()
+                .filter(|(_, &d)| d == FROM_HEAD)
+                .filter_map(move |(row, _)| {
+                    self.derivation_from_head(FactRef {
+                        pred,
+                        row: row as u32,
+                    })
+                })
+        });
         let lazy = (0..self.lazy.len())
             .flat_map(move |i| self.lazy_pairs(i).log.iter(&self.premise_preds));
-        (0..self.derivations.len())
-            .map(|i| self.engine_derivation(i))
+        from_head
+            .chain((0..self.derivations.len()).map(|i| self.engine_derivation(i)))
             .chain(lazy)
     }
 
@@ -1726,6 +1895,7 @@ impl Closure {
             .then(|| {
                 let rel = self.relations.get(f.pred.0 as usize)?;
                 match rel.first_derivation.get(f.row as usize) {
+                    Some(&FROM_HEAD) => self.derivation_from_head(f),
                     Some(&r) if r != NO_ROW => Some(self.engine_derivation(r as usize)),
                     _ => None,
                 }

@@ -554,3 +554,39 @@ axiom left_same: left(?a, ?b) => beside(?a, ?b)",
     // `beside` comes from `left`, which `beside_right` does not map back.
     assert!(skips("beside_right").is_empty());
 }
+
+#[test]
+fn premise_from_head_rules_are_those_whose_derivation_the_head_fixes() {
+    use drkl_ir::closure::PremiseFromHead;
+    let rb = parse_rule_base(
+        "class C D
+object p q
+data v w
+axiom sub: C(?x) => D(?x)
+axiom inverse: p(?a, ?b) => q(?b, ?a)
+axiom subdata: v(?x, ?n) => w(?x, ?n)
+axiom domain: p(?a, ?b) => C(?a)
+axiom reflexive: p(?a, ?a) => C(?a)
+axiom constant: p(?a, c1) => C(?a)
+rule two: C(?x), D(?x) => q(?x, ?x)
+rule filtered: v(?x, ?n), ?n > 1.0 => C(?x)",
+    )
+    .unwrap();
+    let shape = |name: &str| {
+        let id = rb.rule_by_name(name).unwrap();
+        PremiseFromHead::of(&rb, id, &[0]).map(|s| (rb.pred(s.body).name.clone(), s.arity, s.cols))
+    };
+    assert_eq!(shape("sub"), Some(("C".into(), 1, [0, 0])));
+    // The body's columns in the head's order: `p(a, b)` from `q(b, a)`.
+    assert_eq!(shape("inverse"), Some(("p".into(), 2, [1, 0])));
+    assert_eq!(shape("subdata"), Some(("v".into(), 2, [0, 1])));
+    // Many body rows give one head fact, or the body holds more than the head tells.
+    assert_eq!(shape("domain"), None);
+    assert_eq!(shape("reflexive"), None);
+    assert_eq!(shape("constant"), None);
+    assert_eq!(shape("two"), None);
+    assert_eq!(shape("filtered"), None);
+    // Only where the one atom is what a derivation records.
+    let sub = rb.rule_by_name("sub").unwrap();
+    assert_eq!(PremiseFromHead::of(&rb, sub, &[]), None);
+}

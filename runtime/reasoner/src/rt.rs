@@ -4,7 +4,7 @@
 
 use drkl_ir::closure::{
     chain_append, dense_get, dense_insert, ClosureStorage, DerivationLog, ExtraPair, FactRef,
-    ProvenanceLevel, Relation, Row, RowIndex, RowTable, SymbolChains, NO_ROW, NO_RULE,
+    ProvenanceLevel, Relation, Row, RowIndex, RowTable, SymbolChains, FROM_HEAD, NO_ROW, NO_RULE,
 };
 use drkl_ir::{PredId, RuleId};
 use rustc_hash::FxHashMap;
@@ -537,6 +537,9 @@ pub struct Prov {
     extra_list: Vec<ExtraPair>,
     seen: SeenPairs,
     derivations: DerivationLog,
+    /// By rule id, the rules whose first derivations are marked `FROM_HEAD` at
+    /// `FirstPerRule` instead of logged ([`Prov::with_premises_from_head`]).
+    from_head: &'static [u64],
 }
 
 impl Prov {
@@ -587,7 +590,27 @@ impl Prov {
             extra_list: spare_extra,
             seen,
             derivations: spare_log,
+            from_head: &[],
         }
+    }
+
+    /// At `FirstPerRule`, the first derivation of a fact by a rule in `rules` (a bit set by
+    /// rule id: `drkl_ir::closure::rule_bits`) is marked `FROM_HEAD`, not logged: the closure
+    /// finds its premise from the fact (`Closure::with_premises_from_head`, which must be
+    /// given the same rules).
+    pub fn with_premises_from_head(mut self, rules: &'static [u64]) -> Self {
+        self.from_head = rules;
+        self
+    }
+
+    /// Whether a first derivation by `rule` goes unlogged ([`Prov::with_premises_from_head`]).
+    #[inline]
+    fn premise_from_head(&self, rule: u32) -> bool {
+        self.level == ProvenanceLevel::FirstPerRule
+            && self
+                .from_head
+                .get(rule as usize / 64)
+                .is_some_and(|w| w >> (rule % 64) & 1 == 1)
     }
 
     /// How many derivations, premises and bindings were recorded.
@@ -737,6 +760,10 @@ fn record<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
                 rel.first_rule.push(rule);
             }
             if prov.level >= ProvenanceLevel::FirstPerRule {
+                if prov.premise_from_head(rule) {
+                    rel.first_derivation.push(FROM_HEAD);
+                    return;
+                }
                 rel.first_derivation.push(prov.derivations.len() as u32);
             }
             (id, true, false)
@@ -748,6 +775,10 @@ fn record<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
             let first = &mut rel.first_rule[id as usize];
             if *first == NO_RULE {
                 *first = rule;
+                if prov.premise_from_head(rule) {
+                    rel.first_derivation[id as usize] = FROM_HEAD;
+                    return;
+                }
                 (id, true, true)
             } else if *first != rule {
                 let new = prov.seen.insert(rule, pred, id);
