@@ -56,11 +56,11 @@ pub fn generate(rb: &RuleBase, an: &Analysis, options: &Options) -> String {
         an.strata.len()
     ));
     w.line("");
-    w.line("use drkl_ir::closure::{num_raw, rule_bits, Closure, ClosureStorage, Engine, FactError, LazyRows, LazyTypingRule, PremiseFromHead, PremisePreds, ProvenanceLevel, Row, Sym, Symbols};");
+    w.line("use drkl_ir::closure::{num_raw, Closure, ClosureStorage, Engine, FactError, LazyRows, LazyTypingRule, PremiseFromHead, PremisePreds, ProvenanceLevel, Row, Sym, Symbols};");
     w.line("use drkl_ir::bindings::BindingSource;");
     w.line("use drkl_ir::{PredId, PredicateIndex, RuleBase, RuleId, TestCase};");
     w.line(format!(
-        "use {}::{{adds_lazily, all_typed, derive, derive_lazily, scan_gaps, type_lazily, PairIndex, Prov, Rel, SeenPairs, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
+        "use {}::{{adds_lazily, all_typed, derive, derive_from_head, derive_lazily, derive_lazily_from_head, scan_gaps, type_lazily, PairIndex, Prov, Rel, SeenPairs, Spare, CLASS, DATA, FUNCTIONAL, FUNCTIONAL_OBJECT, OBJECT}};",
         options.support
     ));
     w.line("/// A recursive stratum's deltas, by predicate id: arrays on the stack.");
@@ -317,11 +317,19 @@ impl Gen<'_> {
         sources.into_iter().map(|(_, _, r)| r).collect()
     }
 
+    /// Whether rule `sr`'s derivation of a fact follows from the fact (`PremiseFromHead`):
+    /// its derive calls mark the first derivations at `FirstPerRule` instead of logging them.
+    fn from_head(&self, sr: &StratumRule) -> bool {
+        PremiseFromHead::of(self.rb, sr.rule, &sr.premises).is_some()
+    }
+
     /// The runtime function rule `sr`'s derivations go through.
     fn derive_fn(&self, s: &Stratum, sr: &StratumRule) -> &'static str {
-        match self.below_full(s, sr) {
-            BelowFull::AddsFactsOnly => "derive_lazily",
-            BelowFull::Derives | BelowFull::Skipped => "derive",
+        match (self.below_full(s, sr), self.from_head(sr)) {
+            (BelowFull::AddsFactsOnly, false) => "derive_lazily",
+            (BelowFull::AddsFactsOnly, true) => "derive_lazily_from_head",
+            (BelowFull::Derives | BelowFull::Skipped, false) => "derive",
+            (BelowFull::Derives | BelowFull::Skipped, true) => "derive_from_head",
         }
     }
 
@@ -403,9 +411,9 @@ impl Gen<'_> {
         w.line("");
     }
 
-    /// The rules whose derivation follows from the fact derived (`PremiseFromHead`), by id,
-    /// and their bit set: at `FirstPerRule` the reasoner marks the first derivations of the
-    /// facts they add instead of logging them.
+    /// The rules whose derivation follows from the fact derived (`PremiseFromHead`), by id:
+    /// at `FirstPerRule` the reasoner marks the first derivations of the facts they add
+    /// instead of logging them ([`Gen::from_head`]), and the closure finds their premises.
     fn premises_from_head(&self, w: &mut Writer) {
         let premises = self.an.premises_by_rule(self.rb);
         w.line("/// Rules whose derivation of a fact follows from the fact (`drkl_ir::closure::PremiseFromHead`):");
@@ -420,10 +428,6 @@ impl Gen<'_> {
             }
         }
         w.line("];");
-        w.line(format!(
-            "static PREMISE_FROM_HEAD_BITS: [u64; {}] = rule_bits(PREMISES_FROM_HEAD);",
-            self.rb.rules.len().div_ceil(64)
-        ));
         w.line("");
     }
 
@@ -754,7 +758,7 @@ impl Gen<'_> {
         w.open("fn close_in_place(&mut self, level: ProvenanceLevel) -> Closure");
         w.line("let hint = |c: &std::sync::atomic::AtomicU32| c.load(std::sync::atomic::Ordering::Relaxed) as usize;");
         w.line("let (extra, log) = std::mem::take(&mut self.recycled).provenance();");
-        w.line("let mut prov = Prov::reusing(level, hint(&EXTRA_CAPACITY), DERIVATION_CAPACITY.each_ref().map(hint), extra, log, std::mem::take(&mut self.seen)).with_premises_from_head(&PREMISE_FROM_HEAD_BITS);");
+        w.line("let mut prov = Prov::reusing(level, hint(&EXTRA_CAPACITY), DERIVATION_CAPACITY.each_ref().map(hint), extra, log, std::mem::take(&mut self.seen));");
         for k in 0..self.pairs.len() {
             w.line(format!("self.pair{k}.clear();"));
         }
@@ -1037,8 +1041,9 @@ impl Gen<'_> {
             w.open(format!("fn {name}(&mut self, prov: &mut Prov)"));
             if let Some(t) = self.typing_scan(s, sr) {
                 w.line(format!(
-                    "type_lazily(&self.p{b}, {lo}, {hi}, {col}, &mut self.p{c}, {c}, {}, prov);",
+                    "type_lazily(&self.p{b}, {lo}, {hi}, {col}, &mut self.p{c}, {c}, {}, {}, prov);",
                     sr.rule.0,
+                    self.from_head(sr),
                     b = t.body,
                     lo = t.lo,
                     hi = t.hi,

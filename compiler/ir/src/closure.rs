@@ -465,20 +465,6 @@ impl PremiseFromHead {
     }
 }
 
-/// The rules of `rules` (sorted by id) as a bit set by rule id, `W` words long: what an engine
-/// tests per derivation ([`PremiseFromHead`]). Const, so a generated table's bits are
-/// computed from the table itself.
-pub const fn rule_bits<const W: usize>(rules: &[PremiseFromHead]) -> [u64; W] {
-    let mut bits = [0u64; W];
-    let mut i = 0;
-    while i < rules.len() {
-        let r = rules[i].rule.0 as usize;
-        bits[r / 64] |= 1 << (r % 64);
-        i += 1;
-    }
-    bits
-}
-
 /// What [`Closure::into_storage`] hands back: the buffers an engine filled.
 #[derive(Debug, Default)]
 pub struct ClosureStorage {

@@ -537,9 +537,6 @@ pub struct Prov {
     extra_list: Vec<ExtraPair>,
     seen: SeenPairs,
     derivations: DerivationLog,
-    /// By rule id, the rules whose first derivations are marked `FROM_HEAD` at
-    /// `FirstPerRule` instead of logged ([`Prov::with_premises_from_head`]).
-    from_head: &'static [u64],
 }
 
 impl Prov {
@@ -590,27 +587,7 @@ impl Prov {
             extra_list: spare_extra,
             seen,
             derivations: spare_log,
-            from_head: &[],
         }
-    }
-
-    /// At `FirstPerRule`, the first derivation of a fact by a rule in `rules` (a bit set by
-    /// rule id: `drkl_ir::closure::rule_bits`) is marked `FROM_HEAD`, not logged: the closure
-    /// finds its premise from the fact (`Closure::with_premises_from_head`, which must be
-    /// given the same rules).
-    pub fn with_premises_from_head(mut self, rules: &'static [u64]) -> Self {
-        self.from_head = rules;
-        self
-    }
-
-    /// Whether a first derivation by `rule` goes unlogged ([`Prov::with_premises_from_head`]).
-    #[inline]
-    fn premise_from_head(&self, rule: u32) -> bool {
-        self.level == ProvenanceLevel::FirstPerRule
-            && self
-                .from_head
-                .get(rule as usize / 64)
-                .is_some_and(|w| w >> (rule % 64) & 1 == 1)
     }
 
     /// How many derivations, premises and bindings were recorded.
@@ -735,12 +712,33 @@ pub fn derive<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     B: AsRef<[u64]>,
 {
     let added = rel.add(row);
-    record(rel, pred, added, rule, prov, details);
+    record::<I0, I1, KIND, false, F, P, B>(rel, pred, added, rule, prov, details);
 }
 
-/// What [`derive`] records once the row is added (`Ok`) or found (`Err`).
+/// [`derive`] for a rule whose derivation the fact fixes (`drkl_ir::closure::PremiseFromHead`,
+/// `PREMISES_FROM_HEAD`): at `FirstPerRule` the first derivation of a fact is marked
+/// [`FROM_HEAD`], not logged, and the closure finds its premise when asked.
 #[inline]
-fn record<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
+pub fn derive_from_head<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
+    rel: &mut Rel<I0, I1, KIND>,
+    pred: u32,
+    row: Row,
+    rule: u32,
+    prov: &mut Prov,
+    details: F,
+) where
+    F: FnOnce() -> (P, B),
+    P: AsRef<[u32]>,
+    B: AsRef<[u64]>,
+{
+    let added = rel.add(row);
+    record::<I0, I1, KIND, true, F, P, B>(rel, pred, added, rule, prov, details);
+}
+
+/// What [`derive`] records once the row is added (`Ok`) or found (`Err`); `BY_HEAD`: for a
+/// [`derive_from_head`] rule.
+#[inline]
+fn record<const I0: bool, const I1: bool, const KIND: u8, const BY_HEAD: bool, F, P, B>(
     rel: &mut Rel<I0, I1, KIND>,
     pred: u32,
     added: Result<u32, u32>,
@@ -760,7 +758,7 @@ fn record<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
                 rel.first_rule.push(rule);
             }
             if prov.level >= ProvenanceLevel::FirstPerRule {
-                if prov.premise_from_head(rule) {
+                if BY_HEAD && prov.level == ProvenanceLevel::FirstPerRule {
                     rel.first_derivation.push(FROM_HEAD);
                     return;
                 }
@@ -775,7 +773,7 @@ fn record<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
             let first = &mut rel.first_rule[id as usize];
             if *first == NO_RULE {
                 *first = rule;
-                if prov.premise_from_head(rule) {
+                if BY_HEAD && prov.level == ProvenanceLevel::FirstPerRule {
                     rel.first_derivation[id as usize] = FROM_HEAD;
                     return;
                 }
@@ -836,19 +834,55 @@ pub fn derive_lazily<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     P: AsRef<[u32]>,
     B: AsRef<[u64]>,
 {
-    if KIND == CLASS {
-        // Most rows are there already (the ~110 typing rules of `State`), and a class's
-        // lookup is an array read: ask first.
-        if adds_lazily(rel, row, prov) {
-            derive(rel, pred, row, rule, prov, details);
+    lazily::<I0, I1, KIND, false, F, P, B>(rel, pred, row, rule, prov, details);
+}
+
+/// [`derive_lazily`] for a rule whose derivation the fact fixes ([`derive_from_head`]).
+#[inline]
+pub fn derive_lazily_from_head<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
+    rel: &mut Rel<I0, I1, KIND>,
+    pred: u32,
+    row: Row,
+    rule: u32,
+    prov: &mut Prov,
+    details: F,
+) where
+    F: FnOnce() -> (P, B),
+    P: AsRef<[u32]>,
+    B: AsRef<[u64]>,
+{
+    lazily::<I0, I1, KIND, true, F, P, B>(rel, pred, row, rule, prov, details);
+}
+
+#[inline]
+fn lazily<const I0: bool, const I1: bool, const KIND: u8, const BY_HEAD: bool, F, P, B>(
+    rel: &mut Rel<I0, I1, KIND>,
+    pred: u32,
+    row: Row,
+    rule: u32,
+    prov: &mut Prov,
+    details: F,
+) where
+    F: FnOnce() -> (P, B),
+    P: AsRef<[u32]>,
+    B: AsRef<[u64]>,
+{
+    // A class's lookup is an array read: most rows are there already (the ~110 typing rules
+    // of `State`), so it asks first. A property's row is hashed: added or found with one
+    // probe (asking first probed twice).
+    let added = if KIND == CLASS {
+        if !adds_lazily(rel, row, prov) {
+            return;
         }
-        return;
-    }
-    // A property's row is hashed: added or found with one probe (asking first probed twice).
-    let added = rel.add(row);
-    if added.is_ok() || prov.keeps_every_derivation() {
-        record(rel, pred, added, rule, prov, details);
-    }
+        rel.add(row)
+    } else {
+        let added = rel.add(row);
+        if added.is_err() && !prov.keeps_every_derivation() {
+            return;
+        }
+        added
+    };
+    record::<I0, I1, KIND, BY_HEAD, F, P, B>(rel, pred, added, rule, prov, details);
 }
 
 /// A lazy typing rule `B(.. x ..) ⇒ C(x)` of a one-pass stratum ([`derive_lazily`]) over
@@ -857,6 +891,8 @@ pub fn derive_lazily<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
 /// individual is not in `C` yet derives anything, and nearly every row's is (the ~110 typing
 /// rules of `State` read every state's properties): the search for the next such row reads
 /// `C`'s array alone, where the loop around each call reloaded it and the level per row.
+/// `from_head`: the rule is a [`derive_from_head`] one (a subclass axiom; not a domain or
+/// range axiom, which many rows give one fact).
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn type_lazily<
@@ -873,6 +909,7 @@ pub fn type_lazily<
     class: &mut Rel<J0, J1, CLASS>,
     pred: u32,
     rule: u32,
+    from_head: bool,
     prov: &mut Prov,
 ) {
     let rows = &body.rows[lo as usize..hi as usize];
@@ -893,7 +930,12 @@ pub fn type_lazily<
         if r == rows.len() {
             return;
         }
-        derive(class, pred, [rows[r][col], 0], rule, prov, || premise(r));
+        let row = [rows[r][col], 0];
+        if from_head {
+            derive_from_head(class, pred, row, rule, prov, || premise(r));
+        } else {
+            derive(class, pred, row, rule, prov, || premise(r));
+        }
         r += 1;
     }
 }
