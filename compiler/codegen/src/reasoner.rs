@@ -319,13 +319,13 @@ impl Gen<'_> {
 
     /// Whether rule `sr`'s derivation of a fact follows from the fact (`PremiseFromHead`):
     /// its derive calls mark the first derivations at `FirstPerRule` instead of logging them.
-    fn from_head(&self, sr: &StratumRule) -> bool {
+    fn premise_from_head(&self, sr: &StratumRule) -> bool {
         PremiseFromHead::of(self.rb, sr.rule, &sr.premises).is_some()
     }
 
     /// The runtime function rule `sr`'s derivations go through.
     fn derive_fn(&self, s: &Stratum, sr: &StratumRule) -> &'static str {
-        match (self.below_full(s, sr), self.from_head(sr)) {
+        match (self.below_full(s, sr), self.premise_from_head(sr)) {
             (BelowFull::AddsFactsOnly, false) => "derive_lazily",
             (BelowFull::AddsFactsOnly, true) => "derive_lazily_from_head",
             (BelowFull::Derives | BelowFull::Skipped, false) => "derive",
@@ -413,7 +413,7 @@ impl Gen<'_> {
 
     /// The rules whose derivation follows from the fact derived (`PremiseFromHead`), by id:
     /// at `FirstPerRule` the reasoner marks the first derivations of the facts they add
-    /// instead of logging them ([`Gen::from_head`]), and the closure finds their premises.
+    /// instead of logging them ([`Gen::premise_from_head`]), and the closure finds their premises.
     fn premises_from_head(&self, w: &mut Writer) {
         let premises = self.an.premises_by_rule(self.rb);
         w.line("/// Rules whose derivation of a fact follows from the fact (`drkl_ir::closure::PremiseFromHead`):");
@@ -1043,7 +1043,7 @@ impl Gen<'_> {
                 w.line(format!(
                     "type_lazily(&self.p{b}, {lo}, {hi}, {col}, &mut self.p{c}, {c}, {}, {}, prov);",
                     sr.rule.0,
-                    self.from_head(sr),
+                    self.premise_from_head(sr),
                     b = t.body,
                     lo = t.lo,
                     hi = t.hi,
