@@ -2637,4 +2637,42 @@ mod tests {
         r.push([2, 1]);
         assert_eq!(sized.insert(&r, [1, 2], 2), Err(0));
     }
+
+    #[test]
+    fn an_emptied_row_table_forgets_every_earlier_row() {
+        // Each round empties the table and stores other rows under the ids the last round's
+        // rows had, some of them the same rows: nothing from before may be found or take a
+        // slot, in any round, growth included, whether the emptyings write the slots or not
+        // (a table emptied by epochs would wrap around within the 600).
+        let mut t = RowTable::with_capacity(8);
+        let mut last: Vec<Row> = Vec::new();
+        for round in 0..600u64 {
+            t.clear_with_room(if round % 7 == 0 { 40 } else { 8 });
+            let live = |t: &RowTable| t.0.slots.iter().filter(|s| !s.is_free()).count();
+            assert!(t.is_empty());
+            assert_eq!(live(&t), 0, "round {round}: slots of an earlier round live");
+            // The first round's rows are never stored again, and most rounds store none.
+            let (first, n) = match round {
+                0 => (1000, 20),
+                r if r % 10 == 0 || r > 250 => (0, r % 30 + 1),
+                _ => (0, 0),
+            };
+            let rows: Vec<Row> = (0..n).map(|i| [i + round % 3 + first, round % 5]).collect();
+            let mut stored: Vec<Row> = Vec::new();
+            for row in &rows {
+                let id = stored.len() as u32;
+                assert_eq!(t.insert(&stored, *row, id), Ok(id), "round {round} {row:?}");
+                stored.push(*row);
+            }
+            for (id, row) in stored.iter().enumerate() {
+                assert_eq!(t.get(&stored, row), Some(id as u32), "round {round}");
+            }
+            for row in last.iter().filter(|r| !stored.contains(r)) {
+                assert_eq!(t.get(&stored, row), None, "round {round} {row:?}");
+            }
+            assert_eq!(t.len(), stored.len());
+            assert_eq!(live(&t), stored.len(), "round {round}");
+            last = stored;
+        }
+    }
 }
