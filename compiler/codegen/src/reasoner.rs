@@ -415,17 +415,23 @@ impl Gen<'_> {
     /// at `FirstPerRule` the reasoner marks the first derivations of the facts they add
     /// instead of logging them ([`Gen::premise_from_head`]), and the closure finds their premises.
     fn premises_from_head(&self, w: &mut Writer) {
-        let premises = self.an.premises_by_rule(self.rb);
+        // From the strata's rules, as their call sites decide (a rule run in two strata once).
+        let rules: BTreeMap<RuleId, PremiseFromHead> = self
+            .an
+            .strata
+            .iter()
+            .flat_map(|s| &s.rules)
+            .filter_map(|sr| PremiseFromHead::of(self.rb, sr.rule, &sr.premises))
+            .map(|h| (h.rule, h))
+            .collect();
         w.line("/// Rules whose derivation of a fact follows from the fact (`drkl_ir::closure::PremiseFromHead`):");
         w.line("/// at `FirstPerRule` the first derivations by them are marked, and the closure finds their premise.");
         w.line("pub const PREMISES_FROM_HEAD: &[PremiseFromHead] = &[");
-        for r in self.rb.rule_ids() {
-            if let Some(h) = PremiseFromHead::of(self.rb, r, premises[r.0 as usize]) {
-                w.line(format!(
-                    "    PremiseFromHead {{ rule: RuleId({}), body: PredId({}), arity: {}, cols: [{}, {}] }},",
-                    h.rule.0, h.body.0, h.arity, h.cols[0], h.cols[1]
-                ));
-            }
+        for h in rules.values() {
+            w.line(format!(
+                "    PremiseFromHead {{ rule: RuleId({}), body: PredId({}), arity: {}, cols: [{}, {}] }},",
+                h.rule.0, h.body.0, h.arity, h.cols[0], h.cols[1]
+            ));
         }
         w.line("];");
         w.line("");

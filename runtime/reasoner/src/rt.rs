@@ -854,6 +854,7 @@ pub fn derive_lazily_from_head<const I0: bool, const I1: bool, const KIND: u8, F
     lazily::<I0, I1, KIND, true, F, P, B>(rel, pred, row, rule, prov, details);
 }
 
+/// What [`derive_lazily`] and [`derive_lazily_from_head`] do; `BY_HEAD` as in [`record`].
 #[inline]
 fn lazily<const I0: bool, const I1: bool, const KIND: u8, const BY_HEAD: bool, F, P, B>(
     rel: &mut Rel<I0, I1, KIND>,
