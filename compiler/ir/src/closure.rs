@@ -424,7 +424,7 @@ pub const FROM_HEAD: u32 = NO_ROW - 1;
 /// one premise, whose arguments are all variables of the head (a subclass, subproperty,
 /// inverse, symmetric or equivalence axiom). It derives each head fact at most once, from the
 /// body row that the head's values give, so an engine at `FirstPerRule` need not log the
-/// first derivation of a fact it adds (a third of a busy-road scene's log): it marks the
+/// first derivation of a fact it adds (~4 800 of a busy-road scene's ~10 600): it marks the
 /// fact [`FROM_HEAD`] and the closure looks the premise up when asked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PremiseFromHead {
