@@ -438,28 +438,26 @@ pub struct PremiseFromHead {
 
 impl PremiseFromHead {
     /// The shape of rule `id` when its derivation follows from its head, `premises` being the
-    /// body atoms its derivations record (`StratumRule::premises`): the one body atom, whose
-    /// arguments are distinct variables, each in the (one) head atom. Then every variable is
-    /// in the premise, so the derivation stores no binding either.
+    /// body atoms its derivations record (`StratumRule::premises`): a [`LazyTypingRule`]'s
+    /// shape (one body atom of distinct variables, one head atom of variables) whose head has
+    /// every variable, recorded as its one premise. Then every variable is in the premise, so
+    /// the derivation stores no binding either.
     pub fn of(rb: &RuleBase, id: RuleId, premises: &[usize]) -> Option<PremiseFromHead> {
-        let r = rb.rule(id);
-        let ([BodyAtom::Atom(b)], [h], [0]) = (&r.body[..], &r.head[..], premises) else {
-            return None;
-        };
-        if b.args.is_empty() || b.args.len() > 2 || b.args.len() != r.vars.len() {
+        let l = LazyTypingRule::of(rb, id, LazyRows::All)?;
+        let distinct = l.arity < 2 || l.cols[0] != l.cols[1];
+        if premises != [0] || l.arity != l.vars || !distinct {
             return None;
         }
+        // The head's columns in the body (`l.cols`) turned around: a permutation, as the head
+        // has each variable once.
         let mut cols = [0u8; 2];
-        for (slot, arg) in cols.iter_mut().zip(&b.args) {
-            let Term::Var(_) = arg else {
-                return None;
-            };
-            *slot = h.args.iter().position(|t| t == arg)? as u8;
+        for (h, &b) in l.cols.iter().enumerate().take(usize::from(l.arity)) {
+            cols[usize::from(b)] = h as u8;
         }
         Some(PremiseFromHead {
             rule: id,
-            body: b.pred,
-            arity: b.args.len() as u8,
+            body: l.body,
+            arity: l.arity,
             cols,
         })
     }

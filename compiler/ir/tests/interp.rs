@@ -568,6 +568,7 @@ axiom subdata: v(?x, ?n) => w(?x, ?n)
 axiom domain: p(?a, ?b) => C(?a)
 axiom reflexive: p(?a, ?a) => C(?a)
 axiom constant: p(?a, c1) => C(?a)
+axiom repeated: p(?a, ?b) => q(?a, ?a)
 rule two: C(?x), D(?x) => q(?x, ?x)
 rule filtered: v(?x, ?n), ?n > 1.0 => C(?x)",
     )
@@ -584,6 +585,7 @@ rule filtered: v(?x, ?n), ?n > 1.0 => C(?x)",
     assert_eq!(shape("domain"), None);
     assert_eq!(shape("reflexive"), None);
     assert_eq!(shape("constant"), None);
+    assert_eq!(shape("repeated"), None);
     assert_eq!(shape("two"), None);
     assert_eq!(shape("filtered"), None);
     // Only where the one atom is what a derivation records.
