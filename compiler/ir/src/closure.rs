@@ -480,34 +480,68 @@ pub struct ExtraPair {
     pub record: u32,
 }
 
-/// Open addressing with linear probing, at most half full: each slot holds an id and 32 bits
-/// of its key's hash, and the key itself stays with the owner, which is asked to compare it
-/// only when those bits match. The row index ([`RowTable`]) and the symbol table share it.
+/// Open addressing with linear probing, at most half full: each slot holds an id, and the key
+/// itself stays with the owner, which is asked to compare it. The symbol table's slots
+/// ([`IdSlot`]) also hold 32 bits of the name's hash, so that a name is compared only when
+/// those match; the row index's ([`RowTable`], [`BareSlot`]) hold the id alone, as a row is
+/// two words to compare, and a table of half the bytes is fewer cache misses (a busy-road
+/// scene's ~50 row tables went from ~320 to ~160 KB of a working set larger than a core's
+/// L2).
 /// `std`'s map paid for its generic entry API (hash, group probe and a room check, separately)
 /// several times over on these small keys, and kept each key a second time.
-#[derive(Debug, Clone, Default)]
-struct IdSlots {
-    slots: Vec<IdSlot>,
+#[derive(Debug, Clone)]
+struct IdSlots<S = IdSlot> {
+    slots: Vec<S>,
     len: u32,
     /// 64 − log2(slots): the hash's top bits index the slots.
     shift: u32,
 }
 
+impl<S> Default for IdSlots<S> {
+    fn default() -> Self {
+        IdSlots {
+            slots: Vec::new(),
+            len: 0,
+            shift: 0,
+        }
+    }
+}
+
+/// What a slot of [`IdSlots`] holds: an id, or nothing (all zero bytes, so that emptying a
+/// table is a `memset`, which a recycled reasoner does to every index of every relation per
+/// scene), and maybe some bits of the id's key's hash.
+trait Slot: Copy {
+    const FREE: Self;
+    fn new(h: u64, id: u32) -> Self;
+    fn id(self) -> u32;
+    fn is_free(self) -> bool;
+    /// Whether the slot's key may have hash `h` (false: it has not, and its key need not be
+    /// compared).
+    fn may_have(self, h: u64) -> bool;
+}
+
+/// An id and 32 bits of its key's hash: for keys that cost a comparison (names).
 #[derive(Debug, Clone, Copy)]
 struct IdSlot {
     /// The low 32 bits of the key's hash.
     check: u32,
-    /// The id's complement: 0 (the complement of [`NO_ROW`], never an id) in a free slot, so
-    /// that a free slot is all zero bytes and emptying a table is a `memset`, which a
-    /// recycled reasoner does to every index of every relation per scene.
+    /// The id's complement: 0 (the complement of [`NO_ROW`], never an id) in a free slot.
     not_id: u32,
 }
 
-impl IdSlot {
+impl Slot for IdSlot {
+    const FREE: Self = IdSlot {
+        check: 0,
+        not_id: 0,
+    };
+
     #[inline]
-    fn new(check: u32, id: u32) -> Self {
+    fn new(h: u64, id: u32) -> Self {
         debug_assert_ne!(id, NO_ROW, "NO_ROW is no id");
-        IdSlot { check, not_id: !id }
+        IdSlot {
+            check: h as u32,
+            not_id: !id,
+        }
     }
 
     #[inline]
@@ -519,14 +553,44 @@ impl IdSlot {
     fn is_free(self) -> bool {
         self.not_id == 0
     }
+
+    #[inline]
+    fn may_have(self, h: u64) -> bool {
+        self.check == h as u32
+    }
 }
 
-const FREE_SLOT: IdSlot = IdSlot {
-    check: 0,
-    not_id: 0,
-};
+/// An id alone (its complement, 0 when free): for keys that are cheap to compare (rows), so
+/// that the table is half the bytes.
+#[derive(Debug, Clone, Copy)]
+struct BareSlot(u32);
 
-impl IdSlots {
+impl Slot for BareSlot {
+    const FREE: Self = BareSlot(0);
+
+    #[inline]
+    fn new(_: u64, id: u32) -> Self {
+        debug_assert_ne!(id, NO_ROW, "NO_ROW is no id");
+        BareSlot(!id)
+    }
+
+    #[inline]
+    fn id(self) -> u32 {
+        !self.0
+    }
+
+    #[inline]
+    fn is_free(self) -> bool {
+        self.0 == 0
+    }
+
+    #[inline]
+    fn may_have(self, _: u64) -> bool {
+        true
+    }
+}
+
+impl<S: Slot> IdSlots<S> {
     /// Room for `n` ids without growing.
     fn with_capacity(n: usize) -> Self {
         let mut t = IdSlots::default();
@@ -537,7 +601,7 @@ impl IdSlots {
     }
 
     fn allocate(&mut self, slots: usize) {
-        self.slots = vec![FREE_SLOT; slots];
+        self.slots = vec![S::FREE; slots];
         self.shift = 64 - slots.trailing_zeros();
     }
 
@@ -551,7 +615,7 @@ impl IdSlots {
         if want > self.slots.len() {
             self.allocate(want);
         } else {
-            self.slots.fill(FREE_SLOT);
+            self.slots.fill(S::FREE);
         }
         self.len = 0;
     }
@@ -569,7 +633,7 @@ impl IdSlots {
             if slot.is_free() {
                 return None;
             }
-            if slot.check == h as u32 && is(slot.id()) {
+            if slot.may_have(h) && is(slot.id()) {
                 return Some(slot.id());
             }
             i = (i + 1) & mask;
@@ -592,11 +656,11 @@ impl IdSlots {
         loop {
             let slot = &mut self.slots[i];
             if slot.is_free() {
-                *slot = IdSlot::new(h as u32, id);
+                *slot = S::new(h, id);
                 self.len += 1;
                 return Ok(id);
             }
-            if slot.check == h as u32 && is(slot.id()) {
+            if slot.may_have(h) && is(slot.id()) {
                 return Err(slot.id());
             }
             i = (i + 1) & mask;
@@ -607,7 +671,7 @@ impl IdSlots {
     #[inline]
     fn add(&mut self, h: u64, id: u32, rehash: impl Fn(u32) -> u64) {
         self.make_room(rehash);
-        self.place(IdSlot::new(h as u32, id), h);
+        self.place(S::new(h, id), h);
         self.len += 1;
     }
 
@@ -627,7 +691,7 @@ impl IdSlots {
     }
 
     #[inline]
-    fn place(&mut self, slot: IdSlot, h: u64) {
+    fn place(&mut self, slot: S, h: u64) {
         let mask = self.slots.len() - 1;
         let mut i = (h >> self.shift) as usize;
         while !self.slots[i].is_free() {
@@ -652,11 +716,11 @@ impl IdSlots {
     }
 }
 
-/// A relation's rows by their columns: an [`IdSlots`] table of row ids, whose rows are read
-/// from the relation. Rows are two 64-bit words and most are pairs of small symbols, so one
+/// A relation's rows by their columns: an [`IdSlots`] table of row ids ([`BareSlot`]), whose
+/// rows are read from the relation. Rows are two 64-bit words and most are pairs of small symbols, so one
 /// multiply spreads them (Fibonacci hashing on the top bits).
 #[derive(Debug, Clone, Default)]
-pub struct RowTable(IdSlots);
+pub struct RowTable(IdSlots<BareSlot>);
 
 #[inline]
 fn row_hash(row: &Row) -> u64 {
