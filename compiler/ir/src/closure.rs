@@ -717,8 +717,8 @@ impl<S: Slot> IdSlots<S> {
 }
 
 /// A relation's rows by their columns: an [`IdSlots`] table of row ids ([`BareSlot`]), whose
-/// rows are read from the relation. Rows are two 64-bit words and most are pairs of small symbols, so one
-/// multiply spreads them (Fibonacci hashing on the top bits).
+/// rows are read from the relation. Rows are two 64-bit words and most are pairs of small
+/// symbols, so one multiply spreads them (Fibonacci hashing on the top bits).
 #[derive(Debug, Clone, Default)]
 pub struct RowTable(IdSlots<BareSlot>);
 
