@@ -82,7 +82,7 @@ struct SymbolTable {
     text: String,
     /// Where each name ends in `text`; it starts where the one before it ends.
     ends: Vec<u32>,
-    index: IdSlots,
+    index: IdSlots<IdSlot>,
 }
 
 #[inline]
@@ -490,7 +490,7 @@ pub struct ExtraPair {
 /// `std`'s map paid for its generic entry API (hash, group probe and a room check, separately)
 /// several times over on these small keys, and kept each key a second time.
 #[derive(Debug, Clone)]
-struct IdSlots<S = IdSlot> {
+struct IdSlots<S> {
     slots: Vec<S>,
     len: u32,
     /// 64 − log2(slots): the hash's top bits index the slots.
