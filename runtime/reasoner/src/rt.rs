@@ -695,47 +695,61 @@ impl SeenPairs {
     }
 }
 
-/// Records that `rule` derives `row` of predicate `pred`; `details` gives the premises' rows
-/// (their predicates are the rule's, `PREMISE_PREDS`) and the stored bindings, asked for only
-/// when the derivation is recorded (`Full`; `FirstPerRule` for a new (fact, rule) pair).
-#[inline]
-pub fn derive<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
-    rel: &mut Rel<I0, I1, KIND>,
-    pred: u32,
-    row: Row,
-    rule: u32,
-    prov: &mut Prov,
-    details: F,
-) where
-    F: FnOnce() -> (P, B),
-    P: AsRef<[u32]>,
-    B: AsRef<[u64]>,
-{
-    let added = rel.add(row);
-    record::<I0, I1, KIND, false, F, P, B>(rel, pred, added, rule, prov, details);
+/// The public derivation calls of the generated code. Each fixes the two consts of
+/// [`add_and_record`], so that a call site names a function, not a turbofish: the generated
+/// code has ~360 of them.
+macro_rules! derivation_call {
+    ($(#[$doc:meta])* $name:ident, lazy: $lazy:literal, by_head: $by_head:literal) => {
+        $(#[$doc])*
+        #[inline]
+        pub fn $name<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
+            rel: &mut Rel<I0, I1, KIND>,
+            pred: u32,
+            row: Row,
+            rule: u32,
+            prov: &mut Prov,
+            details: F,
+        ) where
+            F: FnOnce() -> (P, B),
+            P: AsRef<[u32]>,
+            B: AsRef<[u64]>,
+        {
+            add_and_record::<I0, I1, KIND, $lazy, $by_head, F, P, B>(
+                rel, pred, row, rule, prov, details,
+            );
+        }
+    };
 }
 
-/// [`derive`] for a rule whose derivation the fact fixes (`drkl_ir::closure::PremiseFromHead`,
-/// `PREMISES_FROM_HEAD`): at `FirstPerRule` the first derivation of a fact is marked
-/// [`FROM_HEAD`], not logged, and the closure finds its premise when asked.
-#[inline]
-pub fn derive_from_head<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
-    rel: &mut Rel<I0, I1, KIND>,
-    pred: u32,
-    row: Row,
-    rule: u32,
-    prov: &mut Prov,
-    details: F,
-) where
-    F: FnOnce() -> (P, B),
-    P: AsRef<[u32]>,
-    B: AsRef<[u64]>,
-{
-    let added = rel.add(row);
-    record::<I0, I1, KIND, true, F, P, B>(rel, pred, added, rule, prov, details);
+derivation_call! {
+    /// Records that `rule` derives `row` of predicate `pred`; `details` gives the premises'
+    /// rows (their predicates are the rule's, `PREMISE_PREDS`) and the stored bindings, asked
+    /// for only when the derivation is recorded (`Full`; `FirstPerRule` for a new (fact, rule)
+    /// pair).
+    derive, lazy: false, by_head: false
 }
 
-/// What [`derive`] records once the row is added (`Ok`) or found (`Err`); `BY_HEAD`: for a
+derivation_call! {
+    /// [`derive`](fn@derive) for a rule whose derivation the fact fixes
+    /// (`drkl_ir::closure::PremiseFromHead`, `PREMISES_FROM_HEAD`): at `FirstPerRule` the first
+    /// derivation of a fact is marked [`FROM_HEAD`], not logged, and the closure finds its
+    /// premise when asked.
+    derive_from_head, lazy: false, by_head: true
+}
+
+derivation_call! {
+    /// [`derive`](fn@derive) for a lazy typing rule outside the provenance-only stratum
+    /// (`drkl_ir::closure::LazyTypingRule`): below `Full` only a derivation that adds a fact
+    /// is recorded, and the closure computes the rule's other pairs when they are asked for.
+    derive_lazily, lazy: true, by_head: false
+}
+
+derivation_call! {
+    /// [`derive_lazily`] for a rule whose derivation the fact fixes ([`derive_from_head`]).
+    derive_lazily_from_head, lazy: true, by_head: true
+}
+
+/// What [`derive`](fn@derive) records once the row is added (`Ok`) or found (`Err`); `BY_HEAD`: for a
 /// [`derive_from_head`] rule.
 #[inline]
 fn record<const I0: bool, const I1: bool, const KIND: u8, const BY_HEAD: bool, F, P, B>(
@@ -818,11 +832,20 @@ fn record<const I0: bool, const I1: bool, const KIND: u8, const BY_HEAD: bool, F
     }
 }
 
-/// [`derive`] for a lazy typing rule outside the provenance-only stratum
-/// (`drkl_ir::closure::LazyTypingRule`): below `Full` only a derivation that adds a fact is
-/// recorded, and the closure computes the rule's other pairs when they are asked for.
+/// What the four derivation calls do: add the row, then record it ([`record`], `BY_HEAD` as
+/// there). `LAZY`: a lazy typing rule's, which below `Full` records only a derivation that
+/// adds the row.
 #[inline]
-pub fn derive_lazily<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
+fn add_and_record<
+    const I0: bool,
+    const I1: bool,
+    const KIND: u8,
+    const LAZY: bool,
+    const BY_HEAD: bool,
+    F,
+    P,
+    B,
+>(
     rel: &mut Rel<I0, I1, KIND>,
     pred: u32,
     row: Row,
@@ -834,49 +857,18 @@ pub fn derive_lazily<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
     P: AsRef<[u32]>,
     B: AsRef<[u64]>,
 {
-    lazily::<I0, I1, KIND, false, F, P, B>(rel, pred, row, rule, prov, details);
-}
-
-/// [`derive_lazily`] for a rule whose derivation the fact fixes ([`derive_from_head`]).
-#[inline]
-pub fn derive_lazily_from_head<const I0: bool, const I1: bool, const KIND: u8, F, P, B>(
-    rel: &mut Rel<I0, I1, KIND>,
-    pred: u32,
-    row: Row,
-    rule: u32,
-    prov: &mut Prov,
-    details: F,
-) where
-    F: FnOnce() -> (P, B),
-    P: AsRef<[u32]>,
-    B: AsRef<[u64]>,
-{
-    lazily::<I0, I1, KIND, true, F, P, B>(rel, pred, row, rule, prov, details);
-}
-
-/// What [`derive_lazily`] and [`derive_lazily_from_head`] do; `BY_HEAD` as in [`record`].
-#[inline]
-fn lazily<const I0: bool, const I1: bool, const KIND: u8, const BY_HEAD: bool, F, P, B>(
-    rel: &mut Rel<I0, I1, KIND>,
-    pred: u32,
-    row: Row,
-    rule: u32,
-    prov: &mut Prov,
-    details: F,
-) where
-    F: FnOnce() -> (P, B),
-    P: AsRef<[u32]>,
-    B: AsRef<[u64]>,
-{
-    // A class's lookup is an array read: most rows are there already (the ~110 typing rules
-    // of `State`), so it asks first. A property's row is hashed: added or found with one
-    // probe (asking first probed twice).
-    let added = if KIND == CLASS {
+    let added = if !LAZY {
+        rel.add(row)
+    } else if KIND == CLASS {
+        // A class's lookup is an array read: most rows are there already (the ~110 typing
+        // rules of `State`), so it asks first.
         if !adds_lazily(rel, row, prov) {
             return;
         }
         rel.add(row)
     } else {
+        // A property's row is hashed: added or found with one probe (asking first probed
+        // twice).
         let added = rel.add(row);
         if added.is_err() && !prov.keeps_every_derivation() {
             return;
