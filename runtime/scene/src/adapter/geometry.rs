@@ -29,12 +29,28 @@ pub fn cross(a: V2, b: V2) -> f64 {
     a.x * b.y - a.y * b.x
 }
 
-/// A polyline with cumulative arc length, for Frenet coordinates.
+/// A polyline with cumulative arc length, for Frenet coordinates. Its points are fixed when
+/// it is made, so what [`Polyline::project`] needs of each segment is computed once: a lane's
+/// centreline or path is projected on hundreds of times a scene.
 #[derive(Debug, Clone)]
 pub struct Polyline {
-    pub pts: Vec<V2>,
+    pts: Vec<V2>,
     /// Arc length at each point.
-    pub s: Vec<f64>,
+    s: Vec<f64>,
+    /// Segment `i` runs from `pts[i]` to `pts[i + 1]`.
+    segs: Vec<Segment>,
+}
+
+/// A polyline's segment as [`Polyline::project`] uses it.
+#[derive(Debug, Clone, Copy)]
+struct Segment {
+    /// From its start to its end.
+    ab: V2,
+    len2: f64,
+    /// Its length, at least 1e-12.
+    len: f64,
+    /// Its unit direction.
+    tangent: V2,
 }
 
 /// A point's Frenet coordinates along a polyline.
@@ -68,10 +84,34 @@ impl Polyline {
             clean.push(p + V2::new(1e-3, 0.0));
         }
         let mut s = vec![0.0; clean.len()];
+        let mut segs = Vec::with_capacity(clean.len().saturating_sub(1));
         for i in 1..clean.len() {
-            s[i] = s[i - 1] + (clean[i] - clean[i - 1]).norm();
+            let ab = clean[i] - clean[i - 1];
+            let norm = ab.norm();
+            s[i] = s[i - 1] + norm;
+            let len = norm.max(1e-12);
+            segs.push(Segment {
+                ab,
+                len2: ab.norm_squared(),
+                len,
+                tangent: ab / len,
+            });
         }
-        Polyline { pts: clean, s }
+        Polyline {
+            pts: clean,
+            s,
+            segs,
+        }
+    }
+
+    /// The points (at least two).
+    pub fn points(&self) -> &[V2] {
+        &self.pts
+    }
+
+    /// The arc length at each point.
+    pub fn arc_lengths(&self) -> &[f64] {
+        &self.s
     }
 
     pub fn length(&self) -> f64 {
@@ -81,13 +121,11 @@ impl Polyline {
     /// Projects `p` onto the nearest segment; beyond the ends the first/last segment is
     /// extended, so s may be negative or exceed the length.
     pub fn project(&self, p: V2) -> Frenet {
-        let n = self.pts.len();
+        let n = self.segs.len();
         let mut best = (f64::INFINITY, 0usize, 0.0f64);
-        for i in 0..n - 1 {
-            let a = self.pts[i];
-            let ab = self.pts[i + 1] - a;
-            let len2 = ab.norm_squared();
-            let (first, last) = (i == 0, i == n - 2);
+        for (i, (seg, &a)) in self.segs.iter().zip(&self.pts).enumerate() {
+            let (ab, len2) = (seg.ab, seg.len2);
+            let (first, last) = (i == 0, i + 1 == n);
             // u = (p − a)·ab / |ab|², clamped to [0, 1] except where the first or last
             // segment extends. Most segments of a polyline clamp, and the sign of the dot
             // product settles that without the division: the same u either way.
@@ -115,15 +153,12 @@ impl Polyline {
             }
         }
         let (_, i, u) = best;
-        let a = self.pts[i];
-        let ab = self.pts[i + 1] - a;
-        let len = ab.norm().max(1e-12);
-        let t = ab / len;
-        let foot = a + ab * u;
+        let seg = &self.segs[i];
+        let foot = self.pts[i] + seg.ab * u;
         Frenet {
-            s: self.s[i] + u * len,
-            d: cross(t, p - foot),
-            tangent: t,
+            s: self.s[i] + u * seg.len,
+            d: cross(seg.tangent, p - foot),
+            tangent: seg.tangent,
         }
     }
 

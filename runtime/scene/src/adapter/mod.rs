@@ -399,7 +399,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     dist.d.abs()
                 } else {
                     centre
-                        .pts
+                        .points()
                         .iter()
                         .map(|p| (p - ego_pos).norm())
                         .fold(f64::INFINITY, f64::min)
@@ -700,7 +700,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 let g = &self.lanes[i];
                 if g.lane.kind != LaneKind::Sidewalk
                     && g.centre
-                        .pts
+                        .points()
                         .windows(2)
                         .any(|w| segment_meets_polygon(w[0], w[1], poly))
                 {
@@ -868,14 +868,14 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             let c = &self.lanes[l].centre;
             if let Some(&last) = pts.last() {
                 // Skip a duplicated joint.
-                let first = c.pts[0];
+                let first = c.points()[0];
                 if (first - last).norm() < 0.5 {
-                    pts.extend(c.pts.iter().skip(1));
+                    pts.extend(c.points().iter().skip(1));
                 } else {
-                    pts.extend(c.pts.iter());
+                    pts.extend(c.points().iter());
                 }
             } else {
-                pts.extend(c.pts.iter());
+                pts.extend(c.points().iter());
             }
             s += c.length();
         }
@@ -885,7 +885,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             .iter()
             .zip(starts)
             .map(|(&l, approx)| {
-                let p0 = self.lanes[l].centre.pts[0];
+                let p0 = self.lanes[l].centre.points()[0];
                 let f = line.project(p0);
                 if (f.s - approx).abs() < 5.0 {
                     f.s
@@ -1612,7 +1612,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             .enumerate()
             .filter(|(_, poly)| {
                 path.line
-                    .pts
+                    .points()
                     .windows(2)
                     .any(|w| segment_meets_polygon(w[0], w[1], poly))
             })
@@ -1831,14 +1831,14 @@ fn lane_polygon(l: &Lane, centre: &Polyline) -> Vec<V2> {
     let half = l.width / 2.0;
     let mut left = Vec::new();
     let mut right = Vec::new();
-    let n = centre.pts.len();
+    let n = centre.points().len();
     for i in 0..n {
-        let a = centre.pts[i.saturating_sub(1).min(n - 2)];
-        let b = centre.pts[(i.max(1)).min(n - 1)];
+        let a = centre.points()[i.saturating_sub(1).min(n - 2)];
+        let b = centre.points()[(i.max(1)).min(n - 1)];
         let t = (b - a).normalize();
         let nrm = V2::new(-t.y, t.x);
-        left.push(centre.pts[i] + nrm * half);
-        right.push(centre.pts[i] - nrm * half);
+        left.push(centre.points()[i] + nrm * half);
+        right.push(centre.points()[i] - nrm * half);
     }
     right.reverse();
     left.extend(right);
