@@ -304,32 +304,64 @@ pub fn segment_meets_polygon(p: V2, q: V2, poly: &[V2]) -> bool {
 /// [`segment_meets_polygon`] with the polygon's box computed once by the caller (a polygon
 /// tested against many segments, such as a footprint against every sight ray).
 pub fn segment_meets_boxed_polygon(p: V2, q: V2, poly: &[V2], bbox: &Aabb) -> bool {
-    // Bounding boxes first: most segments (sight rays, edges) pass far from the polygon.
-    if bbox.misses_segment(p, q) || line_passes_beside(p, q, poly) {
-        return false;
-    }
-    meets_polygon_exactly(p, q, poly)
+    SegmentProbe::new(p, q).meets_boxed_polygon(poly, bbox)
 }
 
-/// Whether every vertex of `poly` lies on one side of the line through `p` and `q`, clear of
-/// it by far more than rounding: then the polygon (inside its vertices' hull) and the
-/// segment (on the line) share no point. A sight ray that passes beside a car whose box it
-/// crosses is the common case; four cross products settle it. Near the line the answer is
-/// "not shown", and the exact test decides.
-#[inline]
-fn line_passes_beside(p: V2, q: V2, poly: &[V2]) -> bool {
-    let d = q - p;
-    let scale = d.x.abs() + d.y.abs();
-    let (mut left, mut right) = (true, true);
-    for &c in poly {
-        let r = c - p;
-        // A cross product of these magnitudes is exact to about 1e-16 of them.
-        let margin = 1e-9 * scale * (r.x.abs() + r.y.abs());
-        let side = cross(d, r);
-        left &= side > margin;
-        right &= side < -margin;
+/// A segment to test against many polygons (a sight ray against every footprint that may
+/// block it), with what the tests compute of the segment alone made once: its box, its
+/// direction and that direction's scale.
+#[derive(Debug, Clone, Copy)]
+pub struct SegmentProbe {
+    p: V2,
+    q: V2,
+    d: V2,
+    scale: f64,
+    bbox: Aabb,
+}
+
+impl SegmentProbe {
+    pub fn new(p: V2, q: V2) -> Self {
+        let d = q - p;
+        SegmentProbe {
+            p,
+            q,
+            d,
+            scale: d.x.abs() + d.y.abs(),
+            bbox: Aabb {
+                lo: p.inf(&q),
+                hi: p.sup(&q),
+            },
+        }
     }
-    !poly.is_empty() && (left || right)
+
+    /// [`segment_meets_boxed_polygon`] for this segment.
+    #[inline]
+    pub fn meets_boxed_polygon(&self, poly: &[V2], bbox: &Aabb) -> bool {
+        // Bounding boxes first: most segments (sight rays, edges) pass far from the polygon.
+        if bbox.misses(&self.bbox) || self.line_passes_beside(poly) {
+            return false;
+        }
+        meets_polygon_exactly(self.p, self.q, poly)
+    }
+
+    /// Whether every vertex of `poly` lies on one side of the segment's line, clear of it by
+    /// far more than rounding: then the polygon (inside its vertices' hull) and the segment
+    /// (on the line) share no point. A sight ray that passes beside a car whose box it
+    /// crosses is the common case; four cross products settle it. Near the line the answer is
+    /// "not shown", and the exact test decides.
+    #[inline]
+    fn line_passes_beside(&self, poly: &[V2]) -> bool {
+        let (mut left, mut right) = (true, true);
+        for &c in poly {
+            let r = c - self.p;
+            // A cross product of these magnitudes is exact to about 1e-16 of them.
+            let margin = 1e-9 * self.scale * (r.x.abs() + r.y.abs());
+            let side = cross(self.d, r);
+            left &= side > margin;
+            right &= side < -margin;
+        }
+        !poly.is_empty() && (left || right)
+    }
 }
 
 /// [`segment_meets_polygon`] without the shortcuts: an end inside, or an edge crossed.
@@ -566,7 +598,9 @@ mod tests {
         for &c in &cams {
             for &t in &targets {
                 let want = meets_polygon_exactly(c, t, &fp);
-                beside += usize::from(!bbox.misses_segment(c, t) && line_passes_beside(c, t, &fp));
+                beside += usize::from(
+                    !bbox.misses_segment(c, t) && SegmentProbe::new(c, t).line_passes_beside(&fp),
+                );
                 assert_eq!(
                     segment_meets_boxed_polygon(c, t, &fp, &bbox),
                     want,

@@ -1026,10 +1026,9 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     // does not count as a blocker.
                     let t = t + (cam - t) * 1e-3;
                     let reach = (t - cam).norm();
+                    let ray = SegmentProbe::new(cam, t);
                     let blocks = |&(j, near, ref bbox): &(usize, f64, Aabb)| {
-                        near <= reach
-                            && j != i
-                            && segment_meets_boxed_polygon(cam, t, &obs[j].footprint, bbox)
+                        near <= reach && j != i && ray.meets_boxed_polygon(&obs[j].footprint, bbox)
                     };
                     if last.is_some_and(|k| blocks(&blockers[k])) {
                         return false;
