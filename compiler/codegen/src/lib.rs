@@ -1,7 +1,8 @@
-//! The Rust backend: turns a [`RuleBase`] and its [`Analysis`] into the source of a reasoner
-//! module — typed insert methods, one relation per predicate with exactly the indexes the
-//! join plans use, one `#[inline(never)]` function per stratum (semi-naive only where the
-//! stratum is recursive), built-ins inlined, provenance at the three levels.
+//! The Rust backend: turns a [`RuleBase`] and its [`Analysis`](drkl_ir::analysis::Analysis)
+//! into the source of a reasoner module — typed insert methods, one relation per predicate
+//! with exactly the indexes the join plans use, one `#[inline(never)]` function per stratum
+//! (semi-naive only where the stratum is recursive), built-ins inlined, provenance at the
+//! three levels.
 //!
 //! The output is byte-stable: it depends only on the rule base, never on hash order or time.
 //! It expects a support module (`Options::support`) that provides `Rel`, `Prov` and `derive`

@@ -1253,7 +1253,7 @@ fn lazy_copy_rule(
 /// Rule `sr` of stratum `s` when the closure computes its pairs below `Full`
 /// ([`LazyTypingRule`]): a late rule of the provenance-only stratum, a rule of a one-pass
 /// stratum of one class whose every rule has the lazy shape, or a copy over a recursive
-/// stratum ([`lazy_copy_rule`]). The last two conditions keep each fact's derivations in
+/// stratum (`lazy_copy_rule`). The last two conditions keep each fact's derivations in
 /// order: no rule the engine runs records a pair after the closure's would have been. A
 /// scheduling decision, so it lives here; the closure only computes.
 pub fn lazy_typing_rule(rb: &RuleBase, s: &Stratum, sr: &StratumRule) -> Option<LazyTypingRule> {
@@ -1307,7 +1307,7 @@ fn copies_undone_by(rb: &RuleBase, copy: &LazyTypingRule) -> Vec<RuleId> {
 /// over: every row such a rule adds to `Q` in a round has its image under `copy` in `P` by
 /// the next round, when `copy` reads it, so below `Full` `copy` would add and record nothing
 /// from it. Two kinds, in stratum order:
-/// - a copy `P ⇒ Q` that `copy` maps back ([`copies_undone_by`]);
+/// - a copy `P ⇒ Q` that `copy` maps back (`copies_undone_by`);
 /// - a rule of the stratum run once (no body atom in the stratum) such that a rule of the
 ///   stratum run once that concludes `P` fires wherever it does, with the head bound to the
 ///   image (`symmetry::body_maps_into`; atoms of two mutually inverse properties of earlier

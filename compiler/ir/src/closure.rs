@@ -716,7 +716,7 @@ impl<S: Slot> IdSlots<S> {
     }
 }
 
-/// A relation's rows by their columns: an [`IdSlots`] table of row ids ([`BareSlot`]), whose
+/// A relation's rows by their columns: an `IdSlots` table of row ids (`BareSlot`), whose
 /// rows are read from the relation. Rows are two 64-bit words and most are pairs of small
 /// symbols, so one multiply spreads them (Fibonacci hashing on the top bits).
 #[derive(Debug, Clone, Default)]
@@ -782,7 +782,7 @@ pub enum RowIndex {
     BySubject(SymbolChains),
 }
 
-/// No row (no record): the end of an index chain, or of a [`FactChains`] chain.
+/// No row (no record): the end of an index chain, or of a `FactChains` chain.
 pub const NO_ROW: u32 = u32::MAX;
 
 /// Chains through a relation's rows by the symbol in one column: `heads[x]` holds the first

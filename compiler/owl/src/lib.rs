@@ -2,7 +2,7 @@
 //!
 //! horned-owl's generic code is slow to compile, so it stays behind this crate: the rest of
 //! the compiler sees only [`drkl_vocab::Vocabulary`] (read side, [`load`]) and the plain
-//! document model of [`doc`] (write side, [`write`]).
+//! document model of [`doc`] (write side, [`write`](mod@write)).
 
 pub mod doc;
 pub mod load;

@@ -1,7 +1,7 @@
 //! drkl-swrl: the OWL/SWRL backend, the description backend, rule-base statistics and
 //! scene facts as OWL.
 //!
-//! - [`emit`]: the ontology plus one DL-safe SWRL rule per DSL rule, as `drkg.ofn`,
+//! - [`emit`](mod@emit): the ontology plus one DL-safe SWRL rule per DSL rule, as `drkg.ofn`,
 //!   `drkg.owl` (RDF/XML) and `drkg.nt` (rendered by horned-owl through drkl-owl).
 //! - [`lower`]: IR rules → SWRL atoms (swrlb built-ins, the guard before every division).
 //! - [`describe`]: every rule in plain words (`descriptions/rules.json`, `rules.md`) and the

@@ -3,7 +3,7 @@
 //! the initial facts F_s of the reasoner (ARCHITECTURE §1, §5).
 //!
 //! Stages, one module each:
-//! - [`format`]: the versioned serde types (`docs/scene-format.md`).
+//! - [`format`](mod@format): the versioned serde types (`docs/scene-format.md`).
 //! - [`validate`] / [`io`]: parsing with field-path errors, and the format's rules.
 //! - [`import`]: CommonRoad XML, highway-env logs, nuReasoning JSON exports → [`Scene`].
 

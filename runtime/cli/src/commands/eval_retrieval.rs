@@ -62,7 +62,7 @@ pub struct EvalRetrievalArgs {
     #[arg(long)]
     pub per_scene: Option<PathBuf>,
     /// Write, per scene and method, the retrieved risk-rule ids (one per line) to
-    /// DIR/<scene>.<Method@k>.txt: the input of `drkl prompt SCENE --mode retrieved --retrieved @FILE`.
+    /// `DIR/<scene>.<Method@k>.txt`: the input of `drkl prompt SCENE --mode retrieved --retrieved @FILE`.
     #[arg(long)]
     pub ids_dir: Option<PathBuf>,
     /// Scene keywords and summaries from structured perception (default) or from a VLM.
