@@ -46,6 +46,7 @@ pub struct Polyline {
 struct Segment {
     /// From its start to its end.
     ab: V2,
+    /// Its squared length.
     len2: f64,
     /// Its length, at least 1e-12.
     len: f64,
@@ -104,7 +105,8 @@ impl Polyline {
         }
     }
 
-    /// The points (at least two).
+    /// The points: two or more, unless it was made from none (a placeholder that is never
+    /// projected on).
     pub fn points(&self) -> &[V2] {
         &self.pts
     }
