@@ -749,13 +749,24 @@ derivation_call! {
     derive_lazily_from_head, lazy: true, by_head: true
 }
 
-/// What [`derive`](fn@derive) records once the row is added (`Ok`) or found (`Err`); `BY_HEAD`: for a
-/// [`derive_from_head`] rule.
+/// What the four derivation calls do: add the row, then record what the level keeps of the
+/// derivation, now that the row is added (`Ok`) or found (`Err`). `LAZY`: a lazy typing
+/// rule's, which below `Full` records only a derivation that adds the row. `BY_HEAD`: a
+/// [`derive_from_head`] rule's.
 #[inline]
-fn record<const I0: bool, const I1: bool, const KIND: u8, const BY_HEAD: bool, F, P, B>(
+fn add_and_record<
+    const I0: bool,
+    const I1: bool,
+    const KIND: u8,
+    const LAZY: bool,
+    const BY_HEAD: bool,
+    F,
+    P,
+    B,
+>(
     rel: &mut Rel<I0, I1, KIND>,
     pred: u32,
-    added: Result<u32, u32>,
+    row: Row,
     rule: u32,
     prov: &mut Prov,
     details: F,
@@ -764,6 +775,24 @@ fn record<const I0: bool, const I1: bool, const KIND: u8, const BY_HEAD: bool, F
     P: AsRef<[u32]>,
     B: AsRef<[u64]>,
 {
+    let added = if !LAZY {
+        rel.add(row)
+    } else if KIND == CLASS {
+        // A class's lookup is an array read: most rows are there already (the ~110 typing
+        // rules of `State`), so it asks first.
+        if !adds_lazily(rel, row, prov) {
+            return;
+        }
+        rel.add(row)
+    } else {
+        // A property's row is hashed: added or found with one probe (asking first probed
+        // twice).
+        let added = rel.add(row);
+        if added.is_err() && !prov.keeps_every_derivation() {
+            return;
+        }
+        added
+    };
     // Whether (fact, rule) is a new pair (the first derivation by this rule), and whether it
     // is the fact's first pair (its record is the fact's first derivation).
     let (row_id, new_pair, first_pair) = match added {
@@ -830,52 +859,6 @@ fn record<const I0: bool, const I1: bool, const KIND: u8, const BY_HEAD: bool, F
         prov.derivations
             .push(head, RuleId(rule), premises.as_ref(), bindings.as_ref());
     }
-}
-
-/// What the four derivation calls do: add the row, then record it ([`record`], `BY_HEAD` as
-/// there). `LAZY`: a lazy typing rule's, which below `Full` records only a derivation that
-/// adds the row.
-#[inline]
-fn add_and_record<
-    const I0: bool,
-    const I1: bool,
-    const KIND: u8,
-    const LAZY: bool,
-    const BY_HEAD: bool,
-    F,
-    P,
-    B,
->(
-    rel: &mut Rel<I0, I1, KIND>,
-    pred: u32,
-    row: Row,
-    rule: u32,
-    prov: &mut Prov,
-    details: F,
-) where
-    F: FnOnce() -> (P, B),
-    P: AsRef<[u32]>,
-    B: AsRef<[u64]>,
-{
-    let added = if !LAZY {
-        rel.add(row)
-    } else if KIND == CLASS {
-        // A class's lookup is an array read: most rows are there already (the ~110 typing
-        // rules of `State`), so it asks first.
-        if !adds_lazily(rel, row, prov) {
-            return;
-        }
-        rel.add(row)
-    } else {
-        // A property's row is hashed: added or found with one probe (asking first probed
-        // twice).
-        let added = rel.add(row);
-        if added.is_err() && !prov.keeps_every_derivation() {
-            return;
-        }
-        added
-    };
-    record::<I0, I1, KIND, BY_HEAD, F, P, B>(rel, pred, added, rule, prov, details);
 }
 
 /// A lazy typing rule `B(.. x ..) ⇒ C(x)` of a one-pass stratum ([`derive_lazily`]) over
