@@ -525,33 +525,31 @@ trait Slot: Copy {
 struct IdSlot {
     /// The low 32 bits of the key's hash.
     check: u32,
-    /// The id's complement: 0 (the complement of [`NO_ROW`], never an id) in a free slot.
-    not_id: u32,
+    id: BareSlot,
 }
 
 impl Slot for IdSlot {
     const FREE: Self = IdSlot {
         check: 0,
-        not_id: 0,
+        id: BareSlot::FREE,
     };
 
     #[inline]
     fn new(h: u64, id: u32) -> Self {
-        debug_assert_ne!(id, NO_ROW, "NO_ROW is no id");
         IdSlot {
             check: h as u32,
-            not_id: !id,
+            id: BareSlot::new(h, id),
         }
     }
 
     #[inline]
     fn id(self) -> u32 {
-        !self.not_id
+        self.id.id()
     }
 
     #[inline]
     fn is_free(self) -> bool {
-        self.not_id == 0
+        self.id.is_free()
     }
 
     #[inline]
@@ -560,8 +558,8 @@ impl Slot for IdSlot {
     }
 }
 
-/// An id alone (its complement, 0 when free): for keys that are cheap to compare (rows), so
-/// that the table is half the bytes.
+/// An id alone, as its complement: 0 (the complement of [`NO_ROW`], never an id) in a free
+/// slot. For keys that are cheap to compare (rows), so that the table is half the bytes.
 #[derive(Debug, Clone, Copy)]
 struct BareSlot(u32);
 
