@@ -288,13 +288,19 @@ impl Aabb {
             || other.lo.y > self.hi.y
     }
 
+    /// The box of segment p→q.
+    #[inline]
+    pub fn of_segment(p: V2, q: V2) -> Aabb {
+        Aabb {
+            lo: p.inf(&q),
+            hi: p.sup(&q),
+        }
+    }
+
     /// Whether segment p→q's box misses this one.
     #[inline]
     pub fn misses_segment(&self, p: V2, q: V2) -> bool {
-        self.misses(&Aabb {
-            lo: p.inf(&q),
-            hi: p.sup(&q),
-        })
+        self.misses(&Aabb::of_segment(p, q))
     }
 }
 
@@ -329,10 +335,7 @@ impl SegmentProbe {
             q,
             d,
             scale: d.x.abs() + d.y.abs(),
-            bbox: Aabb {
-                lo: p.inf(&q),
-                hi: p.sup(&q),
-            },
+            bbox: Aabb::of_segment(p, q),
         }
     }
 
