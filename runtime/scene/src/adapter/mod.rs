@@ -1830,14 +1830,15 @@ fn lane_polygon(l: &Lane, centre: &Polyline) -> Vec<V2> {
     let half = l.width / 2.0;
     let mut left = Vec::new();
     let mut right = Vec::new();
-    let n = centre.points().len();
+    let pts = centre.points();
+    let n = pts.len();
     for i in 0..n {
-        let a = centre.points()[i.saturating_sub(1).min(n - 2)];
-        let b = centre.points()[(i.max(1)).min(n - 1)];
+        let a = pts[i.saturating_sub(1).min(n - 2)];
+        let b = pts[(i.max(1)).min(n - 1)];
         let t = (b - a).normalize();
         let nrm = V2::new(-t.y, t.x);
-        left.push(centre.points()[i] + nrm * half);
-        right.push(centre.points()[i] - nrm * half);
+        left.push(pts[i] + nrm * half);
+        right.push(pts[i] - nrm * half);
     }
     right.reverse();
     left.extend(right);
