@@ -695,6 +695,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         }
         // Crosswalks and the lanes they cross.
         for (poly, name) in self.crosswalk_polys.iter().zip(&self.crosswalk_names) {
+            let bbox = Aabb::of(poly);
             let mut crossed = Vec::new();
             for &i in &listed {
                 let g = &self.lanes[i];
@@ -702,7 +703,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     && g.centre
                         .points()
                         .windows(2)
-                        .any(|w| segment_meets_polygon(w[0], w[1], poly))
+                        .any(|w| segment_meets_boxed_polygon(w[0], w[1], poly, &bbox))
                 {
                     crossed.push(g.name.clone());
                 }
@@ -1610,10 +1611,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             .iter()
             .enumerate()
             .filter(|(_, poly)| {
+                let bbox = Aabb::of(poly);
                 path.line
                     .points()
                     .windows(2)
-                    .any(|w| segment_meets_polygon(w[0], w[1], poly))
+                    .any(|w| segment_meets_boxed_polygon(w[0], w[1], poly, &bbox))
             })
             .map(|(c, poly)| {
                 let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
