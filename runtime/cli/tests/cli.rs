@@ -216,6 +216,72 @@ fn import_highway_env_and_reason_over_it() {
     stdout_of(&["reason", out.join("highway-0004.json").to_str().unwrap()]);
 }
 
+/// A scene id comes from the input (here a nuReasoning clip token), so the file it names is
+/// kept inside the output folder; a failed multi-scene import leaves no folder behind.
+#[test]
+fn import_keeps_untrusted_ids_inside_the_output_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let fixture = root().join("runtime/scene/tests/fixtures/nureasoning_clip.json");
+    let mut clip: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fixture).unwrap()).unwrap();
+    clip["clip_token"] = "../escape/clip".into();
+    let input = dir.path().join("clip.json");
+    std::fs::write(&input, clip.to_string()).unwrap();
+    let out = dir.path().join("nested/scenes");
+    std::fs::create_dir_all(&out).unwrap();
+    let args = |out: &Path| {
+        [
+            "import".to_string(),
+            "nureasoning".into(),
+            input.to_str().unwrap().into(),
+            "-o".into(),
+            out.to_str().unwrap().into(),
+            "--every".into(),
+            "2".into(),
+        ]
+    };
+    drkl().args(args(&out)).assert().success();
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(!names.is_empty());
+    for n in &names {
+        assert!(n.starts_with("scene.._escape_clip-"), "{n}");
+    }
+    assert!(!dir.path().join("nested/escape").exists());
+    // Each written scene keeps its id and reads back.
+    let first = drkl_scene::read_scene(&out.join(&names[0])).unwrap();
+    assert!(first.id.starts_with("../escape/clip-"), "{}", first.id);
+
+    // A folder the import cannot write into: the error names it, and a folder the import
+    // created is gone again.
+    let blocked = dir.path().join("blocked");
+    std::fs::write(&blocked, "a file, not a folder").unwrap();
+    let inner = blocked.join("scenes");
+    let out = drkl().args(args(&inner)).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("blocked"), "{err}");
+    assert!(!inner.exists());
+
+    // A write that fails half way in a folder that was already there: the scenes this run
+    // wrote are removed again, and what was there before stays.
+    let mut names = names;
+    names.sort();
+    let partial = dir.path().join("partial");
+    let in_the_way = partial.join(names.last().unwrap());
+    std::fs::create_dir_all(in_the_way.join("keep")).unwrap();
+    let out = drkl().args(args(&partial)).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let left: Vec<String> = std::fs::read_dir(&partial)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, [names.last().unwrap().clone()]);
+    assert!(in_the_way.join("keep").is_dir());
+}
+
 #[test]
 fn import_commonroad_when_the_data_is_there() {
     let data = root().join("../shared/data/commonroad/OSC_CutIn-1_2_T-1.xml");

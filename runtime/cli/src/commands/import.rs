@@ -5,6 +5,7 @@ use crate::error::{CliError, CliResult};
 use crate::output::write_atomic;
 use drkl_scene::import;
 use drkl_scene::Scene;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -77,19 +78,85 @@ pub fn run(a: ImportArgs) -> CliResult {
     Ok(())
 }
 
+/// Writes one scene to `out`, or several into the folder `out`, one `<id>.json` each. Nothing
+/// is left behind on failure: a folder this call created is removed, and in a folder that was
+/// already there the files this call wrote are.
 fn write_scenes(scenes: &[Scene], out: &Path) -> CliResult {
     if scenes.len() == 1 && !out.is_dir() {
         return write_atomic(out, drkl_scene::to_json(&scenes[0]).as_bytes());
     }
+    // Decide every file name before writing any, so that a clash writes nothing.
+    let mut names: HashMap<String, &str> = HashMap::new();
+    for s in scenes {
+        let name = scene_file_name(&s.id);
+        if let Some(first) = names.insert(name.clone(), &s.id) {
+            return Err(CliError::msg(format!(
+                "{}: scenes `{first}` and `{}` would both be written to {name}; \
+                 the input gives two scenes the same id (or ids that differ only in characters \
+                 a file name cannot hold): import them one at a time with --at",
+                out.display(),
+                s.id
+            )));
+        }
+    }
+    let created = !out.exists();
     std::fs::create_dir_all(out).map_err(|source| CliError::Write {
         path: out.display().to_string(),
         source,
     })?;
+    let mut written: Vec<PathBuf> = Vec::new();
     for s in scenes {
-        write_atomic(
-            &out.join(format!("{}.json", s.id)),
-            drkl_scene::to_json(s).as_bytes(),
-        )?;
+        let path = out.join(scene_file_name(&s.id));
+        if let Err(e) = write_atomic(&path, drkl_scene::to_json(s).as_bytes()) {
+            if created {
+                let _ = std::fs::remove_dir_all(out);
+            } else {
+                for p in &written {
+                    let _ = std::fs::remove_file(p);
+                }
+            }
+            return Err(e);
+        }
+        written.push(path);
     }
     Ok(())
+}
+
+/// The file name for a scene: its id with every character a portable file name cannot hold
+/// (a path separator, `..`, a control character) made `_`, and `.json` added. Ids come from
+/// the input (a nuReasoning clip token, a log's file name), so they are not trusted to stay
+/// inside the output folder.
+fn scene_file_name(id: &str) -> String {
+    let mut name: String = id
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    // A leading dot would hide the file, and `..` would name the parent.
+    if name.is_empty() || name.starts_with('.') {
+        name.insert_str(0, "scene");
+    }
+    name.push_str(".json");
+    name
+}
+
+#[cfg(test)]
+mod tests {
+    use super::scene_file_name;
+
+    #[test]
+    fn ids_become_file_names_inside_the_folder() {
+        assert_eq!(scene_file_name("clip-007"), "clip-007.json");
+        assert_eq!(scene_file_name("a/b-000"), "a_b-000.json");
+        assert_eq!(scene_file_name("../x"), "scene.._x.json");
+        assert_eq!(scene_file_name(".."), "scene...json");
+        assert_eq!(scene_file_name(""), "scene.json");
+        assert_eq!(scene_file_name("a\\b:c\n"), "a_b_c_.json");
+        assert_eq!(scene_file_name("séquence"), "séquence.json");
+    }
 }
