@@ -1,6 +1,6 @@
-//! Checks that a parsed scene obeys the format's rules beyond its shape: finite numbers,
-//! ordered and unique frames, an existing current frame with an ego state, unique ids and
-//! references that resolve. All problems are collected, each with its field path.
+//! Checks that a parsed scene obeys the format's rules beyond its shape: finite numbers of
+//! plausible magnitude, ordered and unique frames, an existing current frame with an ego
+//! state, unique ids and references that resolve. All problems are collected, each with its field path.
 
 use crate::error::Issue;
 use crate::format::*;
@@ -43,6 +43,49 @@ pub fn validate(scene: &Scene) -> Vec<Issue> {
     v.issues
 }
 
+/// How large a number of each kind may be. A finite value past these cannot be a measurement
+/// of a road scene, only damage, and the adapter squares, sums and divides these numbers: a
+/// finite 1e300 would overflow there into inf or NaN, and the facts made from it would be
+/// lost. The limits are loose on purpose: a UTM northing is ~1e7 m, a Unix time ~2e9 s, and
+/// an unwrapped heading grows by 2π each turn.
+#[derive(Clone, Copy)]
+enum Limit {
+    /// Positions and map points.
+    Coordinate,
+    /// Velocity components and speed limits.
+    Speed,
+    /// Acceleration components.
+    Acceleration,
+    /// Sizes and lane widths.
+    Extent,
+    /// Timestamps.
+    Time,
+    /// Headings.
+    Angle,
+    /// A traffic sign's value, whose unit depends on the sign.
+    Value,
+}
+
+impl Limit {
+    /// The largest magnitude allowed, and what the number is (for the message).
+    fn bound(self) -> (f64, &'static str) {
+        match self {
+            Limit::Coordinate => (1e8, "a coordinate in m"),
+            Limit::Speed => (1e3, "a speed in m/s"),
+            Limit::Acceleration => (1e3, "an acceleration in m/s²"),
+            Limit::Extent => (1e4, "a length in m"),
+            Limit::Time => (1e11, "a time in s"),
+            Limit::Angle => (1e6, "an angle in rad"),
+            Limit::Value => (1e9, "a sign's value"),
+        }
+    }
+}
+
+/// The least time between two frames (or two future points): the adapter differentiates
+/// velocity over frames, and a step of 5e-324 s made an acceleration inf. 0.1 ms is ten
+/// times finer than any driving sensor's rate.
+const MIN_TIME_STEP_S: f64 = 1e-4;
+
 #[derive(Default)]
 struct Validator {
     issues: Vec<Issue>,
@@ -56,22 +99,52 @@ impl Validator {
         });
     }
 
-    fn finite(&mut self, path: Path, x: f64) {
-        if !x.is_finite() {
+    /// `x` is finite and no larger in magnitude than `limit` allows.
+    fn within(&mut self, path: Path, x: f64, limit: Limit) {
+        let (bound, what) = limit.bound();
+        // One comparison: it is false for NaN and the infinities too.
+        if x.abs() <= bound {
+            return;
+        }
+        if x.is_finite() {
+            self.push(
+                path,
+                format!(
+                    "{x:e} is out of range for {what} (at most {bound:e} in magnitude): \
+                     damaged data, not a measurement"
+                ),
+            );
+        } else {
             self.push(path, format!("{x} is not a finite number"));
         }
     }
 
-    fn positive(&mut self, path: Path, x: f64) {
-        self.finite(path, x);
+    /// A timestamp `t` later than `prev` but by less than the adapter can divide by.
+    fn too_close(&mut self, path: Path, t: f64, prev: f64) {
+        self.push(
+            path,
+            format!(
+                "timestamp {t} is only {:e} s after the previous one ({prev}); \
+                 timestamps must be at least {MIN_TIME_STEP_S:e} s apart",
+                t - prev
+            ),
+        );
+    }
+
+    fn positive(&mut self, path: Path, x: f64, limit: Limit) {
+        self.within(path, x, limit);
         if x.is_finite() && x <= 0.0 {
             self.push(path, format!("must be greater than 0, found {x}"));
         }
     }
 
+    fn vector(&mut self, path: Path, p: &Point, limit: Limit) {
+        self.within(path.index(0), p[0], limit);
+        self.within(path.index(1), p[1], limit);
+    }
+
     fn point(&mut self, path: Path, p: &Point) {
-        self.finite(path.index(0), p[0]);
-        self.finite(path.index(1), p[1]);
+        self.vector(path, p, Limit::Coordinate);
     }
 
     fn polyline(&mut self, path: Path, pts: &[Point], min: usize) {
@@ -125,18 +198,22 @@ impl Validator {
         let future = ego.field("future");
         for (i, p) in s.ego.future.iter().enumerate() {
             let path = future.index(i);
-            self.finite(path.field("t"), p.t);
+            self.within(path.field("t"), p.t, Limit::Time);
             self.point(path.field("position"), &p.position);
-            self.finite(path.field("heading"), p.heading);
+            self.within(path.field("heading"), p.heading, Limit::Angle);
             if let Some(v) = &p.velocity {
-                self.point(path.field("velocity"), v);
+                self.vector(path.field("velocity"), v, Limit::Speed);
             }
             if let Some(prev) = last_t {
-                if p.t.is_finite() && prev.is_finite() && p.t <= prev {
-                    self.push(
-                        path.field("t"),
-                        format!("timestamp {} is not after the previous one ({prev})", p.t),
-                    );
+                if p.t.is_finite() && prev.is_finite() {
+                    if p.t <= prev {
+                        self.push(
+                            path.field("t"),
+                            format!("timestamp {} is not after the previous one ({prev})", p.t),
+                        );
+                    } else if p.t - prev < MIN_TIME_STEP_S {
+                        self.too_close(path.field("t"), p.t, prev);
+                    }
                 }
             }
             last_t = Some(p.t);
@@ -176,7 +253,7 @@ impl Validator {
         let mut seen = HashSet::new();
         let frames = Path::Root("frames");
         for (i, f) in s.frames.iter().enumerate() {
-            self.finite(frames.index(i).field("t"), f.t);
+            self.within(frames.index(i).field("t"), f.t, Limit::Time);
             if !seen.insert(f.id) {
                 self.push(
                     format!("frames[{i}].id"),
@@ -185,15 +262,19 @@ impl Validator {
             }
             if i > 0 {
                 let prev = s.frames[i - 1].t;
-                if f.t.is_finite() && prev.is_finite() && f.t <= prev {
-                    self.push(
-                        format!("frames[{i}].t"),
-                        format!(
-                            "timestamps out of order: {} is not after frames[{}].t = {prev}",
-                            f.t,
-                            i - 1
-                        ),
-                    );
+                if f.t.is_finite() && prev.is_finite() {
+                    if f.t <= prev {
+                        self.push(
+                            format!("frames[{i}].t"),
+                            format!(
+                                "timestamps out of order: {} is not after frames[{}].t = {prev}",
+                                f.t,
+                                i - 1
+                            ),
+                        );
+                    } else if f.t - prev < MIN_TIME_STEP_S {
+                        self.too_close(frames.index(i).field("t"), f.t, prev);
+                    }
                 }
             }
         }
@@ -201,10 +282,10 @@ impl Validator {
     }
 
     fn size(&mut self, path: Path, s: &Size) {
-        self.positive(path.field("length"), s.length);
-        self.positive(path.field("width"), s.width);
+        self.positive(path.field("length"), s.length, Limit::Extent);
+        self.positive(path.field("width"), s.width, Limit::Extent);
         if let Some(h) = s.height {
-            self.positive(path.field("height"), h);
+            self.positive(path.field("height"), h, Limit::Extent);
         }
     }
 
@@ -234,10 +315,10 @@ impl Validator {
             }
             prev = Some(st.frame);
             self.point(p.field("position"), &st.position);
-            self.finite(p.field("heading"), st.heading);
-            self.point(p.field("velocity"), &st.velocity);
+            self.within(p.field("heading"), st.heading, Limit::Angle);
+            self.vector(p.field("velocity"), &st.velocity, Limit::Speed);
             if let Some(a) = &st.acceleration {
-                self.point(p.field("acceleration"), a);
+                self.vector(p.field("acceleration"), a, Limit::Acceleration);
             }
         }
     }
@@ -260,7 +341,7 @@ impl Validator {
         for (i, l) in m.lanes.iter().enumerate() {
             let p = lanes.index(i);
             self.polyline(p.field("centerline"), &l.centerline, 2);
-            self.positive(p.field("width"), l.width);
+            self.positive(p.field("width"), l.width, Limit::Extent);
             if let Some(b) = &l.left_boundary {
                 self.polyline(p.field("left_boundary"), b, 2);
             }
@@ -268,7 +349,7 @@ impl Validator {
                 self.polyline(p.field("right_boundary"), b, 2);
             }
             if let Some(v) = l.speed_limit {
-                self.positive(p.field("speed_limit"), v);
+                self.positive(p.field("speed_limit"), v, Limit::Speed);
             }
             for (j, s) in l.successors.iter().enumerate() {
                 lane_ref(&mut unknown, &lane_ids, p.field("successors").index(j), s);
@@ -382,7 +463,7 @@ impl Validator {
                 );
             }
             if let Some(v) = t.value {
-                self.finite(p.field("value"), v);
+                self.within(p.field("value"), v, Limit::Value);
             }
             for (j, l) in t.lanes.iter().enumerate() {
                 lane_ref(&mut unknown, &lane_ids, p.field("lanes").index(j), l);

@@ -57,6 +57,24 @@ fn non_finite_values_built_in_memory_are_rejected() {
     insta::assert_snapshot!(err.to_string());
 }
 
+/// Finite but implausible magnitudes are damage: the adapter would overflow on them (a
+/// centreline point at 1e300 made a lane's length inf and a route position NaN).
+#[test]
+fn implausible_magnitudes_are_rejected_with_their_limit() {
+    let mut scene = parse_scene(MINIMAL, "m.json").unwrap();
+    scene.agents[0].states[1].velocity[0] = 1e300;
+    scene.ego.states[0].position[1] = -4e9;
+    scene.map.lanes[0].centerline[1][0] = 1e300;
+    scene.map.lanes[0].width = 1e5;
+    // At the limits, and a UTM-sized coordinate, are fine.
+    scene.agents[0].states[0].position[0] = 4.2e6;
+    scene.agents[0].states[0].velocity[1] = -1e3;
+    // Frames closer than the adapter can differentiate over.
+    scene.frames[1].t = scene.frames[0].t + 1e-9;
+    let err = drkl_scene::check(scene, "damaged.json").unwrap_err();
+    insta::assert_snapshot!(err.to_string());
+}
+
 #[test]
 fn unknown_category_lists_the_accepted_ones() {
     let mut v = minimal();
