@@ -165,7 +165,7 @@ fn parse_items(
                 }
             }
             Err(e) => {
-                let (s, e_end, message) = describe_error(&e, header.len(), item.len());
+                let (s, e_end, message) = describe_error(&e, header.len(), item);
                 errors.push(LoadError {
                     file: path.to_string(),
                     start: start + s,
@@ -177,15 +177,24 @@ fn parse_items(
     }
 }
 
-/// The error's range inside the item and a message without the synthetic document's
-/// line numbers.
-fn describe_error(e: &HornedError, offset: usize, len: usize) -> (usize, usize, String) {
+/// The error's range inside the item, on character boundaries (the parser reports bytes,
+/// and a byte past a multi-byte character is not a place in the text), and a message
+/// without the synthetic document's line numbers.
+fn describe_error(e: &HornedError, offset: usize, item: &str) -> (usize, usize, String) {
+    let len = item.len();
     let clamp = |p: u64| (p as usize).saturating_sub(offset).min(len);
     match e {
         HornedError::ParserError(inner, loc) => {
             let (s, end) = match loc {
-                Location::BytePosition(p) => (clamp(*p), (clamp(*p) + 1).min(len)),
-                Location::ByteSpan(r) => (clamp(r.start), clamp(r.end)),
+                Location::BytePosition(p) => {
+                    let s = floor_boundary(item, clamp(*p));
+                    // The one character at the position.
+                    (s, item[s..].chars().next().map_or(s, |c| s + c.len_utf8()))
+                }
+                Location::ByteSpan(r) => (
+                    floor_boundary(item, clamp(r.start)),
+                    ceil_boundary(item, clamp(r.end)),
+                ),
                 Location::Unknown => (0, len),
             };
             let message = match inner
@@ -199,6 +208,22 @@ fn describe_error(e: &HornedError, offset: usize, len: usize) -> (usize, usize, 
         HornedError::ValidityError(msg, _) => (0, len, format!("invalid axiom: {msg}")),
         other => (0, len, format!("cannot read this axiom: {other}")),
     }
+}
+
+/// The last character boundary of `s` at or before `i` (`i` ≤ `s.len()`).
+fn floor_boundary(s: &str, mut i: usize) -> usize {
+    while !s.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+/// The first character boundary of `s` at or after `i` (`i` ≤ `s.len()`).
+fn ceil_boundary(s: &str, mut i: usize) -> usize {
+    while !s.is_char_boundary(i) {
+        i += 1;
+    }
+    i
 }
 
 fn collapse(s: &str) -> String {

@@ -122,6 +122,26 @@ fn locates_declarations_and_unsupported_axioms() {
     assert_eq!(&MINI[u.loc.start..u.loc.end], u.text);
 }
 
+/// The parser reports a byte; where that byte starts a multi-byte character the error's
+/// range is the whole character, so it can be sliced and rendered (found by fuzzing).
+#[test]
+fn a_parse_error_at_a_multi_byte_character_covers_the_character() {
+    let at = |bad: &str| {
+        let broken = MINI.replace("SubClassOf(:Car :Vehicle)", bad);
+        let (_, errors) = load(&broken);
+        assert_eq!(errors.len(), 1, "{bad}: {errors:?}");
+        let e = &errors[0];
+        assert!(
+            broken.is_char_boundary(e.start) && broken.is_char_boundary(e.end),
+            "{bad}: {e:?}"
+        );
+        broken[e.start..e.end].to_string()
+    };
+    assert_eq!(at("SubClassOf(:Car \u{1F697})"), "\u{1F697}");
+    at("SubClassOf(:Car :Vehicle é)");
+    at("SubClassOf(é:Car :Vehicle)");
+}
+
 #[test]
 fn a_parse_error_names_the_axiom_and_the_rest_still_loads() {
     let broken = MINI.replace(
