@@ -421,9 +421,12 @@ pub fn completion(world: &World, path: &str, pos: lsp::Position) -> Vec<lsp::Com
     let offset = position_to_offset(text, pos);
     let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
     let before = &text[line_start..offset];
+    // The identifier being typed starts after the last character that cannot be in one
+    // (which may be several bytes long: `→`, `é`).
     let prefix_start = before
-        .rfind(|c: char| !(c.is_alphanumeric() || c == '_'))
-        .map_or(0, |i| i + 1);
+        .char_indices()
+        .rfind(|&(_, c)| !(c.is_alphanumeric() || c == '_'))
+        .map_or(0, |(i, c)| i + c.len_utf8());
     let head = before[..prefix_start].trim_end();
     let vocab = &world.vocabulary;
     let terms_of = |pred: &dyn Fn(&str, TermKind) -> bool| -> Vec<lsp::CompletionItem> {

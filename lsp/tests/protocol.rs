@@ -142,7 +142,7 @@ fn references_of_a_constant_across_the_file() {
 fn completion_follows_the_context() {
     let (path, text) = file("events.drkl");
     let mut c = Client::start(&starter_root());
-    let edited = text.replacen("    f: Frame\n", "    f: Frame\n    x: \n", 1);
+    let edited = text.replacen("    f: Frame\n", "    f: Frame\n    x: \n    y: →Ve\n", 1);
     c.open(&path, &edited);
     let labels = |c: &mut Client,
                   needle: &str,
@@ -172,6 +172,26 @@ fn completion_follows_the_context() {
             .all(|(_, k)| *k == Some(lsp::CompletionItemKind::CLASS)),
         "{after_colon:?}"
     );
+
+    // After a multi-byte character (`→`, one UTF-16 unit, three bytes): the word typed after
+    // it is completed; the server once sliced the line inside the `→` and crashed.
+    let line = edited[..edited.find("    y: →Ve").unwrap()]
+        .matches('\n')
+        .count() as u32;
+    let after_arrow: Option<lsp::CompletionResponse> =
+        c.result::<lsp::request::Completion>(lsp::CompletionParams {
+            text_document_position: lsp::TextDocumentPositionParams {
+                text_document: lsp::TextDocumentIdentifier::new(uri(&path)),
+                position: lsp::Position::new(line, "    y: →Ve".encode_utf16().count() as u32),
+            },
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+            context: None,
+        });
+    let lsp::CompletionResponse::Array(items) = after_arrow.unwrap() else {
+        panic!("a completion list")
+    };
+    assert!(items.iter().any(|i| i.label == "Vehicle"), "{items:?}");
 
     // Inside `acceleration(`: variables whose class fits the property's domain.
     let args = labels(&mut c, "acceleration(a @ f)", "acceleration(".len());
