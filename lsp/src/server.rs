@@ -255,69 +255,25 @@ impl Server {
         }
     }
 
+    /// Answers a request. Requests only read the world, so a bug that panics while
+    /// answering one leaves nothing half-changed: [`guarded`] turns the panic into an
+    /// internal-error response (and a line in the client's log), and the server goes on.
     fn handle_request(&mut self, conn: &Connection, req: Request) -> Result<()> {
-        use lsp::request::*;
         let world = &self.world;
-        let result: std::result::Result<serde_json::Value, String> = match req.method.as_str() {
-            HoverRequest::METHOD => params::<lsp::HoverParams>(&req).map(|p| {
-                let tdp = p.text_document_position_params;
-                json(features::hover(
-                    world,
-                    &uri_path(&tdp.text_document.uri),
-                    tdp.position,
-                ))
-            }),
-            GotoDefinition::METHOD => params::<lsp::GotoDefinitionParams>(&req).map(|p| {
-                let tdp = p.text_document_position_params;
-                json(features::definition(
-                    world,
-                    &uri_path(&tdp.text_document.uri),
-                    tdp.position,
-                ))
-            }),
-            References::METHOD => params::<lsp::ReferenceParams>(&req).map(|p| {
-                let tdp = p.text_document_position;
-                json(features::references(
-                    world,
-                    &uri_path(&tdp.text_document.uri),
-                    tdp.position,
-                    p.context.include_declaration,
-                ))
-            }),
-            Completion::METHOD => params::<lsp::CompletionParams>(&req).map(|p| {
-                let tdp = p.text_document_position;
-                json(lsp::CompletionResponse::Array(features::completion(
-                    world,
-                    &uri_path(&tdp.text_document.uri),
-                    tdp.position,
-                )))
-            }),
-            DocumentSymbolRequest::METHOD => params::<lsp::DocumentSymbolParams>(&req).map(|p| {
-                json(lsp::DocumentSymbolResponse::Nested(
-                    features::document_symbols(world, &uri_path(&p.text_document.uri)),
-                ))
-            }),
-            Formatting::METHOD => params::<lsp::DocumentFormattingParams>(&req)
-                .map(|p| json(features::formatting(world, &uri_path(&p.text_document.uri)))),
-            SemanticTokensFullRequest::METHOD => {
-                params::<lsp::SemanticTokensParams>(&req).map(|p| {
-                    json(lsp::SemanticTokens {
-                        result_id: None,
-                        data: features::semantic_tokens(world, &uri_path(&p.text_document.uri)),
-                    })
-                })
-            }
-            _ => {
-                return respond_error(conn, req.id, ErrorCode::MethodNotFound, "unknown method");
-            }
-        };
-        match result {
-            Ok(value) => {
+        match guarded(&req.method, || answer(world, &req)) {
+            Answer::Value(value) => {
                 conn.sender
                     .send(Message::Response(Response::new_ok(req.id, value)))?;
                 Ok(())
             }
-            Err(e) => respond_error(conn, req.id, ErrorCode::InvalidParams, &e),
+            Answer::BadParams(e) => respond_error(conn, req.id, ErrorCode::InvalidParams, &e),
+            Answer::UnknownMethod => {
+                respond_error(conn, req.id, ErrorCode::MethodNotFound, "unknown method")
+            }
+            Answer::Failed(message) => {
+                eprintln!("{message}");
+                respond_error(conn, req.id, ErrorCode::InternalError, &message)
+            }
         }
     }
 
@@ -348,6 +304,88 @@ impl Server {
     }
 }
 
+/// What a request gets back, computed from the world alone.
+#[derive(Debug)]
+enum Answer {
+    Value(serde_json::Value),
+    BadParams(String),
+    UnknownMethod,
+    /// The computation panicked (a bug); the message says so.
+    Failed(String),
+}
+
+/// Runs `compute`, turning a panic into [`Answer::Failed`].
+fn guarded(method: &str, compute: impl FnOnce() -> Answer) -> Answer {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(compute)).unwrap_or_else(|panic| {
+        let what = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".to_string());
+        Answer::Failed(format!(
+            "drkl-lsp failed while answering `{method}`: {what} (a bug: please report it with \
+             the file being edited); the server goes on"
+        ))
+    })
+}
+
+fn answer(world: &World, req: &Request) -> Answer {
+    use lsp::request::*;
+    let result: std::result::Result<serde_json::Value, String> = match req.method.as_str() {
+        HoverRequest::METHOD => params::<lsp::HoverParams>(req).map(|p| {
+            let tdp = p.text_document_position_params;
+            json(features::hover(
+                world,
+                &uri_path(&tdp.text_document.uri),
+                tdp.position,
+            ))
+        }),
+        GotoDefinition::METHOD => params::<lsp::GotoDefinitionParams>(req).map(|p| {
+            let tdp = p.text_document_position_params;
+            json(features::definition(
+                world,
+                &uri_path(&tdp.text_document.uri),
+                tdp.position,
+            ))
+        }),
+        References::METHOD => params::<lsp::ReferenceParams>(req).map(|p| {
+            let tdp = p.text_document_position;
+            json(features::references(
+                world,
+                &uri_path(&tdp.text_document.uri),
+                tdp.position,
+                p.context.include_declaration,
+            ))
+        }),
+        Completion::METHOD => params::<lsp::CompletionParams>(req).map(|p| {
+            let tdp = p.text_document_position;
+            json(lsp::CompletionResponse::Array(features::completion(
+                world,
+                &uri_path(&tdp.text_document.uri),
+                tdp.position,
+            )))
+        }),
+        DocumentSymbolRequest::METHOD => params::<lsp::DocumentSymbolParams>(req).map(|p| {
+            json(lsp::DocumentSymbolResponse::Nested(
+                features::document_symbols(world, &uri_path(&p.text_document.uri)),
+            ))
+        }),
+        Formatting::METHOD => params::<lsp::DocumentFormattingParams>(req)
+            .map(|p| json(features::formatting(world, &uri_path(&p.text_document.uri)))),
+        SemanticTokensFullRequest::METHOD => params::<lsp::SemanticTokensParams>(req).map(|p| {
+            json(lsp::SemanticTokens {
+                result_id: None,
+                data: features::semantic_tokens(world, &uri_path(&p.text_document.uri)),
+            })
+        }),
+        _ => return Answer::UnknownMethod,
+    };
+    match result {
+        Ok(value) => Answer::Value(value),
+        Err(e) => Answer::BadParams(e),
+    }
+}
+
 fn params<P: serde::de::DeserializeOwned>(req: &Request) -> std::result::Result<P, String> {
     serde_json::from_value(req.params.clone()).map_err(|e| format!("invalid parameters: {e}"))
 }
@@ -363,4 +401,25 @@ fn respond_error(conn: &Connection, id: RequestId, code: ErrorCode, message: &st
         message.to_string(),
     )))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{guarded, Answer};
+
+    #[test]
+    fn a_panicking_request_becomes_an_internal_error() {
+        let Answer::Failed(message) = guarded("textDocument/hover", || {
+            let text = "a→b";
+            Answer::Value(text[..2].into())
+        }) else {
+            panic!("the panic is caught")
+        };
+        assert!(message.contains("`textDocument/hover`"), "{message}");
+        assert!(message.contains("not a char boundary"), "{message}");
+        assert!(matches!(
+            guarded("x", || Answer::UnknownMethod),
+            Answer::UnknownMethod
+        ));
+    }
 }
