@@ -1,9 +1,12 @@
-//! The server survives random edits: every request is answered and the server keeps running.
-//! Seeded, so a failure reproduces; `DRKL_LSP_EDITS=5000` runs longer.
+//! The server survives random edits of a rules file and of the ontology: every request is
+//! answered and the server keeps running.
+//! Seeded, so a failure reproduces; `DRKL_LSP_EDITS=5000` runs longer and `DRKL_LSP_SEED=N`
+//! tries other edits.
 
 mod support;
 
 use lsp_types as lsp;
+use std::path::Path;
 use support::*;
 
 struct XorShift(u64);
@@ -47,17 +50,49 @@ const SNIPPETS: &[&str] = &[
     ",",
 ];
 
-#[test]
-fn random_edits_never_crash_the_server() {
-    let n: usize = std::env::var("DRKL_LSP_EDITS")
+/// Pieces of OWL functional syntax for the ontology's edits.
+const OFN_SNIPPETS: &[&str] = &[
+    "(",
+    ")",
+    "<",
+    ">",
+    ":",
+    "\"",
+    "^^xsd:double",
+    "Declaration(Class(:",
+    "SubClassOf(",
+    "ObjectPropertyChain(",
+    "DLSafeRule(",
+    "Prefix(",
+    "\n",
+    "é",
+    "\u{1F697}",
+    "#",
+];
+
+fn edits(n: usize) -> usize {
+    std::env::var("DRKL_LSP_EDITS")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(150);
-    let path = starter_root().join("rules/risks.drkl");
-    let mut text = std::fs::read_to_string(&path).unwrap();
-    let mut rng = XorShift(0x9E37_79B9_7F4A_7C15);
+        .unwrap_or(n)
+}
+
+/// `n` random edits of `edited` (each a few characters replaced by a snippet), each followed
+/// by a request on `queried`: every request is answered, with a result or "content modified".
+fn edit_and_query(edited: &Path, queried: &Path, snippets: &[&str], n: usize, seed: u64) {
+    let mut text = std::fs::read_to_string(edited).unwrap();
+    // `DRKL_LSP_SEED` tries another sequence of edits (the default ones reproduce in CI).
+    let seed = std::env::var("DRKL_LSP_SEED")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok())
+        .map_or(seed, |s| seed ^ s.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let mut rng = XorShift(seed);
     let mut c = Client::start(&starter_root());
-    c.open(&path, &text);
+    c.open(edited, &text);
+    if queried != edited {
+        c.open(queried, &std::fs::read_to_string(queried).unwrap());
+    }
+    let lines = std::fs::read_to_string(queried).unwrap().lines().count();
     for version in 0..n {
         // Edit at a char boundary: delete a few chars, insert a snippet.
         let mut at = rng.below(text.len() + 1);
@@ -68,14 +103,14 @@ fn random_edits_never_crash_the_server() {
         while !text.is_char_boundary(end) {
             end += 1;
         }
-        text.replace_range(at..end, SNIPPETS[rng.below(SNIPPETS.len())]);
-        c.change(&path, version as i32 + 2, &text);
-        let line = rng.below(text.lines().count() + 2) as u32;
+        text.replace_range(at..end, snippets[rng.below(snippets.len())]);
+        c.change(edited, version as i32 + 2, &text);
+        let line = rng.below(lines.max(text.lines().count()) + 2) as u32;
         let pos = lsp::TextDocumentPositionParams {
-            text_document: lsp::TextDocumentIdentifier::new(uri(&path)),
+            text_document: lsp::TextDocumentIdentifier::new(uri(queried)),
             position: lsp::Position::new(line, rng.below(40) as u32),
         };
-        let resp = match version % 4 {
+        let resp = match version % 7 {
             0 => c.request::<lsp::request::HoverRequest>(lsp::HoverParams {
                 text_document_position_params: pos,
                 work_done_progress_params: Default::default(),
@@ -87,6 +122,24 @@ fn random_edits_never_crash_the_server() {
                 context: None,
             }),
             2 => c.request::<lsp::request::SemanticTokensFullRequest>(lsp::SemanticTokensParams {
+                text_document: pos.text_document,
+                work_done_progress_params: Default::default(),
+                partial_result_params: Default::default(),
+            }),
+            3 => c.request::<lsp::request::GotoDefinition>(lsp::GotoDefinitionParams {
+                text_document_position_params: pos,
+                work_done_progress_params: Default::default(),
+                partial_result_params: Default::default(),
+            }),
+            4 => c.request::<lsp::request::References>(lsp::ReferenceParams {
+                text_document_position: pos,
+                work_done_progress_params: Default::default(),
+                partial_result_params: Default::default(),
+                context: lsp::ReferenceContext {
+                    include_declaration: true,
+                },
+            }),
+            5 => c.request::<lsp::request::DocumentSymbolRequest>(lsp::DocumentSymbolParams {
                 text_document: pos.text_document,
                 work_done_progress_params: Default::default(),
                 partial_result_params: Default::default(),
@@ -106,4 +159,25 @@ fn random_edits_never_crash_the_server() {
         }
     }
     c.shutdown();
+}
+
+#[test]
+fn random_edits_never_crash_the_server() {
+    let rules = starter_root().join("rules/risks.drkl");
+    edit_and_query(&rules, &rules, SNIPPETS, edits(150), 0x9E37_79B9_7F4A_7C15);
+}
+
+/// Edits of the ontology reload the vocabulary the rules are checked against; requests on
+/// the rules file then meet a broken or changed vocabulary.
+#[test]
+fn random_ontology_edits_never_crash_the_server() {
+    let ontology = starter_root().join("ontology/starter.ofn");
+    let rules = starter_root().join("rules/risks.drkl");
+    edit_and_query(
+        &ontology,
+        &rules,
+        OFN_SNIPPETS,
+        edits(60),
+        0xD1B5_4A32_D192_ED03,
+    );
 }
