@@ -1,0 +1,232 @@
+//! Property test: an edited rule base that still checks clean never crashes the reference
+//! interpreter. One file of `rules-src/` gets rule-level edits a safety engineer might make
+//! (a threshold changed to an extreme, a comparison turned round, a condition deleted or
+//! repeated); when the edited rule base checks without errors, its own `test` blocks run
+//! through the interpreter, and `drkl reason --rules` and `drkl prompt --rules` run over
+//! example scenes, in process. Each ends with status 0 or 1, never a panic.
+//!
+//! CI runs a short pass. A longer run:
+//! `DRKL_FUZZ_CASES=500 cargo test -p drkl --release --test fuzz_rules`.
+
+use proptest::prelude::*;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn cases() -> u32 {
+    std::env::var("DRKL_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(8)
+}
+
+/// The rule files, as (path under rules-src, text).
+fn rule_files() -> &'static [(PathBuf, String)] {
+    static R: OnceLock<Vec<(PathBuf, String)>> = OnceLock::new();
+    R.get_or_init(|| {
+        let base = root().join("rules-src");
+        let mut files = Vec::new();
+        let mut dirs = vec![base.clone()];
+        while let Some(d) = dirs.pop() {
+            for e in std::fs::read_dir(&d).expect("rules-src").flatten() {
+                let p = e.path();
+                if p.is_dir() {
+                    dirs.push(p);
+                } else if p.extension().is_some_and(|x| x == "drkl") {
+                    let text = std::fs::read_to_string(&p).unwrap();
+                    files.push((p.strip_prefix(&base).unwrap().to_path_buf(), text));
+                }
+            }
+        }
+        files.sort();
+        files
+    })
+}
+
+/// A rule-level edit, at the `at`-th place of its kind in the file.
+#[derive(Debug, Clone)]
+enum RuleEdit {
+    Number { at: usize, value: usize },
+    Comparison { at: usize, op: usize },
+    DeleteCondition { at: usize },
+    RepeatCondition { at: usize },
+}
+
+/// Values a threshold may be set to: zero, tiny, huge, negative.
+const NUMBERS: &[&str] = &["0.0", "1e-9", "1e9", "1e300", "0.5", "100.0", "3"];
+const COMPARISONS: &[&str] = &[">=", "<=", "<", ">", "==", "!="];
+
+/// Byte ranges of the numeric literals of `text` (digits, an optional fraction, outside
+/// identifiers).
+fn numbers(text: &str) -> Vec<(usize, usize)> {
+    let b = text.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        let starts = b[i].is_ascii_digit()
+            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'));
+        if !starts {
+            i += 1;
+            continue;
+        }
+        let s = i;
+        while i < b.len() && (b[i].is_ascii_digit() || b[i] == b'.') {
+            i += 1;
+        }
+        out.push((s, i));
+    }
+    out
+}
+
+/// Byte ranges of the comparison operators (spaced, as the formatter writes them).
+fn comparisons(text: &str) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    for op in [" >= ", " <= ", " < ", " > ", " == ", " != "] {
+        out.extend(
+            text.match_indices(op)
+                .map(|(i, m)| (i + 1, i + m.len() - 1)),
+        );
+    }
+    out.sort();
+    out
+}
+
+/// Byte ranges of the lines that are one condition of a rule body: an atom or comparison
+/// on a line of its own.
+fn conditions(text: &str) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for line in text.split_inclusive('\n') {
+        let t = line.trim();
+        let is_condition = t.contains('(')
+            && !t.starts_with("//")
+            && !t.starts_with("expect")
+            && !t.contains("=>")
+            && !t.contains('{')
+            && !t.contains('}')
+            && !t.contains('"');
+        if is_condition {
+            out.push((start, start + line.len()));
+        }
+        start += line.len();
+    }
+    out
+}
+
+fn apply(text: &str, edit: &RuleEdit) -> String {
+    let pick = |places: Vec<(usize, usize)>, at: usize| {
+        (!places.is_empty()).then(|| places[at % places.len()])
+    };
+    let mut s = text.to_string();
+    match edit {
+        RuleEdit::Number { at, value } => {
+            if let Some((a, b)) = pick(numbers(text), *at) {
+                s.replace_range(a..b, NUMBERS[value % NUMBERS.len()]);
+            }
+        }
+        RuleEdit::Comparison { at, op } => {
+            if let Some((a, b)) = pick(comparisons(text), *at) {
+                s.replace_range(a..b, COMPARISONS[op % COMPARISONS.len()]);
+            }
+        }
+        RuleEdit::DeleteCondition { at } => {
+            if let Some((a, b)) = pick(conditions(text), *at) {
+                s.replace_range(a..b, "");
+            }
+        }
+        RuleEdit::RepeatCondition { at } => {
+            if let Some((a, b)) = pick(conditions(text), *at) {
+                let line = text[a..b].to_string();
+                s.insert_str(b, &line);
+            }
+        }
+    }
+    s
+}
+
+fn rule_edit() -> impl Strategy<Value = RuleEdit> {
+    prop_oneof![
+        (any::<usize>(), any::<usize>()).prop_map(|(at, value)| RuleEdit::Number { at, value }),
+        (any::<usize>(), any::<usize>()).prop_map(|(at, op)| RuleEdit::Comparison { at, op }),
+        any::<usize>().prop_map(|at| RuleEdit::DeleteCondition { at }),
+        any::<usize>().prop_map(|at| RuleEdit::RepeatCondition { at }),
+    ]
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap().flatten() {
+        let p = e.path();
+        let dest = to.join(e.file_name());
+        if p.is_dir() {
+            copy_dir(&p, &dest);
+        } else {
+            std::fs::copy(&p, &dest).unwrap();
+        }
+    }
+}
+
+/// Runs `drkl ARGS`; its status, which must be 0 or 1.
+fn drkl(args: &[&str]) -> i32 {
+    let mut all = vec!["drkl"];
+    all.extend_from_slice(args);
+    let code = drkl::main_with(all);
+    assert!(code == 0 || code == 1, "drkl {args:?} exited with {code}");
+    code
+}
+
+const SCENES: &[&str] = &[
+    "a1_lead_stopped_at_red.json",
+    "b1_pedestrian_on_crosswalk.json",
+];
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn edited_rule_bases_never_crash_the_interpreter(
+        which in any::<usize>(),
+        edits in prop::collection::vec(rule_edit(), 1..4),
+    ) {
+        let files = rule_files();
+        let (name, text) = &files[which % files.len()];
+        let edited = edits.iter().fold(text.clone(), |t, e| apply(&t, e));
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::copy(root().join("drkl.toml"), dir.path().join("drkl.toml")).unwrap();
+        copy_dir(&root().join("ontology"), &dir.path().join("ontology"));
+        copy_dir(&root().join("rules-src"), &dir.path().join("rules-src"));
+        std::fs::write(dir.path().join("rules-src").join(name), &edited).unwrap();
+
+        let project = drklc::Project::load(dir.path()).expect("the copied project loads");
+        let Ok(out) = drklc::check(&project) else { return Ok(()) };
+        let Some(rb) = out.rule_base.as_ref().filter(|_| !out.has_errors()) else {
+            // An edit the checker rejects: its diagnostics are the product, and render.
+            let _ = out.render_text();
+            return Ok(());
+        };
+        // The rule base's own tests: failures are expected after an edit, crashes are not.
+        let _ = drkl_ir::testing::run_tests(rb, None);
+
+        let rules = dir.path().to_str().unwrap();
+        for scene in SCENES {
+            let scene = root().join("examples/scenes").join(scene);
+            let scene = scene.to_str().unwrap();
+            let out = dir.path().join("evidence.json");
+            let code = drkl(&["reason", scene, "--rules", rules, "--explain", "-o", out.to_str().unwrap()]);
+            if code == 0 {
+                let text = std::fs::read_to_string(&out).unwrap();
+                serde_json::from_str::<Value>(&text).expect("reason writes JSON");
+            } else {
+                prop_assert!(!out.exists());
+            }
+        }
+        // Each `--rules` run checks the rule base again, so one prompt is enough.
+        let scene = root().join("examples/scenes").join(SCENES[0]);
+        let prompt = dir.path().join("prompt.txt");
+        drkl(&["prompt", scene.to_str().unwrap(), "--rules", rules, "--mode", "both", "-o", prompt.to_str().unwrap()]);
+    }
+}
