@@ -138,15 +138,34 @@ fn run_batch(scene_text: &str, dir: &Path) {
 /// One change to a JSON tree, at the `at`-th node in document order.
 #[derive(Debug, Clone)]
 enum ValueEdit {
-    Number { at: usize, value: usize },
-    Text { at: usize, value: usize },
-    Remove { at: usize },
-    Duplicate { at: usize },
-    Null { at: usize },
+    Number {
+        at: usize,
+        value: usize,
+    },
+    /// A number scaled by one of [`FACTORS`]: mostly still a valid scene, with its geometry
+    /// bent (a point moved onto its neighbour, a speed reversed, a size halved).
+    Scale {
+        at: usize,
+        factor: usize,
+    },
+    Text {
+        at: usize,
+        value: usize,
+    },
+    Remove {
+        at: usize,
+    },
+    Duplicate {
+        at: usize,
+    },
+    Null {
+        at: usize,
+    },
 }
 
 /// Numbers a damaged scene may hold: out of range, negative, zero, huge, tiny.
 const NUMBERS: &[f64] = &[0.0, -1.0, 1.0, 0.5, -1e9, 1e300, -1e300, 1e-300, 4e9, 12.0];
+const FACTORS: &[f64] = &[0.0, 0.5, 0.999, 1.001, 2.0, -1.0, 10.0];
 /// Strings: empty, ids that exist in many scenes, odd text.
 const TEXTS: &[&str] = &[
     "",
@@ -163,8 +182,26 @@ const TEXTS: &[&str] = &[
 ];
 
 fn edit_value(v: &mut Value, edit: &ValueEdit) {
+    if let ValueEdit::Scale { at, factor } = edit {
+        // The `at`-th number, so that the edit always lands on one.
+        let mut numbers: Vec<&mut Value> = Vec::new();
+        collect_numbers(v, &mut numbers);
+        if !numbers.is_empty() {
+            let n = numbers.len();
+            let x = &mut numbers[at % n];
+            let scaled = x.as_f64().unwrap() * FACTORS[factor % FACTORS.len()];
+            // An integer (a frame id) stays one.
+            **x = if x.is_f64() {
+                serde_json::json!(scaled)
+            } else {
+                serde_json::json!(scaled.round() as i64)
+            };
+        }
+        return;
+    }
     let target = match edit {
         ValueEdit::Number { at, .. }
+        | ValueEdit::Scale { at, .. }
         | ValueEdit::Text { at, .. }
         | ValueEdit::Remove { at }
         | ValueEdit::Duplicate { at }
@@ -173,6 +210,15 @@ fn edit_value(v: &mut Value, edit: &ValueEdit) {
     let count = count_nodes(v);
     let mut n = target % count;
     apply_at(v, &mut n, edit);
+}
+
+fn collect_numbers<'a>(v: &'a mut Value, out: &mut Vec<&'a mut Value>) {
+    match v {
+        Value::Number(_) => out.push(v),
+        Value::Array(a) => a.iter_mut().for_each(|x| collect_numbers(x, out)),
+        Value::Object(o) => o.values_mut().for_each(|x| collect_numbers(x, out)),
+        _ => {}
+    }
 }
 
 fn count_nodes(v: &Value) -> usize {
@@ -191,6 +237,7 @@ fn apply_at(v: &mut Value, n: &mut usize, edit: &ValueEdit) -> bool {
             ValueEdit::Number { value, .. } => {
                 *v = serde_json::json!(NUMBERS[value % NUMBERS.len()]);
             }
+            ValueEdit::Scale { .. } => unreachable!("scaled in edit_value"),
             ValueEdit::Text { value, .. } => {
                 *v = Value::String(TEXTS[value % TEXTS.len()].to_string());
             }
@@ -244,6 +291,8 @@ fn apply_at(v: &mut Value, n: &mut usize, edit: &ValueEdit) -> bool {
 fn value_edit() -> impl Strategy<Value = ValueEdit> {
     prop_oneof![
         (any::<usize>(), any::<usize>()).prop_map(|(at, value)| ValueEdit::Number { at, value }),
+        (any::<usize>(), any::<usize>()).prop_map(|(at, factor)| ValueEdit::Scale { at, factor }),
+        (any::<usize>(), any::<usize>()).prop_map(|(at, factor)| ValueEdit::Scale { at, factor }),
         (any::<usize>(), any::<usize>()).prop_map(|(at, value)| ValueEdit::Text { at, value }),
         any::<usize>().prop_map(|at| ValueEdit::Remove { at }),
         any::<usize>().prop_map(|at| ValueEdit::Duplicate { at }),
