@@ -5,6 +5,8 @@
 
 use drkl_vocab::Vocabulary;
 use drklc::fmt::format_source;
+mod mutate;
+
 use proptest::prelude::*;
 use std::path::Path;
 use std::sync::OnceLock;
@@ -33,13 +35,6 @@ fn seeds() -> &'static Vec<String> {
             .map(|p| std::fs::read_to_string(p).expect("readable"))
             .collect()
     })
-}
-
-fn cases() -> u32 {
-    std::env::var("DRKL_FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(150)
 }
 
 const TOKENS: &[&str] = &[
@@ -108,22 +103,7 @@ fn check(text: &str) {
         vocab().clone(),
         &[("fuzz.drkl".to_string(), text.to_string())],
     );
-    // Every reported place lies inside its file, on character boundaries.
-    for d in &out.diagnostics {
-        for l in d.primary.iter().chain(d.secondary.iter()) {
-            let f = out.sources.get(l.file);
-            assert!(
-                l.span.start <= l.span.end && l.span.end <= f.text.len(),
-                "{d:?}"
-            );
-            assert!(
-                f.text.is_char_boundary(l.span.start) && f.text.is_char_boundary(l.span.end),
-                "{d:?}"
-            );
-        }
-    }
-    let _ = out.render_text();
-    let _ = out.render_json();
+    mutate::assert_diagnostics_render(&out);
     if let Ok(once) = format_source(text) {
         assert_eq!(
             format_source(&once).as_ref(),
@@ -133,54 +113,8 @@ fn check(text: &str) {
     }
 }
 
-#[derive(Debug, Clone)]
-enum Edit {
-    Delete { at: usize, len: usize },
-    Insert { at: usize, token: usize },
-    Duplicate { at: usize, len: usize },
-}
-
-fn apply(text: &str, edits: &[Edit]) -> String {
-    let mut s = text.to_string();
-    for e in edits {
-        let fix = |s: &str, i: usize| {
-            let mut i = i % (s.len() + 1);
-            while !s.is_char_boundary(i) {
-                i -= 1;
-            }
-            i
-        };
-        match e {
-            Edit::Delete { at, len } => {
-                let a = fix(&s, *at);
-                let b = fix(&s, a + len);
-                s.replace_range(a..b.max(a), "");
-            }
-            Edit::Insert { at, token } => {
-                let a = fix(&s, *at);
-                s.insert_str(a, TOKENS[token % TOKENS.len()]);
-            }
-            Edit::Duplicate { at, len } => {
-                let a = fix(&s, *at);
-                let b = fix(&s, a + len).max(a);
-                let piece = s[a..b].to_string();
-                s.insert_str(b, &piece);
-            }
-        }
-    }
-    s
-}
-
-fn edit() -> impl Strategy<Value = Edit> {
-    prop_oneof![
-        (any::<usize>(), 1usize..40).prop_map(|(at, len)| Edit::Delete { at, len }),
-        (any::<usize>(), any::<usize>()).prop_map(|(at, token)| Edit::Insert { at, token }),
-        (any::<usize>(), 1usize..80).prop_map(|(at, len)| Edit::Duplicate { at, len }),
-    ]
-}
-
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: mutate::cases(150), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn random_token_soup_never_panics(tokens in prop::collection::vec(any::<usize>(), 0..120)) {
@@ -194,9 +128,9 @@ proptest! {
     }
 
     #[test]
-    fn mutated_valid_files_never_panic(seed in 0usize..3, edits in prop::collection::vec(edit(), 1..6)) {
+    fn mutated_valid_files_never_panic(seed in 0usize..3, edits in prop::collection::vec(mutate::edit(40, 80), 1..6)) {
         let seeds = seeds();
-        let text = apply(&seeds[seed % seeds.len()], &edits);
+        let text = mutate::apply(&seeds[seed % seeds.len()], &edits, TOKENS);
         check(&text);
     }
 }

@@ -5,6 +5,8 @@
 //! CI runs a short pass. A longer run:
 //! `DRKL_FUZZ_CASES=20000 cargo test -p drklc --release --test fuzz_ontology`.
 
+mod mutate;
+
 use proptest::prelude::*;
 use std::path::Path;
 use std::sync::OnceLock;
@@ -61,13 +63,6 @@ fn seeds() -> &'static [Seed] {
             },
         ]
     })
-}
-
-fn cases() -> u32 {
-    std::env::var("DRKL_FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(60)
 }
 
 /// Pieces of OWL 2 functional syntax (and of its damage) that edits insert.
@@ -129,72 +124,11 @@ const TOKENS: &[&str] = &[
 
 fn check(ontology: &[(String, String)], rules: &[(String, String)]) {
     let out = drklc::check_sources(ontology, rules);
-    // Every reported place lies inside its file, on character boundaries.
-    for d in &out.diagnostics {
-        for l in d.primary.iter().chain(d.secondary.iter()) {
-            let f = out.sources.get(l.file);
-            assert!(
-                l.span.start <= l.span.end && l.span.end <= f.text.len(),
-                "{d:?}"
-            );
-            assert!(
-                f.text.is_char_boundary(l.span.start) && f.text.is_char_boundary(l.span.end),
-                "{d:?}"
-            );
-        }
-    }
-    let _ = out.render_text();
-    let _ = out.render_json();
-}
-
-#[derive(Debug, Clone)]
-enum Edit {
-    Delete { at: usize, len: usize },
-    Insert { at: usize, token: usize },
-    Duplicate { at: usize, len: usize },
-}
-
-fn apply(text: &str, edits: &[Edit]) -> String {
-    let mut s = text.to_string();
-    for e in edits {
-        let fix = |s: &str, i: usize| {
-            let mut i = i % (s.len() + 1);
-            while !s.is_char_boundary(i) {
-                i -= 1;
-            }
-            i
-        };
-        match e {
-            Edit::Delete { at, len } => {
-                let a = fix(&s, *at);
-                let b = fix(&s, a + len);
-                s.replace_range(a..b.max(a), "");
-            }
-            Edit::Insert { at, token } => {
-                let a = fix(&s, *at);
-                s.insert_str(a, TOKENS[token % TOKENS.len()]);
-            }
-            Edit::Duplicate { at, len } => {
-                let a = fix(&s, *at);
-                let b = fix(&s, a + len).max(a);
-                let piece = s[a..b].to_string();
-                s.insert_str(b, &piece);
-            }
-        }
-    }
-    s
-}
-
-fn edit() -> impl Strategy<Value = Edit> {
-    prop_oneof![
-        (any::<usize>(), 1usize..60).prop_map(|(at, len)| Edit::Delete { at, len }),
-        (any::<usize>(), any::<usize>()).prop_map(|(at, token)| Edit::Insert { at, token }),
-        (any::<usize>(), 1usize..120).prop_map(|(at, len)| Edit::Duplicate { at, len }),
-    ]
+    mutate::assert_diagnostics_render(&out);
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: mutate::cases(60), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn random_ontology_text_never_panics(text in "\\PC{0,400}") {
@@ -212,12 +146,12 @@ proptest! {
     fn mutated_ontology_modules_never_panic(
         which in 0usize..2,
         module in any::<usize>(),
-        edits in prop::collection::vec(edit(), 1..8),
+        edits in prop::collection::vec(mutate::edit(60, 120), 1..8),
     ) {
         let seed = &seeds()[which];
         let mut ontology = seed.ontology.clone();
         let m = module % ontology.len();
-        ontology[m].1 = apply(&ontology[m].1, &edits);
+        ontology[m].1 = mutate::apply(&ontology[m].1, &edits, TOKENS);
         check(&ontology, &seed.rules);
     }
 }

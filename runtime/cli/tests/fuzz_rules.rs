@@ -8,21 +8,13 @@
 //! CI runs a short pass. A longer run:
 //! `DRKL_FUZZ_CASES=500 cargo test -p drkl --release --test fuzz_rules`.
 
+mod support;
+
 use proptest::prelude::*;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn cases() -> u32 {
-    std::env::var("DRKL_FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(8)
-}
+use support::{cases, drkl, root};
 
 /// The rule files, as (path under rules-src, text).
 fn rule_files() -> &'static [(PathBuf, String)] {
@@ -170,22 +162,13 @@ fn copy_dir(from: &Path, to: &Path) {
     }
 }
 
-/// Runs `drkl ARGS`; its status, which must be 0 or 1.
-fn drkl(args: &[&str]) -> i32 {
-    let mut all = vec!["drkl"];
-    all.extend_from_slice(args);
-    let code = drkl::main_with(all);
-    assert!(code == 0 || code == 1, "drkl {args:?} exited with {code}");
-    code
-}
-
 const SCENES: &[&str] = &[
     "a1_lead_stopped_at_red.json",
     "b1_pedestrian_on_crosswalk.json",
 ];
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(8), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn edited_rule_bases_never_crash_the_interpreter(

@@ -1,28 +1,20 @@
 //! Property test: damaged inputs never crash the runtime. Mutations of the example scenes
-//! (values changed, removed, duplicated; bytes cut and copied) and of the importers' fixtures
-//! go through `drkl reason`, `prompt`, `facts`, `closure`, `plan`, `batch` and `import` in
-//! process. Each run
-//! ends with status 0 or 1 (a clear error), never a panic, and a failed run leaves no output
-//! file behind.
+//! (values changed, scaled, removed, duplicated; bytes cut and copied), of the importers'
+//! fixtures and of the shared CommonRoad scenarios (when `../shared/data` is there) go through
+//! `drkl reason`, `prompt`, `facts`, `closure`, `plan`, `batch` and `import` in process. Each
+//! run ends with status 0 or 1 (a clear error), never a panic, and a failed run leaves no
+//! output file behind.
 //!
 //! CI runs a short pass. A longer run:
 //! `DRKL_FUZZ_CASES=2000 cargo test -p drkl --release --test fuzz_scenes`.
+
+mod support;
 
 use proptest::prelude::*;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn cases() -> u32 {
-    std::env::var("DRKL_FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(48)
-}
+use support::{cases, drkl, root};
 
 /// The example scenes, parsed.
 fn scenes() -> &'static [Value] {
@@ -48,15 +40,6 @@ fn scenes() -> &'static [Value] {
 fn fixture(name: &str) -> String {
     std::fs::read_to_string(root().join("runtime/scene/tests/fixtures").join(name))
         .expect("importer fixture")
-}
-
-/// Runs `drkl ARGS`; its status, which must be 0 or 1.
-fn drkl(args: &[&str]) -> i32 {
-    let mut all = vec!["drkl"];
-    all.extend_from_slice(args);
-    let code = drkl::main_with(all);
-    assert!(code == 0 || code == 1, "drkl {args:?} exited with {code}");
-    code
 }
 
 /// Every scene command over the file; outputs go to `dir`. A run that fails writes nothing.
@@ -341,8 +324,62 @@ fn byte_edit() -> impl Strategy<Value = ByteEdit> {
     ]
 }
 
+/// The smaller CommonRoad scenarios of the shared data, or `None` (said once) without it.
+fn commonroad_files() -> Option<&'static [String]> {
+    static F: OnceLock<Option<Vec<String>>> = OnceLock::new();
+    F.get_or_init(|| {
+        let dir = root().join("../shared/data/commonroad");
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            eprintln!("skipped: {} is absent", dir.display());
+            return None;
+        };
+        let mut files: Vec<(u64, PathBuf)> = entries
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "xml"))
+            .map(|p| (std::fs::metadata(&p).map_or(u64::MAX, |m| m.len()), p))
+            .collect();
+        files.sort();
+        // The four smallest keep a debug-build case fast.
+        let texts: Vec<String> = files
+            .iter()
+            .take(4)
+            .filter_map(|(_, p)| std::fs::read_to_string(p).ok())
+            .collect();
+        (!texts.is_empty()).then_some(texts)
+    })
+    .as_deref()
+}
+
+/// What a number in the XML may become.
+const XML_VALUES: &[&str] = &[
+    "0", "-1", "1e300", "-1e300", "nan", "inf", "", "x", "1e-300", "4e9",
+];
+
+/// Byte ranges of the numbers in XML text (between `>` and `<`, or any digit run).
+fn xml_numbers(xml: &str) -> Vec<(usize, usize)> {
+    let b = xml.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i].is_ascii_digit() || (b[i] == b'-' && i + 1 < b.len() && b[i + 1].is_ascii_digit()) {
+            let s = i;
+            i += 1;
+            while i < b.len()
+                && (b[i].is_ascii_digit() || matches!(b[i], b'.' | b'e' | b'E' | b'-'))
+            {
+                i += 1;
+            }
+            out.push((s, i));
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(48), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn scenes_with_damaged_values_never_crash(
@@ -419,6 +456,46 @@ proptest! {
         written.sort();
         for scene in written.iter().take(2) {
             run_scene_commands(scene, dir.path());
+        }
+    }
+
+    /// CommonRoad XML from `../shared/data` (skipped when it is absent): numbers in the text
+    /// replaced by extremes or junk, lines dropped, bytes cut.
+    #[test]
+    fn damaged_commonroad_never_crashes(
+        which in any::<usize>(),
+        numbers in prop::collection::vec((any::<usize>(), any::<usize>()), 0..4),
+        drop_lines in prop::collection::vec(any::<usize>(), 0..3),
+        byte_edits in prop::collection::vec(byte_edit(), 0..2),
+    ) {
+        let Some(files) = commonroad_files() else {
+            return Ok(());
+        };
+        let mut xml = files[which % files.len()].clone();
+        for (at, value) in &numbers {
+            let places = xml_numbers(&xml);
+            if !places.is_empty() {
+                let (a, b) = places[at % places.len()];
+                xml.replace_range(a..b, XML_VALUES[value % XML_VALUES.len()]);
+            }
+        }
+        for at in &drop_lines {
+            let mut lines: Vec<&str> = xml.lines().collect();
+            let k = at % lines.len().max(1);
+            if k < lines.len() {
+                lines.remove(k);
+            }
+            xml = lines.join("\n");
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("scenario.xml");
+        std::fs::write(&input, apply_bytes(&xml, &byte_edits)).unwrap();
+        let out = dir.path().join("scene.json");
+        let code = drkl(&["import", "commonroad", input.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        if code == 1 {
+            prop_assert!(!out.exists(), "a failed import left {}", out.display());
+        } else {
+            run_scene_commands(&out, dir.path());
         }
     }
 }
