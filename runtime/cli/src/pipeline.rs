@@ -76,9 +76,11 @@ pub struct Closed {
     pub warnings: Vec<String>,
 }
 
-fn refused(e: drkl_ir::closure::FactError) -> CliError {
+/// A fact the engine refuses; `file` is the scene it came from, where known.
+fn refused(file: Option<&str>, e: drkl_ir::closure::FactError) -> CliError {
+    let at = file.map(|f| format!("{f}: ")).unwrap_or_default();
     CliError::msg(format!(
-        "the adapter produced a fact the reasoner refuses: {e}"
+        "{at}the adapter produced a fact the reasoner refuses: {e}"
     ))
 }
 
@@ -184,14 +186,14 @@ impl Pipeline {
             Rules::Generated => {
                 let mut r = drkl_reasoner::Reasoner::new();
                 for f in facts {
-                    r.insert_fact(f).map_err(refused)?;
+                    r.insert_fact(f).map_err(|e| refused(None, e))?;
                 }
                 Ok(r.run(level))
             }
             Rules::Interpreted { rb, analysis, .. } => {
                 let mut it = Interpreter::with_analysis(rb, Cow::Borrowed(analysis));
                 for f in facts {
-                    it.insert_fact(f).map_err(refused)?;
+                    it.insert_fact(f).map_err(|e| refused(None, e))?;
                 }
                 Ok(it.run(level))
             }
@@ -219,7 +221,7 @@ impl Pipeline {
             engine: &mut E,
         ) -> CliResult<(Naming, Vec<String>)> {
             let sink = scene_facts_into(scene, &p.adapter, file, EngineFacts::new(engine))?;
-            let (names, missing) = sink.finish().map_err(refused)?;
+            let (names, missing) = sink.finish().map_err(|e| refused(Some(file), e))?;
             Ok((Naming::from_names(names), missing_warnings(file, missing)))
         }
         let (engine, (naming, warnings)) = match &self.rules {

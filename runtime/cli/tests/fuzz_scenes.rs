@@ -44,6 +44,17 @@ fn fixture(name: &str) -> String {
 
 /// Every scene command over the file; outputs go to `dir`. A run that fails writes nothing.
 fn run_scene_commands(scene: &Path, dir: &Path) {
+    // The adapter's contract: a scene that passes validation gives finite numbers only (a
+    // broken one is an error the commands below cannot tell from any other).
+    let text = std::fs::read_to_string(scene).unwrap();
+    if let Ok(valid) =
+        drkl_scene::parse_scene(&text, "fuzz").and_then(|v| drkl_scene::check(v, "fuzz"))
+    {
+        let facts = drkl_scene::adapter::scene_facts(&valid, &Default::default(), "fuzz");
+        if let Err(e @ drkl_scene::SceneError::NotFinite { .. }) = facts {
+            panic!("{e}");
+        }
+    }
     let s = scene.to_str().unwrap();
     let outputs: [(&[&str], &str); 5] = [
         (&["reason", s, "--explain"], "reason.json"),

@@ -46,6 +46,17 @@ pub enum SceneError {
         place: String,
         problem: String,
     },
+    /// The adapter computed a number that is not finite from a valid scene: a bug, reported
+    /// rather than the fact dropped.
+    #[error(
+        "{file}: the scene adapter computed {value} for `{pred}`, which is not a finite number; \
+         the scene passed validation, so this is a bug in drkl: please report it with the scene"
+    )]
+    NotFinite {
+        file: String,
+        pred: String,
+        value: f64,
+    },
 }
 
 fn at_path(path: &str) -> String {
@@ -79,7 +90,8 @@ impl SceneError {
             SceneError::Io { file, .. }
             | SceneError::Json { file, .. }
             | SceneError::Invalid { file, .. }
-            | SceneError::Import { file, .. } => file,
+            | SceneError::Import { file, .. }
+            | SceneError::NotFinite { file, .. } => file,
         }
     }
 }

@@ -190,6 +190,8 @@ pub struct SceneFacts {
     /// The names behind [`Ind`] handles, and each name's handle.
     individual_names: Vec<String>,
     individuals: FxHashMap<String, u32>,
+    /// The first data fact whose number was not finite (a broken contract), if any.
+    not_finite: Option<(&'static str, f64)>,
 }
 
 /// Facts whose predicate the rule base does not know (the contract and the compiled rule base
@@ -233,12 +235,15 @@ impl FactSink for SceneFacts {
         self.facts.push(SceneFact { pred: prop, args });
     }
 
-    /// A data value; non-finite numbers are never asserted (guaranteed by the contract).
+    /// A data value. A non-finite number breaks the contract (validation bounds the scene's
+    /// numbers so that none arises): it is not asserted, and [`super::scene_facts`] reports
+    /// it rather than lose the fact silently.
     fn data_fact(&mut self, prop: &'static str, s: Ind, x: f64) {
-        debug_assert!(x.is_finite(), "{prop}({s:?}) = {x}");
         if x.is_finite() {
             let args = vec![self.ind_arg(s), Arg::Num(x)];
             self.facts.push(SceneFact { pred: prop, args });
+        } else if self.not_finite.is_none() {
+            self.not_finite = Some((prop, x));
         }
     }
 
@@ -248,6 +253,12 @@ impl FactSink for SceneFacts {
 }
 
 impl SceneFacts {
+    /// The first data fact whose number was not finite, which was left out: `(predicate,
+    /// value)`. `None` whenever the adapter keeps its contract.
+    pub fn not_finite(&self) -> Option<(&'static str, f64)> {
+        self.not_finite
+    }
+
     fn ind_arg(&self, ind: Ind) -> Arg {
         Arg::Ind(self.individual_names[ind.0 as usize].clone())
     }
@@ -452,8 +463,12 @@ impl<E: Engine> FactSink for EngineFacts<'_, E> {
     }
 
     fn data_fact(&mut self, prop: &'static str, s: Ind, x: f64) {
-        debug_assert!(x.is_finite(), "{prop}({s:?}) = {x}");
         if !x.is_finite() {
+            // A broken contract: reported by `finish`, never a silently missing fact.
+            self.refused.get_or_insert(FactError::NotFinite {
+                pred: prop.to_string(),
+                value: x,
+            });
             return;
         }
         if let Some(p) = self.resolve(prop, PredKind::DataProperty) {
@@ -490,5 +505,37 @@ mod tests {
         assert_eq!(by_name.individual("f0"), by_name.individual("f0"));
         assert_ne!(by_name.individual("f0"), by_name.individual("f_1"));
         assert_eq!(by_handle.individual_names.len(), 2);
+    }
+
+    /// A number that is not finite is a broken contract: both sinks leave the fact out and
+    /// say so, rather than lose it silently.
+    #[test]
+    fn a_number_that_is_not_finite_is_reported_by_both_sinks() {
+        let mut facts = SceneFacts::default();
+        facts.data("speed", "car_1_at_f0", 3.0);
+        facts.data("route_s", "car_1_at_f0", f64::NAN);
+        facts.data("speed", "car_2_at_f0", f64::INFINITY);
+        assert_eq!(facts.facts.len(), 1);
+        let (pred, value) = facts.not_finite().expect("reported");
+        assert_eq!(pred, "route_s");
+        assert!(value.is_nan());
+
+        let rb = drkl_ir::text::parse_rule_base("data speed route_s").unwrap();
+        let mut engine = drkl_ir::interp::Interpreter::new(&rb).unwrap();
+        let mut sink = EngineFacts::new(&mut engine);
+        sink.data("speed", "car_1_at_f0", 3.0);
+        sink.data("route_s", "car_1_at_f0", f64::NEG_INFINITY);
+        let err = sink.finish().unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "`route_s` got -inf, which is not a finite number"
+        );
+        // What `scene_facts` makes of the first sink's report.
+        insta::assert_snapshot!(crate::SceneError::NotFinite {
+            file: "scene.json".into(),
+            pred: pred.into(),
+            value,
+        }
+        .to_string());
     }
 }

@@ -65,7 +65,15 @@ pub fn scene_facts(
     cfg: &AdapterConfig,
     file: &str,
 ) -> Result<SceneFacts, SceneError> {
-    scene_facts_into(scene, cfg, file, SceneFacts::default())
+    let facts = scene_facts_into(scene, cfg, file, SceneFacts::default())?;
+    match facts.not_finite() {
+        Some((pred, value)) => Err(SceneError::NotFinite {
+            file: file.to_string(),
+            pred: pred.to_string(),
+            value,
+        }),
+        None => Ok(facts),
+    }
 }
 
 /// Runs g on a scene, writing into `sink` (e.g. [`facts::EngineFacts`], straight into a
