@@ -122,9 +122,10 @@ fn write_scenes(scenes: &[Scene], out: &Path) -> CliResult {
     Ok(())
 }
 
-/// The file name for a scene: its id with every character a portable file name cannot hold
-/// (a path separator, `..`, a control character) made `_`, and `.json` added. Ids come from
-/// the input (a nuReasoning clip token, a log's file name), so they are not trusted to stay
+/// The file name for a scene: its id with every character but letters, digits, `-`, `_` and
+/// `.` made `_` (so no path separator or control character is left), `scene` before a
+/// leading dot (so the name is neither `..` nor hidden), and `.json` added. Ids come from the
+/// input (a nuReasoning clip token, a log's file name), so they are not trusted to stay
 /// inside the output folder.
 fn scene_file_name(id: &str) -> String {
     let mut name: String = id
