@@ -1,6 +1,7 @@
 //! Checks that a parsed scene obeys the format's rules beyond its shape: finite numbers of
 //! plausible magnitude, ordered and unique frames, an existing current frame with an ego
-//! state, unique ids and references that resolve. All problems are collected, each with its field path.
+//! state, unique ids and references that resolve. All problems are collected, each with its
+//! field path.
 
 use crate::error::Issue;
 use crate::format::*;
