@@ -64,8 +64,7 @@ pub fn run(connection: Connection) -> Result<()> {
     if let Some(note) = server.world.project_note.clone() {
         show_message(&connection, lsp::MessageType::WARNING, &note)?;
     }
-    server.world.analyse();
-    server.publish(&connection)?;
+    server.refresh(&connection)?;
     server.main_loop(&connection)
 }
 
@@ -195,8 +194,7 @@ impl Server {
                         }
                         if changed {
                             // Requests see the analysis of the text they were sent against.
-                            self.world.analyse();
-                            self.publish(conn)?;
+                            self.refresh(conn)?;
                             changed = false;
                         }
                         self.handle_request(conn, req)?;
@@ -204,19 +202,47 @@ impl Server {
                     Message::Notification(n) if n.method == lsp::notification::Exit::METHOD => {
                         return Err("the client sent `exit` before `shutdown`".into());
                     }
-                    Message::Notification(n) => changed |= self.handle_notification(n),
+                    Message::Notification(n) => {
+                        let method = n.method.clone();
+                        let world = &mut self.world;
+                        match caught(|| Self::handle_notification(world, &mut self.root_loaded, n))
+                        {
+                            Ok(c) => changed |= c,
+                            Err(what) => {
+                                // The text may be in and the vocabulary half loaded: analyse
+                                // afresh.
+                                self.world.forget_analysis();
+                                report_failure(conn, &format!("applying `{method}`"), &what)?;
+                                changed = true;
+                            }
+                        }
+                    }
                     Message::Response(_) => {}
                 }
             }
             if changed {
-                self.world.analyse();
-                self.publish(conn)?;
+                self.refresh(conn)?;
             }
         }
     }
 
+    /// Analyses the documents and publishes their diagnostics. A bug that panics here leaves
+    /// no analysis (requests then answer from none, not from a stale one) and a message for
+    /// the user; the server goes on, and the next change analyses again.
+    fn refresh(&mut self, conn: &Connection) -> Result<()> {
+        let world = &mut self.world;
+        if let Err(what) = caught(|| world.analyse()) {
+            self.world.forget_analysis();
+            return report_failure(conn, "analysing the rules", &what);
+        }
+        match caught(|| self.diagnostics()) {
+            Ok(diagnostics) => self.publish(conn, diagnostics),
+            Err(what) => report_failure(conn, "placing the diagnostics", &what),
+        }
+    }
+
     /// Returns whether the documents changed.
-    fn handle_notification(&mut self, n: Notification) -> bool {
+    fn handle_notification(world: &mut World, root_loaded: &mut bool, n: Notification) -> bool {
         match n.method.as_str() {
             lsp::notification::DidOpenTextDocument::METHOD => {
                 let Ok(p) = serde_json::from_value::<lsp::DidOpenTextDocumentParams>(n.params)
@@ -224,17 +250,16 @@ impl Server {
                     return false;
                 };
                 let path = uri_path(&p.text_document.uri);
-                if !self.root_loaded || self.world.project_note.is_some() {
+                if !*root_loaded || world.project_note.is_some() {
                     // No project at the root: try the one above the opened file.
                     if let Some(dir) = std::path::Path::new(&path).parent() {
-                        if crate::world::find_project(dir).is_some() && self.world.rules.is_empty()
-                        {
-                            self.world = World::load(dir);
+                        if crate::world::find_project(dir).is_some() && world.rules.is_empty() {
+                            *world = World::load(dir);
                         }
                     }
-                    self.root_loaded = true;
+                    *root_loaded = true;
                 }
-                self.world.set_text(&path, p.text_document.text);
+                world.set_text(&path, p.text_document.text);
                 true
             }
             lsp::notification::DidChangeTextDocument::METHOD => {
@@ -245,7 +270,7 @@ impl Server {
                 // Full sync: the last change holds the whole text.
                 match p.content_changes.into_iter().last() {
                     Some(c) => {
-                        self.world.set_text(&uri_path(&p.text_document.uri), c.text);
+                        world.set_text(&uri_path(&p.text_document.uri), c.text);
                         true
                     }
                     None => false,
@@ -277,12 +302,28 @@ impl Server {
         }
     }
 
-    fn publish(&mut self, conn: &Connection) -> Result<()> {
-        for (path, diags) in self.world.diagnostics_by_file() {
-            let lsp_diags: Vec<lsp::Diagnostic> = diags
-                .iter()
-                .map(|(d, p)| features::to_lsp_diagnostic(&self.world, d, p))
-                .collect();
+    /// The diagnostics of every file, in the protocol's terms.
+    fn diagnostics(&self) -> Vec<(String, Vec<lsp::Diagnostic>)> {
+        self.world
+            .diagnostics_by_file()
+            .into_iter()
+            .map(|(path, diags)| {
+                let lsp_diags = diags
+                    .iter()
+                    .map(|(d, p)| features::to_lsp_diagnostic(&self.world, d, p))
+                    .collect();
+                (path, lsp_diags)
+            })
+            .collect()
+    }
+
+    /// Sends the diagnostics of the files whose list changed since it was last sent.
+    fn publish(
+        &mut self,
+        conn: &Connection,
+        diagnostics: Vec<(String, Vec<lsp::Diagnostic>)>,
+    ) -> Result<()> {
+        for (path, lsp_diags) in diagnostics {
             if self.published.get(&path) == Some(&lsp_diags) {
                 continue;
             }
@@ -316,17 +357,34 @@ enum Answer {
 
 /// Runs `compute`, turning a panic into [`Answer::Failed`].
 fn guarded(method: &str, compute: impl FnOnce() -> Answer) -> Answer {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(compute)).unwrap_or_else(|panic| {
-        let what = panic
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| panic.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "unknown panic".to_string());
+    caught(compute).unwrap_or_else(|what| {
         Answer::Failed(format!(
             "drkl-lsp failed while answering `{method}`: {what} (a bug: please report it with \
              the file being edited); the server goes on"
         ))
     })
+}
+
+/// Runs `f`; a panic becomes its message. The server's state is either read only in `f`
+/// or reset by the caller afterwards, so unwinding through it leaves nothing inconsistent.
+fn caught<T>(f: impl FnOnce() -> T) -> std::result::Result<T, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|panic| {
+        panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".to_string())
+    })
+}
+
+/// Tells the user (a message) and the log that `doing` failed on a bug; the server goes on.
+fn report_failure(conn: &Connection, doing: &str, what: &str) -> Result<()> {
+    let message = format!(
+        "drkl-lsp failed while {doing}: {what} (a bug: please report it with the files being \
+         edited); the server goes on, and the next edit tries again"
+    );
+    eprintln!("{message}");
+    show_message(conn, lsp::MessageType::ERROR, &message)
 }
 
 fn answer(world: &World, req: &Request) -> Answer {
@@ -405,7 +463,7 @@ fn respond_error(conn: &Connection, id: RequestId, code: ErrorCode, message: &st
 
 #[cfg(test)]
 mod tests {
-    use super::{guarded, Answer};
+    use super::{caught, guarded, Answer};
 
     #[test]
     fn a_panicking_request_becomes_an_internal_error() {
@@ -421,5 +479,17 @@ mod tests {
             guarded("x", || Answer::UnknownMethod),
             Answer::UnknownMethod
         ));
+    }
+
+    /// What the analysis after an edit runs under: a value, or the panic's message.
+    #[test]
+    fn caught_gives_the_value_or_the_panic_message() {
+        assert_eq!(caught(|| 7), Ok(7));
+        let failed = caught(|| -> usize { panic!("index {} out of range", 9) });
+        assert_eq!(failed, Err("index 9 out of range".to_string()));
+        assert_eq!(
+            caught(|| -> () { std::panic::panic_any(3_u8) }),
+            Err("unknown panic".to_string())
+        );
     }
 }

@@ -111,6 +111,14 @@ impl World {
     }
 
     /// Re-checks every rule text against the cached vocabulary.
+    /// Drops the analysis and what was made from it, after a failed one: requests then
+    /// answer from no analysis rather than from one of other texts.
+    pub fn forget_analysis(&mut self) {
+        self.analysis = None;
+        self.occurrences.clear();
+        self.parse_cache = drklc::ParseCache::default();
+    }
+
     pub fn analyse(&mut self) {
         let rules: Vec<(String, String)> = self
             .rules
