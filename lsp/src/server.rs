@@ -204,9 +204,7 @@ impl Server {
                     }
                     Message::Notification(n) => {
                         let method = n.method.clone();
-                        let world = &mut self.world;
-                        match caught(|| Self::handle_notification(world, &mut self.root_loaded, n))
-                        {
+                        match caught(|| self.handle_notification(n)) {
                             Ok(c) => changed |= c,
                             Err(what) => {
                                 // The text may be in and the vocabulary half loaded: analyse
@@ -230,8 +228,7 @@ impl Server {
     /// no analysis (requests then answer from none, not from a stale one) and a message for
     /// the user; the server goes on, and the next change analyses again.
     fn refresh(&mut self, conn: &Connection) -> Result<()> {
-        let world = &mut self.world;
-        if let Err(what) = caught(|| world.analyse()) {
+        if let Err(what) = caught(|| self.world.analyse()) {
             self.world.forget_analysis();
             return report_failure(conn, "analysing the rules", &what);
         }
@@ -242,7 +239,7 @@ impl Server {
     }
 
     /// Returns whether the documents changed.
-    fn handle_notification(world: &mut World, root_loaded: &mut bool, n: Notification) -> bool {
+    fn handle_notification(&mut self, n: Notification) -> bool {
         match n.method.as_str() {
             lsp::notification::DidOpenTextDocument::METHOD => {
                 let Ok(p) = serde_json::from_value::<lsp::DidOpenTextDocumentParams>(n.params)
@@ -250,16 +247,17 @@ impl Server {
                     return false;
                 };
                 let path = uri_path(&p.text_document.uri);
-                if !*root_loaded || world.project_note.is_some() {
+                if !self.root_loaded || self.world.project_note.is_some() {
                     // No project at the root: try the one above the opened file.
                     if let Some(dir) = std::path::Path::new(&path).parent() {
-                        if crate::world::find_project(dir).is_some() && world.rules.is_empty() {
-                            *world = World::load(dir);
+                        if crate::world::find_project(dir).is_some() && self.world.rules.is_empty()
+                        {
+                            self.world = World::load(dir);
                         }
                     }
-                    *root_loaded = true;
+                    self.root_loaded = true;
                 }
-                world.set_text(&path, p.text_document.text);
+                self.world.set_text(&path, p.text_document.text);
                 true
             }
             lsp::notification::DidChangeTextDocument::METHOD => {
@@ -270,7 +268,7 @@ impl Server {
                 // Full sync: the last change holds the whole text.
                 match p.content_changes.into_iter().last() {
                     Some(c) => {
-                        world.set_text(&uri_path(&p.text_document.uri), c.text);
+                        self.world.set_text(&uri_path(&p.text_document.uri), c.text);
                         true
                     }
                     None => false,
