@@ -24,10 +24,7 @@ fn scenes() -> &'static [Value] {
             .expect("examples/scenes")
             .flatten()
             .map(|e| e.path())
-            .filter(|p| {
-                let name = p.file_name().unwrap().to_string_lossy().into_owned();
-                name.ends_with(".json") && !name.ends_with(".expect.json")
-            })
+            .filter(|p| p.extension().is_some_and(|x| x == "json") && !drkl_scene::is_sidecar(p))
             .collect();
         files.sort();
         files
@@ -96,6 +93,15 @@ fn run_scene_commands(scene: &Path, dir: &Path) {
     } else {
         assert!(!plan.exists() && !png.exists(), "a failed plan left output");
     }
+}
+
+/// A damaged scene's text through the scene commands and `batch`.
+fn run_damaged_scene(text: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("scene.json");
+    std::fs::write(&path, text).unwrap();
+    run_scene_commands(&path, dir.path());
+    run_batch(text, dir.path());
 }
 
 /// `batch` over a folder of the damaged scene and a good one: the good one's evidence is
@@ -402,12 +408,7 @@ proptest! {
         for e in &edits {
             edit_value(&mut scene, e);
         }
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("scene.json");
-        let text = serde_json::to_string_pretty(&scene).unwrap();
-        std::fs::write(&path, &text).unwrap();
-        run_scene_commands(&path, dir.path());
-        run_batch(&text, dir.path());
+        run_damaged_scene(&serde_json::to_string_pretty(&scene).unwrap());
     }
 
     #[test]
@@ -417,12 +418,7 @@ proptest! {
     ) {
         let scenes = scenes();
         let text = serde_json::to_string_pretty(&scenes[which % scenes.len()]).unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("scene.json");
-        let damaged = apply_bytes(&text, &edits);
-        std::fs::write(&path, &damaged).unwrap();
-        run_scene_commands(&path, dir.path());
-        run_batch(&damaged, dir.path());
+        run_damaged_scene(&apply_bytes(&text, &edits));
     }
 
     #[test]

@@ -113,6 +113,9 @@ pub trait FactSink {
     fn data_fact(&mut self, prop: &'static str, s: Ind, x: f64);
     /// Where the names evidence needs are recorded.
     fn names(&mut self) -> &mut SceneNames;
+    /// The first data fact whose number was not finite, `(predicate, value)`: left out, and
+    /// reported by [`super::scene_facts_into`] (a broken contract, never a silent loss).
+    fn not_finite(&self) -> Option<(&'static str, f64)>;
 
     /// `class(ind)`.
     #[inline(always)]
@@ -236,15 +239,18 @@ impl FactSink for SceneFacts {
     }
 
     /// A data value. A non-finite number breaks the contract (validation bounds the scene's
-    /// numbers so that none arises): it is not asserted, and [`super::scene_facts`] reports
-    /// it rather than lose the fact silently.
+    /// numbers so that none arises): it is not asserted but kept for [`FactSink::not_finite`].
     fn data_fact(&mut self, prop: &'static str, s: Ind, x: f64) {
         if x.is_finite() {
             let args = vec![self.ind_arg(s), Arg::Num(x)];
             self.facts.push(SceneFact { pred: prop, args });
-        } else if self.not_finite.is_none() {
-            self.not_finite = Some((prop, x));
+        } else {
+            self.not_finite.get_or_insert((prop, x));
         }
+    }
+
+    fn not_finite(&self) -> Option<(&'static str, f64)> {
+        self.not_finite
     }
 
     fn names(&mut self) -> &mut SceneNames {
@@ -253,12 +259,6 @@ impl FactSink for SceneFacts {
 }
 
 impl SceneFacts {
-    /// The first data fact whose number was not finite, which was left out: `(predicate,
-    /// value)`. `None` whenever the adapter keeps its contract.
-    pub fn not_finite(&self) -> Option<(&'static str, f64)> {
-        self.not_finite
-    }
-
     fn ind_arg(&self, ind: Ind) -> Arg {
         Arg::Ind(self.individual_names[ind.0 as usize].clone())
     }
@@ -346,6 +346,7 @@ pub struct EngineFacts<'e, E: Engine> {
     recent: Box<[((usize, usize), Resolved); RECENT_SLOTS]>,
     missing: BTreeSet<&'static str>,
     refused: Option<FactError>,
+    not_finite: Option<(&'static str, f64)>,
     names: SceneNames,
 }
 
@@ -360,6 +361,7 @@ impl<'e, E: Engine> EngineFacts<'e, E> {
             recent: Box::new([((0, 0), Resolved::Missing); RECENT_SLOTS]),
             missing: BTreeSet::new(),
             refused: None,
+            not_finite: None,
             names: SceneNames::default(),
         }
     }
@@ -464,11 +466,8 @@ impl<E: Engine> FactSink for EngineFacts<'_, E> {
 
     fn data_fact(&mut self, prop: &'static str, s: Ind, x: f64) {
         if !x.is_finite() {
-            // A broken contract: reported by `finish`, never a silently missing fact.
-            self.refused.get_or_insert(FactError::NotFinite {
-                pred: prop.to_string(),
-                value: x,
-            });
+            // A broken contract: kept for `not_finite`, never a silently missing fact.
+            self.not_finite.get_or_insert((prop, x));
             return;
         }
         if let Some(p) = self.resolve(prop, PredKind::DataProperty) {
@@ -478,6 +477,10 @@ impl<E: Engine> FactSink for EngineFacts<'_, E> {
 
     fn names(&mut self) -> &mut SceneNames {
         &mut self.names
+    }
+
+    fn not_finite(&self) -> Option<(&'static str, f64)> {
+        self.not_finite
     }
 }
 
@@ -508,7 +511,7 @@ mod tests {
     }
 
     /// A number that is not finite is a broken contract: both sinks leave the fact out and
-    /// say so, rather than lose it silently.
+    /// keep the first for `scene_facts_into` to report, rather than lose it silently.
     #[test]
     fn a_number_that_is_not_finite_is_reported_by_both_sinks() {
         let mut facts = SceneFacts::default();
@@ -525,12 +528,13 @@ mod tests {
         let mut sink = EngineFacts::new(&mut engine);
         sink.data("speed", "car_1_at_f0", 3.0);
         sink.data("route_s", "car_1_at_f0", f64::NEG_INFINITY);
-        let err = sink.finish().unwrap_err();
-        assert_eq!(
-            err.to_string(),
-            "`route_s` got -inf, which is not a finite number"
-        );
-        // What `scene_facts` makes of the first sink's report.
+        sink.data("speed", "car_2_at_f0", f64::NAN);
+        assert_eq!(sink.not_finite(), Some(("route_s", f64::NEG_INFINITY)));
+        // The finite fact went in; nothing else is refused.
+        assert!(sink.finish().is_ok());
+        let closure = engine.run(drkl_ir::closure::ProvenanceLevel::Off);
+        assert_eq!(closure.len(), 1);
+        // What `scene_facts_into` makes of a sink's report.
         insta::assert_snapshot!(crate::SceneError::NotFinite {
             file: "scene.json".into(),
             pred: pred.into(),

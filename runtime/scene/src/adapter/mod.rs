@@ -65,15 +65,7 @@ pub fn scene_facts(
     cfg: &AdapterConfig,
     file: &str,
 ) -> Result<SceneFacts, SceneError> {
-    let facts = scene_facts_into(scene, cfg, file, SceneFacts::default())?;
-    match facts.not_finite() {
-        Some((pred, value)) => Err(SceneError::NotFinite {
-            file: file.to_string(),
-            pred: pred.to_string(),
-            value,
-        }),
-        None => Ok(facts),
-    }
+    scene_facts_into(scene, cfg, file, SceneFacts::default())
 }
 
 /// Runs g on a scene, writing into `sink` (e.g. [`facts::EngineFacts`], straight into a
@@ -84,7 +76,17 @@ pub fn scene_facts_into<S: FactSink>(
     file: &str,
     sink: S,
 ) -> Result<S, SceneError> {
-    Adapter::new(scene, cfg, file, sink)?.run()
+    let sink = Adapter::new(scene, cfg, file, sink)?.run()?;
+    // A number that is not finite breaks the contract of docs/scene-facts.md: one report for
+    // every sink, rather than a fact silently missing.
+    match sink.not_finite() {
+        Some((pred, value)) => Err(SceneError::NotFinite {
+            file: file.to_string(),
+            pred: pred.to_string(),
+            value,
+        }),
+        None => Ok(sink),
+    }
 }
 
 /// `parts` end to end in one allocation: the names the adapter gives its individuals (a few
