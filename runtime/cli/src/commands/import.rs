@@ -86,10 +86,10 @@ fn write_scenes(scenes: &[Scene], out: &Path) -> CliResult {
         return write_atomic(out, drkl_scene::to_json(&scenes[0]).as_bytes());
     }
     // Decide every file name before writing any, so that a clash writes nothing.
-    let mut names: HashMap<String, &str> = HashMap::new();
-    for s in scenes {
-        let name = scene_file_name(&s.id);
-        if let Some(first) = names.insert(name.clone(), &s.id) {
+    let names: Vec<String> = scenes.iter().map(|s| scene_file_name(&s.id)).collect();
+    let mut taken: HashMap<&str, &str> = HashMap::new();
+    for (s, name) in scenes.iter().zip(&names) {
+        if let Some(first) = taken.insert(name, &s.id) {
             return Err(CliError::msg(format!(
                 "{}: scenes `{first}` and `{}` would both be written to {name}; \
                  the input gives two scenes the same id (or ids that differ only in characters \
@@ -105,8 +105,8 @@ fn write_scenes(scenes: &[Scene], out: &Path) -> CliResult {
         source,
     })?;
     let mut written: Vec<PathBuf> = Vec::new();
-    for s in scenes {
-        let path = out.join(scene_file_name(&s.id));
+    for (s, name) in scenes.iter().zip(&names) {
+        let path = out.join(name);
         if let Err(e) = write_atomic(&path, drkl_scene::to_json(s).as_bytes()) {
             if created {
                 let _ = std::fs::remove_dir_all(out);
@@ -148,7 +148,26 @@ fn scene_file_name(id: &str) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::scene_file_name;
+    use super::{scene_file_name, write_scenes};
+
+    /// Two ids that make one file name: an error naming both, and nothing written.
+    #[test]
+    fn a_file_name_clash_writes_nothing() {
+        let minimal = include_str!("../../../scene/tests/fixtures/minimal.json");
+        let mut a = drkl_scene::parse_scene(minimal, "minimal.json").unwrap();
+        let mut b = a.clone();
+        a.id = "clip/7".into();
+        b.id = "clip_7".into();
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("scenes");
+        let err = write_scenes(&[a, b], &out).unwrap_err().to_string();
+        assert!(
+            err.contains("`clip/7` and `clip_7` would both be written to clip_7.json"),
+            "{err}"
+        );
+        assert!(!out.exists());
+        insta::assert_snapshot!(err.replace(out.to_str().unwrap(), "OUT"));
+    }
 
     #[test]
     fn ids_become_file_names_inside_the_folder() {
