@@ -199,6 +199,7 @@ proptest! {
             let scene = root().join("examples/scenes").join(scene);
             let scene = scene.to_str().unwrap();
             let out = dir.path().join("evidence.json");
+            let _ = std::fs::remove_file(&out);
             let code = drkl(&["reason", scene, "--rules", rules, "--explain", "-o", out.to_str().unwrap()]);
             if code == 0 {
                 let text = std::fs::read_to_string(&out).unwrap();
