@@ -24,7 +24,8 @@ pub struct ImportArgs {
     pub format: Source,
     /// The input file.
     pub input: PathBuf,
-    /// Output scene file, or folder when the input yields several scenes.
+    /// Output scene file, or folder when the input yields several scenes (one
+    /// `<scene id>.json` each, the id made a safe file name: `/` and the like become `_`).
     #[arg(long, short)]
     pub output: PathBuf,
     /// The current frame: a CommonRoad time step, a highway-env step or a nuReasoning frame
