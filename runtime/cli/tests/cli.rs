@@ -265,20 +265,26 @@ fn import_keeps_untrusted_ids_inside_the_output_folder() {
     assert!(err.contains("blocked"), "{err}");
     assert!(!inner.exists());
 
-    // A write that fails half way in a folder that was already there: the scenes this run
-    // wrote are removed again, and what was there before stays.
+    // A write that fails in a folder that was already there: no file there changes, an
+    // older scene of the same name included, and none of this run's scenes is left.
     let mut names = names;
     names.sort();
     let partial = dir.path().join("partial");
     let in_the_way = partial.join(names.last().unwrap());
     std::fs::create_dir_all(in_the_way.join("keep")).unwrap();
+    let older = partial.join(&names[0]);
+    std::fs::write(&older, "an older scene").unwrap();
     let out = drkl().args(args(&partial)).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
-    let left: Vec<String> = std::fs::read_dir(&partial)
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("a folder of that name is in the way"), "{err}");
+    let mut left: Vec<String> = std::fs::read_dir(&partial)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(left, [names.last().unwrap().clone()]);
+    left.sort();
+    assert_eq!(left, [names[0].clone(), names.last().unwrap().clone()]);
+    assert_eq!(std::fs::read_to_string(&older).unwrap(), "an older scene");
     assert!(in_the_way.join("keep").is_dir());
 }
 

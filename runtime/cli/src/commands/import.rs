@@ -2,7 +2,7 @@
 //! OUT is a file when one scene results, a folder (created) when several do.
 
 use crate::error::{CliError, CliResult};
-use crate::output::write_atomic;
+use crate::output::{write_all_atomic, write_atomic};
 use drkl_scene::import;
 use drkl_scene::Scene;
 use std::collections::HashMap;
@@ -26,6 +26,8 @@ pub struct ImportArgs {
     pub input: PathBuf,
     /// Output scene file, or folder when the input yields several scenes (one
     /// `<scene id>.json` each, the id made a safe file name: `/` and the like become `_`).
+    /// A failed import leaves OUT as it was: older scenes of the same names are replaced only
+    /// when every scene has been written.
     #[arg(long, short)]
     pub output: PathBuf,
     /// The current frame: a CommonRoad time step, a highway-env step or a nuReasoning frame
@@ -79,9 +81,9 @@ pub fn run(a: ImportArgs) -> CliResult {
     Ok(())
 }
 
-/// Writes one scene to `out`, or several into the folder `out`, one `<id>.json` each. Nothing
-/// is left behind on failure: a folder this call created is removed, and in a folder that was
-/// already there the files this call wrote are.
+/// Writes one scene to `out`, or several into the folder `out`, one `<id>.json` each. A failed
+/// run changes nothing: a folder this call created is removed, and in a folder that was already
+/// there every file is as it was (an older scene of the same name included).
 fn write_scenes(scenes: &[Scene], out: &Path) -> CliResult {
     if scenes.len() == 1 && !out.is_dir() {
         return write_atomic(out, drkl_scene::to_json(&scenes[0]).as_bytes());
@@ -105,22 +107,16 @@ fn write_scenes(scenes: &[Scene], out: &Path) -> CliResult {
         path: out.display().to_string(),
         source,
     })?;
-    let mut written: Vec<PathBuf> = Vec::new();
-    for (s, name) in scenes.iter().zip(&names) {
-        let path = out.join(name);
-        if let Err(e) = write_atomic(&path, drkl_scene::to_json(s).as_bytes()) {
-            if created {
-                let _ = std::fs::remove_dir_all(out);
-            } else {
-                for p in &written {
-                    let _ = std::fs::remove_file(p);
-                }
-            }
-            return Err(e);
+    let files: Vec<(PathBuf, Vec<u8>)> = scenes
+        .iter()
+        .zip(&names)
+        .map(|(s, name)| (out.join(name), drkl_scene::to_json(s).into_bytes()))
+        .collect();
+    write_all_atomic(&files).inspect_err(|_| {
+        if created {
+            let _ = std::fs::remove_dir_all(out);
         }
-        written.push(path);
-    }
-    Ok(())
+    })
 }
 
 /// The file name for a scene: its id with every character but letters, digits, `-`, `_` and
