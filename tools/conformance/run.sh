@@ -8,8 +8,9 @@
 #   CONFORMANCE_SAMPLE     how many cases Pellet checks (default 24; 0 = every case); the
 #                          generated ones and the paper's qualitative cases (`paper` in the
 #                          name) are always among them
-#   CONFORMANCE_SCENES     how many bundled scenes (examples/scenes) to add through `drkl facts`
-#                          and `drkl closure` when target/debug/drkl is built (default 10)
+#   CONFORMANCE_SCENES     how many bundled scenes (examples/scenes) to add through
+#                          `drkl conformance --cases-only` when target/debug/drkl is built
+#                          (default 10)
 #   CONFORMANCE_GENERATED  how many merged, jittered scenes to add to the test scenes (default 6)
 #   CONFORMANCE_PROFILE    cargo profile for the case generator: dev (default) or release
 #                          (release gives native timings worth reporting)
@@ -26,11 +27,11 @@ profile="${CONFORMANCE_PROFILE:-dev}"
 cargo run -q --profile "$profile" -p drkl-swrl --example conformance_cases -- \
     . --out "$out" --generated "${CONFORMANCE_GENERATED:-6}"
 
-# Bundled scenes through the runtime's own `drkl facts` / `drkl closure` (the generated reasoner).
+# Bundled scenes through the runtime's own path (`drkl conformance`: adapter, then the
+# generated reasoner), added to the test-block cases above.
 drkl="${DRKL_BIN:-target/debug/drkl}"
-if [ -x "$drkl" ] && "$drkl" closure --help >/dev/null 2>&1; then
-    "$root/.venv/bin/python" tools/conformance/scene_cases.py "$out" --drkl "$drkl" \
-        --max "${CONFORMANCE_SCENES:-10}" examples/scenes/*.json
+if [ -x "$drkl" ] && "$drkl" conformance --help >/dev/null 2>&1; then
+    "$drkl" conformance --cases-only -o "$out" --max "${CONFORMANCE_SCENES:-10}" examples/scenes
 else
     echo "conformance: $drkl is not built; bundled scenes skipped (cargo build -p drkl first)"
 fi
@@ -53,8 +54,7 @@ if [ -x "$drkl" ] && [ -d "$cr" ]; then
     done
     echo "conformance: ${#picked[@]} CommonRoad scenarios under ${CONFORMANCE_MAX_TRIPLES:-3000} triples"
     if [ ${#picked[@]} -gt 0 ]; then
-        "$root/.venv/bin/python" tools/conformance/scene_cases.py "$out" --drkl "$drkl" \
-            --max "${#picked[@]}" "${picked[@]}"
+        "$drkl" conformance --cases-only -o "$out" "${picked[@]}"
     fi
 else
     echo "conformance: ../shared/data/commonroad absent (or drkl not built): CommonRoad scenes skipped"

@@ -11,17 +11,14 @@
 //! the analysis, done once per rule base, not included). Build with `--release` to measure.
 
 use std::borrow::Cow;
-use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use drkl_ir::closure::{Engine, ProvenanceLevel};
 use drkl_ir::interp::Interpreter;
 use drkl_ir::{Fact, RuleBase, Value};
-use drkl_owl::doc::SwrlAtom;
-use drkl_swrl::facts::{closure_to_jsonl, facts_to_ntriples, SceneIris};
-use drkl_swrl::names::scene_namespace;
+use drkl_swrl::conformance::{self, write_ontology};
 use drkl_vocab::Vocabulary;
 
 struct Args {
@@ -129,18 +126,6 @@ fn closure_of(
     Ok((all, closure.is_consistent(), best))
 }
 
-fn individuals(facts: &[Fact]) -> BTreeSet<String> {
-    let mut out = BTreeSet::new();
-    for f in facts {
-        for a in &f.args {
-            if let Value::Ind(n) = a {
-                out.insert(n.clone());
-            }
-        }
-    }
-    out
-}
-
 /// Several test scenes in one: scene-local names prefixed apart, numbers jittered by up to
 /// ±10 % when `jitter`.
 fn merged(vocab: &Vocabulary, parts: &[&[Fact]], jitter: bool, rng: &mut Rng) -> Vec<Fact> {
@@ -166,10 +151,6 @@ fn merged(vocab: &Vocabulary, parts: &[&[Fact]], jitter: bool, rng: &mut Rng) ->
     out
 }
 
-fn write(path: &Path, text: &str) -> Result<(), String> {
-    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
-}
-
 fn run(args: Args) -> Result<(), String> {
     let project = drklc::Project::load(&args.path).map_err(|e| e.message)?;
     let out = drklc::check(&project).map_err(|e| e.message)?;
@@ -179,27 +160,7 @@ fn run(args: Args) -> Result<(), String> {
     };
     let vocab = &out.vocabulary;
     let compiled = drkl_swrl::compile(vocab, rb).map_err(|e| e.to_string())?;
-    let emitted = drkl_swrl::render_all(&compiled).map_err(|e| e.to_string())?;
-    drkl_swrl::write_dir(&args.out, &emitted).map_err(|e| e.to_string())?;
-
-    let mut heads: std::collections::BTreeMap<String, Vec<String>> = Default::default();
-    for r in &compiled.rules {
-        for h in &r.head {
-            let key = match h {
-                SwrlAtom::Class(c, _) => c.clone(),
-                SwrlAtom::Object(p, ..) | SwrlAtom::Data(p, ..) => p.clone(),
-                _ => continue,
-            };
-            let ids = heads.entry(key).or_default();
-            if !ids.contains(&r.id) {
-                ids.push(r.id.clone());
-            }
-        }
-    }
-    write(
-        &args.out.join("heads.json"),
-        &serde_json::to_string_pretty(&heads).expect("plain data"),
-    )?;
+    write_ontology(&args.out, &compiled).map_err(|e| e.to_string())?;
 
     let mut cases: Vec<Case> = rb
         .tests
@@ -243,57 +204,24 @@ fn run(args: Args) -> Result<(), String> {
     let cases_dir = args.out.join("cases");
     let _ = std::fs::remove_dir_all(&cases_dir);
     for case in &cases {
-        let dir = cases_dir.join(&case.name);
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
         let (derived, consistent, native_us) = closure_of(rb, &an, &case.facts)?;
-        let closure: Vec<Fact> = derived.iter().map(|(f, _)| f.clone()).collect();
-        let scene = &case.name;
-        write(
-            &dir.join("facts.nt"),
-            &facts_to_ntriples(vocab, rb, scene, &case.facts).map_err(|e| e.to_string())?,
-        )?;
-        write(
-            &dir.join("closure.jsonl"),
-            &closure_to_jsonl(vocab, rb, scene, &closure).map_err(|e| e.to_string())?,
-        )?;
-        // Which rules derive each assertion, for the harness's mismatch reports.
-        let iris = SceneIris::new(vocab, rb, scene);
-        let mut derivations: BTreeMap<String, Vec<String>> = BTreeMap::new();
-        for (f, rules) in &derived {
-            let a = iris.assertion(f).map_err(|e| e.to_string())?;
-            let key = serde_json::to_string(&a).expect("plain data");
-            let entry = derivations.entry(key).or_default();
-            for r in rules {
-                let short = if r.starts_with("axiom:") {
-                    "(ontology axiom)".to_string()
-                } else {
-                    r.clone()
-                };
-                if !entry.contains(&short) {
-                    entry.push(short);
-                }
-            }
-        }
-        write(
-            &dir.join("derivations.json"),
-            &serde_json::to_string(&derivations).expect("plain data"),
-        )?;
-        let meta = serde_json::json!({
-            "scene": scene,
-            "namespace": scene_namespace(scene),
-            "source": case.source,
-            "facts": case.facts.len(),
-            "individuals": individuals(&case.facts).len(),
-            "closure_facts": derived.len(),
-            "consistent": consistent,
-            "native_us": native_us,
-            "native_engine": if cfg!(debug_assertions) { "drkl-ir reference interpreter, debug build" } else { "drkl-ir reference interpreter, release build" },
-        });
-        write(
-            &dir.join("case.json"),
-            &serde_json::to_string_pretty(&meta).expect("plain data"),
-        )?;
+        let engine = if cfg!(debug_assertions) {
+            "drkl-ir reference interpreter, debug build"
+        } else {
+            "drkl-ir reference interpreter, release build"
+        };
+        let case = conformance::Case {
+            name: case.name.clone(),
+            // A test block's scene is named after its case.
+            scene: case.name.clone(),
+            source: case.source.clone(),
+            facts: &case.facts,
+            closure: &derived,
+            consistent,
+            native_us: Some(native_us),
+            native_engine: engine.into(),
+        };
+        conformance::write_case(&cases_dir, vocab, rb, &case).map_err(|e| e.to_string())?;
     }
     eprintln!(
         "wrote {} ({} SWRL rules) and {} cases under {}",

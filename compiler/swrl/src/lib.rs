@@ -7,9 +7,11 @@
 //! - [`describe`]: every rule in plain words (`descriptions/rules.json`, `rules.md`) and the
 //!   stale check behind E0903.
 //! - [`facts`]: scene facts → N-Triples, closures → JSON lines (for the Pellet harness).
+//! - [`conformance`]: the Pellet harness's input: the ontology with `heads.json`, and cases.
 //! - [`stats`]: the paper's Table IV from the compiled SWRL rules.
 //! - [`names`]: the IRIs everything is written in.
 
+pub mod conformance;
 pub mod describe;
 pub mod emit;
 pub mod facts;

@@ -93,7 +93,7 @@ fn missing_warnings(file: &str, missing: Option<UnknownPredicates>) -> Vec<Strin
 }
 
 /// The repository this binary was built from (its generated reasoner's rule base).
-fn build_root() -> PathBuf {
+pub(crate) fn build_root() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
 }
 

@@ -4,6 +4,7 @@
 pub mod batch;
 pub mod closure;
 pub mod common;
+pub mod conformance;
 pub mod decide;
 pub mod eval;
 pub mod eval_retrieval;
@@ -38,6 +39,7 @@ pub const REGISTRY: &[Subcommand] = &[
     eval::SUBCOMMAND,
     facts::SUBCOMMAND,
     closure::SUBCOMMAND,
+    conformance::SUBCOMMAND,
     import::SUBCOMMAND,
     batch::SUBCOMMAND,
     schema::SUBCOMMAND,
