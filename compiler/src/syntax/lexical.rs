@@ -70,7 +70,11 @@ pub fn scan(text: &str) -> Scan {
                     span: Span::new(start, i),
                     doc,
                 });
-                if doc && depth == 0 && pending_doc.is_none() {
+                // An item's doc comment is the run of `///` lines just above it: a plain
+                // comment ends a run, so the lines above it are plain comments too.
+                if !doc {
+                    pending_doc = None;
+                } else if depth == 0 && pending_doc.is_none() {
                     pending_doc = Some(start);
                 }
             }

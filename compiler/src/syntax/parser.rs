@@ -44,8 +44,10 @@ pub fn parse(file: FileId, text: &str) -> Parsed {
                 let b = Builder {
                     offset: chunk.start,
                 };
-                // item_only = { item ~ EOI }: its first inner pair is the item.
-                if let Some(item) = pairs.next().and_then(|p| p.into_inner().next()) {
+                // item_only = ${ SOI ~ item_body }, item_body = !{ item ~ EOI }: the item is
+                // the first pair inside item_body.
+                let body = pairs.next().and_then(|p| p.into_inner().next());
+                if let Some(item) = body.and_then(|p| p.into_inner().next()) {
                     out.ast.items.push(b.item(item));
                 }
             }
@@ -836,5 +838,69 @@ fn zero_expr(span: Span) -> Expr {
             span,
         }),
         span,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn docs(src: &str) -> Vec<Option<String>> {
+        let parsed = parse(FileId(0), src);
+        assert!(parsed.diagnostics.is_empty(), "{:?}", parsed.diagnostics);
+        parsed
+            .ast
+            .items
+            .iter()
+            .map(|item| {
+                let doc = match item {
+                    Item::Module(m) => &m.doc,
+                    Item::Const(c) => &c.doc,
+                    Item::Rule(r) => &r.doc,
+                    Item::Test(t) => &t.doc,
+                };
+                doc.as_ref().map(|d| d.text.clone())
+            })
+            .collect()
+    }
+
+    const RULE: &str = "event rule r {\n    p: Pedestrian\n} => Stopped(p)\n";
+
+    /// Every kind of item keeps the `///` lines above it, blank lines between them included
+    /// (they were once skipped as plain comments, so no rule had a doc comment).
+    #[test]
+    fn items_keep_their_doc_comments() {
+        let src = format!(
+            "/// The module.\nmodule m\n\n/// A threshold.\nconst c = 1.0 m\n\n\
+             /// First line,\n///\n/// second paragraph.\n{RULE}\n/// A test.\ntest t {{\n}}\n"
+        );
+        assert_eq!(
+            docs(&src),
+            [
+                Some("The module.".to_string()),
+                Some("A threshold.".into()),
+                Some("First line,\n\nsecond paragraph.".into()),
+                Some("A test.".into()),
+            ]
+        );
+    }
+
+    /// A plain comment ends a run of doc lines: the lines above it are plain comments, so
+    /// the parser and the formatter agree on where the doc comment starts.
+    #[test]
+    fn a_plain_comment_ends_a_doc_run() {
+        let src = format!("/// Not the doc.\n// plain\n/// The doc.\n{RULE}");
+        assert_eq!(docs(&src), [Some("The doc.".to_string())]);
+        let src = format!("/// Not a doc either.\n// plain\n{RULE}");
+        assert_eq!(docs(&src), [None]);
+    }
+
+    /// `////` is a plain comment, and `///` inside a body is one too.
+    #[test]
+    fn four_slashes_and_body_doc_lines_are_plain_comments() {
+        assert_eq!(docs(&format!("//// banner\n{RULE}")), [None]);
+        let body =
+            "/// The doc.\nevent rule r {\n    /// in a body\n    p: Pedestrian\n} => Stopped(p)\n";
+        assert_eq!(docs(body), [Some("The doc.".to_string())]);
     }
 }
