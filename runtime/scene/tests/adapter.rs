@@ -196,14 +196,17 @@ fn the_adapter_never_asserts_events_or_risks() {
     }
 }
 
+/// Every category has its class: an animal is `Animal` (a traffic participant in the
+/// ontology), named `animal_<id>`; the route command `stop` has its individual.
 #[test]
-fn an_unmappable_category_is_an_error_naming_the_field() {
+fn animals_and_the_stop_command_are_mapped() {
     let mut s = minimal();
     s.agents[0].category = drkl_scene::Category::Animal;
-    let err = scene_facts(&s, &AdapterConfig::default(), "zoo.json")
-        .unwrap_err()
-        .to_string();
-    insta::assert_snapshot!(err);
+    s.route.as_mut().unwrap().command = drkl_scene::RouteCommand::Stop;
+    let f = facts_of(&s);
+    assert!(f.has("Animal", &["animal_7"]));
+    assert!(f.has("has_state", &["animal_7", "animal_7_at_f0"]));
+    assert!(f.has("route_command", &["ego_at_f0", "stop"]));
 }
 
 #[test]

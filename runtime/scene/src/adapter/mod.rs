@@ -259,13 +259,15 @@ fn kind_name(c: Category) -> &'static str {
         Category::Motorcycle => "moto",
         Category::Bicycle => "cyclist",
         Category::Pedestrian => "ped",
-        Category::Vehicle | Category::Animal => "veh",
+        Category::Vehicle => "veh",
+        Category::Animal => "animal",
         _ => "obst",
     }
 }
 
-fn class_of(c: Category) -> Option<&'static str> {
-    Some(match c {
+/// The ontology class of each category (every category has one).
+fn class_of(c: Category) -> &'static str {
+    match c {
         Category::Car => "Car",
         Category::Truck => "Truck",
         Category::Bus => "Bus",
@@ -277,8 +279,8 @@ fn class_of(c: Category) -> Option<&'static str> {
         Category::TrafficCone => "TrafficCone",
         Category::Barrier => "Barrier",
         Category::ConstructionSign => "ConstructionSign",
-        Category::Animal => return None,
-    })
+        Category::Animal => "Animal",
+    }
 }
 
 impl<'s, S: FactSink> Adapter<'s, S> {
@@ -349,18 +351,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             is_ego: true,
             category: None,
         }];
-        let mut issues = Vec::new();
-        for (i, a) in scene.agents.iter().enumerate() {
-            let Some(class) = class_of(a.category) else {
-                issues.push(Issue {
-                    path: format!("agents[{i}].category"),
-                    problem: format!(
-                        "category `{}` has no class in the DRKG ontology; the adapter cannot map it",
-                        a.category.as_str()
-                    ),
-                });
-                continue;
-            };
+        for a in &scene.agents {
+            let class = class_of(a.category);
             // Within the sensing horizon at some sampled frame.
             let near = samples.iter().any(|smp| {
                 let ego_at = scene
@@ -389,13 +381,6 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 });
             }
         }
-        if !issues.is_empty() {
-            return Err(SceneError::Invalid {
-                file: file.into(),
-                issues,
-            });
-        }
-
         let lanes: Vec<LaneGeo> = scene
             .map
             .lanes
@@ -1283,17 +1268,15 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             if self.entities[o.entity].is_ego && k == 0 {
                 if let Some(r) = &self.scene.route {
                     let c = match r.command {
-                        RouteCommand::FollowLane => Some("follow_lane"),
-                        RouteCommand::GoStraight => Some("go_straight"),
-                        RouteCommand::TurnLeft => Some("turn_left"),
-                        RouteCommand::TurnRight => Some("turn_right"),
-                        RouteCommand::ChangeLaneLeft => Some("change_lane_left"),
-                        RouteCommand::ChangeLaneRight => Some("change_lane_right"),
-                        RouteCommand::Stop => None,
+                        RouteCommand::FollowLane => "follow_lane",
+                        RouteCommand::GoStraight => "go_straight",
+                        RouteCommand::TurnLeft => "turn_left",
+                        RouteCommand::TurnRight => "turn_right",
+                        RouteCommand::ChangeLaneLeft => "change_lane_left",
+                        RouteCommand::ChangeLaneRight => "change_lane_right",
+                        RouteCommand::Stop => "stop",
                     };
-                    if let Some(c) = c {
-                        self.out.object("route_command", &o.name, c);
-                    }
+                    self.out.object("route_command", &o.name, c);
                 }
             }
         }
