@@ -84,46 +84,10 @@ pub fn run(a: ConformanceArgs) -> CliResult {
     }
     let vocab = p.vocabulary()?;
     let rb = p.rule_base();
-    let build = if cfg!(debug_assertions) {
-        "debug"
-    } else {
-        "release"
-    };
-    let engine = match a.rules {
-        Some(ref r) => format!(
-            "drkl-ir reference interpreter over {}, {build} build",
-            r.display()
-        ),
-        None => format!("the generated reasoner (drkl-reasoner), {build} build"),
-    };
+    let engine = engine_name(a.rules.as_deref());
     // Every scene is read and closed before anything is written, so a bad scene leaves the
     // folder as it was.
-    let mut closed = Vec::with_capacity(files.len());
-    for file in &files {
-        let shown = file.display().to_string();
-        let scene = drkl_scene::read_scene(file)?;
-        let (_, facts, warnings) = p.facts(&scene, &shown)?;
-        warn_all(&warnings);
-        let start = Instant::now();
-        let closure = p.closure(&facts, ProvenanceLevel::RulesPerFact)?;
-        let native_us = start.elapsed().as_secs_f64() * 1e6;
-        let derived: Vec<(Fact, Vec<String>)> = closure
-            .facts()
-            .map(|f| {
-                let rules = closure.rules_for(f).into_iter();
-                let rules = rules.map(|r| rb.rule(r).name.clone()).collect();
-                (closure.fact(rb, f), rules)
-            })
-            .collect();
-        closed.push(Closed {
-            source: format!("scene file {shown}"),
-            scene: scene.id,
-            facts,
-            derived,
-            consistent: closure.is_consistent(),
-            native_us,
-        });
-    }
+    let closed = close_scenes(&p, &files)?;
 
     let out = &a.output;
     let failed =
@@ -162,6 +126,54 @@ pub fn run(a: ConformanceArgs) -> CliResult {
         return Ok(());
     }
     check_with_pellet(&a)
+}
+
+/// What computes the closures, for `case.json`.
+fn engine_name(rules: Option<&Path>) -> String {
+    let build = if cfg!(debug_assertions) {
+        "debug"
+    } else {
+        "release"
+    };
+    match rules {
+        Some(r) => format!(
+            "drkl-ir reference interpreter over {}, {build} build",
+            r.display()
+        ),
+        None => format!("the generated reasoner (drkl-reasoner), {build} build"),
+    }
+}
+
+/// Reads each scene and closes it, keeping the rules behind each closure fact.
+fn close_scenes(p: &Pipeline, files: &[PathBuf]) -> CliResult<Vec<Closed>> {
+    let rb = p.rule_base();
+    let mut closed = Vec::with_capacity(files.len());
+    for file in files {
+        let shown = file.display().to_string();
+        let scene = drkl_scene::read_scene(file)?;
+        let (_, facts, warnings) = p.facts(&scene, &shown)?;
+        warn_all(&warnings);
+        let start = Instant::now();
+        let closure = p.closure(&facts, ProvenanceLevel::RulesPerFact)?;
+        let native_us = start.elapsed().as_secs_f64() * 1e6;
+        let derived: Vec<(Fact, Vec<String>)> = closure
+            .facts()
+            .map(|f| {
+                let rules = closure.rules_for(f).into_iter();
+                let rules = rules.map(|r| rb.rule(r).name.clone()).collect();
+                (closure.fact(rb, f), rules)
+            })
+            .collect();
+        closed.push(Closed {
+            source: format!("scene file {shown}"),
+            scene: scene.id,
+            facts,
+            derived,
+            consistent: closure.is_consistent(),
+            native_us,
+        });
+    }
+    Ok(closed)
 }
 
 /// The scene files the arguments name: files as given, folders' scenes sorted.
