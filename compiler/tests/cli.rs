@@ -214,3 +214,272 @@ fn fmt_leaves_files_with_syntax_errors_alone() {
         broken
     );
 }
+
+/// `drklc` with its stdout on /dev/full: the status and stderr.
+fn into_full_disk(args: &[&str]) -> (Option<i32>, String) {
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .expect("/dev/full");
+    let out = std::process::Command::new(assert_cmd::cargo::cargo_bin("drklc"))
+        .args(args)
+        .current_dir(repo())
+        .stdout(full)
+        .output()
+        .expect("runs");
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Every subcommand that writes stdout reports a failed write as an I/O problem (status 2)
+/// instead of panicking (status 101, "failed printing to stdout").
+#[test]
+fn stdout_on_a_full_disk_is_an_io_error() {
+    let starter = repo().join("examples/starter");
+    let starter = starter.to_str().expect("utf-8 path");
+    let dir = temp_project(&[("copy.drkl", DONE_WHEN)]);
+    let broken = dir.path().to_str().expect("utf-8 path");
+    let messy = temp_project(&[("a.drkl", "module a\nconst x=1 s source \"s\"\n")]);
+    let messy = messy.path().to_str().expect("utf-8 path");
+    let commands: &[&[&str]] = &[
+        &["fmt", "--check", messy],
+        &["explain"],
+        &["explain", "E0301"],
+        &["stats", starter],
+        &["stats", "--format", "json", starter],
+        &["test", starter],
+        &["graph", starter],
+        &["graph", "--strata", starter],
+        &["check", "--message-format", "json", broken],
+        &["--help"],
+    ];
+    for args in commands {
+        let (status, stderr) = into_full_disk(args);
+        assert_eq!(status, Some(2), "{args:?}: {stderr}");
+        assert_eq!(
+            stderr, "error: <stdout>: cannot write: No space left on device (os error 28)\n",
+            "{args:?}"
+        );
+    }
+    let (_, stderr) = into_full_disk(&["explain"]);
+    insta::assert_snapshot!(stderr);
+}
+
+/// `drklc graph | head -1`: the reader closes the pipe early; the rest of the output is
+/// dropped quietly and the status is the command's own.
+#[test]
+fn a_closed_stdout_pipe_ends_quietly() {
+    for args in [&["graph"][..], &["graph", "--strata"], &["explain"]] {
+        let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("drklc"))
+            .args(args)
+            .current_dir(repo())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("runs");
+        // Closed before or while drklc writes: the rule base's graph is larger than a pipe's
+        // buffer (64 KiB), so the write fails either way.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().expect("waits");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
+        assert_eq!(stderr, "", "{args:?}");
+    }
+}
+
+/// Parentheses 500 deep (the limit is 64) used to overflow the stack (status 134) in `check`,
+/// `fmt --check` and `test`; now they are an E0002 error at the first pair past the limit.
+#[test]
+fn nesting_far_past_the_limit_is_an_error_not_a_crash() {
+    let open = vec!["(".repeat(50); 10].join("\n        ");
+    let close = vec![")".repeat(50); 10].join("\n        ");
+    let rules = format!(
+        "module deep\n\nconst slow = 2 m/s source \"test\"\n\n/// Deep.\nrisk rule deep_rule\n    \
+         type lead_vehicle_braking_risk\n    category vehicle_interaction\n    describe \"{{p}} is slow\"\n\
+         {{\n    p: Vehicle\n    ego: EgoVehicle\n    f: CurrentFrame\n    speed(p @ f) <= {open}slow{close}\n\
+         }} => poses_risk_to(p, ego)\n"
+    );
+    let dir = temp_project(&[("deep.drkl", &rules)]);
+    let mut outputs = Vec::new();
+    for args in [&["check"][..], &["fmt", "--check"], &["test"]] {
+        let out = drklc().args(args).arg(dir.path()).output().expect("runs");
+        let stderr = redact(&out.stderr, dir.path());
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert_eq!(
+            stderr.matches("error[E0002]").count(),
+            1,
+            "{args:?}: {stderr}"
+        );
+        outputs.push(format!("$ drklc {}\n{stderr}", args.join(" ")));
+    }
+    insta::assert_snapshot!(outputs.join("\n"));
+}
+
+/// A folder with a `dot` that behaves like Graphviz 2.43 on the full rule base: it writes part
+/// of the SVG, prints its errors and fails.
+fn failing_dot() -> tempfile::TempDir {
+    use std::os::unix::fs::PermissionsExt;
+    let bin = tempfile::tempdir().expect("temp dir");
+    let script = "#!/bin/sh\n# dot -Tsvg DOT -o SVG\nprintf '<svg partial' > \"$4\"\n\
+                  echo 'Error: trouble in init_rank' >&2\n\
+                  for i in 1 2 3 4 5 6; do printf '\\t%%0 %s\\n' $i >&2; done\n\
+                  echo 'Error: lost p159 p20 edge' >&2\necho 'Error: lost p66 p51 edge' >&2\n\
+                  echo 'Error: lost p64 p50 edge' >&2\nexit 1\n";
+    let path = bin.path().join("dot");
+    std::fs::write(&path, script).expect("write dot");
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).expect("chmod");
+    bin
+}
+
+/// When Graphviz fails, the DOT stays, no partial SVG is left, and the message says how to draw
+/// the graph another way (status 2).
+#[test]
+fn graph_leaves_no_partial_svg_when_dot_fails() {
+    let bin = failing_dot();
+    let out_dir = tempfile::tempdir().expect("temp dir");
+    let out = drklc()
+        .args(["graph", "-o"])
+        .arg(out_dir.path().join("g.dot"))
+        .arg(repo().join("examples/starter"))
+        .env("PATH", bin.path())
+        .output()
+        .expect("runs");
+    let stderr = redact(&out.stderr, out_dir.path());
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let left: Vec<String> = std::fs::read_dir(out_dir.path())
+        .expect("read dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["g.dot"], "only the DOT is left");
+    let dot = std::fs::read_to_string(out_dir.path().join("g.dot")).expect("DOT");
+    assert!(dot.starts_with("digraph drkl_rules {") && dot.ends_with("}\n"));
+    insta::assert_snapshot!(stderr);
+}
+
+/// `-o` never overwrites the project's own files; `-o NAME.svg` writes NAME.dot beside it.
+#[test]
+fn graph_output_paths() {
+    let dir = temp_project(&[("a.drkl", "module a\n")]);
+    let rules = dir.path().join("rules/a.drkl");
+    for target in [
+        rules.clone(),
+        dir.path().join("drkl.toml"),
+        dir.path().join("ontology/starter.ofn"),
+        dir.path().join("rules/../rules/a.drkl"),
+        dir.path().join("rules/new.drkl"),
+    ] {
+        let before = std::fs::read_dir(dir.path().join("rules"))
+            .expect("rules")
+            .count();
+        let out = drklc()
+            .args(["graph", "-o"])
+            .arg(&target)
+            .arg(dir.path())
+            .output()
+            .expect("runs");
+        let stderr = redact(&out.stderr, dir.path());
+        assert_eq!(out.status.code(), Some(2), "{}: {stderr}", target.display());
+        assert!(stderr.starts_with("error: `-o [TMP]/"), "{stderr}");
+        let after = std::fs::read_dir(dir.path().join("rules"))
+            .expect("rules")
+            .count();
+        assert_eq!(before, after, "nothing written");
+    }
+    assert_eq!(
+        std::fs::read_to_string(&rules).expect("rules"),
+        "module a\n"
+    );
+    let out = drklc()
+        .args(["graph", "-o"])
+        .arg(&rules)
+        .arg(dir.path())
+        .output()
+        .expect("runs");
+    insta::assert_snapshot!(redact(&out.stderr, dir.path()));
+
+    // Without Graphviz on the PATH: the DOT is written, the SVG noted as skipped.
+    let empty = tempfile::tempdir().expect("temp dir");
+    let out_dir = tempfile::tempdir().expect("temp dir");
+    let out = drklc()
+        .args(["graph", "-o"])
+        .arg(out_dir.path().join("g.svg"))
+        .arg(dir.path())
+        .env("PATH", empty.path())
+        .output()
+        .expect("runs");
+    let stderr = redact(&out.stderr, out_dir.path());
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(stderr.starts_with("wrote [TMP]/g.dot ("), "{stderr}");
+    assert!(
+        stderr.ends_with("\nnote: Graphviz `dot` is not installed; no SVG written\n"),
+        "{stderr}"
+    );
+    assert!(out_dir.path().join("g.dot").is_file());
+}
+
+/// With Graphviz installed (2.43 here), the full rule base draws: its DOT asks for `newrank`,
+/// without which `dot` fails with "trouble in init_rank".
+#[test]
+fn graph_of_the_rule_base_renders_with_graphviz() {
+    if std::process::Command::new("dot")
+        .arg("-V")
+        .output()
+        .is_err()
+    {
+        eprintln!("skipped: Graphviz `dot` is not installed");
+        return;
+    }
+    let out_dir = tempfile::tempdir().expect("temp dir");
+    let out = drklc()
+        .args(["graph", "-o"])
+        .arg(out_dir.path().join("g.svg"))
+        .current_dir(repo())
+        .output()
+        .expect("runs");
+    let stderr = redact(&out.stderr, out_dir.path());
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let svg = std::fs::read_to_string(out_dir.path().join("g.svg")).expect("SVG");
+    assert!(svg.trim_end().ends_with("</svg>"));
+    assert!(out_dir.path().join("g.dot").is_file());
+}
+
+/// A folder without rule files or a file that is not one is a usage error (status 2) naming
+/// the path, for every command that reads rules; not "checked 0 files; no problems".
+#[test]
+fn a_path_without_rule_files_is_an_error() {
+    let empty = tempfile::tempdir().expect("temp dir");
+    let json = empty.path().join("scene.json");
+    let mut messages = Vec::new();
+    for command in ["check", "test", "build", "fmt", "stats", "graph"] {
+        let out = drklc()
+            .arg(command)
+            .arg(empty.path())
+            .output()
+            .expect("runs");
+        let stderr = redact(&out.stderr, empty.path());
+        assert_eq!(out.status.code(), Some(2), "{command}: {stderr}");
+        assert!(
+            stderr.contains("`[TMP]` holds no .drkl file"),
+            "{command}: {stderr}"
+        );
+        messages.push(format!("$ drklc {command} [TMP]\n{stderr}"));
+    }
+    std::fs::write(&json, "{}").expect("write");
+    let out = drklc().arg("check").arg(&json).output().expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    messages.push(format!(
+        "$ drklc check [TMP]/scene.json\n{}",
+        redact(&out.stderr, empty.path())
+    ));
+    // A project whose rule folder is empty.
+    let dir = temp_project(&[]);
+    let out = drklc().arg("check").arg(dir.path()).output().expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    messages.push(format!(
+        "$ drklc check [TMP]\n{}",
+        redact(&out.stderr, dir.path())
+    ));
+    insta::assert_snapshot!(messages.join("\n"));
+}

@@ -16,6 +16,9 @@ fn quote(s: &str) -> String {
 pub fn dependency_dot(rb: &RuleBase, an: &Analysis) -> String {
     let mut out = String::new();
     out.push_str("digraph drkl_rules {\n");
+    // Graphviz 2.43's default ranking fails on the full rule base's strata clusters ("trouble
+    // in init_rank"); `newrank` ranks the whole graph at once and draws it.
+    out.push_str("  newrank=true;\n");
     out.push_str("  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\", fontsize=10];\n");
     out.push_str("  edge [fontname=\"Helvetica\", fontsize=8];\n");
     let mut used: BTreeSet<u32> = BTreeSet::new();

@@ -25,9 +25,11 @@ pub fn run(args: Args) -> ExitCode {
         Ok(o) => o,
         Err(e) => return usage_error(&e.message),
     };
-    print_diagnostics(&out, args.project.message_format);
+    if let Err(code) = print_diagnostics(&out, args.project.message_format) {
+        return code;
+    }
     let Some(rb) = out.rule_base.as_ref().filter(|_| !out.has_errors()) else {
-        eprintln!("error: not building: the rule base has errors (see `drklc check`)");
+        say!("error: not building: the rule base has errors (see `drklc check`)");
         return ExitCode::from(EXIT_ERRORS);
     };
     let vocab = &out.vocabulary;
@@ -51,7 +53,7 @@ pub fn run(args: Args) -> ExitCode {
     if let Err(e) = write_descriptions(&dir, &render_descriptions(&descriptions)) {
         return usage_error(&format!("cannot write {}: {e}", dir.display()));
     }
-    eprintln!(
+    say!(
         "wrote {} (drkg.ofn, drkg.owl, drkg.nt: {} SWRL rules) and {} ({} rule descriptions)",
         args.out.display(),
         compiled.rules.len(),

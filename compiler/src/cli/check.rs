@@ -22,7 +22,9 @@ pub fn run(args: Args) -> ExitCode {
     };
     let stale = crate::check_descriptions(&project, &out);
     out.diagnostics.extend(stale);
-    print_diagnostics(&out, args.project.message_format);
+    if let Err(code) = print_diagnostics(&out, args.project.message_format) {
+        return code;
+    }
     if args.project.message_format == MessageFormat::Human {
         let rule_files = out
             .sources
@@ -31,11 +33,11 @@ pub fn run(args: Args) -> ExitCode {
             .count();
         let (e, w) = (out.error_count(), out.warning_count());
         if e > 0 {
-            eprintln!("error: could not check the rule base: {}", counts(e, w));
+            say!("error: could not check the rule base: {}", counts(e, w));
         } else {
             let rules = out.hir.rules.len();
             let tests = out.hir.tests.len();
-            eprintln!(
+            say!(
                 "checked {rule_files} file{}: {rules} rule{}, {tests} test{}; {}",
                 if rule_files == 1 { "" } else { "s" },
                 if rules == 1 { "" } else { "s" },

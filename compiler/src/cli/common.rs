@@ -6,7 +6,7 @@ use crate::project::Project;
 use crate::CheckOutput;
 use codespan_reporting::term::termcolor::{ColorChoice, StandardStream};
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -30,8 +30,7 @@ pub struct ProjectArgs {
 
 impl ProjectArgs {
     pub fn open(&self) -> Result<Project, ExitCode> {
-        let path = self.path.clone().unwrap_or_else(|| PathBuf::from("."));
-        Project::load(&path).map_err(|e| usage_error(&e.message))
+        open_project(self.path.as_deref().unwrap_or(Path::new(".")))
     }
 
     /// Opens the project and checks it; `Err` is the exit status of a usage or I/O problem.
@@ -41,19 +40,71 @@ impl ProjectArgs {
     }
 }
 
+/// Opens the project at `path` for a command that reads its rules. A path with no rule file in
+/// it (the wrong folder, a JSON scene) is a usage error, not a clean rule base of 0 files. The
+/// check is the command line's: the language server opens a project whose first rule file is
+/// still unsaved.
+pub fn open_project(path: &Path) -> Result<Project, ExitCode> {
+    let project = Project::load(path).map_err(|e| usage_error(&e.message))?;
+    let files = project.rule_files().map_err(|e| usage_error(&e.message))?;
+    const FIX: &str = "pass a .drkl file, a folder of them or a drkl.toml";
+    if let Some(other) = files
+        .iter()
+        .find(|f| f.extension().is_none_or(|x| x != "drkl"))
+    {
+        return Err(usage_error(&format!(
+            "`{}` is not a rule file (*.drkl); {FIX}",
+            other.display()
+        )));
+    }
+    if files.is_empty() {
+        let folders: Vec<String> = project
+            .rules
+            .iter()
+            .map(|r| format!("`{}`", r.display()))
+            .collect();
+        let of = match &project.config {
+            Some(c) if project.rules.iter().all(|r| r != path) => {
+                format!(" (the rule folder of `{}`)", c.display())
+            }
+            _ => String::new(),
+        };
+        return Err(usage_error(&format!(
+            "no rule files: {}{of} holds no .drkl file (subfolders included); {FIX}",
+            folders.join(", ")
+        )));
+    }
+    Ok(project)
+}
+
 pub fn usage_error(message: &str) -> ExitCode {
-    eprintln!("error: {message}");
+    say!("error: {message}");
     ExitCode::from(EXIT_USAGE)
 }
 
-/// Prints every diagnostic in the chosen format.
-pub fn print_diagnostics(out: &CheckOutput, format: MessageFormat) {
+/// Writes `text` to stdout, flushed, so that a failure shows here rather than being lost at
+/// exit; every subcommand's stdout goes through this. `Err` is the status to exit with at
+/// once: a full disk or other write failure (`> /dev/full`) is an I/O problem, status 2. A
+/// closed pipe (`drklc graph | head -1`) is not an error: the reader has what it wanted, so the
+/// rest of the output is dropped quietly and the command ends with the status it would have
+/// had anyway (0 for `graph`; C tools die of SIGPIPE there, which Rust programs ignore).
+pub fn write_stdout(text: &str) -> Result<(), ExitCode> {
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(usage_error(&format!("<stdout>: cannot write: {e}"))),
+    }
+}
+
+/// Prints every diagnostic in the chosen format (JSON on stdout, text on stderr); `Err` as for
+/// [`write_stdout`].
+pub fn print_diagnostics(out: &CheckOutput, format: MessageFormat) -> Result<(), ExitCode> {
     match format {
-        MessageFormat::Json => {
-            let mut stdout = std::io::stdout().lock();
-            // A closed stdout (e.g. `| head`) is not worth a panic.
-            let _ = stdout.write_all(out.render_json().as_bytes());
-        }
+        MessageFormat::Json => write_stdout(&out.render_json()),
         MessageFormat::Human => {
             let choice = if std::io::stderr().is_terminal() {
                 ColorChoice::Auto
@@ -61,7 +112,9 @@ pub fn print_diagnostics(out: &CheckOutput, format: MessageFormat) {
                 ColorChoice::Never
             };
             let mut stderr = StandardStream::stderr(choice);
+            // Nowhere is left to report a failure to write stderr.
             let _ = render::emit_text(&mut stderr, &out.sources, &out.diagnostics);
+            Ok(())
         }
     }
 }

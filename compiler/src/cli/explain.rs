@@ -1,5 +1,6 @@
 //! `drklc explain CODE`
 
+use super::common::write_stdout;
 use super::{EXIT_OK, EXIT_USAGE};
 use crate::diagnostics::{explain, Code};
 use std::process::ExitCode;
@@ -13,22 +14,25 @@ pub struct Args {
 pub fn run(args: Args) -> ExitCode {
     match args.code {
         None => {
-            for c in Code::ALL {
-                println!("{}  {}", c.as_str(), c.title());
-            }
-            ExitCode::from(EXIT_OK)
+            let list: String = Code::ALL
+                .iter()
+                .map(|c| format!("{}  {}\n", c.as_str(), c.title()))
+                .collect();
+            printed(&list)
         }
         Some(text) => match Code::parse(&text) {
-            Some(c) => {
-                print!("{}", explain::render(c));
-                ExitCode::from(EXIT_OK)
-            }
+            Some(c) => printed(&explain::render(c)),
             None => {
-                eprintln!(
-                    "error: `{text}` is not a DRKL diagnostic code; `drklc explain` lists them"
-                );
+                say!("error: `{text}` is not a DRKL diagnostic code; `drklc explain` lists them");
                 ExitCode::from(EXIT_USAGE)
             }
         },
+    }
+}
+
+fn printed(text: &str) -> ExitCode {
+    match write_stdout(text) {
+        Ok(()) => ExitCode::from(EXIT_OK),
+        Err(code) => code,
     }
 }

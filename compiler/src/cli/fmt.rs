@@ -1,10 +1,10 @@
 //! `drklc fmt [--check] [PATH]`
 
-use super::common::usage_error;
+use super::common::{open_project, usage_error, write_stdout};
 use super::{EXIT_ERRORS, EXIT_OK};
 use crate::diagnostics::render;
-use crate::project::Project;
 use crate::source::{FileKind, SourceMap};
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -19,9 +19,9 @@ pub struct Args {
 
 pub fn run(args: Args) -> ExitCode {
     let path = args.path.clone().unwrap_or_else(|| PathBuf::from("."));
-    let project = match Project::load(&path) {
+    let project = match open_project(&path) {
         Ok(p) => p,
-        Err(e) => return usage_error(&e.message),
+        Err(code) => return code,
     };
     let inputs = match project.read() {
         Ok(i) => i,
@@ -35,7 +35,9 @@ pub fn run(args: Args) -> ExitCode {
             Ok(formatted) => {
                 unformatted += 1;
                 if args.check {
-                    println!("{file}");
+                    if let Err(code) = write_stdout(&format!("{file}\n")) {
+                        return code;
+                    }
                 } else if let Err(e) = std::fs::write(file, formatted) {
                     return usage_error(&format!("cannot write `{file}`: {e}"));
                 }
@@ -53,15 +55,16 @@ pub fn run(args: Args) -> ExitCode {
                         d
                     })
                     .collect();
-                eprint!("{}", render::to_text(&sources, &diags));
+                // Nowhere is left to report a failure to write stderr.
+                let _ = write!(std::io::stderr(), "{}", render::to_text(&sources, &diags));
             }
         }
     }
     if broken > 0 {
-        eprintln!("error: {broken} file(s) with syntax errors were not formatted");
+        say!("error: {broken} file(s) with syntax errors were not formatted");
     }
     if args.check && unformatted > 0 {
-        eprintln!("{unformatted} file(s) need formatting; run `drklc fmt`");
+        say!("{unformatted} file(s) need formatting; run `drklc fmt`");
     }
     let failed = broken > 0 || (args.check && unformatted > 0);
     ExitCode::from(if failed { EXIT_ERRORS } else { EXIT_OK })

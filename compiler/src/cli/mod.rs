@@ -3,7 +3,18 @@
 //! (plus its `mod` line).
 
 use clap::Parser;
+use std::io::Write as _;
 use std::process::ExitCode;
+
+/// `eprintln!` that cannot panic (`eprintln!` does when stderr is a full disk): there is
+/// nowhere left to report that, so the message is dropped and the exit status still tells.
+/// Defined before the modules so that they can use it.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
 
 pub mod build;
 pub mod check;
@@ -65,7 +76,42 @@ pub const EXIT_OK: u8 = 0;
 pub const EXIT_ERRORS: u8 = 1;
 pub const EXIT_USAGE: u8 = 2;
 
+/// The stack of the thread that runs a command. The stages recurse on expressions (the parser
+/// bounds them: `syntax::parser::MAX_NESTING`, safe on 2 MiB) and the reference interpreter once
+/// per body atom of a rule; a big stack keeps even absurd rules from overflowing it, and costs
+/// only the pages a command touches.
+const STACK: usize = 256 << 20;
+
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
-    cli.command.run()
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return clap_exit(&e),
+    };
+    let thread = std::thread::Builder::new()
+        .name("drklc".into())
+        .stack_size(STACK);
+    match thread.spawn(move || cli.command.run()) {
+        // A panic has printed its message already; 101 is the status Rust gives it.
+        Ok(handle) => handle.join().unwrap_or(ExitCode::from(101)),
+        // No room for the big stack (a tight `ulimit -v`): run on this one.
+        Err(_) => {
+            let cli = match Cli::try_parse() {
+                Ok(cli) => cli,
+                Err(e) => return clap_exit(&e),
+            };
+            cli.command.run()
+        }
+    }
+}
+
+/// `--help`, `--version` and usage errors, as clap prints them, except that `--help` into a
+/// full disk is an I/O problem (clap would exit 0) and a closed pipe is quiet.
+fn clap_exit(e: &clap::Error) -> ExitCode {
+    let printed = e.print().and_then(|()| std::io::stdout().flush());
+    match printed {
+        Err(err) if !e.use_stderr() && err.kind() != std::io::ErrorKind::BrokenPipe => {
+            common::usage_error(&format!("<stdout>: cannot write: {err}"))
+        }
+        _ => ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(EXIT_USAGE)),
+    }
 }

@@ -1,7 +1,7 @@
 //! `drklc stats [PATH] [--format json]`: the paper's Table IV for the rule base, computed
 //! from the compiled SWRL rules (see `drkl_swrl::stats` for what counts as a semantic atom).
 
-use super::common::{print_diagnostics, usage_error, ProjectArgs};
+use super::common::{print_diagnostics, usage_error, write_stdout, ProjectArgs};
 use super::{EXIT_ERRORS, EXIT_OK};
 use drkl_swrl::stats::{render_table, rule_base_stats};
 use std::process::ExitCode;
@@ -30,8 +30,10 @@ pub fn run(args: Args) -> ExitCode {
         Err(code) => return code,
     };
     let Some(rb) = out.rule_base.as_ref().filter(|_| !out.has_errors()) else {
-        print_diagnostics(&out, args.project.message_format);
-        eprintln!("error: no statistics: the rule base has errors (see `drklc check`)");
+        if let Err(code) = print_diagnostics(&out, args.project.message_format) {
+            return code;
+        }
+        say!("error: no statistics: the rule base has errors (see `drklc check`)");
         return ExitCode::from(EXIT_ERRORS);
     };
     let compiled = match drkl_swrl::compile(&out.vocabulary, rb) {
@@ -39,9 +41,15 @@ pub fn run(args: Args) -> ExitCode {
         Err(e) => return usage_error(&format!("cannot express {e} in SWRL")),
     };
     let stats = rule_base_stats(&out.vocabulary, &compiled.rules);
-    match args.format {
-        Format::Json => println!("{}", serde_json::to_string(&stats).expect("plain data")),
-        Format::Text => print!("{}", render_table(&out.vocabulary, &compiled.rules, &stats)),
+    let text = match args.format {
+        Format::Json => match serde_json::to_string(&stats) {
+            Ok(json) => json + "\n",
+            Err(e) => return usage_error(&format!("cannot write the statistics as JSON: {e}")),
+        },
+        Format::Text => render_table(&out.vocabulary, &compiled.rules, &stats),
+    };
+    match write_stdout(&text) {
+        Ok(()) => ExitCode::from(EXIT_OK),
+        Err(code) => code,
     }
-    ExitCode::from(EXIT_OK)
 }

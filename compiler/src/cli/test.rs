@@ -1,7 +1,7 @@
 //! `drklc test [PATH] [--coverage] [--filter NAME]`: runs the rule base's `test` blocks through
 //! the reference interpreter; prints each failure with its place, then `N passed, N failed`.
 
-use super::common::{print_diagnostics, ProjectArgs};
+use super::common::{print_diagnostics, write_stdout, ProjectArgs};
 use super::{EXIT_ERRORS, EXIT_OK};
 use crate::CheckOutput;
 use drkl_ir::testing::{run_tests, TestReport};
@@ -25,21 +25,25 @@ pub fn run(args: Args) -> ExitCode {
         Ok(o) => o,
         Err(code) => return code,
     };
-    print_diagnostics(&out, args.project.message_format);
+    if let Err(code) = print_diagnostics(&out, args.project.message_format) {
+        return code;
+    }
     let Some(rb) = out.rule_base.as_ref().filter(|_| !out.has_errors()) else {
-        eprintln!("error: the rule base has errors; fix them to run its tests");
+        say!("error: the rule base has errors; fix them to run its tests");
         return ExitCode::from(EXIT_ERRORS);
     };
     let report = match run_tests(rb, args.filter.as_deref()) {
         Ok(r) => r,
         Err(errs) => {
             for e in errs {
-                eprintln!("error: {e}");
+                say!("error: {e}");
             }
             return ExitCode::from(EXIT_ERRORS);
         }
     };
-    print!("{}", render_report(&out, rb, &report, args.coverage));
+    if let Err(code) = write_stdout(&render_report(&out, rb, &report, args.coverage)) {
+        return code;
+    }
     ExitCode::from(if report.failed() == 0 {
         EXIT_OK
     } else {

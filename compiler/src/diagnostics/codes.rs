@@ -25,6 +25,7 @@ macro_rules! codes {
 
 codes! {
     E0001 = "E0001", "syntax error";
+    E0002 = "E0002", "expression nested too deeply";
     E0101 = "E0101", "unknown name";
     E0102 = "E0102", "wrong kind of term";
     E0103 = "E0103", "wrong number of arguments";
@@ -52,6 +53,7 @@ codes! {
     E0904 = "E0904", "statistics file cannot be read";
     W0101 = "W0101", "unit-carrying literal in a risk rule body";
     W0102 = "W0102", "unused variable";
+    W0103 = "W0103", "risk rule without a doc comment";
     W0901 = "W0901", "statistics do not match the rule base";
 }
 

@@ -18,6 +18,16 @@ pub fn explain(code: Code) -> Explanation {
             "event rule hard_braking {\n    a: Vehicle\n    f: Frame\n    acceleration(a @ f) < -4 m/s^2\n=> HardBraking(a @ f)      // the body's `}` is missing",
             "Write what the message expects at the marked place; here, close the body with `}` before `=>`.",
         ),
+        Code::E0002 => (
+            "An expression nests more than 64 levels deep. Each `(...)`, function call, `-` and binary \
+             operator is one level (`a + b + c` is two), and a `let` that uses a `let` defined further \
+             down is checked inside it, so a long chain of such `let`s nests too. The compiler's stages \
+             work through expressions level by level; the limit keeps them within their stack \
+             whatever the input. Rules written by hand nest a handful of levels.",
+            "    gap(a @ f) < ((((((((((...(2 m)...))))))))))     // E0002: 65 or more pairs",
+            "Name a part of the expression with `let` (`let part = ...`) and use `part` in its place; \
+             write each `let` above the lines that use it.",
+        ),
         Code::E0101 => (
             "A name is not known: a class, property or individual that the ontology does not declare, \
              a function that is neither a built-in nor a data property, or a rule named by a test's `by`. \
@@ -203,6 +213,16 @@ pub fn explain(code: Code) -> Explanation {
              to exist, which is rarely intended.",
             "    b: Vehicle            // W0102 if `b` appears nowhere else",
             "Remove it, or name it with a leading underscore (`_b`) to keep the existence condition.",
+        ),
+        Code::W0103 => (
+            "A risk rule has no doc comment. The doc comment says what the risk is for the people who \
+             review the rule base, and becomes the rule's `rdfs:comment` in drkg.owl and the text of its \
+             description. It is the run of `///` lines directly above the rule (blank lines may sit \
+             between them); a plain `//` line ends the run, so the `///` lines above it are plain \
+             comments, and `////` is a plain comment.",
+            "// Lead vehicle brakes hard.          <- a plain comment: W0103\nrisk rule lead_hard_braking\n    ...",
+            "Write `/// Lead vehicle brakes hard while the ego follows closely.` directly above \
+             `risk rule`, with no plain `//` line in between.",
         ),
     };
     Explanation {

@@ -13,6 +13,7 @@ use super::{
 use crate::diagnostics::{did_you_mean, Code, Diagnostic};
 use crate::source::FileId;
 use crate::syntax::ast::{self, BinOp, CmpOp, ExprKind, Item, RuleKind, Span};
+use crate::syntax::parser::MAX_NESTING;
 use crate::syntax::Parsed;
 use drkl_vocab::{Datatype, TermKind, Vocabulary};
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
@@ -478,7 +479,19 @@ struct RuleCx<'r> {
     /// Names used as arguments of class atoms without being declared, with the class.
     class_atom_args: HashMap<String, String>,
     errors: usize,
+    /// How many expressions are being checked, one inside another (see [`MAX_CHECK_DEPTH`]).
+    depth: usize,
+    /// Checking went past [`MAX_CHECK_DEPTH`]; reported at the body item or head atom.
+    too_deep: bool,
+    too_deep_reported: bool,
 }
+
+/// How deeply checking may recurse through expressions, counting the `let`s it checks on the
+/// way: `let a = b + 1` above `let b = ...` checks `b` inside `a`. The parser holds a single
+/// expression to [`MAX_NESTING`] levels; a chain of such `let`s could go deeper, and lowering
+/// recurses the same way. Twice the expression limit fits a debug build's 2 MiB thread stack
+/// (`tests/nesting.rs`).
+const MAX_CHECK_DEPTH: usize = 2 * MAX_NESTING;
 
 impl<'a> Checker<'a> {
     fn rule(&mut self, file: FileId, r: &ast::RuleDecl) -> Option<Rule> {
@@ -497,6 +510,9 @@ impl<'a> Checker<'a> {
             let_state: HashMap::new(),
             class_atom_args: HashMap::new(),
             errors: 0,
+            depth: 0,
+            too_deep: false,
+            too_deep_reported: false,
         };
         self.declare_locals(&mut cx, &r.body);
         let mut body = Vec::new();
@@ -547,15 +563,18 @@ impl<'a> Checker<'a> {
                     }
                 }
             }
+            self.report_too_deep(&mut cx, item.span());
         }
         let mut head = Vec::new();
         for a in &r.head {
             if let Some(h) = self.atom(&mut cx, a, Place::Head) {
                 head.push(h);
             }
+            self.report_too_deep(&mut cx, a.span);
         }
         let (risk_type, category, describe) = self.rule_attrs(&mut cx, r);
         self.kind_contract(&cx, r, &head);
+        self.doc_contract(&cx, r);
         self.unused(&cx);
         let after = self.diags.iter().filter(|d| d.is_error()).count();
         if after > before || cx.errors > 0 || self.suppressed > suppressed_before {
@@ -1263,62 +1282,52 @@ impl<'a> Checker<'a> {
         None
     }
 
+    /// E0002 at the item whose check went past [`MAX_CHECK_DEPTH`] (once per rule: the check
+    /// stopped there, and the `let`s it was checking now have the error type).
+    fn report_too_deep(&mut self, cx: &mut RuleCx, span: Span) {
+        if !cx.too_deep || cx.too_deep_reported {
+            return;
+        }
+        cx.too_deep_reported = true;
+        cx.errors += 1;
+        self.emit(
+            Diagnostic::new(
+                Code::E0002,
+                format!(
+                    "the `let`s this uses nest more than {MAX_CHECK_DEPTH} levels deep"
+                ),
+            )
+            .at(cx.file, span, "uses `let`s defined below it, which use `let`s below them, and so on")
+            .with_help("write each `let` above the lines that use it, so that none is checked inside another"),
+        );
+    }
+
+    /// Checks an expression; past [`MAX_CHECK_DEPTH`] levels it stops with the error type.
     fn expr(&mut self, cx: &mut RuleCx, e: &ast::Expr) -> (Expr, Ty) {
-        let err = (Expr::Number(0.0), Ty::Error);
+        if cx.depth >= MAX_CHECK_DEPTH {
+            cx.too_deep = true;
+            return (Expr::Number(0.0), Ty::Error);
+        }
+        cx.depth += 1;
+        let checked = self.expr_kind(cx, e);
+        cx.depth -= 1;
+        checked
+    }
+
+    // On the stack once per level of nesting: each arm's work is in a function of its own, so
+    // that this frame stays small.
+    fn expr_kind(&mut self, cx: &mut RuleCx, e: &ast::Expr) -> (Expr, Ty) {
         match &e.kind {
-            ExprKind::Number(q) => {
-                self.warn_literal(cx, q, Place::Body);
-                match quantity_value(cx.file, q, self.diags) {
-                    Some((v, dim)) => (
-                        Expr::Number(v),
-                        Ty::Num {
-                            dim,
-                            lit: literal_kind(q, v),
-                        },
-                    ),
-                    None => err,
-                }
-            }
+            ExprKind::Number(q) => self.number_expr(cx, q),
             ExprKind::Paren(inner) => self.expr(cx, inner),
             ExprKind::Neg(inner) => {
                 let (x, t) = self.expr(cx, inner);
-                let t = match t {
-                    Ty::Num {
-                        dim,
-                        lit: Lit::Bare { text },
-                    } => Ty::Num {
-                        dim,
-                        lit: Lit::Bare {
-                            text: format!("-{text}"),
-                        },
-                    },
-                    t => t,
-                };
-                match x {
-                    Expr::Number(v) => (Expr::Number(-v), t),
-                    x => (
-                        Expr::Unary {
-                            op: UnaryFn::Neg,
-                            arg: Box::new(x),
-                        },
-                        t,
-                    ),
-                }
+                negated(x, t)
             }
             ExprKind::Name(id) => self.name_expr(cx, id),
             ExprKind::State { entity, .. } => {
-                self.emit(
-                    Diagnostic::new(
-                        Code::E0302,
-                        format!("the state `{} @ ...` is not a number", entity.name),
-                    )
-                    .at(cx.file, e.span, "a state, not a number")
-                    .with_help(format!(
-                        "use one of its data properties, e.g. `speed({} @ f)`",
-                        entity.name
-                    )),
-                );
-                err
+                self.report_state_as_number(cx, entity, e.span);
+                (Expr::Number(0.0), Ty::Error)
             }
             ExprKind::Binary {
                 op,
@@ -1326,58 +1335,9 @@ impl<'a> Checker<'a> {
                 lhs,
                 rhs,
             } => {
-                let op_span = *op_span;
                 let (l, lt) = self.expr(cx, lhs);
                 let (r, rt) = self.expr(cx, rhs);
-                let ty = match op {
-                    BinOp::Add | BinOp::Sub => {
-                        let verb = if *op == BinOp::Add { "plus" } else { "minus" };
-                        match self.same_units(cx.file, (&lt, lhs), (&rt, rhs), op_span, verb) {
-                            Some(dim) => {
-                                let lit = if matches!(
-                                    lt,
-                                    Ty::Num {
-                                        lit: Lit::Bare { .. },
-                                        ..
-                                    }
-                                ) && matches!(
-                                    rt,
-                                    Ty::Num {
-                                        lit: Lit::Bare { .. },
-                                        ..
-                                    }
-                                ) {
-                                    Lit::Bare {
-                                        text: source_number(lhs, rhs, *op),
-                                    }
-                                } else {
-                                    Lit::No
-                                };
-                                Ty::Num { dim, lit }
-                            }
-                            None => Ty::Error,
-                        }
-                    }
-                    BinOp::Mul | BinOp::Div => match (&lt, &rt) {
-                        (Ty::Num { dim: ld, lit: ll }, Ty::Num { dim: rd, lit: rl }) => {
-                            let dim = if *op == BinOp::Mul {
-                                ld.times(*rd)
-                            } else {
-                                ld.per(*rd)
-                            };
-                            let bare = |l: &Lit| matches!(l, Lit::Bare { .. } | Lit::Zero);
-                            let lit = if bare(ll) && bare(rl) {
-                                Lit::Bare {
-                                    text: source_number(lhs, rhs, *op),
-                                }
-                            } else {
-                                Lit::No
-                            };
-                            Ty::Num { dim, lit }
-                        }
-                        _ => Ty::Error,
-                    },
-                };
+                let ty = self.binary_type(cx, *op, *op_span, (lhs, lt), (rhs, rt));
                 (
                     Expr::Binary {
                         op: *op,
@@ -1391,31 +1351,126 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn name_expr(&mut self, cx: &mut RuleCx, id: &ast::Ident) -> (Expr, Ty) {
-        let err = (Expr::Number(0.0), Ty::Error);
-        if let Some(&l) = cx.by_name.get(&id.name) {
-            Self::use_local(cx, l);
-            return match cx.locals[l.0 as usize].kind {
-                LocalKind::Entity { .. } => {
-                    self.emit(
-                        Diagnostic::new(
-                            Code::E0302,
-                            format!("`{}` is an entity, not a number", id.name),
-                        )
-                        .at(cx.file, id.span, "an entity")
-                        .with_help(format!(
-                            "use one of its data properties, e.g. `speed({} @ f)`",
-                            id.name
-                        )),
-                    );
-                    err
-                }
-                LocalKind::Number { .. } => {
-                    let t = self.let_type(cx, l);
-                    (Expr::Local(l), t)
-                }
-            };
+    fn number_expr(&mut self, cx: &mut RuleCx, q: &ast::Quantity) -> (Expr, Ty) {
+        self.warn_literal(cx, q, Place::Body);
+        match quantity_value(cx.file, q, self.diags) {
+            Some((v, dim)) => (
+                Expr::Number(v),
+                Ty::Num {
+                    dim,
+                    lit: literal_kind(q, v),
+                },
+            ),
+            None => (Expr::Number(0.0), Ty::Error),
         }
+    }
+
+    fn report_state_as_number(&mut self, cx: &RuleCx, entity: &ast::Ident, span: Span) {
+        self.emit(
+            Diagnostic::new(
+                Code::E0302,
+                format!("the state `{} @ ...` is not a number", entity.name),
+            )
+            .at(cx.file, span, "a state, not a number")
+            .with_help(format!(
+                "use one of its data properties, e.g. `speed({} @ f)`",
+                entity.name
+            )),
+        );
+    }
+
+    /// The type of `lhs op rhs`, once both sides are checked (kept out of `expr_kind`, which is
+    /// on the stack once per level of nesting).
+    fn binary_type(
+        &mut self,
+        cx: &RuleCx,
+        op: BinOp,
+        op_span: Span,
+        (lhs, lt): (&ast::Expr, Ty),
+        (rhs, rt): (&ast::Expr, Ty),
+    ) -> Ty {
+        match op {
+            BinOp::Add | BinOp::Sub => {
+                let verb = if op == BinOp::Add { "plus" } else { "minus" };
+                match self.same_units(cx.file, (&lt, lhs), (&rt, rhs), op_span, verb) {
+                    Some(dim) => {
+                        let lit = if matches!(
+                            lt,
+                            Ty::Num {
+                                lit: Lit::Bare { .. },
+                                ..
+                            }
+                        ) && matches!(
+                            rt,
+                            Ty::Num {
+                                lit: Lit::Bare { .. },
+                                ..
+                            }
+                        ) {
+                            Lit::Bare {
+                                text: source_number(lhs, rhs, op),
+                            }
+                        } else {
+                            Lit::No
+                        };
+                        Ty::Num { dim, lit }
+                    }
+                    None => Ty::Error,
+                }
+            }
+            BinOp::Mul | BinOp::Div => match (&lt, &rt) {
+                (Ty::Num { dim: ld, lit: ll }, Ty::Num { dim: rd, lit: rl }) => {
+                    let dim = if op == BinOp::Mul {
+                        ld.times(*rd)
+                    } else {
+                        ld.per(*rd)
+                    };
+                    let bare = |l: &Lit| matches!(l, Lit::Bare { .. } | Lit::Zero);
+                    let lit = if bare(ll) && bare(rl) {
+                        Lit::Bare {
+                            text: source_number(lhs, rhs, op),
+                        }
+                    } else {
+                        Lit::No
+                    };
+                    Ty::Num { dim, lit }
+                }
+                _ => Ty::Error,
+            },
+        }
+    }
+
+    // On the stack once per `let` checked inside another: the rest is in `global_name_expr`.
+    fn name_expr(&mut self, cx: &mut RuleCx, id: &ast::Ident) -> (Expr, Ty) {
+        let Some(&l) = cx.by_name.get(&id.name) else {
+            return self.global_name_expr(cx, id);
+        };
+        Self::use_local(cx, l);
+        if let LocalKind::Number { .. } = cx.locals[l.0 as usize].kind {
+            let t = self.let_type(cx, l);
+            return (Expr::Local(l), t);
+        }
+        self.report_entity_as_number(cx, id);
+        (Expr::Number(0.0), Ty::Error)
+    }
+
+    fn report_entity_as_number(&mut self, cx: &RuleCx, id: &ast::Ident) {
+        self.emit(
+            Diagnostic::new(
+                Code::E0302,
+                format!("`{}` is an entity, not a number", id.name),
+            )
+            .at(cx.file, id.span, "an entity")
+            .with_help(format!(
+                "use one of its data properties, e.g. `speed({} @ f)`",
+                id.name
+            )),
+        );
+    }
+
+    /// A name that is not a rule variable: a constant, or a mistake.
+    fn global_name_expr(&mut self, cx: &mut RuleCx, id: &ast::Ident) -> (Expr, Ty) {
+        let err = (Expr::Number(0.0), Ty::Error);
         if cx.poisoned.contains(&id.name)
             || self.globals.broken_constants.contains(&id.name)
             || self.globals.poisoned_constants.contains(&id.name)
@@ -1473,7 +1528,152 @@ impl<'a> Checker<'a> {
         err
     }
 
+    // `call` and `builtin_call` are on the stack once per nested call: the diagnostics and the
+    // `pow` exponent live in functions of their own, so that these frames stay small.
     fn call(
+        &mut self,
+        cx: &mut RuleCx,
+        e: &ast::Expr,
+        func: &ast::Ident,
+        args: &[ast::Expr],
+    ) -> (Expr, Ty) {
+        let name = func.name.as_str();
+        if let Some((_, help)) = NON_PELLET_FNS.iter().find(|(n, _)| *n == name) {
+            self.report_non_pellet(cx, func, help);
+            for a in args {
+                self.expr(cx, a);
+            }
+            return (Expr::Number(0.0), Ty::Error);
+        }
+        if BUILTIN_FNS.contains(&name) {
+            return self.builtin_call(cx, e, name, args);
+        }
+        self.property_call(cx, e, func, args)
+    }
+
+    fn report_non_pellet(&mut self, cx: &RuleCx, func: &ast::Ident, help: &str) {
+        let name = func.name.as_str();
+        self.emit(
+            Diagnostic::new(Code::E0801, format!("`{name}` is not a built-in that Pellet can evaluate"))
+                .at(cx.file, func.span, "not supported by the SWRL backend")
+                .with_help(help)
+                .with_note("the built-ins are + - * /, abs, pow (integer exponent), round, floor, ceil and comparisons"),
+        );
+    }
+
+    fn builtin_call(
+        &mut self,
+        cx: &mut RuleCx,
+        e: &ast::Expr,
+        name: &str,
+        args: &[ast::Expr],
+    ) -> (Expr, Ty) {
+        let want = if name == "pow" { 2 } else { 1 };
+        if args.len() != want {
+            self.report_builtin_arity(cx, e, name, want, args.len());
+            for a in args {
+                self.expr(cx, a);
+            }
+            return (Expr::Number(0.0), Ty::Error);
+        }
+        let (x, t) = self.expr(cx, &args[0]);
+        if name == "pow" {
+            return self.pow(cx, &args[1], x, t);
+        }
+        let op = match name {
+            "abs" => UnaryFn::Abs,
+            "round" => UnaryFn::Round,
+            "floor" => UnaryFn::Floor,
+            _ => UnaryFn::Ceil,
+        };
+        let t = match t {
+            Ty::Num { dim, .. } => Ty::Num { dim, lit: Lit::No },
+            Ty::Error => Ty::Error,
+        };
+        (
+            Expr::Unary {
+                op,
+                arg: Box::new(x),
+            },
+            t,
+        )
+    }
+
+    fn report_builtin_arity(
+        &mut self,
+        cx: &RuleCx,
+        e: &ast::Expr,
+        name: &str,
+        want: usize,
+        got: usize,
+    ) {
+        self.emit(
+            Diagnostic::new(
+                Code::E0103,
+                format!(
+                    "`{name}` takes {want} argument{}, but {}",
+                    if want == 1 { "" } else { "s" },
+                    given(got)
+                ),
+            )
+            .at(cx.file, e.span, format!("expected {want}"))
+            .with_help(if name == "pow" {
+                "write `pow(x, 2)`".to_string()
+            } else {
+                format!("write `{name}(x)`")
+            }),
+        );
+    }
+
+    /// `pow(x, n)` once `x` is checked: `n` must be a literal integer.
+    fn pow(&mut self, cx: &RuleCx, exponent: &ast::Expr, x: Expr, t: Ty) -> (Expr, Ty) {
+        let exp = match &exponent.kind {
+            ExprKind::Number(q)
+                if q.unit.is_none() && q.value.fract() == 0.0 && q.value.abs() < 64.0 =>
+            {
+                Some(q.value as i32)
+            }
+            ExprKind::Neg(inner) => match &inner.kind {
+                ExprKind::Number(q)
+                    if q.unit.is_none() && q.value.fract() == 0.0 && q.value.abs() < 64.0 =>
+                {
+                    Some(-(q.value as i32))
+                }
+                _ => None,
+            },
+            _ => None,
+        };
+        let Some(n) = exp else {
+            self.emit(
+                Diagnostic::new(
+                    Code::E0103,
+                    "the exponent of `pow` must be a literal integer",
+                )
+                .at(cx.file, exponent.span, "expected an integer such as `2`")
+                .with_help(
+                    "units of `pow(x, n)` are those of `x` to the power `n`, so `n` must be known",
+                ),
+            );
+            return (Expr::Number(0.0), Ty::Error);
+        };
+        let t = match t {
+            Ty::Num { dim, .. } => Ty::Num {
+                dim: dim.pow(n),
+                lit: Lit::No,
+            },
+            Ty::Error => Ty::Error,
+        };
+        (
+            Expr::Pow {
+                base: Box::new(x),
+                exp: n,
+            },
+            t,
+        )
+    }
+
+    /// `prop(x @ f)`: a data property's value.
+    fn property_call(
         &mut self,
         cx: &mut RuleCx,
         e: &ast::Expr,
@@ -1482,103 +1682,6 @@ impl<'a> Checker<'a> {
     ) -> (Expr, Ty) {
         let err = (Expr::Number(0.0), Ty::Error);
         let name = func.name.as_str();
-        if let Some((_, help)) = NON_PELLET_FNS.iter().find(|(n, _)| *n == name) {
-            self.emit(
-                Diagnostic::new(Code::E0801, format!("`{name}` is not a built-in that Pellet can evaluate"))
-                    .at(cx.file, func.span, "not supported by the SWRL backend")
-                    .with_help(*help)
-                    .with_note("the built-ins are + - * /, abs, pow (integer exponent), round, floor, ceil and comparisons"),
-            );
-            for a in args {
-                self.expr(cx, a);
-            }
-            return err;
-        }
-        if BUILTIN_FNS.contains(&name) {
-            let want = if name == "pow" { 2 } else { 1 };
-            if args.len() != want {
-                self.emit(
-                    Diagnostic::new(
-                        Code::E0103,
-                        format!(
-                            "`{name}` takes {want} argument{}, but {}",
-                            if want == 1 { "" } else { "s" },
-                            given(args.len())
-                        ),
-                    )
-                    .at(cx.file, e.span, format!("expected {want}"))
-                    .with_help(if name == "pow" {
-                        "write `pow(x, 2)`".to_string()
-                    } else {
-                        format!("write `{name}(x)`")
-                    }),
-                );
-                for a in args {
-                    self.expr(cx, a);
-                }
-                return err;
-            }
-            let (x, t) = self.expr(cx, &args[0]);
-            if name == "pow" {
-                let exp = match &args[1].kind {
-                    ExprKind::Number(q)
-                        if q.unit.is_none() && q.value.fract() == 0.0 && q.value.abs() < 64.0 =>
-                    {
-                        Some(q.value as i32)
-                    }
-                    ExprKind::Neg(inner) => match &inner.kind {
-                        ExprKind::Number(q)
-                            if q.unit.is_none()
-                                && q.value.fract() == 0.0
-                                && q.value.abs() < 64.0 =>
-                        {
-                            Some(-(q.value as i32))
-                        }
-                        _ => None,
-                    },
-                    _ => None,
-                };
-                let Some(n) = exp else {
-                    self.emit(
-                        Diagnostic::new(Code::E0103, "the exponent of `pow` must be a literal integer")
-                            .at(cx.file, args[1].span, "expected an integer such as `2`")
-                            .with_help("units of `pow(x, n)` are those of `x` to the power `n`, so `n` must be known"),
-                    );
-                    return err;
-                };
-                let t = match t {
-                    Ty::Num { dim, .. } => Ty::Num {
-                        dim: dim.pow(n),
-                        lit: Lit::No,
-                    },
-                    Ty::Error => Ty::Error,
-                };
-                return (
-                    Expr::Pow {
-                        base: Box::new(x),
-                        exp: n,
-                    },
-                    t,
-                );
-            }
-            let op = match name {
-                "abs" => UnaryFn::Abs,
-                "round" => UnaryFn::Round,
-                "floor" => UnaryFn::Floor,
-                _ => UnaryFn::Ceil,
-            };
-            let t = match t {
-                Ty::Num { dim, .. } => Ty::Num { dim, lit: Lit::No },
-                Ty::Error => Ty::Error,
-            };
-            return (
-                Expr::Unary {
-                    op,
-                    arg: Box::new(x),
-                },
-                t,
-            );
-        }
         match self.vocab.kind_of(name) {
             Some(TermKind::DataProperty) => {}
             Some(k) => {
@@ -1906,6 +2009,31 @@ impl<'a> Checker<'a> {
         ok.then_some(parts)
     }
 
+    /// W0103: a risk rule's doc comment is its meaning for reviewers, and becomes its
+    /// `rdfs:comment` and description, so docs/language.md requires one.
+    fn doc_contract(&mut self, cx: &RuleCx, r: &ast::RuleDecl) {
+        let documented = r.doc.as_ref().is_some_and(|d| !d.text.trim().is_empty());
+        if r.kind != RuleKind::Risk || documented {
+            return;
+        }
+        let what = if r.doc.is_some() { "an empty" } else { "no" };
+        self.emit(
+            Diagnostic::new(
+                Code::W0103,
+                format!("risk rule `{}` has {what} doc comment", r.name.name),
+            )
+            .at(
+                cx.file,
+                r.name.span,
+                "say what this risk is in a `///` comment above the rule",
+            )
+            .with_help(
+                "a doc comment is the run of `///` lines directly above the rule; a plain `//` \
+                 line ends the run, and `////` is a plain comment",
+            ),
+        );
+    }
+
     fn kind_contract(&mut self, cx: &RuleCx, r: &ast::RuleDecl, head: &[Atom]) {
         let file = cx.file;
         let head_span = r
@@ -1999,6 +2127,10 @@ impl<'a> Checker<'a> {
     }
 
     fn unused(&mut self, cx: &RuleCx) {
+        // Past the depth limit the uses further down were never reached.
+        if cx.too_deep_reported {
+            return;
+        }
         for (i, l) in cx.locals.iter().enumerate() {
             // A declaration whose class was reported unknown is not also reported unused.
             let poisoned = matches!(&l.kind, LocalKind::Entity { class } if class.is_empty());
@@ -2046,6 +2178,32 @@ fn literal_kind(q: &ast::Quantity, v: f64) -> Lit {
 }
 
 /// The text of a literal-only expression, for "write `2 s`" help.
+/// `-x` once `x` is checked: a literal folds, a bare literal keeps its text.
+fn negated(x: Expr, t: Ty) -> (Expr, Ty) {
+    let t = match t {
+        Ty::Num {
+            dim,
+            lit: Lit::Bare { text },
+        } => Ty::Num {
+            dim,
+            lit: Lit::Bare {
+                text: format!("-{text}"),
+            },
+        },
+        t => t,
+    };
+    match x {
+        Expr::Number(v) => (Expr::Number(-v), t),
+        x => (
+            Expr::Unary {
+                op: UnaryFn::Neg,
+                arg: Box::new(x),
+            },
+            t,
+        ),
+    }
+}
+
 fn source_number(lhs: &ast::Expr, rhs: &ast::Expr, op: BinOp) -> String {
     fn text(e: &ast::Expr) -> String {
         match &e.kind {

@@ -39,6 +39,13 @@ pub fn parse(file: FileId, text: &str) -> Parsed {
     };
     for chunk in &scan.items {
         let src = &text[chunk.start..chunk.end];
+        // pest and the AST builder recurse once per pair of parentheses: measure them first.
+        if let Some((depth, at)) = paren_depth(src) {
+            out.diagnostics
+                .push(too_deep_parens(file, chunk.start + at, depth));
+            out.broken.push(broken_item(src));
+            continue;
+        }
         match DrklParser::parse(Rule::item_only, src) {
             Ok(mut pairs) => {
                 let b = Builder {
@@ -48,7 +55,16 @@ pub fn parse(file: FileId, text: &str) -> Parsed {
                 // the first pair inside item_body.
                 let body = pairs.next().and_then(|p| p.into_inner().next());
                 if let Some(item) = body.and_then(|p| p.into_inner().next()) {
-                    out.ast.items.push(b.item(item));
+                    let item = b.item(item);
+                    // Operator chains and `-` runs nest without parentheses; every later stage
+                    // recurses on them, so the item is dropped as if it did not parse.
+                    if let Some(d) = too_deep_expr(file, &item) {
+                        out.diagnostics.push(d);
+                        out.broken.push(broken_item(src));
+                        drop_flat(item);
+                        continue;
+                    }
+                    out.ast.items.push(item);
                 }
             }
             Err(e) => {
@@ -59,6 +75,147 @@ pub fn parse(file: FileId, text: &str) -> Parsed {
         }
     }
     out
+}
+
+/// How deeply expressions may nest: each `(...)`, function call, `-` and binary operator is
+/// one level (`a + b + c` is two). The AST builder, the type checker, lowering and the formatter
+/// all recurse on expressions; at this depth they fit a 2 MiB thread's stack in a debug build
+/// with room to spare (`tests/nesting.rs` runs them there on a 1 MiB one). Real rules nest a
+/// handful of levels.
+pub const MAX_NESTING: usize = 64;
+
+const NESTING_HELP: &str =
+    "name a part of the expression with `let` (`let part = ...`) and use `part` in its place";
+
+/// The deepest nesting of parentheses in an item's text (comments and strings skipped, as the
+/// lexical scan skips them) and where the first one past [`MAX_NESTING`] opens, if any does.
+fn paren_depth(src: &str) -> Option<(usize, usize)> {
+    let bytes = src.as_bytes();
+    let (mut depth, mut max, mut first_over) = (0usize, 0usize, None);
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'/' if bytes.get(i + 1) == Some(&b'/') => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'"' => {
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' && bytes[i] != b'\n' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
+                }
+            }
+            b'(' => {
+                depth += 1;
+                max = max.max(depth);
+                if depth > MAX_NESTING && first_over.is_none() {
+                    first_over = Some(i);
+                }
+            }
+            b')' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        i += 1;
+    }
+    first_over.map(|at| (max, at))
+}
+
+fn too_deep_parens(file: FileId, at: usize, depth: usize) -> Diagnostic {
+    Diagnostic::new(
+        Code::E0002,
+        format!("parentheses nest {depth} levels deep; at most {MAX_NESTING} are allowed"),
+    )
+    .at(
+        file,
+        Span::new(at, at + 1),
+        format!("level {} opens here", MAX_NESTING + 1),
+    )
+    .with_help(NESTING_HELP)
+}
+
+/// E0002 for the first expression of a rule that nests deeper than [`MAX_NESTING`], found
+/// without recursion (the tree may be thousands of levels deep).
+fn too_deep_expr(file: FileId, item: &Item) -> Option<Diagnostic> {
+    let Item::Rule(r) = item else {
+        return None;
+    };
+    let roots = r.body.iter().flat_map(|b| match b {
+        BodyItem::Let { value, .. } => vec![value],
+        BodyItem::Compare { lhs, rhs, .. } => vec![lhs, rhs],
+        BodyItem::Decl { .. } | BodyItem::Atom(_) => Vec::new(),
+    });
+    for root in roots {
+        let mut stack = vec![(root, 0usize)];
+        // The deepest level, and the first (in the text) of the nodes one past the limit.
+        let (mut max, mut over): (usize, Option<(Span, &str)>) = (0, None);
+        while let Some((e, level)) = stack.pop() {
+            let children: Vec<&Expr> = match &e.kind {
+                ExprKind::Call { args, .. } => args.iter().collect(),
+                ExprKind::Neg(inner) | ExprKind::Paren(inner) => vec![inner],
+                ExprKind::Binary { lhs, rhs, .. } => vec![lhs, rhs],
+                ExprKind::Number(_) | ExprKind::Name(_) | ExprKind::State { .. } => Vec::new(),
+            };
+            if children.is_empty() {
+                continue;
+            }
+            let level = level + 1;
+            max = max.max(level);
+            if level == MAX_NESTING + 1 {
+                // What opens the level: the operator, the function name, the `-` or the `(`.
+                let first = Span::new(e.span.start, e.span.start + 1);
+                let head = match &e.kind {
+                    ExprKind::Binary { op_span, .. } => (*op_span, "this operator"),
+                    ExprKind::Call { func, .. } => (func.span, "this call"),
+                    ExprKind::Neg(_) => (first, "this `-`"),
+                    _ => (first, "this `(`"),
+                };
+                if over.is_none_or(|(s, _)| head.0.start < s.start) {
+                    over = Some(head);
+                }
+            }
+            stack.extend(children.into_iter().map(|c| (c, level)));
+        }
+        let Some((at, what)) = over else {
+            continue;
+        };
+        return Some(
+            Diagnostic::new(
+                Code::E0002,
+                format!("this expression nests {max} levels deep; at most {MAX_NESTING} are allowed"),
+            )
+            .at(file, at, format!("{what} is level {}", MAX_NESTING + 1))
+            .with_note("each `(...)`, function call, `-` and binary operator is one level: `a + b + c` is two")
+            .with_help(NESTING_HELP),
+        );
+    }
+    None
+}
+
+/// Drops an item's expressions without recursing: the drop glue of `Box<Expr>` recurses once
+/// per level, and a rejected expression may be thousands of levels deep.
+fn drop_flat(item: Item) {
+    let Item::Rule(r) = item else {
+        return;
+    };
+    let mut stack: Vec<Expr> = Vec::new();
+    for b in r.body {
+        match b {
+            BodyItem::Let { value, .. } => stack.push(value),
+            BodyItem::Compare { lhs, rhs, .. } => stack.extend([lhs, rhs]),
+            BodyItem::Decl { .. } | BodyItem::Atom(_) => {}
+        }
+    }
+    while let Some(mut e) = stack.pop() {
+        let leaf = ExprKind::Name(empty_ident(Span::default()));
+        match std::mem::replace(&mut e.kind, leaf) {
+            ExprKind::Call { args, .. } => stack.extend(args),
+            ExprKind::Neg(inner) | ExprKind::Paren(inner) => stack.push(*inner),
+            ExprKind::Binary { lhs, rhs, .. } => stack.extend([*lhs, *rhs]),
+            ExprKind::Number(_) | ExprKind::Name(_) | ExprKind::State { .. } => {}
+        }
+    }
 }
 
 fn broken_item(src: &str) -> BrokenItem {
@@ -591,80 +748,111 @@ impl Builder {
     }
 
     fn expr(&self, p: Pair<Rule>) -> Expr {
+        // Step through the single-child `expr`, `product` and `unary` wrappers in a loop: one
+        // pair of parentheses is four grammar levels, and recursing through each of them made
+        // the builder the first stage to run out of stack on deep nesting.
+        let mut p = p;
+        while matches!(p.as_rule(), Rule::expr | Rule::product | Rule::unary) {
+            let mut inner = p.clone().into_inner();
+            match (inner.next(), inner.next()) {
+                (Some(only), None) if only.as_rule() != Rule::neg_op => p = only,
+                _ => break,
+            }
+        }
+        match p.as_rule() {
+            Rule::expr | Rule::product => self.binary_chain(p),
+            Rule::unary => self.negation(p),
+            Rule::paren => self.paren(p),
+            Rule::call => self.call(p),
+            _ => self.leaf(p),
+        }
+    }
+
+    /// `a + b - c` or `a * b / c`: left-associative, built in a loop.
+    fn binary_chain(&self, p: Pair<Rule>) -> Expr {
+        let span = self.span(&p);
+        let mut it = p.into_inner();
+        let Some(first) = it.next() else {
+            return zero_expr(span);
+        };
+        let mut acc = self.expr(first);
+        while let (Some(op), Some(rhs)) = (it.next(), it.next()) {
+            let op_span = self.span(&op);
+            let op = match op.as_str() {
+                "+" => BinOp::Add,
+                "-" => BinOp::Sub,
+                "*" => BinOp::Mul,
+                _ => BinOp::Div,
+            };
+            let rhs = self.expr(rhs);
+            let s = acc.span.to(rhs.span);
+            acc = Expr {
+                kind: ExprKind::Binary {
+                    op,
+                    op_span,
+                    lhs: Box::new(acc),
+                    rhs: Box::new(rhs),
+                },
+                span: s,
+            };
+        }
+        acc
+    }
+
+    /// `- - x`: the negations wrap the primary, innermost last.
+    fn negation(&self, p: Pair<Rule>) -> Expr {
+        let span = self.span(&p);
+        let mut negs = Vec::new();
+        let mut primary = None;
+        for part in p.into_inner() {
+            if part.as_rule() == Rule::neg_op {
+                negs.push(self.span(&part));
+            } else {
+                primary = Some(self.expr(part));
+            }
+        }
+        let mut e = primary.unwrap_or_else(|| zero_expr(span));
+        for ns in negs.into_iter().rev() {
+            let s = ns.to(e.span);
+            e = Expr {
+                kind: ExprKind::Neg(Box::new(e)),
+                span: s,
+            };
+        }
+        e
+    }
+
+    fn paren(&self, p: Pair<Rule>) -> Expr {
+        let span = self.span(&p);
+        let inner = p
+            .into_inner()
+            .next()
+            .map(|e| self.expr(e))
+            .unwrap_or_else(|| zero_expr(span));
+        Expr {
+            kind: ExprKind::Paren(Box::new(inner)),
+            span,
+        }
+    }
+
+    fn call(&self, p: Pair<Rule>) -> Expr {
+        let span = self.span(&p);
+        let mut it = p.into_inner();
+        let func = it
+            .next()
+            .map(|i| self.ident(i))
+            .unwrap_or_else(|| empty_ident(span));
+        let args = it.map(|a| self.expr(a)).collect();
+        Expr {
+            kind: ExprKind::Call { func, args },
+            span,
+        }
+    }
+
+    /// A number, a state term or a name.
+    fn leaf(&self, p: Pair<Rule>) -> Expr {
         let span = self.span(&p);
         match p.as_rule() {
-            Rule::expr | Rule::product => {
-                let mut it = p.into_inner();
-                let Some(first) = it.next() else {
-                    return zero_expr(span);
-                };
-                let mut acc = self.expr(first);
-                while let (Some(op), Some(rhs)) = (it.next(), it.next()) {
-                    let op_span = self.span(&op);
-                    let op = match op.as_str() {
-                        "+" => BinOp::Add,
-                        "-" => BinOp::Sub,
-                        "*" => BinOp::Mul,
-                        _ => BinOp::Div,
-                    };
-                    let rhs = self.expr(rhs);
-                    let s = acc.span.to(rhs.span);
-                    acc = Expr {
-                        kind: ExprKind::Binary {
-                            op,
-                            op_span,
-                            lhs: Box::new(acc),
-                            rhs: Box::new(rhs),
-                        },
-                        span: s,
-                    };
-                }
-                acc
-            }
-            Rule::unary => {
-                let parts: Vec<Pair<Rule>> = p.into_inner().collect();
-                let mut negs = Vec::new();
-                let mut primary = None;
-                for part in parts {
-                    if part.as_rule() == Rule::neg_op {
-                        negs.push(self.span(&part));
-                    } else {
-                        primary = Some(self.expr(part));
-                    }
-                }
-                let mut e = primary.unwrap_or_else(|| zero_expr(span));
-                for ns in negs.into_iter().rev() {
-                    let s = ns.to(e.span);
-                    e = Expr {
-                        kind: ExprKind::Neg(Box::new(e)),
-                        span: s,
-                    };
-                }
-                e
-            }
-            Rule::paren => {
-                let inner = p
-                    .into_inner()
-                    .next()
-                    .map(|e| self.expr(e))
-                    .unwrap_or_else(|| zero_expr(span));
-                Expr {
-                    kind: ExprKind::Paren(Box::new(inner)),
-                    span,
-                }
-            }
-            Rule::call => {
-                let mut it = p.into_inner();
-                let func = it
-                    .next()
-                    .map(|i| self.ident(i))
-                    .unwrap_or_else(|| empty_ident(span));
-                let args = it.map(|a| self.expr(a)).collect();
-                Expr {
-                    kind: ExprKind::Call { func, args },
-                    span,
-                }
-            }
             Rule::quantity_unsigned | Rule::quantity => Expr {
                 kind: ExprKind::Number(self.quantity(p)),
                 span,
