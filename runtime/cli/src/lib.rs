@@ -49,6 +49,7 @@ where
     let Some(s) = commands::REGISTRY.iter().find(|s| s.name == name) else {
         return 2;
     };
+    output::forget_inputs();
     match (s.run)(sub) {
         Ok(()) => 0,
         Err(e) => {

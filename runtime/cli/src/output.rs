@@ -1,9 +1,242 @@
 //! Writing outputs: to stdout, or atomically to a file (a temporary file in the same folder,
 //! then a rename), so that no half-written file is ever left behind.
+//!
+//! The commands register every file they read ([`register_input`], [`read_scene`]); a write
+//! here refuses a path that is one of them, since the rename would put the output in the
+//! input's place and destroy it (`drkl reason S -o S`).
 
 use crate::error::{CliError, CliResult};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// What makes two paths one file: device and inode (hard links, symbolic links and `./x`
+/// against `x` all agree), or the canonical path where those are not available.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct FileId(#[cfg(unix)] (u64, u64), #[cfg(not(unix))] PathBuf);
+
+fn file_id(path: &Path) -> Option<FileId> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let m = std::fs::metadata(path).ok()?;
+        Some(FileId((m.dev(), m.ino())))
+    }
+    #[cfg(not(unix))]
+    {
+        std::fs::canonicalize(path).ok().map(FileId)
+    }
+}
+
+/// The files this process has read, with the path each was given as.
+static INPUTS: Mutex<Vec<(PathBuf, FileId)>> = Mutex::new(Vec::new());
+
+fn inputs() -> std::sync::MutexGuard<'static, Vec<(PathBuf, FileId)>> {
+    // A panic elsewhere cannot leave the list half-changed (one push), so a poisoned lock is fine.
+    INPUTS.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Forgets the inputs noted so far: each run of [`crate::main_with`] starts afresh, so a
+/// process that runs several commands (the in-process tests do) does not refuse to write a
+/// file an earlier command read.
+pub fn forget_inputs() {
+    inputs().clear();
+}
+
+/// Notes that the command reads `path`, so that no output replaces it. A path that does not
+/// exist is not noted (reading it fails on its own).
+pub fn register_input(path: &Path) {
+    if let Some(id) = file_id(path) {
+        let mut list = inputs();
+        if !list.iter().any(|(_, i)| *i == id) {
+            list.push((path.to_path_buf(), id));
+        }
+    }
+}
+
+/// Reads a scene file, noting it as an input.
+pub fn read_scene(path: &Path) -> CliResult<drkl_scene::Scene> {
+    register_input(path);
+    Ok(drkl_scene::read_scene(path)?)
+}
+
+/// Refuses an output path that is a file this command read.
+pub fn refuse_an_input(path: &Path) -> CliResult {
+    refuse_an_input_as("", path)
+}
+
+/// [`refuse_an_input`], the message naming the flag the path came from.
+pub fn refuse_an_input_as(flag: &str, path: &Path) -> CliResult {
+    let Some(id) = file_id(path) else {
+        return Ok(());
+    };
+    let list = inputs();
+    let Some((input, _)) = list.iter().find(|(_, i)| *i == id) else {
+        return Ok(());
+    };
+    let also = if input == path {
+        String::new()
+    } else {
+        format!(" ({})", input.display())
+    };
+    let flag = if flag.is_empty() {
+        String::new()
+    } else {
+        format!("{flag} ")
+    };
+    Err(CliError::msg(format!(
+        "{flag}{}: cannot write: this output is also an input of the command{also}, and writing \
+         it would destroy the input; choose another output path",
+        path.display()
+    )))
+}
+
+/// Checks, before any work, that an output file can go to `path`: not a folder, not an input,
+/// and in a folder that exists.
+pub fn check_output(flag: &str, path: &Path) -> CliResult {
+    refuse_a_folder(path)?;
+    refuse_an_input_as(flag, path)?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => return Ok(()),
+    };
+    if !dir.is_dir() {
+        let why = if dir.exists() {
+            "is not a folder"
+        } else {
+            "does not exist"
+        };
+        return Err(CliError::msg(format!(
+            "{flag} {}: cannot write: the folder {} {why}; create it or choose another output",
+            path.display(),
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
+/// [`check_output`] for an output whose missing folders are made when it is written: the
+/// nearest folder above it that exists must be a folder, not a file.
+pub fn check_output_in_new_folder(flag: &str, path: &Path) -> CliResult {
+    refuse_a_folder(path)?;
+    refuse_an_input_as(flag, path)?;
+    let mut dir = path.parent();
+    while let Some(d) = dir.filter(|d| !d.as_os_str().is_empty()) {
+        if d.is_dir() {
+            return Ok(());
+        }
+        if d.exists() {
+            return Err(CliError::msg(format!(
+                "{flag} {}: cannot write: {} is a file, not a folder; move it or choose another \
+                 output",
+                path.display(),
+                d.display()
+            )));
+        }
+        dir = d.parent();
+    }
+    Ok(())
+}
+
+/// Makes the missing folders above each file; returns the ones made, deepest first (for
+/// [`remove_made_folders`] when the write fails).
+pub fn make_parent_folders(files: &[(PathBuf, Vec<u8>)]) -> CliResult<Vec<PathBuf>> {
+    let mut made = Vec::new();
+    for (path, _) in files {
+        let mut missing = Vec::new();
+        let mut dir = path.parent();
+        while let Some(d) = dir.filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
+            missing.push(d.to_path_buf());
+            dir = d.parent();
+        }
+        for d in missing.into_iter().rev() {
+            if let Err(e) = std::fs::create_dir(&d) {
+                made.reverse();
+                remove_made_folders(&made);
+                return Err(CliError::msg(format!(
+                    "{}: cannot create the folder: {e}",
+                    d.display()
+                )));
+            }
+            made.push(d);
+        }
+    }
+    made.reverse();
+    Ok(made)
+}
+
+/// Removes folders [`make_parent_folders`] made (only while empty: nothing else is lost).
+pub fn remove_made_folders(made: &[PathBuf]) {
+    for d in made {
+        let _ = std::fs::remove_dir(d);
+    }
+}
+
+/// Where a path points, for comparing outputs that may not exist yet: the canonical folder
+/// and the file name.
+fn output_key(path: &Path) -> PathBuf {
+    let name = path.file_name().map(PathBuf::from).unwrap_or_default();
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    std::fs::canonicalize(dir)
+        .unwrap_or_else(|_| dir.to_path_buf())
+        .join(name)
+}
+
+/// Refuses two outputs of one command that name the same file (the second would silently
+/// replace the first). `outputs` pairs each path with the flag (or default) it came from.
+pub fn refuse_same_outputs(outputs: &[(&str, &Path)]) -> CliResult {
+    for (i, (flag_a, a)) in outputs.iter().enumerate() {
+        for (flag_b, b) in &outputs[i + 1..] {
+            let same = output_key(a) == output_key(b)
+                || matches!((file_id(a), file_id(b)), (Some(x), Some(y)) if x == y);
+            if same {
+                let label = |flag: &str, p: &Path| match flag {
+                    "" => p.display().to_string(),
+                    f => format!("{f} {}", p.display()),
+                };
+                return Err(CliError::msg(format!(
+                    "{} and {} are the same file, so one output would replace the other; give \
+                     them different paths",
+                    label(flag_a, a),
+                    label(flag_b, b)
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a file where the output folder `path` (given by `flag`) should be or be made; for
+/// the checks made before the work.
+pub fn check_folder(flag: &str, path: &Path) -> CliResult {
+    if path.exists() && !path.is_dir() {
+        return Err(CliError::msg(format!(
+            "{flag} {}: a file of that name is in the way, but this must be a folder (created \
+             if missing); move the file or choose another folder",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Makes the output folder `path` (given by `flag`) if it is missing; returns whether it was
+/// made. A file in its place is refused by name.
+pub fn create_folder(flag: &str, path: &Path) -> CliResult<bool> {
+    check_folder(flag, path)?;
+    if path.is_dir() {
+        return Ok(false);
+    }
+    std::fs::create_dir_all(path).map_err(|e| {
+        CliError::msg(format!(
+            "{flag} {}: cannot create the folder: {e}; choose a folder that can be created",
+            path.display()
+        ))
+    })?;
+    Ok(true)
+}
 
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> CliResult {
@@ -15,6 +248,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> CliResult {
 /// if putting one in place fails, the ones already put in place are rolled back (an older file
 /// of the same name is restored). So a failed run leaves every target as it found it.
 pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)]) -> CliResult {
+    let named: Vec<(&str, &Path)> = files.iter().map(|(p, _)| ("", p.as_path())).collect();
+    refuse_same_outputs(&named)?;
     let staged = files
         .iter()
         .map(|(path, bytes)| stage(path, bytes))
@@ -88,6 +323,7 @@ fn write_error(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
 /// refused here, before anything takes a target's place.
 fn stage(path: &Path, bytes: &[u8]) -> CliResult<Staged> {
     refuse_a_folder(path)?;
+    refuse_an_input(path)?;
     let mut staged = Staged {
         tmp: beside(path, "tmp"),
         path: path.to_path_buf(),
@@ -242,6 +478,51 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&a).unwrap(), "older a");
         assert!(b.is_dir());
         assert_eq!(names_in(dir.path()), ["a.json", "b.json"]);
+    }
+
+    /// An input, by its own name or another (a symbolic link), is never replaced; other
+    /// files still are.
+    #[test]
+    fn an_input_is_not_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("in.json");
+        std::fs::write(&input, "input").unwrap();
+        register_input(&input);
+        let link = dir.path().join("link.json");
+        #[cfg(unix)]
+        std::os::unix::fs::symlink(&input, &link).unwrap();
+        #[cfg(not(unix))]
+        std::fs::hard_link(&input, &link).unwrap();
+        for target in [&input, &link] {
+            let err = write_atomic(target, b"output").unwrap_err().to_string();
+            assert!(err.contains("also an input"), "{err}");
+            let err = emit(Some(target), "output").unwrap_err().to_string();
+            assert!(err.contains("choose another output path"), "{err}");
+        }
+        assert_eq!(std::fs::read_to_string(&input).unwrap(), "input");
+        let other = dir.path().join("out.json");
+        write_atomic(&other, b"output").unwrap();
+        assert_eq!(std::fs::read_to_string(&other).unwrap(), "output");
+    }
+
+    /// Two outputs of one group naming one file (by different spellings) write nothing.
+    #[test]
+    fn a_group_with_one_path_twice_writes_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a.json");
+        let again = dir.path().join(".").join("a.json");
+        let err = write_all_atomic(&[(a.clone(), b"1".to_vec()), (again, b"2".to_vec())])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("are the same file"), "{err}");
+        assert!(!a.exists());
+        let err = refuse_same_outputs(&[("-o", &a), ("--png", &a)])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("-o ") && err.contains(" and --png "),
+            "{err}"
+        );
     }
 
     /// A write that fails while staging changes no target.

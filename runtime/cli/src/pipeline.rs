@@ -113,6 +113,45 @@ impl Pipeline {
     pub fn interpreted(path: &Path) -> CliResult<Self> {
         let project = drklc::Project::load(path)
             .map_err(|e| CliError::msg(format!("{}: {e}", path.display())))?;
+        let rule_files = project
+            .rule_files()
+            .map_err(|e| CliError::msg(format!("--rules {}: {e}", path.display())))?;
+        // A rule base without rules would run, find nothing and look like a scene without risk.
+        if let Some(other) = rule_files
+            .iter()
+            .find(|f| f.extension().is_none_or(|x| x != "drkl"))
+        {
+            return Err(CliError::msg(format!(
+                "--rules {}: {} is not a rule file (*.drkl); pass a folder of .drkl files, a \
+                 .drkl file or a drkl.toml",
+                path.display(),
+                other.display()
+            )));
+        }
+        if rule_files.is_empty() {
+            let searched: Vec<String> = project
+                .rules
+                .iter()
+                .map(|r| r.display().to_string())
+                .collect();
+            return Err(CliError::msg(format!(
+                "--rules {}: no rule files: {} holds no .drkl file; pass a folder of .drkl files, \
+                 a .drkl file or a drkl.toml (e.g. the drkl.toml at the root of this repository)",
+                path.display(),
+                searched.join(", ")
+            )));
+        }
+        // Every file the rule base is made of is an input no output may replace.
+        for f in rule_files
+            .iter()
+            .chain(project.config.iter())
+            .chain(project.statistics.iter())
+        {
+            crate::output::register_input(f);
+        }
+        for f in project.ontology_files().unwrap_or_default() {
+            crate::output::register_input(&f);
+        }
         let out = drklc::check(&project)
             .map_err(|e| CliError::msg(format!("{}: {e}", path.display())))?;
         let Some(rb) = out.rule_base.clone().filter(|_| !out.has_errors()) else {

@@ -529,3 +529,560 @@ fn statistics_measure_the_closure_predicate_by_predicate() {
     let err = stderr_of_failure(&["statistics", empty.path().to_str().unwrap()]);
     assert!(err.contains("no scenes to measure"), "{err}");
 }
+
+/// `/dev/full` as stdout, where the system has one.
+fn dev_full() -> Option<std::fs::File> {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .ok()
+}
+
+/// A few scenes with logged 5-s futures (the planner's held-out synthetic scenes).
+fn scenes_with_futures(dir: &Path, count: usize) -> PathBuf {
+    let scenes = dir.join("futures");
+    drkl_planner::command::train::export_synthetic(&scenes, 1, count).unwrap();
+    scenes
+}
+
+/// stdout that cannot be written: every command reports it (exit 1, naming `<stdout>`)
+/// instead of panicking (exit 101).
+#[test]
+fn a_full_stdout_is_an_error_not_a_panic() {
+    let Some(_) = dev_full() else {
+        eprintln!("skipped: no /dev/full");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scenes = scenes_with_futures(d, 2);
+    let s = minimal();
+    let cases: Vec<Vec<String>> = vec![
+        vec![
+            "batch".into(),
+            scenes.display().to_string(),
+            "--out".into(),
+            d.join("batch").display().to_string(),
+        ],
+        vec![
+            "plan".into(),
+            s.display().to_string(),
+            "-o".into(),
+            d.join("p.json").display().to_string(),
+        ],
+        vec![
+            "eval".into(),
+            "planning".into(),
+            scenes.display().to_string(),
+            "--all".into(),
+        ],
+        vec![
+            "train-planner".into(),
+            "--synthetic".into(),
+            "4".into(),
+            "--stage1-steps".into(),
+            "1".into(),
+            "--stage2-steps".into(),
+            "1".into(),
+            "--batch-size".into(),
+            "4".into(),
+            "--quiet".into(),
+            "-o".into(),
+            d.join("t.safetensors").display().to_string(),
+        ],
+        vec!["reason".into(), s.display().to_string()],
+    ];
+    for args in cases {
+        let mut cmd = std::process::Command::new(assert_cmd::cargo::cargo_bin("drkl"));
+        let out = cmd
+            .args(&args)
+            .stdout(dev_full().unwrap())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "drkl {args:?}: {err}");
+        assert!(
+            err.contains("error: <stdout>: cannot write:"),
+            "drkl {args:?}: {err}"
+        );
+    }
+}
+
+/// An output that is the input would replace it (the write itself succeeds): refused, and
+/// the input is untouched.
+#[test]
+fn an_output_that_is_an_input_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = d.join("s.json");
+    std::fs::copy(minimal(), &scene).unwrap();
+    let log = d.join("highway.jsonl");
+    std::fs::copy(
+        root().join("runtime/scene/tests/fixtures/highway.jsonl"),
+        &log,
+    )
+    .unwrap();
+    let rec = d.join("rec.jsonl");
+    let answer = "SCENE:\nRoad.\nEVENTS:\n- none\nRISKS:\n- none\nDECISION:\nBrake gently.\n<lon:decelerate_gently> <lat:keep_lane> <plan>";
+    std::fs::write(
+        &rec,
+        format!("{}\n", serde_json::json!({"id": "minimal", "text": answer})),
+    )
+    .unwrap();
+    // The same file by another name is the same file.
+    let link = d.join("link.json");
+    std::fs::hard_link(&scene, &link).unwrap();
+    let (s, l, h, r) = (
+        scene.to_str().unwrap(),
+        link.to_str().unwrap(),
+        log.to_str().unwrap(),
+        rec.to_str().unwrap(),
+    );
+    let cases: Vec<(Vec<&str>, &Path)> = vec![
+        (vec!["reason", s, "-o", s], &scene),
+        (vec!["reason", s, "-o", l], &scene),
+        (vec!["facts", s, "-o", s], &scene),
+        (vec!["import", "highway-env", h, "-o", h], &log),
+        (vec!["plan", s, "-o", s], &scene),
+        (vec!["plan", s, "--png", s, "-o", "x.json"], &scene),
+        (
+            vec!["decide", s, "--backend", "replay", "--vlm", r, "-o", r],
+            &rec,
+        ),
+    ];
+    let mut messages = String::new();
+    for (args, input) in cases {
+        let before = std::fs::read(input).unwrap();
+        let err = stderr_of_failure(&args);
+        assert!(
+            err.contains("is also an input of the command") && err.contains("choose another"),
+            "drkl {args:?}: {err}"
+        );
+        assert_eq!(std::fs::read(input).unwrap(), before, "drkl {args:?}");
+        messages.push_str(&err.replace(d.to_str().unwrap(), "<dir>"));
+    }
+    assert!(!Path::new("x.json").exists() && !Path::new("x.png").exists());
+    insta::assert_snapshot!(messages);
+}
+
+/// plan's two outputs: one path for both is refused, and a failed write leaves neither.
+#[test]
+fn plan_writes_its_json_and_png_together_or_not_at_all() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let s = minimal();
+    let s = s.to_str().unwrap();
+    let q = d.join("q.png");
+    let err = stderr_of_failure(&["plan", s, "-o", q.to_str().unwrap()]);
+    assert!(err.contains("give -o a .json path or pass --png"), "{err}");
+    let x = d.join("X");
+    let err = stderr_of_failure(&[
+        "plan",
+        s,
+        "-o",
+        x.to_str().unwrap(),
+        "--png",
+        x.to_str().unwrap(),
+    ]);
+    assert!(err.contains("are the same file"), "{err}");
+    let ok = d.join("ok.png");
+    let missing = d.join("missing_dir/pp.json");
+    let err = stderr_of_failure(&[
+        "plan",
+        s,
+        "-o",
+        missing.to_str().unwrap(),
+        "--png",
+        ok.to_str().unwrap(),
+    ]);
+    assert!(err.contains("missing_dir does not exist"), "{err}");
+    assert_eq!(std::fs::read_dir(d).unwrap().count(), 0, "nothing is left");
+    // And the good case writes both.
+    let json = d.join("p.json");
+    stdout_of(&["plan", s, "-o", json.to_str().unwrap()]);
+    assert!(json.is_file() && d.join("p.png").is_file());
+}
+
+/// A checkpoint trained on one fallback table refuses d_s from another (same width).
+#[test]
+fn a_checkpoint_refuses_another_embedding_seed() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = minimal();
+    let out = dir.path().join("p.json");
+    let err = stderr_of_failure(&[
+        "plan",
+        s.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--embedding-seed",
+        "5",
+    ]);
+    assert!(
+        err.contains("seed:5") && err.contains("seed:0") && err.contains("--embedding-seed 0"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    let scenes = scenes_with_futures(dir.path(), 2);
+    let err = stderr_of_failure(&[
+        "eval",
+        "planning",
+        scenes.to_str().unwrap(),
+        "--all",
+        "--embedding-seed",
+        "5",
+    ]);
+    assert!(err.contains("--embedding-seed 0"), "{err}");
+}
+
+#[test]
+fn eval_planning_without_scorable_scenes_fails_and_says_why() {
+    let err = stderr_of_failure(&[
+        "eval",
+        "planning",
+        root().join("examples/scenes").to_str().unwrap(),
+        "--all",
+    ]);
+    assert!(
+        err.contains("no scene could be scored") && err.contains("ego.future"),
+        "{err}"
+    );
+    assert!(err.contains("--export-synthetic"), "{err}");
+    let empty = tempfile::tempdir().unwrap();
+    let err = stderr_of_failure(&["eval", "planning", empty.path().to_str().unwrap(), "--all"]);
+    assert!(err.contains("no scene files"), "{err}");
+    assert!(!err.contains("pass --all"), "{err}");
+}
+
+#[test]
+fn batch_jobs_are_checked_and_capped() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in");
+    std::fs::create_dir(&input).unwrap();
+    copy_scenes(&input, &["c1_overspeed.json"]);
+    let out = dir.path().join("out");
+    let args = |jobs: &str| {
+        vec![
+            "batch".to_string(),
+            input.display().to_string(),
+            "--out".into(),
+            out.display().to_string(),
+            "--jobs".into(),
+            jobs.into(),
+        ]
+    };
+    let o = drkl().args(args("0")).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--jobs 0: give at least 1"), "{err}");
+    assert!(!out.exists());
+    // One scene, one worker: a huge --jobs starts no thousands of threads (uncapped, this
+    // run would start 200 000 of them and run out of memory, so the test would fail).
+    drkl().args(args("200000")).assert().success();
+    let help = stdout_of(&["batch", "--help"]);
+    assert!(help.contains("never more than there are scenes"), "{help}");
+}
+
+/// A scene called summary.json is skipped (batch writes its summary under that name), with a
+/// warning; it is never replaced by the summary either.
+#[test]
+fn batch_warns_about_a_scene_named_summary_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in");
+    std::fs::create_dir(&input).unwrap();
+    copy_scenes(&input, &["c1_overspeed.json"]);
+    std::fs::copy(minimal(), input.join("summary.json")).unwrap();
+    let out = dir.path().join("out");
+    let o = drkl()
+        .args([
+            "batch",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("summary.json: skipped") && err.contains("rename the scene"),
+        "{err}"
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("1 scene(s): 1 ok"));
+    // Into its own folder: the scene would be replaced, so batch refuses.
+    let before = std::fs::read(input.join("summary.json")).unwrap();
+    let err = stderr_of_failure(&[
+        "batch",
+        input.to_str().unwrap(),
+        "--out",
+        input.to_str().unwrap(),
+    ]);
+    assert!(err.contains("is not a batch summary"), "{err}");
+    assert_eq!(std::fs::read(input.join("summary.json")).unwrap(), before);
+    // A summary of an earlier run is skipped without a word.
+    let o = drkl()
+        .args([
+            "batch",
+            out.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("skipped"));
+    let help = stdout_of(&["batch", "--help"]);
+    assert!(
+        help.contains("the name batch writes its summary under"),
+        "{help}"
+    );
+}
+
+#[test]
+fn train_planner_checks_its_options_and_outputs_before_training() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let file = d.join("existing");
+    std::fs::write(&file, "a file").unwrap();
+    let ckpt = d.join("out.safetensors");
+    // A quick run but for the one option under test.
+    let base = |extra: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = ["train-planner", "--synthetic", "4", "--quiet", "-o"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        v.push(ckpt.display().to_string());
+        for (flag, value) in [
+            ("--stage1-steps", "1"),
+            ("--stage2-steps", "1"),
+            ("--batch-size", "4"),
+        ] {
+            if !extra.contains(&flag) {
+                v.extend([flag.to_string(), value.to_string()]);
+            }
+        }
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["--export-synthetic", file.to_str().unwrap()],
+            "--export-synthetic",
+        ),
+        (vec!["--batch-size", "0"], "--batch-size 0"),
+        (
+            vec!["--stage1-steps", "0", "--stage2-steps", "0"],
+            "--stage1-steps 0 --stage2-steps 0",
+        ),
+        (vec!["--learning-rate", "0"], "--learning-rate 0"),
+        (vec!["--learning-rate", "-1"], "--learning-rate -1"),
+        (vec!["--learning-rate", "NaN"], "--learning-rate NaN"),
+        (vec!["--embedding-width", "0"], "--embedding-width 0"),
+        (
+            vec!["--loss-curve", ckpt.to_str().unwrap()],
+            "are the same file",
+        ),
+    ];
+    let mut messages = String::new();
+    for (extra, flag) in cases {
+        let args = base(&extra);
+        let o = drkl().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(flag), "{args:?}: {err}");
+        messages.push_str(&err.replace(d.to_str().unwrap(), "<dir>"));
+    }
+    // Nothing was trained or written.
+    assert_eq!(std::fs::read_dir(d).unwrap().count(), 1);
+    insta::assert_snapshot!(messages);
+    let help = stdout_of(&["train-planner", "--help"]);
+    assert!(
+        help.contains(".train.json") && help.contains(".loss.png"),
+        "{help}"
+    );
+}
+
+/// A rule base without rules would find nothing and look like a scene without risk.
+#[test]
+fn a_rule_base_without_rule_files_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    let json = dir.path().join("some.json");
+    std::fs::write(&json, "{}").unwrap();
+    let s = minimal();
+    let s = s.to_str().unwrap();
+    for rules in [&empty, &json] {
+        let r = rules.to_str().unwrap();
+        for cmd in ["reason", "facts", "closure", "plan"] {
+            let err = stderr_of_failure(&[cmd, s, "--rules", r]);
+            assert!(err.contains(&format!("--rules {r}")), "{cmd}: {err}");
+            assert!(err.contains(".drkl"), "{cmd}: {err}");
+        }
+    }
+    // The repository's rule base still loads.
+    stdout_of(&[
+        "reason",
+        s,
+        "--rules",
+        root().join("drkl.toml").to_str().unwrap(),
+    ]);
+}
+
+#[test]
+fn plan_help_lists_only_the_modes_plan_takes() {
+    let help = stdout_of(&["plan", "--help"]);
+    let line = help
+        .lines()
+        .find(|l| l.contains("possible values: none"))
+        .unwrap();
+    assert!(!line.contains("retrieved"), "{line}");
+}
+
+#[test]
+fn import_refuses_options_its_format_ignores() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = root().join("runtime/scene/tests/fixtures/highway.jsonl");
+    let clip = root().join("runtime/scene/tests/fixtures/nureasoning_clip.json");
+    let out = dir.path().join("o.json");
+    let o = out.to_str().unwrap();
+    let (l, c) = (log.to_str().unwrap(), clip.to_str().unwrap());
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["import", "highway-env", l, "-o", o, "--every", "0"],
+            "--every 0",
+        ),
+        (
+            vec!["import", "highway-env", l, "-o", o, "--ego", "3"],
+            "--ego applies to commonroad only",
+        ),
+        (
+            vec!["import", "nureasoning", c, "-o", o, "--ego", "3"],
+            "--ego applies to commonroad only",
+        ),
+        (
+            vec!["import", "commonroad", "x.xml", "-o", o, "--every", "2"],
+            "--every applies to highway-env and nureasoning only",
+        ),
+    ];
+    for (args, want) in cases {
+        let err = stderr_of_failure(&args);
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+    assert!(!out.exists());
+}
+
+/// Errors about an output name the flag or path and say what to do.
+#[test]
+fn output_errors_name_the_flag_and_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let file = d.join("FILE");
+    std::fs::write(&file, "a file").unwrap();
+    let f = file.to_str().unwrap();
+    let s = minimal();
+    let s = s.to_str().unwrap();
+    let log = root().join("runtime/scene/tests/fixtures/highway.jsonl");
+    let rec = d.join("rec.jsonl");
+    std::fs::write(&rec, "").unwrap();
+    let r = rec.to_str().unwrap();
+    let scenes = root().join("examples/scenes");
+    let cases: Vec<Vec<&str>> = vec![
+        vec![
+            "decide",
+            s,
+            "--backend",
+            "replay",
+            "--vlm",
+            r,
+            "--save-frames",
+            f,
+        ],
+        vec!["batch", scenes.to_str().unwrap(), "--out", f],
+        vec![
+            "import",
+            "highway-env",
+            log.to_str().unwrap(),
+            "-o",
+            f,
+            "--every",
+            "2",
+        ],
+        vec![
+            "eval",
+            "retrieval",
+            scenes.to_str().unwrap(),
+            "--ids-dir",
+            f,
+        ],
+        vec![
+            "decide",
+            s,
+            "--backend",
+            "replay",
+            "--vlm",
+            r,
+            "--embedding-width",
+            "0",
+        ],
+        vec![
+            "decide",
+            s,
+            "--backend",
+            "replay",
+            "--vlm",
+            r,
+            "--attempts",
+            "0",
+        ],
+        vec![
+            "prompt",
+            s,
+            "--mode",
+            "retrieved",
+            "--retrieved",
+            "nonexistent_rule",
+        ],
+    ];
+    let mut messages = String::new();
+    for args in cases {
+        let err = stderr_of_failure(&args);
+        assert!(!err.contains("os error"), "drkl {args:?}: {err}");
+        messages.push_str(&err.replace(d.to_str().unwrap(), "<dir>"));
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "a file");
+    insta::assert_snapshot!(messages);
+}
+
+#[test]
+fn closure_text_is_one_fact_per_line() {
+    let text = stdout_of(&["closure", minimal().to_str().unwrap(), "--format", "text"]);
+    assert!(!text.is_empty());
+    for line in text.lines() {
+        assert!(
+            line.ends_with(')') && !line.contains('['),
+            "not `pred(a, b)`: {line}"
+        );
+    }
+}
+
+/// Every option of every subcommand says what it does in --help.
+#[test]
+fn every_option_has_a_description() {
+    fn walk(cmd: &clap::Command, path: &str, missing: &mut Vec<String>) {
+        for a in cmd.get_arguments() {
+            if a.get_help().is_none() && a.get_long_help().is_none() {
+                missing.push(format!("{path} {}", a.get_id()));
+            }
+        }
+        for sub in cmd.get_subcommands() {
+            walk(sub, &format!("{path} {}", sub.get_name()), missing);
+        }
+    }
+    let mut missing = Vec::new();
+    let mut cmd = drkl::cli();
+    cmd.build();
+    walk(&cmd, "drkl", &mut missing);
+    assert!(
+        missing.is_empty(),
+        "options without a description: {missing:?}"
+    );
+}

@@ -315,3 +315,34 @@ fn vlm_query_source_asks_a_local_server() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--vlm URL"));
 }
+
+/// A depth given twice is refused (once it corrupted the table: the duplicate retrievals
+/// shifted every method's scenes against the references); repeated runs of a depth agree.
+#[test]
+fn a_repeated_depth_is_refused_and_depths_do_not_mix() {
+    let run = |k: &str| {
+        Command::cargo_bin("drkl")
+            .unwrap()
+            .args(["eval", "retrieval"])
+            .arg(root().join("examples/scenes"))
+            .args(["--k", k, "--format", "json"])
+            .output()
+            .unwrap()
+    };
+    let o = run("5,5");
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--k 5,5: depth 5 is given twice"), "{err}");
+    let rows = |k: &str| -> Vec<Value> {
+        let o = run(k);
+        assert!(o.status.success());
+        let t: Value = serde_json::from_slice(&o.stdout).unwrap();
+        t["rows"].as_array().unwrap().clone()
+    };
+    let alone = rows("5");
+    let with_16 = rows("16,5");
+    for method in ["KnowVal top-5", "DriveReg top-5"] {
+        let find = |rs: &[Value]| rs.iter().find(|r| r["method"] == method).cloned().unwrap();
+        assert_eq!(find(&alone), find(&with_16), "{method}");
+    }
+}

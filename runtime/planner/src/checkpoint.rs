@@ -32,6 +32,30 @@ pub fn save(path: &Path, vars: &VarMap, meta: &CheckpointMeta) -> Result<(), Pla
         path: path.display().to_string(),
         detail,
     };
+    let bytes = to_bytes(vars, meta).map_err(|e| err(e.to_string()))?;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
+    }
+    // Beside the target, then a rename: a failed write never leaves half a checkpoint.
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes)
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            err(e.to_string())
+        })
+}
+
+/// The checkpoint file's bytes, for a caller that writes it with other files as one step.
+pub fn to_bytes(vars: &VarMap, meta: &CheckpointMeta) -> Result<Vec<u8>, PlannerError> {
+    let err = |detail: String| PlannerError::Checkpoint {
+        path: "<checkpoint>".into(),
+        detail,
+    };
     let data = vars
         .data()
         .lock()
@@ -44,10 +68,7 @@ pub fn save(path: &Path, vars: &VarMap, meta: &CheckpointMeta) -> Result<(), Pla
         .collect();
     let json = serde_json::to_string(meta).map_err(|e| err(e.to_string()))?;
     let metadata = HashMap::from([(META_KEY.to_string(), json)]);
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
-    }
-    safetensors::serialize_to_file(tensors, Some(metadata), path).map_err(|e| err(e.to_string()))
+    safetensors::serialize(tensors, Some(metadata)).map_err(|e| err(e.to_string()))
 }
 
 /// Read the metadata and the tensors.

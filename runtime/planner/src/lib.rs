@@ -41,6 +41,14 @@ pub enum PlannerError {
         expected: usize,
         found: usize,
     },
+    #[error("scene `{scene}`: d_s comes from the fallback embedding table {found} but the checkpoint was trained on table {expected}; pass {fix}, or retrain with `drkl train-planner` on table {found}")]
+    DecisionTable {
+        scene: String,
+        expected: String,
+        found: String,
+        /// The option that selects the checkpoint's table (`--embedding-seed 0`).
+        fix: String,
+    },
     #[error("no training samples: every scene lacks a 5-s logged ego future")]
     NoTrainingData,
     #[error("a weight table lock was poisoned by an earlier panic")]

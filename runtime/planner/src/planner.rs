@@ -5,6 +5,7 @@ use std::path::Path;
 use candle_core::{DType, Device, Tensor};
 use candle_nn::{VarBuilder, VarMap};
 use drkl_metrics::Pose;
+use drkl_vlm::repr::{DecisionRepr, ReprSource};
 
 use crate::batch::{stack, Sample};
 use crate::checkpoint::{self, CheckpointMeta};
@@ -98,8 +99,43 @@ impl Planner {
         checkpoint::save(path, &self.vars, &self.meta)
     }
 
+    /// The checkpoint as bytes ([`Planner::save`] without the write).
+    pub fn to_bytes(&self) -> Result<Vec<u8>, PlannerError> {
+        checkpoint::to_bytes(&self.vars, &self.meta)
+    }
+
     pub fn decision_width(&self) -> usize {
         self.meta.model.decision_width
+    }
+
+    /// Refuses d_s the checkpoint was not trained on: another width, or rows of another
+    /// fallback table (same width, other seed: the planner would run on vectors it never saw
+    /// and plan something else without a word).
+    pub fn check_decision(&self, scene: &str, repr: &DecisionRepr) -> Result<(), PlannerError> {
+        if repr.width() != self.decision_width() {
+            return Err(PlannerError::DecisionWidth {
+                scene: scene.to_string(),
+                expected: self.decision_width(),
+                found: repr.width(),
+            });
+        }
+        if let (ReprSource::TokenEmbedding { table, .. }, Some(trained)) =
+            (&repr.source, &self.meta.decision_table)
+        {
+            if table != trained {
+                let fix = match trained.strip_prefix("seed:") {
+                    Some(seed) => format!("--embedding-seed {seed}"),
+                    None => format!("--embedding {trained}"),
+                };
+                return Err(PlannerError::DecisionTable {
+                    scene: scene.to_string(),
+                    expected: trained.clone(),
+                    found: table.clone(),
+                    fix,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Plan every sample (their `command` is not read). Noise is seeded by the checkpoint seed and

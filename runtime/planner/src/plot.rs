@@ -60,25 +60,45 @@ impl Canvas {
         }
     }
 
-    pub fn save(&self, path: &Path) -> Result<(), PlannerError> {
+    /// The canvas as PNG bytes (callers write them, atomically, with their other outputs).
+    pub fn png(&self) -> Result<Vec<u8>, PlannerError> {
         let err = |detail: String| PlannerError::Output {
-            path: path.display().to_string(),
+            path: "<png>".into(),
             detail,
         };
-        let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
-        let mut enc =
-            png::Encoder::new(std::io::BufWriter::new(file), self.w as u32, self.h as u32);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().map_err(|e| err(e.to_string()))?;
-        writer
-            .write_image_data(&self.px)
-            .map_err(|e| err(e.to_string()))
+        let mut bytes = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut bytes, self.w as u32, self.h as u32);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut writer = enc.write_header().map_err(|e| err(e.to_string()))?;
+            writer
+                .write_image_data(&self.px)
+                .map_err(|e| err(e.to_string()))?;
+        }
+        Ok(bytes)
+    }
+
+    pub fn save(&self, path: &Path) -> Result<(), PlannerError> {
+        let bytes = self.png()?;
+        std::fs::write(path, bytes).map_err(|e| PlannerError::Output {
+            path: path.display().to_string(),
+            detail: e.to_string(),
+        })
     }
 }
 
 /// The total loss per step on a log scale; stage 1 blue, stage 2 orange, the five terms faint.
 pub fn loss_curve(records: &[StepRecord], path: &Path) -> Result<(), PlannerError> {
+    loss_curve_canvas(records).save(path)
+}
+
+/// The loss curve as PNG bytes.
+pub fn loss_curve_png(records: &[StepRecord]) -> Result<Vec<u8>, PlannerError> {
+    loss_curve_canvas(records).png()
+}
+
+fn loss_curve_canvas(records: &[StepRecord]) -> Canvas {
     let (w, h, margin) = (800usize, 400usize, 30.0);
     let mut c = Canvas::new(w, h, [255, 255, 255]);
     let grey = [200, 200, 200];
@@ -90,7 +110,7 @@ pub fn loss_curve(records: &[StepRecord], path: &Path) -> Result<(), PlannerErro
         1,
     );
     if records.is_empty() {
-        return c.save(path);
+        return c;
     }
     let vals: Vec<f32> = records.iter().map(|r| r.total.max(1e-6)).collect();
     let (lo, hi) = vals
@@ -146,7 +166,7 @@ pub fn loss_curve(records: &[StepRecord], path: &Path) -> Result<(), PlannerErro
         let x = px(switch);
         c.line((x, margin), (x, h as f64 - margin), [120, 120, 120], 1);
     }
-    c.save(path)
+    c
 }
 
 const SCALE: usize = 4;
@@ -169,6 +189,19 @@ pub fn trajectory_over_bev(
     logged: Option<&[Pose]>,
     path: &Path,
 ) -> Result<(), PlannerError> {
+    trajectory_canvas(f, plans, logged).save(path)
+}
+
+/// [`trajectory_over_bev`] as PNG bytes.
+pub fn trajectory_over_bev_png(
+    f: &SceneFeatures,
+    plans: &[&[Pose]],
+    logged: Option<&[Pose]>,
+) -> Result<Vec<u8>, PlannerError> {
+    trajectory_canvas(f, plans, logged).png()
+}
+
+fn trajectory_canvas(f: &SceneFeatures, plans: &[&[Pose]], logged: Option<&[Pose]>) -> Canvas {
     let n = BEV_SIZE * SCALE;
     let mut c = Canvas::new(n, n, [30, 30, 30]);
     let plane = BEV_SIZE * BEV_SIZE;
@@ -226,7 +259,7 @@ pub fn trajectory_over_bev(
     for (i, plan) in plans.iter().enumerate() {
         draw(&mut c, plan, palette[i % palette.len()]);
     }
-    c.save(path)
+    c
 }
 
 #[cfg(test)]

@@ -76,6 +76,38 @@ fn a_wrong_decision_width_is_refused_with_the_fix() {
     );
 }
 
+/// Same width, other fallback table: refused like a wrong width, naming the seed to pass.
+#[test]
+fn d_s_from_another_fallback_table_is_refused() {
+    let mut planner = Planner::new(drkl_planner::model::ModelConfig::small(16), 1).unwrap();
+    planner.meta.decision_table = Some("seed:0".into());
+    let decision = drkl_vlm::Decision {
+        rationale: String::new(),
+        lon: drkl_vlm::vocab::LonAction::ALL[0],
+        lat: drkl_vlm::vocab::LatAction::ALL[0],
+    };
+    let same = drkl_vlm::TokenEmbedding::seeded(0, 16)
+        .unwrap()
+        .embed(&decision);
+    planner.check_decision("s", &same).unwrap();
+    let other = drkl_vlm::TokenEmbedding::seeded(5, 16)
+        .unwrap()
+        .embed(&decision);
+    let err = planner.check_decision("s", &other).unwrap_err().to_string();
+    assert!(
+        err.contains("seed:5") && err.contains("seed:0") && err.contains("--embedding-seed 0"),
+        "{err}"
+    );
+    let narrow = drkl_vlm::TokenEmbedding::seeded(0, 8)
+        .unwrap()
+        .embed(&decision);
+    let err = planner
+        .check_decision("s", &narrow)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("width 8"), "{err}");
+}
+
 #[test]
 fn a_file_that_is_not_a_checkpoint_is_named() {
     let dir = std::env::temp_dir().join(format!("drkl-planner-bad-{}", std::process::id()));

@@ -33,6 +33,7 @@ pub struct DecideArgs {
     /// Server base URL (e.g. http://127.0.0.1:30000), or the recording file for --backend replay.
     #[arg(long)]
     pub vlm: String,
+    /// How to reach the VLM: chat completions, SGLang with hidden states, or a recording.
     #[arg(long, value_enum, default_value = "openai")]
     pub backend: BackendKind,
     /// Model name sent with chat completions.
@@ -47,9 +48,10 @@ pub struct DecideArgs {
     /// Extra HTTP attempts after timeouts, HTTP 429/5xx or cut-off bodies.
     #[arg(long, default_value_t = 2)]
     pub retries: u32,
-    /// Answers asked for at most, when answers do not follow the four-level format.
+    /// Answers asked for at most, when answers do not follow the four-level format (at least 1).
     #[arg(long, default_value_t = 3)]
     pub attempts: u32,
+    /// Most tokens the VLM may generate for one answer.
     #[arg(long, default_value_t = 1024)]
     pub max_tokens: u32,
     /// The prompt p_s as a text file (else the one `drkl` builds from the risk evidence). The
@@ -63,7 +65,8 @@ pub struct DecideArgs {
     /// Caption name of the camera images.
     #[arg(long, default_value = "front camera")]
     pub camera_view: String,
-    /// Write the frames sent (rendered or given) into this directory.
+    /// Write the frames sent (rendered or given) into this folder (created if missing), as
+    /// `<scene id>-<i>.png|jpg`, together with d_s.
     #[arg(long)]
     pub save_frames: Option<PathBuf>,
     /// Where to write d_s (.json or .safetensors); default `<scene id>.ds.json`.
@@ -73,8 +76,11 @@ pub struct DecideArgs {
     /// without hidden states; default a seeded table.
     #[arg(long)]
     pub embedding: Option<PathBuf>,
+    /// Seed of the seeded fallback table (without --embedding); a planner checkpoint must
+    /// have been trained on the same.
     #[arg(long, default_value_t = 0)]
     pub embedding_seed: u64,
+    /// Width of the seeded fallback table (without --embedding), at least 1.
     #[arg(long, default_value_t = DEFAULT_FALLBACK_WIDTH)]
     pub embedding_width: usize,
     /// Append every response to this recording (replayable with --backend replay).
@@ -101,17 +107,51 @@ pub enum DecideCommandError {
     Output(#[from] std::io::Error),
 }
 
-/// Run `drkl decide`: print the parsed four-level answer to `out` and write d_s.
-/// `prompt` is p_s from the risk-evidence pipeline; `--prompt` overrides it.
-pub fn run(
+/// What one decision step produced, not yet written: the caller writes the files as one step
+/// and prints the report.
+pub struct DecideOutput {
+    /// `(path, bytes)`: d_s first, then the frames of `--save-frames`.
+    pub files: Vec<(PathBuf, Vec<u8>)>,
+    /// The answer and the d_s summary, as [`run`] prints them.
+    pub report: String,
+}
+
+/// Refuses options that cannot work (checked before any request), naming the flag.
+pub fn validate(args: &DecideArgs) -> Result<(), DecideCommandError> {
+    if args.attempts == 0 {
+        return Err(DecideCommandError::Input(
+            "--attempts 0: at least one answer must be asked for; give 1 or more (default 3)"
+                .to_string(),
+        ));
+    }
+    if args.embedding.is_none() && args.embedding_width == 0 {
+        return Err(DecideCommandError::Input(
+            "--embedding-width 0: the fallback embedding needs a width above 0; give the width \
+             the planner was trained on (default 64)"
+                .to_string(),
+        ));
+    }
+    Ok(())
+}
+
+/// Where d_s goes: `--out`, else `<scene id>.ds.json`.
+pub fn ds_path(args: &DecideArgs, scene_id: &str) -> PathBuf {
+    args.out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{scene_id}.ds.json")))
+}
+
+/// One decision step, writing nothing but the `--record` recording.
+pub fn decide(
     args: &DecideArgs,
     prompt: Option<String>,
-    out: &mut dyn Write,
-) -> Result<(), DecideCommandError> {
+) -> Result<DecideOutput, DecideCommandError> {
+    validate(args)?;
     let scene = drkl_scene::read_scene(&args.scene)?;
     let prompt = match (&args.prompt, prompt) {
-        (Some(path), _) => std::fs::read_to_string(path)
-            .map_err(|e| DecideCommandError::Input(format!("{}: {e}", path.display())))?,
+        (Some(path), _) => std::fs::read_to_string(path).map_err(|e| {
+            DecideCommandError::Input(format!("--prompt {}: cannot read: {e}", path.display()))
+        })?,
         (None, Some(p)) => p,
         (None, None) => {
             return Err(DecideCommandError::Input(
@@ -124,9 +164,7 @@ pub fn run(
         frames: frames(args, &scene)?,
         prompt: with_instructions(prompt),
     };
-    if let Some(dir) = &args.save_frames {
-        save_frames(dir, &scene.id, &request.frames)?;
-    }
+    let mut files = Vec::new();
     let table = match &args.embedding {
         Some(path) => TokenEmbedding::load(path)?,
         None => TokenEmbedding::seeded(args.embedding_seed, args.embedding_width)?,
@@ -135,12 +173,46 @@ pub fn run(
     let decided = Decider::new(vlm.as_ref(), &table, args.attempts)
         .decide(&request)
         .map_err(|e| DecideCommandError::Decide(Box::new(e)))?;
-    let ds_path = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("{}.ds.json", scene.id)));
-    decided.repr.save(&ds_path)?;
-    report(out, args, &scene.id, &vlm.describe(), &decided, &ds_path)?;
+    let ds_path = ds_path(args, &scene.id);
+    files.push((ds_path.clone(), decided.repr.to_bytes(&ds_path)?));
+    if let Some(dir) = &args.save_frames {
+        files.extend(frame_files(dir, &scene.id, &request.frames));
+    }
+    let mut report_bytes = Vec::new();
+    report(
+        &mut report_bytes,
+        args,
+        &scene.id,
+        &vlm.describe(),
+        &decided,
+        &ds_path,
+    )?;
+    Ok(DecideOutput {
+        files,
+        report: String::from_utf8_lossy(&report_bytes).into_owned(),
+    })
+}
+
+/// Run `drkl decide`: print the parsed four-level answer to `out` and write d_s (and the
+/// frames of `--save-frames`).
+/// `prompt` is p_s from the risk-evidence pipeline; `--prompt` overrides it.
+pub fn run(
+    args: &DecideArgs,
+    prompt: Option<String>,
+    out: &mut dyn Write,
+) -> Result<(), DecideCommandError> {
+    let done = decide(args, prompt)?;
+    if let Some(dir) = &args.save_frames {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            DecideCommandError::Input(format!("--save-frames {}: {e}", dir.display()))
+        })?;
+    }
+    for (path, bytes) in &done.files {
+        std::fs::write(path, bytes).map_err(|e| {
+            DecideCommandError::Input(format!("{}: cannot write: {e}", path.display()))
+        })?;
+    }
+    out.write_all(done.report.as_bytes())?;
     Ok(())
 }
 
@@ -172,16 +244,22 @@ fn frames(args: &DecideArgs, scene: &drkl_scene::Scene) -> Result<Vec<Frame>, De
         .collect()
 }
 
-fn save_frames(dir: &Path, id: &str, frames: &[Frame]) -> Result<(), DecideCommandError> {
-    std::fs::create_dir_all(dir)?;
-    for (i, frame) in frames.iter().enumerate() {
-        let ext = match frame.image.mime {
-            crate::request::ImageMime::Png => "png",
-            crate::request::ImageMime::Jpeg => "jpg",
-        };
-        std::fs::write(dir.join(format!("{id}-{i}.{ext}")), &frame.image.bytes)?;
-    }
-    Ok(())
+/// The frames as files `dir/<id>-<i>.<ext>`.
+fn frame_files(dir: &Path, id: &str, frames: &[Frame]) -> Vec<(PathBuf, Vec<u8>)> {
+    frames
+        .iter()
+        .enumerate()
+        .map(|(i, frame)| {
+            let ext = match frame.image.mime {
+                crate::request::ImageMime::Png => "png",
+                crate::request::ImageMime::Jpeg => "jpg",
+            };
+            (
+                dir.join(format!("{id}-{i}.{ext}")),
+                frame.image.bytes.clone(),
+            )
+        })
+        .collect()
 }
 
 fn backend(args: &DecideArgs) -> Result<Box<dyn Vlm>, DecideCommandError> {

@@ -93,11 +93,21 @@ impl DecisionRepr {
     /// Write d_s; the extension picks the format: `.safetensors` (one F32 tensor `d_s` of shape
     /// [3, width], the source as metadata) or anything else as JSON.
     pub fn save(&self, path: &Path) -> Result<(), ReprError> {
+        let bytes = self.to_bytes(path)?;
+        std::fs::write(path, bytes).map_err(|e| ReprError::File {
+            path: path.display().to_string(),
+            detail: e.to_string(),
+        })
+    }
+
+    /// The file [`DecisionRepr::save`] writes to `path` (its extension picks the format), as
+    /// bytes.
+    pub fn to_bytes(&self, path: &Path) -> Result<Vec<u8>, ReprError> {
         let file_err = |detail: String| ReprError::File {
             path: path.display().to_string(),
             detail,
         };
-        let bytes = if is_safetensors(path) {
+        Ok(if is_safetensors(path) {
             let data: Vec<u8> = self.concat().iter().flat_map(|x| x.to_le_bytes()).collect();
             let view = TensorView::new(Dtype::F32, vec![3, self.width()], &data)
                 .map_err(|e| file_err(e.to_string()))?;
@@ -113,8 +123,7 @@ impl DecisionRepr {
             let mut s = serde_json::to_string_pretty(self).map_err(|e| file_err(e.to_string()))?;
             s.push('\n');
             s.into_bytes()
-        };
-        std::fs::write(path, bytes).map_err(|e| file_err(e.to_string()))
+        })
     }
 
     /// Read a d_s file written by [`DecisionRepr::save`].

@@ -4,7 +4,7 @@
 
 use super::common::AdapterArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::write_atomic;
+use crate::output::{create_folder, emit, write_atomic};
 use crate::pipeline::Pipeline;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -15,14 +15,18 @@ use std::time::Instant;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct BatchArgs {
-    /// Folder of scene files (*.json; *.expect.json and *.evidence.json sidecars are skipped).
+    /// Folder of scene files (*.json). Skipped: *.expect.json and *.evidence.json sidecars, and
+    /// `summary.json`, the name batch writes its summary under (a scene of that name is
+    /// skipped with a warning: rename it to process it).
     pub dir: PathBuf,
-    /// Output folder for `<scene>.evidence.json` and `summary.json`.
+    /// Output folder for `<scene>.evidence.json` and `summary.json` (created if missing).
     #[arg(long)]
     pub out: PathBuf,
+    /// Run this rule base (a folder of .drkl files or a drkl.toml) through the reference
+    /// interpreter instead of the built-in generated reasoner.
     #[arg(long)]
     pub rules: Option<PathBuf>,
-    /// Worker threads (default: all cores).
+    /// Worker threads, at least 1 (default: all cores); never more than there are scenes.
     #[arg(long)]
     pub jobs: Option<usize>,
     #[command(flatten)]
@@ -59,17 +63,38 @@ pub struct Failure {
     pub error: String,
 }
 
+/// The name of the summary batch writes into the output folder.
+pub const SUMMARY: &str = "summary.json";
+
 pub fn scene_files(dir: &Path) -> CliResult<Vec<PathBuf>> {
     let rd = std::fs::read_dir(dir)
         .map_err(|e| CliError::msg(format!("{}: cannot read the folder: {e}", dir.display())))?;
     let mut files: Vec<PathBuf> = rd
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "json"))
-        // Sidecars of scenes (expectations, evidence written by an earlier batch) are not scenes.
-        .filter(|p| !drkl_scene::is_sidecar(p))
         .collect();
     files.sort();
+    for f in &files {
+        if f.file_name().is_some_and(|n| n == SUMMARY) && !is_a_summary(f) {
+            eprintln!(
+                "warning: {}: skipped: `{SUMMARY}` is the name batch writes its summary under, \
+                 so it is not read as a scene; rename the scene to process it",
+                f.display()
+            );
+        }
+    }
+    // Sidecars of scenes (expectations, evidence and the summary of an earlier batch) are not
+    // scenes.
+    files.retain(|p| !drkl_scene::is_sidecar(p));
     Ok(files)
+}
+
+/// Whether a `summary.json` is one batch wrote (then skipping it needs no warning).
+fn is_a_summary(path: &Path) -> bool {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .is_some_and(|v| v.get("risk_types").is_some() && v.get("scenes_per_second").is_some())
 }
 
 /// Processes every scene; returns the summary (also when some scenes fail).
@@ -80,7 +105,7 @@ pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar
         .map(|f| {
             let file = f.display().to_string();
             let r = (|| -> CliResult<Vec<String>> {
-                let scene = drkl_scene::read_scene(f)?;
+                let scene = crate::output::read_scene(f)?;
                 let o = p.evidence(&scene, &file)?;
                 for w in &o.warnings {
                     progress.suspend(|| eprintln!("warning: {w}"));
@@ -171,17 +196,32 @@ pub fn table(s: &Summary) -> String {
 }
 
 pub fn run(a: BatchArgs) -> CliResult {
+    if a.jobs == Some(0) {
+        return Err(CliError::msg(
+            "--jobs 0: give at least 1 worker thread, or leave --jobs out to use every core",
+        ));
+    }
     let mut p = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut p)?;
     let files = scene_files(&a.dir)?;
-    std::fs::create_dir_all(&a.out).map_err(|source| CliError::Write {
-        path: a.out.display().to_string(),
-        source,
-    })?;
+    let summary_path = a.out.join(SUMMARY);
+    if summary_path.is_file() && !is_a_summary(&summary_path) {
+        return Err(CliError::msg(format!(
+            "--out {}: {} is there and is not a batch summary (a scene?); batch would replace it: \
+             rename it or choose another --out",
+            a.out.display(),
+            summary_path.display()
+        )));
+    }
+    create_folder("--out", &a.out)?;
+    // Each worker holds a reasoner's buffers: more workers than scenes only cost memory (and
+    // thousands of threads take long to start).
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = a.jobs.unwrap_or(cores).min(files.len()).max(1);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.jobs.unwrap_or(0))
+        .num_threads(jobs)
         .build()
-        .map_err(|e| CliError::msg(format!("cannot start worker threads: {e}")))?;
+        .map_err(|e| CliError::msg(format!("--jobs {jobs}: cannot start worker threads: {e}")))?;
     let progress = ProgressBar::new(files.len() as u64);
     progress.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} scenes {elapsed}")
@@ -191,8 +231,8 @@ pub fn run(a: BatchArgs) -> CliResult {
     progress.finish_and_clear();
     let mut json = serde_json::to_string_pretty(&summary).expect("summary serializes");
     json.push('\n');
-    write_atomic(&a.out.join("summary.json"), json.as_bytes())?;
-    print!("{}", table(&summary));
+    write_atomic(&summary_path, json.as_bytes())?;
+    emit(None, &table(&summary))?;
     if summary.failed.is_empty() {
         Ok(())
     } else {

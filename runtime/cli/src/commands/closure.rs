@@ -19,8 +19,10 @@ pub enum Format {
 pub struct ClosureArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Output format: JSON lines (the Pellet conformance form) or one fact per line.
     #[arg(long, value_enum, default_value = "json")]
     pub format: Format,
+    /// Write the closure here instead of stdout (atomically).
     #[arg(long, short)]
     pub output: Option<PathBuf>,
 }
@@ -34,7 +36,7 @@ pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
 
 pub fn run(a: ClosureArgs) -> CliResult {
     let p = a.scene.pipeline()?;
-    let scene = a.scene.read()?;
+    let scene = a.scene.read_for(&a.output)?;
     let (_, ir, warnings) = p.facts(&scene, &a.scene.file())?;
     warn_all(&warnings);
     let closure = p.closure(&ir, ProvenanceLevel::Off)?;
@@ -53,7 +55,11 @@ pub fn run(a: ClosureArgs) -> CliResult {
                 .map_err(|e| CliError::msg(format!("{}: {}", a.scene.file(), e.0)))?
         }
         Format::Text => {
-            let mut lines = closure.fact_texts(rb);
+            // Just the facts: `fact_texts` adds each fact's rules, an empty list without
+            // provenance (which this path does not keep).
+            let mut lines: Vec<String> =
+                closure.facts().map(|f| closure.fact_text(rb, f)).collect();
+            lines.sort();
             lines.push(String::new());
             lines.join("\n")
         }

@@ -50,7 +50,17 @@ impl SceneArgs {
     }
 
     pub fn read(&self) -> CliResult<Scene> {
-        Ok(drkl_scene::read_scene(&self.scene)?)
+        crate::output::read_scene(&self.scene)
+    }
+
+    /// [`SceneArgs::read`], then a check of `-o` against the inputs (naming the flag) before
+    /// the scene is reasoned over.
+    pub fn read_for(&self, output: &Option<PathBuf>) -> CliResult<Scene> {
+        let scene = self.read()?;
+        if let Some(o) = output {
+            crate::output::refuse_an_input_as("-o", o)?;
+        }
+        Ok(scene)
     }
 
     pub fn file(&self) -> String {

@@ -6,10 +6,15 @@
 use super::common::{warn_all, AdapterArgs};
 use super::prompt::ModeArg;
 use crate::error::{CliError, CliResult};
+use crate::output::{
+    check_folder, check_output, create_folder, emit, read_scene, refuse_same_outputs,
+    register_input, write_all_atomic,
+};
 use crate::pipeline::Pipeline;
 use drkl_evidence::prompt::{self, Mode};
 use drkl_evidence::Context;
-use std::path::PathBuf;
+use drkl_vlm::cli::BackendKind;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct DecideCommandArgs {
@@ -34,12 +39,43 @@ pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
 );
 
 pub fn run(a: DecideCommandArgs) -> CliResult {
-    let prompt = match a.vlm.prompt {
+    let v = &a.vlm;
+    drkl_vlm::cli::validate(v).map_err(|e| CliError::msg(e.to_string()))?;
+    // Every file read is an input no output may replace (`--vlm rec.jsonl -o rec.jsonl`).
+    let scene = read_scene(&v.scene)?;
+    for p in v.prompt.iter().chain(&v.cameras).chain(&v.embedding) {
+        register_input(p);
+    }
+    if v.backend == BackendKind::Replay {
+        register_input(Path::new(&v.vlm));
+    }
+    // The outputs are checked before the VLM is asked.
+    let ds = drkl_vlm::cli::ds_path(v, &scene.id);
+    check_output("-o", &ds)?;
+    if let Some(record) = &v.record {
+        refuse_same_outputs(&[("-o", &ds), ("--record", record)])?;
+        // The recording is appended to as answers come, so it is checked here.
+        check_output("--record", record)?;
+    }
+    if let Some(dir) = &v.save_frames {
+        check_folder("--save-frames", dir)?;
+    }
+    let prompt = match v.prompt {
         Some(_) => None,
         None => Some(evidence_prompt(&a)?),
     };
-    let stdout = std::io::stdout();
-    drkl_vlm::cli::run(&a.vlm, prompt, &mut stdout.lock()).map_err(|e| CliError::msg(e.to_string()))
+    let done = drkl_vlm::cli::decide(v, prompt).map_err(|e| CliError::msg(e.to_string()))?;
+    let made = match &v.save_frames {
+        Some(dir) => create_folder("--save-frames", dir)?,
+        None => false,
+    };
+    // d_s and the frames together or not at all.
+    write_all_atomic(&done.files).inspect_err(|_| {
+        if let (true, Some(dir)) = (made, &v.save_frames) {
+            let _ = std::fs::remove_dir(dir);
+        }
+    })?;
+    emit(None, &done.report)
 }
 
 /// p_s = T(c_s, Z_s) with the built-in template, as `drkl prompt` writes it.
@@ -53,7 +89,7 @@ fn evidence_prompt(a: &DecideCommandArgs) -> CliResult<String> {
     let mut p = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut p)?;
     let file = a.vlm.scene.display().to_string();
-    let scene = drkl_scene::read_scene(&a.vlm.scene)?;
+    let scene = read_scene(&a.vlm.scene)?;
     let out = p.reason(&scene, &file)?;
     warn_all(&out.warnings);
     let ctx = Context::new(&scene, &out.facts);

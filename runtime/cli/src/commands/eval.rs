@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use super::common::AdapterArgs;
 use super::planning_chain::{all_conditions, load_planner, ChainArgs, ChainSource};
 use crate::error::{CliError, CliResult};
+use crate::output::emit;
 use crate::pipeline::Pipeline;
 use drkl_planner::command::eval::{evaluate, held_out, render, Format};
 
@@ -27,6 +28,8 @@ pub enum EvalKind {
 pub struct EvalPlanningArgs {
     /// A directory of scene files (*.json) with logged ego futures; its test split is scored.
     pub dir: PathBuf,
+    /// Output format: a table for people (the caption and skipped scenes included), or JSON / CSV
+    /// rows (the caption then goes to stderr).
     #[arg(long, value_enum, default_value = "text")]
     pub format: Format,
     /// Score every scene, not only the test split (15 % by scene id).
@@ -63,17 +66,28 @@ fn planning(a: EvalPlanningArgs) -> CliResult {
     let total = scenes.len();
     let scenes = held_out(scenes, a.all);
     if scenes.is_empty() {
-        return Err(CliError::msg(format!(
-            "{}: none of its {total} scenes is in the test split; pass --all to score every scene",
-            a.dir.display()
-        )));
+        // --all keeps every scene, so an empty set means an empty folder, not the split.
+        return Err(CliError::msg(if total == 0 {
+            format!(
+                "{}: no scene files (*.json, searched recursively); pass a folder of scenes with \
+                 logged ego futures, e.g. one written by `drkl train-planner --export-synthetic DIR`",
+                a.dir.display()
+            )
+        } else {
+            format!(
+                "{}: none of its {total} scenes is in the test split (15 % by scene id); pass --all \
+                 to score every scene",
+                a.dir.display()
+            )
+        }));
     }
     let planner = load_planner(a.checkpoint.as_deref())?;
     let mut pipeline = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut pipeline)?;
     let source = ChainSource::new(pipeline, &a.chain, all_conditions())?;
-    let report = evaluate(&scenes, &planner, &source).map_err(CliError::msg)?;
-    print!("{}", render(&report, a.format));
+    let report = evaluate(&scenes, &planner, &source)
+        .map_err(|e| CliError::msg(format!("{}: {e}", a.dir.display())))?;
+    emit(None, &render(&report, a.format))?;
     if a.format != Format::Text {
         eprintln!("{}", report.caption);
     }

@@ -7,7 +7,7 @@
 
 use super::common::AdapterArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::{emit, write_atomic};
+use crate::output::{check_folder, create_folder, emit, register_input, write_atomic};
 use crate::pipeline::Pipeline;
 use drkl_ir::closure::ProvenanceLevel;
 use drkl_retrieval::query::VLM_DESCRIBE_PROMPT;
@@ -53,6 +53,7 @@ pub struct EvalRetrievalArgs {
     /// Seed of the generated scenes.
     #[arg(long, default_value_t = 7)]
     pub seed: u64,
+    /// Output format: the table for people, or its rows as JSON or CSV.
     #[arg(long, value_enum, default_value = "text")]
     pub format: Format,
     /// Write the table here instead of standard output.
@@ -124,6 +125,7 @@ fn load_scenes(a: &EvalRetrievalArgs) -> CliResult<Loaded> {
         files.sort();
         for f in files {
             let name = f.display().to_string();
+            register_input(&f);
             match read_any(&f) {
                 Ok(s) => scenes.push((name, s)),
                 Err(e) => skipped.push(format!("{name}: {e}")),
@@ -202,6 +204,20 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
             "--k: give one or more depths above 0, e.g. --k 5,16",
         ));
     }
+    // A depth given twice would be one table row twice (and, keyed by depth, mixed up).
+    if let Some((_, k)) = a.k.iter().enumerate().find(|(i, k)| a.k[..*i].contains(k)) {
+        return Err(CliError::msg(format!(
+            "--k {}: depth {k} is given twice; give each depth once, e.g. --k 5,16",
+            a.k.iter()
+                .map(|k| k.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
+        )));
+    }
+    // The output locations are checked before the scenes are read and reasoned over.
+    if let Some(dir) = &a.ids_dir {
+        check_folder("--ids-dir", dir)?;
+    }
     let vlm = describer(&a)?;
     let mut pipeline = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut pipeline)?;
@@ -260,9 +276,14 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
                         got.risk_rules.iter().map(|r| format!("{r}\n")).collect(),
                     ));
                 }
-                record.retrieved.insert(key.clone(), got.clone());
-                retrievals.entry(key).or_default().push(got);
+                record.retrieved.insert(key, got);
             }
+        }
+        // One retrieval per method and depth for every scene, so that `retrievals[key][i]`
+        // stays the scene of `references[i]` (pushing per depth given would misalign a depth
+        // given twice).
+        for (key, got) in &record.retrieved {
+            retrievals.entry(key.clone()).or_default().push(got.clone());
         }
         lines.push_str(&serde_json::to_string(&record).map_err(|e| CliError::msg(e.to_string()))?);
         lines.push('\n');
@@ -309,8 +330,7 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
         write_atomic(path, lines.as_bytes())?;
     }
     if let Some(dir) = &a.ids_dir {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| CliError::msg(format!("{}: cannot create: {e}", dir.display())))?;
+        create_folder("--ids-dir", dir)?;
         for (file, ids) in &id_files {
             write_atomic(file, ids.as_bytes())?;
         }

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 pub struct FactsArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Write the N-Triples here instead of stdout (atomically).
     #[arg(long, short)]
     pub output: Option<PathBuf>,
 }
@@ -22,7 +23,7 @@ pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
 
 pub fn run(a: FactsArgs) -> CliResult {
     let p = a.scene.pipeline()?;
-    let scene = a.scene.read()?;
+    let scene = a.scene.read_for(&a.output)?;
     let (_, ir, warnings) = p.facts(&scene, &a.scene.file())?;
     warn_all(&warnings);
     let text = drkl_swrl::facts::facts_to_ntriples(p.vocabulary()?, p.rule_base(), &scene.id, &ir)

@@ -20,6 +20,7 @@ pub enum Source {
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct ImportArgs {
+    /// The input's format.
     #[arg(value_enum)]
     pub format: Source,
     /// The input file.
@@ -34,10 +35,10 @@ pub struct ImportArgs {
     /// index (default: 2 s into the track, so that four history frames exist).
     #[arg(long)]
     pub at: Option<i64>,
-    /// CommonRoad: the obstacle to use as the ego (default: the planning problem's vehicle).
+    /// CommonRoad only: the obstacle to use as the ego (default: the planning problem's vehicle).
     #[arg(long)]
     pub ego: Option<u64>,
-    /// highway-env / nuReasoning: one scene every N steps instead of a single one.
+    /// highway-env / nuReasoning only: one scene every N steps (N ≥ 1) instead of a single one.
     #[arg(long)]
     pub every: Option<usize>,
 }
@@ -49,8 +50,38 @@ pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
     run
 );
 
+/// Refuses options that the format does not read (they would be ignored without a word).
+fn check_options(a: &ImportArgs) -> CliResult {
+    let format = match a.format {
+        Source::Commonroad => "commonroad",
+        Source::HighwayEnv => "highway-env",
+        Source::Nureasoning => "nureasoning",
+    };
+    if a.ego.is_some() && a.format != Source::Commonroad {
+        return Err(CliError::msg(format!(
+            "--ego applies to commonroad only (the ego of a {format} log is its own vehicle); \
+             leave it out"
+        )));
+    }
+    if a.every.is_some() && a.format == Source::Commonroad {
+        return Err(CliError::msg(
+            "--every applies to highway-env and nureasoning only (a CommonRoad scenario gives \
+             one scene, chosen with --at); leave it out",
+        ));
+    }
+    if a.every == Some(0) {
+        return Err(CliError::msg(
+            "--every 0: give a step of 1 or more (one scene every N steps)",
+        ));
+    }
+    Ok(())
+}
+
 pub fn run(a: ImportArgs) -> CliResult {
+    check_options(&a)?;
     let file = a.input.display().to_string();
+    crate::output::register_input(&a.input);
+    crate::output::refuse_an_input_as("-o", &a.output)?;
     let text = std::fs::read_to_string(&a.input)
         .map_err(|e| CliError::msg(format!("{file}: cannot read: {e}")))?;
     let scenes: Vec<Scene> = match a.format {
@@ -102,11 +133,15 @@ fn write_scenes(scenes: &[Scene], out: &Path) -> CliResult {
             )));
         }
     }
-    let created = !out.exists();
-    std::fs::create_dir_all(out).map_err(|source| CliError::Write {
-        path: out.display().to_string(),
-        source,
-    })?;
+    if out.exists() && !out.is_dir() {
+        return Err(CliError::msg(format!(
+            "-o {}: the input gives {} scenes, which go into a folder, but a file of that name \
+             is in the way; give a folder path (created if missing), or import one scene with --at",
+            out.display(),
+            scenes.len()
+        )));
+    }
+    let created = crate::output::create_folder("-o", out)?;
     let files: Vec<(PathBuf, Vec<u8>)> = scenes
         .iter()
         .zip(&names)

@@ -6,12 +6,33 @@ use std::path::PathBuf;
 
 use super::common::AdapterArgs;
 use super::planning_chain::{load_planner, ChainArgs, ChainSource};
-use super::prompt::ModeArg;
 use crate::error::{CliError, CliResult};
+use crate::output::{check_output, emit, read_scene, refuse_same_outputs, write_all_atomic};
 use crate::pipeline::Pipeline;
 use drkl_evidence::prompt::Mode;
-use drkl_planner::command::plan::plan_scene;
+use drkl_planner::command::plan::plan_scene_with_png;
 use drkl_planner::command::source::{Comparison, Condition, DecisionSource, Origin};
+
+/// The evidence modes a plan takes (retrieved rules need a retrieval baseline and its depth,
+/// which `drkl eval planning` runs; a plain list keeps them out of `--help`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlanMode {
+    None,
+    Inferred,
+    Descriptions,
+    Both,
+}
+
+impl From<PlanMode> for Mode {
+    fn from(m: PlanMode) -> Mode {
+        match m {
+            PlanMode::None => Mode::None,
+            PlanMode::Inferred => Mode::Inferred,
+            PlanMode::Descriptions => Mode::Descriptions,
+            PlanMode::Both => Mode::Both,
+        }
+    }
+}
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct PlanArgs {
@@ -20,7 +41,8 @@ pub struct PlanArgs {
     /// The trajectory JSON; default `<scene id>.plan.json`.
     #[arg(long, short)]
     pub out: Option<PathBuf>,
-    /// The PNG of the plan over the BEV; default beside the JSON (`.png`).
+    /// The PNG of the plan over the BEV; default the JSON's path with extension `.png`. The two
+    /// are written together or not at all.
     #[arg(long)]
     pub png: Option<PathBuf>,
     /// Planner weights; default models/planner.safetensors (the committed checkpoint).
@@ -28,7 +50,7 @@ pub struct PlanArgs {
     pub checkpoint: Option<PathBuf>,
     /// Evidence mode of the prompt (or of the fallback policy's input).
     #[arg(long, value_enum, default_value = "both")]
-    pub mode: ModeArg,
+    pub mode: PlanMode,
     /// Run this rule base through the reference interpreter instead of the generated reasoner.
     #[arg(long)]
     pub rules: Option<PathBuf>,
@@ -47,12 +69,23 @@ pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
 
 pub fn run(a: PlanArgs) -> CliResult {
     let mode = Mode::from(a.mode);
-    if mode == Mode::Retrieved {
-        return Err(CliError::msg(
-            "--mode retrieved is not a plan mode; use none, inferred, descriptions or both",
-        ));
+    let scene = read_scene(&a.scene)?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.plan.json", scene.id)));
+    let png = a.png.clone().unwrap_or_else(|| out.with_extension("png"));
+    // Both outputs are checked before the planner runs, so that a bad path costs nothing.
+    if a.png.is_none() && out.extension().is_some_and(|x| x == "png") {
+        return Err(CliError::msg(format!(
+            "-o {}: the PNG goes beside the JSON with extension .png, which is this path itself; \
+             give -o a .json path or pass --png FILE",
+            out.display()
+        )));
     }
-    let scene = drkl_scene::read_scene(&a.scene)?;
+    refuse_same_outputs(&[("-o", &out), ("--png", &png)])?;
+    check_output("-o", &out)?;
+    check_output("--png", &png)?;
     let planner = load_planner(a.checkpoint.as_deref())?;
     let mut pipeline = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut pipeline)?;
@@ -63,33 +96,27 @@ pub fn run(a: PlanArgs) -> CliResult {
     let decision = source
         .decide(&scene, &f, &condition)
         .map_err(|e| CliError::msg(format!("{}: {e}", a.scene.display())))?;
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("{}.plan.json", scene.id)));
-    let png = a.png.clone().unwrap_or_else(|| out.with_extension("png"));
-    let file = plan_scene(&planner, &scene, &decision, Some(&png))
-        .map_err(|e| CliError::msg(e.to_string()))?;
+    let (file, image) = plan_scene_with_png(&planner, &scene, &decision)
+        .map_err(|e| CliError::msg(format!("{}: {e}", a.scene.display())))?;
     let json =
         serde_json::to_string_pretty(&file).map_err(|e| CliError::msg(e.to_string()))? + "\n";
-    std::fs::write(&out, json).map_err(|source| CliError::Write {
-        path: out.display().to_string(),
-        source,
-    })?;
+    write_all_atomic(&[(out.clone(), json.into_bytes()), (png.clone(), image)])?;
     let who = match decision.origin {
         Origin::Vlm => "the VLM".to_string(),
         Origin::FallbackPolicy => {
             "the fallback (stand-in policy + seeded embedding; no --vlm)".to_string()
         }
     };
-    println!(
-        "{}: decision {} / {} from {who}\ntrajectory: {} ({} poses at 0.1 s, ego frame)\nimage: {}",
-        scene.id,
-        decision.command.lon,
-        decision.command.lat,
-        out.display(),
-        file.trajectory_steps,
-        png.display()
-    );
-    Ok(())
+    emit(
+        None,
+        &format!(
+            "{}: decision {} / {} from {who}\ntrajectory: {} ({} poses at 0.1 s, ego frame)\nimage: {}\n",
+            scene.id,
+            decision.command.lon,
+            decision.command.lat,
+            out.display(),
+            file.trajectory_steps,
+            png.display()
+        ),
+    )
 }

@@ -35,12 +35,14 @@ pub struct ChainArgs {
     /// Model name sent with chat completions.
     #[arg(long, default_value = "default")]
     pub model: String,
+    /// Limit for one VLM request, seconds (with --vlm).
     #[arg(long, default_value_t = 120.0)]
     pub timeout_s: f64,
-    /// Seed and width of the fallback embedding table (as `drkl decide`); the checkpoint must have
-    /// been trained with the same.
+    /// Seed of the fallback embedding table (as `drkl decide`); the checkpoint must have been
+    /// trained on the same (its metadata names it; another is refused).
     #[arg(long, default_value_t = 0)]
     pub embedding_seed: u64,
+    /// Width of the fallback embedding table; the checkpoint must have been trained on the same.
     #[arg(long, default_value_t = drkl_vlm::repr::DEFAULT_FALLBACK_WIDTH)]
     pub embedding_width: usize,
 }
@@ -76,8 +78,14 @@ impl ChainSource {
         args: &ChainArgs,
         conditions: Vec<Condition>,
     ) -> CliResult<Self> {
+        if args.embedding_width == 0 {
+            return Err(CliError::msg(
+                "--embedding-width 0: the fallback embedding needs a width above 0; give the \
+                 width the checkpoint was trained on (default 64)",
+            ));
+        }
         let table = TokenEmbedding::seeded(args.embedding_seed, args.embedding_width)
-            .map_err(|e| CliError::msg(e.to_string()))?;
+            .map_err(|e| CliError::msg(format!("--embedding-width: {e}")))?;
         let vlm: Option<Box<dyn Vlm>> = match &args.vlm {
             None => None,
             Some(url) => {
@@ -285,6 +293,7 @@ pub fn checkpoint_path(given: Option<&std::path::Path>) -> std::path::PathBuf {
 
 pub fn load_planner(given: Option<&std::path::Path>) -> CliResult<drkl_planner::Planner> {
     let path = checkpoint_path(given);
+    crate::output::register_input(&path);
     drkl_planner::Planner::load(&path).map_err(|e| {
         CliError::msg(format!(
             "{e}\n  help: train one with `drkl train-planner -o {}` or pass --checkpoint FILE",

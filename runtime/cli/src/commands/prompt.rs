@@ -42,6 +42,7 @@ pub struct PromptArgs {
     /// Another template file instead of the built-in prompt-v1.
     #[arg(long)]
     pub template: Option<PathBuf>,
+    /// Write the prompt here instead of stdout (atomically).
     #[arg(long, short)]
     pub output: Option<PathBuf>,
 }
@@ -56,8 +57,11 @@ pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
 fn retrieved(spec: Option<&str>) -> CliResult<Vec<String>> {
     let Some(spec) = spec else { return Ok(vec![]) };
     let text = match spec.strip_prefix('@') {
-        Some(path) => std::fs::read_to_string(path)
-            .map_err(|e| CliError::msg(format!("{path}: cannot read: {e}")))?,
+        Some(path) => {
+            crate::output::register_input(std::path::Path::new(path));
+            std::fs::read_to_string(path)
+                .map_err(|e| CliError::msg(format!("--retrieved @{path}: cannot read: {e}")))?
+        }
         None => spec.replace(',', "\n"),
     };
     Ok(text
@@ -77,12 +81,43 @@ pub fn run(a: PromptArgs) -> CliResult {
         ));
     }
     let template = match &a.template {
-        Some(p) => std::fs::read_to_string(p)
-            .map_err(|e| CliError::msg(format!("{}: cannot read: {e}", p.display())))?,
+        Some(p) => {
+            crate::output::register_input(p);
+            std::fs::read_to_string(p).map_err(|e| {
+                CliError::msg(format!("--template {}: cannot read: {e}", p.display()))
+            })?
+        }
         None => prompt::TEMPLATE_V1.to_string(),
     };
     let p = a.scene.pipeline()?;
-    let scene = a.scene.read()?;
+    // An unknown id is the --retrieved list's fault, not the template's: say so before the
+    // prompt is built.
+    if mode == Mode::Retrieved {
+        let rb = p.rule_base();
+        let unknown: Vec<&str> = ids
+            .iter()
+            .filter(|id| rb.rule_by_name(id).is_none())
+            .map(String::as_str)
+            .collect();
+        if !unknown.is_empty() {
+            let names: Vec<String> = unknown.iter().map(|u| format!("`{u}`")).collect();
+            let what = if names.len() == 1 {
+                "is not a rule"
+            } else {
+                "are not rules"
+            };
+            return Err(CliError::msg(format!(
+                "--retrieved: {} {what} of the rule base ({}); give rule names as the rule base \
+                 spells them (e.g. the ids `drkl eval retrieval --ids-dir DIR` writes)",
+                names.join(", "),
+                a.scene.rules.as_ref().map_or_else(
+                    || "the built-in one".to_string(),
+                    |r| r.display().to_string()
+                )
+            )));
+        }
+    }
+    let scene = a.scene.read_for(&a.output)?;
     let out = p.reason(&scene, &a.scene.file())?;
     warn_all(&out.warnings);
     let ctx = Context::new(&scene, &out.facts);

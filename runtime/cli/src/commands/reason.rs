@@ -18,6 +18,7 @@ pub enum Format {
 pub struct ReasonArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Output format: the evidence as JSON, or as text for people.
     #[arg(long, value_enum, default_value = "json")]
     pub format: Format,
     /// Write here instead of stdout (atomically).
@@ -54,7 +55,7 @@ struct Explanation {
 pub fn run(a: ReasonArgs) -> CliResult {
     let mut p = a.scene.pipeline()?;
     p.extract.all_frames = a.all_frames;
-    let scene = a.scene.read()?;
+    let scene = a.scene.read_for(&a.output)?;
     let out = p.evidence(&scene, &a.scene.file())?;
     warn_all(&out.warnings);
     let rb = p.rule_base();

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct SchemaArgs {
+    /// Write the schema here instead of stdout (atomically).
     #[arg(long, short)]
     pub output: Option<PathBuf>,
 }

@@ -78,7 +78,7 @@ pub fn run(a: StatisticsArgs) -> CliResult {
         Ok(())
     };
     for f in &files {
-        measure(&drkl_scene::read_scene(f)?, &f.display().to_string())?;
+        measure(&crate::output::read_scene(f)?, &f.display().to_string())?;
     }
     for i in 0..synthetic {
         let scene = drkl_scene::synthetic::busy_road(SYNTHETIC_SEED + i as u64, a.agents);

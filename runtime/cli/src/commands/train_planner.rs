@@ -1,7 +1,11 @@
 //! `drkl train-planner`: the planner's two training stages (engine: `drkl_planner::command::train`).
 
 use crate::error::{CliError, CliResult};
-use drkl_planner::command::train::{render, run as train, TrainPlannerArgs};
+use crate::output::{
+    check_folder, check_output_in_new_folder, emit, make_parent_folders, refuse_same_outputs,
+    remove_made_folders, write_all_atomic,
+};
+use drkl_planner::command::train::{output_paths, render, train_files, validate, TrainPlannerArgs};
 
 pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
     "train-planner",
@@ -11,7 +15,39 @@ pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
 );
 
 pub fn run(a: TrainPlannerArgs) -> CliResult {
-    let summary = train(&a).map_err(|e| CliError::msg(e.to_string()))?;
-    print!("{}", render(&summary));
-    Ok(())
+    // Training takes minutes: every option and output location is checked first, so that a
+    // bad one fails at once and not after the work.
+    validate(&a).map_err(CliError::msg)?;
+    let outs = output_paths(&a);
+    let curve_flag = if a.loss_curve.is_some() {
+        "--loss-curve"
+    } else {
+        "the loss curve (default beside -o)"
+    };
+    let log_flag = "the training log (beside -o)";
+    refuse_same_outputs(&[
+        ("-o", &outs.checkpoint),
+        (curve_flag, &outs.loss_curve),
+        (log_flag, &outs.train_json),
+    ])?;
+    check_output_in_new_folder("-o", &outs.checkpoint)?;
+    check_output_in_new_folder(curve_flag, &outs.loss_curve)?;
+    check_output_in_new_folder(log_flag, &outs.train_json)?;
+    if let Some(dir) = &outs.export_dir {
+        check_folder("--export-synthetic", dir)?;
+        check_output_in_new_folder("--export-synthetic", &dir.join("scene.json"))?;
+    }
+    let trained = train_files(&a).map_err(|e| CliError::msg(e.to_string()))?;
+    // All or none: the checkpoint, the curve, the log and the exported scenes (their folders,
+    // the export folder included, are made here and removed again if the write fails).
+    let made = make_parent_folders(&trained.files)?;
+    write_all_atomic(&trained.files).inspect_err(|_| remove_made_folders(&made))?;
+    emit(
+        None,
+        &format!(
+            "{}training log {}\n",
+            render(&trained.summary),
+            outs.train_json.display()
+        ),
+    )
 }

@@ -112,6 +112,25 @@ pub fn evaluate(
             (_, Err(e)) => skipped.push(e.to_string()),
         }
     }
+    // Means over no scene are NaN: a table of them would read as a result.
+    if usable.is_empty() {
+        let mut msg = format!(
+            "no scene could be scored: each of the {} scene(s) lacks what scoring needs \
+             (a logged 5-s ego future, `ego.future`, at 0.5-s steps after the current frame)",
+            scenes.len()
+        );
+        for k in skipped.iter().take(5) {
+            msg.push_str(&format!("\n  {k}"));
+        }
+        if skipped.len() > 5 {
+            msg.push_str(&format!("\n  … and {} more", skipped.len() - 5));
+        }
+        msg.push_str(
+            "\n  help: pass a folder of scenes with logged futures, e.g. the held-out scenes \
+             `drkl train-planner --export-synthetic DIR` writes",
+        );
+        return Err(msg);
+    }
     let mut rows = Vec::new();
     for (name, plan_fn) in [
         (
@@ -133,6 +152,9 @@ pub fn evaluate(
             let d = source.decide(scene, f, &condition).map_err(|e| {
                 format!("scene `{}`, condition `{}`: {e}", scene.id, condition.name)
             })?;
+            planner
+                .check_decision(&scene.id, &d.repr)
+                .map_err(|e| format!("condition `{}`: {e}", condition.name))?;
             origins.insert(match d.origin {
                 Origin::Vlm => "vlm",
                 Origin::FallbackPolicy => "fallback_policy",
@@ -296,6 +318,27 @@ mod tests {
             risk_type: "Scripted".into(),
             source_slot: if c.name == "descriptions" { None } else { slot },
         }])
+    }
+
+    /// Scenes without a logged future cannot be scored: an error, not a table of NaN.
+    #[test]
+    fn no_scorable_scene_is_an_error() {
+        let table = TokenEmbedding::seeded(0, 16).unwrap();
+        let planner = Planner::new(crate::model::ModelConfig::small(16), 1).unwrap();
+        let source = PolicySource {
+            table: &table,
+            conditions: Condition::standard(),
+            cues: scripted_cues,
+        };
+        let mut scenes = synth::generate_set(31, 2).unwrap();
+        for s in &mut scenes {
+            s.ego.future.clear();
+        }
+        let err = evaluate(&scenes, &planner, &source).unwrap_err();
+        assert!(
+            err.contains("no scene could be scored") && err.contains("ego.future"),
+            "{err}"
+        );
     }
 
     #[test]

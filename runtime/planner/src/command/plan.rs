@@ -13,7 +13,7 @@ use crate::clip::clip_input;
 use crate::command::source::{Origin, SourcedDecision};
 use crate::features;
 use crate::planner::Planner;
-use crate::plot::trajectory_over_bev;
+use crate::plot::trajectory_over_bev_png;
 use crate::PlannerError;
 
 /// The trajectory file.
@@ -53,21 +53,36 @@ pub fn plan_scene(
     decision: &SourcedDecision,
     png: Option<&Path>,
 ) -> Result<TrajectoryFile, PlannerError> {
+    let (file, image) = plan_scene_with_png(planner, scene, decision)?;
+    if let Some(path) = png {
+        std::fs::write(path, image).map_err(|e| PlannerError::Output {
+            path: path.display().to_string(),
+            detail: e.to_string(),
+        })?;
+    }
+    Ok(file)
+}
+
+/// [`plan_scene`] with the PNG as bytes, for a caller that writes both files as one step.
+pub fn plan_scene_with_png(
+    planner: &Planner,
+    scene: &Scene,
+    decision: &SourcedDecision,
+) -> Result<(TrajectoryFile, Vec<u8>), PlannerError> {
     let f = features::extract(scene).map_err(|e| PlannerError::Output {
         path: scene.id.clone(),
         detail: e.to_string(),
     })?;
+    planner.check_decision(&scene.id, &decision.repr)?;
     let sample = Sample::with_decision(f.clone(), &decision.repr, decision.command);
     let planned = planner.plan(&[&sample])?.remove(0);
     let grid = planned.grid();
-    if let Some(path) = png {
-        // The logged future, when the scene has one, drawn in green beside the plan.
-        let logged: Option<Vec<Pose>> = clip_input(scene)
-            .ok()
-            .map(|c| c.gt_future.iter().map(|p| f.origin.relative(p)).collect());
-        trajectory_over_bev(&f, &[&grid], logged.as_deref(), path)?;
-    }
-    Ok(TrajectoryFile {
+    // The logged future, when the scene has one, drawn in green beside the plan.
+    let logged: Option<Vec<Pose>> = clip_input(scene)
+        .ok()
+        .map(|c| c.gt_future.iter().map(|p| f.origin.relative(p)).collect());
+    let image = trajectory_over_bev_png(&f, &[&grid], logged.as_deref())?;
+    let file = TrajectoryFile {
         scene: scene.id.clone(),
         coordinate_frame: "ego".into(),
         trajectory_dt_s: drkl_metrics::GRID_DT_S,
@@ -82,5 +97,6 @@ pub fn plan_scene(
             origin: decision.origin.clone(),
             repr_source: serde_json::to_value(&decision.repr.source).unwrap_or_default(),
         },
-    })
+    };
+    Ok((file, image))
 }

@@ -10,7 +10,7 @@ use drkl_vlm::repr::{TokenEmbedding, DEFAULT_FALLBACK_WIDTH};
 use crate::batch::Sample;
 use crate::data::{read_commonroad_dir, read_scene_dir, split_of, Split};
 use crate::features;
-use crate::plot::loss_curve;
+use crate::plot::loss_curve_png;
 use crate::synth;
 use crate::train::{train, TrainConfig, TrainLog};
 use crate::PlannerError;
@@ -30,31 +30,41 @@ pub struct TrainPlannerArgs {
     /// Synthetic scenes from the bundled generator (0 for none).
     #[arg(long, default_value_t = 1500)]
     pub synthetic: usize,
+    /// Seed of the synthetic scenes, the initial weights and the batch order.
     #[arg(long, default_value_t = 7)]
     pub seed: u64,
+    /// Samples per training step (at least 1).
     #[arg(long, default_value_t = 32)]
     pub batch_size: usize,
     /// Stage 1 steps (d_s → trajectory).
     #[arg(long, default_value_t = 300)]
     pub stage1_steps: usize,
-    /// Stage 2 steps (+ BEV, agents, ego history; fine-tuning).
+    /// Stage 2 steps (+ BEV, agents, ego history; fine-tuning). The two stages together need
+    /// at least one step.
     #[arg(long, default_value_t = 900)]
     pub stage2_steps: usize,
-    #[arg(long, default_value_t = 2e-3)]
+    /// Learning rate of the optimiser (a positive number).
+    #[arg(long, default_value_t = 2e-3, allow_negative_numbers = true)]
     pub learning_rate: f64,
     /// Seed and width of the fallback embedding that supplies training d_s; keep them equal to
-    /// what `drkl decide`/`drkl plan` use (`--embedding-seed`, `--embedding-width`).
+    /// what `drkl decide`/`drkl plan` use (`--embedding-seed`, `--embedding-width`). The
+    /// checkpoint records the seed, and `drkl plan` refuses another.
     #[arg(long, default_value_t = 0)]
     pub embedding_seed: u64,
+    /// Width of the fallback embedding (the planner's d_s width; at least 1).
     #[arg(long, default_value_t = DEFAULT_FALLBACK_WIDTH)]
     pub embedding_width: usize,
-    /// The checkpoint to write.
+    /// The checkpoint to write. Beside it go `<out stem>.train.json` (summary, configuration
+    /// and per-step log) and, unless --loss-curve says otherwise, `<out stem>.loss.png`. Every
+    /// output location is checked before training, and the outputs are written together or
+    /// not at all.
     #[arg(long, short, default_value = DEFAULT_CHECKPOINT)]
     pub out: PathBuf,
-    /// Loss-curve PNG; default `<out>` with extension `loss.png`.
+    /// Loss-curve PNG; default `<out stem>.loss.png` beside the checkpoint.
     #[arg(long)]
     pub loss_curve: Option<PathBuf>,
-    /// Also write held-out synthetic scenes (a different seed) here, for `drkl eval planning`.
+    /// Also write held-out synthetic scenes (a different seed) into this folder (created if
+    /// missing), for `drkl eval planning`.
     #[arg(long, value_name = "DIR")]
     pub export_synthetic: Option<PathBuf>,
     /// How many scenes `--export-synthetic` writes.
@@ -65,6 +75,66 @@ pub struct TrainPlannerArgs {
     pub quiet: bool,
 }
 
+/// Where a run writes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainOutputs {
+    pub checkpoint: PathBuf,
+    pub loss_curve: PathBuf,
+    pub train_json: PathBuf,
+    pub export_dir: Option<PathBuf>,
+}
+
+/// The files of a run, made but not written: the caller writes them as one step.
+pub struct Trained {
+    pub summary: TrainSummary,
+    /// `(path, bytes)`: the checkpoint, the loss curve, the training log, then any exported
+    /// scenes (inside [`TrainOutputs::export_dir`]).
+    pub files: Files,
+    pub outputs: TrainOutputs,
+}
+
+/// Every path a run writes, from the arguments alone.
+pub fn output_paths(args: &TrainPlannerArgs) -> TrainOutputs {
+    TrainOutputs {
+        checkpoint: args.out.clone(),
+        loss_curve: args
+            .loss_curve
+            .clone()
+            .unwrap_or_else(|| with_extension(&args.out, "loss.png")),
+        train_json: with_extension(&args.out, "train.json"),
+        export_dir: args.export_synthetic.clone(),
+    }
+}
+
+/// Refuses numeric options that cannot train (checked before any work), naming the flag.
+pub fn validate(args: &TrainPlannerArgs) -> Result<(), String> {
+    if args.batch_size == 0 {
+        return Err(
+            "--batch-size 0: a training step needs at least one sample; give 1 or more \
+                    (default 32)"
+                .into(),
+        );
+    }
+    if args.stage1_steps == 0 && args.stage2_steps == 0 {
+        return Err(
+            "--stage1-steps 0 --stage2-steps 0: no training step would run and the \
+                    checkpoint would hold untrained weights; give either stage at least 1 step"
+                .into(),
+        );
+    }
+    if !(args.learning_rate.is_finite() && args.learning_rate > 0.0) {
+        return Err(format!(
+            "--learning-rate {}: must be a positive finite number (default 0.002)",
+            args.learning_rate
+        ));
+    }
+    if args.embedding_width == 0 {
+        return Err(
+            "--embedding-width 0: the fallback embedding needs a width above 0 (default 64)".into(),
+        );
+    }
+    Ok(())
+}
 /// What a run produced.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct TrainSummary {
@@ -89,7 +159,10 @@ fn with_extension(path: &Path, ext: &str) -> PathBuf {
     path.with_file_name(format!("{stem}.{ext}"))
 }
 
-pub fn run(args: &TrainPlannerArgs) -> Result<TrainSummary, Box<dyn std::error::Error>> {
+/// Trains and makes every output file, writing none ([`run`] writes them).
+pub fn train_files(args: &TrainPlannerArgs) -> Result<Trained, Box<dyn std::error::Error>> {
+    validate(args)?;
+    let outputs = output_paths(args);
     let mut scenes: Vec<Scene> = Vec::new();
     for dir in &args.scenes {
         scenes.extend(read_scene_dir(dir)?);
@@ -127,15 +200,11 @@ pub fn run(args: &TrainPlannerArgs) -> Result<TrainSummary, Box<dyn std::error::
         &cfg,
         Some(format!("seed:{}", args.embedding_seed)),
     )?;
-    planner.save(&args.out)?;
-    let curve = args
-        .loss_curve
-        .clone()
-        .unwrap_or_else(|| with_extension(&args.out, "loss.png"));
-    loss_curve(&log.records, &curve)?;
+    let checkpoint = planner.to_bytes()?;
+    let curve = loss_curve_png(&log.records)?;
     let summary = TrainSummary {
-        checkpoint: args.out.clone(),
-        loss_curve: curve,
+        checkpoint: outputs.checkpoint.clone(),
+        loss_curve: outputs.loss_curve.clone(),
         samples: samples.len(),
         from_files,
         synthetic: args.synthetic,
@@ -144,16 +213,61 @@ pub fn run(args: &TrainPlannerArgs) -> Result<TrainSummary, Box<dyn std::error::
         seconds: log.seconds,
         samples_per_s: log.samples_per_s,
         final_loss: log.records.last().map_or(f32::NAN, |r| r.total),
-        checkpoint_bytes: std::fs::metadata(&args.out).map(|m| m.len()).unwrap_or(0),
+        checkpoint_bytes: checkpoint.len() as u64,
     };
-    let log_path = with_extension(&args.out, "train.json");
     let json = serde_json::json!({"summary": summary, "config": cfg, "log": log});
-    std::fs::write(&log_path, serde_json::to_string_pretty(&json)? + "\n")
-        .map_err(|e| format!("{}: {e}", log_path.display()))?;
-    if let Some(dir) = &args.export_synthetic {
-        export_synthetic(dir, args.seed.wrapping_add(1_000_003), args.export_count)?;
+    let mut files = vec![
+        (outputs.checkpoint.clone(), checkpoint),
+        (outputs.loss_curve.clone(), curve),
+        (
+            outputs.train_json.clone(),
+            (serde_json::to_string_pretty(&json)? + "\n").into_bytes(),
+        ),
+    ];
+    if let Some(dir) = &outputs.export_dir {
+        files.extend(synthetic_files(
+            dir,
+            args.seed.wrapping_add(1_000_003),
+            args.export_count,
+        )?);
     }
-    Ok(summary)
+    Ok(Trained {
+        summary,
+        files,
+        outputs,
+    })
+}
+
+/// Trains and writes every output (folders made as needed).
+pub fn run(args: &TrainPlannerArgs) -> Result<TrainSummary, Box<dyn std::error::Error>> {
+    let trained = train_files(args)?;
+    for (path, bytes) in &trained.files {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        }
+        std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(trained.summary)
+}
+
+/// Files made but not written: `(path, bytes)`.
+pub type Files = Vec<(PathBuf, Vec<u8>)>;
+
+/// `count` synthetic scenes as `(dir/<id>.json, bytes)`.
+pub fn synthetic_files(
+    dir: &Path,
+    seed: u64,
+    count: usize,
+) -> Result<Files, Box<dyn std::error::Error>> {
+    Ok(synth::generate_set(seed, count)?
+        .into_iter()
+        .map(|scene| {
+            (
+                dir.join(format!("{}.json", scene.id)),
+                drkl_scene::to_json(&scene).into_bytes(),
+            )
+        })
+        .collect())
 }
 
 /// Write `count` synthetic scenes (one JSON file each) into `dir`.
@@ -189,4 +303,53 @@ pub fn render(s: &TrainSummary) -> String {
         s.checkpoint_bytes,
         s.loss_curve.display()
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: TrainPlannerArgs,
+    }
+
+    fn args(extra: &[&str]) -> TrainPlannerArgs {
+        Cli::try_parse_from(std::iter::once("train-planner").chain(extra.iter().copied()))
+            .unwrap()
+            .args
+    }
+
+    /// Options that cannot train are refused before any work, naming the flag.
+    #[test]
+    fn untrainable_options_are_refused_by_flag() {
+        validate(&args(&[])).unwrap();
+        for (extra, flag) in [
+            (&["--batch-size", "0"][..], "--batch-size 0"),
+            (
+                &["--stage1-steps", "0", "--stage2-steps", "0"],
+                "--stage1-steps 0",
+            ),
+            (&["--learning-rate", "0"], "--learning-rate 0"),
+            (&["--learning-rate", "-0.5"], "--learning-rate -0.5"),
+            (&["--learning-rate", "inf"], "--learning-rate inf"),
+            (&["--embedding-width", "0"], "--embedding-width 0"),
+        ] {
+            let err = validate(&args(extra)).unwrap_err();
+            assert!(err.starts_with(flag), "{extra:?}: {err}");
+        }
+        // One stage alone is enough.
+        validate(&args(&["--stage1-steps", "0"])).unwrap();
+        let err = train_files(&args(&["--batch-size", "0"])).err().unwrap();
+        assert!(err.to_string().contains("--batch-size"), "{err}");
+    }
+
+    #[test]
+    fn the_outputs_sit_beside_the_checkpoint() {
+        let o = output_paths(&args(&["-o", "m/p.safetensors"]));
+        assert_eq!(o.loss_curve, PathBuf::from("m/p.loss.png"));
+        assert_eq!(o.train_json, PathBuf::from("m/p.train.json"));
+    }
 }
