@@ -122,7 +122,31 @@ fn compile_project(path: &Path) -> drkl_ir::RuleBase {
             println!("cargo:warning={line}");
         }
     }
-    output.rule_base.expect("checked above")
+    let mut rb = output.rule_base.expect("checked above");
+    relative_origins(&mut rb, &project.root);
+    rb
+}
+
+/// Rules' source paths relative to the project's folder (`rules-src/causes.drkl`), so that the
+/// generated code does not depend on where the checkout lies (it stays byte-stable, and the
+/// binary does not carry the builder's paths).
+fn relative_origins(rb: &mut drkl_ir::RuleBase, root: &Path) {
+    let relative = |origin: &mut drkl_ir::Origin| {
+        let (drkl_ir::Origin::Source { file, .. } | drkl_ir::Origin::Ontology { file, .. }) =
+            origin;
+        if let Ok(rel) = Path::new(file.as_str()).strip_prefix(root) {
+            *file = rel.to_string_lossy().into_owned();
+        }
+    };
+    for rule in &mut rb.rules {
+        relative(&mut rule.origin);
+    }
+    for test in &mut rb.tests {
+        relative(&mut test.origin);
+        for expect in &mut test.expects {
+            relative(&mut expect.origin);
+        }
+    }
 }
 
 /// Folders too, so that adding a rule file reruns the build.

@@ -178,3 +178,29 @@ fn typing_schedule_changes_neither_closure_nor_rules_per_fact() {
         );
     }
 }
+
+/// The embedded rule base names its sources relative to the project (`rules-src/…`), so the
+/// generated code is the same wherever the checkout lies.
+#[test]
+fn embedded_sources_are_relative_to_the_project() {
+    let files: Vec<String> = rule_base()
+        .rules
+        .iter()
+        .map(|r| r.origin.clone())
+        .chain(rule_tests().iter().map(|t| t.origin.clone()))
+        .map(|o| match o {
+            drkl_ir::Origin::Source { file, .. } | drkl_ir::Origin::Ontology { file, .. } => file,
+        })
+        .collect();
+    assert!(
+        files.iter().any(|f| f.starts_with("rules-src/")),
+        "{files:?}"
+    );
+    assert!(
+        files.iter().any(|f| f.starts_with("ontology/")),
+        "{files:?}"
+    );
+    for f in &files {
+        assert!(!std::path::Path::new(f).is_absolute(), "{f}");
+    }
+}
