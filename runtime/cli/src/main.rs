@@ -6,5 +6,18 @@
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn main() {
-    std::process::exit(drkl::main_with(std::env::args_os()));
+    let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    let thread = std::thread::Builder::new()
+        .name("drkl".into())
+        .stack_size(drkl::STACK);
+    let code = match thread.spawn({
+        let args = args.clone();
+        move || drkl::main_with(args)
+    }) {
+        // A panic has printed its message already; 101 is the status Rust gives it.
+        Ok(handle) => handle.join().unwrap_or(101),
+        // No room for the big stack (a tight `ulimit -v`): run on this thread.
+        Err(_) => drkl::main_with(args),
+    };
+    std::process::exit(code);
 }

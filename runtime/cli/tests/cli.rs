@@ -1086,3 +1086,56 @@ fn every_option_has_a_description() {
         "options without a description: {missing:?}"
     );
 }
+
+/// A rule of thousands of body atoms through the reference interpreter, which recurses once
+/// per atom: `reason` and `batch`'s workers run on big stacks, so it is evaluated, not a stack
+/// overflow (batch's workers overflowed on rayon's default stack).
+#[test]
+fn a_very_long_rule_runs_through_the_interpreter() {
+    let dir = tempfile::tempdir().unwrap();
+    let rules = dir.path().join("rules");
+    copy_dir(&root().join("examples/starter"), &rules);
+    let mut body = String::from(
+        "module long\n\n/// Long on purpose.\nevent rule long_one {\n    a: TrafficParticipant\n    \
+         f: Frame\n    let x0 = speed(a @ f)\n",
+    );
+    for i in 1..6000 {
+        body.push_str(&format!("    let x{i} = x{} * 1\n", i - 1));
+    }
+    body.push_str("    x5999 < 0.1 m/s\n} => Stopped(a @ f)\n");
+    std::fs::write(rules.join("rules/long.drkl"), body).unwrap();
+    let input = dir.path().join("in");
+    std::fs::create_dir(&input).unwrap();
+    copy_scenes(&input, &["a1_lead_stopped_at_red.json"]);
+    let out = dir.path().join("out");
+    drkl()
+        .args([
+            "batch",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--rules", rules.to_str().unwrap()])
+        .assert()
+        .success();
+    drkl()
+        .args([
+            "reason",
+            input.join("a1_lead_stopped_at_red.json").to_str().unwrap(),
+        ])
+        .args(["--rules", rules.to_str().unwrap()])
+        .assert()
+        .success();
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.path().is_dir() {
+            copy_dir(&e.path(), &to.join(e.file_name()));
+        } else {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}

@@ -220,6 +220,7 @@ pub fn run(a: BatchArgs) -> CliResult {
     let jobs = a.jobs.unwrap_or(cores).min(files.len()).max(1);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
+        .stack_size(crate::STACK)
         .build()
         .map_err(|e| CliError::msg(format!("--jobs {jobs}: cannot start worker threads: {e}")))?;
     let progress = ProgressBar::new(files.len() as u64);
