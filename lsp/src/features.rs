@@ -1,7 +1,7 @@
 //! The language features, each a pure function of the [`World`] and a request's parameters.
 
 use crate::index::{self, Occurrence, Role};
-use crate::line_index::{offset_to_position, position_to_offset, range};
+use crate::line_index::range;
 use crate::world::World;
 use drkl_vocab::{TermKind, Vocabulary};
 use drklc::hir::LocalKind;
@@ -44,9 +44,8 @@ const UNITS: &[&str] = &[
 // Diagnostics
 
 pub fn to_lsp_diagnostic(world: &World, d: &drklc::Diagnostic, path: &str) -> lsp::Diagnostic {
-    let text = world.text(path).unwrap_or("");
     let rng = d.primary.as_ref().map_or_else(lsp::Range::default, |l| {
-        range(text, l.span.start, l.span.end)
+        world.range(path, l.span.start, l.span.end)
     });
     let mut message = d.message.clone();
     if let Some(l) = &d.primary {
@@ -68,7 +67,15 @@ pub fn to_lsp_diagnostic(world: &World, d: &drklc::Diagnostic, path: &str) -> ls
             let file = out.sources.get(l.file);
             let uri = lsp::Url::from_file_path(&file.path).ok()?;
             Some(lsp::DiagnosticRelatedInformation {
-                location: lsp::Location::new(uri, range(&file.text, l.span.start, l.span.end)),
+                // The cached index when the analysed text is the current one.
+                location: lsp::Location::new(
+                    uri,
+                    if world.text(&file.path) == Some(file.text.as_str()) {
+                        world.range(&file.path, l.span.start, l.span.end)
+                    } else {
+                        range(&file.text, l.span.start, l.span.end)
+                    },
+                ),
                 message: l.message.clone(),
             })
         })
@@ -167,7 +174,7 @@ fn or_any(v: &[String]) -> String {
 /// The occurrence under `pos` in `path`.
 fn occurrence_at<'w>(world: &'w World, path: &str, pos: lsp::Position) -> Option<&'w Occurrence> {
     let text = world.text(path)?;
-    let offset = position_to_offset(text, pos);
+    let offset = world.line_index(path)?.offset(text, pos);
     index::at(world.occurrences.get(path)?, offset)
 }
 
@@ -255,13 +262,13 @@ pub fn hover(world: &World, path: &str, pos: lsp::Position) -> Option<lsp::Hover
         Role::RuleDef | Role::RuleRef => rule_markdown(world, &occ.name),
         Role::Module | Role::TestDef => None,
     }?;
-    let text = world.text(path)?;
+    world.text(path)?;
     Some(lsp::Hover {
         contents: lsp::HoverContents::Markup(lsp::MarkupContent {
             kind: lsp::MarkupKind::Markdown,
             value: md,
         }),
-        range: Some(range(text, occ.span.start, occ.span.end)),
+        range: Some(world.range(path, occ.span.start, occ.span.end)),
     })
 }
 
@@ -269,10 +276,10 @@ pub fn hover(world: &World, path: &str, pos: lsp::Position) -> Option<lsp::Hover
 // Definition and references
 
 fn location(world: &World, path: &str, start: usize, end: usize) -> Option<lsp::Location> {
-    let text = world.text(path)?;
+    world.text(path)?;
     Some(lsp::Location::new(
         lsp::Url::from_file_path(path).ok()?,
-        range(text, start, end),
+        world.range(path, start, end),
     ))
 }
 
@@ -415,10 +422,10 @@ fn term_item(vocab: &Vocabulary, name: &str, kind: TermKind) -> lsp::CompletionI
 /// risk types / categories after `type` / `category`, a rule variable inside a `describe`
 /// placeholder, and otherwise terms, constants, variables of the enclosing item and keywords.
 pub fn completion(world: &World, path: &str, pos: lsp::Position) -> Vec<lsp::CompletionItem> {
-    let Some(text) = world.text(path) else {
+    let (Some(text), Some(lines)) = (world.text(path), world.line_index(path)) else {
         return Vec::new();
     };
-    let offset = position_to_offset(text, pos);
+    let offset = lines.offset(text, pos);
     let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
     let before = &text[line_start..offset];
     // The identifier being typed starts after the last character that cannot be in one
@@ -625,7 +632,7 @@ fn declarations_in_text(text: &str, offset: usize) -> Vec<(String, String)> {
 
 #[allow(deprecated)] // `DocumentSymbol::deprecated` must still be written.
 pub fn document_symbols(world: &World, path: &str) -> Vec<lsp::DocumentSymbol> {
-    let (Some(out), Some(text)) = (world.analysis.as_ref(), world.text(path)) else {
+    let (Some(out), Some(_)) = (world.analysis.as_ref(), world.text(path)) else {
         return Vec::new();
     };
     let Some(file) = out.sources.by_path(path) else {
@@ -673,8 +680,8 @@ pub fn document_symbols(world: &World, path: &str) -> Vec<lsp::DocumentSymbol> {
                 kind,
                 tags: None,
                 deprecated: None,
-                range: range(text, it.span().start, it.span().end),
-                selection_range: range(text, sel.start, sel.end),
+                range: world.range(path, it.span().start, it.span().end),
+                selection_range: world.range(path, sel.start, sel.end),
                 children: None,
             }
         })
@@ -728,7 +735,7 @@ fn token_type(world: &World, path: &str, occ: Option<&Occurrence>, word: &str) -
 /// Tokens in document order: comments, strings, numbers, keywords and identifiers classified by
 /// what they name.
 pub fn semantic_tokens(world: &World, path: &str) -> Vec<lsp::SemanticToken> {
-    let Some(text) = world.text(path) else {
+    let (Some(text), Some(lines)) = (world.text(path), world.line_index(path)) else {
         return Vec::new();
     };
     let occs = world
@@ -736,6 +743,12 @@ pub fn semantic_tokens(world: &World, path: &str) -> Vec<lsp::SemanticToken> {
         .get(path)
         .map(Vec::as_slice)
         .unwrap_or(&[]);
+    // By start offset: a scan of the list per word would be quadratic in the file's size.
+    let mut occ_at: std::collections::HashMap<usize, &Occurrence> =
+        std::collections::HashMap::with_capacity(occs.len());
+    for o in occs {
+        occ_at.entry(o.span.start).or_insert(o);
+    }
     let mut raw: Vec<(usize, usize, u32)> = Vec::new();
     let bytes = text.as_bytes();
     let mut i = 0;
@@ -769,7 +782,7 @@ pub fn semantic_tokens(world: &World, path: &str) -> Vec<lsp::SemanticToken> {
                 j += 1;
             }
             let word = &text[i..j];
-            let occ = occs.iter().find(|o| o.span.start == i);
+            let occ = occ_at.get(&i).copied();
             if let Some(ty) = token_type(world, path, occ, word) {
                 raw.push((i, j, ty));
             }
@@ -786,7 +799,7 @@ pub fn semantic_tokens(world: &World, path: &str) -> Vec<lsp::SemanticToken> {
     let (mut prev_line, mut prev_col) = (0u32, 0u32);
     for (start, end, ty) in raw {
         // Tokens may not span lines; comments and strings never do here.
-        let p = offset_to_position(text, start);
+        let p = lines.position(text, start);
         let len: u32 = text[start..end].chars().map(|c| c.len_utf16() as u32).sum();
         let delta_line = p.line - prev_line;
         let delta_start = if delta_line == 0 {
@@ -819,7 +832,7 @@ pub fn formatting(world: &World, path: &str) -> Option<Vec<lsp::TextEdit>> {
         return Some(Vec::new());
     }
     Some(vec![lsp::TextEdit::new(
-        range(text, 0, text.len()),
+        world.range(path, 0, text.len()),
         formatted,
     )])
 }

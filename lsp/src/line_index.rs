@@ -1,36 +1,75 @@
 //! Byte offsets ↔ LSP positions (line, UTF-16 column), as the protocol counts by default.
+//!
+//! A [`LineIndex`] holds the byte offset of every line start, built once per document
+//! version: a conversion is then a binary search plus a UTF-16 count within one line, so
+//! that whole-document features (semantic tokens, symbols, references) stay linear.
 
 use lsp_types::Position;
 
-pub fn offset_to_position(text: &str, offset: usize) -> Position {
-    let offset = floor_char_boundary(text, offset.min(text.len()));
-    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
-    let line = text[..line_start].matches('\n').count();
-    let col: usize = text[line_start..offset].chars().map(char::len_utf16).sum();
-    Position::new(line as u32, col as u32)
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LineIndex {
+    /// Byte offset of the start of each line; the first is 0.
+    line_starts: Vec<usize>,
 }
 
-/// The byte offset of a position; positions past a line's end clamp to it, past the text's
-/// end to the text's end (clients send such positions while typing).
+impl LineIndex {
+    pub fn new(text: &str) -> Self {
+        let mut line_starts = vec![0];
+        line_starts.extend(
+            text.bytes()
+                .enumerate()
+                .filter(|&(_, b)| b == b'\n')
+                .map(|(i, _)| i + 1),
+        );
+        LineIndex { line_starts }
+    }
+
+    /// The position of a byte offset in `text` (the text this index was built from).
+    /// Offsets past the end clamp to it; offsets inside a character to its start.
+    pub fn position(&self, text: &str, offset: usize) -> Position {
+        let offset = floor_char_boundary(text, offset.min(text.len()));
+        // The last line starting at or before `offset`.
+        let line = self.line_starts.partition_point(|&s| s <= offset) - 1;
+        let start = self.line_starts[line];
+        let col: usize = text[start..offset].chars().map(char::len_utf16).sum();
+        Position::new(line as u32, col as u32)
+    }
+
+    /// The byte offset of a position; positions past a line's end clamp to it, past the
+    /// text's end to the text's end (clients send such positions while typing). A column
+    /// inside a surrogate pair moves to the end of that character.
+    pub fn offset(&self, text: &str, pos: Position) -> usize {
+        let line = pos.line as usize;
+        let Some(&line_start) = self.line_starts.get(line) else {
+            return text.len();
+        };
+        let line_end = self
+            .line_starts
+            .get(line + 1)
+            .map_or(text.len(), |&next| next - 1);
+        let mut col16 = 0u32;
+        for (i, c) in text[line_start..line_end].char_indices() {
+            if col16 >= pos.character {
+                return line_start + i;
+            }
+            col16 += c.len_utf16() as u32;
+        }
+        line_end
+    }
+
+    pub fn range(&self, text: &str, start: usize, end: usize) -> lsp_types::Range {
+        lsp_types::Range::new(self.position(text, start), self.position(text, end))
+    }
+}
+
+/// One-off conversion (builds an index: use a cached [`LineIndex`] for repeated ones).
+pub fn offset_to_position(text: &str, offset: usize) -> Position {
+    LineIndex::new(text).position(text, offset)
+}
+
+/// One-off conversion; see [`LineIndex::offset`].
 pub fn position_to_offset(text: &str, pos: Position) -> usize {
-    let mut line_start = 0;
-    for _ in 0..pos.line {
-        match text[line_start..].find('\n') {
-            Some(i) => line_start += i + 1,
-            None => return text.len(),
-        }
-    }
-    let line_end = text[line_start..]
-        .find('\n')
-        .map_or(text.len(), |i| line_start + i);
-    let mut col16 = 0u32;
-    for (i, c) in text[line_start..line_end].char_indices() {
-        if col16 >= pos.character {
-            return line_start + i;
-        }
-        col16 += c.len_utf16() as u32;
-    }
-    line_end
+    LineIndex::new(text).offset(text, pos)
 }
 
 fn floor_char_boundary(text: &str, mut i: usize) -> usize {
@@ -40,11 +79,9 @@ fn floor_char_boundary(text: &str, mut i: usize) -> usize {
     i
 }
 
+/// One-off conversion; see [`LineIndex::range`].
 pub fn range(text: &str, start: usize, end: usize) -> lsp_types::Range {
-    lsp_types::Range::new(
-        offset_to_position(text, start),
-        offset_to_position(text, end),
-    )
+    LineIndex::new(text).range(text, start, end)
 }
 
 #[cfg(test)]
@@ -60,5 +97,88 @@ mod tests {
         assert_eq!(position_to_offset(text, pos), text.find('x').unwrap());
         assert_eq!(position_to_offset(text, Position::new(9, 0)), text.len());
         assert_eq!(position_to_offset(text, Position::new(0, 99)), 2);
+    }
+
+    /// The former implementation, which rescanned the text on every call: the reference.
+    fn old_offset_to_position(text: &str, offset: usize) -> Position {
+        let offset = floor_char_boundary(text, offset.min(text.len()));
+        let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+        let line = text[..line_start].matches('\n').count();
+        let col: usize = text[line_start..offset].chars().map(char::len_utf16).sum();
+        Position::new(line as u32, col as u32)
+    }
+
+    fn old_position_to_offset(text: &str, pos: Position) -> usize {
+        let mut line_start = 0;
+        for _ in 0..pos.line {
+            match text[line_start..].find('\n') {
+                Some(i) => line_start += i + 1,
+                None => return text.len(),
+            }
+        }
+        let line_end = text[line_start..]
+            .find('\n')
+            .map_or(text.len(), |i| line_start + i);
+        let mut col16 = 0u32;
+        for (i, c) in text[line_start..line_end].char_indices() {
+            if col16 >= pos.character {
+                return line_start + i;
+            }
+            col16 += c.len_utf16() as u32;
+        }
+        line_end
+    }
+
+    #[test]
+    fn the_index_agrees_with_the_rescanning_conversion() {
+        let texts = [
+            "",
+            "\n",
+            "a",
+            "ab\nΔv → x\n",
+            "é→😀x\n\n😀😀\r\nzé\n→",
+            "no newline at all: 😀 é →",
+            "\n\n😀\n",
+        ];
+        for text in texts {
+            let index = LineIndex::new(text);
+            // Every byte offset, char boundaries or not, and some past the end.
+            for offset in 0..text.len() + 4 {
+                assert_eq!(
+                    index.position(text, offset),
+                    old_offset_to_position(text, offset),
+                    "offset {offset} in {text:?}"
+                );
+            }
+            // Every position up to past the last line and past each line's end, columns
+            // inside surrogate pairs included.
+            let lines = text.matches('\n').count() as u32 + 3;
+            for line in 0..lines {
+                for character in 0..12 {
+                    let pos = Position::new(line, character);
+                    assert_eq!(
+                        index.offset(text, pos),
+                        old_position_to_offset(text, pos),
+                        "{pos:?} in {text:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn surrogate_pairs_and_the_end_of_the_text() {
+        let text = "é→😀x\nz";
+        let index = LineIndex::new(text);
+        let x = text.find('x').unwrap();
+        // é and → count one unit each, 😀 two.
+        assert_eq!(index.position(text, x), Position::new(0, 4));
+        // A column inside 😀's surrogate pair moves past it.
+        assert_eq!(index.offset(text, Position::new(0, 3)), x);
+        // An offset inside 😀's bytes counts from its start.
+        assert_eq!(index.position(text, x - 1), Position::new(0, 2));
+        assert_eq!(index.position(text, 999), Position::new(1, 1));
+        assert_eq!(index.offset(text, Position::new(1, 9)), text.len());
+        assert_eq!(index.offset(text, Position::new(5, 0)), text.len());
     }
 }

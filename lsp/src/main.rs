@@ -21,7 +21,13 @@ fn main() {
     }
     let (connection, io_threads) = lsp_server::Connection::stdio();
     let result = drkl_lsp::run(connection);
-    io_threads.join().ok();
+    // The reader thread stops at the first malformed message (lsp-server cannot find the
+    // next one after a framing error), which the loop sees as the client hanging up: its
+    // error is the real cause, so it comes first.
+    if let Err(e) = io_threads.join() {
+        eprintln!("drkl-lsp: protocol error on stdin: {e}");
+        std::process::exit(1);
+    }
     if let Err(e) = result {
         eprintln!("drkl-lsp: {e}");
         std::process::exit(1);

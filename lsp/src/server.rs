@@ -59,6 +59,7 @@ pub fn run(connection: Connection) -> Result<()> {
     let mut server = Server {
         world: World::load(&root),
         published: BTreeMap::new(),
+        open: BTreeMap::new(),
         root_loaded: true,
     };
     if let Some(note) = server.world.project_note.clone() {
@@ -70,8 +71,11 @@ pub fn run(connection: Connection) -> Result<()> {
 
 struct Server {
     world: World,
-    /// The diagnostics last published per file, so unchanged files are not re-sent.
-    published: BTreeMap<String, Vec<lsp::Diagnostic>>,
+    /// The diagnostics last published per URI, so unchanged files are not re-sent.
+    published: BTreeMap<lsp::Url, Vec<lsp::Diagnostic>>,
+    /// The open documents that joined the analysis: canonical path → the client's URI (which
+    /// may go through a symlink), under which their diagnostics are published.
+    open: BTreeMap<String, lsp::Url>,
     root_loaded: bool,
 }
 
@@ -121,9 +125,14 @@ fn show_message(conn: &Connection, typ: lsp::MessageType, message: &str) -> Resu
     Ok(())
 }
 
+/// The key of a document: its canonical path when the file exists (files read from disk are
+/// keyed so, and a symlinked root must not make one file two), else its path, else (not a
+/// file URI) the URI itself.
 fn uri_path(uri: &lsp::Url) -> String {
-    uri.to_file_path()
-        .map_or_else(|_| uri.to_string(), |p| p.display().to_string())
+    match uri.to_file_path() {
+        Ok(p) => std::fs::canonicalize(&p).unwrap_or(p).display().to_string(),
+        Err(_) => uri.to_string(),
+    }
 }
 
 /// The document a request is about, if it names one.
@@ -246,7 +255,13 @@ impl Server {
                 else {
                     return false;
                 };
-                let path = uri_path(&p.text_document.uri);
+                let uri = p.text_document.uri;
+                if uri.scheme() != "file" {
+                    // `untitled:` and the like: no path to place in the project, and their
+                    // diagnostics could not be published. Kept out of the analysis.
+                    return false;
+                }
+                let path = uri_path(&uri);
                 if !self.root_loaded || self.world.project_note.is_some() {
                     // No project at the root: try the one above the opened file.
                     if let Some(dir) = std::path::Path::new(&path).parent() {
@@ -257,7 +272,30 @@ impl Server {
                     }
                     self.root_loaded = true;
                 }
+                // Only the project's own rule and ontology files join its analysis (another
+                // project's file, or a JSON file, would add rules or clashes of its own).
+                // Others get no diagnostics and no answers.
+                if !self.world.accepts(std::path::Path::new(&path)) {
+                    return false;
+                }
+                self.open.insert(path.clone(), uri);
                 self.world.set_text(&path, p.text_document.text);
+                true
+            }
+            lsp::notification::DidCloseTextDocument::METHOD => {
+                let Ok(p) = serde_json::from_value::<lsp::DidCloseTextDocumentParams>(n.params)
+                else {
+                    return false;
+                };
+                let path = uri_path(&p.text_document.uri);
+                if self.open.remove(&path).is_none() {
+                    return false;
+                }
+                // The unsaved text goes: back to the file on disk, or out if there is none.
+                match std::fs::read_to_string(&path) {
+                    Ok(text) => self.world.set_text(&path, text),
+                    Err(_) => self.world.remove(&path),
+                }
                 true
             }
             lsp::notification::DidChangeTextDocument::METHOD => {
@@ -265,10 +303,15 @@ impl Server {
                 else {
                     return false;
                 };
+                let path = uri_path(&p.text_document.uri);
+                if !self.open.contains_key(&path) {
+                    // Never opened, or kept out of the analysis at open.
+                    return false;
+                }
                 // Full sync: the last change holds the whole text.
                 match p.content_changes.into_iter().last() {
                     Some(c) => {
-                        self.world.set_text(&uri_path(&p.text_document.uri), c.text);
+                        self.world.set_text(&path, c.text);
                         true
                     }
                     None => false,
@@ -321,26 +364,56 @@ impl Server {
         conn: &Connection,
         diagnostics: Vec<(String, Vec<lsp::Diagnostic>)>,
     ) -> Result<()> {
+        let mut wanted: BTreeMap<lsp::Url, Vec<lsp::Diagnostic>> = BTreeMap::new();
         for (path, lsp_diags) in diagnostics {
-            if self.published.get(&path) == Some(&lsp_diags) {
+            let uri = match self.open.get(&path) {
+                Some(uri) => uri.clone(),
+                None => match lsp::Url::from_file_path(&path) {
+                    Ok(uri) => uri,
+                    Err(()) => continue,
+                },
+            };
+            wanted.insert(uri, lsp_diags);
+        }
+        // URIs no longer in use (a closed document that is not on disk, or one that was open
+        // under another URI) get cleared.
+        let gone: Vec<lsp::Url> = self
+            .published
+            .keys()
+            .filter(|u| !wanted.contains_key(*u))
+            .cloned()
+            .collect();
+        for uri in gone {
+            if self.published.remove(&uri).is_some_and(|d| !d.is_empty()) {
+                send_diagnostics(conn, uri, Vec::new())?;
+            }
+        }
+        for (uri, lsp_diags) in wanted {
+            if self.published.get(&uri) == Some(&lsp_diags) {
                 continue;
             }
-            let Ok(uri) = lsp::Url::from_file_path(&path) else {
-                continue;
-            };
-            let params = lsp::PublishDiagnosticsParams {
-                uri,
-                diagnostics: lsp_diags.clone(),
-                version: None,
-            };
-            conn.sender.send(Message::Notification(Notification::new(
-                lsp::notification::PublishDiagnostics::METHOD.to_string(),
-                params,
-            )))?;
-            self.published.insert(path, lsp_diags);
+            send_diagnostics(conn, uri.clone(), lsp_diags.clone())?;
+            self.published.insert(uri, lsp_diags);
         }
         Ok(())
     }
+}
+
+fn send_diagnostics(
+    conn: &Connection,
+    uri: lsp::Url,
+    diagnostics: Vec<lsp::Diagnostic>,
+) -> Result<()> {
+    let params = lsp::PublishDiagnosticsParams {
+        uri,
+        diagnostics,
+        version: None,
+    };
+    conn.sender.send(Message::Notification(Notification::new(
+        lsp::notification::PublishDiagnostics::METHOD.to_string(),
+        params,
+    )))?;
+    Ok(())
 }
 
 /// What a request gets back, computed from the world alone.

@@ -6,6 +6,7 @@
 //! vocabulary from the in-memory ontology texts.
 
 use crate::index::{self, Occurrence};
+use crate::line_index::LineIndex;
 use drkl_vocab::Vocabulary;
 use drklc::CheckOutput;
 use std::collections::BTreeMap;
@@ -26,6 +27,11 @@ pub struct World {
     pub project_note: Option<String>,
     /// Parses of unchanged rule files, reused by the next analysis.
     parse_cache: drklc::ParseCache,
+    /// The line index of every text above, rebuilt when the text changes.
+    line_indexes: BTreeMap<String, LineIndex>,
+    /// The project's rule files or folders and its ontology folder (canonical), when a
+    /// drkl.toml was found: only documents there join the analysis.
+    project_dirs: Option<(Vec<PathBuf>, Option<PathBuf>)>,
 }
 
 impl World {
@@ -39,6 +45,8 @@ impl World {
             occurrences: BTreeMap::new(),
             project_note: None,
             parse_cache: drklc::ParseCache::default(),
+            line_indexes: BTreeMap::new(),
+            project_dirs: None,
         }
     }
 
@@ -46,13 +54,21 @@ impl World {
     pub fn load(root: &Path) -> Self {
         let mut world = World::empty();
         match find_project(root).map(|p| drklc::Project::load(&p)) {
-            Some(Ok(project)) => match project.read() {
-                Ok(inputs) => {
-                    world.ontology = inputs.ontology.into_iter().map(|(p, t)| (abs(&p), t)).collect();
-                    world.rules = inputs.rules.into_iter().map(|(p, t)| (abs(&p), t)).collect();
+            Some(Ok(project)) => {
+                let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or(p.clone());
+                world.project_dirs = Some((
+                    project.rules.iter().map(canonical).collect(),
+                    project.ontology.as_ref().map(canonical),
+                ));
+                match project.read() {
+                    Ok(inputs) => {
+                        world.ontology =
+                            inputs.ontology.into_iter().map(|(p, t)| (abs(&p), t)).collect();
+                        world.rules = inputs.rules.into_iter().map(|(p, t)| (abs(&p), t)).collect();
+                    }
+                    Err(e) => world.project_note = Some(e.message),
                 }
-                Err(e) => world.project_note = Some(e.message),
-            },
+            }
             Some(Err(e)) => world.project_note = Some(e.message),
             None => {
                 world.project_note = Some(format!(
@@ -61,8 +77,51 @@ impl World {
                 ))
             }
         }
+        world.line_indexes = world
+            .rules
+            .iter()
+            .chain(world.ontology.iter())
+            .map(|(p, t)| (p.clone(), LineIndex::new(t)))
+            .collect();
         world.reload_vocabulary();
         world
+    }
+
+    /// Whether a document at `path` (canonical) belongs to the analysis: a `.drkl` file in
+    /// one of the project's rule folders or an `.ofn` file in its ontology folder. Without a
+    /// project, any `.drkl` or `.ofn` file is checked on its own.
+    pub fn accepts(&self, path: &Path) -> bool {
+        let ext = path.extension().and_then(|e| e.to_str());
+        let within = |dir: &PathBuf| path.starts_with(dir);
+        match (&self.project_dirs, ext) {
+            (None, Some("drkl" | "ofn")) => true,
+            (Some((rules, _)), Some("drkl")) => rules.iter().any(within),
+            (Some((_, ontology)), Some("ofn")) => ontology.as_ref().is_some_and(within),
+            _ => false,
+        }
+    }
+
+    /// Takes a file out of the analysis (a closed document that is not on disk).
+    pub fn remove(&mut self, path: &str) {
+        self.line_indexes.remove(path);
+        if self.ontology.remove(path).is_some() {
+            self.reload_vocabulary();
+        }
+        self.rules.remove(path);
+    }
+
+    /// The line index of a file's current text.
+    pub fn line_index(&self, path: &str) -> Option<&LineIndex> {
+        self.line_indexes.get(path)
+    }
+
+    /// The range of a byte span in a file's current text, or `Range::default()` for a file
+    /// that is not there.
+    pub fn range(&self, path: &str, start: usize, end: usize) -> lsp_types::Range {
+        match (self.text(path), self.line_index(path)) {
+            (Some(text), Some(index)) => index.range(text, start, end),
+            _ => lsp_types::Range::default(),
+        }
     }
 
     pub fn is_ontology(path: &str) -> bool {
@@ -71,6 +130,8 @@ impl World {
 
     /// Sets a file's text (open or changed document).
     pub fn set_text(&mut self, path: &str, text: String) {
+        self.line_indexes
+            .insert(path.to_string(), LineIndex::new(&text));
         if Self::is_ontology(path) {
             self.ontology.insert(path.to_string(), text);
             self.reload_vocabulary();

@@ -1,0 +1,182 @@
+//! Which documents join the analysis, under which key, and what closing one does.
+
+mod support;
+
+use lsp_types as lsp;
+use lsp_types::notification::Notification as _;
+use std::path::{Path, PathBuf};
+use support::*;
+
+fn starter_file(name: &str) -> (PathBuf, String) {
+    let path = starter_root().join("rules").join(name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    (path, text)
+}
+
+/// A fresh copy of the starter project in a temporary folder.
+fn starter_copy(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("drkl-lsp-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    copy_dir(&starter_root(), &dir.join("proj"));
+    dir
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_dir(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
+    }
+}
+
+/// Waits until the server has handled everything sent so far (it answers in order, after
+/// publishing), then returns and drops the diagnostics published meanwhile, by URI.
+fn settle(c: &mut Client, any_file: &Path) -> Vec<(String, Vec<lsp::Diagnostic>)> {
+    c.result::<lsp::request::DocumentSymbolRequest>(lsp::DocumentSymbolParams {
+        text_document: lsp::TextDocumentIdentifier::new(uri(any_file)),
+        work_done_progress_params: Default::default(),
+        partial_result_params: Default::default(),
+    });
+    std::mem::take(&mut c.backlog)
+        .into_iter()
+        .filter(|n| n.method == lsp::notification::PublishDiagnostics::METHOD)
+        .map(|n| {
+            let p: lsp::PublishDiagnosticsParams = serde_json::from_value(n.params).unwrap();
+            (p.uri.to_string(), p.diagnostics)
+        })
+        .collect()
+}
+
+fn codes(diags: &[lsp::Diagnostic]) -> Vec<String> {
+    diags
+        .iter()
+        .map(|d| match &d.code {
+            Some(lsp::NumberOrString::String(s)) => s.clone(),
+            other => format!("{other:?}"),
+        })
+        .collect()
+}
+
+#[test]
+fn a_file_opened_through_a_symlinked_root_is_one_file() {
+    let dir = starter_copy("symlink");
+    let link = dir.join("link");
+    std::os::unix::fs::symlink(dir.join("proj"), &link).unwrap();
+    let path = link.join("rules/events.drkl");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut c = Client::start(&link);
+    settle(&mut c, &path);
+    c.open(&path, &text);
+    let published = settle(&mut c, &path);
+    for (u, diags) in &published {
+        assert!(diags.is_empty(), "{u}: {:?}", codes(diags));
+    }
+    // Published under the URI the client used.
+    assert!(
+        published.iter().any(|(u, _)| *u == uri(&path).to_string()),
+        "{published:?}"
+    );
+    let hover: Option<lsp::Hover> = c.result::<lsp::request::HoverRequest>(lsp::HoverParams {
+        text_document_position_params: pos_params(&path, &text, "stopped_speed", 0),
+        work_done_progress_params: Default::default(),
+    });
+    assert!(hover.is_some(), "hover through the symlinked URI");
+    c.shutdown();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn only_the_projects_rule_files_join_the_analysis() {
+    let (events, text) = starter_file("events.drkl");
+    let mut c = Client::start(&starter_root());
+    settle(&mut c, &events);
+    let dir = std::env::temp_dir().join(format!("drkl-lsp-outside-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Copies of events.drkl: each would clash with every rule of it (E0701) if it joined.
+    let outside = dir.join("copy.drkl");
+    let json = starter_root().join("rules/copy.json");
+    let untitled = lsp::Url::parse("untitled:Untitled-1").unwrap();
+    c.open(&outside, &text);
+    c.notify(
+        lsp::notification::DidOpenTextDocument::METHOD,
+        lsp::DidOpenTextDocumentParams {
+            text_document: lsp::TextDocumentItem::new(uri(&json), "json".into(), 1, text.clone()),
+        },
+    );
+    c.notify(
+        lsp::notification::DidOpenTextDocument::METHOD,
+        lsp::DidOpenTextDocumentParams {
+            text_document: lsp::TextDocumentItem::new(untitled, "drkl".into(), 1, text.clone()),
+        },
+    );
+    // A change to a document that was never opened is ignored.
+    let never_opened = starter_root().join("rules/new.drkl");
+    c.change(&never_opened, 2, &text);
+    let published = settle(&mut c, &events);
+    assert!(
+        published.is_empty(),
+        "nothing joined, so nothing is published: {:?}",
+        published
+            .iter()
+            .map(|(u, d)| (u, codes(d)))
+            .collect::<Vec<_>>()
+    );
+    c.shutdown();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn closing_a_document_goes_back_to_the_file_on_disk() {
+    let dir = starter_copy("close");
+    let rules = dir.join("proj/rules");
+    let path = rules.join("events.drkl");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut c = Client::start(&dir.join("proj"));
+    settle(&mut c, &path);
+    c.open(&path, &text);
+    let broken = text.replacen("a: TrafficParticipant", "a: TraficParticipant", 1);
+    c.change(&path, 2, &broken);
+    assert_eq!(codes(&c.diagnostics_for(&path)), ["E0101"]);
+    c.notify(
+        lsp::notification::DidCloseTextDocument::METHOD,
+        lsp::DidCloseTextDocumentParams {
+            text_document: lsp::TextDocumentIdentifier::new(uri(&path)),
+        },
+    );
+    let published = settle(&mut c, &path);
+    assert_eq!(
+        published,
+        [(uri(&path).to_string(), Vec::new())],
+        "the clean disk text is re-checked"
+    );
+
+    // A document that is not on disk leaves the analysis when it closes.
+    let new = rules.join("new.drkl");
+    c.open(&new, &broken);
+    let diags = c.diagnostics_for(&new);
+    assert!(!diags.is_empty(), "a copy clashes with events.drkl");
+    settle(&mut c, &path);
+    c.notify(
+        lsp::notification::DidCloseTextDocument::METHOD,
+        lsp::DidCloseTextDocumentParams {
+            text_document: lsp::TextDocumentIdentifier::new(uri(&new)),
+        },
+    );
+    let published = settle(&mut c, &path);
+    assert!(
+        published
+            .iter()
+            .any(|(u, d)| *u == uri(&new).to_string() && d.is_empty()),
+        "its diagnostics are cleared: {published:?}"
+    );
+    for (u, d) in &published {
+        assert!(d.is_empty(), "{u}: {:?}", codes(d));
+    }
+    c.shutdown();
+    let _ = std::fs::remove_dir_all(&dir);
+}
