@@ -9,6 +9,7 @@ use lsp_types::request::Request as _;
 use std::collections::{BTreeMap, VecDeque};
 use std::error::Error;
 use std::path::PathBuf;
+use std::sync::mpsc;
 
 type Result<T> = std::result::Result<T, Box<dyn Error + Send + Sync>>;
 
@@ -62,11 +63,71 @@ pub fn run(connection: Connection) -> Result<()> {
         open: BTreeMap::new(),
         root_loaded: true,
     };
+    let inbox = forward(&connection);
+    if watches_dynamically(&params) {
+        register_watchers(&connection)?;
+    }
     if let Some(note) = server.world.project_note.clone() {
         show_message(&connection, lsp::MessageType::WARNING, &note)?;
     }
     server.refresh(&connection)?;
-    server.main_loop(&connection)
+    server.main_loop(&connection, &inbox)
+}
+
+/// Moves the client's messages into an unbounded queue as they arrive. lsp-server's stdio
+/// reader hands them over through a zero-capacity channel, one at a time, so without this the
+/// loop's drain would never see a message waiting (no cancellation, no ContentModified, one
+/// analysis per change). The queue closes when the reader stops (end of input, `exit`, or a
+/// protocol error, which `main` reports from the reader thread) or when the loop is gone.
+fn forward(conn: &Connection) -> mpsc::Receiver<Message> {
+    let (tx, rx) = mpsc::channel();
+    let from_client = conn.receiver.clone();
+    std::thread::spawn(move || {
+        for m in from_client {
+            if tx.send(m).is_err() {
+                break;
+            }
+        }
+    });
+    rx
+}
+
+fn watches_dynamically(params: &lsp::InitializeParams) -> bool {
+    params
+        .capabilities
+        .workspace
+        .as_ref()
+        .and_then(|w| w.did_change_watched_files.as_ref())
+        .and_then(|d| d.dynamic_registration)
+        .unwrap_or(false)
+}
+
+/// Asks the client to watch rule and ontology files, so that edits on disk (a checkout)
+/// reach the server from editors that, unlike our VS Code extension, set up no watcher of
+/// their own. The client's answer is not needed: the loop drops responses.
+fn register_watchers(conn: &Connection) -> Result<()> {
+    let watchers = ["**/*.drkl", "**/*.ofn"]
+        .into_iter()
+        .map(|glob| lsp::FileSystemWatcher {
+            glob_pattern: lsp::GlobPattern::String(glob.into()),
+            kind: None,
+        })
+        .collect();
+    let params = lsp::RegistrationParams {
+        registrations: vec![lsp::Registration {
+            id: "drkl-lsp/watched-files".into(),
+            method: lsp::notification::DidChangeWatchedFiles::METHOD.into(),
+            register_options: Some(serde_json::to_value(
+                lsp::DidChangeWatchedFilesRegistrationOptions { watchers },
+            )?),
+        }],
+    };
+    conn.sender.send(Message::Request(Request::new(
+        RequestId::from("drkl-lsp/register-watchers".to_string()),
+        lsp::request::RegisterCapability::METHOD.into(),
+        params,
+    )))?;
+    Ok(())
 }
 
 struct Server {
@@ -85,16 +146,19 @@ struct Server {
 /// nothing for 30 s, has ended the session too, so that is also a normal end (not an error, as
 /// `lsp_server::Connection::handle_shutdown` makes it). Requests meanwhile get
 /// `InvalidRequest`, as the protocol asks; other notifications are dropped.
-fn shutdown(conn: &Connection, req: Request, queued: VecDeque<Message>) -> Result<()> {
+fn shutdown(
+    conn: &Connection,
+    inbox: &mpsc::Receiver<Message>,
+    req: Request,
+    queued: VecDeque<Message>,
+) -> Result<()> {
     conn.sender
         .send(Response::new_ok(req.id, serde_json::Value::Null).into())?;
     let mut queued = queued.into_iter();
     loop {
-        let next = queued.next().or_else(|| {
-            conn.receiver
-                .recv_timeout(std::time::Duration::from_secs(30))
-                .ok()
-        });
+        let next = queued
+            .next()
+            .or_else(|| inbox.recv_timeout(std::time::Duration::from_secs(30)).ok());
         match next {
             Some(Message::Notification(n)) if n.method == lsp::notification::Exit::METHOD => {
                 return Ok(())
@@ -146,41 +210,70 @@ fn notification_document(n: &Notification) -> Option<String> {
     lsp::Url::parse(uri).ok().map(|u| uri_path(&u))
 }
 
+/// Whether a `$/cancelRequest` for `id` is waiting in `queue`.
+fn is_cancelled(queue: &VecDeque<Message>, id: &RequestId) -> bool {
+    queue.iter().any(|m| match m {
+        Message::Notification(n) if n.method == lsp::notification::Cancel::METHOD => {
+            serde_json::from_value::<lsp::CancelParams>(n.params.clone()).is_ok_and(|p| {
+                let cancelled = match p.id {
+                    lsp::NumberOrString::Number(i) => RequestId::from(i),
+                    lsp::NumberOrString::String(s) => RequestId::from(s),
+                };
+                cancelled == *id
+            })
+        }
+        _ => false,
+    })
+}
+
+/// Whether `n` is a change of a document whose next change comes right after it.
+fn superseded(n: &Notification, next: Option<&Message>) -> bool {
+    let is_change = |n: &Notification| n.method == lsp::notification::DidChangeTextDocument::METHOD;
+    match next {
+        Some(Message::Notification(next)) if is_change(n) && is_change(next) => {
+            notification_document(n).is_some()
+                && notification_document(n) == notification_document(next)
+        }
+        _ => false,
+    }
+}
+
+/// The key of a file on disk that may be gone (a watched deletion): as [`uri_path`], with the
+/// folder made canonical when the file itself no longer is there to be.
+fn disk_path(uri: &lsp::Url) -> Option<PathBuf> {
+    let path = uri.to_file_path().ok()?;
+    if let Ok(p) = std::fs::canonicalize(&path) {
+        return Some(p);
+    }
+    let dir = std::fs::canonicalize(path.parent()?).ok()?;
+    Some(dir.join(path.file_name()?))
+}
+
 impl Server {
-    fn main_loop(&mut self, conn: &Connection) -> Result<()> {
+    fn main_loop(&mut self, conn: &Connection, inbox: &mpsc::Receiver<Message>) -> Result<()> {
         let mut queue: VecDeque<Message> = VecDeque::new();
         loop {
             if queue.is_empty() {
-                match conn.receiver.recv() {
+                match inbox.recv() {
                     Ok(m) => queue.push_back(m),
                     Err(_) => return Ok(()),
                 }
             }
-            while let Ok(m) = conn.receiver.try_recv() {
-                queue.push_back(m);
-            }
-            // Apply cancellations to the queue before anything runs.
-            let cancelled: Vec<RequestId> = queue
-                .iter()
-                .filter_map(|m| match m {
-                    Message::Notification(n) if n.method == lsp::notification::Cancel::METHOD => {
-                        let p: lsp::CancelParams = serde_json::from_value(n.params.clone()).ok()?;
-                        Some(match p.id {
-                            lsp::NumberOrString::Number(i) => RequestId::from(i),
-                            lsp::NumberOrString::String(s) => RequestId::from(s),
-                        })
-                    }
-                    _ => None,
-                })
-                .collect();
             let mut changed = false;
-            while let Some(msg) = queue.pop_front() {
+            loop {
+                // Take in whatever came meanwhile (while the last message was handled)
+                // before each message: a cancel for a request, a later change of its
+                // document, the next change of a burst; the analysis waits for a lull.
+                while let Ok(m) = inbox.try_recv() {
+                    queue.push_back(m);
+                }
+                let Some(msg) = queue.pop_front() else { break };
                 match msg {
                     Message::Request(req) => {
                         if req.method == lsp::request::Shutdown::METHOD {
-                            return shutdown(conn, req, std::mem::take(&mut queue));
+                            return shutdown(conn, inbox, req, std::mem::take(&mut queue));
                         }
-                        if cancelled.contains(&req.id) {
+                        if is_cancelled(&queue, &req.id) {
                             respond_error(conn, req.id, ErrorCode::RequestCanceled, "cancelled")?;
                             continue;
                         }
@@ -210,6 +303,11 @@ impl Server {
                     }
                     Message::Notification(n) if n.method == lsp::notification::Exit::METHOD => {
                         return Err("the client sent `exit` before `shutdown`".into());
+                    }
+                    Message::Notification(n) if superseded(&n, queue.front()) => {
+                        // Full sync: the next change to the same document holds its whole
+                        // text, so this one need not be applied (an ontology change would
+                        // reload the vocabulary for nothing).
                     }
                     Message::Notification(n) => {
                         let method = n.method.clone();
@@ -317,7 +415,47 @@ impl Server {
                     None => false,
                 }
             }
+            lsp::notification::DidChangeWatchedFiles::METHOD => {
+                let Ok(p) = serde_json::from_value::<lsp::DidChangeWatchedFilesParams>(n.params)
+                else {
+                    return false;
+                };
+                let mut changed = false;
+                for event in p.changes {
+                    changed |= self.reload_from_disk(&event.uri);
+                }
+                changed
+            }
             _ => false,
+        }
+    }
+
+    /// Brings a project file in line with the disk after a watched change (whatever the
+    /// event's kind says, the disk is what counts: events may come late or twice). Open
+    /// documents keep the client's text; a file without a project is not part of any
+    /// analysis unless open. Returns whether the analysis' inputs changed.
+    fn reload_from_disk(&mut self, uri: &lsp::Url) -> bool {
+        let Some(path) = disk_path(uri) else {
+            return false;
+        };
+        if !self.world.has_project() || !self.world.accepts(&path) {
+            return false;
+        }
+        let key = path.display().to_string();
+        if self.open.contains_key(&key) {
+            return false;
+        }
+        match std::fs::read_to_string(&path) {
+            Ok(text) if self.world.text(&key) == Some(text.as_str()) => false,
+            Ok(text) => {
+                self.world.set_text(&key, text);
+                true
+            }
+            Err(_) if self.world.text(&key).is_some() => {
+                self.world.remove(&key);
+                true
+            }
+            Err(_) => false,
         }
     }
 

@@ -101,6 +101,11 @@ impl World {
         }
     }
 
+    /// Whether a drkl.toml was found (and so files on disk belong to the analysis).
+    pub fn has_project(&self) -> bool {
+        self.project_dirs.is_some()
+    }
+
     /// Takes a file out of the analysis (a closed document that is not on disk).
     pub fn remove(&mut self, path: &str) {
         self.line_indexes.remove(path);

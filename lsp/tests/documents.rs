@@ -180,3 +180,84 @@ fn closing_a_document_goes_back_to_the_file_on_disk() {
     c.shutdown();
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+fn watched(c: &Client, changes: &[(&Path, lsp::FileChangeType)]) {
+    c.notify(
+        lsp::notification::DidChangeWatchedFiles::METHOD,
+        lsp::DidChangeWatchedFilesParams {
+            changes: changes
+                .iter()
+                .map(|(p, typ)| lsp::FileEvent::new(uri(p), *typ))
+                .collect(),
+        },
+    );
+}
+
+#[test]
+fn files_changed_on_disk_are_picked_up_unless_open() {
+    let dir = starter_copy("watched");
+    let rules = dir.join("proj/rules");
+    let events = rules.join("events.drkl");
+    let text = std::fs::read_to_string(&events).unwrap();
+    let mut c = Client::start(&dir.join("proj"));
+    settle(&mut c, &events);
+
+    // A new file (a checkout): a copy of events.drkl clashes with it.
+    let new = rules.join("new.drkl");
+    std::fs::write(&new, &text).unwrap();
+    watched(&c, &[(&new, lsp::FileChangeType::CREATED)]);
+    let published = settle(&mut c, &events);
+    let diags_of = |published: &[(String, Vec<lsp::Diagnostic>)], p: &Path| {
+        published
+            .iter()
+            .find(|(u, _)| *u == uri(p).to_string())
+            .map(|(_, d)| codes(d))
+    };
+    assert!(
+        diags_of(&published, &new).is_some_and(|c| c.contains(&"E0701".to_string())),
+        "{published:?}"
+    );
+
+    // Deleted: it no longer counts, and its diagnostics are cleared.
+    std::fs::remove_file(&new).unwrap();
+    watched(&c, &[(&new, lsp::FileChangeType::DELETED)]);
+    let published = settle(&mut c, &events);
+    assert_eq!(diags_of(&published, &new), Some(vec![]), "{published:?}");
+    for (u, d) in &published {
+        assert!(d.is_empty(), "{u}: {:?}", codes(d));
+    }
+
+    // Changed on disk: re-read, and checked once for several events.
+    let broken = text.replacen("a: TrafficParticipant", "a: TraficParticipant", 1);
+    let relations = rules.join("relations.drkl");
+    let relations_text = std::fs::read_to_string(&relations).unwrap();
+    std::fs::write(&events, &broken).unwrap();
+    std::fs::write(&relations, format!("{relations_text}\n")).unwrap();
+    watched(
+        &c,
+        &[
+            (&events, lsp::FileChangeType::CHANGED),
+            (&relations, lsp::FileChangeType::CHANGED),
+        ],
+    );
+    let published = settle(&mut c, &events);
+    assert_eq!(
+        diags_of(&published, &events),
+        Some(vec!["E0101".to_string()])
+    );
+
+    // An open document keeps the client's text, whatever is on disk.
+    c.open(&events, &text);
+    assert!(c.diagnostics_for(&events).is_empty());
+    std::fs::write(&events, format!("{broken}\n")).unwrap();
+    watched(&c, &[(&events, lsp::FileChangeType::CHANGED)]);
+    // Nor do files outside the rule and ontology folders join.
+    let outside = dir.join("proj/descriptions/copy.drkl");
+    std::fs::write(&outside, &text).unwrap();
+    watched(&c, &[(&outside, lsp::FileChangeType::CREATED)]);
+    let published = settle(&mut c, &events);
+    assert!(published.is_empty(), "{published:?}");
+
+    c.shutdown();
+    let _ = std::fs::remove_dir_all(&dir);
+}

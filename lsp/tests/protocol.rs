@@ -443,3 +443,85 @@ fn messages_sent_right_behind_shutdown_are_not_lost() {
     assert_eq!(err.code, lsp_server::ErrorCode::InvalidRequest as i32);
     assert_eq!(c.hang_up(), Ok(()));
 }
+
+/// A client that can register watchers dynamically is asked to watch rule and ontology
+/// files; one that cannot is not asked.
+#[test]
+fn the_server_registers_file_watchers_where_the_client_can() {
+    for dynamic in [true, false] {
+        let (server, conn) = lsp_server::Connection::memory();
+        let handle = std::thread::spawn(move || drkl_lsp::run(server).map_err(|e| e.to_string()));
+        let init = serde_json::json!({
+            "rootUri": uri(&starter_root()),
+            "capabilities": {"workspace": {"didChangeWatchedFiles": {
+                "dynamicRegistration": dynamic}}}});
+        let send = |m: Message| conn.sender.send(m).unwrap();
+        send(
+            Request::new(
+                RequestId::from(1),
+                lsp::request::Initialize::METHOD.into(),
+                init,
+            )
+            .into(),
+        );
+        send(
+            Notification::new(
+                lsp::notification::Initialized::METHOD.into(),
+                serde_json::json!({}),
+            )
+            .into(),
+        );
+        send(
+            Request::new(
+                RequestId::from(2),
+                lsp::request::Shutdown::METHOD.into(),
+                (),
+            )
+            .into(),
+        );
+        let mut registrations = Vec::new();
+        loop {
+            match conn
+                .receiver
+                .recv_timeout(std::time::Duration::from_secs(60))
+                .unwrap()
+            {
+                Message::Request(r) => {
+                    assert_eq!(r.method, lsp::request::RegisterCapability::METHOD);
+                    registrations.push(r.params.clone());
+                    send(lsp_server::Response::new_ok(r.id, ()).into());
+                }
+                Message::Response(r) if r.id == RequestId::from(2) => break,
+                _ => {}
+            }
+        }
+        send(Notification::new(lsp::notification::Exit::METHOD.into(), ()).into());
+        handle.join().unwrap().unwrap();
+        if !dynamic {
+            assert!(registrations.is_empty(), "{registrations:?}");
+            continue;
+        }
+        let [params] = &registrations[..] else {
+            panic!("one registration: {registrations:?}")
+        };
+        let params: lsp::RegistrationParams = serde_json::from_value(params.clone()).unwrap();
+        let [registration] = &params.registrations[..] else {
+            panic!("{params:?}")
+        };
+        assert_eq!(
+            registration.method,
+            lsp::notification::DidChangeWatchedFiles::METHOD
+        );
+        let options: lsp::DidChangeWatchedFilesRegistrationOptions =
+            serde_json::from_value(registration.register_options.clone().unwrap()).unwrap();
+        let globs: Vec<_> = options
+            .watchers
+            .iter()
+            .map(|w| match &w.glob_pattern {
+                lsp::GlobPattern::String(s) => s.as_str(),
+                other => panic!("{other:?}"),
+            })
+            .collect();
+        assert_eq!(globs, ["**/*.drkl", "**/*.ofn"]);
+    }
+}
