@@ -9,9 +9,9 @@ fn frame(body: &[u8]) -> Vec<u8> {
     out
 }
 
-/// Runs `drkl-lsp` on an initialized session followed by `bad`, then end of input; returns
-/// the exit status and stderr.
-fn run_with(bad: &[u8]) -> (Option<i32>, String) {
+/// Runs `drkl-lsp` on the starter project: `initialize`, `initialized`, then `rest` (raw
+/// bytes), all written in one go, then end of input.
+fn run_session(rest: &[u8]) -> std::process::Output {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/starter");
     let mut child = Command::new(env!("CARGO_BIN_EXE_drkl-lsp"))
         .current_dir(root)
@@ -25,11 +25,16 @@ fn run_with(bad: &[u8]) -> (Option<i32>, String) {
     input.extend(frame(
         br#"{"jsonrpc":"2.0","method":"initialized","params":{}}"#,
     ));
-    input.extend_from_slice(bad);
+    input.extend_from_slice(rest);
     let mut stdin = child.stdin.take().unwrap();
     stdin.write_all(&input).unwrap();
     drop(stdin);
-    let out = child.wait_with_output().unwrap();
+    child.wait_with_output().unwrap()
+}
+
+/// An initialized session followed by `bad`: the exit status and stderr.
+fn run_with(bad: &[u8]) -> (Option<i32>, String) {
+    let out = run_session(bad);
     (
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
@@ -60,28 +65,13 @@ fn a_client_that_closes_the_stream_ends_the_session_normally() {
 /// Runs `drkl-lsp` on the starter project with `messages` (JSON bodies) written in one go
 /// after `initialize`/`initialized`, then `shutdown` and `exit`; returns what it wrote.
 fn session(messages: &[serde_json::Value]) -> Vec<serde_json::Value> {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/starter");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_drkl-lsp"))
-        .current_dir(root)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut input =
-        frame(br#"{"jsonrpc":"2.0","id":1,"method":"initialize","params":{"capabilities":{}}}"#);
-    input.extend(frame(
-        br#"{"jsonrpc":"2.0","method":"initialized","params":{}}"#,
-    ));
+    let mut input = Vec::new();
     for m in messages {
         input.extend(frame(m.to_string().as_bytes()));
     }
     input.extend(frame(br#"{"jsonrpc":"2.0","id":99,"method":"shutdown"}"#));
     input.extend(frame(br#"{"jsonrpc":"2.0","method":"exit"}"#));
-    let mut stdin = child.stdin.take().unwrap();
-    stdin.write_all(&input).unwrap();
-    drop(stdin);
-    let out = child.wait_with_output().unwrap();
+    let out = run_session(&input);
     assert_eq!(
         out.status.code(),
         Some(0),
