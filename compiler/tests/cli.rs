@@ -483,3 +483,25 @@ fn a_path_without_rule_files_is_an_error() {
     ));
     insta::assert_snapshot!(messages.join("\n"));
 }
+
+/// A `--filter` that matches no test is a usage error (2), not "0 passed".
+#[test]
+fn a_test_filter_that_matches_nothing_is_an_error() {
+    let out = drklc()
+        .args(["test", "--filter", "no_such_test_name"])
+        .arg(repo().join("examples/starter"))
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--filter no_such_test_name: no test's name contains it"),
+        "{err}"
+    );
+    let out = drklc()
+        .args(["test", "--filter", "hard_braking"])
+        .arg(repo().join("examples/starter"))
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(0));
+}

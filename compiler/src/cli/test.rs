@@ -2,7 +2,7 @@
 //! the reference interpreter; prints each failure with its place, then `N passed, N failed`.
 
 use super::common::{print_diagnostics, write_stdout, ProjectArgs};
-use super::{EXIT_ERRORS, EXIT_OK};
+use super::{EXIT_ERRORS, EXIT_OK, EXIT_USAGE};
 use crate::CheckOutput;
 use drkl_ir::testing::{run_tests, TestReport};
 use drkl_ir::{BodyAtom, Origin, RuleBase, RuleKind};
@@ -15,7 +15,7 @@ pub struct Args {
     /// Report which rules and body atoms the tests exercise.
     #[arg(long)]
     pub coverage: bool,
-    /// Run only the tests whose name contains this.
+    /// Run only the tests whose name contains this (none matching is a usage error).
     #[arg(long)]
     pub filter: Option<String>,
 }
@@ -41,6 +41,11 @@ pub fn run(args: Args) -> ExitCode {
             return ExitCode::from(EXIT_ERRORS);
         }
     };
+    // A filter that matches nothing is most likely a typo: "0 passed" would read as success.
+    if let (Some(f), true) = (&args.filter, report.results.is_empty()) {
+        say!("error: --filter {f}: no test's name contains it; run `drklc test` without --filter to see every test");
+        return ExitCode::from(EXIT_USAGE);
+    }
     if let Err(code) = write_stdout(&render_report(&out, rb, &report, args.coverage)) {
         return code;
     }

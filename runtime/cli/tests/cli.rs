@@ -1139,3 +1139,20 @@ fn copy_dir(from: &Path, to: &Path) {
         }
     }
 }
+
+/// `--retrieved` outside `--mode retrieved` would be silently unused: refused.
+#[test]
+fn prompt_refuses_retrieved_rules_outside_the_retrieved_mode() {
+    let err = stderr_of_failure(&[
+        "prompt",
+        minimal().to_str().unwrap(),
+        "--mode",
+        "both",
+        "--retrieved",
+        "lead_vehicle_braking_drac",
+    ]);
+    assert!(
+        err.contains("--retrieved is used only with --mode retrieved"),
+        "{err}"
+    );
+}

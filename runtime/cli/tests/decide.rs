@@ -110,3 +110,24 @@ fn decide_rejects_retrieved_mode_without_a_prompt_file() {
     assert_eq!(out.status.code(), Some(1));
     insta::assert_snapshot!(String::from_utf8_lossy(&out.stderr).trim_end(), @"error: --mode retrieved needs the retrieved rule ids: write the prompt with `drkl prompt --mode retrieved --retrieved …` and pass it with --prompt FILE");
 }
+
+/// A replayed recording is not recorded again: `--record` with `--backend replay` would be
+/// silently ignored, so it is refused before anything is asked or written.
+#[test]
+fn decide_refuses_record_with_replay() {
+    let dir = tempfile::tempdir().unwrap();
+    let recording = dir.path().join("rec.jsonl");
+    std::fs::write(&recording, "").unwrap();
+    let again = dir.path().join("again.jsonl");
+    let out = assert_cmd::Command::cargo_bin("drkl")
+        .unwrap()
+        .args(["decide", fixture().to_str().unwrap(), "--backend", "replay"])
+        .args(["--vlm", recording.to_str().unwrap()])
+        .args(["--record", again.to_str().unwrap()])
+        .args(["-o", dir.path().join("d.json").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    insta::assert_snapshot!(String::from_utf8_lossy(&out.stderr).trim_end(), @"error: --record: a replayed recording is not recorded again; drop --record, or record from a live backend (openai or sglang)");
+    assert!(!again.exists() && !dir.path().join("d.json").exists());
+}

@@ -83,7 +83,8 @@ pub struct DecideArgs {
     /// Width of the seeded fallback table (without --embedding), at least 1.
     #[arg(long, default_value_t = DEFAULT_FALLBACK_WIDTH)]
     pub embedding_width: usize,
-    /// Append every response to this recording (replayable with --backend replay).
+    /// Append every response to this recording (replayable with --backend replay; not with
+    /// --backend replay itself).
     #[arg(long)]
     pub record: Option<PathBuf>,
     /// Print the answer and d_s summary as JSON instead of text.

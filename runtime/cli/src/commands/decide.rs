@@ -52,6 +52,12 @@ pub fn run(a: DecideCommandArgs) -> CliResult {
     // The outputs are checked before the VLM is asked.
     let ds = drkl_vlm::cli::ds_path(v, &scene.id);
     check_output("-o", &ds)?;
+    if v.backend == BackendKind::Replay && v.record.is_some() {
+        return Err(CliError::msg(
+            "--record: a replayed recording is not recorded again; drop --record, or record \
+             from a live backend (openai or sglang)",
+        ));
+    }
     if let Some(record) = &v.record {
         refuse_same_outputs(&[("-o", &ds), ("--record", record)])?;
         // The recording is appended to as answers come, so it is checked here.

@@ -39,7 +39,9 @@ pub struct PromptArgs {
     /// Rule ids for `--mode retrieved`, comma-separated, or @FILE with one id per line.
     #[arg(long)]
     pub retrieved: Option<String>,
-    /// Another template file instead of the built-in prompt-v1.
+    /// Another template file instead of the built-in prompt-v1. (prompt-v1 describes the VLM's
+    /// visual input as `drkl decide` sends it, the current frame and four earlier frames at
+    /// 2 Hz, whatever --history and --rate give the adapter.)
     #[arg(long)]
     pub template: Option<PathBuf>,
     /// Write the prompt here instead of stdout (atomically).
@@ -78,6 +80,12 @@ pub fn run(a: PromptArgs) -> CliResult {
     if mode == Mode::Retrieved && a.retrieved.is_none() {
         return Err(CliError::msg(
             "--mode retrieved needs --retrieved ID,ID,... or --retrieved @FILE",
+        ));
+    }
+    // Only the retrieved mode lists retrieved rules: elsewhere they would be silently unused.
+    if mode != Mode::Retrieved && a.retrieved.is_some() {
+        return Err(CliError::msg(
+            "--retrieved is used only with --mode retrieved; drop it or pass --mode retrieved",
         ));
     }
     let template = match &a.template {
