@@ -26,6 +26,18 @@ fn path(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// `drkl conformance --cases-only -o OUT ARGS…`, which must succeed.
+fn write_cases(out: &Path, args: &[&str]) {
+    let mut all = vec!["conformance", "--cases-only", "-o", path(out)];
+    all.extend_from_slice(args);
+    let done = run(&all);
+    assert!(
+        done.status.success(),
+        "drkl {all:?}: {}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+}
+
 const A: &str = "a1_lead_stopped_at_red.json";
 const B: &str = "a3_slower_truck_ahead.json";
 
@@ -34,19 +46,7 @@ fn cases_hold_the_runtimes_own_facts_and_closure() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("conf");
     let (a, b) = (scene(A), scene(B));
-    let done = run(&[
-        "conformance",
-        "--cases-only",
-        "-o",
-        path(&out),
-        path(&a),
-        path(&b),
-    ]);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    write_cases(&out, &[path(&a), path(&b)]);
     for f in ["drkg.owl", "drkg.nt", "drkg.ofn"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
@@ -87,12 +87,7 @@ fn cases_hold_the_runtimes_own_facts_and_closure() {
 
     // Adding one scene's cases keeps the cases already there.
     let c = scene("b2_cyclist_ahead_in_lane.json");
-    let done = run(&["conformance", "--cases-only", "-o", path(&out), path(&c)]);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    write_cases(&out, &[path(&c)]);
     let mut cases: Vec<String> = std::fs::read_dir(out.join("cases"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -114,20 +109,7 @@ fn a_folder_gives_its_scenes_and_max_spreads_them() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("conf");
     let folder = root().join("examples/scenes");
-    let done = run(&[
-        "conformance",
-        "--cases-only",
-        "--max",
-        "3",
-        "-o",
-        path(&out),
-        path(&folder),
-    ]);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    write_cases(&out, &["--max", "3", path(&folder)]);
     let mut all: Vec<String> = std::fs::read_dir(&folder)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -316,19 +298,8 @@ fn another_rule_base_through_the_interpreter() {
     let (starter, builtin) = (dir.path().join("starter"), dir.path().join("builtin"));
     let rules = root().join("examples/starter");
     let a = scene(A);
-    let args = |out: &Path, extra: &[&str]| {
-        let mut v = vec!["conformance", "--cases-only", "-o", path(out)];
-        v.extend_from_slice(extra);
-        v.push(path(&a));
-        run(&v)
-    };
-    let done = args(&starter, &["--rules", path(&rules)]);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
-    assert!(args(&builtin, &[]).status.success());
+    write_cases(&starter, &["--rules", path(&rules), path(&a)]);
+    write_cases(&builtin, &[path(&a)]);
     let closure = run(&[
         "closure",
         path(&a),
