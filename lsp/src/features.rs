@@ -1,7 +1,6 @@
 //! The language features, each a pure function of the [`World`] and a request's parameters.
 
 use crate::index::{self, Occurrence, Role};
-use crate::line_index::range;
 use crate::world::World;
 use drkl_vocab::{TermKind, Vocabulary};
 use drklc::hir::LocalKind;
@@ -67,14 +66,11 @@ pub fn to_lsp_diagnostic(world: &World, d: &drklc::Diagnostic, path: &str) -> ls
             let file = out.sources.get(l.file);
             let uri = lsp::Url::from_file_path(&file.path).ok()?;
             Some(lsp::DiagnosticRelatedInformation {
-                // The cached index when the analysed text is the current one.
+                // Diagnostics are placed right after an analysis of the world's current
+                // texts, so the file's cached index fits the span.
                 location: lsp::Location::new(
                     uri,
-                    if world.text(&file.path) == Some(file.text.as_str()) {
-                        world.range(&file.path, l.span.start, l.span.end)
-                    } else {
-                        range(&file.text, l.span.start, l.span.end)
-                    },
+                    world.range(&file.path, l.span.start, l.span.end),
                 ),
                 message: l.message.clone(),
             })

@@ -62,26 +62,11 @@ impl LineIndex {
     }
 }
 
-/// One-off conversion (builds an index: use a cached [`LineIndex`] for repeated ones).
-pub fn offset_to_position(text: &str, offset: usize) -> Position {
-    LineIndex::new(text).position(text, offset)
-}
-
-/// One-off conversion; see [`LineIndex::offset`].
-pub fn position_to_offset(text: &str, pos: Position) -> usize {
-    LineIndex::new(text).offset(text, pos)
-}
-
 fn floor_char_boundary(text: &str, mut i: usize) -> usize {
     while i > 0 && !text.is_char_boundary(i) {
         i -= 1;
     }
     i
-}
-
-/// One-off conversion; see [`LineIndex::range`].
-pub fn range(text: &str, start: usize, end: usize) -> lsp_types::Range {
-    LineIndex::new(text).range(text, start, end)
 }
 
 #[cfg(test)]
@@ -91,12 +76,13 @@ mod tests {
     #[test]
     fn round_trips_with_multibyte_characters() {
         let text = "ab\nΔv → x\n";
-        let pos = offset_to_position(text, text.find('x').unwrap());
+        let index = LineIndex::new(text);
+        let pos = index.position(text, text.find('x').unwrap());
         // Δ and → are one UTF-16 unit each.
         assert_eq!(pos, Position::new(1, 5));
-        assert_eq!(position_to_offset(text, pos), text.find('x').unwrap());
-        assert_eq!(position_to_offset(text, Position::new(9, 0)), text.len());
-        assert_eq!(position_to_offset(text, Position::new(0, 99)), 2);
+        assert_eq!(index.offset(text, pos), text.find('x').unwrap());
+        assert_eq!(index.offset(text, Position::new(9, 0)), text.len());
+        assert_eq!(index.offset(text, Position::new(0, 99)), 2);
     }
 
     /// The former implementation, which rescanned the text on every call: the reference.

@@ -389,12 +389,13 @@ impl Server {
                 if self.open.remove(&path).is_none() {
                     return false;
                 }
-                // The unsaved text goes: back to the file on disk, or out if there is none.
-                match std::fs::read_to_string(&path) {
-                    Ok(text) => self.world.set_text(&path, text),
-                    Err(_) => self.world.remove(&path),
+                // The unsaved text goes. Without a project only open files are analysed, so
+                // the file leaves; in one, it goes back to the file on disk (or out if none).
+                if !self.world.has_project() {
+                    self.world.remove(&path);
+                    return true;
                 }
-                true
+                self.reload_from_disk(&p.text_document.uri)
             }
             lsp::notification::DidChangeTextDocument::METHOD => {
                 let Ok(p) = serde_json::from_value::<lsp::DidChangeTextDocumentParams>(n.params)

@@ -261,3 +261,34 @@ fn files_changed_on_disk_are_picked_up_unless_open() {
     c.shutdown();
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Without a drkl.toml only open files are analysed, so a closed one leaves the analysis
+/// (its diagnostics are cleared) rather than staying in it with its text from disk.
+#[test]
+fn without_a_project_a_closed_document_leaves_the_analysis() {
+    let dir = std::env::temp_dir().join(format!("drkl-lsp-noproject-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("loose.drkl");
+    let text = "module loose\n\nevent rule r {\n    a: NoSuchClass\n} => AlsoMissing(a)\n";
+    std::fs::write(&path, text).unwrap();
+    let mut c = Client::start(&dir);
+    c.open(&path, text);
+    assert!(
+        !c.diagnostics_for(&path).is_empty(),
+        "an open file is checked"
+    );
+    c.notify(
+        lsp::notification::DidCloseTextDocument::METHOD,
+        lsp::DidCloseTextDocumentParams {
+            text_document: lsp::TextDocumentIdentifier::new(uri(&path)),
+        },
+    );
+    assert_eq!(
+        c.diagnostics_for(&path),
+        Vec::new(),
+        "closed: no longer analysed"
+    );
+    c.shutdown();
+    let _ = std::fs::remove_dir_all(&dir);
+}
