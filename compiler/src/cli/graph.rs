@@ -185,14 +185,19 @@ fn resolved(path: &Path) -> PathBuf {
     }
 }
 
+/// A temporary name beside `path`, for writing it whole before it takes `path`'s place.
+fn temp_beside(path: &Path) -> PathBuf {
+    let name = path.file_name().unwrap_or_default().to_string_lossy();
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
 /// Writes `path` through a temporary file beside it, renamed into place only when `write`
 /// succeeds: a failure leaves no partial file (and an older `path` as it was).
 fn write_via_temp(
     path: &Path,
     write: impl FnOnce(&Path) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let name = path.file_name().unwrap_or_default().to_string_lossy();
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let tmp = temp_beside(path);
     let result = write(&tmp).and_then(|()| std::fs::rename(&tmp, path));
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -208,32 +213,24 @@ enum Render {
 
 /// `dot -Tsvg DOT -o SVG`, via a temporary file: Graphviz writes a partial SVG when layout fails.
 fn render_svg(dot: &Path, svg: &Path) -> Result<(), Render> {
-    let mut outcome = Err(Render::NoGraphviz);
-    let written = write_via_temp(svg, |tmp| {
-        let output = Command::new("dot")
-            .arg("-Tsvg")
-            .arg(dot)
-            .arg("-o")
-            .arg(tmp)
-            .output();
-        outcome = match output {
-            Ok(o) if o.status.success() => Ok(()),
-            Ok(o) => Err(Render::Failed(dot_failure(&o))),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(Render::NoGraphviz),
-            Err(e) => Err(Render::Failed(format!("cannot run `dot`: {e}"))),
-        };
-        match &outcome {
-            Ok(()) => Ok(()),
-            Err(_) => Err(std::io::Error::other("dot failed")),
-        }
-    });
-    match (outcome, written) {
-        (Ok(()), Err(e)) => Err(Render::Failed(format!(
-            "cannot write {}: {e}",
-            svg.display()
-        ))),
-        (outcome, _) => outcome,
+    let tmp = temp_beside(svg);
+    let output = Command::new("dot")
+        .arg("-Tsvg")
+        .arg(dot)
+        .arg("-o")
+        .arg(&tmp)
+        .output();
+    let outcome = match output {
+        Ok(o) if o.status.success() => std::fs::rename(&tmp, svg)
+            .map_err(|e| Render::Failed(format!("cannot write {}: {e}", svg.display()))),
+        Ok(o) => Err(Render::Failed(dot_failure(&o))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(Render::NoGraphviz),
+        Err(e) => Err(Render::Failed(format!("cannot run `dot`: {e}"))),
+    };
+    if outcome.is_err() {
+        let _ = std::fs::remove_file(&tmp);
     }
+    outcome
 }
 
 /// `dot`'s status and its first error lines (it can print thousands).

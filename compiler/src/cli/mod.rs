@@ -76,31 +76,28 @@ pub const EXIT_OK: u8 = 0;
 pub const EXIT_ERRORS: u8 = 1;
 pub const EXIT_USAGE: u8 = 2;
 
-/// The stack of the thread that runs a command. The stages recurse on expressions (the parser
-/// bounds them: `syntax::parser::MAX_NESTING`, safe on 2 MiB) and the reference interpreter once
-/// per body atom of a rule; a big stack keeps even absurd rules from overflowing it, and costs
-/// only the pages a command touches.
-const STACK: usize = 256 << 20;
+/// The stack of the threads that run a command, here and in `drkl`. The stages recurse on
+/// expressions (the parser bounds them: `syntax::parser::MAX_NESTING`, safe on 2 MiB) and the
+/// reference interpreter once per body atom of a rule; a big stack keeps even absurd rules
+/// (tens of thousands of atoms) from overflowing it, and costs only the pages a command touches.
+pub const STACK: usize = 64 << 20;
 
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
-        Err(e) => return clap_exit(&e),
-    };
-    let thread = std::thread::Builder::new()
+    fn run() -> ExitCode {
+        match Cli::try_parse() {
+            Ok(cli) => cli.command.run(),
+            Err(e) => clap_exit(&e),
+        }
+    }
+    match std::thread::Builder::new()
         .name("drklc".into())
-        .stack_size(STACK);
-    match thread.spawn(move || cli.command.run()) {
+        .stack_size(STACK)
+        .spawn(run)
+    {
         // A panic has printed its message already; 101 is the status Rust gives it.
         Ok(handle) => handle.join().unwrap_or(ExitCode::from(101)),
         // No room for the big stack (a tight `ulimit -v`): run on this one.
-        Err(_) => {
-            let cli = match Cli::try_parse() {
-                Ok(cli) => cli,
-                Err(e) => return clap_exit(&e),
-            };
-            cli.command.run()
-        }
+        Err(_) => run(),
     }
 }
 

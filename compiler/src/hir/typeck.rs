@@ -2177,7 +2177,6 @@ fn literal_kind(q: &ast::Quantity, v: f64) -> Lit {
     }
 }
 
-/// The text of a literal-only expression, for "write `2 s`" help.
 /// `-x` once `x` is checked: a literal folds, a bare literal keeps its text.
 fn negated(x: Expr, t: Ty) -> (Expr, Ty) {
     let t = match t {
@@ -2204,6 +2203,7 @@ fn negated(x: Expr, t: Ty) -> (Expr, Ty) {
     }
 }
 
+/// The text of a literal-only expression, for "write `2 s`" help.
 fn source_number(lhs: &ast::Expr, rhs: &ast::Expr, op: BinOp) -> String {
     fn text(e: &ast::Expr) -> String {
         match &e.kind {

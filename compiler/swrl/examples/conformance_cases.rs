@@ -218,7 +218,7 @@ fn run(args: Args) -> Result<(), String> {
             facts: &case.facts,
             closure: &derived,
             consistent,
-            native_us: Some(native_us),
+            native_us,
             native_engine: engine.into(),
         };
         conformance::write_case(&cases_dir, vocab, rb, &case).map_err(|e| e.to_string())?;

@@ -64,8 +64,8 @@ pub struct Case<'a> {
     pub facts: &'a [Fact],
     pub closure: &'a [(Fact, Vec<String>)],
     pub consistent: bool,
-    /// The native closure's time, µs, if it was measured.
-    pub native_us: Option<f64>,
+    /// The native closure's time, µs.
+    pub native_us: f64,
     /// What computed the closure.
     pub native_engine: String,
 }
@@ -89,7 +89,7 @@ pub fn write_ontology(out: &Path, compiled: &Compiled) -> Result<(), CaseError> 
 
 /// For each class or property IRI, the ids of the rules whose head concludes it: the harness
 /// names them when Pellet entails an assertion the native closure lacks.
-pub fn rule_heads(compiled: &Compiled) -> BTreeMap<String, Vec<String>> {
+fn rule_heads(compiled: &Compiled) -> BTreeMap<String, Vec<String>> {
     let mut heads: BTreeMap<String, Vec<String>> = BTreeMap::new();
     for r in &compiled.rules {
         for h in &r.head {

@@ -29,9 +29,8 @@ pub fn cli() -> clap::Command {
 }
 
 /// The stack of the threads that run a command (`main.rs`, `batch`'s workers): the reference
-/// interpreter (`--rules`) recurses once per body atom of a rule, so a big stack keeps even an
-/// absurd rule from overflowing it; it costs only the pages a command touches.
-pub const STACK: usize = 64 << 20;
+/// interpreter (`--rules`) recurses once per body atom of a rule. drklc's, for the same reason.
+pub const STACK: usize = drklc::cli::STACK;
 
 /// Runs `drkl` with these arguments; returns the exit status (0 ok, 1 bad input or failure,
 /// 2 usage error).

@@ -110,7 +110,7 @@ pub fn run(a: ConformanceArgs) -> CliResult {
             facts: &c.facts,
             closure: &c.derived,
             consistent: c.consistent,
-            native_us: Some(c.native_us),
+            native_us: c.native_us,
             native_engine: engine.clone(),
         };
         write_case(&cases_dir, vocab, rb, &case).map_err(failed)?;
