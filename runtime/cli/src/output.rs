@@ -6,13 +6,14 @@
 //! input's place and destroy it (`drkl reason S -o S`).
 
 use crate::error::{CliError, CliResult};
+use std::collections::HashMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 /// What makes two paths one file: device and inode (hard links, symbolic links and `./x`
 /// against `x` all agree), or the canonical path where those are not available.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
 struct FileId(#[cfg(unix)] (u64, u64), #[cfg(not(unix))] PathBuf);
 
 fn file_id(path: &Path) -> Option<FileId> {
@@ -28,11 +29,13 @@ fn file_id(path: &Path) -> Option<FileId> {
     }
 }
 
-/// The files this process has read, with the path each was given as.
-static INPUTS: Mutex<Vec<(PathBuf, FileId)>> = Mutex::new(Vec::new());
+/// The files this process has read, by identity, with the path each was given as: a map, so
+/// a command that reads or writes thousands of files looks each up at once.
+static INPUTS: Mutex<Option<HashMap<FileId, PathBuf>>> = Mutex::new(None);
 
-fn inputs() -> std::sync::MutexGuard<'static, Vec<(PathBuf, FileId)>> {
-    // A panic elsewhere cannot leave the list half-changed (one push), so a poisoned lock is fine.
+fn inputs() -> std::sync::MutexGuard<'static, Option<HashMap<FileId, PathBuf>>> {
+    // A panic elsewhere cannot leave the map half-changed (one insert), so a poisoned lock is
+    // fine.
     INPUTS.lock().unwrap_or_else(|p| p.into_inner())
 }
 
@@ -40,17 +43,17 @@ fn inputs() -> std::sync::MutexGuard<'static, Vec<(PathBuf, FileId)>> {
 /// process that runs several commands (the in-process tests do) does not refuse to write a
 /// file an earlier command read.
 pub fn forget_inputs() {
-    inputs().clear();
+    *inputs() = None;
 }
 
 /// Notes that the command reads `path`, so that no output replaces it. A path that does not
 /// exist is not noted (reading it fails on its own).
 pub fn register_input(path: &Path) {
     if let Some(id) = file_id(path) {
-        let mut list = inputs();
-        if !list.iter().any(|(_, i)| *i == id) {
-            list.push((path.to_path_buf(), id));
-        }
+        inputs()
+            .get_or_insert_with(HashMap::new)
+            .entry(id)
+            .or_insert_with(|| path.to_path_buf());
     }
 }
 
@@ -70,8 +73,8 @@ pub fn refuse_an_input_as(flag: &str, path: &Path) -> CliResult {
     let Some(id) = file_id(path) else {
         return Ok(());
     };
-    let list = inputs();
-    let Some((input, _)) = list.iter().find(|(_, i)| *i == id) else {
+    let map = inputs();
+    let Some(input) = map.as_ref().and_then(|m| m.get(&id)) else {
         return Ok(());
     };
     let also = if input == path {
@@ -188,22 +191,30 @@ fn output_key(path: &Path) -> PathBuf {
 /// Refuses two outputs of one command that name the same file (the second would silently
 /// replace the first). `outputs` pairs each path with the flag (or default) it came from.
 pub fn refuse_same_outputs(outputs: &[(&str, &Path)]) -> CliResult {
-    for (i, (flag_a, a)) in outputs.iter().enumerate() {
-        for (flag_b, b) in &outputs[i + 1..] {
-            let same = output_key(a) == output_key(b)
-                || matches!((file_id(a), file_id(b)), (Some(x), Some(y)) if x == y);
-            if same {
-                let label = |flag: &str, p: &Path| match flag {
-                    "" => p.display().to_string(),
-                    f => format!("{f} {}", p.display()),
-                };
-                return Err(CliError::msg(format!(
-                    "{} and {} are the same file, so one output would replace the other; give \
-                     them different paths",
-                    label(flag_a, a),
-                    label(flag_b, b)
-                )));
+    // Each path's keys are made once (a folder's canonical path, and the file's identity when
+    // it exists), so a group of thousands of files costs thousands of lookups, not pairs.
+    let mut by_key: HashMap<PathBuf, usize> = HashMap::new();
+    let mut by_id: HashMap<FileId, usize> = HashMap::new();
+    for (i, (_, p)) in outputs.iter().enumerate() {
+        let first = match by_key.entry(output_key(p)) {
+            std::collections::hash_map::Entry::Occupied(e) => Some(*e.get()),
+            std::collections::hash_map::Entry::Vacant(e) => {
+                e.insert(i);
+                None
             }
+        }
+        .or_else(|| file_id(p).and_then(|id| by_id.insert(id, i)));
+        if let Some(j) = first {
+            let label = |(flag, p): &(&str, &Path)| match *flag {
+                "" => p.display().to_string(),
+                f => format!("{f} {}", p.display()),
+            };
+            return Err(CliError::msg(format!(
+                "{} and {} are the same file, so one output would replace the other; give them \
+                 different paths",
+                label(&outputs[j]),
+                label(&outputs[i])
+            )));
         }
     }
     Ok(())
