@@ -29,9 +29,9 @@ pub struct World {
     parse_cache: drklc::ParseCache,
     /// The line index of every text above, rebuilt when the text changes.
     line_indexes: BTreeMap<String, LineIndex>,
-    /// The project's rule files or folders and its ontology folder (canonical), when a
-    /// drkl.toml was found: only documents there join the analysis.
-    project_dirs: Option<(Vec<PathBuf>, Option<PathBuf>)>,
+    /// The project, its folders made canonical, when a drkl.toml was found: only its files
+    /// join the analysis ([`drklc::Project::includes`]).
+    project: Option<drklc::Project>,
 }
 
 impl World {
@@ -46,7 +46,7 @@ impl World {
             project_note: None,
             parse_cache: drklc::ParseCache::default(),
             line_indexes: BTreeMap::new(),
-            project_dirs: None,
+            project: None,
         }
     }
 
@@ -56,10 +56,11 @@ impl World {
         match find_project(root).map(|p| drklc::Project::load(&p)) {
             Some(Ok(project)) => {
                 let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or(p.clone());
-                world.project_dirs = Some((
-                    project.rules.iter().map(canonical).collect(),
-                    project.ontology.as_ref().map(canonical),
-                ));
+                world.project = Some(drklc::Project {
+                    rules: project.rules.iter().map(canonical).collect(),
+                    ontology: project.ontology.as_ref().map(canonical),
+                    ..project.clone()
+                });
                 match project.read() {
                     Ok(inputs) => {
                         world.ontology =
@@ -87,23 +88,19 @@ impl World {
         world
     }
 
-    /// Whether a document at `path` (canonical) belongs to the analysis: a `.drkl` file in
-    /// one of the project's rule folders or an `.ofn` file in its ontology folder. Without a
-    /// project, any `.drkl` or `.ofn` file is checked on its own.
+    /// Whether a document at `path` (canonical) belongs to the analysis: one of the project's
+    /// files, as `drklc check` would read them. Without a project, any `.drkl` or `.ofn` file
+    /// is checked on its own.
     pub fn accepts(&self, path: &Path) -> bool {
-        let ext = path.extension().and_then(|e| e.to_str());
-        let within = |dir: &PathBuf| path.starts_with(dir);
-        match (&self.project_dirs, ext) {
-            (None, Some("drkl" | "ofn")) => true,
-            (Some((rules, _)), Some("drkl")) => rules.iter().any(within),
-            (Some((_, ontology)), Some("ofn")) => ontology.as_ref().is_some_and(within),
-            _ => false,
+        match &self.project {
+            Some(project) => project.includes(path),
+            None => path.extension().is_some_and(|e| e == "drkl" || e == "ofn"),
         }
     }
 
     /// Whether a drkl.toml was found (and so files on disk belong to the analysis).
     pub fn has_project(&self) -> bool {
-        self.project_dirs.is_some()
+        self.project.is_some()
     }
 
     /// Takes a file out of the analysis (a closed document that is not on disk).

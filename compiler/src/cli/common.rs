@@ -46,34 +46,11 @@ impl ProjectArgs {
 /// still unsaved.
 pub fn open_project(path: &Path) -> Result<Project, ExitCode> {
     let project = Project::load(path).map_err(|e| usage_error(&e.message))?;
-    let files = project.rule_files().map_err(|e| usage_error(&e.message))?;
-    const FIX: &str = "pass a .drkl file, a folder of them or a drkl.toml";
-    if let Some(other) = files
-        .iter()
-        .find(|f| f.extension().is_none_or(|x| x != "drkl"))
-    {
-        return Err(usage_error(&format!(
-            "`{}` is not a rule file (*.drkl); {FIX}",
-            other.display()
-        )));
-    }
-    if files.is_empty() {
-        let folders: Vec<String> = project
-            .rules
-            .iter()
-            .map(|r| format!("`{}`", r.display()))
-            .collect();
-        let of = match &project.config {
-            Some(c) if project.rules.iter().all(|r| r != path) => {
-                format!(" (the rule folder of `{}`)", c.display())
-            }
-            _ => String::new(),
-        };
-        return Err(usage_error(&format!(
-            "no rule files: {}{of} holds no .drkl file (subfolders included); {FIX}",
-            folders.join(", ")
-        )));
-    }
+    project.rule_files_checked(path).map_err(|e| {
+        usage_error(&format!(
+            "{e}; pass a .drkl file, a folder of them or a drkl.toml"
+        ))
+    })?;
     Ok(project)
 }
 

@@ -166,6 +166,58 @@ impl Project {
         Ok(out)
     }
 
+    /// [`Project::rule_files`], refusing a project with none, or with a file that is not a
+    /// rule file (a path given straight to a `.json`): checking it would find nothing and
+    /// look clean. `given` is the path the user passed, for the message.
+    pub fn rule_files_checked(&self, given: &Path) -> Result<Vec<PathBuf>, ProjectError> {
+        let files = self.rule_files()?;
+        if let Some(other) = files
+            .iter()
+            .find(|f| f.extension().is_none_or(|x| x != "drkl"))
+        {
+            return Err(err(format!(
+                "`{}` is not a rule file (*.drkl)",
+                other.display()
+            )));
+        }
+        if files.is_empty() {
+            let folders: Vec<String> = self
+                .rules
+                .iter()
+                .map(|r| format!("`{}`", r.display()))
+                .collect();
+            let of = match &self.config {
+                Some(c) if self.rules.iter().all(|r| r != given) => {
+                    format!(" (the rule folder of `{}`)", c.display())
+                }
+                _ => String::new(),
+            };
+            return Err(err(format!(
+                "no rule files: {}{of} holds no .drkl file (subfolders included)",
+                folders.join(", ")
+            )));
+        }
+        Ok(files)
+    }
+
+    /// Whether `path` is one of the project's source files by the rules [`Project::rule_files`]
+    /// and [`Project::ontology_files`] follow (rule folders searched recursively, the ontology
+    /// folder not), whether or not it exists yet.
+    pub fn includes(&self, path: &Path) -> bool {
+        let has = |ext: &str| path.extension().is_some_and(|x| x == ext);
+        let rule = has("drkl")
+            && self
+                .rules
+                .iter()
+                .any(|r| path == r.as_path() || (r.is_dir() && path.starts_with(r)));
+        let ontology = has("ofn")
+            && self
+                .ontology
+                .as_ref()
+                .is_some_and(|o| path.parent() == Some(o.as_path()));
+        rule || ontology
+    }
+
     /// Reads every file of the project.
     pub fn read(&self) -> Result<Inputs, ProjectError> {
         let read = |p: &PathBuf| {
@@ -243,4 +295,41 @@ fn collect(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod includes_tests {
+    use super::*;
+
+    /// The files `includes` accepts are the ones `rule_files` and `ontology_files` read:
+    /// rule folders recursively, the ontology folder alone, by extension.
+    #[test]
+    fn includes_follows_the_files_the_project_reads() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/starter");
+        let project = Project::load(&root).unwrap();
+        for f in project
+            .rule_files()
+            .unwrap()
+            .iter()
+            .chain(&project.ontology_files().unwrap())
+        {
+            assert!(project.includes(f), "{}", f.display());
+        }
+        let rules = &project.rules[0];
+        let ontology = project.ontology.clone().unwrap();
+        assert!(project.includes(&rules.join("deeper/new.drkl")));
+        assert!(!project.includes(&rules.join("notes.json")));
+        assert!(!project.includes(&ontology.join("sub/extra.ofn")));
+        assert!(!project.includes(&root.join("elsewhere.drkl")));
+    }
+
+    #[test]
+    fn a_project_without_rule_files_is_refused() {
+        let dir = std::env::temp_dir().join(format!("drklc-empty-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let project = Project::load(&dir).unwrap();
+        let e = project.rule_files_checked(&dir).unwrap_err();
+        assert!(e.message.starts_with("no rule files:"), "{}", e.message);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -113,34 +113,14 @@ impl Pipeline {
     pub fn interpreted(path: &Path) -> CliResult<Self> {
         let project = drklc::Project::load(path)
             .map_err(|e| CliError::msg(format!("{}: {e}", path.display())))?;
-        let rule_files = project
-            .rule_files()
-            .map_err(|e| CliError::msg(format!("--rules {}: {e}", path.display())))?;
         // A rule base without rules would run, find nothing and look like a scene without risk.
-        if let Some(other) = rule_files
-            .iter()
-            .find(|f| f.extension().is_none_or(|x| x != "drkl"))
-        {
-            return Err(CliError::msg(format!(
-                "--rules {}: {} is not a rule file (*.drkl); pass a folder of .drkl files, a \
-                 .drkl file or a drkl.toml",
-                path.display(),
-                other.display()
-            )));
-        }
-        if rule_files.is_empty() {
-            let searched: Vec<String> = project
-                .rules
-                .iter()
-                .map(|r| r.display().to_string())
-                .collect();
-            return Err(CliError::msg(format!(
-                "--rules {}: no rule files: {} holds no .drkl file; pass a folder of .drkl files, \
-                 a .drkl file or a drkl.toml (e.g. the drkl.toml at the root of this repository)",
-                path.display(),
-                searched.join(", ")
-            )));
-        }
+        let rule_files = project.rule_files_checked(path).map_err(|e| {
+            CliError::msg(format!(
+                "--rules {}: {e}; pass a folder of .drkl files, a .drkl file or a drkl.toml \
+                 (e.g. the drkl.toml at the root of this repository)",
+                path.display()
+            ))
+        })?;
         // Every file the rule base is made of is an input no output may replace.
         for f in rule_files
             .iter()
