@@ -74,15 +74,6 @@ pub fn scene_files(dir: &Path) -> CliResult<Vec<PathBuf>> {
         .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "json"))
         .collect();
     files.sort();
-    for f in &files {
-        if f.file_name().is_some_and(|n| n == SUMMARY) && !is_a_summary(f) {
-            eprintln!(
-                "warning: {}: skipped: `{SUMMARY}` is the name batch writes its summary under, \
-                 so it is not read as a scene; rename the scene to process it",
-                f.display()
-            );
-        }
-    }
     // Sidecars of scenes (expectations, evidence and the summary of an earlier batch) are not
     // scenes.
     files.retain(|p| !drkl_scene::is_sidecar(p));
@@ -204,6 +195,14 @@ pub fn run(a: BatchArgs) -> CliResult {
     let mut p = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut p)?;
     let files = scene_files(&a.dir)?;
+    let skipped = a.dir.join(SUMMARY);
+    if skipped.is_file() && !is_a_summary(&skipped) {
+        eprintln!(
+            "warning: {}: skipped: `{SUMMARY}` is the name batch writes its summary under, so \
+             it is not read as a scene; rename the scene to process it",
+            skipped.display()
+        );
+    }
     let summary_path = a.out.join(SUMMARY);
     if summary_path.is_file() && !is_a_summary(&summary_path) {
         return Err(CliError::msg(format!(
