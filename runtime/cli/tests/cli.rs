@@ -538,10 +538,18 @@ fn dev_full() -> Option<std::fs::File> {
         .ok()
 }
 
+/// Writes `(path, bytes)` files, folders made as needed.
+fn write_files(files: &[(PathBuf, Vec<u8>)]) {
+    for (path, bytes) in files {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, bytes).unwrap();
+    }
+}
+
 /// A few scenes with logged 5-s futures (the planner's held-out synthetic scenes).
 fn scenes_with_futures(dir: &Path, count: usize) -> PathBuf {
     let scenes = dir.join("futures");
-    drkl_planner::command::train::export_synthetic(&scenes, 1, count).unwrap();
+    write_files(&drkl_planner::command::train::synthetic_files(&scenes, 1, count).unwrap());
     scenes
 }
 

@@ -170,7 +170,10 @@ fn train_plan_and_evaluate() {
 fn a_missing_checkpoint_says_how_to_make_one() {
     let tmp = tempfile::tempdir().unwrap();
     let scenes = tmp.path().join("s");
-    drkl_planner::command::train::export_synthetic(&scenes, 1, 1).unwrap();
+    std::fs::create_dir_all(&scenes).unwrap();
+    for (path, bytes) in drkl_planner::command::train::synthetic_files(&scenes, 1, 1).unwrap() {
+        std::fs::write(path, bytes).unwrap();
+    }
     let file = std::fs::read_dir(&scenes)
         .unwrap()
         .next()

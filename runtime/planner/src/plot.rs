@@ -1,8 +1,6 @@
 //! PNG output without a plotting stack: a small RGB canvas with lines and boxes, the loss curve
 //! and a trajectory drawn over the BEV raster.
 
-use std::path::Path;
-
 use drkl_metrics::Pose;
 
 use crate::bev::{cell_of, BEV_SIZE};
@@ -78,22 +76,10 @@ impl Canvas {
         }
         Ok(bytes)
     }
-
-    pub fn save(&self, path: &Path) -> Result<(), PlannerError> {
-        let bytes = self.png()?;
-        std::fs::write(path, bytes).map_err(|e| PlannerError::Output {
-            path: path.display().to_string(),
-            detail: e.to_string(),
-        })
-    }
 }
 
-/// The total loss per step on a log scale; stage 1 blue, stage 2 orange, the five terms faint.
-pub fn loss_curve(records: &[StepRecord], path: &Path) -> Result<(), PlannerError> {
-    loss_curve_canvas(records).save(path)
-}
-
-/// The loss curve as PNG bytes.
+/// The total loss per step on a log scale as PNG bytes; stage 1 blue, stage 2 orange, the five
+/// terms faint.
 pub fn loss_curve_png(records: &[StepRecord]) -> Result<Vec<u8>, PlannerError> {
     loss_curve_canvas(records).png()
 }
@@ -182,17 +168,8 @@ fn to_px(p: &Pose) -> Option<(f64, f64)> {
 }
 
 /// The BEV raster (road grey, centrelines white, agents blue, static objects purple) with the ego
-/// box, the logged future (green, when known) and each plan (first red, others in turn).
-pub fn trajectory_over_bev(
-    f: &SceneFeatures,
-    plans: &[&[Pose]],
-    logged: Option<&[Pose]>,
-    path: &Path,
-) -> Result<(), PlannerError> {
-    trajectory_canvas(f, plans, logged).save(path)
-}
-
-/// [`trajectory_over_bev`] as PNG bytes.
+/// box, the logged future (green, when known) and each plan (first red, others in turn), as PNG
+/// bytes.
 pub fn trajectory_over_bev_png(
     f: &SceneFeatures,
     plans: &[&[Pose]],
@@ -272,12 +249,7 @@ mod tests {
         c.line((0.0, 0.0), (9.0, 9.0), [255, 0, 0], 1);
         assert_eq!(c.get(5, 5), [255, 0, 0]);
         assert_eq!(c.get(5, 0), [0, 0, 0]);
-        let dir = std::env::temp_dir().join(format!("drkl-plot-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let p = dir.join("t.png");
-        c.save(&p).unwrap();
-        let bytes = std::fs::read(&p).unwrap();
+        let bytes = c.png().unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -2,8 +2,6 @@
 //! (51 poses at 0.1 s, t = 0 … 5 s, in the current base-link frame, as the devkit expects) and a
 //! PNG of it over the BEV raster.
 
-use std::path::Path;
-
 use drkl_metrics::Pose;
 use drkl_scene::Scene;
 use serde::Serialize;
@@ -47,23 +45,7 @@ fn triple(p: &Pose) -> [f64; 3] {
     [p.x, p.y, p.yaw]
 }
 
-pub fn plan_scene(
-    planner: &Planner,
-    scene: &Scene,
-    decision: &SourcedDecision,
-    png: Option<&Path>,
-) -> Result<TrajectoryFile, PlannerError> {
-    let (file, image) = plan_scene_with_png(planner, scene, decision)?;
-    if let Some(path) = png {
-        std::fs::write(path, image).map_err(|e| PlannerError::Output {
-            path: path.display().to_string(),
-            detail: e.to_string(),
-        })?;
-    }
-    Ok(file)
-}
-
-/// [`plan_scene`] with the PNG as bytes, for a caller that writes both files as one step.
+/// A scene's plan and its PNG as bytes, for a caller that writes both files as one step.
 pub fn plan_scene_with_png(
     planner: &Planner,
     scene: &Scene,

@@ -90,7 +90,6 @@ pub struct Trained {
     /// `(path, bytes)`: the checkpoint, the loss curve, the training log, then any exported
     /// scenes (inside [`TrainOutputs::export_dir`]).
     pub files: Files,
-    pub outputs: TrainOutputs,
 }
 
 /// Every path a run writes, from the arguments alone.
@@ -231,23 +230,7 @@ pub fn train_files(args: &TrainPlannerArgs) -> Result<Trained, Box<dyn std::erro
             args.export_count,
         )?);
     }
-    Ok(Trained {
-        summary,
-        files,
-        outputs,
-    })
-}
-
-/// Trains and writes every output (folders made as needed).
-pub fn run(args: &TrainPlannerArgs) -> Result<TrainSummary, Box<dyn std::error::Error>> {
-    let trained = train_files(args)?;
-    for (path, bytes) in &trained.files {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        }
-        std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-    }
-    Ok(trained.summary)
+    Ok(Trained { summary, files })
 }
 
 /// Files made but not written: `(path, bytes)`.
@@ -268,21 +251,6 @@ pub fn synthetic_files(
             )
         })
         .collect())
-}
-
-/// Write `count` synthetic scenes (one JSON file each) into `dir`.
-pub fn export_synthetic(
-    dir: &Path,
-    seed: u64,
-    count: usize,
-) -> Result<(), Box<dyn std::error::Error>> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    for scene in synth::generate_set(seed, count)? {
-        let path = dir.join(format!("{}.json", scene.id));
-        std::fs::write(&path, drkl_scene::to_json(&scene))
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-    }
-    Ok(())
 }
 
 /// The summary as the command prints it.
