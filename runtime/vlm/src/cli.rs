@@ -125,6 +125,13 @@ pub fn validate(args: &DecideArgs) -> Result<(), DecideCommandError> {
                 .to_string(),
         ));
     }
+    if args.backend == BackendKind::Replay && args.record.is_some() {
+        return Err(DecideCommandError::Input(
+            "--record: a replayed recording is not recorded again; drop --record, or record \
+             from a live backend (openai or sglang)"
+                .to_string(),
+        ));
+    }
     if args.embedding.is_none() && args.embedding_width == 0 {
         return Err(DecideCommandError::Input(
             "--embedding-width 0: the fallback embedding needs a width above 0; give the width \
@@ -142,13 +149,14 @@ pub fn ds_path(args: &DecideArgs, scene_id: &str) -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(format!("{scene_id}.ds.json")))
 }
 
-/// One decision step, writing nothing but the `--record` recording.
+/// One decision step for `scene` (read from `args.scene` by the caller), writing nothing but
+/// the `--record` recording.
 pub fn decide(
     args: &DecideArgs,
+    scene: &drkl_scene::Scene,
     prompt: Option<String>,
 ) -> Result<DecideOutput, DecideCommandError> {
     validate(args)?;
-    let scene = drkl_scene::read_scene(&args.scene)?;
     let prompt = match (&args.prompt, prompt) {
         (Some(path), _) => std::fs::read_to_string(path).map_err(|e| {
             DecideCommandError::Input(format!("--prompt {}: cannot read: {e}", path.display()))
@@ -162,7 +170,7 @@ pub fn decide(
     };
     let request = VlmRequest {
         id: scene.id.clone(),
-        frames: frames(args, &scene)?,
+        frames: frames(args, scene)?,
         prompt: with_instructions(prompt),
     };
     let mut files = Vec::new();
@@ -202,7 +210,8 @@ pub fn run(
     prompt: Option<String>,
     out: &mut dyn Write,
 ) -> Result<(), DecideCommandError> {
-    let done = decide(args, prompt)?;
+    let scene = drkl_scene::read_scene(&args.scene)?;
+    let done = decide(args, &scene, prompt)?;
     if let Some(dir) = &args.save_frames {
         std::fs::create_dir_all(dir).map_err(|e| {
             DecideCommandError::Input(format!("--save-frames {}: {e}", dir.display()))

@@ -213,7 +213,7 @@ impl TokenEmbedding {
     pub fn seeded(seed: u64, width: usize) -> Result<Self, ReprError> {
         if width == 0 {
             return Err(ReprError::Invalid(
-                "embedding width must be non-zero".to_string(),
+                "the fallback embedding needs a width above 0".to_string(),
             ));
         }
         let mut state = seed;

@@ -52,12 +52,6 @@ pub fn run(a: DecideCommandArgs) -> CliResult {
     // The outputs are checked before the VLM is asked.
     let ds = drkl_vlm::cli::ds_path(v, &scene.id);
     check_output("-o", &ds)?;
-    if v.backend == BackendKind::Replay && v.record.is_some() {
-        return Err(CliError::msg(
-            "--record: a replayed recording is not recorded again; drop --record, or record \
-             from a live backend (openai or sglang)",
-        ));
-    }
     if let Some(record) = &v.record {
         refuse_same_outputs(&[("-o", &ds), ("--record", record)])?;
         // The recording is appended to as answers come, so it is checked here.
@@ -68,9 +62,10 @@ pub fn run(a: DecideCommandArgs) -> CliResult {
     }
     let prompt = match v.prompt {
         Some(_) => None,
-        None => Some(evidence_prompt(&a)?),
+        None => Some(evidence_prompt(&a, &scene)?),
     };
-    let done = drkl_vlm::cli::decide(v, prompt).map_err(|e| CliError::msg(e.to_string()))?;
+    let done =
+        drkl_vlm::cli::decide(v, &scene, prompt).map_err(|e| CliError::msg(e.to_string()))?;
     let made = match &v.save_frames {
         Some(dir) => create_folder("--save-frames", dir)?,
         None => false,
@@ -85,7 +80,7 @@ pub fn run(a: DecideCommandArgs) -> CliResult {
 }
 
 /// p_s = T(c_s, Z_s) with the built-in template, as `drkl prompt` writes it.
-fn evidence_prompt(a: &DecideCommandArgs) -> CliResult<String> {
+fn evidence_prompt(a: &DecideCommandArgs, scene: &drkl_scene::Scene) -> CliResult<String> {
     let mode = Mode::from(a.mode);
     if mode == Mode::Retrieved {
         return Err(CliError::msg(
@@ -95,10 +90,9 @@ fn evidence_prompt(a: &DecideCommandArgs) -> CliResult<String> {
     let mut p = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut p)?;
     let file = a.vlm.scene.display().to_string();
-    let scene = read_scene(&a.vlm.scene)?;
-    let out = p.reason(&scene, &file)?;
+    let out = p.reason(scene, &file)?;
     warn_all(&out.warnings);
-    let ctx = Context::new(&scene, &out.facts);
+    let ctx = Context::new(scene, &out.facts);
     prompt::prompt(
         prompt::TEMPLATE_V1,
         mode,

@@ -78,14 +78,14 @@ impl ChainSource {
         args: &ChainArgs,
         conditions: Vec<Condition>,
     ) -> CliResult<Self> {
-        if args.embedding_width == 0 {
-            return Err(CliError::msg(
-                "--embedding-width 0: the fallback embedding needs a width above 0; give the \
-                 width the checkpoint was trained on (default 64)",
-            ));
-        }
-        let table = TokenEmbedding::seeded(args.embedding_seed, args.embedding_width)
-            .map_err(|e| CliError::msg(format!("--embedding-width: {e}")))?;
+        let table =
+            TokenEmbedding::seeded(args.embedding_seed, args.embedding_width).map_err(|e| {
+                CliError::msg(format!(
+                    "--embedding-width {}: {e}; give the width the checkpoint was trained on \
+                     (default 64)",
+                    args.embedding_width
+                ))
+            })?;
         let vlm: Option<Box<dyn Vlm>> = match &args.vlm {
             None => None,
             Some(url) => {
