@@ -64,7 +64,7 @@ pub fn read_scene(path: &Path) -> CliResult<drkl_scene::Scene> {
 }
 
 /// Refuses an output path that is a file this command read.
-pub fn refuse_an_input(path: &Path) -> CliResult {
+fn refuse_an_input(path: &Path) -> CliResult {
     refuse_an_input_as("", path)
 }
 

@@ -49,16 +49,12 @@ impl SceneArgs {
         Ok(p)
     }
 
-    pub fn read(&self) -> CliResult<Scene> {
-        crate::output::read_scene(&self.scene)
-    }
-
-    /// [`SceneArgs::read`], then a check of `-o` against the inputs (naming the flag) before
-    /// the scene is reasoned over.
+    /// Reads the scene (noting it as an input), then checks `-o` before the scene is reasoned
+    /// over, as `plan` and `decide` do: not an input, not a folder, in a folder that exists.
     pub fn read_for(&self, output: &Option<PathBuf>) -> CliResult<Scene> {
-        let scene = self.read()?;
+        let scene = crate::output::read_scene(&self.scene)?;
         if let Some(o) = output {
-            crate::output::refuse_an_input_as("-o", o)?;
+            crate::output::check_output("-o", o)?;
         }
         Ok(scene)
     }
