@@ -68,7 +68,8 @@ fn refuse_an_input(path: &Path) -> CliResult {
     refuse_an_input_as("", path)
 }
 
-/// [`refuse_an_input`], the message naming the flag the path came from.
+/// Refuses an output path that is a file this command read, the message naming the flag the
+/// path came from (`""` for none).
 pub fn refuse_an_input_as(flag: &str, path: &Path) -> CliResult {
     let Some(id) = file_id(path) else {
         return Ok(());

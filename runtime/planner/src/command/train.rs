@@ -158,7 +158,7 @@ fn with_extension(path: &Path, ext: &str) -> PathBuf {
     path.with_file_name(format!("{stem}.{ext}"))
 }
 
-/// Trains and makes every output file, writing none ([`run`] writes them).
+/// Trains and makes every output file, writing none (the caller writes them together).
 pub fn train_files(args: &TrainPlannerArgs) -> Result<Trained, Box<dyn std::error::Error>> {
     validate(args)?;
     let outputs = output_paths(args);
