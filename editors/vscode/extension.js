@@ -9,7 +9,13 @@ function activate(context) {
   const serverOptions = { command, transport: TransportKind.stdio };
   const clientOptions = {
     documentSelector: [{ scheme: "file", language: "drkl" }],
-    synchronize: { fileEvents: vscode.workspace.createFileSystemWatcher("**/*.{drkl,ofn}") },
+    // Rules, ontology and the project file: a changed drkl.toml reloads the project.
+    synchronize: {
+      fileEvents: [
+        vscode.workspace.createFileSystemWatcher("**/*.{drkl,ofn}"),
+        vscode.workspace.createFileSystemWatcher("**/drkl.toml"),
+      ],
+    },
   };
   client = new LanguageClient("drkl", "DRKL", serverOptions, clientOptions);
   context.subscriptions.push(client);

@@ -64,7 +64,7 @@ pub fn to_lsp_diagnostic(world: &World, d: &drklc::Diagnostic, path: &str) -> ls
         .filter_map(|l| {
             let out = world.analysis.as_ref()?;
             let file = out.sources.get(l.file);
-            let uri = lsp::Url::from_file_path(&file.path).ok()?;
+            let uri = world.uri(&file.path)?;
             Some(lsp::DiagnosticRelatedInformation {
                 // Diagnostics are placed right after an analysis of the world's current
                 // texts, so the file's cached index fits the span.
@@ -169,8 +169,7 @@ fn or_any(v: &[String]) -> String {
 
 /// The occurrence under `pos` in `path`.
 fn occurrence_at<'w>(world: &'w World, path: &str, pos: lsp::Position) -> Option<&'w Occurrence> {
-    let text = world.text(path)?;
-    let offset = world.line_index(path)?.offset(text, pos);
+    let offset = world.lines(path)?.offset(pos);
     index::at(world.occurrences.get(path)?, offset)
 }
 
@@ -200,6 +199,84 @@ fn local_markdown(world: &World, path: &str, occ: &Occurrence) -> Option<String>
             )
         }
     })
+}
+
+/// What a test says about one of its individuals: the classes it declares for it, the facts
+/// and the expectations that name it (as written). Ontology individuals a test only uses
+/// (`red`) are left to [`term_markdown`].
+fn test_individual_markdown(world: &World, path: &str, occ: &Occurrence) -> Option<String> {
+    use drklc::syntax::ast::{FactItem, Item, Term, TestEntry};
+    let out = world.analysis.as_ref()?;
+    let file = out.sources.by_path(path)?;
+    let source = out.sources.get(file);
+    let parsed = out.files.iter().find(|f| f.file == file)?;
+    let Item::Test(test) = parsed.parsed.ast.items.get(occ.item)? else {
+        return None;
+    };
+    let name = occ.name.as_str();
+    let names = |t: &Term| match t {
+        Term::Var(v) => v.name == name,
+        Term::State { entity, frame, .. } => entity.name == name || frame.name == name,
+        Term::Lit(_) => false,
+    };
+    let (mut classes, mut facts, mut expects) = (Vec::new(), Vec::new(), Vec::new());
+    for entry in &test.entries {
+        match entry {
+            TestEntry::Facts { items, .. } => {
+                for f in items {
+                    match f {
+                        FactItem::Decl { var, class, .. } if var.name == name => {
+                            classes.push(class.name.clone())
+                        }
+                        FactItem::Decl { .. } => {}
+                        FactItem::Data { subject, span, .. } if names(subject) => {
+                            facts.push(source.slice(*span).trim().to_string())
+                        }
+                        FactItem::Data { .. } => {}
+                        FactItem::Atom(a) if a.args.iter().any(names) => {
+                            facts.push(source.slice(a.span).trim().to_string())
+                        }
+                        FactItem::Atom(_) => {}
+                    }
+                }
+            }
+            TestEntry::Expect(e) if e.atom.args.iter().any(names) => {
+                expects.push(source.slice(e.span).trim().to_string())
+            }
+            TestEntry::Expect(_) => {}
+        }
+    }
+    if classes.is_empty() && world.vocabulary.kind_of(name).is_some() {
+        return None;
+    }
+    let classes = if classes.is_empty() {
+        "no class declared in the test".to_string()
+    } else {
+        classes
+            .iter()
+            .map(|c| match world.vocabulary.classes.get(c) {
+                Some(class) if !class.parents.is_empty() => {
+                    format!("`{c}` (subclass of {})", class.parents.join(", "))
+                }
+                _ => format!("`{c}`"),
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut md = format!(
+        "**{name}** — individual of test `{}`: {classes}",
+        test.name.name
+    );
+    let list = |title: &str, lines: &[String]| -> String {
+        if lines.is_empty() {
+            return String::new();
+        }
+        let items: Vec<String> = lines.iter().map(|l| format!("- `{l}`")).collect();
+        format!("\n\n{title}:\n{}", items.join("\n"))
+    };
+    md.push_str(&list("facts", &facts));
+    md.push_str(&list("expected", &expects));
+    Some(md)
 }
 
 fn constant_markdown(world: &World, name: &str) -> Option<String> {
@@ -250,7 +327,9 @@ pub fn hover(world: &World, path: &str, pos: lsp::Position) -> Option<lsp::Hover
             .find(|(n, _)| *n == occ.name)
             .map(|(_, d)| d.to_string())
             .or_else(|| term_markdown(&world.vocabulary, &occ.name)),
-        Role::LocalDecl | Role::LocalRef => local_markdown(world, path, occ),
+        Role::LocalDecl | Role::LocalRef | Role::Placeholder => local_markdown(world, path, occ)
+            .or_else(|| test_individual_markdown(world, path, occ))
+            .or_else(|| term_markdown(&world.vocabulary, &occ.name)),
         Role::Name => {
             local_markdown(world, path, occ).or_else(|| constant_markdown(world, &occ.name))
         }
@@ -273,8 +352,10 @@ pub fn hover(world: &World, path: &str, pos: lsp::Position) -> Option<lsp::Hover
 
 fn location(world: &World, path: &str, start: usize, end: usize) -> Option<lsp::Location> {
     world.text(path)?;
+    // The client's URI for a document it opened (it may go through a symlink), so that the
+    // answer names the document the client has, not a second one.
     Some(lsp::Location::new(
-        lsp::Url::from_file_path(path).ok()?,
+        world.uri(path)?,
         world.range(path, start, end),
     ))
 }
@@ -298,7 +379,7 @@ fn namespace(world: &World, path: &str, occ: &Occurrence) -> Option<Namespace> {
         | Role::Category => Namespace::Term,
         Role::RuleDef | Role::RuleRef => Namespace::Rule,
         Role::ConstDef => Namespace::Constant,
-        Role::LocalDecl | Role::LocalRef => Namespace::Local(occ.item),
+        Role::LocalDecl | Role::LocalRef | Role::Placeholder => Namespace::Local(occ.item),
         Role::Name => {
             let is_local = world
                 .occurrences
@@ -315,17 +396,55 @@ fn namespace(world: &World, path: &str, occ: &Occurrence) -> Option<Namespace> {
     })
 }
 
+/// Where the ontology declares a term: the file, and the span of the term's name in its
+/// declaring axiom (the whole axiom when the name cannot be found in it).
+fn term_declaration<'w>(world: &'w World, name: &str) -> Option<(&'w str, usize, usize)> {
+    let info = term_info(&world.vocabulary, name)?;
+    let loc = &info.loc;
+    let (start, end) = world
+        .text(&loc.file)
+        .and_then(|text| text.get(loc.start..loc.end))
+        .and_then(|axiom| name_in_axiom(axiom, name))
+        .map_or((loc.start, loc.end), |at| {
+            (loc.start + at, loc.start + at + name.len())
+        });
+    Some((&loc.file, start, end))
+}
+
+fn term_info<'v>(vocab: &'v Vocabulary, name: &str) -> Option<&'v drkl_vocab::TermInfo> {
+    Some(match vocab.kind_of(name)? {
+        TermKind::Class => &vocab.classes[name].info,
+        TermKind::ObjectProperty => &vocab.object_properties[name].info,
+        TermKind::DataProperty => &vocab.data_properties[name].info,
+        TermKind::Individual => &vocab.individuals[name].info,
+    })
+}
+
+/// The offset of `name` as an IRI's local name in an axiom's text (`drkg:name`, `#name`,
+/// `/name`, followed by no identifier character).
+fn name_in_axiom(axiom: &str, name: &str) -> Option<usize> {
+    let is_ident = |c: char| c.is_alphanumeric() || c == '_' || c == '-';
+    axiom.match_indices(name).map(|(i, _)| i).find(|&i| {
+        let before = axiom[..i].chars().next_back();
+        let after = axiom[i + name.len()..].chars().next();
+        matches!(before, Some(':' | '#' | '/')) && !after.is_some_and(is_ident)
+    })
+}
+
+/// The term whose declaration's name is under `offset` in an ontology file.
+fn term_declared_at(world: &World, path: &str, offset: usize) -> Option<String> {
+    world.vocabulary.all_names().find_map(|(name, _)| {
+        let (file, start, end) = term_declaration(world, name)?;
+        (file == path && start <= offset && offset <= end).then(|| name.to_string())
+    })
+}
+
 pub fn definition(world: &World, path: &str, pos: lsp::Position) -> Option<lsp::Location> {
     let occ = occurrence_at(world, path, pos)?;
     match namespace(world, path, occ)? {
         Namespace::Term => {
-            let info = match world.vocabulary.kind_of(&occ.name)? {
-                TermKind::Class => &world.vocabulary.classes[&occ.name].info,
-                TermKind::ObjectProperty => &world.vocabulary.object_properties[&occ.name].info,
-                TermKind::DataProperty => &world.vocabulary.data_properties[&occ.name].info,
-                TermKind::Individual => &world.vocabulary.individuals[&occ.name].info,
-            };
-            location(world, &info.loc.file, info.loc.start, info.loc.end)
+            let (file, start, end) = term_declaration(world, &occ.name)?;
+            location(world, file, start, end)
         }
         Namespace::Rule => find_global(world, &occ.name, Role::RuleDef),
         Namespace::Constant => find_global(world, &occ.name, Role::ConstDef),
@@ -353,13 +472,28 @@ pub fn references(
     pos: lsp::Position,
     include_declaration: bool,
 ) -> Vec<lsp::Location> {
-    let Some(occ) = occurrence_at(world, path, pos) else {
-        return Vec::new();
+    // On a term's declaration in the ontology, or on a name in a rule file.
+    let on_declaration = || {
+        let offset = world.lines(path)?.offset(pos);
+        term_declared_at(world, path, offset)
     };
-    let Some(ns) = namespace(world, path, occ) else {
-        return Vec::new();
+    let (name, ns) = match occurrence_at(world, path, pos) {
+        Some(occ) => match namespace(world, path, occ) {
+            Some(ns) => (occ.name.clone(), ns),
+            None => return Vec::new(),
+        },
+        None if World::is_ontology(path) => match on_declaration() {
+            Some(name) => (name, Namespace::Term),
+            None => return Vec::new(),
+        },
+        None => return Vec::new(),
     };
     let mut out = Vec::new();
+    if ns == Namespace::Term && include_declaration {
+        if let Some((file, start, end)) = term_declaration(world, &name) {
+            out.extend(location(world, file, start, end));
+        }
+    }
     for (p, occs) in &world.occurrences {
         if let Namespace::Local(_) = ns {
             if p != path {
@@ -367,7 +501,7 @@ pub fn references(
             }
         }
         for o in occs {
-            if o.name != occ.name || namespace(world, p, o).as_ref() != Some(&ns) {
+            if o.name != name || namespace(world, p, o).as_ref() != Some(&ns) {
                 continue;
             }
             let is_decl = matches!(o.role, Role::RuleDef | Role::ConstDef | Role::LocalDecl);
@@ -418,10 +552,10 @@ fn term_item(vocab: &Vocabulary, name: &str, kind: TermKind) -> lsp::CompletionI
 /// risk types / categories after `type` / `category`, a rule variable inside a `describe`
 /// placeholder, and otherwise terms, constants, variables of the enclosing item and keywords.
 pub fn completion(world: &World, path: &str, pos: lsp::Position) -> Vec<lsp::CompletionItem> {
-    let (Some(text), Some(lines)) = (world.text(path), world.line_index(path)) else {
+    let (Some(text), Some(lines)) = (world.text(path), world.lines(path)) else {
         return Vec::new();
     };
-    let offset = lines.offset(text, pos);
+    let offset = lines.offset(pos);
     let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
     let before = &text[line_start..offset];
     // The identifier being typed starts after the last character that cannot be in one
@@ -439,16 +573,31 @@ pub fn completion(world: &World, path: &str, pos: lsp::Position) -> Vec<lsp::Com
             .map(|(n, k)| term_item(vocab, n, k))
             .collect()
     };
-    // Inside a string, after an unclosed `{`: a description placeholder.
-    let in_placeholder = before.matches('"').count() % 2 == 1 && {
-        let seg = &before[before.rfind('"').unwrap_or(0)..];
+    // Inside a string (its closing quote may not be typed yet): after an unclosed `{`, a
+    // description placeholder; elsewhere in a `describe` template, a whole `{name}`.
+    let in_string = before.matches('"').count() % 2 == 1;
+    let string_start = before.rfind('"').unwrap_or(0);
+    let in_placeholder = in_string && {
+        let seg = &before[string_start..];
         seg.rfind('{') > seg.rfind('}')
     };
-    if in_placeholder {
-        return locals_at(world, path, offset)
+    let in_describe = in_string && before[..string_start].trim_end().ends_with("describe");
+    if in_placeholder || in_describe {
+        return template_names(world, path, offset)
             .into_iter()
-            .map(|n| item(&n, lsp::CompletionItemKind::VARIABLE, None))
+            .map(|(n, class)| {
+                let mut it = item(&n, lsp::CompletionItemKind::VARIABLE, Some(class));
+                if !in_placeholder {
+                    it.label = format!("{{{n}}}");
+                    it.filter_text = Some(it.label.clone());
+                    it.insert_text = Some(it.label.clone());
+                }
+                it
+            })
             .collect();
+    }
+    if in_string {
+        return Vec::new();
     }
     if head.ends_with(':') {
         return terms_of(&|_, k| k == TermKind::Class);
@@ -558,6 +707,23 @@ fn item_at(world: &World, path: &str, offset: usize) -> Option<usize> {
         .position(|i| i.span().start <= offset && offset <= i.span().end)
 }
 
+/// The names a description template at `offset` may use: the rule's variables and `let`s.
+/// The template comes before the rule's body, so while it is being typed (an unclosed string
+/// stops the rule from parsing) they are read off the whole rule's text, not only the text
+/// before `offset`.
+fn template_names(world: &World, path: &str, offset: usize) -> Vec<(String, String)> {
+    let mut names = typed_locals(world, path, offset);
+    if let Some(text) = world.text(path) {
+        let (start, end) = item_bounds(text, offset);
+        for (n, class) in declarations(&text[start..end]) {
+            if !names.iter().any(|(m, _)| *m == n) {
+                names.push((n, class));
+            }
+        }
+    }
+    names
+}
+
 fn locals_at(world: &World, path: &str, offset: usize) -> Vec<String> {
     typed_locals(world, path, offset)
         .into_iter()
@@ -588,36 +754,59 @@ fn typed_locals(world: &World, path: &str, offset: usize) -> Vec<(String, String
     out
 }
 
-/// `name: Class` declarations between the start of the item holding `offset` (a line that
-/// starts with a rule or test keyword) and `offset`.
+const ITEM_KEYWORDS: [&str; 4] = ["event ", "relation ", "risk ", "test "];
+
+/// The bytes of the item holding `offset`, read off the text: from the last line at or
+/// before it that starts with a rule or test keyword to the next such line (or the end).
+fn item_bounds(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let starts_item = |i: usize| ITEM_KEYWORDS.iter().any(|k| text[i..].starts_with(k));
+    let line_starts = std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1));
+    let mut start = 0;
+    let mut end = text.len();
+    for i in line_starts.filter(|&i| starts_item(i)) {
+        if i <= offset {
+            start = i;
+        } else {
+            end = i;
+            break;
+        }
+    }
+    (start, end)
+}
+
+/// `name: Class` declarations between the start of the item holding `offset` and `offset`.
 fn declarations_in_text(text: &str, offset: usize) -> Vec<(String, String)> {
-    let before = &text[..offset.min(text.len())];
-    let start = before
-        .match_indices('\n')
-        .map(|(i, _)| i + 1)
-        .chain(std::iter::once(0))
-        .filter(|&i| {
-            let line = &before[i..];
-            ["event ", "relation ", "risk ", "test "]
-                .iter()
-                .any(|k| line.starts_with(k))
-        })
-        .max()
-        .unwrap_or(0);
+    let offset = offset.min(text.len());
+    let (start, _) = item_bounds(text, offset);
+    declarations(&text[start..offset])
+        .into_iter()
+        .filter(|(_, class)| class != "number")
+        .collect()
+}
+
+/// The `name: Class` declarations (with their class) and `let name =` bindings (class
+/// `number`) written in `text`.
+fn declarations(text: &str) -> Vec<(String, String)> {
+    let is_ident = |s: &str| !s.is_empty() && s.chars().all(|c| c.is_alphanumeric() || c == '_');
     let mut out: Vec<(String, String)> = Vec::new();
-    for piece in before[start..].split(['\n', ',', '{']) {
-        let Some((name, class)) = piece.split_once(':') else {
-            continue;
+    for piece in text.split(['\n', ',', '{']) {
+        let found = if let Some(rest) = piece.trim_start().strip_prefix("let ") {
+            rest.split_once('=')
+                .map(|(name, _)| (name.trim(), "number"))
+                .filter(|(name, _)| is_ident(name))
+        } else {
+            piece
+                .split_once(':')
+                .map(|(name, class)| (name.trim(), class.trim()))
+                .filter(|(name, class)| {
+                    is_ident(name) && is_ident(class) && class.starts_with(char::is_uppercase)
+                })
         };
-        let (name, class) = (name.trim(), class.trim());
-        let is_ident =
-            |s: &str| !s.is_empty() && s.chars().all(|c| c.is_alphanumeric() || c == '_');
-        if is_ident(name)
-            && is_ident(class)
-            && class.starts_with(|c: char| c.is_uppercase())
-            && !out.iter().any(|(n, _)| n == name)
-        {
-            out.push((name.to_string(), class.to_string()));
+        if let Some((name, class)) = found {
+            if !out.iter().any(|(n, _)| n == name) {
+                out.push((name.to_string(), class.to_string()));
+            }
         }
     }
     out
@@ -709,7 +898,7 @@ fn token_type(world: &World, path: &str, occ: Option<&Occurrence>, word: &str) -
         Role::Module => 9,
         Role::RuleDef | Role::RuleRef | Role::TestDef => 8,
         Role::ConstDef => 3,
-        Role::LocalDecl | Role::LocalRef => 3,
+        Role::LocalDecl | Role::LocalRef | Role::Placeholder => 3,
         Role::Name => 3,
         Role::Func if BUILTINS.iter().any(|(b, _)| *b == word) => 8,
         Role::Class
@@ -731,7 +920,7 @@ fn token_type(world: &World, path: &str, occ: Option<&Occurrence>, word: &str) -
 /// Tokens in document order: comments, strings, numbers, keywords and identifiers classified by
 /// what they name.
 pub fn semantic_tokens(world: &World, path: &str) -> Vec<lsp::SemanticToken> {
-    let (Some(text), Some(lines)) = (world.text(path), world.line_index(path)) else {
+    let (Some(text), Some(lines)) = (world.text(path), world.lines(path)) else {
         return Vec::new();
     };
     let occs = world
@@ -795,7 +984,7 @@ pub fn semantic_tokens(world: &World, path: &str) -> Vec<lsp::SemanticToken> {
     let (mut prev_line, mut prev_col) = (0u32, 0u32);
     for (start, end, ty) in raw {
         // Tokens may not span lines; comments and strings never do here.
-        let p = lines.position(text, start);
+        let p = lines.position(start);
         let len: u32 = text[start..end].chars().map(|c| c.len_utf16() as u32).sum();
         let delta_line = p.line - prev_line;
         let delta_start = if delta_line == 0 {
@@ -821,9 +1010,20 @@ pub fn semantic_tokens(world: &World, path: &str) -> Vec<lsp::SemanticToken> {
 
 /// The whole document re-formatted exactly as `drklc fmt` would; nothing when it does not parse
 /// (the diagnostics already say why) or is already formatted.
+///
+/// `drklc fmt` writes `\n` line ends; a document whose lines end in `\r\n` (its first line
+/// decides) is formatted with its line ends made `\n` and gets them back as `\r\n`, so that
+/// formatting never changes a document's line ends.
 pub fn formatting(world: &World, path: &str) -> Option<Vec<lsp::TextEdit>> {
     let text = world.text(path)?;
-    let formatted = drklc::fmt::format_source(text).ok()?;
+    let crlf = text.find('\n').is_some_and(|i| text[..i].ends_with('\r'));
+    let formatted = if crlf {
+        drklc::fmt::format_source(&text.replace("\r\n", "\n"))
+            .ok()?
+            .replace('\n', "\r\n")
+    } else {
+        drklc::fmt::format_source(text).ok()?
+    };
     if formatted == text {
         return Some(Vec::new());
     }

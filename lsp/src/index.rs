@@ -27,6 +27,8 @@ pub enum Role {
     Category,
     /// `by RULE` in a test.
     RuleRef,
+    /// A `{name}` placeholder in a rule's `describe` template: a use of the rule's variable.
+    Placeholder,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -58,7 +60,11 @@ pub fn occurrences(file: &ast::SourceFile) -> Vec<Occurrence> {
                     match attr {
                         RuleAttr::Type { value, .. } => push(value, Role::RiskType),
                         RuleAttr::Category { value, .. } => push(value, Role::Category),
-                        RuleAttr::Describe { .. } => {}
+                        RuleAttr::Describe { value, .. } => {
+                            for id in placeholders(value) {
+                                push(&id, Role::Placeholder);
+                            }
+                        }
                     }
                 }
                 for b in &r.body {
@@ -117,6 +123,39 @@ pub fn occurrences(file: &ast::SourceFile) -> Vec<Occurrence> {
         }
     }
     out.sort_by_key(|o| (o.span.start, o.span.end));
+    out
+}
+
+/// The `{name}` placeholders of a description template, each spanning the name (within its
+/// braces, blanks trimmed), read as the compiler's template check reads them: `\x` is an
+/// escape, and an unclosed `{` ends the template.
+pub fn placeholders(s: &ast::StringLit) -> Vec<ast::Ident> {
+    let raw = &s.raw;
+    let base = s.span.start + 1;
+    let bytes = raw.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'\\' => i += 2,
+            b'{' => {
+                let Some(close) = raw[i..].find('}') else {
+                    break;
+                };
+                let inner = &raw[i + 1..i + close];
+                let name = inner.trim();
+                if !name.is_empty() {
+                    let start = base + i + 1 + (inner.len() - inner.trim_start().len());
+                    out.push(ast::Ident {
+                        name: name.to_string(),
+                        span: Span::new(start, start + name.len()),
+                    });
+                }
+                i += close + 1;
+            }
+            _ => i += 1,
+        }
+    }
     out
 }
 

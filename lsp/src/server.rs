@@ -8,15 +8,22 @@ use lsp_types::notification::Notification as _;
 use lsp_types::request::Request as _;
 use std::collections::{BTreeMap, VecDeque};
 use std::error::Error;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 
 type Result<T> = std::result::Result<T, Box<dyn Error + Send + Sync>>;
 
 pub fn server_capabilities() -> lsp::ServerCapabilities {
     lsp::ServerCapabilities {
-        text_document_sync: Some(lsp::TextDocumentSyncCapability::Kind(
-            lsp::TextDocumentSyncKind::FULL,
+        // Full sync, and `didSave` (without the text) for drkl.toml, whose saved version is
+        // what a reload reads.
+        text_document_sync: Some(lsp::TextDocumentSyncCapability::Options(
+            lsp::TextDocumentSyncOptions {
+                open_close: Some(true),
+                change: Some(lsp::TextDocumentSyncKind::FULL),
+                save: Some(lsp::TextDocumentSyncSaveOptions::Supported(true)),
+                ..Default::default()
+            },
         )),
         hover_provider: Some(lsp::HoverProviderCapability::Simple(true)),
         definition_provider: Some(lsp::OneOf::Left(true)),
@@ -57,11 +64,15 @@ pub fn run(connection: Connection) -> Result<()> {
         .and_then(|f| f.uri.to_file_path().ok())
         .or_else(|| params.root_uri.as_ref().and_then(|u| u.to_file_path().ok()))
         .unwrap_or_else(|| std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")));
+    let root = std::fs::canonicalize(&root).unwrap_or(root);
     let mut server = Server {
         world: World::load(&root),
         published: BTreeMap::new(),
-        open: BTreeMap::new(),
+        docs: BTreeMap::new(),
+        root,
         root_loaded: true,
+        paths: PathCache::default(),
+        note: None,
     };
     let inbox = forward(&connection);
     if watches_dynamically(&params) {
@@ -102,11 +113,14 @@ fn watches_dynamically(params: &lsp::InitializeParams) -> bool {
         .unwrap_or(false)
 }
 
-/// Asks the client to watch rule and ontology files, so that edits on disk (a checkout)
-/// reach the server from editors that, unlike our VS Code extension, set up no watcher of
-/// their own. The client's answer is not needed: the loop drops responses.
+/// The globs of the files whose changes on disk count: rules, ontology, the project file.
+pub const WATCHED: [&str; 3] = ["**/*.drkl", "**/*.ofn", "**/drkl.toml"];
+
+/// Asks the client to watch rule and ontology files and drkl.toml, so that edits on disk (a
+/// checkout) reach the server from editors that, unlike our VS Code extension, set up no
+/// watcher of their own. The client's answer is not needed: the loop drops responses.
 fn register_watchers(conn: &Connection) -> Result<()> {
-    let watchers = ["**/*.drkl", "**/*.ofn"]
+    let watchers = WATCHED
         .into_iter()
         .map(|glob| lsp::FileSystemWatcher {
             glob_pattern: lsp::GlobPattern::String(glob.into()),
@@ -134,10 +148,53 @@ struct Server {
     world: World,
     /// The diagnostics last published per URI, so unchanged files are not re-sent.
     published: BTreeMap<lsp::Url, Vec<lsp::Diagnostic>>,
-    /// The open documents that joined the analysis: canonical path → the client's URI (which
-    /// may go through a symlink), under which their diagnostics are published.
-    open: BTreeMap<String, lsp::Url>,
+    /// Every `file:` document the client has open, joined the analysis or not (drkl.toml, a
+    /// rule file outside the rules folder): canonical path → its URI and current text. A
+    /// project reload takes the ones the new project includes back into the analysis.
+    docs: BTreeMap<String, (lsp::Url, String)>,
+    /// Where the project is looked for (canonical): the client's root folder, or the folder
+    /// of the first opened file when there is no project there.
+    root: PathBuf,
     root_loaded: bool,
+    paths: PathCache,
+    /// A message about the project to show the user (after a reload found a problem).
+    note: Option<String>,
+}
+
+/// The key of each URI ([`uri_path`]), computed once: finding it canonicalises the path, a
+/// system call, and every request and notification about a document needs it. An entry is
+/// dropped (so computed again) when the document is opened or closed, when a watched file
+/// event names it (a file created or deleted may change its canonical path), and on a
+/// project reload.
+#[derive(Default)]
+pub struct PathCache {
+    keys: std::cell::RefCell<std::collections::HashMap<lsp::Url, String>>,
+    /// How many keys were computed (for tests).
+    computed: std::cell::Cell<usize>,
+}
+
+impl PathCache {
+    pub fn key(&self, uri: &lsp::Url) -> String {
+        if let Some(k) = self.keys.borrow().get(uri) {
+            return k.clone();
+        }
+        let k = uri_path(uri);
+        self.computed.set(self.computed.get() + 1);
+        self.keys.borrow_mut().insert(uri.clone(), k.clone());
+        k
+    }
+
+    pub fn forget(&self, uri: &lsp::Url) {
+        self.keys.borrow_mut().remove(uri);
+    }
+
+    pub fn clear(&self) {
+        self.keys.borrow_mut().clear();
+    }
+
+    pub fn computed(&self) -> usize {
+        self.computed.get()
+    }
 }
 
 /// Answers `shutdown`, then waits for `exit`: the LSP end of a session, after which the
@@ -200,14 +257,17 @@ fn uri_path(uri: &lsp::Url) -> String {
 }
 
 /// The document a request is about, if it names one.
-fn request_document(req: &Request) -> Option<String> {
-    let uri = req.params.get("textDocument")?.get("uri")?.as_str()?;
-    lsp::Url::parse(uri).ok().map(|u| uri_path(&u))
+fn request_document(paths: &PathCache, req: &Request) -> Option<String> {
+    document(paths, &req.params)
 }
 
-fn notification_document(n: &Notification) -> Option<String> {
-    let uri = n.params.get("textDocument")?.get("uri")?.as_str()?;
-    lsp::Url::parse(uri).ok().map(|u| uri_path(&u))
+fn notification_document(paths: &PathCache, n: &Notification) -> Option<String> {
+    document(paths, &n.params)
+}
+
+fn document(paths: &PathCache, params: &serde_json::Value) -> Option<String> {
+    let uri = params.get("textDocument")?.get("uri")?.as_str()?;
+    lsp::Url::parse(uri).ok().map(|u| paths.key(&u))
 }
 
 /// Whether a `$/cancelRequest` for `id` is waiting in `queue`.
@@ -227,12 +287,12 @@ fn is_cancelled(queue: &VecDeque<Message>, id: &RequestId) -> bool {
 }
 
 /// Whether `n` is a change of a document whose next change comes right after it.
-fn superseded(n: &Notification, next: Option<&Message>) -> bool {
+fn superseded(paths: &PathCache, n: &Notification, next: Option<&Message>) -> bool {
     let is_change = |n: &Notification| n.method == lsp::notification::DidChangeTextDocument::METHOD;
     match next {
         Some(Message::Notification(next)) if is_change(n) && is_change(next) => {
-            notification_document(n).is_some()
-                && notification_document(n) == notification_document(next)
+            let doc = notification_document(paths, n);
+            doc.is_some() && doc == notification_document(paths, next)
         }
         _ => false,
     }
@@ -277,12 +337,12 @@ impl Server {
                             respond_error(conn, req.id, ErrorCode::RequestCanceled, "cancelled")?;
                             continue;
                         }
-                        let doc = request_document(&req);
+                        let doc = request_document(&self.paths, &req);
                         let stale = doc.as_ref().is_some_and(|d| {
                             queue.iter().any(|m| {
                                 matches!(m, Message::Notification(n)
                                 if n.method == lsp::notification::DidChangeTextDocument::METHOD
-                                    && notification_document(n).as_ref() == Some(d))
+                                    && notification_document(&self.paths, n).as_ref() == Some(d))
                             })
                         });
                         if stale {
@@ -304,7 +364,7 @@ impl Server {
                     Message::Notification(n) if n.method == lsp::notification::Exit::METHOD => {
                         return Err("the client sent `exit` before `shutdown`".into());
                     }
-                    Message::Notification(n) if superseded(&n, queue.front()) => {
+                    Message::Notification(n) if superseded(&self.paths, &n, queue.front()) => {
                         // Full sync: the next change to the same document holds its whole
                         // text, so this one need not be applied (an ontology change would
                         // reload the vocabulary for nothing).
@@ -312,7 +372,12 @@ impl Server {
                     Message::Notification(n) => {
                         let method = n.method.clone();
                         match caught(|| self.handle_notification(n)) {
-                            Ok(c) => changed |= c,
+                            Ok(c) => {
+                                changed |= c;
+                                if let Some(note) = self.note.take() {
+                                    show_message(conn, lsp::MessageType::WARNING, &note)?;
+                                }
+                            }
                             Err(what) => {
                                 // The text may be in and the vocabulary half loaded: analyse
                                 // afresh.
@@ -359,24 +424,29 @@ impl Server {
                     // diagnostics could not be published. Kept out of the analysis.
                     return false;
                 }
-                let path = uri_path(&uri);
+                // Opened: its canonical path is found afresh (the file may be new).
+                self.paths.forget(&uri);
+                let path = self.paths.key(&uri);
                 if !self.root_loaded || self.world.project_note.is_some() {
                     // No project at the root: try the one above the opened file.
-                    if let Some(dir) = std::path::Path::new(&path).parent() {
+                    if let Some(dir) = Path::new(&path).parent() {
                         if crate::world::find_project(dir).is_some() && self.world.rules.is_empty()
                         {
                             self.world = World::load(dir);
+                            self.root = dir.to_path_buf();
                         }
                     }
                     self.root_loaded = true;
                 }
+                self.docs
+                    .insert(path.clone(), (uri.clone(), p.text_document.text.clone()));
                 // Only the project's own rule and ontology files join its analysis (another
                 // project's file, or a JSON file, would add rules or clashes of its own).
                 // Others get no diagnostics and no answers.
-                if !self.world.accepts(std::path::Path::new(&path)) {
+                if !self.world.accepts(Path::new(&path)) {
                     return false;
                 }
-                self.open.insert(path.clone(), uri);
+                self.world.open.insert(path.clone(), uri);
                 self.world.set_text(&path, p.text_document.text);
                 true
             }
@@ -385,8 +455,14 @@ impl Server {
                 else {
                     return false;
                 };
-                let path = uri_path(&p.text_document.uri);
-                if self.open.remove(&path).is_none() {
+                let uri = p.text_document.uri;
+                let path = self.paths.key(&uri);
+                self.paths.forget(&uri);
+                if self.docs.remove(&path).is_some() && self.is_config(Path::new(&path)) {
+                    // Its unsaved text, if any, goes: the project is the one on disk.
+                    return self.reload_project();
+                }
+                if self.world.open.remove(&path).is_none() {
                     return false;
                 }
                 // The unsaved text goes. Without a project only open files are analysed, so
@@ -395,26 +471,42 @@ impl Server {
                     self.world.remove(&path);
                     return true;
                 }
-                self.reload_from_disk(&p.text_document.uri)
+                self.reload_from_disk(&uri)
             }
             lsp::notification::DidChangeTextDocument::METHOD => {
                 let Ok(p) = serde_json::from_value::<lsp::DidChangeTextDocumentParams>(n.params)
                 else {
                     return false;
                 };
-                let path = uri_path(&p.text_document.uri);
-                if !self.open.contains_key(&path) {
-                    // Never opened, or kept out of the analysis at open.
+                let path = self.paths.key(&p.text_document.uri);
+                // Full sync: the last change holds the whole text.
+                let Some(text) = p.content_changes.into_iter().last().map(|c| c.text) else {
+                    return false;
+                };
+                let Some(doc) = self.docs.get_mut(&path) else {
+                    // Never opened.
+                    return false;
+                };
+                doc.1.clone_from(&text);
+                if self.is_config(Path::new(&path)) {
+                    return self.reload_project();
+                }
+                if !self.world.open.contains_key(&path) {
+                    // Kept out of the analysis at open (or by the last project reload).
                     return false;
                 }
-                // Full sync: the last change holds the whole text.
-                match p.content_changes.into_iter().last() {
-                    Some(c) => {
-                        self.world.set_text(&path, c.text);
-                        true
-                    }
-                    None => false,
-                }
+                self.world.set_text(&path, text);
+                true
+            }
+            lsp::notification::DidSaveTextDocument::METHOD => {
+                let Ok(p) = serde_json::from_value::<lsp::DidSaveTextDocumentParams>(n.params)
+                else {
+                    return false;
+                };
+                // A saved rule or ontology file changes nothing (the analysis has its text
+                // already); a saved drkl.toml is the project now.
+                let path = self.paths.key(&p.text_document.uri);
+                self.is_config(Path::new(&path)) && self.reload_project()
             }
             lsp::notification::DidChangeWatchedFiles::METHOD => {
                 let Ok(p) = serde_json::from_value::<lsp::DidChangeWatchedFilesParams>(n.params)
@@ -422,6 +514,15 @@ impl Server {
                     return false;
                 };
                 let mut changed = false;
+                let mut reload = false;
+                for event in &p.changes {
+                    self.paths.forget(&event.uri);
+                    reload |= disk_path(&event.uri).is_some_and(|p| self.is_config(&p));
+                }
+                if reload {
+                    // Reads every file afresh, so the other events are in it.
+                    return self.reload_project();
+                }
                 for event in p.changes {
                     changed |= self.reload_from_disk(&event.uri);
                 }
@@ -429,6 +530,54 @@ impl Server {
             }
             _ => false,
         }
+    }
+
+    /// Whether `path` (canonical) is a drkl.toml that decides the project: the one in force,
+    /// or one in the root folder or above it (a new or deleted one may change which is
+    /// found).
+    fn is_config(&self, path: &Path) -> bool {
+        if path.file_name().is_none_or(|n| n != "drkl.toml") {
+            return false;
+        }
+        self.world.config() == Some(path)
+            || path.parent().is_some_and(|dir| self.root.starts_with(dir))
+    }
+
+    /// Loads the project afresh after its drkl.toml changed (its text in the editor when it is
+    /// open there, else on disk): new folders, ontology and rules. The client's open documents
+    /// keep their text, and join the analysis if the new project includes them; the files
+    /// that left it get their diagnostics cleared at the next publication. A drkl.toml that
+    /// cannot be loaded or read leaves the project as it was (and a message says why); one
+    /// that is gone leaves no project. Returns whether the analysis' inputs changed.
+    fn reload_project(&mut self) -> bool {
+        let config =
+            crate::world::find_project(&self.root).map(|c| std::fs::canonicalize(&c).unwrap_or(c));
+        let open_config = config
+            .as_ref()
+            .and_then(|c| Some((c, &self.docs.get(&c.display().to_string())?.1)));
+        let mut world = match open_config {
+            Some((config, text)) => World::load_with_config_text(&self.root, config, text),
+            None => World::load(&self.root),
+        };
+        if config.is_some() && world.project_note.is_some() {
+            // A drkl.toml that cannot be used (half typed, a folder that is not there): the
+            // project stays as it was, and the user is told why.
+            self.note.clone_from(&world.project_note);
+            return false;
+        }
+        for (path, (uri, text)) in &self.docs {
+            if world.accepts(Path::new(path)) {
+                world.open.insert(path.clone(), uri.clone());
+                world.set_text(path, text.clone());
+            }
+        }
+        if world.project_note.is_some() && world.project_note != self.world.project_note {
+            // No drkl.toml any more: only open files are checked.
+            self.note.clone_from(&world.project_note);
+        }
+        self.world = world;
+        self.paths.clear();
+        true
     }
 
     /// Brings a project file in line with the disk after a watched change (whatever the
@@ -443,7 +592,7 @@ impl Server {
             return false;
         }
         let key = path.display().to_string();
-        if self.open.contains_key(&key) {
+        if self.world.open.contains_key(&key) {
             return false;
         }
         match std::fs::read_to_string(&path) {
@@ -464,8 +613,8 @@ impl Server {
     /// answering one leaves nothing half-changed: [`guarded`] turns the panic into an
     /// internal-error response (and a line in the client's log), and the server goes on.
     fn handle_request(&mut self, conn: &Connection, req: Request) -> Result<()> {
-        let world = &self.world;
-        match guarded(&req.method, || answer(world, &req)) {
+        let (world, paths) = (&self.world, &self.paths);
+        match guarded(&req.method, || answer(world, paths, &req)) {
             Answer::Value(value) => {
                 conn.sender
                     .send(Message::Response(Response::new_ok(req.id, value)))?;
@@ -505,12 +654,8 @@ impl Server {
     ) -> Result<()> {
         let mut wanted: BTreeMap<lsp::Url, Vec<lsp::Diagnostic>> = BTreeMap::new();
         for (path, lsp_diags) in diagnostics {
-            let uri = match self.open.get(&path) {
-                Some(uri) => uri.clone(),
-                None => match lsp::Url::from_file_path(&path) {
-                    Ok(uri) => uri,
-                    Err(()) => continue,
-                },
+            let Some(uri) = self.world.uri(&path) else {
+                continue;
             };
             wanted.insert(uri, lsp_diags);
         }
@@ -597,7 +742,8 @@ fn report_failure(conn: &Connection, doing: &str, what: &str) -> Result<()> {
     show_message(conn, lsp::MessageType::ERROR, &message)
 }
 
-fn answer(world: &World, req: &Request) -> Answer {
+fn answer(world: &World, paths: &PathCache, req: &Request) -> Answer {
+    let uri_path = |uri: &lsp::Url| paths.key(uri);
     use lsp::request::*;
     let result: std::result::Result<serde_json::Value, String> = match req.method.as_str() {
         HoverRequest::METHOD => params::<lsp::HoverParams>(req).map(|p| {
@@ -673,7 +819,36 @@ fn respond_error(conn: &Connection, id: RequestId, code: ErrorCode, message: &st
 
 #[cfg(test)]
 mod tests {
-    use super::{caught, guarded, Answer};
+    use super::{caught, guarded, Answer, PathCache};
+
+    /// A document's key is found (its path made canonical, a system call) once per URI, not
+    /// once per message; dropping the entry finds it afresh.
+    #[test]
+    fn document_keys_are_computed_once_per_uri() {
+        let dir = std::env::temp_dir().join(format!("drkl-lsp-keys-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("a.drkl");
+        std::fs::write(&file, "module a\n").unwrap();
+        let link = dir.join("link.drkl");
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(&file, &link).unwrap();
+        let canonical = std::fs::canonicalize(&file).unwrap().display().to_string();
+        let cache = PathCache::default();
+        let uri = lsp_types::Url::from_file_path(&link).unwrap();
+        for _ in 0..10 {
+            assert_eq!(cache.key(&uri), canonical);
+        }
+        assert_eq!(cache.computed(), 1);
+        cache.forget(&uri);
+        assert_eq!(cache.key(&uri), canonical);
+        assert_eq!(cache.computed(), 2);
+        // Not a file: the URI itself, cached too.
+        let untitled = lsp_types::Url::parse("untitled:Untitled-1").unwrap();
+        assert_eq!(cache.key(&untitled), "untitled:Untitled-1");
+        assert_eq!(cache.key(&untitled), "untitled:Untitled-1");
+        assert_eq!(cache.computed(), 3);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn a_panicking_request_becomes_an_internal_error() {

@@ -6,17 +6,18 @@
 //! vocabulary from the in-memory ontology texts.
 
 use crate::index::{self, Occurrence};
-use crate::line_index::LineIndex;
+use crate::line_index::Lines;
 use drkl_vocab::Vocabulary;
+use drklc::source::{FileKind, SourceFile};
 use drklc::CheckOutput;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 pub struct World {
-    /// Ontology files by path.
-    pub ontology: BTreeMap<String, String>,
-    /// Rule files by path.
-    pub rules: BTreeMap<String, String>,
+    /// Ontology files by path, each with its line table.
+    pub ontology: BTreeMap<String, SourceFile>,
+    /// Rule files by path, each with its line table.
+    pub rules: BTreeMap<String, SourceFile>,
     pub vocabulary: Vocabulary,
     /// Diagnostics about ontology files (from the last vocabulary load), by path.
     ontology_diagnostics: BTreeMap<String, Vec<drklc::Diagnostic>>,
@@ -27,11 +28,13 @@ pub struct World {
     pub project_note: Option<String>,
     /// Parses of unchanged rule files, reused by the next analysis.
     parse_cache: drklc::ParseCache,
-    /// The line index of every text above, rebuilt when the text changes.
-    line_indexes: BTreeMap<String, LineIndex>,
     /// The project, its folders made canonical, when a drkl.toml was found: only its files
     /// join the analysis ([`drklc::Project::includes`]).
     project: Option<drklc::Project>,
+    /// The open documents that joined the analysis: canonical path → the URI the client
+    /// opened it under (which may go through a symlink). Diagnostics are published, and
+    /// locations answered, under that URI.
+    pub open: BTreeMap<String, lsp_types::Url>,
 }
 
 impl World {
@@ -45,27 +48,48 @@ impl World {
             occurrences: BTreeMap::new(),
             project_note: None,
             parse_cache: drklc::ParseCache::default(),
-            line_indexes: BTreeMap::new(),
             project: None,
+            open: BTreeMap::new(),
         }
     }
 
     /// Loads the project whose drkl.toml is at or above `root`.
     pub fn load(root: &Path) -> Self {
+        let project = find_project(root).map(|p| drklc::Project::load(&p));
+        World::from_project(root, project)
+    }
+
+    /// Loads the project of the drkl.toml at `config` from `text`, the client's unsaved
+    /// version of that file.
+    pub fn load_with_config_text(root: &Path, config: &Path, text: &str) -> Self {
+        let project = drklc::Project::from_config_text(config, text);
+        World::from_project(root, Some(project))
+    }
+
+    fn from_project(
+        root: &Path,
+        project: Option<Result<drklc::Project, drklc::ProjectError>>,
+    ) -> Self {
         let mut world = World::empty();
-        match find_project(root).map(|p| drklc::Project::load(&p)) {
+        match project {
             Some(Ok(project)) => {
                 let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or(p.clone());
                 world.project = Some(drklc::Project {
                     rules: project.rules.iter().map(canonical).collect(),
                     ontology: project.ontology.as_ref().map(canonical),
+                    config: project.config.as_ref().map(canonical),
                     ..project.clone()
                 });
                 match project.read() {
                     Ok(inputs) => {
-                        world.ontology =
-                            inputs.ontology.into_iter().map(|(p, t)| (abs(&p), t)).collect();
-                        world.rules = inputs.rules.into_iter().map(|(p, t)| (abs(&p), t)).collect();
+                        let files = |inputs: Vec<(String, String)>, kind| {
+                            inputs
+                                .into_iter()
+                                .map(|(p, t)| (abs(&p), SourceFile::new(abs(&p), t, kind)))
+                                .collect()
+                        };
+                        world.ontology = files(inputs.ontology, FileKind::Ontology);
+                        world.rules = files(inputs.rules, FileKind::Rules);
                     }
                     Err(e) => world.project_note = Some(e.message),
                 }
@@ -78,12 +102,6 @@ impl World {
                 ))
             }
         }
-        world.line_indexes = world
-            .rules
-            .iter()
-            .chain(world.ontology.iter())
-            .map(|(p, t)| (p.clone(), LineIndex::new(t)))
-            .collect();
         world.reload_vocabulary();
         world
     }
@@ -103,27 +121,38 @@ impl World {
         self.project.is_some()
     }
 
+    /// The project's drkl.toml (canonical), if one was found.
+    pub fn config(&self) -> Option<&Path> {
+        self.project.as_ref()?.config.as_deref()
+    }
+
+    /// The URI to answer with for a file: the client's own for an open document, else the
+    /// file's.
+    pub fn uri(&self, path: &str) -> Option<lsp_types::Url> {
+        match self.open.get(path) {
+            Some(uri) => Some(uri.clone()),
+            None => lsp_types::Url::from_file_path(path).ok(),
+        }
+    }
+
     /// Takes a file out of the analysis (a closed document that is not on disk).
     pub fn remove(&mut self, path: &str) {
-        self.line_indexes.remove(path);
         if self.ontology.remove(path).is_some() {
             self.reload_vocabulary();
         }
         self.rules.remove(path);
     }
 
-    /// The line index of a file's current text.
-    pub fn line_index(&self, path: &str) -> Option<&LineIndex> {
-        self.line_indexes.get(path)
+    /// The positions of a file's current text.
+    pub fn lines(&self, path: &str) -> Option<Lines<'_>> {
+        self.file(path).map(Lines::new)
     }
 
     /// The range of a byte span in a file's current text, or `Range::default()` for a file
     /// that is not there.
     pub fn range(&self, path: &str, start: usize, end: usize) -> lsp_types::Range {
-        match (self.text(path), self.line_index(path)) {
-            (Some(text), Some(index)) => index.range(text, start, end),
-            _ => lsp_types::Range::default(),
-        }
+        self.lines(path)
+            .map_or_else(lsp_types::Range::default, |l| l.range(start, end))
     }
 
     pub fn is_ontology(path: &str) -> bool {
@@ -132,28 +161,29 @@ impl World {
 
     /// Sets a file's text (open or changed document).
     pub fn set_text(&mut self, path: &str, text: String) {
-        self.line_indexes
-            .insert(path.to_string(), LineIndex::new(&text));
         if Self::is_ontology(path) {
-            self.ontology.insert(path.to_string(), text);
+            let file = SourceFile::new(path.to_string(), text, FileKind::Ontology);
+            self.ontology.insert(path.to_string(), file);
             self.reload_vocabulary();
         } else {
-            self.rules.insert(path.to_string(), text);
+            let file = SourceFile::new(path.to_string(), text, FileKind::Rules);
+            self.rules.insert(path.to_string(), file);
         }
     }
 
+    fn file(&self, path: &str) -> Option<&SourceFile> {
+        self.rules.get(path).or_else(|| self.ontology.get(path))
+    }
+
     pub fn text(&self, path: &str) -> Option<&str> {
-        self.rules
-            .get(path)
-            .or_else(|| self.ontology.get(path))
-            .map(String::as_str)
+        self.file(path).map(|f| f.text.as_str())
     }
 
     fn reload_vocabulary(&mut self) {
         let ontology: Vec<(String, String)> = self
             .ontology
             .iter()
-            .map(|(p, t)| (p.clone(), t.clone()))
+            .map(|(p, f)| (p.clone(), f.text.clone()))
             .collect();
         let out = drklc::check_sources(&ontology, &[]);
         self.ontology_diagnostics.clear();
@@ -186,7 +216,7 @@ impl World {
         let rules: Vec<(String, String)> = self
             .rules
             .iter()
-            .map(|(p, t)| (p.clone(), t.clone()))
+            .map(|(p, f)| (p.clone(), f.text.clone()))
             .collect();
         // The last analysis holds a copy of the current vocabulary (a reload drops it): take
         // that back rather than cloning the vocabulary on every change.

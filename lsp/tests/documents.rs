@@ -292,3 +292,221 @@ fn without_a_project_a_closed_document_leaves_the_analysis() {
     c.shutdown();
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+fn diags_of(published: &[(String, Vec<lsp::Diagnostic>)], p: &Path) -> Option<Vec<String>> {
+    published
+        .iter()
+        .rev()
+        .find(|(u, _)| *u == uri(p).to_string())
+        .map(|(_, d)| codes(d))
+}
+
+fn hover_at(c: &mut Client, path: &Path, text: &str, needle: &str) -> Option<lsp::Hover> {
+    c.result::<lsp::request::HoverRequest>(lsp::HoverParams {
+        text_document_position_params: pos_params(path, text, needle, 0),
+        work_done_progress_params: Default::default(),
+    })
+}
+
+/// A drkl.toml that changes — on disk (a watched change), in the editor (unsaved), closed
+/// unsaved, or saved — reloads the project: its rules folder and ontology, with the open
+/// documents' texts; files that left the project get their diagnostics cleared.
+#[test]
+fn a_changed_drkl_toml_reloads_the_project() {
+    let dir = starter_copy("toml");
+    let proj = dir.join("proj");
+    let events = proj.join("rules/events.drkl");
+    let text = std::fs::read_to_string(&events).unwrap();
+    let toml = proj.join("drkl.toml");
+    let config = std::fs::read_to_string(&toml).unwrap();
+    let moved = config
+        .replace("rules = \"rules\"", "rules = \"rules2\"")
+        .replace("ontology = \"ontology\"", "ontology = \"ontology2\"");
+    assert_ne!(moved, config);
+    // A second rule folder (a clean copy of events.drkl) and ontology (TrafficParticipant
+    // renamed), not in the project yet.
+    let only = proj.join("rules2/only.drkl");
+    std::fs::create_dir_all(only.parent().unwrap()).unwrap();
+    std::fs::write(&only, &text).unwrap();
+    std::fs::create_dir_all(proj.join("ontology2")).unwrap();
+    let ontology = std::fs::read_to_string(proj.join("ontology/starter.ofn")).unwrap();
+    std::fs::write(
+        proj.join("ontology2/starter.ofn"),
+        ontology.replace("TrafficParticipant", "RoadUser"),
+    )
+    .unwrap();
+
+    let mut c = Client::start(&proj);
+    settle(&mut c, &events);
+    // An open document with an error, in the first rule folder.
+    let broken = text.replacen("a: TrafficParticipant", "a: TraficParticipant", 1);
+    c.open(&events, &broken);
+    assert_eq!(codes(&c.diagnostics_for(&events)), ["E0101"]);
+    assert!(settle(&mut c, &events).is_empty());
+
+    // On disk: the project moves to rules2/ and ontology2/.
+    std::fs::write(&toml, &moved).unwrap();
+    watched(&c, &[(&toml, lsp::FileChangeType::CHANGED)]);
+    let published = settle(&mut c, &events);
+    let unknown = |published: &[(String, Vec<lsp::Diagnostic>)]| {
+        let d = published
+            .iter()
+            .rev()
+            .find(|(u, _)| *u == uri(&only).to_string())
+            .map(|(_, d)| d.clone())
+            .unwrap_or_default();
+        !d.is_empty()
+            && d.iter().all(|d| {
+                d.code == Some(lsp::NumberOrString::String("E0101".into()))
+                    && d.message.contains("TrafficParticipant")
+            })
+    };
+    assert!(
+        unknown(&published),
+        "rules2/ against ontology2/: {published:?}"
+    );
+    assert_eq!(
+        diags_of(&published, &events),
+        Some(vec![]),
+        "events.drkl left the project: cleared"
+    );
+    assert!(
+        hover_at(&mut c, &events, &broken, "HardBraking").is_none(),
+        "and no longer answered"
+    );
+
+    // In the editor, unsaved: back to rules/ and ontology/, with the open text.
+    let toml_uri = uri(&toml);
+    c.notify(
+        lsp::notification::DidOpenTextDocument::METHOD,
+        lsp::DidOpenTextDocumentParams {
+            text_document: lsp::TextDocumentItem::new(
+                toml_uri.clone(),
+                "toml".into(),
+                1,
+                moved.clone(),
+            ),
+        },
+    );
+    assert!(
+        settle(&mut c, &events).is_empty(),
+        "opening changes nothing"
+    );
+    c.change(&toml, 2, &config);
+    let published = settle(&mut c, &events);
+    assert_eq!(
+        diags_of(&published, &events),
+        Some(vec!["E0101".to_string()])
+    );
+    assert_eq!(diags_of(&published, &only), Some(vec![]), "{published:?}");
+    assert!(hover_at(&mut c, &events, &broken, "HardBraking").is_some());
+
+    // Closed without saving: the disk's version again.
+    c.notify(
+        lsp::notification::DidCloseTextDocument::METHOD,
+        lsp::DidCloseTextDocumentParams {
+            text_document: lsp::TextDocumentIdentifier::new(toml_uri.clone()),
+        },
+    );
+    let published = settle(&mut c, &events);
+    assert!(unknown(&published), "{published:?}");
+    assert_eq!(diags_of(&published, &events), Some(vec![]));
+
+    // Saved: the saved version is the project.
+    std::fs::write(&toml, &config).unwrap();
+    c.notify(
+        lsp::notification::DidSaveTextDocument::METHOD,
+        lsp::DidSaveTextDocumentParams {
+            text_document: lsp::TextDocumentIdentifier::new(toml_uri),
+            text: None,
+        },
+    );
+    let published = settle(&mut c, &events);
+    assert_eq!(
+        diags_of(&published, &events),
+        Some(vec!["E0101".to_string()])
+    );
+    assert_eq!(diags_of(&published, &only), Some(vec![]));
+
+    // A drkl.toml that is not valid (half typed): the project stays, and the user is told.
+    std::fs::write(&toml, "[project\nrules = ").unwrap();
+    watched(&c, &[(&toml, lsp::FileChangeType::CHANGED)]);
+    c.result::<lsp::request::DocumentSymbolRequest>(lsp::DocumentSymbolParams {
+        text_document: lsp::TextDocumentIdentifier::new(uri(&events)),
+        work_done_progress_params: Default::default(),
+        partial_result_params: Default::default(),
+    });
+    let backlog = std::mem::take(&mut c.backlog);
+    assert!(
+        backlog
+            .iter()
+            .all(|n| n.method != lsp::notification::PublishDiagnostics::METHOD),
+        "nothing changes: {backlog:?}"
+    );
+    assert!(
+        backlog
+            .iter()
+            .any(|n| n.method == lsp::notification::ShowMessage::METHOD
+                && n.params["message"]
+                    .as_str()
+                    .is_some_and(|m| m.contains("not a valid project file"))),
+        "{backlog:?}"
+    );
+    assert!(hover_at(&mut c, &events, &broken, "HardBraking").is_some());
+
+    // Deleted: no project, so only the open document is checked (without an ontology), and
+    // the other files' diagnostics go.
+    std::fs::remove_file(&toml).unwrap();
+    watched(&c, &[(&toml, lsp::FileChangeType::DELETED)]);
+    let published = settle(&mut c, &events);
+    assert!(
+        diags_of(&published, &events).is_some_and(|d| !d.is_empty()),
+        "{published:?}"
+    );
+    assert!(
+        published
+            .iter()
+            .all(|(u, d)| *u == uri(&events).to_string() || d.is_empty()),
+        "{published:?}"
+    );
+    c.shutdown();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Answers name an open document by the URI the client opened it under (here through a
+/// symlinked root), not by its canonical path: the client would see another document.
+#[test]
+fn definition_and_references_answer_with_the_uri_the_client_opened() {
+    let dir = starter_copy("client-uri");
+    let link = dir.join("link");
+    std::os::unix::fs::symlink(dir.join("proj"), &link).unwrap();
+    let path = link.join("rules/risks.drkl");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut c = Client::start(&link);
+    c.open(&path, &text);
+    settle(&mut c, &path);
+    let def: Option<lsp::GotoDefinitionResponse> =
+        c.result::<lsp::request::GotoDefinition>(lsp::GotoDefinitionParams {
+            text_document_position_params: pos_params(&path, &text, "thw < lead", 0),
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+        });
+    let Some(lsp::GotoDefinitionResponse::Scalar(loc)) = def else {
+        panic!("{def:?}")
+    };
+    assert_eq!(loc.uri, uri(&path));
+    let refs: Option<Vec<lsp::Location>> =
+        c.result::<lsp::request::References>(lsp::ReferenceParams {
+            text_document_position: pos_params(&path, &text, "lead_braking_thw", 0),
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+            context: lsp::ReferenceContext {
+                include_declaration: true,
+            },
+        });
+    let refs = refs.unwrap();
+    assert_eq!(refs.len(), text.matches("lead_braking_thw").count());
+    assert!(refs.iter().all(|l| l.uri == uri(&path)), "{refs:#?}");
+    c.shutdown();
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -445,7 +445,7 @@ fn messages_sent_right_behind_shutdown_are_not_lost() {
 }
 
 /// A client that can register watchers dynamically is asked to watch rule and ontology
-/// files; one that cannot is not asked.
+/// files and the project file; one that cannot is not asked.
 #[test]
 fn the_server_registers_file_watchers_where_the_client_can() {
     for dynamic in [true, false] {
@@ -522,6 +522,297 @@ fn the_server_registers_file_watchers_where_the_client_can() {
                 other => panic!("{other:?}"),
             })
             .collect();
-        assert_eq!(globs, ["**/*.drkl", "**/*.ofn"]);
+        assert_eq!(globs, ["**/*.drkl", "**/*.ofn", "**/drkl.toml"]);
     }
+}
+
+fn references_at(
+    c: &mut Client,
+    path: &std::path::Path,
+    text: &str,
+    needle: &str,
+    delta: usize,
+    include_declaration: bool,
+) -> Vec<lsp::Location> {
+    let refs: Option<Vec<lsp::Location>> =
+        c.result::<lsp::request::References>(lsp::ReferenceParams {
+            text_document_position: pos_params(path, text, needle, delta),
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+            context: lsp::ReferenceContext {
+                include_declaration,
+            },
+        });
+    refs.unwrap_or_default()
+}
+
+/// The text a location covers (a single-line range; UTF-16 columns in ASCII lines).
+fn covered(text: &str, range: &lsp::Range) -> String {
+    let line = text.lines().nth(range.start.line as usize).unwrap();
+    line[range.start.character as usize..range.end.character as usize].to_string()
+}
+
+fn hover_text(c: &mut Client, params: lsp::TextDocumentPositionParams) -> Option<String> {
+    let h: Option<lsp::Hover> = c.result::<lsp::request::HoverRequest>(lsp::HoverParams {
+        text_document_position_params: params,
+        work_done_progress_params: Default::default(),
+    });
+    h.map(|h| match h.contents {
+        lsp::HoverContents::Markup(m) => m.value,
+        other => panic!("{other:?}"),
+    })
+}
+
+/// A rule variable's references include its `{name}` placeholders in the `describe`
+/// template, which hover and go to definition also know.
+#[test]
+fn references_of_a_variable_include_its_describe_placeholders() {
+    let (path, text) = file("risks.drkl");
+    let mut c = Client::start(&starter_root());
+    c.open(&path, &text);
+    let refs = references_at(&mut c, &path, &text, "lead: Vehicle", 0, true);
+    // The declaration, `ahead_in_lane`, `HardBraking`, `lead != ego`, the head and `{lead}`.
+    assert_eq!(refs.len(), 6, "{refs:#?}");
+    let placeholder_line = text[..text.find("describe \"{lead}").unwrap()]
+        .matches('\n')
+        .count() as u32;
+    let on_placeholder: Vec<_> = refs
+        .iter()
+        .filter(|l| l.range.start.line == placeholder_line)
+        .collect();
+    assert_eq!(on_placeholder.len(), 1, "{refs:#?}");
+    assert_eq!(covered(&text, &on_placeholder[0].range), "lead");
+    // Without the declaration: one fewer.
+    let uses = references_at(&mut c, &path, &text, "lead: Vehicle", 0, false);
+    assert_eq!(uses.len(), 5, "{uses:#?}");
+    // From the placeholder: the same set.
+    let from_placeholder = references_at(&mut c, &path, &text, "{lead}", 1, true);
+    assert_eq!(from_placeholder, refs);
+    // A `let` variable's placeholder too.
+    let thw = references_at(&mut c, &path, &text, "{thw}", 2, true);
+    assert_eq!(thw.len(), 3, "let, comparison, placeholder: {thw:#?}");
+
+    let hover = hover_text(&mut c, pos_params(&path, &text, "{ego}", 1)).expect("a hover");
+    assert!(hover.contains("**ego**: `EgoVehicle`"), "{hover}");
+    let def: Option<lsp::GotoDefinitionResponse> =
+        c.result::<lsp::request::GotoDefinition>(lsp::GotoDefinitionParams {
+            text_document_position_params: pos_params(&path, &text, "{thw}", 1),
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+        });
+    let Some(lsp::GotoDefinitionResponse::Scalar(loc)) = def else {
+        panic!("{def:?}")
+    };
+    let let_line = text[..text.find("let thw").unwrap()].matches('\n').count() as u32;
+    assert_eq!(loc.range.start.line, let_line);
+    c.shutdown();
+}
+
+/// A term's references include its declaration in the ontology (the name in the
+/// `Declaration` axiom) when the declaration is asked for, and can be asked for from there.
+#[test]
+fn references_of_a_term_include_its_ontology_declaration() {
+    let (path, text) = file("risks.drkl");
+    let ofn_path = starter_root().join("ontology/starter.ofn");
+    let ofn = std::fs::read_to_string(&ofn_path).unwrap();
+    let mut c = Client::start(&starter_root());
+    c.open(&path, &text);
+    let in_ofn = |refs: &[lsp::Location]| -> Vec<lsp::Location> {
+        refs.iter()
+            .filter(|l| l.uri == uri(&ofn_path))
+            .cloned()
+            .collect()
+    };
+    let refs = references_at(&mut c, &path, &text, "HardBraking(lead", 1, true);
+    let decl = in_ofn(&refs);
+    assert_eq!(decl.len(), 1, "{refs:#?}");
+    assert_eq!(covered(&ofn, &decl[0].range), "HardBraking");
+    let decl_line = ofn.lines().nth(decl[0].range.start.line as usize).unwrap();
+    assert!(decl_line.starts_with("Declaration(Class("), "{decl_line}");
+    // Every rule file's uses are there too: events.drkl concludes it, risks.drkl uses it.
+    let events = starter_root().join("rules/events.drkl");
+    assert!(refs.iter().any(|l| l.uri == uri(&events)), "{refs:#?}");
+    assert!(refs.iter().any(|l| l.uri == uri(&path)), "{refs:#?}");
+    // Go to definition lands on the same name.
+    let def: Option<lsp::GotoDefinitionResponse> =
+        c.result::<lsp::request::GotoDefinition>(lsp::GotoDefinitionParams {
+            text_document_position_params: pos_params(&path, &text, "HardBraking(lead", 1),
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+        });
+    assert_eq!(
+        def,
+        Some(lsp::GotoDefinitionResponse::Scalar(decl[0].clone()))
+    );
+
+    let without = references_at(&mut c, &path, &text, "HardBraking(lead", 1, false);
+    assert!(in_ofn(&without).is_empty(), "{without:#?}");
+    assert_eq!(without.len(), refs.len() - 1);
+
+    // Asked on the declaration in the ontology file: the same locations.
+    c.open(&ofn_path, &ofn);
+    let from_ofn = references_at(
+        &mut c,
+        &ofn_path,
+        &ofn,
+        "Declaration(Class(drkg:HardBraking",
+        "Declaration(Class(drkg:".len() + 2,
+        true,
+    );
+    let key = |l: &lsp::Location| (l.uri.to_string(), l.range.start, l.range.end);
+    let mut a: Vec<_> = refs.iter().map(key).collect();
+    let mut b: Vec<_> = from_ofn.iter().map(key).collect();
+    a.sort();
+    b.sort();
+    assert_eq!(a, b);
+    c.shutdown();
+}
+
+/// Hovering an individual of a test shows what the test asserts about it.
+#[test]
+fn hover_on_a_test_individual_shows_its_classes_and_facts() {
+    let (path, text) = file("risks.drkl");
+    let mut c = Client::start(&starter_root());
+    c.open(&path, &text);
+    let first_test = text.find("test lead_hard_braking_fires").unwrap();
+    let at = |needle: &str, delta: usize| {
+        let offset = first_test + text[first_test..].find(needle).unwrap();
+        // Not `pos_params`, which finds the first match: the rules use the names too.
+        let offset = offset + delta;
+        let line = text[..offset].matches('\n').count() as u32;
+        let col = (offset - text[..offset].rfind('\n').map_or(0, |i| i + 1)) as u32;
+        lsp::TextDocumentPositionParams {
+            text_document: lsp::TextDocumentIdentifier::new(uri(&path)),
+            position: lsp::Position::new(line, col),
+        }
+    };
+    let decl = hover_text(&mut c, at("car1: Car", 1)).expect("a hover on the declaration");
+    assert!(
+        decl.starts_with("**car1** — individual of test `lead_hard_braking_fires`: `Car`"),
+        "{decl}"
+    );
+    assert!(decl.contains("subclass of Vehicle"), "{decl}");
+    for fact in [
+        "car1 @ f0 { speed = 9 m/s, acceleration = -5 m/s^2 }",
+        "ahead_in_lane(car1 @ f0, ego @ f0)",
+    ] {
+        assert!(decl.contains(&format!("`{fact}`")), "{fact} in {decl}");
+    }
+    assert!(
+        decl.contains("`expect poses_risk_to(car1, ego) by lead_hard_braking`"),
+        "{decl}"
+    );
+    assert!(
+        !decl.contains("speed = 15 m/s"),
+        "ego's data is not car1's: {decl}"
+    );
+    // A use (in a state term) shows the same; a frame individual too.
+    let used = hover_text(&mut c, at("ahead_in_lane(car1", "ahead_in_lane(".len())).unwrap();
+    assert_eq!(used, decl);
+    let frame = hover_text(&mut c, at("f_1: Frame", 0)).unwrap();
+    assert!(
+        frame.contains("`Frame`") && frame.contains("`next_frame(f_1, f0)`"),
+        "{frame}"
+    );
+    c.shutdown();
+}
+
+/// Inside a `describe` template whose string is not closed yet (the rule does not parse),
+/// completion offers the rule's variables: names after `{`, whole `{name}`s elsewhere.
+#[test]
+fn completion_inside_an_unclosed_describe_string_offers_the_rules_variables() {
+    let (path, text) = file("risks.drkl");
+    let template =
+        "describe \"{lead} ahead of {ego} brakes hard; time headway {thw} is under 2 s\"";
+    let mut c = Client::start(&starter_root());
+    let complete = |c: &mut Client, edited: &str, needle: &str| -> Vec<lsp::CompletionItem> {
+        let r: Option<lsp::CompletionResponse> =
+            c.result::<lsp::request::Completion>(lsp::CompletionParams {
+                text_document_position: pos_params(&path, edited, needle, needle.len()),
+                work_done_progress_params: Default::default(),
+                partial_result_params: Default::default(),
+                context: None,
+            });
+        match r.unwrap() {
+            lsp::CompletionResponse::Array(items) => items,
+            lsp::CompletionResponse::List(l) => l.items,
+        }
+    };
+    let edited = text.replacen(template, "describe \"{lead} ahead of {", 1);
+    c.open(&path, &edited);
+    // The first list is the one published at start, for the file on disk.
+    assert!(c.diagnostics_for(&path).is_empty());
+    let diags = c.diagnostics_for(&path);
+    assert!(
+        diags
+            .iter()
+            .any(|d| d.code == Some(lsp::NumberOrString::String("E0001".into()))),
+        "the rule does not parse: {diags:#?}"
+    );
+    let items = complete(&mut c, &edited, "describe \"{lead} ahead of {");
+    let labels: Vec<&str> = items.iter().map(|i| i.label.as_str()).collect();
+    for want in ["ego", "lead", "now", "thw"] {
+        assert!(labels.contains(&want), "{want} in {labels:?}");
+    }
+    assert_eq!(labels.len(), 4, "only the rule's variables: {labels:?}");
+    let ego = items.iter().find(|i| i.label == "ego").unwrap();
+    assert_eq!(ego.detail.as_deref(), Some("EgoVehicle"));
+
+    // Outside a placeholder: whole placeholders.
+    let edited = text.replacen(template, "describe \"{lead} ahead of ", 1);
+    c.change(&path, 2, &edited);
+    let items = complete(&mut c, &edited, "describe \"{lead} ahead of ");
+    let labels: Vec<&str> = items.iter().map(|i| i.label.as_str()).collect();
+    assert!(
+        labels.contains(&"{ego}") && labels.contains(&"{thw}"),
+        "{labels:?}"
+    );
+    let ego = items.iter().find(|i| i.label == "{ego}").unwrap();
+    assert_eq!(ego.insert_text.as_deref(), Some("{ego}"));
+    // The next rule's variables are not this one's.
+    assert!(
+        !labels.contains(&"{light}") && !labels.contains(&"{decel}"),
+        "{labels:?}"
+    );
+    c.shutdown();
+}
+
+/// A document with CRLF line ends is formatted with CRLF line ends.
+#[test]
+fn formatting_keeps_crlf_line_ends() {
+    let (path, text) = file("events.drkl");
+    let messy = text.replacen("    a: TrafficParticipant", "  a:TrafficParticipant", 1);
+    let crlf = messy.replace('\n', "\r\n");
+    let mut c = Client::start(&starter_root());
+    c.open(&path, &crlf);
+    let format = |c: &mut Client| -> Vec<lsp::TextEdit> {
+        let edits: Option<Vec<lsp::TextEdit>> =
+            c.result::<lsp::request::Formatting>(lsp::DocumentFormattingParams {
+                text_document: lsp::TextDocumentIdentifier::new(uri(&path)),
+                options: Default::default(),
+                work_done_progress_params: Default::default(),
+            });
+        edits.expect("edits")
+    };
+    let edits = format(&mut c);
+    assert_eq!(edits.len(), 1);
+    let want = drklc::fmt::format_source(&messy)
+        .unwrap()
+        .replace('\n', "\r\n");
+    assert_eq!(edits[0].new_text, want);
+    assert_eq!(
+        edits[0].new_text.matches('\n').count(),
+        edits[0].new_text.matches("\r\n").count(),
+        "every line ends in CRLF"
+    );
+    // The edit covers the whole CRLF document.
+    let lines = crlf.matches('\n').count() as u32;
+    assert_eq!(edits[0].range.end, lsp::Position::new(lines, 0));
+    // Formatted already (in CRLF): nothing to do. LF documents stay LF.
+    c.change(&path, 2, &want);
+    assert!(format(&mut c).is_empty());
+    c.change(&path, 3, &messy);
+    let edits = format(&mut c);
+    assert!(!edits[0].new_text.contains('\r'));
+    c.shutdown();
 }

@@ -180,3 +180,33 @@ fn queued_requests_see_a_later_cancel_or_change() {
     assert_eq!(error_code(&out, 6), Some(-32801), "content modified");
     assert_eq!(error_code(&out, 7), None, "answered against the new text");
 }
+
+/// A JSON-valid request whose `method` is not a string is not a response (lsp-server's
+/// reader takes it for one, and it would go unanswered): it is refused with InvalidRequest,
+/// and the session goes on.
+#[test]
+fn a_request_whose_method_is_not_a_string_is_answered_invalid_request() {
+    let (uri, text) = events_file();
+    let out = session(&[
+        serde_json::json!({"jsonrpc": "2.0", "id": 7, "method": 5}),
+        serde_json::json!({"jsonrpc": "2.0", "id": "eight", "method": {"name": "hover"},
+            "params": {}}),
+        serde_json::json!({"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {
+            "textDocument": {"uri": uri, "languageId": "drkl", "version": 1, "text": text}}}),
+        hover(9, &uri),
+    ]);
+    assert_eq!(error_code(&out, 7), Some(-32600), "{out:#?}");
+    let eight = out
+        .iter()
+        .find(|m| m["id"] == "eight")
+        .expect("an answer to \"eight\"");
+    assert_eq!(eight["error"]["code"], -32600);
+    assert!(
+        eight["error"]["message"]
+            .as_str()
+            .is_some_and(|m| m.contains("`method` must be a string")),
+        "{eight}"
+    );
+    assert_eq!(error_code(&out, 9), None, "the session goes on: {out:#?}");
+    assert!(out.iter().any(|m| m["id"] == 99), "shutdown is answered");
+}

@@ -109,7 +109,13 @@ impl Project {
     fn from_config(path: &Path) -> Result<Project, ProjectError> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| err(format!("cannot read `{}`: {e}", path.display())))?;
-        let cfg: ConfigFile = toml::from_str(&text).map_err(|e| {
+        Self::from_config_text(path, &text)
+    }
+
+    /// Opens the project of the `drkl.toml` at `path` from `text`, its contents: an editor's
+    /// unsaved version of the file. Paths in it are relative to `path`'s folder, as on disk.
+    pub fn from_config_text(path: &Path, text: &str) -> Result<Project, ProjectError> {
+        let cfg: ConfigFile = toml::from_str(text).map_err(|e| {
             err(format!(
                 "`{}` is not a valid project file: {e}",
                 path.display()
