@@ -508,14 +508,16 @@ add("c11b_wrong_way_driver", "wrong_way_vehicle_in_ego_lane", ["oncoming_encroac
 
 add("d1b_bus_hides_sidewalk", "stopped_large_vehicle_hides_sidewalk",
     ["occluded_crosswalk_risk"],
-    "A bus stands at a stop on the right 15 m ahead and hides the sidewalk behind it; the ego "
-    "passes at 10 m/s.",
+    "A bus stands at a stop on the right 15 m ahead, 3 m before a crosswalk, and hides the "
+    "sidewalk behind it; the ego passes at 10 m/s.",
     scene("d1b_bus_hides_sidewalk", track(0.0, 0.0, 10.0),
           [agent(1, "bus", stopped(15.0, -3.25), {"length": 12.0, "width": 2.5})],
           [lane("1", 0.0, right=left("0")),
            lane("0", -3.25, width=3.0, kind="bus", left=left("1"), right=left("w")),
            lane("w", -6.25, width=3.0, kind="sidewalk")],
-          ["1"]))
+          ["1"],
+          crosswalks=[{"id": "1", "polygon": [[24.0, -4.75], [28.0, -4.75], [28.0, 1.75],
+                                              [24.0, 1.75]]}]))
 
 add("d4b_collective_avoidance", "collective_avoidance_hidden_obstacle",
     ["inferred_hidden_hazard_risk"],

@@ -281,6 +281,8 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
             if ai.vehicle {
                 let free = lead.map(|(_, g)| g.min(150.0)).unwrap_or(150.0);
                 b.data("free_distance_ahead", &states[i].0, free);
+                // Nothing is hidden here, so the clear distance is the free one.
+                b.data("clear_distance_ahead", &states[i].0, free);
                 if let Some((j, gap)) = lead.filter(|(_, g)| *g <= 150.0) {
                     b.obj("directly_ahead_of", &states[j].0, &states[i].0);
                     b.data("gap_to_lead", &states[i].0, gap);

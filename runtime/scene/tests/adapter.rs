@@ -169,6 +169,44 @@ fn visibility_and_occluded_regions() {
     );
 }
 
+/// A queue of three stopped cars in the ego lane, the two behind its tail hidden from the ego:
+/// `free_distance_ahead` counts only what the ego sees, `clear_distance_ahead` every entity
+/// ahead along the lane (docs/scene-facts.md §3).
+#[test]
+fn clear_distance_ahead_counts_what_the_ego_cannot_see() {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    let stopped_car = |id: u64, x: f64| {
+        json!({ "id": id, "category": "car", "size": { "length": 4.0, "width": 1.8 },
+                "states": [ { "frame": 2, "position": [x, 0.0], "heading": 0.0, "velocity": [0.0, 0.0] } ] })
+    };
+    v["agents"] = json!([
+        stopped_car(1, 30.0),
+        stopped_car(2, 37.0),
+        stopped_car(3, 44.0)
+    ]);
+    let f = facts_of(&serde_json::from_value(v).unwrap());
+    assert!(f.has("VisibleFromEgo", &["car_1_at_f0"]));
+    assert!(f.has("OccludedFromEgo", &["car_2_at_f0"]));
+    assert!(f.has("OccludedFromEgo", &["car_3_at_f0"]));
+    // The ego: its lead is visible, both measures agree with the lead gap.
+    close(
+        &f,
+        "gap_to_lead",
+        "ego_at_f0",
+        30.0 - 10.0 - (4.5 + 4.0) / 2.0,
+    );
+    close(&f, "clear_distance_ahead", "ego_at_f0", 15.75);
+    close(&f, "free_distance_ahead", "ego_at_f0", 15.75);
+    // Cars 1 and 2: the car 3 m ahead is hidden from the ego, so nothing visible ahead...
+    close(&f, "free_distance_ahead", "car_2_at_f0", 150.0);
+    // ...but the lane is not clear: the queue goes on.
+    close(&f, "clear_distance_ahead", "car_1_at_f0", 3.0);
+    close(&f, "clear_distance_ahead", "car_2_at_f0", 3.0);
+    // The head of the queue: nothing ahead within the horizon, the cap.
+    close(&f, "clear_distance_ahead", "car_3_at_f0", 150.0);
+    assert!(f.value("gap_to_lead", "car_3_at_f0").is_none());
+}
+
 #[test]
 fn the_adapter_never_asserts_events_or_risks() {
     let f = facts_of(&occluded_scene());

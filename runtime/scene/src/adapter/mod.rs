@@ -1470,6 +1470,13 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 name,
                 clamp(visible_lead.unwrap_or(cap)),
             );
+            // The same look along the lane, counting what the ego cannot see too: in a queue
+            // the cars hidden behind its tail are still ahead of one another.
+            self.out.data(
+                "clear_distance_ahead",
+                name,
+                clamp(lead.map_or(cap, |(gap, _)| gap)),
+            );
 
             // Stop lines on the path.
             let mut stop: Option<(f64, usize)> = None;
