@@ -53,7 +53,9 @@ where
     let Some(s) = commands::REGISTRY.iter().find(|s| s.name == name) else {
         return 2;
     };
-    output::forget_inputs();
+    // This run's own input registry: a process that runs several commands, one after another or
+    // at once (the in-process tests do), never refuses a file another command read.
+    let _inputs = output::Registry::new().enter();
     match (s.run)(sub) {
         Ok(()) => 0,
         Err(e) => {

@@ -1,15 +1,16 @@
 //! Writing outputs: to stdout, or atomically to a file (a temporary file in the same folder,
 //! then a rename), so that no half-written file is ever left behind.
 //!
-//! The commands register every file they read ([`register_input`], [`read_scene`]); a write
-//! here refuses a path that is one of them, since the rename would put the output in the
-//! input's place and destroy it (`drkl reason S -o S`).
+//! The commands register every file they read ([`register_input`], [`read_scene`]) in the
+//! invocation's [`Registry`]; a write here refuses a path that is one of them, since the rename
+//! would put the output in the input's place and destroy it (`drkl reason S -o S`).
 
 use crate::error::{CliError, CliResult};
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 /// What makes two paths one file: device and inode (hard links, symbolic links and `./x`
 /// against `x` all agree), or the canonical path where those are not available.
@@ -29,29 +30,76 @@ fn file_id(path: &Path) -> Option<FileId> {
     }
 }
 
-/// The files this process has read, by identity, with the path each was given as: a map, so
-/// a command that reads or writes thousands of files looks each up at once.
-static INPUTS: Mutex<Option<HashMap<FileId, PathBuf>>> = Mutex::new(None);
+/// The files one invocation of `drkl` has read, by identity, with the path each was given as:
+/// a map, so a command that reads or writes thousands of files looks each up at once.
+///
+/// Each [`crate::main_with`] makes its own and [`enters`](Registry::enter) it on its thread
+/// (and `batch` on its workers), so two commands run at once in one process (the in-process
+/// tests run in parallel) never see each other's inputs. A thread that has entered none uses a
+/// registry of its own, made on first use.
+#[derive(Debug, Clone, Default)]
+pub struct Registry(Arc<Mutex<HashMap<FileId, PathBuf>>>);
 
-fn inputs() -> std::sync::MutexGuard<'static, Option<HashMap<FileId, PathBuf>>> {
-    // A panic elsewhere cannot leave the map half-changed (one insert), so a poisoned lock is
-    // fine.
-    INPUTS.lock().unwrap_or_else(|p| p.into_inner())
+thread_local! {
+    /// The registry of the invocation this thread works for.
+    static CURRENT: RefCell<Option<Registry>> = const { RefCell::new(None) };
 }
 
-/// Forgets the inputs noted so far: each run of [`crate::main_with`] starts afresh, so a
-/// process that runs several commands (the in-process tests do) does not refuse to write a
-/// file an earlier command read.
-pub fn forget_inputs() {
-    *inputs() = None;
+/// While alive, its registry is the thread's; dropping it restores the one before.
+#[must_use = "the registry is the thread's only while the guard lives"]
+pub struct Entered {
+    before: Option<Registry>,
+}
+
+impl Drop for Entered {
+    fn drop(&mut self) {
+        let before = self.before.take();
+        CURRENT.with(|c| *c.borrow_mut() = before);
+    }
+}
+
+impl Registry {
+    /// An empty registry.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The registry of the invocation the calling thread works for (one of its own if it has
+    /// entered none).
+    pub fn current() -> Self {
+        CURRENT.with(|c| c.borrow_mut().get_or_insert_with(Registry::new).clone())
+    }
+
+    /// Makes this the calling thread's registry until the guard is dropped.
+    pub fn enter(&self) -> Entered {
+        let before = CURRENT.with(|c| c.borrow_mut().replace(self.clone()));
+        Entered { before }
+    }
+
+    /// Makes this the calling thread's registry for the rest of the thread's life: for the
+    /// worker threads a command starts for itself (`batch`'s pool).
+    pub fn adopt(&self) {
+        CURRENT.with(|c| *c.borrow_mut() = Some(self.clone()));
+    }
+
+    fn map(&self) -> std::sync::MutexGuard<'_, HashMap<FileId, PathBuf>> {
+        // A panic elsewhere cannot leave the map half-changed (one insert), so a poisoned lock
+        // is fine.
+        self.0.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// The path an input was read as, if `id` is one.
+    fn input(&self, id: &FileId) -> Option<PathBuf> {
+        self.map().get(id).cloned()
+    }
 }
 
 /// Notes that the command reads `path`, so that no output replaces it. A path that does not
 /// exist is not noted (reading it fails on its own).
 pub fn register_input(path: &Path) {
     if let Some(id) = file_id(path) {
-        inputs()
-            .get_or_insert_with(HashMap::new)
+        Registry::current()
+            .map()
             .entry(id)
             .or_insert_with(|| path.to_path_buf());
     }
@@ -74,8 +122,7 @@ pub fn refuse_an_input_as(flag: &str, path: &Path) -> CliResult {
     let Some(id) = file_id(path) else {
         return Ok(());
     };
-    let map = inputs();
-    let Some(input) = map.as_ref().and_then(|m| m.get(&id)) else {
+    let Some(input) = Registry::current().input(&id) else {
         return Ok(());
     };
     let also = if input == path {
@@ -95,39 +142,38 @@ pub fn refuse_an_input_as(flag: &str, path: &Path) -> CliResult {
     )))
 }
 
-/// Checks, before any work, that an output file can go to `path`: not a folder, not an input,
-/// and in a folder that exists.
-pub fn check_output(flag: &str, path: &Path) -> CliResult {
-    refuse_a_folder(path)?;
-    refuse_an_input_as(flag, path)?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => return Ok(()),
-    };
-    if !dir.is_dir() {
-        let why = if dir.exists() {
-            "is not a folder"
-        } else {
-            "does not exist"
-        };
-        return Err(CliError::msg(format!(
-            "{flag} {}: cannot write: the folder {} {why}; create it or choose another output",
-            path.display(),
-            dir.display()
-        )));
-    }
-    Ok(())
+/// Where an output's folder comes from: it must exist already, or the missing folders above
+/// the output are made when it is written (and removed again if the write fails).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Folders {
+    /// The folder must exist; a missing one is an error before any work.
+    MustExist,
+    /// Missing folders are made by the write; the nearest folder above the output that exists
+    /// must be a folder, not a file.
+    Made,
 }
 
-/// [`check_output`] for an output whose missing folders are made when it is written: the
-/// nearest folder above it that exists must be a folder, not a file.
-pub fn check_output_in_new_folder(flag: &str, path: &Path) -> CliResult {
+/// Checks, before any work, that an output file can go to `path` (given by `flag`): not a
+/// folder, not an input, and in a folder that exists or, with [`Folders::Made`], can be made.
+pub fn check_output(flag: &str, path: &Path, folders: Folders) -> CliResult {
     refuse_a_folder(path)?;
     refuse_an_input_as(flag, path)?;
     let mut dir = path.parent();
     while let Some(d) = dir.filter(|d| !d.as_os_str().is_empty()) {
         if d.is_dir() {
             return Ok(());
+        }
+        if folders == Folders::MustExist {
+            let why = if d.exists() {
+                "is not a folder"
+            } else {
+                "does not exist"
+            };
+            return Err(CliError::msg(format!(
+                "{flag} {}: cannot write: the folder {} {why}; create it or choose another output",
+                path.display(),
+                d.display()
+            )));
         }
         if d.exists() {
             return Err(CliError::msg(format!(
@@ -144,7 +190,7 @@ pub fn check_output_in_new_folder(flag: &str, path: &Path) -> CliResult {
 
 /// Makes the missing folders above each file; returns the ones made, deepest first (for
 /// [`remove_made_folders`] when the write fails).
-pub fn make_parent_folders(files: &[(PathBuf, Vec<u8>)]) -> CliResult<Vec<PathBuf>> {
+fn make_parent_folders(files: &[(PathBuf, Vec<u8>)]) -> CliResult<Vec<PathBuf>> {
     let mut made = Vec::new();
     for (path, _) in files {
         let mut missing = Vec::new();
@@ -170,7 +216,7 @@ pub fn make_parent_folders(files: &[(PathBuf, Vec<u8>)]) -> CliResult<Vec<PathBu
 }
 
 /// Removes folders [`make_parent_folders`] made (only while empty: nothing else is lost).
-pub fn remove_made_folders(made: &[PathBuf]) {
+fn remove_made_folders(made: &[PathBuf]) {
     for d in made {
         let _ = std::fs::remove_dir(d);
     }
@@ -258,15 +304,24 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> CliResult {
 /// Writes several files as one step: each is written in full beside its target first, and
 /// only when all of them are does any take its place. If a write fails, no target has changed;
 /// if putting one in place fails, the ones already put in place are rolled back (an older file
-/// of the same name is restored). So a failed run leaves every target as it found it.
-pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)]) -> CliResult {
+/// of the same name is restored). With [`Folders::Made`] the missing folders above the files
+/// are made first and removed again on failure. So a failed run leaves every target, and the
+/// folders above them, as it found them.
+pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], folders: Folders) -> CliResult {
     let named: Vec<(&str, &Path)> = files.iter().map(|(p, _)| ("", p.as_path())).collect();
     refuse_same_outputs(&named)?;
-    let staged = files
+    let made = match folders {
+        Folders::MustExist => Vec::new(),
+        Folders::Made => make_parent_folders(files)?,
+    };
+    let written = files
         .iter()
         .map(|(path, bytes)| stage(path, bytes))
-        .collect::<CliResult<Vec<Staged>>>()?;
-    place_all(staged)
+        .collect::<CliResult<Vec<Staged>>>()
+        .and_then(place_all);
+    // Every temporary file is gone by now (a `Staged` removes its own when dropped), so the
+    // folders made are empty again after a failure.
+    written.inspect_err(|_| remove_made_folders(&made))
 }
 
 /// Puts every staged file in place, or none: a failure rolls back those already placed.
@@ -462,10 +517,13 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let (a, b) = (dir.path().join("a.json"), dir.path().join("b.json"));
         std::fs::write(&a, "older a").unwrap();
-        write_all_atomic(&[
-            (a.clone(), b"new a".to_vec()),
-            (b.clone(), b"new b".to_vec()),
-        ])
+        write_all_atomic(
+            &[
+                (a.clone(), b"new a".to_vec()),
+                (b.clone(), b"new b".to_vec()),
+            ],
+            Folders::MustExist,
+        )
         .unwrap();
         assert_eq!(std::fs::read_to_string(&a).unwrap(), "new a");
         assert_eq!(std::fs::read_to_string(&b).unwrap(), "new b");
@@ -523,9 +581,12 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let a = dir.path().join("a.json");
         let again = dir.path().join(".").join("a.json");
-        let err = write_all_atomic(&[(a.clone(), b"1".to_vec()), (again, b"2".to_vec())])
-            .unwrap_err()
-            .to_string();
+        let err = write_all_atomic(
+            &[(a.clone(), b"1".to_vec()), (again, b"2".to_vec())],
+            Folders::MustExist,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(err.contains("are the same file"), "{err}");
         assert!(!a.exists());
         let err = refuse_same_outputs(&[("-o", &a), ("--png", &a)])
@@ -544,11 +605,103 @@ mod tests {
         let a = dir.path().join("a.json");
         std::fs::write(&a, "older a").unwrap();
         let missing = dir.path().join("no/such/folder/b.json");
-        let err = write_all_atomic(&[(a.clone(), b"new a".to_vec()), (missing, b"b".to_vec())])
-            .unwrap_err()
-            .to_string();
+        let err = write_all_atomic(
+            &[(a.clone(), b"new a".to_vec()), (missing, b"b".to_vec())],
+            Folders::MustExist,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(err.contains("b.json: cannot write"), "{err}");
         assert_eq!(std::fs::read_to_string(&a).unwrap(), "older a");
         assert_eq!(names_in(dir.path()), ["a.json"]);
+    }
+
+    /// A registry entered on one thread is not another's; the guard restores the one before.
+    #[test]
+    fn registries_are_per_invocation() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("in.json");
+        std::fs::write(&input, "input").unwrap();
+        let first = Registry::new();
+        {
+            let _entered = first.enter();
+            register_input(&input);
+            assert!(refuse_an_input(&input).is_err());
+            // A second invocation on this thread starts empty, and ends.
+            {
+                let _inner = Registry::new().enter();
+                assert!(refuse_an_input(&input).is_ok());
+            }
+            assert!(refuse_an_input(&input).is_err());
+            // Another thread has its own.
+            std::thread::scope(|s| {
+                s.spawn(|| assert!(refuse_an_input(&input).is_ok()))
+                    .join()
+                    .unwrap();
+                // A worker that adopts the registry shares it.
+                s.spawn(|| {
+                    first.adopt();
+                    assert!(refuse_an_input(&input).is_err());
+                })
+                .join()
+                .unwrap();
+            });
+        }
+        // The thread's registry before `enter` is back: it never saw the input.
+        assert!(refuse_an_input(&input).is_ok());
+    }
+
+    /// `check_output` with [`Folders::MustExist`] refuses a missing folder; with
+    /// [`Folders::Made`] it accepts one, but not a file in a folder's place.
+    #[test]
+    fn output_checks_by_folder_policy() {
+        let dir = tempfile::tempdir().unwrap();
+        let deep = dir.path().join("a/b/c.json");
+        let err = check_output("-o", &deep, Folders::MustExist)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("a does not exist") || err.contains("b does not exist"),
+            "{err}"
+        );
+        check_output("-o", &deep, Folders::Made).unwrap();
+        std::fs::write(dir.path().join("a"), "a file").unwrap();
+        let err = check_output("-o", &deep, Folders::Made)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("is a file, not a folder"), "{err}");
+        let err = check_output("-o", &deep, Folders::MustExist)
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("-o "), "{err}");
+    }
+
+    /// A group write with [`Folders::Made`] makes the missing folders, and removes them again
+    /// when a file of the group cannot be written.
+    #[test]
+    fn made_folders_go_when_the_write_fails() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("new/deeper/a.json");
+        let b = dir.path().join("new/b.json");
+        write_all_atomic(
+            &[(a.clone(), b"a".to_vec()), (b.clone(), b"b".to_vec())],
+            Folders::Made,
+        )
+        .unwrap();
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "a");
+        assert_eq!(names_in(&dir.path().join("new")), ["b.json", "deeper"]);
+        // A folder in the way of the second file: nothing is left of the first's new folder.
+        let c = dir.path().join("other/c.json");
+        let blocked = dir.path().join("new/b.json.d");
+        std::fs::create_dir(&blocked).unwrap();
+        let err = write_all_atomic(
+            &[(c.clone(), b"c".to_vec()), (blocked.clone(), b"x".to_vec())],
+            Folders::Made,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("a folder of that name is in the way"), "{err}");
+        assert!(!dir.path().join("other").exists());
+        assert!(blocked.is_dir());
     }
 }

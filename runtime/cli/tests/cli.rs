@@ -525,9 +525,17 @@ fn statistics_measure_the_closure_predicate_by_predicate() {
     );
     // The ego, 30 agents and the traffic light each have states.
     assert_eq!(synthetic.predicates["has_state"].distinct[0], 32.0);
+    // A folder without scenes is an error naming it (it would add nothing without a word),
+    // as in `drkl conformance`.
     let empty = tempfile::tempdir().unwrap();
     let err = stderr_of_failure(&["statistics", empty.path().to_str().unwrap()]);
-    assert!(err.contains("no scenes to measure"), "{err}");
+    assert!(
+        err.contains(&format!(
+            "{}: the folder holds no scene (*.json) files",
+            empty.path().display()
+        )),
+        "{err}"
+    );
 }
 
 /// `/dev/full` as stdout, where the system has one.
@@ -682,7 +690,16 @@ fn plan_writes_its_json_and_png_together_or_not_at_all() {
     let s = s.to_str().unwrap();
     let q = d.join("q.png");
     let err = stderr_of_failure(&["plan", s, "-o", q.to_str().unwrap()]);
-    assert!(err.contains("give -o a .json path or pass --png"), "{err}");
+    // The default PNG path is -o itself here: refused as two outputs on one file, the
+    // message saying where the PNG path came from and how to choose another.
+    assert!(
+        err.contains("-o ")
+            && err.contains(
+                "the PNG (default: -o's path with extension .png; choose it with --png FILE)"
+            )
+            && err.contains("are the same file"),
+        "{err}"
+    );
     let x = d.join("X");
     let err = stderr_of_failure(&[
         "plan",
@@ -783,9 +800,17 @@ fn batch_jobs_are_checked_and_capped() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("--jobs 0: give at least 1"), "{err}");
     assert!(!out.exists());
-    // One scene, one worker: a huge --jobs starts no thousands of threads (uncapped, this
-    // run would start 200 000 of them and run out of memory, so the test would fail).
-    drkl().args(args("200000")).assert().success();
+    // One scene, one worker: a large --jobs starts no thousands of threads (uncapped, this
+    // run would start 1000 of them, each with a 64 MiB stack).
+    drkl().args(args("1000")).assert().success();
+    // Above the maximum, --jobs is refused.
+    let o = drkl().args(args("200000")).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--jobs 200000: at most 1024 worker threads"),
+        "{err}"
+    );
     let help = stdout_of(&["batch", "--help"]);
     assert!(help.contains("never more than there are scenes"), "{help}");
 }
@@ -1162,5 +1187,322 @@ fn prompt_refuses_retrieved_rules_outside_the_retrieved_mode() {
     assert!(
         err.contains("--retrieved is used only with --mode retrieved"),
         "{err}"
+    );
+}
+
+/// A `--template` is checked before any scene is reasoned over, in `prompt` and in `decide`:
+/// an empty file, a missing required placeholder and an unknown one are refused, naming the
+/// file, the placeholder and the fix; a good template is used.
+#[test]
+fn templates_are_checked_by_prompt_and_decide() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let s = minimal();
+    let s = s.to_str().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let empty = write("empty.txt", "\n");
+    let no_instructions = write("no-instr.txt", "{{context}}\n{{evidence}}\n");
+    let unknown = write(
+        "unknown.txt",
+        "{{context}}\n{{evidence}}\n{{weather}}\n{{instructions}}\n",
+    );
+    let rec = write(
+        "rec.jsonl",
+        &format!("{}\n", serde_json::json!({"id": "minimal", "text": "x"})),
+    );
+    let out = d.join("p.txt");
+    for command in ["prompt", "decide"] {
+        let args = |t: &str| -> Vec<String> {
+            let mut v = vec![
+                command.to_string(),
+                s.to_string(),
+                "--template".into(),
+                t.into(),
+            ];
+            if command == "decide" {
+                v.extend(["--backend", "replay", "--vlm", &rec].map(String::from));
+                v.extend(["-o".to_string(), d.join("ds.json").display().to_string()]);
+            } else {
+                v.extend(["-o".to_string(), out.display().to_string()]);
+            }
+            v
+        };
+        let run = |t: &str| {
+            let a = args(t);
+            stderr_of_failure(&a.iter().map(String::as_str).collect::<Vec<_>>())
+        };
+        let err = run(&empty);
+        assert!(
+            err.contains(&format!("--template {empty}: the template is empty")),
+            "{command}: {err}"
+        );
+        let err = run(&no_instructions);
+        assert!(
+            err.contains(&format!(
+                "--template {no_instructions}: no {{{{instructions}}}} placeholder"
+            )) && err.contains("add {{instructions}}"),
+            "{command}: {err}"
+        );
+        let err = run(&unknown);
+        assert!(
+            err.contains(&format!(
+                "--template {unknown}: line 3, column 1: unknown placeholder `{{{{weather}}}}`"
+            )),
+            "{command}: {err}"
+        );
+    }
+    assert!(!out.exists() && !d.join("ds.json").exists());
+    // --template and --prompt together are a usage error.
+    let out = drkl()
+        .args(["decide", s, "--vlm", &rec, "--backend", "replay"])
+        .args(["--template", &unknown, "--prompt", &empty])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    // A good template is what the prompt is made of.
+    let good = write(
+        "good.txt",
+        "CONTEXT\n{{context}}\nEVIDENCE\n{{evidence}}\nFORMAT\n{{instructions}}\n",
+    );
+    let text = stdout_of(&["prompt", s, "--template", &good, "--mode", "inferred"]);
+    assert!(text.starts_with("CONTEXT\n- ego speed"), "{text}");
+    assert!(text.contains("\nEVIDENCE\nRecognised events:"), "{text}");
+    assert!(
+        text.contains("\nFORMAT\n") && text.contains("<plan>"),
+        "{text}"
+    );
+}
+
+/// Every size option has a maximum: a larger value is refused before any work, naming the
+/// flag, the maximum and the default.
+#[test]
+fn size_options_have_a_maximum() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let s = minimal();
+    let s = s.to_str().unwrap();
+    let scenes = root().join("examples/scenes");
+    let scenes = scenes.to_str().unwrap();
+    let out = d.join("out");
+    let o = out.to_str().unwrap();
+    let rec = d.join("rec.jsonl");
+    std::fs::write(&rec, "").unwrap();
+    let r = rec.to_str().unwrap();
+    let replay = ["--backend", "replay", "--vlm", r];
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["reason", s, "--history", "101"], "--history 101: at most 100 frames"),
+        (vec!["reason", s, "--rate", "1000"], "--rate 1000: at most 100 Hz"),
+        (
+            vec!["statistics", "--synthetic", "1", "--agents", "100000"],
+            "--agents 100000: at most 500 participants per generated scene; give 500 or less (default 30)",
+        ),
+        (
+            vec!["statistics", "--synthetic", "10001"],
+            "--synthetic 10001: at most 10000 scenes",
+        ),
+        (
+            vec!["batch", scenes, "--out", o, "--jobs", "5000"],
+            "--jobs 5000: at most 1024 worker threads",
+        ),
+        (
+            vec!["eval", "retrieval", "--generate", "100000"],
+            "--generate 100000: at most 10000 scenes",
+        ),
+        (
+            [&["decide", s][..], &replay, &["--embedding-width", "100000000"]].concat(),
+            "--embedding-width 100000000: at most 65536",
+        ),
+        (
+            [&["decide", s][..], &replay, &["--attempts", "11"]].concat(),
+            "--attempts 11: at most 10 answers",
+        ),
+        (
+            [&["decide", s][..], &replay, &["--retries", "1000"]].concat(),
+            "--retries 1000: at most 10",
+        ),
+        (
+            [&["decide", s][..], &replay, &["--max-tokens", "4000000"]].concat(),
+            "--max-tokens 4000000: at most 131072 tokens",
+        ),
+        (
+            [&["decide", s][..], &replay, &["--max-tokens", "0"]].concat(),
+            "--max-tokens 0:",
+        ),
+        (
+            [&["decide", s][..], &replay, &["--timeout-s", "1e9"]].concat(),
+            "--timeout-s 1000000000: at most 3600 seconds",
+        ),
+        (
+            vec!["plan", s, "--embedding-width", "100000000"],
+            "--embedding-width 100000000: at most 65536 values per vector",
+        ),
+        (
+            vec!["train-planner", "--synthetic", "1000000", "-o", o],
+            "--synthetic 1000000: at most 20000 scenes",
+        ),
+        (
+            vec!["train-planner", "--batch-size", "100000", "-o", o],
+            "--batch-size 100000: at most 1024 samples",
+        ),
+    ];
+    for (args, want) in cases {
+        let err = stderr_of_failure(&args);
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+    assert_eq!(
+        std::fs::read_dir(d).unwrap().count(),
+        1,
+        "only the recording"
+    );
+}
+
+/// `eval retrieval` reports every bad scene, scores the rest, writes its outputs and exits 1,
+/// as `batch` does; `--allow-failures` makes it exit 0 (the scenes still reported).
+#[test]
+fn eval_retrieval_reports_bad_scenes_and_exits_1_unless_allowed() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = dir.path().join("scenes");
+    std::fs::create_dir(&scenes).unwrap();
+    std::fs::copy(minimal(), scenes.join("minimal.json")).unwrap();
+    std::fs::write(scenes.join("broken.json"), "{ \"version\": 1, ").unwrap();
+    std::fs::write(scenes.join("bad.xml"), "<commonroad").unwrap();
+    let per_scene = dir.path().join("per-scene.jsonl");
+    let args = |extra: &[&str]| {
+        let mut v = vec![
+            "eval".to_string(),
+            "retrieval".into(),
+            scenes.display().to_string(),
+            "--format".into(),
+            "json".into(),
+            "--per-scene".into(),
+            per_scene.display().to_string(),
+        ];
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    let out = drkl().args(args(&[])).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("failed: ") && err.contains("broken.json"),
+        "{err}"
+    );
+    assert!(err.contains("bad.xml"), "{err}");
+    assert!(
+        err.contains("2 of 3 scene(s) failed (listed above)") && err.contains("--allow-failures"),
+        "{err}"
+    );
+    // The rest was scored and written.
+    let table: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(table["scenes"], 1);
+    assert_eq!(table["skipped"].as_array().unwrap().len(), 2);
+    assert_eq!(
+        std::fs::read_to_string(&per_scene).unwrap().lines().count(),
+        1
+    );
+    std::fs::remove_file(&per_scene).unwrap();
+    let out = drkl().args(args(&["--allow-failures"])).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("warning: skipped ") && err.contains("broken.json"),
+        "{err}"
+    );
+    assert!(per_scene.is_file());
+    // batch takes the same flag.
+    let evidence = dir.path().join("evidence");
+    let out = drkl()
+        .args([
+            "batch",
+            scenes.to_str().unwrap(),
+            "--out",
+            evidence.to_str().unwrap(),
+        ])
+        .arg("--allow-failures")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8(out.stdout).unwrap().contains("1 failed"));
+    // When no scene can be read, the error lists them (not "no scenes").
+    let only_bad = dir.path().join("only-bad");
+    std::fs::create_dir(&only_bad).unwrap();
+    std::fs::write(only_bad.join("broken.json"), "{").unwrap();
+    let err = stderr_of_failure(&["eval", "retrieval", only_bad.to_str().unwrap()]);
+    assert!(
+        err.contains("none of the 1 scene file(s) could be read")
+            && err.contains(&format!("{}: line", only_bad.join("broken.json").display())),
+        "{err}"
+    );
+}
+
+/// The scene files `train-planner` reads from `--scenes` are inputs: exporting held-out
+/// scenes over them is refused before training, and nothing is written.
+#[test]
+fn train_planner_refuses_to_export_over_its_training_scenes() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = dir.path().join("scenes");
+    // The scenes `--export-synthetic` writes for seed 7, already there as training scenes.
+    write_files(&drkl_planner::command::train::synthetic_files(&scenes, 7 + 1_000_003, 2).unwrap());
+    let before: Vec<_> = std::fs::read_dir(&scenes).unwrap().collect();
+    let ckpt = dir.path().join("p.safetensors");
+    let err = stderr_of_failure(&[
+        "train-planner",
+        "--scenes",
+        scenes.to_str().unwrap(),
+        "--synthetic",
+        "0",
+        "--export-synthetic",
+        scenes.to_str().unwrap(),
+        "--export-count",
+        "2",
+        "-o",
+        ckpt.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        err.contains("--export-synthetic ") && err.contains("also an input of the command"),
+        "{err}"
+    );
+    assert!(!ckpt.exists());
+    assert_eq!(std::fs::read_dir(&scenes).unwrap().count(), before.len());
+}
+
+/// `batch`'s worker threads use the run's input registry: an evidence file that would go
+/// where an input scene is (here through a symbolic link) is refused for that scene.
+#[cfg(unix)]
+#[test]
+fn batch_workers_refuse_to_write_over_an_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = dir.path().join("scenes");
+    std::fs::create_dir(&scenes).unwrap();
+    std::fs::copy(minimal(), scenes.join("a.json")).unwrap();
+    std::fs::copy(minimal(), scenes.join("b.json")).unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    std::os::unix::fs::symlink(scenes.join("b.json"), out.join("b.evidence.json")).unwrap();
+    let run = drkl()
+        .args([
+            "batch",
+            scenes.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--jobs", "2"])
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["ok"], 1);
+    let failed = summary["failed"][0]["error"].as_str().unwrap();
+    assert!(failed.contains("also an input of the command"), "{failed}");
+    assert!(out.join("b.evidence.json").is_symlink());
+    assert_eq!(
+        std::fs::read(scenes.join("b.json")).unwrap(),
+        std::fs::read(minimal()).unwrap()
     );
 }

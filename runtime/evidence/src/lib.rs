@@ -4,7 +4,9 @@
 //! - [`evidence`]: Z_s (events; every (risk relation, rule) pair with type, category, the
 //!   rendered description and the chain of rules) as serde types, and its compact text.
 //! - [`naming`]: display names and state → (entity, frame), from the adapter's facts.
-//! - [`prompt`]: the versioned template file and its evidence modes.
+//! - [`prompt`]: the versioned template file, the checked [`prompt::Template`] (its
+//!   placeholders, the required ones and the errors that name where a template is wrong), and
+//!   the evidence modes.
 
 pub mod evidence;
 pub mod naming;

@@ -293,70 +293,211 @@ fn evidence_title(mode: Mode) -> &'static str {
     }
 }
 
-/// Fills a template. `{{! ...}}` comments (up to the closing `}}`) are dropped; the
-/// `{{#evidence}}…{{/evidence}}` block is kept only when there is evidence.
+/// The placeholders of the template format, each replaced by its text: the context c_s, the
+/// evidence block's title and text, and the answer-format instructions.
+pub const PLACEHOLDERS: [&str; 4] = ["context", "evidence_title", "evidence", "instructions"];
+
+/// The placeholders every template must have: without one of them the prompt would silently
+/// lack the scene context, the risk evidence, or the answer format the VLM's answer is parsed
+/// in. `{{evidence_title}}` and the `{{#evidence}}…{{/evidence}}` block are optional.
+pub const REQUIRED_PLACEHOLDERS: [&str; 3] = ["context", "evidence", "instructions"];
+
+/// What is wrong with a template, with the line and column (1-based) of the tag at fault.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TemplateError {
+    #[error("the template is empty; start from the built-in one (runtime/evidence/templates/prompt-v1.txt), which has every placeholder")]
+    Empty,
+    #[error("line {line}, column {column}: `{{{{` opens a tag that no `}}}}` closes; close it, e.g. `{{{{context}}}}`")]
+    Unterminated { line: usize, column: usize },
+    #[error("line {line}, column {column}: unknown placeholder `{{{{{name}}}}}`; the template format has {{{{context}}}}, {{{{evidence_title}}}}, {{{{evidence}}}}, {{{{instructions}}}}, the block {{{{#evidence}}}}…{{{{/evidence}}}} and comments {{{{! … }}}}")]
+    Unknown {
+        line: usize,
+        column: usize,
+        name: String,
+    },
+    #[error("line {line}, column {column}: the prompt template's {{{{#evidence}}}} block is not closed; end it with {{{{/evidence}}}}")]
+    Unclosed { line: usize, column: usize },
+    #[error("line {line}, column {column}: {{{{#evidence}}}} inside the {{{{#evidence}}}} block; blocks do not nest")]
+    Nested { line: usize, column: usize },
+    #[error(
+        "line {line}, column {column}: {{{{/evidence}}}} without a {{{{#evidence}}}} before it"
+    )]
+    Unopened { line: usize, column: usize },
+    #[error("no {{{{{name}}}}} placeholder: {why}; add {{{{{name}}}}} where it goes (runtime/evidence/templates/prompt-v1.txt shows every placeholder)")]
+    Missing {
+        name: &'static str,
+        why: &'static str,
+    },
+    #[error("line {line}, column {column}: {{{{{name}}}}} is inside the {{{{#evidence}}}} block, which mode none drops, and the prompt would then lack it; move it out of the block")]
+    InBlock {
+        line: usize,
+        column: usize,
+        name: &'static str,
+    },
+}
+
+/// One piece of a parsed template.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Part {
+    Text(String),
+    /// An index into [`PLACEHOLDERS`].
+    Placeholder(usize),
+    /// The `{{#evidence}}…{{/evidence}}` block: kept only when there is evidence.
+    Evidence(Vec<Part>),
+}
+
+/// A checked prompt template: every tag known, the evidence block closed, the required
+/// placeholders present. [`Template::parse`] says what is wrong, and where, otherwise.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Template {
+    parts: Vec<Part>,
+}
+
+impl Template {
+    /// Reads a template. `{{! ...}}` comments (up to the first closing `}}`, with the line
+    /// break right after it) are dropped; `{{#evidence}}…{{/evidence}}` blocks are kept only
+    /// when the mode supplies evidence; every other tag must be one of [`PLACEHOLDERS`], and
+    /// each of [`REQUIRED_PLACEHOLDERS`] must appear outside the blocks (`{{evidence}}`
+    /// anywhere).
+    pub fn parse(text: &str) -> Result<Template, TemplateError> {
+        if text.trim().is_empty() {
+            return Err(TemplateError::Empty);
+        }
+        let at = |i: usize| {
+            let before = &text[..i];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |n| n + 1) + 1;
+            (line, column)
+        };
+        let mut top: Vec<Part> = Vec::new();
+        // The open block, with where it opened.
+        let mut block: Option<(Vec<Part>, usize)> = None;
+        // Where each placeholder first appears, and whether outside a block.
+        let mut seen: [Option<(usize, bool)>; PLACEHOLDERS.len()] = [None; PLACEHOLDERS.len()];
+        let mut rest = 0;
+        while let Some(open) = text[rest..].find("{{").map(|i| i + rest) {
+            let parts = match &mut block {
+                Some((b, _)) => b,
+                None => &mut top,
+            };
+            if open > rest {
+                parts.push(Part::Text(text[rest..open].to_string()));
+            }
+            let Some(close) = text[open + 2..].find("}}").map(|i| i + open + 2) else {
+                let (line, column) = at(open);
+                return Err(TemplateError::Unterminated { line, column });
+            };
+            let tag = &text[open + 2..close];
+            rest = close + 2;
+            let (line, column) = at(open);
+            if tag.starts_with('!') {
+                if text[rest..].starts_with('\n') {
+                    rest += 1;
+                }
+            } else if tag == "#evidence" {
+                if block.is_some() {
+                    return Err(TemplateError::Nested { line, column });
+                }
+                block = Some((Vec::new(), open));
+            } else if tag == "/evidence" {
+                let Some((b, _)) = block.take() else {
+                    return Err(TemplateError::Unopened { line, column });
+                };
+                top.push(Part::Evidence(b));
+            } else if let Some(i) = PLACEHOLDERS.iter().position(|p| *p == tag) {
+                parts.push(Part::Placeholder(i));
+                let outside = block.is_none();
+                match &mut seen[i] {
+                    Some((_, o)) => *o |= outside,
+                    s @ None => *s = Some((open, outside)),
+                }
+            } else {
+                return Err(TemplateError::Unknown {
+                    line,
+                    column,
+                    name: tag.to_string(),
+                });
+            }
+        }
+        if let Some((_, opened)) = block {
+            let (line, column) = at(opened);
+            return Err(TemplateError::Unclosed { line, column });
+        }
+        if rest < text.len() {
+            top.push(Part::Text(text[rest..].to_string()));
+        }
+        for name in REQUIRED_PLACEHOLDERS {
+            let i = PLACEHOLDERS.iter().position(|p| *p == name).unwrap_or(0);
+            match seen[i] {
+                None => {
+                    let why = match name {
+                        "context" => "the prompt would not describe the ego and the scene (c_s)",
+                        "evidence" => "the prompt would not carry the risk evidence of the mode",
+                        _ => "the prompt would not tell the VLM the answer format its answer is read in",
+                    };
+                    return Err(TemplateError::Missing { name, why });
+                }
+                Some((first, false)) if name != "evidence" => {
+                    let (line, column) = at(first);
+                    return Err(TemplateError::InBlock { line, column, name });
+                }
+                Some(_) => {}
+            }
+        }
+        Ok(Template { parts: top })
+    }
+
+    /// The template with its placeholders replaced; the evidence blocks are kept only when
+    /// `evidence` (title, text) is given. Runs of blank lines a dropped block leaves become
+    /// one. The texts put in are not read for tags.
+    pub fn fill(
+        &self,
+        context: &str,
+        evidence: Option<(&str, &str)>,
+        instructions: &str,
+    ) -> String {
+        let (title, text) = evidence.unwrap_or(("", ""));
+        let values = [context, title, text, instructions.trim_end()];
+        let mut out = String::new();
+        fn put(parts: &[Part], values: &[&str; 4], keep_blocks: bool, out: &mut String) {
+            for p in parts {
+                match p {
+                    Part::Text(t) => out.push_str(t),
+                    Part::Placeholder(i) => out.push_str(values[*i]),
+                    Part::Evidence(inner) if keep_blocks => put(inner, values, false, out),
+                    Part::Evidence(_) => {}
+                }
+            }
+        }
+        put(&self.parts, &values, evidence.is_some(), &mut out);
+        // Collapse the blank lines a dropped block leaves.
+        let mut clean = String::new();
+        let mut blank = 0;
+        for line in out.lines() {
+            if line.trim().is_empty() {
+                blank += 1;
+                if blank > 1 {
+                    continue;
+                }
+            } else {
+                blank = 0;
+            }
+            clean.push_str(line);
+            clean.push('\n');
+        }
+        clean
+    }
+}
+
+/// Fills a template text ([`Template::parse`], then [`Template::fill`]).
 pub fn fill(
     template: &str,
     context: &str,
     evidence: Option<(&str, &str)>,
     instructions: &str,
 ) -> Result<String, String> {
-    let mut t = template.to_string();
-    while let Some(start) = t.find("{{!") {
-        let end = t[start..]
-            .find("}}")
-            .ok_or("unterminated {{! comment in the prompt template")?
-            + start
-            + 2;
-        let end = if t[end..].starts_with('\n') {
-            end + 1
-        } else {
-            end
-        };
-        t.replace_range(start..end, "");
-    }
-    let open = "{{#evidence}}";
-    let close = "{{/evidence}}";
-    match (t.find(open), t.find(close)) {
-        (Some(a), Some(b)) if a < b => {
-            if evidence.is_some() {
-                t.replace_range(b..b + close.len(), "");
-                t.replace_range(a..a + open.len(), "");
-            } else {
-                t.replace_range(a..b + close.len(), "");
-            }
-        }
-        (None, None) => {}
-        _ => return Err("the prompt template's {{#evidence}} block is not closed".into()),
-    }
-    let (title, text) = evidence.unwrap_or(("", ""));
-    let out = t
-        .replace("{{context}}", context)
-        .replace("{{evidence_title}}", title)
-        .replace("{{evidence}}", text)
-        .replace("{{instructions}}", instructions.trim_end());
-    if let Some(i) = out.find("{{") {
-        let rest: String = out[i..].chars().take(30).collect();
-        return Err(format!(
-            "the prompt template has an unknown placeholder near `{rest}`"
-        ));
-    }
-    // Collapse the blank lines a dropped block leaves.
-    let mut clean = String::new();
-    let mut blank = 0;
-    for line in out.lines() {
-        if line.trim().is_empty() {
-            blank += 1;
-            if blank > 1 {
-                continue;
-            }
-        } else {
-            blank = 0;
-        }
-        clean.push_str(line);
-        clean.push('\n');
-    }
-    Ok(clean)
+    let t = Template::parse(template).map_err(|e| e.to_string())?;
+    Ok(t.fill(context, evidence, instructions))
 }
 
 /// Builds the prompt p_s = T(c_s, Z_s) in a mode.

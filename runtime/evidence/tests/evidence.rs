@@ -186,3 +186,106 @@ fn template_errors_are_reported() {
     );
     assert!(retrieved.unwrap_err().contains("`nope`"));
 }
+
+/// A template is checked before it is filled: empty, a required placeholder missing or only
+/// inside the evidence block, an unknown or unterminated tag, a stray block end; each error
+/// says where and what to do.
+#[test]
+fn templates_are_checked_before_filling() {
+    use prompt::{Template, TemplateError};
+    let ok =
+        "{{context}}\n{{#evidence}}{{evidence_title}}: {{evidence}}{{/evidence}}\n{{instructions}}";
+    Template::parse(ok).unwrap();
+    Template::parse(prompt::TEMPLATE_V1).unwrap();
+    // `{{evidence}}` may stand outside a block (its text is empty in mode none).
+    Template::parse("{{context}} {{evidence}} {{instructions}}").unwrap();
+    let err = |t: &str| Template::parse(t).unwrap_err();
+    assert_eq!(err(""), TemplateError::Empty);
+    assert_eq!(err(" \n\t\n"), TemplateError::Empty);
+    assert!(matches!(
+        err("{{context}} {{evidence}}"),
+        TemplateError::Missing {
+            name: "instructions",
+            ..
+        }
+    ));
+    assert!(matches!(
+        err("{{evidence}} {{instructions}}"),
+        TemplateError::Missing {
+            name: "context",
+            ..
+        }
+    ));
+    assert!(matches!(
+        err("{{context}} {{instructions}}"),
+        TemplateError::Missing {
+            name: "evidence",
+            ..
+        }
+    ));
+    assert_eq!(
+        err("{{context}}\n  {{weather}} {{evidence}} {{instructions}}"),
+        TemplateError::Unknown {
+            line: 2,
+            column: 3,
+            name: "weather".into()
+        }
+    );
+    // Placeholders are spelt exactly.
+    assert!(matches!(
+        err("{{ context }} {{evidence}} {{instructions}}"),
+        TemplateError::Unknown { .. }
+    ));
+    assert_eq!(
+        err("{{context}} {{evidence}}\n{{instructions"),
+        TemplateError::Unterminated { line: 2, column: 1 }
+    );
+    assert_eq!(
+        err("{{context}} {{evidence}} {{instructions}} {{/evidence}}"),
+        TemplateError::Unopened {
+            line: 1,
+            column: 43
+        }
+    );
+    assert_eq!(
+        err("{{context}} {{#evidence}}{{#evidence}}"),
+        TemplateError::Nested {
+            line: 1,
+            column: 26
+        }
+    );
+    assert_eq!(
+        err("{{context}} {{#evidence}}{{evidence}}{{instructions}}{{/evidence}}"),
+        TemplateError::InBlock {
+            line: 1,
+            column: 38,
+            name: "instructions"
+        }
+    );
+    let text = err("{{context}} {{evidence}}").to_string();
+    assert!(
+        text.starts_with("no {{instructions}} placeholder: ")
+            && text.contains("add {{instructions}}"),
+        "{text}"
+    );
+    let text = err("x {{foo}} y").to_string();
+    assert!(
+        text.starts_with("line 1, column 3: unknown placeholder `{{foo}}`"),
+        "{text}"
+    );
+}
+
+/// The texts filled in are not read as tags: a rule description with `{{` in it stays as it
+/// is, and the template's comments and block markers go.
+#[test]
+fn filled_texts_are_not_read_for_tags() {
+    let t = prompt::Template::parse(
+        "{{! a comment }}\nC: {{context}}\n{{#evidence}}E: {{evidence}}\n{{/evidence}}I: {{instructions}}\n",
+    )
+    .unwrap();
+    assert_eq!(
+        t.fill("{{evidence}}", Some(("t", "{{x}}")), "fmt\n"),
+        "C: {{evidence}}\nE: {{x}}\nI: fmt\n"
+    );
+    assert_eq!(t.fill("c", None, "fmt"), "C: c\nI: fmt\n");
+}

@@ -27,29 +27,6 @@ pub struct CheckpointMeta {
     pub training_samples: usize,
 }
 
-pub fn save(path: &Path, vars: &VarMap, meta: &CheckpointMeta) -> Result<(), PlannerError> {
-    let err = |detail: String| PlannerError::Checkpoint {
-        path: path.display().to_string(),
-        detail,
-    };
-    let bytes = to_bytes(vars, meta).map_err(|e| err(e.to_string()))?;
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
-    }
-    // Beside the target, then a rename: a failed write never leaves half a checkpoint.
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    std::fs::write(&tmp, bytes)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            err(e.to_string())
-        })
-}
-
 /// The checkpoint file's bytes, for a caller that writes it with other files as one step.
 pub fn to_bytes(vars: &VarMap, meta: &CheckpointMeta) -> Result<Vec<u8>, PlannerError> {
     let err = |detail: String| PlannerError::Checkpoint {

@@ -50,37 +50,43 @@ pub fn files_with_extension(dir: &Path, ext: &str) -> std::io::Result<Vec<PathBu
     Ok(out)
 }
 
-/// Every scene file (`*.json`, sidecars skipped) under `dir`. A file that fails is an error
-/// naming it.
-pub fn read_scene_dir(dir: &Path) -> Result<Vec<Scene>, SceneError> {
-    let files = files_with_extension(dir, "json").map_err(|source| SceneError::Io {
+/// Every scene file (`*.json`, sidecars skipped) under `dir`, recursively, sorted; an error
+/// naming the folder when it cannot be listed.
+pub fn scene_files(dir: &Path) -> Result<Vec<PathBuf>, SceneError> {
+    let mut files = files_with_extension(dir, "json").map_err(|source| SceneError::Io {
         file: dir.display().to_string(),
         source,
     })?;
-    files
-        .iter()
-        .filter(|f| !drkl_scene::is_sidecar(f))
-        .map(|f| drkl_scene::read_scene(f))
-        .collect()
+    files.retain(|f| !drkl_scene::is_sidecar(f));
+    Ok(files)
 }
 
-/// Every CommonRoad scenario (`*.xml`) under `dir`, through the scene crate's importer.
-pub fn read_commonroad_dir(dir: &Path) -> Result<Vec<Scene>, SceneError> {
-    let files = files_with_extension(dir, "xml").map_err(|source| SceneError::Io {
+/// Every CommonRoad scenario (`*.xml`) under `dir`, recursively, sorted.
+pub fn commonroad_files(dir: &Path) -> Result<Vec<PathBuf>, SceneError> {
+    files_with_extension(dir, "xml").map_err(|source| SceneError::Io {
         file: dir.display().to_string(),
         source,
+    })
+}
+
+/// Reads scene files; a file that fails is an error naming it.
+pub fn read_scene_files(files: &[PathBuf]) -> Result<Vec<Scene>, SceneError> {
+    files.iter().map(|f| drkl_scene::read_scene(f)).collect()
+}
+
+/// Reads CommonRoad scenarios through the scene crate's importer.
+pub fn read_commonroad_files(files: &[PathBuf]) -> Result<Vec<Scene>, SceneError> {
+    files.iter().map(|f| read_commonroad_file(f)).collect()
+}
+
+/// Reads one CommonRoad scenario (the default ego and current step) through the importer.
+pub fn read_commonroad_file(path: &Path) -> Result<Scene, SceneError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+        file: name.clone(),
+        source,
     })?;
-    files
-        .iter()
-        .map(|f| {
-            let name = f.display().to_string();
-            let text = std::fs::read_to_string(f).map_err(|source| SceneError::Io {
-                file: name.clone(),
-                source,
-            })?;
-            import_commonroad(&text, &name, &CommonRoadOptions::default())
-        })
-        .collect()
+    import_commonroad(&text, &name, &CommonRoadOptions::default())
 }
 
 #[cfg(test)]

@@ -95,11 +95,9 @@ impl Planner {
         Ok(Planner { meta, ..planner })
     }
 
-    pub fn save(&self, path: &Path) -> Result<(), PlannerError> {
-        checkpoint::save(path, &self.vars, &self.meta)
-    }
-
-    /// The checkpoint as bytes ([`Planner::save`] without the write).
+    /// The checkpoint file's bytes ([`checkpoint::to_bytes`]), for [`Planner::load`]; the
+    /// caller writes them (`drkl train-planner` writes them atomically, with its other
+    /// outputs).
     pub fn to_bytes(&self) -> Result<Vec<u8>, PlannerError> {
         checkpoint::to_bytes(&self.vars, &self.meta)
     }

@@ -58,7 +58,8 @@ fn training_and_sampling_are_deterministic_and_checkpoints_round_trip() {
     let plans = a.plan(&refs).unwrap();
     let dir = std::env::temp_dir().join(format!("drkl-planner-ckpt-{}", std::process::id()));
     let path = dir.join("planner.safetensors");
-    a.save(&path).unwrap();
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(&path, a.to_bytes().unwrap()).unwrap();
     let b = Planner::load(&path).unwrap();
     assert_eq!(b.meta, a.meta);
     assert_eq!(b.plan(&refs).unwrap(), plans);

@@ -1,6 +1,8 @@
 //! `drkl decide SCENE --vlm URL [--backend openai|sglang|replay]`: one decision step for a scene.
-//! The `drkl` binary registers [`DecideArgs`] and calls [`run`] with the prompt p_s it built
-//! from the scene's risk evidence (or `None`, when `--prompt FILE` supplies it).
+//! The `drkl` binary registers [`DecideArgs`], checks them with [`validate`], and calls
+//! [`decide`] with the scene and the prompt p_s it built from the scene's risk evidence (or
+//! `None`, when `--prompt FILE` supplies it); [`decide`] writes nothing but the `--record`
+//! recording, and the binary writes the files of its [`DecideOutput`] as one step.
 
 use crate::backend::openai::OpenAiChat;
 use crate::backend::replay::{Recorder, Replay};
@@ -8,12 +10,62 @@ use crate::backend::sglang::{ChatTemplate, SglangGenerate};
 use crate::backend::{HttpConfig, Vlm, VlmError};
 use crate::bev::{self, BevStyle};
 use crate::decide::{DecideError, Decided, Decider};
-use crate::repr::{ReprError, ReprSource, TokenEmbedding, DEFAULT_FALLBACK_WIDTH};
+use crate::repr::{
+    ReprError, ReprSource, TokenEmbedding, DEFAULT_FALLBACK_WIDTH, MAX_FALLBACK_WIDTH,
+};
 use crate::request::{Frame, Image, VlmRequest, FRAME_OFFSETS};
 use crate::{answer, instructions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
+
+/// The most answers one step asks for (`--attempts`).
+pub const MAX_ATTEMPTS: u32 = 10;
+/// The most extra HTTP attempts (`--retries`).
+pub const MAX_RETRIES: u32 = 10;
+/// The most tokens one answer may have (`--max-tokens`): far above a four-level answer
+/// (hundreds), the context length of today's VLMs.
+pub const MAX_TOKENS: u32 = 131_072;
+/// The longest limit for one HTTP attempt, seconds (`--timeout-s`): an hour.
+pub const MAX_TIMEOUT_S: f64 = 3600.0;
+
+/// Refuses a size or count option above its maximum, naming the flag, the maximum and the
+/// fix: `--agents 100000: at most 500 participants per generated scene; give 500 or less
+/// (default 30)`. For the options of every `drkl` command (docs/runtime.md, "Limits").
+pub fn at_most<T: PartialOrd + std::fmt::Display>(
+    flag: &str,
+    value: T,
+    max: T,
+    unit: &str,
+    hint: &str,
+) -> Result<(), String> {
+    if value > max {
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        let hint = if hint.is_empty() {
+            String::new()
+        } else {
+            format!(" ({hint})")
+        };
+        return Err(format!(
+            "{flag} {value}: at most {max}{unit}; give {max} or less{hint}"
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses a timeout that is not a positive number of seconds up to [`MAX_TIMEOUT_S`].
+pub fn check_timeout(flag: &str, seconds: f64) -> Result<(), String> {
+    if !(seconds.is_finite() && seconds > 0.0) {
+        return Err(format!(
+            "{flag} {seconds}: must be a positive number of seconds (default 120)"
+        ));
+    }
+    at_most(flag, seconds, MAX_TIMEOUT_S, "seconds", "default 120")
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum BackendKind {
@@ -42,16 +94,16 @@ pub struct DecideArgs {
     /// Environment variable holding the API key, sent as a bearer token.
     #[arg(long)]
     pub api_key_env: Option<String>,
-    /// Limit for one HTTP attempt, seconds.
+    /// Limit for one HTTP attempt, seconds (above 0, at most 3600).
     #[arg(long, default_value_t = 120.0)]
     pub timeout_s: f64,
-    /// Extra HTTP attempts after timeouts, HTTP 429/5xx or cut-off bodies.
+    /// Extra HTTP attempts after timeouts, HTTP 429/5xx or cut-off bodies (at most 10).
     #[arg(long, default_value_t = 2)]
     pub retries: u32,
-    /// Answers asked for at most, when answers do not follow the four-level format (at least 1).
+    /// Answers asked for at most, when answers do not follow the four-level format (1 to 10).
     #[arg(long, default_value_t = 3)]
     pub attempts: u32,
-    /// Most tokens the VLM may generate for one answer.
+    /// Most tokens the VLM may generate for one answer (1 to 131072).
     #[arg(long, default_value_t = 1024)]
     pub max_tokens: u32,
     /// The prompt p_s as a text file (else the one `drkl` builds from the risk evidence). The
@@ -80,7 +132,7 @@ pub struct DecideArgs {
     /// have been trained on the same.
     #[arg(long, default_value_t = 0)]
     pub embedding_seed: u64,
-    /// Width of the seeded fallback table (without --embedding), at least 1.
+    /// Width of the seeded fallback table (without --embedding), 1 to 65536.
     #[arg(long, default_value_t = DEFAULT_FALLBACK_WIDTH)]
     pub embedding_width: usize,
     /// Append every response to this recording (replayable with --backend replay; not with
@@ -113,7 +165,7 @@ pub enum DecideCommandError {
 pub struct DecideOutput {
     /// `(path, bytes)`: d_s first, then the frames of `--save-frames`.
     pub files: Vec<(PathBuf, Vec<u8>)>,
-    /// The answer and the d_s summary, as [`run`] prints them.
+    /// The answer and the d_s summary, as `drkl decide` prints them.
     pub report: String,
 }
 
@@ -139,7 +191,46 @@ pub fn validate(args: &DecideArgs) -> Result<(), DecideCommandError> {
                 .to_string(),
         ));
     }
-    Ok(())
+    if args.max_tokens == 0 {
+        return Err(DecideCommandError::Input(
+            "--max-tokens 0: the VLM could not answer; give 1 or more (default 1024)".to_string(),
+        ));
+    }
+    let limits = [
+        at_most(
+            "--attempts",
+            args.attempts,
+            MAX_ATTEMPTS,
+            "answers",
+            "default 3",
+        ),
+        at_most(
+            "--retries",
+            args.retries,
+            MAX_RETRIES,
+            "extra attempts",
+            "default 2",
+        ),
+        at_most(
+            "--max-tokens",
+            args.max_tokens,
+            MAX_TOKENS,
+            "tokens",
+            "default 1024",
+        ),
+        at_most(
+            "--embedding-width",
+            args.embedding_width,
+            MAX_FALLBACK_WIDTH,
+            "values per vector",
+            "give the width the planner was trained on; default 64",
+        ),
+        check_timeout("--timeout-s", args.timeout_s),
+    ];
+    limits
+        .into_iter()
+        .collect::<Result<(), String>>()
+        .map_err(DecideCommandError::Input)
 }
 
 /// Where d_s goes: `--out`, else `<scene id>.ds.json`.
@@ -158,9 +249,20 @@ pub fn decide(
 ) -> Result<DecideOutput, DecideCommandError> {
     validate(args)?;
     let prompt = match (&args.prompt, prompt) {
-        (Some(path), _) => std::fs::read_to_string(path).map_err(|e| {
-            DecideCommandError::Input(format!("--prompt {}: cannot read: {e}", path.display()))
-        })?,
+        (Some(path), _) => {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                DecideCommandError::Input(format!("--prompt {}: cannot read: {e}", path.display()))
+            })?;
+            // An empty prompt would send the VLM the answer format alone, no scene.
+            if text.trim().is_empty() {
+                return Err(DecideCommandError::Input(format!(
+                    "--prompt {}: the file is empty; write the prompt with `drkl prompt SCENE -o \
+                     FILE`, or leave --prompt out to build it from the scene's risk evidence",
+                    path.display()
+                )));
+            }
+            text
+        }
         (None, Some(p)) => p,
         (None, None) => {
             return Err(DecideCommandError::Input(
@@ -200,30 +302,6 @@ pub fn decide(
         files,
         report: String::from_utf8_lossy(&report_bytes).into_owned(),
     })
-}
-
-/// Run `drkl decide`: print the parsed four-level answer to `out` and write d_s (and the
-/// frames of `--save-frames`).
-/// `prompt` is p_s from the risk-evidence pipeline; `--prompt` overrides it.
-pub fn run(
-    args: &DecideArgs,
-    prompt: Option<String>,
-    out: &mut dyn Write,
-) -> Result<(), DecideCommandError> {
-    let scene = drkl_scene::read_scene(&args.scene)?;
-    let done = decide(args, &scene, prompt)?;
-    if let Some(dir) = &args.save_frames {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            DecideCommandError::Input(format!("--save-frames {}: {e}", dir.display()))
-        })?;
-    }
-    for (path, bytes) in &done.files {
-        std::fs::write(path, bytes).map_err(|e| {
-            DecideCommandError::Input(format!("{}: cannot write: {e}", path.display()))
-        })?;
-    }
-    out.write_all(done.report.as_bytes())?;
-    Ok(())
 }
 
 /// The prompt, with the format instructions appended unless it already carries them.
@@ -274,13 +352,8 @@ fn frame_files(dir: &Path, id: &str, frames: &[Frame]) -> Vec<(PathBuf, Vec<u8>)
 
 fn backend(args: &DecideArgs) -> Result<Box<dyn Vlm>, DecideCommandError> {
     let http = || {
-        if !(args.timeout_s.is_finite() && args.timeout_s > 0.0) {
-            return Err(DecideCommandError::Input(format!(
-                "--timeout-s {} must be a positive number of seconds",
-                args.timeout_s
-            )));
-        }
-        Ok(HttpConfig {
+        check_timeout("--timeout-s", args.timeout_s).map_err(DecideCommandError::Input)?;
+        Ok::<_, DecideCommandError>(HttpConfig {
             model: args.model.clone(),
             api_key_env: args.api_key_env.clone(),
             timeout: Duration::from_secs_f64(args.timeout_s),

@@ -12,6 +12,11 @@ use std::path::Path;
 /// The width of the fallback embedding unless another is asked for.
 pub const DEFAULT_FALLBACK_WIDTH: usize = 64;
 
+/// The widest fallback embedding made: 65 536, eight times the hidden size of the largest
+/// open VLMs (8192), so any width a planner is trained on fits, while a mistyped width cannot
+/// ask for gigabytes (35 rows × width floats).
+pub const MAX_FALLBACK_WIDTH: usize = 65_536;
+
 /// d_s: three vectors of one width, in the order longitudinal, lateral, plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -215,6 +220,11 @@ impl TokenEmbedding {
             return Err(ReprError::Invalid(
                 "the fallback embedding needs a width above 0".to_string(),
             ));
+        }
+        if width > MAX_FALLBACK_WIDTH {
+            return Err(ReprError::Invalid(format!(
+                "the fallback embedding is at most {MAX_FALLBACK_WIDTH} wide, not {width}"
+            )));
         }
         let mut state = seed;
         let rows = (0..EMBEDDING_ROWS)

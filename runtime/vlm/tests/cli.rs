@@ -3,7 +3,7 @@
 mod support;
 
 use clap::Parser;
-use drkl_vlm::cli::{run, DecideArgs};
+use drkl_vlm::cli::{decide, DecideArgs, DecideCommandError};
 use drkl_vlm::DecisionRepr;
 use std::path::PathBuf;
 use support::{chat_response, generate_response, Action, Server};
@@ -45,6 +45,23 @@ fn scene_file(dir: &std::path::Path) -> PathBuf {
     let path = dir.join("scene.json");
     std::fs::write(&path, text).unwrap();
     path
+}
+
+/// What `drkl decide` does around [`decide`]: reads the scene, writes d_s and the frames
+/// (the frames' folder made), prints the report to `out`.
+fn run(
+    args: &DecideArgs,
+    prompt: Option<String>,
+    out: &mut Vec<u8>,
+) -> Result<(), DecideCommandError> {
+    let scene = drkl_scene::read_scene(&args.scene)?;
+    let done = decide(args, &scene, prompt)?;
+    for (path, bytes) in &done.files {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, bytes).unwrap();
+    }
+    out.extend_from_slice(done.report.as_bytes());
+    Ok(())
 }
 
 fn parse(args: &[&str]) -> DecideArgs {
@@ -167,6 +184,19 @@ fn decide_replays_a_recording_and_reports_a_missing_prompt() {
     ]);
     let err = run(&args, None, &mut Vec::new()).unwrap_err();
     insta::assert_snapshot!(err.to_string(), @"no prompt: pass --prompt FILE with the risk-evidence prompt p_s");
+    // An empty --prompt file is refused, not sent as the answer format alone.
+    let empty = dir.join("empty.txt");
+    std::fs::write(&empty, "\n  \n").unwrap();
+    let mut with_empty = args.clone();
+    with_empty.prompt = Some(empty.clone());
+    let err = run(&with_empty, None, &mut Vec::new())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with(&format!("--prompt {}: the file is empty", empty.display())),
+        "{err}"
+    );
+    assert!(!ds.exists());
     let mut out = Vec::new();
     run(&args, Some("p".to_string()), &mut out).unwrap();
     assert!(String::from_utf8(out)

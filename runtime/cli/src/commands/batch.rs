@@ -2,7 +2,7 @@
 //! (rayon) with a progress bar; bad scenes are reported and the rest go on. Ends with a
 //! summary table of the risk types found and writes `summary.json` beside the evidence files.
 
-use super::common::AdapterArgs;
+use super::common::{at_most, scene_files, AdapterArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::{create_folder, emit, write_atomic};
 use crate::pipeline::Pipeline;
@@ -26,7 +26,11 @@ pub struct BatchArgs {
     /// interpreter instead of the built-in generated reasoner.
     #[arg(long)]
     pub rules: Option<PathBuf>,
-    /// Worker threads, at least 1 (default: all cores); never more than there are scenes.
+    /// Exit 0 even when some scenes failed (they are still listed, in the table and in
+    /// `summary.json`); without it batch exits 1 after writing every output.
+    #[arg(long)]
+    pub allow_failures: bool,
+    /// Worker threads, 1 to 1024 (default: all cores); never more than there are scenes.
     #[arg(long)]
     pub jobs: Option<usize>,
     #[command(flatten)]
@@ -63,22 +67,11 @@ pub struct Failure {
     pub error: String,
 }
 
+/// The most worker threads (`--jobs`): each holds a reasoner's buffers and a 64 MiB stack.
+pub const MAX_JOBS: usize = 1024;
+
 /// The name of the summary batch writes into the output folder.
 pub const SUMMARY: &str = "summary.json";
-
-pub fn scene_files(dir: &Path) -> CliResult<Vec<PathBuf>> {
-    let rd = std::fs::read_dir(dir)
-        .map_err(|e| CliError::msg(format!("{}: cannot read the folder: {e}", dir.display())))?;
-    let mut files: Vec<PathBuf> = rd
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    files.sort();
-    // Sidecars of scenes (expectations, evidence and the summary of an earlier batch) are not
-    // scenes.
-    files.retain(|p| !drkl_scene::is_sidecar(p));
-    Ok(files)
-}
 
 /// Whether a `summary.json` is one batch wrote (then skipping it needs no warning).
 fn is_a_summary(path: &Path) -> bool {
@@ -192,6 +185,15 @@ pub fn run(a: BatchArgs) -> CliResult {
             "--jobs 0: give at least 1 worker thread, or leave --jobs out to use every core",
         ));
     }
+    if let Some(jobs) = a.jobs {
+        at_most(
+            "--jobs",
+            jobs,
+            MAX_JOBS,
+            "worker threads",
+            "leave --jobs out to use every core",
+        )?;
+    }
     let mut p = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut p)?;
     let files = scene_files(&a.dir)?;
@@ -217,9 +219,12 @@ pub fn run(a: BatchArgs) -> CliResult {
     // thousands of threads take long to start).
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = a.jobs.unwrap_or(cores).min(files.len()).max(1);
+    // The workers read scenes and write evidence for this run: its input registry is theirs.
+    let inputs = crate::output::Registry::current();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .stack_size(crate::STACK)
+        .start_handler(move |_| inputs.adopt())
         .build()
         .map_err(|e| CliError::msg(format!("--jobs {jobs}: cannot start worker threads: {e}")))?;
     let progress = ProgressBar::new(files.len() as u64);
@@ -233,11 +238,12 @@ pub fn run(a: BatchArgs) -> CliResult {
     json.push('\n');
     write_atomic(&summary_path, json.as_bytes())?;
     emit(None, &table(&summary))?;
-    if summary.failed.is_empty() {
+    if summary.failed.is_empty() || a.allow_failures {
         Ok(())
     } else {
         Err(CliError::msg(format!(
-            "{} of {} scene(s) failed (listed above)",
+            "{} of {} scene(s) failed (listed above); fix or remove them, or pass \
+             --allow-failures to exit 0 with the rest processed",
             summary.failed.len(),
             summary.scenes
         )))

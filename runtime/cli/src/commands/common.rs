@@ -2,8 +2,47 @@
 
 use crate::error::{CliError, CliResult};
 use crate::pipeline::Pipeline;
+use drkl_evidence::prompt::Mode;
 use drkl_scene::Scene;
 use std::path::{Path, PathBuf};
+
+/// `--mode`: the evidence mode of a prompt ([`Mode`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModeArg {
+    None,
+    Inferred,
+    Descriptions,
+    Both,
+    Retrieved,
+}
+
+impl From<ModeArg> for Mode {
+    fn from(m: ModeArg) -> Mode {
+        match m {
+            ModeArg::None => Mode::None,
+            ModeArg::Inferred => Mode::Inferred,
+            ModeArg::Descriptions => Mode::Descriptions,
+            ModeArg::Both => Mode::Both,
+            ModeArg::Retrieved => Mode::Retrieved,
+        }
+    }
+}
+
+impl ModeArg {
+    /// A `--mode` parser for the commands that have no retrieved rules to list (`plan`):
+    /// every mode but `retrieved`, which is then left out of `--help` too.
+    pub fn evidence_modes() -> impl clap::builder::TypedValueParser<Value = ModeArg> {
+        use clap::builder::{PossibleValuesParser, TypedValueParser};
+        use clap::ValueEnum;
+        let modes = ModeArg::value_variants()
+            .iter()
+            .filter(|m| **m != ModeArg::Retrieved)
+            .filter_map(ModeArg::to_possible_value);
+        // The parser admits only those names, so each maps back to its mode.
+        PossibleValuesParser::new(modes)
+            .map(|name| ModeArg::from_str(&name, false).unwrap_or(ModeArg::Both))
+    }
+}
 
 /// How to read a scene and which rule base to run.
 #[derive(Debug, Clone, clap::Args)]
@@ -18,14 +57,30 @@ pub struct SceneArgs {
     pub adapter: AdapterArgs,
 }
 
+/// The most history frames (`--history`): 50 s of history at the default 2 Hz.
+pub const MAX_HISTORY: usize = 100;
+/// The highest sampling rate (`--rate`), Hz: ten times a 10-Hz recording's.
+pub const MAX_RATE_HZ: f64 = 100.0;
+
 #[derive(Debug, Clone, clap::Args)]
 pub struct AdapterArgs {
-    /// History frames before the current one.
+    /// History frames before the current one (at most 100).
     #[arg(long, default_value_t = 4)]
     pub history: usize,
-    /// Sampling rate of the frames, Hz.
+    /// Sampling rate of the frames, Hz (above 0, at most 100).
     #[arg(long, default_value_t = 2.0)]
     pub rate: f64,
+}
+
+/// [`drkl_vlm::cli::at_most`] as a command error.
+pub fn at_most<T: PartialOrd + std::fmt::Display>(
+    flag: &str,
+    value: T,
+    max: T,
+    unit: &str,
+    hint: &str,
+) -> CliResult {
+    drkl_vlm::cli::at_most(flag, value, max, unit, hint).map_err(CliError::Message)
 }
 
 impl AdapterArgs {
@@ -36,6 +91,14 @@ impl AdapterArgs {
                 self.rate
             )));
         }
+        at_most("--rate", self.rate, MAX_RATE_HZ, "Hz", "default 2")?;
+        at_most(
+            "--history",
+            self.history,
+            MAX_HISTORY,
+            "frames",
+            "default 4",
+        )?;
         p.adapter.history = self.history;
         p.adapter.rate_hz = self.rate;
         Ok(())
@@ -54,7 +117,7 @@ impl SceneArgs {
     pub fn read_for(&self, output: &Option<PathBuf>) -> CliResult<Scene> {
         let scene = crate::output::read_scene(&self.scene)?;
         if let Some(o) = output {
-            crate::output::check_output("-o", o)?;
+            crate::output::check_output("-o", o, crate::output::Folders::MustExist)?;
         }
         Ok(scene)
     }
@@ -62,6 +125,59 @@ impl SceneArgs {
     pub fn file(&self) -> String {
         self.scene.display().to_string()
     }
+}
+
+/// The prompt template of `--template FILE` (noted as an input), checked before any scene is
+/// read: an empty file, an unknown `{{placeholder}}` or a missing required one
+/// (`drkl_evidence::prompt::REQUIRED_PLACEHOLDERS`) is an error naming the file, the place and
+/// the fix. Without a file, the built-in prompt-v1.
+pub fn read_template(path: Option<&Path>) -> CliResult<String> {
+    let Some(p) = path else {
+        return Ok(drkl_evidence::prompt::TEMPLATE_V1.to_string());
+    };
+    crate::output::register_input(p);
+    let text = std::fs::read_to_string(p)
+        .map_err(|e| CliError::msg(format!("--template {}: cannot read: {e}", p.display())))?;
+    drkl_evidence::prompt::Template::parse(&text)
+        .map_err(|e| CliError::msg(format!("--template {}: {e}", p.display())))?;
+    Ok(text)
+}
+
+/// The scene files (`*.json`) of a folder, sorted, not recursively; sidecars of scenes
+/// (`*.expect.json`, `*.evidence.json`, a batch's `summary.json`) are not scenes.
+pub fn scene_files(dir: &Path) -> CliResult<Vec<PathBuf>> {
+    let rd = std::fs::read_dir(dir)
+        .map_err(|e| CliError::msg(format!("{}: cannot read the folder: {e}", dir.display())))?;
+    let mut files: Vec<PathBuf> = rd
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    files.retain(|p| !drkl_scene::is_sidecar(p));
+    Ok(files)
+}
+
+/// The scene files that arguments naming files or folders stand for: files as given, each
+/// folder's [`scene_files`]. A folder without a scene is an error (it would add nothing
+/// without a word).
+pub fn scene_args_files(args: &[PathBuf]) -> CliResult<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for a in args {
+        if a.is_dir() {
+            let found = scene_files(a)?;
+            if found.is_empty() {
+                return Err(CliError::msg(format!(
+                    "{}: the folder holds no scene (*.json) files; give a folder of scenes or \
+                     scene files",
+                    a.display()
+                )));
+            }
+            files.extend(found);
+        } else {
+            files.push(a.clone());
+        }
+    }
+    Ok(files)
 }
 
 /// Prints warnings (never silently drops them).

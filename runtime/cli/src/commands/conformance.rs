@@ -8,8 +8,7 @@
 //! the harness is run as a program; `--cases-only` writes the cases without it (the repository's
 //! `tools/conformance/run.sh` adds them to the rule base's own test cases that way).
 
-use super::batch::scene_files;
-use super::common::{warn_all, AdapterArgs};
+use super::common::{scene_args_files, warn_all, AdapterArgs};
 use crate::error::{CliError, CliResult};
 use crate::pipeline::{build_root, Pipeline};
 use drkl_ir::closure::ProvenanceLevel;
@@ -75,7 +74,7 @@ pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
 );
 
 pub fn run(a: ConformanceArgs) -> CliResult {
-    let files = pick(&collect(&a.scenes)?, a.max);
+    let files = pick(&scene_args_files(&a.scenes)?, a.max);
     let names = case_names(&files)?;
     let mut p = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut p)?;
@@ -150,7 +149,7 @@ fn close_scenes(p: &Pipeline, files: &[PathBuf]) -> CliResult<Vec<Closed>> {
     let mut closed = Vec::with_capacity(files.len());
     for file in files {
         let shown = file.display().to_string();
-        let scene = drkl_scene::read_scene(file)?;
+        let scene = crate::output::read_scene(file)?;
         let (_, facts, warnings) = p.facts(&scene, &shown)?;
         warn_all(&warnings);
         let start = Instant::now();
@@ -174,26 +173,6 @@ fn close_scenes(p: &Pipeline, files: &[PathBuf]) -> CliResult<Vec<Closed>> {
         });
     }
     Ok(closed)
-}
-
-/// The scene files the arguments name: files as given, folders' scenes sorted.
-fn collect(args: &[PathBuf]) -> CliResult<Vec<PathBuf>> {
-    let mut files = Vec::new();
-    for a in args {
-        if a.is_dir() {
-            let found = scene_files(a)?;
-            if found.is_empty() {
-                return Err(CliError::msg(format!(
-                    "{}: the folder holds no scene (*.json) files",
-                    a.display()
-                )));
-            }
-            files.extend(found);
-        } else {
-            files.push(a.clone());
-        }
-    }
-    Ok(files)
 }
 
 /// At most `max` of `files` (0: all), spread evenly.

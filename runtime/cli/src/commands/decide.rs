@@ -3,12 +3,11 @@
 //! The VLM half (frames, backends, parsing, d_s) is `drkl_vlm::cli`; this module adds the
 //! risk-evidence prompt.
 
-use super::common::{warn_all, AdapterArgs};
-use super::prompt::ModeArg;
+use super::common::{read_template, warn_all, AdapterArgs, ModeArg};
 use crate::error::{CliError, CliResult};
 use crate::output::{
-    check_folder, check_output, create_folder, emit, read_scene, refuse_same_outputs,
-    register_input, write_all_atomic,
+    check_folder, check_output, emit, read_scene, refuse_same_outputs, register_input,
+    write_all_atomic, Folders,
 };
 use crate::pipeline::Pipeline;
 use drkl_evidence::prompt::{self, Mode};
@@ -24,6 +23,10 @@ pub struct DecideCommandArgs {
     /// write the prompt with `drkl prompt --mode retrieved` and pass it with --prompt).
     #[arg(long, value_enum, default_value = "both")]
     pub mode: ModeArg,
+    /// The prompt template (as `drkl prompt --template`; checked the same way) instead of the
+    /// built-in prompt-v1; not with --prompt, which gives the whole prompt.
+    #[arg(long, conflicts_with = "prompt")]
+    pub template: Option<PathBuf>,
     /// Run this rule base through the reference interpreter instead of the generated reasoner.
     #[arg(long)]
     pub rules: Option<PathBuf>,
@@ -49,38 +52,35 @@ pub fn run(a: DecideCommandArgs) -> CliResult {
     if v.backend == BackendKind::Replay {
         register_input(Path::new(&v.vlm));
     }
+    let template = read_template(a.template.as_deref())?;
     // The outputs are checked before the VLM is asked.
     let ds = drkl_vlm::cli::ds_path(v, &scene.id);
-    check_output("-o", &ds)?;
+    check_output("-o", &ds, Folders::MustExist)?;
     if let Some(record) = &v.record {
         refuse_same_outputs(&[("-o", &ds), ("--record", record)])?;
         // The recording is appended to as answers come, so it is checked here.
-        check_output("--record", record)?;
+        check_output("--record", record, Folders::MustExist)?;
     }
     if let Some(dir) = &v.save_frames {
         check_folder("--save-frames", dir)?;
     }
     let prompt = match v.prompt {
         Some(_) => None,
-        None => Some(evidence_prompt(&a, &scene)?),
+        None => Some(evidence_prompt(&a, &scene, &template)?),
     };
     let done =
         drkl_vlm::cli::decide(v, &scene, prompt).map_err(|e| CliError::msg(e.to_string()))?;
-    let made = match &v.save_frames {
-        Some(dir) => create_folder("--save-frames", dir)?,
-        None => false,
-    };
-    // d_s and the frames together or not at all.
-    write_all_atomic(&done.files).inspect_err(|_| {
-        if let (true, Some(dir)) = (made, &v.save_frames) {
-            let _ = std::fs::remove_dir(dir);
-        }
-    })?;
+    // d_s and the frames together or not at all (the frames' folder made if missing).
+    write_all_atomic(&done.files, Folders::Made)?;
     emit(None, &done.report)
 }
 
-/// p_s = T(c_s, Z_s) with the built-in template, as `drkl prompt` writes it.
-fn evidence_prompt(a: &DecideCommandArgs, scene: &drkl_scene::Scene) -> CliResult<String> {
+/// p_s = T(c_s, Z_s) with the template (built-in or `--template`), as `drkl prompt` writes it.
+fn evidence_prompt(
+    a: &DecideCommandArgs,
+    scene: &drkl_scene::Scene,
+    template: &str,
+) -> CliResult<String> {
     let mode = Mode::from(a.mode);
     if mode == Mode::Retrieved {
         return Err(CliError::msg(
@@ -94,7 +94,7 @@ fn evidence_prompt(a: &DecideCommandArgs, scene: &drkl_scene::Scene) -> CliResul
     warn_all(&out.warnings);
     let ctx = Context::new(scene, &out.facts);
     prompt::prompt(
-        prompt::TEMPLATE_V1,
+        template,
         mode,
         p.rule_base(),
         &ctx,
@@ -102,5 +102,12 @@ fn evidence_prompt(a: &DecideCommandArgs, scene: &drkl_scene::Scene) -> CliResul
         &[],
         &drkl_vlm::instructions(),
     )
-    .map_err(|e| CliError::msg(format!("prompt-v1: {e}")))
+    .map_err(|e| {
+        CliError::msg(format!(
+            "{}: {e}",
+            a.template
+                .as_ref()
+                .map_or("prompt-v1".into(), |t| t.display().to_string())
+        ))
+    })
 }

@@ -62,7 +62,11 @@ pub fn run(a: EvalArgs) -> CliResult {
 }
 
 fn planning(a: EvalPlanningArgs) -> CliResult {
-    let scenes = drkl_planner::data::read_scene_dir(&a.dir)?;
+    let files = drkl_planner::data::scene_files(&a.dir)?;
+    for f in &files {
+        crate::output::register_input(f);
+    }
+    let scenes = drkl_planner::data::read_scene_files(&files)?;
     let total = scenes.len();
     let scenes = held_out(scenes, a.all);
     if scenes.is_empty() {

@@ -5,9 +5,12 @@
 //! Every scene's query, reference and retrievals are written as one JSON line to
 //! `--per-scene FILE`, so each figure of the table can be recomputed from it.
 
-use super::common::AdapterArgs;
+use super::common::{at_most, AdapterArgs};
 use crate::error::{CliError, CliResult};
-use crate::output::{check_folder, create_folder, emit, register_input, write_atomic};
+use crate::output::{
+    check_folder, check_output, emit, refuse_same_outputs, register_input, write_all_atomic,
+    Folders,
+};
 use crate::pipeline::Pipeline;
 use drkl_ir::closure::ProvenanceLevel;
 use drkl_retrieval::query::VLM_DESCRIBE_PROMPT;
@@ -47,7 +50,7 @@ pub struct EvalRetrievalArgs {
     /// Retrieval depths (top-k), comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "5,16")]
     pub k: Vec<usize>,
-    /// Add this many scenes from the bundled seeded scene generator.
+    /// Add this many scenes from the bundled seeded scene generator (at most 10000).
     #[arg(long, default_value_t = 0)]
     pub generate: usize,
     /// Seed of the generated scenes.
@@ -75,15 +78,24 @@ pub struct EvalRetrievalArgs {
     /// Model name sent with chat completions.
     #[arg(long, default_value = "default")]
     pub model: String,
-    /// Limit for one VLM request, seconds.
+    /// Limit for one VLM request, seconds (above 0, at most 3600).
     #[arg(long, default_value_t = 120.0)]
     pub timeout_s: f64,
     /// Run this rule base through the reference interpreter instead of the generated reasoner.
     #[arg(long)]
     pub rules: Option<PathBuf>,
+    /// Exit 0 even when some scenes failed. A scene that cannot be read, that the adapter
+    /// rejects, or that the VLM does not describe is reported (stderr, and `skipped` in the
+    /// JSON) and left out of the table, and the rest go on; without this flag the command then
+    /// exits 1, after writing its outputs (as `drkl batch` does).
+    #[arg(long)]
+    pub allow_failures: bool,
     #[command(flatten)]
     pub adapter: AdapterArgs,
 }
+
+/// The most generated scenes (`--generate`).
+pub const MAX_GENERATE: usize = 10_000;
 
 /// One scene's line in the per-scene file.
 #[derive(Debug, Serialize)]
@@ -128,7 +140,7 @@ fn load_scenes(a: &EvalRetrievalArgs) -> CliResult<Loaded> {
             register_input(&f);
             match read_any(&f) {
                 Ok(s) => scenes.push((name, s)),
-                Err(e) => skipped.push(format!("{name}: {e}")),
+                Err(e) => skipped.push(named(&name, e)),
             }
         }
     }
@@ -146,14 +158,7 @@ fn read_any(path: &Path) -> Result<Scene, String> {
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("xml"))
     {
-        let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
-        let options = drkl_scene::import::commonroad::CommonRoadOptions::default();
-        drkl_scene::import::commonroad::import_commonroad(
-            &text,
-            &path.display().to_string(),
-            &options,
-        )
-        .map_err(|e| e.to_string())
+        drkl_planner::data::read_commonroad_file(path).map_err(|e| e.to_string())
     } else {
         drkl_scene::read_scene(path).map_err(|e| e.to_string())
     }
@@ -167,12 +172,7 @@ fn describer(a: &EvalRetrievalArgs) -> CliResult<Option<OpenAiChat>> {
             "--query-source vlm needs --vlm URL (an OpenAI-compatible server)",
         )),
         (QuerySourceArg::Vlm, Some(url)) => {
-            if !(a.timeout_s.is_finite() && a.timeout_s > 0.0) {
-                return Err(CliError::msg(format!(
-                    "--timeout-s {}: must be a positive number of seconds",
-                    a.timeout_s
-                )));
-            }
+            drkl_vlm::cli::check_timeout("--timeout-s", a.timeout_s).map_err(CliError::Message)?;
             let config = HttpConfig {
                 model: a.model.clone(),
                 timeout: Duration::from_secs_f64(a.timeout_s),
@@ -214,14 +214,38 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
                 .join(",")
         )));
     }
+    at_most(
+        "--generate",
+        a.generate,
+        MAX_GENERATE,
+        "scenes",
+        "they are all held in memory",
+    )?;
     // The output locations are checked before the scenes are read and reasoned over.
     if let Some(dir) = &a.ids_dir {
         check_folder("--ids-dir", dir)?;
     }
+    let files: Vec<(&str, &Path)> = [("-o", &a.output), ("--per-scene", &a.per_scene)]
+        .into_iter()
+        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+        .collect();
+    refuse_same_outputs(&files)?;
     let vlm = describer(&a)?;
     let mut pipeline = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut pipeline)?;
     let (scenes, mut skipped) = load_scenes(&a)?;
+    // The scene files are inputs now, so an output that is one of them is refused here.
+    for (flag, path) in &files {
+        check_output(flag, path, Folders::MustExist)?;
+    }
+    let attempted = scenes.len() + skipped.len();
+    if scenes.is_empty() && !skipped.is_empty() {
+        return Err(CliError::msg(format!(
+            "none of the {} scene file(s) could be read:\n  {}",
+            skipped.len(),
+            skipped.join("\n").replace('\n', "\n  ")
+        )));
+    }
     if scenes.is_empty() {
         return Err(CliError::msg(
             "no scenes: give a folder of scenes (*.json, *.xml) and/or --generate N",
@@ -239,7 +263,7 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
         let facts = match pipeline.facts(scene, name) {
             Ok((_, ir, _)) => ir,
             Err(e) => {
-                skipped.push(format!("{name}: {e}"));
+                skipped.push(named(name, e));
                 continue;
             }
         };
@@ -251,7 +275,7 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
             Some(v) => match vlm_query(v, name, scene) {
                 Ok(q) => q,
                 Err(e) => {
-                    skipped.push(format!("{name}: {e}"));
+                    skipped.push(named(name, e));
                     continue;
                 }
             },
@@ -326,19 +350,47 @@ pub fn run(a: EvalRetrievalArgs) -> CliResult {
         },
         rows,
     };
+    // The table, the per-scene lines and the id files together or not at all (the --ids-dir
+    // folder made if missing).
+    let text = render(&table, a.format);
+    let mut outputs: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    if let Some(path) = &a.output {
+        outputs.push((path.clone(), text.clone().into_bytes()));
+    }
     if let Some(path) = &a.per_scene {
-        write_atomic(path, lines.as_bytes())?;
+        outputs.push((path.clone(), lines.into_bytes()));
     }
-    if let Some(dir) = &a.ids_dir {
-        create_folder("--ids-dir", dir)?;
-        for (file, ids) in &id_files {
-            write_atomic(file, ids.as_bytes())?;
-        }
+    outputs.extend(id_files.into_iter().map(|(f, ids)| (f, ids.into_bytes())));
+    write_all_atomic(&outputs, Folders::Made)?;
+    if a.output.is_none() {
+        emit(None, &text)?;
     }
+    let what = if a.allow_failures {
+        "warning: skipped"
+    } else {
+        "failed:"
+    };
     for s in &table.skipped {
-        eprintln!("warning: skipped {s}");
+        eprintln!("{what} {}", s.replace('\n', "\n  "));
     }
-    emit(a.output.as_deref(), &render(&table, a.format))
+    if table.skipped.is_empty() || a.allow_failures {
+        return Ok(());
+    }
+    Err(CliError::msg(format!(
+        "{} of {attempted} scene(s) failed (listed above) and are left out of the table; fix or \
+         remove them, or pass --allow-failures to exit 0 with the rest scored",
+        table.skipped.len()
+    )))
+}
+
+/// A failure of the scene `name`, named once (the scene crate's errors name the file already).
+fn named(name: &str, e: impl std::fmt::Display) -> String {
+    let e = e.to_string();
+    if e.starts_with(name) {
+        e
+    } else {
+        format!("{name}: {e}")
+    }
 }
 
 /// A scene's name as a file name: the file stem for scene files, `generated-7-3` for generated.

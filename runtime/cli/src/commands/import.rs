@@ -2,7 +2,7 @@
 //! OUT is a file when one scene results, a folder (created) when several do.
 
 use crate::error::{CliError, CliResult};
-use crate::output::{write_all_atomic, write_atomic};
+use crate::output::{write_all_atomic, write_atomic, Folders};
 use drkl_scene::import;
 use drkl_scene::Scene;
 use std::collections::HashMap;
@@ -141,17 +141,14 @@ fn write_scenes(scenes: &[Scene], out: &Path) -> CliResult {
             scenes.len()
         )));
     }
-    let created = crate::output::create_folder("-o", out)?;
     let files: Vec<(PathBuf, Vec<u8>)> = scenes
         .iter()
         .zip(&names)
         .map(|(s, name)| (out.join(name), drkl_scene::to_json(s).into_bytes()))
         .collect();
-    write_all_atomic(&files).inspect_err(|_| {
-        if created {
-            let _ = std::fs::remove_dir_all(out);
-        }
-    })
+    // The folder (made if missing, removed again if the write fails) and every scene in it,
+    // together or not at all.
+    write_all_atomic(&files, Folders::Made)
 }
 
 /// The file name for a scene: its id with every character but letters, digits, `-`, `_` and

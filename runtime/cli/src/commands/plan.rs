@@ -4,35 +4,16 @@
 
 use std::path::PathBuf;
 
-use super::common::AdapterArgs;
+use super::common::{AdapterArgs, ModeArg};
 use super::planning_chain::{load_planner, ChainArgs, ChainSource};
 use crate::error::{CliError, CliResult};
-use crate::output::{check_output, emit, read_scene, refuse_same_outputs, write_all_atomic};
+use crate::output::{
+    check_output, emit, read_scene, refuse_same_outputs, write_all_atomic, Folders,
+};
 use crate::pipeline::Pipeline;
 use drkl_evidence::prompt::Mode;
 use drkl_planner::command::plan::plan_scene_with_png;
 use drkl_planner::command::source::{Comparison, Condition, DecisionSource, Origin};
-
-/// The evidence modes a plan takes (retrieved rules need a retrieval baseline and its depth,
-/// which `drkl eval planning` runs; a plain list keeps them out of `--help`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum PlanMode {
-    None,
-    Inferred,
-    Descriptions,
-    Both,
-}
-
-impl From<PlanMode> for Mode {
-    fn from(m: PlanMode) -> Mode {
-        match m {
-            PlanMode::None => Mode::None,
-            PlanMode::Inferred => Mode::Inferred,
-            PlanMode::Descriptions => Mode::Descriptions,
-            PlanMode::Both => Mode::Both,
-        }
-    }
-}
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct PlanArgs {
@@ -48,9 +29,11 @@ pub struct PlanArgs {
     /// Planner weights; default models/planner.safetensors (the committed checkpoint).
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
-    /// Evidence mode of the prompt (or of the fallback policy's input).
-    #[arg(long, value_enum, default_value = "both")]
-    pub mode: PlanMode,
+    /// Evidence mode of the prompt (or of the fallback policy's input). Rules chosen by a
+    /// retrieval baseline need the baseline and its depth, which `drkl eval planning` runs, so
+    /// plan takes the four evidence modes.
+    #[arg(long, value_parser = ModeArg::evidence_modes(), default_value = "both")]
+    pub mode: ModeArg,
     /// Run this rule base through the reference interpreter instead of the generated reasoner.
     #[arg(long)]
     pub rules: Option<PathBuf>,
@@ -75,17 +58,17 @@ pub fn run(a: PlanArgs) -> CliResult {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}.plan.json", scene.id)));
     let png = a.png.clone().unwrap_or_else(|| out.with_extension("png"));
-    // Both outputs are checked before the planner runs, so that a bad path costs nothing.
-    if a.png.is_none() && out.extension().is_some_and(|x| x == "png") {
-        return Err(CliError::msg(format!(
-            "-o {}: the PNG goes beside the JSON with extension .png, which is this path itself; \
-             give -o a .json path or pass --png FILE",
-            out.display()
-        )));
-    }
-    refuse_same_outputs(&[("-o", &out), ("--png", &png)])?;
-    check_output("-o", &out)?;
-    check_output("--png", &png)?;
+    // Both outputs are checked before the planner runs, so that a bad path costs nothing. The
+    // default PNG path is -o's with extension .png: for `-o x.png` that is -o itself, which the
+    // check of two outputs on one file refuses like any other pair.
+    let png_flag = if a.png.is_some() {
+        "--png"
+    } else {
+        "the PNG (default: -o's path with extension .png; choose it with --png FILE)"
+    };
+    refuse_same_outputs(&[("-o", &out), (png_flag, &png)])?;
+    check_output("-o", &out, Folders::MustExist)?;
+    check_output(png_flag, &png, Folders::MustExist)?;
     let planner = load_planner(a.checkpoint.as_deref())?;
     let mut pipeline = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut pipeline)?;
@@ -100,7 +83,10 @@ pub fn run(a: PlanArgs) -> CliResult {
         .map_err(|e| CliError::msg(format!("{}: {e}", a.scene.display())))?;
     let json =
         serde_json::to_string_pretty(&file).map_err(|e| CliError::msg(e.to_string()))? + "\n";
-    write_all_atomic(&[(out.clone(), json.into_bytes()), (png.clone(), image)])?;
+    write_all_atomic(
+        &[(out.clone(), json.into_bytes()), (png.clone(), image)],
+        Folders::MustExist,
+    )?;
     let who = match decision.origin {
         Origin::Vlm => "the VLM".to_string(),
         Origin::FallbackPolicy => {

@@ -35,14 +35,15 @@ pub struct ChainArgs {
     /// Model name sent with chat completions.
     #[arg(long, default_value = "default")]
     pub model: String,
-    /// Limit for one VLM request, seconds (with --vlm).
+    /// Limit for one VLM request, seconds (with --vlm; above 0, at most 3600).
     #[arg(long, default_value_t = 120.0)]
     pub timeout_s: f64,
     /// Seed of the fallback embedding table (as `drkl decide`); the checkpoint must have been
     /// trained on the same (its metadata names it; another is refused).
     #[arg(long, default_value_t = 0)]
     pub embedding_seed: u64,
-    /// Width of the fallback embedding table; the checkpoint must have been trained on the same.
+    /// Width of the fallback embedding table (1 to 65536); the checkpoint must have been
+    /// trained on the same.
     #[arg(long, default_value_t = drkl_vlm::repr::DEFAULT_FALLBACK_WIDTH)]
     pub embedding_width: usize,
 }
@@ -78,6 +79,13 @@ impl ChainSource {
         args: &ChainArgs,
         conditions: Vec<Condition>,
     ) -> CliResult<Self> {
+        super::common::at_most(
+            "--embedding-width",
+            args.embedding_width,
+            drkl_vlm::repr::MAX_FALLBACK_WIDTH,
+            "values per vector",
+            "give the width the checkpoint was trained on; default 64",
+        )?;
         let table =
             TokenEmbedding::seeded(args.embedding_seed, args.embedding_width).map_err(|e| {
                 CliError::msg(format!(
@@ -89,12 +97,8 @@ impl ChainSource {
         let vlm: Option<Box<dyn Vlm>> = match &args.vlm {
             None => None,
             Some(url) => {
-                if !(args.timeout_s.is_finite() && args.timeout_s > 0.0) {
-                    return Err(CliError::msg(format!(
-                        "--timeout-s {}: must be a positive number of seconds",
-                        args.timeout_s
-                    )));
-                }
+                drkl_vlm::cli::check_timeout("--timeout-s", args.timeout_s)
+                    .map_err(CliError::Message)?;
                 let config = HttpConfig {
                     model: args.model.clone(),
                     timeout: Duration::from_secs_f64(args.timeout_s),

@@ -1,32 +1,11 @@
 //! `drkl prompt SCENE --mode M`: the prompt p_s = T(c_s, Z_s) in one evidence mode.
 
-use super::common::{out_path, warn_all, SceneArgs};
+use super::common::{out_path, read_template, warn_all, ModeArg, SceneArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::emit;
 use drkl_evidence::prompt::{self, Mode};
 use drkl_evidence::Context;
 use std::path::PathBuf;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum ModeArg {
-    None,
-    Inferred,
-    Descriptions,
-    Both,
-    Retrieved,
-}
-
-impl From<ModeArg> for Mode {
-    fn from(m: ModeArg) -> Mode {
-        match m {
-            ModeArg::None => Mode::None,
-            ModeArg::Inferred => Mode::Inferred,
-            ModeArg::Descriptions => Mode::Descriptions,
-            ModeArg::Both => Mode::Both,
-            ModeArg::Retrieved => Mode::Retrieved,
-        }
-    }
-}
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct PromptArgs {
@@ -39,9 +18,12 @@ pub struct PromptArgs {
     /// Rule ids for `--mode retrieved`, comma-separated, or @FILE with one id per line.
     #[arg(long)]
     pub retrieved: Option<String>,
-    /// Another template file instead of the built-in prompt-v1. (prompt-v1 describes the VLM's
-    /// visual input as `drkl decide` sends it, the current frame and four earlier frames at
-    /// 2 Hz, whatever --history and --rate give the adapter.)
+    /// Another template file instead of the built-in prompt-v1: text with the placeholders
+    /// {{context}}, {{evidence}} and {{instructions}} (each required), {{evidence_title}}, an
+    /// optional {{#evidence}}…{{/evidence}} block (dropped in mode none) and {{! comments }};
+    /// any other {{tag}} is an error. (prompt-v1 describes the VLM's visual input as `drkl
+    /// decide` sends it, the current frame and four earlier frames at 2 Hz, whatever --history
+    /// and --rate give the adapter.)
     #[arg(long)]
     pub template: Option<PathBuf>,
     /// Write the prompt here instead of stdout (atomically).
@@ -88,15 +70,7 @@ pub fn run(a: PromptArgs) -> CliResult {
             "--retrieved is used only with --mode retrieved; drop it or pass --mode retrieved",
         ));
     }
-    let template = match &a.template {
-        Some(p) => {
-            crate::output::register_input(p);
-            std::fs::read_to_string(p).map_err(|e| {
-                CliError::msg(format!("--template {}: cannot read: {e}", p.display()))
-            })?
-        }
-        None => prompt::TEMPLATE_V1.to_string(),
-    };
+    let template = read_template(a.template.as_deref())?;
     let p = a.scene.pipeline()?;
     // An unknown id is the --retrieved list's fault, not the template's: say so before the
     // prompt is built.

@@ -3,7 +3,7 @@
 //! its `drkl.toml` (`statistics = "…"`); the compiler then orders each rule's atoms by
 //! estimated cost instead of by what it knows statically. Plans change, closures do not.
 
-use super::common::{out_path, warn_all, AdapterArgs};
+use super::common::{at_most, out_path, scene_args_files, warn_all, AdapterArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::emit;
 use crate::pipeline::Pipeline;
@@ -17,11 +17,11 @@ pub struct StatisticsArgs {
     #[arg(required_unless_present = "synthetic")]
     pub scenes: Vec<PathBuf>,
     /// Also measure this many generated busy-road scenes (drkl_scene::synthetic, seeds from
-    /// 10000), the load the runtime is benchmarked on. Measure scenes like those you run:
-    /// plans fitted to small scenes can be slow on crowded ones.
+    /// 10000), the load the runtime is benchmarked on (at most 10000 scenes). Measure scenes
+    /// like those you run: plans fitted to small scenes can be slow on crowded ones.
     #[arg(long, value_name = "N")]
     pub synthetic: Option<usize>,
-    /// Participants per generated scene.
+    /// Participants per generated scene (at most 500).
     #[arg(long, default_value_t = 30, requires = "synthetic")]
     pub agents: usize,
     /// Where to write the statistics (JSON); stdout when absent.
@@ -51,17 +51,26 @@ const SYNTHETIC_SEED: u64 = 10_000;
 /// slower on 30-agent scenes than the static order (docs/reasoner-api.md, "Statistics").
 const SMALL_SCENE: f64 = 10.0;
 
+/// The most generated scenes (`--synthetic`).
+pub const MAX_SYNTHETIC: usize = 10_000;
+/// The most participants per generated scene (`--agents`): the closure grows with the pairs of
+/// participants, and 500 is 16 times the benchmarks' crowded scenes.
+pub const MAX_AGENTS: usize = 500;
+
 pub fn run(a: StatisticsArgs) -> CliResult {
+    if let Some(n) = a.synthetic {
+        at_most("--synthetic", n, MAX_SYNTHETIC, "scenes", "")?;
+    }
+    at_most(
+        "--agents",
+        a.agents,
+        MAX_AGENTS,
+        "participants per generated scene",
+        "default 30",
+    )?;
     let mut p = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut p)?;
-    let mut files = Vec::new();
-    for s in &a.scenes {
-        if s.is_dir() {
-            files.extend(super::batch::scene_files(s)?);
-        } else {
-            files.push(s.clone());
-        }
-    }
+    let files = scene_args_files(&a.scenes)?;
     let synthetic = a.synthetic.unwrap_or(0);
     if files.is_empty() && synthetic == 0 {
         return Err(CliError::msg(

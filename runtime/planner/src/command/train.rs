@@ -5,10 +5,13 @@
 use std::path::{Path, PathBuf};
 
 use drkl_scene::Scene;
-use drkl_vlm::repr::{TokenEmbedding, DEFAULT_FALLBACK_WIDTH};
+use drkl_vlm::cli::at_most;
+use drkl_vlm::repr::{TokenEmbedding, DEFAULT_FALLBACK_WIDTH, MAX_FALLBACK_WIDTH};
 
 use crate::batch::Sample;
-use crate::data::{read_commonroad_dir, read_scene_dir, split_of, Split};
+use crate::data::{
+    commonroad_files, read_commonroad_files, read_scene_files, scene_files, split_of, Split,
+};
 use crate::features;
 use crate::plot::loss_curve_png;
 use crate::synth;
@@ -17,6 +20,19 @@ use crate::PlannerError;
 
 /// Where `drkl plan` looks for weights unless told otherwise.
 pub const DEFAULT_CHECKPOINT: &str = "models/planner.safetensors";
+
+/// The most synthetic training scenes (`--synthetic`): each sample holds a 4 × 64 × 64 BEV
+/// raster (64 KiB), so 20 000 take about 1.3 GiB.
+pub const MAX_SYNTHETIC: usize = 20_000;
+/// The most held-out scenes `--export-synthetic` writes (`--export-count`).
+pub const MAX_EXPORT: usize = 10_000;
+/// The largest batch (`--batch-size`).
+pub const MAX_BATCH: usize = 1024;
+/// The most steps of one stage (`--stage1-steps`, `--stage2-steps`): the committed checkpoint
+/// took 1200 steps in all.
+pub const MAX_STEPS: usize = 100_000;
+/// The largest learning rate (`--learning-rate`).
+pub const MAX_LEARNING_RATE: f64 = 1.0;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct TrainPlannerArgs {
@@ -27,23 +43,23 @@ pub struct TrainPlannerArgs {
     /// Directories of CommonRoad scenarios (*.xml), imported through the scene importer.
     #[arg(long = "commonroad")]
     pub commonroad: Vec<PathBuf>,
-    /// Synthetic scenes from the bundled generator (0 for none).
+    /// Synthetic scenes from the bundled generator (0 for none, at most 20000).
     #[arg(long, default_value_t = 1500)]
     pub synthetic: usize,
     /// Seed of the synthetic scenes, the initial weights and the batch order.
     #[arg(long, default_value_t = 7)]
     pub seed: u64,
-    /// Samples per training step (at least 1).
+    /// Samples per training step (1 to 1024).
     #[arg(long, default_value_t = 32)]
     pub batch_size: usize,
-    /// Stage 1 steps (d_s → trajectory).
+    /// Stage 1 steps (d_s → trajectory; at most 100000).
     #[arg(long, default_value_t = 300)]
     pub stage1_steps: usize,
-    /// Stage 2 steps (+ BEV, agents, ego history; fine-tuning). The two stages together need
-    /// at least one step.
+    /// Stage 2 steps (+ BEV, agents, ego history; fine-tuning; at most 100000). The two stages
+    /// together need at least one step.
     #[arg(long, default_value_t = 900)]
     pub stage2_steps: usize,
-    /// Learning rate of the optimiser (a positive number).
+    /// Learning rate of the optimiser (a positive number, at most 1).
     #[arg(long, default_value_t = 2e-3, allow_negative_numbers = true)]
     pub learning_rate: f64,
     /// Seed and width of the fallback embedding that supplies training d_s; keep them equal to
@@ -51,7 +67,7 @@ pub struct TrainPlannerArgs {
     /// checkpoint records the seed, and `drkl plan` refuses another.
     #[arg(long, default_value_t = 0)]
     pub embedding_seed: u64,
-    /// Width of the fallback embedding (the planner's d_s width; at least 1).
+    /// Width of the fallback embedding (the planner's d_s width; 1 to 65536).
     #[arg(long, default_value_t = DEFAULT_FALLBACK_WIDTH)]
     pub embedding_width: usize,
     /// The checkpoint to write. Beside it go `<out stem>.train.json` (summary, configuration
@@ -67,7 +83,7 @@ pub struct TrainPlannerArgs {
     /// missing), for `drkl eval planning`.
     #[arg(long, value_name = "DIR")]
     pub export_synthetic: Option<PathBuf>,
-    /// How many scenes `--export-synthetic` writes.
+    /// How many scenes `--export-synthetic` writes (at most 10000).
     #[arg(long, default_value_t = 50)]
     pub export_count: usize,
     /// No progress bar.
@@ -84,12 +100,54 @@ pub struct TrainOutputs {
     pub export_dir: Option<PathBuf>,
 }
 
-/// The files of a run, made but not written: the caller writes them as one step.
+/// The files of a run, made but not written: the caller writes them as one step, with the
+/// scenes of [`export_files`].
 pub struct Trained {
     pub summary: TrainSummary,
-    /// `(path, bytes)`: the checkpoint, the loss curve, the training log, then any exported
-    /// scenes (inside [`TrainOutputs::export_dir`]).
+    /// `(path, bytes)`: the checkpoint, the loss curve and the training log.
     pub files: Files,
+}
+
+/// The files a run reads, listed before any is read, so that a caller can refuse an output
+/// that would replace one of them.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TrainInputs {
+    /// The scene files under `--scenes` (`*.json`, sidecars skipped).
+    pub scenes: Vec<PathBuf>,
+    /// The scenarios under `--commonroad` (`*.xml`).
+    pub commonroad: Vec<PathBuf>,
+}
+
+impl TrainInputs {
+    /// Every file, scenes first.
+    pub fn all(&self) -> impl Iterator<Item = &Path> {
+        self.scenes
+            .iter()
+            .chain(&self.commonroad)
+            .map(PathBuf::as_path)
+    }
+}
+
+/// Lists the files of `--scenes` and `--commonroad` (an error naming a folder that cannot be
+/// listed).
+pub fn input_files(args: &TrainPlannerArgs) -> Result<TrainInputs, drkl_scene::SceneError> {
+    let mut inputs = TrainInputs::default();
+    for dir in &args.scenes {
+        inputs.scenes.extend(scene_files(dir)?);
+    }
+    for dir in &args.commonroad {
+        inputs.commonroad.extend(commonroad_files(dir)?);
+    }
+    Ok(inputs)
+}
+
+/// The held-out synthetic scenes of `--export-synthetic` as files (none without it), made
+/// before training so that their paths can be checked first.
+pub fn export_files(args: &TrainPlannerArgs) -> Result<Files, Box<dyn std::error::Error>> {
+    match &args.export_synthetic {
+        Some(dir) => synthetic_files(dir, args.seed.wrapping_add(1_000_003), args.export_count),
+        None => Ok(Vec::new()),
+    }
 }
 
 /// Every path a run writes, from the arguments alone.
@@ -132,7 +190,55 @@ pub fn validate(args: &TrainPlannerArgs) -> Result<(), String> {
             "--embedding-width 0: the fallback embedding needs a width above 0 (default 64)".into(),
         );
     }
-    Ok(())
+    at_most(
+        "--synthetic",
+        args.synthetic,
+        MAX_SYNTHETIC,
+        "scenes",
+        "each takes about 64 KiB while training; default 1500",
+    )?;
+    at_most(
+        "--batch-size",
+        args.batch_size,
+        MAX_BATCH,
+        "samples",
+        "default 32",
+    )?;
+    at_most(
+        "--stage1-steps",
+        args.stage1_steps,
+        MAX_STEPS,
+        "steps",
+        "default 300",
+    )?;
+    at_most(
+        "--stage2-steps",
+        args.stage2_steps,
+        MAX_STEPS,
+        "steps",
+        "default 900",
+    )?;
+    at_most(
+        "--learning-rate",
+        args.learning_rate,
+        MAX_LEARNING_RATE,
+        "",
+        "default 0.002",
+    )?;
+    at_most(
+        "--embedding-width",
+        args.embedding_width,
+        MAX_FALLBACK_WIDTH,
+        "values per vector",
+        "default 64",
+    )?;
+    at_most(
+        "--export-count",
+        args.export_count,
+        MAX_EXPORT,
+        "scenes",
+        "default 50",
+    )
 }
 /// What a run produced.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -158,17 +264,16 @@ fn with_extension(path: &Path, ext: &str) -> PathBuf {
     path.with_file_name(format!("{stem}.{ext}"))
 }
 
-/// Trains and makes every output file, writing none (the caller writes them together).
-pub fn train_files(args: &TrainPlannerArgs) -> Result<Trained, Box<dyn std::error::Error>> {
+/// Trains on the files of `inputs` ([`input_files`]) and the synthetic scenes, and makes the
+/// checkpoint, the curve and the log, writing none (the caller writes them together).
+pub fn train_files(
+    args: &TrainPlannerArgs,
+    inputs: &TrainInputs,
+) -> Result<Trained, Box<dyn std::error::Error>> {
     validate(args)?;
     let outputs = output_paths(args);
-    let mut scenes: Vec<Scene> = Vec::new();
-    for dir in &args.scenes {
-        scenes.extend(read_scene_dir(dir)?);
-    }
-    for dir in &args.commonroad {
-        scenes.extend(read_commonroad_dir(dir)?);
-    }
+    let mut scenes: Vec<Scene> = read_scene_files(&inputs.scenes)?;
+    scenes.extend(read_commonroad_files(&inputs.commonroad)?);
     scenes.retain(|s| split_of(&s.id) == Split::Train);
     let from_files = scenes.len();
     scenes.extend(synth::generate_set(args.seed, args.synthetic)?);
@@ -215,7 +320,7 @@ pub fn train_files(args: &TrainPlannerArgs) -> Result<Trained, Box<dyn std::erro
         checkpoint_bytes: checkpoint.len() as u64,
     };
     let json = serde_json::json!({"summary": summary, "config": cfg, "log": log});
-    let mut files = vec![
+    let files = vec![
         (outputs.checkpoint.clone(), checkpoint),
         (outputs.loss_curve.clone(), curve),
         (
@@ -223,13 +328,6 @@ pub fn train_files(args: &TrainPlannerArgs) -> Result<Trained, Box<dyn std::erro
             (serde_json::to_string_pretty(&json)? + "\n").into_bytes(),
         ),
     ];
-    if let Some(dir) = &outputs.export_dir {
-        files.extend(synthetic_files(
-            dir,
-            args.seed.wrapping_add(1_000_003),
-            args.export_count,
-        )?);
-    }
     Ok(Trained { summary, files })
 }
 
@@ -304,13 +402,40 @@ mod tests {
             (&["--learning-rate", "-0.5"], "--learning-rate -0.5"),
             (&["--learning-rate", "inf"], "--learning-rate inf"),
             (&["--embedding-width", "0"], "--embedding-width 0"),
+            (
+                &["--synthetic", "20001"],
+                "--synthetic 20001: at most 20000 scenes",
+            ),
+            (
+                &["--batch-size", "1025"],
+                "--batch-size 1025: at most 1024 samples",
+            ),
+            (
+                &["--stage1-steps", "100001"],
+                "--stage1-steps 100001: at most",
+            ),
+            (
+                &["--stage2-steps", "100001"],
+                "--stage2-steps 100001: at most",
+            ),
+            (&["--learning-rate", "2"], "--learning-rate 2: at most 1"),
+            (
+                &["--embedding-width", "100000000"],
+                "--embedding-width 100000000: at most 65536",
+            ),
+            (
+                &["--export-count", "10001"],
+                "--export-count 10001: at most 10000",
+            ),
         ] {
             let err = validate(&args(extra)).unwrap_err();
             assert!(err.starts_with(flag), "{extra:?}: {err}");
         }
         // One stage alone is enough.
         validate(&args(&["--stage1-steps", "0"])).unwrap();
-        let err = train_files(&args(&["--batch-size", "0"])).err().unwrap();
+        let err = train_files(&args(&["--batch-size", "0"]), &TrainInputs::default())
+            .err()
+            .unwrap();
         assert!(err.to_string().contains("--batch-size"), "{err}");
     }
 
