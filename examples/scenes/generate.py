@@ -185,10 +185,10 @@ add("a7_lane_change_into_fast_car", "ego_lane_change_rear_conflict",
 
 def crossroads(signal=False, ego_yields=False):
     """A four-way junction at x = 40: ego road along +x (lanes 1 → 3 → 5), crossing road along
-    +y at x = 40 (lanes 11 → 13 → 15). Connectors 3 and 13 lie in intersection 1."""
+    +y at x = 40 (lanes 11 → 13 → 15). Connectors 3 and 13 lie in intersection 1. With
+    `ego_yields`, a yield sign stands on lane 1."""
     lanes = [
-        lane("1", 0.0, x0=-100.0, x1=30.0, successors=["3"],
-             yields_to=["11"] if ego_yields else []),
+        lane("1", 0.0, x0=-100.0, x1=30.0, successors=["3"]),
         lane("3", 0.0, x0=30.0, x1=50.0, predecessors=["1"], successors=["5"],
              intersection="1", turn="straight"),
         lane("5", 0.0, x0=50.0, x1=300.0, predecessors=["3"]),
@@ -200,6 +200,9 @@ def crossroads(signal=False, ego_yields=False):
          "predecessors": ["13"]},
     ]
     extra = {"intersections": [{"id": "1", "lanes": ["3", "13"]}]}
+    if ego_yields:
+        # A yield sign on the ego's approach: the adapter measures yields_to(1, 11) from it.
+        extra["traffic_signs"] = [{"id": "1", "kind": "yield", "lanes": ["1"]}]
     if signal:
         extra["traffic_lights"] = [{"id": "1", "lanes": ["1"],
                                     "states": [{"frame": f, "state": "green"} for f in range(5)]}]
@@ -392,7 +395,7 @@ add("d2_blind_spot", "blind_spot_lane_change", ["blind_spot_risk"],
 
 lanes_y, extra_y = crossroads(ego_yields=True)
 add("d3_occluded_junction", "occluded_priority_approach", ["occluded_junction_risk"],
-    "The ego must give way at the junction ahead, but a truck parked at the corner hides the road from the right.",
+    "The ego must give way (a yield sign) at the junction ahead, but a truck parked at the corner hides the road from the right.",
     scene("d3_occluded_junction", track(0.0, 0.0, 8.0),
           [agent(1, "truck", stopped(20.0, -4.5), {"length": 10.0, "width": 2.5})],
           lanes_y, ["1", "3", "5"], **extra_y))
@@ -491,13 +494,26 @@ add("c3b_yellow_dilemma", "yellow_light_dilemma_zone", ["traffic_signal_risk"],
                            "states": [{"frame": f, "state": "green" if f < 4 else "yellow"}
                                       for f in range(5)]}]))
 
+add("d1c_bus_at_curb_stop", "stopped_large_vehicle_hides_sidewalk",
+    ["occluded_crosswalk_risk"],
+    "As d1b, but the bus stands at a curb stop outside every lane polygon (1.5 m beyond the "
+    "lane's edge): its distance to the crosswalk is measured along the lane beside it.",
+    scene("d1c_bus_at_curb_stop", track(0.0, 0.0, 10.0),
+          [agent(1, "bus", stopped(15.0, -3.25), {"length": 12.0, "width": 2.5})],
+          [lane("1", 0.0),
+           lane("w", -6.0, width=3.0, kind="sidewalk")],
+          ["1"],
+          crosswalks=[{"id": "1", "polygon": [[24.0, -4.5], [28.0, -4.5], [28.0, 1.75],
+                                              [24.0, 1.75]]}]))
+
 add("c5b_lane_drop_no_gap", "lane_drop_without_gap", ["merge_conflict_risk"],
     "The ego lane ends 58 m ahead by merging left, but a car drives 8 m behind the ego in the "
     "lane it must merge into.",
     scene("c5b_lane_drop_no_gap", track(0.0, -3.5, 20.0),
           [agent(1, "car", track(-8.0, 0.0, 22.0))],
           [lane("1", 0.0, right=left("7")),
-           lane("7", -3.5, x0=-100.0, x1=60.0, merges_into="1", left=left("1"))],
+           # Lane 7 ends beside lane 1: the adapter measures merges_into(7, 1) (lane drop).
+           lane("7", -3.5, x0=-100.0, x1=60.0, left=left("1"))],
           ["7"]))
 
 add("c11b_wrong_way_driver", "wrong_way_vehicle_in_ego_lane", ["oncoming_encroachment_risk"],

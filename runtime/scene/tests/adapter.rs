@@ -334,3 +334,116 @@ fn pairwise_relations_stay_inside_the_interaction_neighbourhood() {
     assert!(f.has("left_of", &["car_5_at_f0", "car_3_at_f0"]));
     assert!(!f.has("left_of", &["ped_4_at_f0", "car_1_at_f0"]));
 }
+
+/// The ego's lane l1 ends at x = 100 beside l2, which goes on to x = 150: a lane drop
+/// (docs/scene-facts.md §2), which the map does not state.
+#[test]
+fn a_lane_drop_is_measured_from_the_map() {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    v["map"]["lanes"][0]["centerline"] = json!([[-50.0, 0.0], [100.0, 0.0]]);
+    let scene: Scene = serde_json::from_value(v).unwrap();
+    let f = facts_of(&scene);
+    assert!(f.has("merges_into", &["lane_l1", "lane_l2"]));
+    assert!(!f.has("merges_into", &["lane_l2", "lane_l1"]));
+    // The ego's front is at x = 12.25.
+    close(&f, "distance_to_lane_end", "ego_at_f0", 100.0 - 12.25);
+    // Lanes that end together (the minimal map's two lanes at x = 150) do not merge.
+    assert!(f.with_pred("merges_into").count() == 1);
+    assert!(!facts_of(&minimal()).has("merges_into", &["lane_l1", "lane_l2"]));
+}
+
+/// A T junction: the ego comes up the side road `s`, which has a yield sign, towards the
+/// main road (`w` from the west, `e` from the east); the map states no priority.
+fn tee_scene(side_sign: &str) -> Scene {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    v["ego"]["states"] = json!([
+        { "frame": 2, "position": [0.0, -40.0], "heading": std::f64::consts::FRAC_PI_2, "velocity": [0.0, 8.0] }
+    ]);
+    v["agents"] = json!([]);
+    let lane = |id: &str, pts: serde_json::Value, pred: &[&str], succ: &[&str], x: Option<&str>| {
+        let mut l = json!({ "id": id, "centerline": pts, "width": 3.5,
+                            "predecessors": pred, "successors": succ });
+        if let Some(x) = x {
+            l["intersection"] = json!(x);
+        }
+        l
+    };
+    v["map"] = json!({
+        "lanes": [
+            lane("w", json!([[-100.0, -1.75], [-5.0, -1.75]]), &[], &["we"], None),
+            lane("e", json!([[100.0, 1.75], [5.0, 1.75]]), &[], &["ew"], None),
+            lane("s", json!([[1.75, -100.0], [1.75, -5.0]]), &[], &["sl"], None),
+            lane("we", json!([[-5.0, -1.75], [5.0, -1.75]]), &["w"], &["out_e"], Some("x")),
+            lane("ew", json!([[5.0, 1.75], [-5.0, 1.75]]), &["e"], &["out_w"], Some("x")),
+            lane("sl", json!([[1.75, -5.0], [-5.0, 1.75]]), &["s"], &["out_w"], Some("x")),
+            lane("out_e", json!([[5.0, -1.75], [100.0, -1.75]]), &["we"], &[], None),
+            lane("out_w", json!([[-5.0, 1.75], [-100.0, 1.75]]), &["ew", "sl"], &[], None),
+        ],
+        "intersections": [ { "id": "x", "lanes": ["we", "ew", "sl"] } ],
+        "traffic_signs": [ { "id": "t1", "kind": side_sign, "lanes": ["s"] } ]
+    });
+    v["route"] = json!({ "command": "turn_left", "lanes": ["s", "sl", "out_w"] });
+    serde_json::from_value(v).unwrap()
+}
+
+#[test]
+fn priority_is_measured_from_yield_and_stop_signs() {
+    for sign in ["yield", "stop"] {
+        let f = facts_of(&tee_scene(sign));
+        assert!(f.has("yields_to", &["lane_s", "lane_w"]), "{sign}");
+        assert!(f.has("yields_to", &["lane_s", "lane_e"]), "{sign}");
+        assert_eq!(f.with_pred("yields_to").count(), 2, "{sign}");
+        // The connectors converging on out_w are conflicts, not a merge.
+        assert_eq!(f.with_pred("merges_into").count(), 0);
+    }
+    let f = facts_of(&tee_scene("speed_limit"));
+    assert_eq!(f.with_pred("yields_to").count(), 0);
+}
+
+/// A bus stopped at the curb (in a bus bay) beside lane l1, outside every lane polygon, 14 m
+/// before the crosswalk and 12 m before l1's stop line (both measured along l1).
+fn curb_bus(y: f64, heading: f64) -> Scene {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    v["agents"] = json!([
+        { "id": 3, "category": "bus", "size": { "length": 12.0, "width": 2.5, "height": 3.2 },
+          "states": [ { "frame": 2, "position": [40.0, y], "heading": heading, "velocity": [0.0, 0.0] } ] }
+    ]);
+    serde_json::from_value(v).unwrap()
+}
+
+#[test]
+fn a_vehicle_beside_a_lane_gets_its_map_distances_along_it() {
+    // The centre 1.75 m outside l1's edge (OFF_LANE_TOLERANCE is 3 m).
+    let f = facts_of(&curb_bus(-3.5, 0.0));
+    assert!(!f
+        .facts
+        .iter()
+        .any(|x| x.pred == "in_lane" && matches!(&x.args[0], Arg::Ind(s) if s == "bus_3_at_f0")));
+    close(&f, "distance_to_crosswalk", "bus_3_at_f0", 60.0 - 46.0);
+    assert!(f.has("next_crosswalk", &["bus_3_at_f0", "cw_c1"]));
+    close(&f, "distance_to_stop_line", "bus_3_at_f0", 58.0 - 46.0);
+    assert!(f.has("next_stop_line", &["bus_3_at_f0", "sl_s1"]));
+    close(&f, "distance_to_intersection", "bus_3_at_f0", 150.0);
+    // Not the traffic or the shape of a lane it is not in.
+    for p in [
+        "free_distance_ahead",
+        "clear_distance_ahead",
+        "gap_to_lead",
+        "distance_to_lane_end",
+        "max_curvature_ahead",
+    ] {
+        assert!(f.value(p, "bus_3_at_f0").is_none(), "{p}");
+    }
+    // Just inside and just beyond the tolerance: 2.9 m and 3.1 m outside the edge.
+    let f = facts_of(&curb_bus(-1.75 - 2.9, 0.0));
+    close(&f, "distance_to_crosswalk", "bus_3_at_f0", 14.0);
+    let f = facts_of(&curb_bus(-1.75 - 3.1, 0.0));
+    assert!(f.value("distance_to_crosswalk", "bus_3_at_f0").is_none());
+    // Facing the other way, no lane of its direction is beside it.
+    let f = facts_of(&curb_bus(-3.5, std::f64::consts::PI));
+    assert!(f.value("distance_to_stop_line", "bus_3_at_f0").is_none());
+    // A bus in the lane keeps every look-ahead fact.
+    let f = facts_of(&curb_bus(0.0, 0.0));
+    close(&f, "distance_to_crosswalk", "bus_3_at_f0", 14.0);
+    assert!(f.value("free_distance_ahead", "bus_3_at_f0").is_some());
+}

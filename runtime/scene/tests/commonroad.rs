@@ -142,3 +142,155 @@ fn xml_errors_name_the_file_and_place() {
     }
     insta::assert_snapshot!(out);
 }
+
+/// How many shared CommonRoad scenarios yield the measured map relations `merges_into` and
+/// `yields_to` (docs/scene-facts.md §2), scenario by scenario, and that the adapter asserts
+/// them as facts.
+#[test]
+fn shared_scenarios_yield_merge_and_priority_relations() {
+    use drkl_scene::adapter::{scene_facts, topology::map_relations, AdapterConfig};
+    let Some(dir) = data_dir() else {
+        eprintln!("skipped: ../shared/data/commonroad is absent");
+        return;
+    };
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "xml"))
+        .collect();
+    files.sort();
+    let mut summary = String::new();
+    let (mut with_merges, mut with_yields, mut asserted) = (0, 0, 0);
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let name = f.file_name().unwrap().to_string_lossy().into_owned();
+        let scene = import_commonroad(&text, &name, &CommonRoadOptions::default()).unwrap();
+        let rel = map_relations(&scene.map);
+        let (m, y) = rel.ids(&scene.map);
+        with_merges += usize::from(!m.is_empty());
+        with_yields += usize::from(!y.is_empty());
+        let facts = scene_facts(&scene, &AdapterConfig::default(), &name).unwrap();
+        let n_facts = ["merges_into", "yields_to"].map(|p| facts.with_pred(p).count());
+        asserted += usize::from(n_facts.iter().any(|&n| n > 0));
+        summary.push_str(&format!(
+            "{name}: merges_into={m:?} yields_to={y:?} (asserted within the horizon: {} merges_into, {} yields_to)\n",
+            n_facts[0],
+            n_facts[1]
+        ));
+    }
+    summary.push_str(&format!(
+        "scenarios: {} with merges_into: {with_merges} with yields_to: {with_yields} asserting either: {asserted}\n",
+        files.len()
+    ));
+    insta::assert_snapshot!(summary);
+}
+
+/// A hand-made CommonRoad T junction: main road lanelets 1 (west, approach) → 3 (connector)
+/// → 5, oncoming 6 → 8 (connector) → 10; side road 2 (approach from the south) → 4
+/// (connector) → 10, with a yield sign (205) that its stop line references; and lanelet 11, a
+/// right lane beside 5 that ends at x = 60 while 5 goes on to x = 150 (a lane drop).
+const TEE: &str = r#"<?xml version="1.0"?>
+<commonRoad commonRoadVersion="2020a" timeStepSize="0.1" benchmarkID="TEE-1">
+  <lanelet id="1">
+    <leftBound><point><x>-100</x><y>0</y></point><point><x>-5</x><y>0</y></point></leftBound>
+    <rightBound><point><x>-100</x><y>-3.5</y></point><point><x>-5</x><y>-3.5</y></point></rightBound>
+    <successor ref="3"/>
+  </lanelet>
+  <lanelet id="3">
+    <leftBound><point><x>-5</x><y>0</y></point><point><x>5</x><y>0</y></point></leftBound>
+    <rightBound><point><x>-5</x><y>-3.5</y></point><point><x>5</x><y>-3.5</y></point></rightBound>
+    <predecessor ref="1"/><successor ref="5"/>
+  </lanelet>
+  <lanelet id="5">
+    <leftBound><point><x>5</x><y>0</y></point><point><x>150</x><y>0</y></point></leftBound>
+    <rightBound><point><x>5</x><y>-3.5</y></point><point><x>150</x><y>-3.5</y></point></rightBound>
+    <predecessor ref="3"/>
+    <adjacentRight ref="11" drivingDir="same"/>
+  </lanelet>
+  <lanelet id="11">
+    <leftBound><point><x>5</x><y>-3.5</y></point><point><x>60</x><y>-3.5</y></point></leftBound>
+    <rightBound><point><x>5</x><y>-7</y></point><point><x>60</x><y>-7</y></point></rightBound>
+    <adjacentLeft ref="5" drivingDir="same"/>
+  </lanelet>
+  <lanelet id="6">
+    <leftBound><point><x>150</x><y>0</y></point><point><x>5</x><y>0</y></point></leftBound>
+    <rightBound><point><x>150</x><y>3.5</y></point><point><x>5</x><y>3.5</y></point></rightBound>
+    <successor ref="8"/>
+  </lanelet>
+  <lanelet id="8">
+    <leftBound><point><x>5</x><y>0</y></point><point><x>-5</x><y>0</y></point></leftBound>
+    <rightBound><point><x>5</x><y>3.5</y></point><point><x>-5</x><y>3.5</y></point></rightBound>
+    <predecessor ref="6"/><successor ref="10"/>
+  </lanelet>
+  <lanelet id="10">
+    <leftBound><point><x>-5</x><y>0</y></point><point><x>-100</x><y>0</y></point></leftBound>
+    <rightBound><point><x>-5</x><y>3.5</y></point><point><x>-100</x><y>3.5</y></point></rightBound>
+    <predecessor ref="8"/><predecessor ref="4"/>
+  </lanelet>
+  <lanelet id="2">
+    <leftBound><point><x>-1.75</x><y>-100</y></point><point><x>-1.75</x><y>-8</y></point></leftBound>
+    <rightBound><point><x>1.75</x><y>-100</y></point><point><x>1.75</x><y>-8</y></point></rightBound>
+    <successor ref="4"/>
+    <stopLine><point><x>-1.75</x><y>-8</y></point><point><x>1.75</x><y>-8</y></point><lineMarking>solid</lineMarking><trafficSignRef ref="200"/></stopLine>
+  </lanelet>
+  <lanelet id="4">
+    <leftBound><point><x>-1.75</x><y>-8</y></point><point><x>-5</x><y>0</y></point></leftBound>
+    <rightBound><point><x>1.75</x><y>-8</y></point><point><x>-5</x><y>3.5</y></point></rightBound>
+    <predecessor ref="2"/><successor ref="10"/>
+  </lanelet>
+  <trafficSign id="200">
+    <trafficSignElement><trafficSignID>205</trafficSignID></trafficSignElement>
+  </trafficSign>
+  <intersection id="50">
+    <incoming id="51"><incomingLanelet ref="1"/><successorsStraight ref="3"/></incoming>
+    <incoming id="52"><incomingLanelet ref="6"/><successorsStraight ref="8"/></incoming>
+    <incoming id="53"><incomingLanelet ref="2"/><successorsLeft ref="4"/></incoming>
+  </intersection>
+  <planningProblem id="9">
+    <initialState>
+      <position><point><x>0</x><y>-40</y></point></position>
+      <orientation><exact>1.5707963</exact></orientation>
+      <time><exact>0</exact></time>
+      <velocity><exact>8</exact></velocity>
+    </initialState>
+  </planningProblem>
+</commonRoad>"#;
+
+#[test]
+fn commonroad_signs_and_lane_ends_give_priority_and_merges() {
+    use drkl_scene::adapter::{scene_facts, topology::map_relations, AdapterConfig};
+    use drkl_scene::SignKind;
+    let scene = import_commonroad(TEE, "tee.xml", &CommonRoadOptions::default()).unwrap();
+    // The yield sign, referenced by lanelet 2's stop line only, applies to lanelet 2.
+    let sign = &scene.map.traffic_signs[0];
+    assert_eq!(
+        (sign.kind, sign.lanes.clone()),
+        (SignKind::Yield, vec!["2".to_string()])
+    );
+    let (m, y) = map_relations(&scene.map).ids(&scene.map);
+    assert_eq!(m, vec![("11", "5")]);
+    assert_eq!(y, vec![("2", "1"), ("2", "6")]);
+    let f = scene_facts(&scene, &AdapterConfig::default(), "tee.xml").unwrap();
+    assert!(f.has("yields_to", &["lane_2", "lane_1"]));
+    assert!(f.has("yields_to", &["lane_2", "lane_6"]));
+    assert!(f.has("merges_into", &["lane_11", "lane_5"]));
+    assert!(f.has("YieldLine", &["sl_2_stop"]));
+    // A priority-road sign (306) on the main road instead: the side road gives way by it.
+    let tee = TEE
+        .replace(
+            "<trafficSignID>205</trafficSignID>",
+            "<trafficSignID>306</trafficSignID>",
+        )
+        .replace(
+            r#"<successor ref="3"/>"#,
+            r#"<successor ref="3"/><trafficSignRef ref="200"/>"#,
+        )
+        .replace(
+            r#"<lineMarking>solid</lineMarking><trafficSignRef ref="200"/>"#,
+            "<lineMarking>solid</lineMarking>",
+        );
+    let scene = import_commonroad(&tee, "tee.xml", &CommonRoadOptions::default()).unwrap();
+    let (_, y) = map_relations(&scene.map).ids(&scene.map);
+    // Lanelet 2 (no sign on it now) and lanelet 6 (no priority sign) give way to lanelet 1.
+    assert_eq!(y, vec![("6", "1"), ("2", "1")]);
+}

@@ -4,6 +4,7 @@
 
 pub mod facts;
 pub mod geometry;
+pub mod topology;
 
 use crate::error::{Issue, SceneError};
 use crate::format::*;
@@ -52,6 +53,13 @@ pub const INTERACTION_TIME_S: f64 = 4.0;
 /// (near-path uses 2 m). States in the same or neighbouring lanes by the map are also within
 /// it, whatever their gap in the route frame.
 pub const INTERACTION_GAP_D: f64 = 7.5;
+
+/// Look-ahead of a vehicle outside every lane polygon (docs/scene-facts.md §3): its footprint
+/// centre may lie this far outside the polygon's edge of a lane of its direction (within a
+/// quarter turn of its heading), m, beside the lane's length, and its map distances (stop
+/// line, intersection, crosswalk) are then measured along that lane: a bus in a bus bay or
+/// at the curb, a car on a parking strip, both up to 3 m wide beside the lane.
+pub const OFF_LANE_TOLERANCE: f64 = 3.0;
 
 /// Whether a longitudinal gap (|Δs| less half lengths) lies within the neighbourhood, where
 /// `speed` is the fastest of the pair and the ego.
@@ -214,6 +222,15 @@ struct PathAhead {
     on_path: Vec<bool>,
 }
 
+/// The map features ahead of a vehicle state ([`Adapter::map_ahead`]): the next stop line
+/// (index in the map) and crosswalk (index), the next intersection (id), each with its
+/// distance, m.
+struct MapAhead<'s> {
+    stop: Option<(f64, usize)>,
+    inter: Option<(f64, &'s str)>,
+    cross: Option<(f64, usize)>,
+}
+
 /// The look-ahead's paths, made on first use: the route's features, and per lane the path
 /// that follows it with its features.
 struct LookAheadPaths {
@@ -235,6 +252,10 @@ struct Adapter<'s, S> {
     /// map: side by side is asked for thousands of pairs of states a scene, where resolving
     /// the map's lane ids would cost a string comparison each.
     neighbours: Vec<[Option<usize>; 2]>,
+    /// Per lane, the lanes it merges into and gives way to, stated or measured
+    /// ([`topology::map_relations`]).
+    merges: Vec<Vec<usize>>,
+    yields: Vec<Vec<usize>>,
     /// Each crosswalk's polygon (`scene.map.crosswalks` order).
     crosswalk_polys: Vec<Vec<V2>>,
     /// Each intersection's outline where the map gives one (`scene.map.intersections` order).
@@ -431,6 +452,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             lane_index,
             side_width: Vec::new(),
             neighbours: Vec::new(),
+            merges: vec![Vec::new(); scene.map.lanes.len()],
+            yields: vec![Vec::new(); scene.map.lanes.len()],
             crosswalk_polys: scene
                 .map
                 .crosswalks
@@ -494,6 +517,13 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 })
             })
             .collect();
+        let rel = topology::map_relations(&scene.map);
+        for (l, m) in rel.merges_into {
+            a.merges[l].push(m);
+        }
+        for (l, y) in rel.yields_to {
+            a.yields[l].push(y);
+        }
         a.out.current_frame("f0");
         a.route = a.ego_route(ego_now);
         Ok(a)
@@ -623,13 +653,13 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     rels.push(("left_neighbour_lane", other, name.clone()));
                 }
             }
-            if let Some(m) = l.merges_into.as_deref().and_then(lane_ref) {
+            let listed_lane =
+                |j: usize| self.lanes[j].listed && self.lanes[j].lane.kind != LaneKind::Sidewalk;
+            for &m in self.merges[i].iter().filter(|&&m| listed_lane(m)) {
                 rels.push(("merges_into", name.clone(), self.lanes[m].name.clone()));
             }
-            for y in &l.yields_to {
-                if let Some(j) = lane_ref(y) {
-                    rels.push(("yields_to", name.clone(), self.lanes[j].name.clone()));
-                }
+            for &j in self.yields[i].iter().filter(|&&j| listed_lane(j)) {
+                rels.push(("yields_to", name.clone(), self.lanes[j].name.clone()));
             }
             if let Some(x) = &l.intersection {
                 rels.push((
@@ -1392,9 +1422,21 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         if paths.route.is_none() {
             paths.route = Some(self.path_ahead(&self.route));
         }
-        for o in obs {
+        // The lane each vehicle looks along: its own, or for one outside every lane, the lane
+        // beside it within OFF_LANE_TOLERANCE (map distances only).
+        let look_lane: Vec<Option<usize>> = obs
+            .iter()
+            .map(|o| {
+                let e = &self.entities[o.entity];
+                if !e.is_vehicle() || e.is_ego {
+                    return None;
+                }
+                o.lane.or_else(|| self.lane_beside(o.pos, o.heading))
+            })
+            .collect();
+        for (o, &look) in obs.iter().zip(&look_lane) {
             let e = &self.entities[o.entity];
-            match o.lane {
+            match look {
                 Some(l) if e.is_vehicle() && !e.is_ego && paths.lanes[l].is_none() => {
                     // Follow the lane in the vehicle's direction of travel.
                     let path = self.path_from(l, &[], cap + 20.0, 0.0);
@@ -1415,7 +1457,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 let ahead = paths.route.as_ref().expect("made above");
                 (&self.route, &route_proj, ahead)
             } else {
-                match o.lane.and_then(|l| Some((l, paths.lanes[l].as_ref()?))) {
+                match look_lane[i].and_then(|l| Some((l, paths.lanes[l].as_ref()?))) {
                     Some((l, (path, ahead))) => {
                         let proj = lane_proj[l].get_or_insert_with(|| {
                             obs.iter().map(|p| path.line.project(p.pos)).collect()
@@ -1427,6 +1469,25 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             };
             let me = proj[i];
             let front = me.s + e.size.length / 2.0;
+            let name = &o.name;
+            // Off every lane: only what the map holds ahead (its stop lines, intersections
+            // and crosswalks), not the traffic or the lane's shape, which are another lane's.
+            let beside = !e.is_ego && o.lane.is_none();
+            if beside {
+                let m = self.map_ahead(&me, front, e.size.length, path, ahead);
+                Self::emit_map_ahead(
+                    &mut self.out,
+                    (
+                        &self.stop_line_names,
+                        &self.intersection_names,
+                        &self.crosswalk_names,
+                    ),
+                    cap,
+                    name,
+                    m,
+                );
+                continue;
+            }
             let half_w = |lane_idx: Option<usize>| {
                 lane_idx.map_or(1.75, |l: usize| self.lanes[l].lane.width / 2.0)
             };
@@ -1459,7 +1520,6 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     visible_lead = Some(gap);
                 }
             }
-            let name = &o.name;
             if let Some((gap, j)) = lead {
                 self.out.object("directly_ahead_of", &obs[j].name, name);
                 self.out.data("gap_to_lead", name, gap);
@@ -1478,71 +1538,22 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 clamp(lead.map_or(cap, |(gap, _)| gap)),
             );
 
-            // Stop lines on the path.
-            let mut stop: Option<(f64, usize)> = None;
-            for &(s, sl) in &ahead.stop_lines {
-                let d = s - front;
-                if d >= 0.0 && d <= cap && stop.is_none_or(|(x, _)| d < x) {
-                    stop = Some((d, sl));
-                }
-            }
-            self.out
-                .data("distance_to_stop_line", name, stop.map_or(cap, |s| s.0));
-            if let Some((_, sl)) = stop {
-                self.out
-                    .object("next_stop_line", name, &self.stop_line_names[sl]);
-            }
-            // Next intersection: the first path lane inside one, from the vehicle on.
-            let mut inter: Option<(f64, &str)> = None;
-            for (pi, &l) in path.lanes.iter().enumerate() {
-                let Some(x) = &self.lanes[l].lane.intersection else {
-                    continue;
-                };
-                let start = path.starts[pi];
-                let end = path
-                    .starts
-                    .get(pi + 1)
-                    .copied()
-                    .unwrap_or(path.line.length());
-                if end < me.s {
-                    continue;
-                }
-                let d = if start <= front { 0.0 } else { start - front };
-                if d <= cap {
-                    inter = Some((d, x.as_str()));
-                }
-                break;
-            }
-            self.out.data(
-                "distance_to_intersection",
+            let m = self.map_ahead(&me, front, e.size.length, path, ahead);
+            Self::emit_map_ahead(
+                &mut self.out,
+                (
+                    &self.stop_line_names,
+                    &self.intersection_names,
+                    &self.crosswalk_names,
+                ),
+                cap,
                 name,
-                inter.as_ref().map_or(cap, |x| x.0),
+                m,
             );
-            if let Some((_, x)) = inter {
-                self.out
-                    .object("next_intersection", name, &self.intersection_names[x]);
-            }
-            // Next crosswalk the path runs through.
-            let mut cross: Option<(f64, usize)> = None;
-            for &(near, far, c) in &ahead.crosswalks {
-                if far < front - e.size.length {
-                    continue;
-                }
-                let d = (near - front).max(0.0);
-                if d <= cap && cross.is_none_or(|(x, _)| d < x) {
-                    cross = Some((d, c));
-                }
-            }
-            self.out
-                .data("distance_to_crosswalk", name, cross.map_or(cap, |x| x.0));
-            if let Some((_, c)) = cross {
-                self.out
-                    .object("next_crosswalk", name, &self.crosswalk_names[c]);
-            }
             // Lane end: the path ends without successor, or at a lane that merges away.
             let mut end = path.line.length();
             for (pi, &l) in path.lanes.iter().enumerate() {
-                if self.lanes[l].lane.merges_into.is_some()
+                if !self.merges[l].is_empty()
                     && path.starts[pi] + self.lanes[l].centre.length() > me.s
                 {
                     end = end.min(path.starts[pi] + self.lanes[l].centre.length());
@@ -1587,6 +1598,113 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 self.out.data("distance_to_min_lane_width", name, wat);
             }
         }
+    }
+
+    /// The map features ahead of a vehicle state along `path`: the next stop line (index),
+    /// intersection (id) and crosswalk (index), each with its distance, within the horizon.
+    fn map_ahead(
+        &self,
+        me: &Frenet,
+        front: f64,
+        length: f64,
+        path: &Path,
+        ahead: &PathAhead,
+    ) -> MapAhead<'s> {
+        let cap = self.cfg.horizon;
+        // Stop lines on the path.
+        let mut stop: Option<(f64, usize)> = None;
+        for &(s, sl) in &ahead.stop_lines {
+            let d = s - front;
+            if d >= 0.0 && d <= cap && stop.is_none_or(|(x, _)| d < x) {
+                stop = Some((d, sl));
+            }
+        }
+        // Next intersection: the first path lane inside one, from the vehicle on.
+        let mut inter: Option<(f64, &'s str)> = None;
+        for (pi, &l) in path.lanes.iter().enumerate() {
+            let Some(x) = &self.lanes[l].lane.intersection else {
+                continue;
+            };
+            let start = path.starts[pi];
+            let end = path
+                .starts
+                .get(pi + 1)
+                .copied()
+                .unwrap_or(path.line.length());
+            if end < me.s {
+                continue;
+            }
+            let d = if start <= front { 0.0 } else { start - front };
+            if d <= cap {
+                inter = Some((d, x.as_str()));
+            }
+            break;
+        }
+        // Next crosswalk the path runs through.
+        let mut cross: Option<(f64, usize)> = None;
+        for &(near, far, c) in &ahead.crosswalks {
+            if far < front - length {
+                continue;
+            }
+            let d = (near - front).max(0.0);
+            if d <= cap && cross.is_none_or(|(x, _)| d < x) {
+                cross = Some((d, c));
+            }
+        }
+        MapAhead { stop, inter, cross }
+    }
+
+    /// Asserts [`Adapter::map_ahead`]'s findings for state `name`: the distances (the cap
+    /// when there is none) and the `next_*` relations.
+    fn emit_map_ahead(
+        out: &mut S,
+        names: (&[Named], &FxHashMap<&'s str, Named>, &[Named]),
+        cap: f64,
+        name: &Named,
+        m: MapAhead<'s>,
+    ) {
+        let (stop_lines, intersections, crosswalks) = names;
+        out.data("distance_to_stop_line", name, m.stop.map_or(cap, |s| s.0));
+        if let Some((_, sl)) = m.stop {
+            out.object("next_stop_line", name, &stop_lines[sl]);
+        }
+        out.data(
+            "distance_to_intersection",
+            name,
+            m.inter.as_ref().map_or(cap, |x| x.0),
+        );
+        if let Some((_, x)) = m.inter {
+            out.object("next_intersection", name, &intersections[x]);
+        }
+        out.data("distance_to_crosswalk", name, m.cross.map_or(cap, |x| x.0));
+        if let Some((_, c)) = m.cross {
+            out.object("next_crosswalk", name, &crosswalks[c]);
+        }
+    }
+
+    /// The lane beside a position outside every lane polygon: of the listed driving lanes
+    /// whose direction lies within a quarter turn of `heading`, and beside whose length the
+    /// position lies at most [`OFF_LANE_TOLERANCE`] outside the lane's edge, the nearest.
+    fn lane_beside(&self, pos: V2, heading: f64) -> Option<usize> {
+        let mut best: Option<(f64, usize)> = None;
+        for (i, g) in self.lanes.iter().enumerate() {
+            if !g.listed || !matches!(g.lane.kind, LaneKind::Driving | LaneKind::Bus) {
+                continue;
+            }
+            let f = g.centre.project(pos);
+            let outside = f.d.abs() - g.lane.width / 2.0;
+            if f.s < 0.0
+                || f.s > g.centre.length()
+                || outside > OFF_LANE_TOLERANCE
+                || wrap(heading - f.heading()).abs() >= std::f64::consts::FRAC_PI_2
+            {
+                continue;
+            }
+            if best.is_none_or(|(b, _)| outside < b) {
+                best = Some((outside, i));
+            }
+        }
+        best.map(|b| b.1)
     }
 
     /// The stop lines, crosswalks and curvatures along `path` ([`PathAhead`]).

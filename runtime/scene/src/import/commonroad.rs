@@ -522,7 +522,9 @@ impl Ctx<'_> {
                     "274" | "R2-1" => SignKind::SpeedLimit,
                     "206" | "R1-1" => SignKind::Stop,
                     "205" | "R1-2" => SignKind::Yield,
-                    "306" => SignKind::PriorityRoad,
+                    // 306 priority road; 301 priority at the next intersection only, which
+                    // is what an approach's priority means to the adapter.
+                    "306" | "301" => SignKind::PriorityRoad,
                     "276" => SignKind::NoOvertaking,
                     "350" => SignKind::PedestrianCrossing,
                     _ => SignKind::Other,
@@ -684,6 +686,13 @@ impl Ctx<'_> {
                         .or_default()
                         .push(id.clone());
                 }
+                // A stop or yield sign may be referenced by the stop line alone (2020a).
+                for r in children(sl, "trafficSignRef").filter_map(|c| c.attribute("ref")) {
+                    sign_lanes
+                        .entry(r.to_string())
+                        .or_default()
+                        .push(id.clone());
+                }
             }
             map.lanes.push(Lane {
                 id,
@@ -721,7 +730,16 @@ impl Ctx<'_> {
         }
         for (id, sign) in signs {
             let mut s = sign.clone();
-            s.lanes = sign_lanes.get(id).cloned().unwrap_or_default();
+            // A sign element of a multi-element sign is keyed `<id>_<code>`: the lanes refer
+            // to `<id>`.
+            let base = id.split('_').next().unwrap_or(id);
+            s.lanes = sign_lanes
+                .get(id)
+                .or_else(|| sign_lanes.get(base))
+                .cloned()
+                .unwrap_or_default();
+            s.lanes.sort();
+            s.lanes.dedup();
             s.lanes.retain(|r| lane_ids.contains(r));
             map.traffic_signs.push(s);
         }
