@@ -42,6 +42,164 @@ fn serve_once() -> (String, mpsc::Receiver<String>) {
     (url, rx)
 }
 
+/// The images of a chat-completions request and the prompt sent with them.
+fn images_and_prompt(body: &str) -> (Vec<String>, String) {
+    let body: serde_json::Value = serde_json::from_str(body).unwrap();
+    let content = body["messages"][0]["content"].as_array().unwrap();
+    let captions = content
+        .iter()
+        .zip(content.iter().skip(1))
+        .filter(|(_, next)| next["type"] == "image_url")
+        .map(|(caption, _)| caption["text"].as_str().unwrap().to_string())
+        .collect();
+    let prompt = content.last().unwrap()["text"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    (captions, prompt)
+}
+
+const NUMBERS: [&str; 6] = ["no", "one", "two", "three", "four", "five"];
+
+/// The prompt `drkl decide` sends describes the images of the same request: as many as it
+/// attaches (rendered frames for full and short history, or the --camera images), and of the
+/// kind they are; the prompt's version is printed and recorded with the answer. prompt-v1
+/// keeps its fixed sentence whatever is sent.
+#[test]
+fn decide_describes_the_images_it_sends() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let png = drkl_vlm::bev::render(
+        &drkl_vlm::bev::BevScene::default(),
+        drkl_vlm::bev::BevStyle {
+            size_px: 16,
+            half_extent_m: 5.0,
+        },
+    )
+    .unwrap();
+    let cams: Vec<String> = (0..2)
+        .map(|i| {
+            let p = d.join(format!("cam-{i}.png"));
+            std::fs::write(&p, &png.bytes).unwrap();
+            p.display().to_string()
+        })
+        .collect();
+    let full = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/scenes/d4_paper_hidden_pedestrian.json");
+    let full = full.to_str().unwrap().to_string();
+    let short = fixture().to_str().unwrap().to_string();
+    let cases: Vec<(&str, Vec<&str>, usize, &str)> = vec![
+        (&full, vec![], 5, "rendered bird's-eye views"),
+        (&short, vec![], 3, "rendered bird's-eye views"),
+        (
+            &short,
+            vec!["--history", "0"],
+            3,
+            "rendered bird's-eye views",
+        ),
+        (
+            &full,
+            vec!["--camera", &cams[0], &cams[1]],
+            2,
+            "front camera images",
+        ),
+        (&full, vec!["--camera", &cams[1]], 1, "front camera image"),
+    ];
+    for (i, (scene, extra, n, kind)) in cases.into_iter().enumerate() {
+        let (url, body) = serve_once();
+        let record = d.join(format!("rec-{i}.jsonl"));
+        let out = assert_cmd::Command::cargo_bin("drkl")
+            .unwrap()
+            .args(["decide", scene, "--vlm", &url, "--json", "--mode", "none"])
+            .args(["--record", record.to_str().unwrap()])
+            .args(["-o", d.join(format!("ds-{i}.json")).to_str().unwrap()])
+            .args(&extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let (captions, prompt) = images_and_prompt(&body.recv().unwrap());
+        assert_eq!(captions.len(), n, "{extra:?}: {captions:?}");
+        let sentence = prompt.lines().next().unwrap();
+        assert!(
+            sentence.contains(&format!("You see {} {kind}", NUMBERS[n])),
+            "{extra:?}: {sentence}"
+        );
+        let earlier = n - 1;
+        if earlier == 0 {
+            assert!(sentence.contains("with no earlier frames"), "{sentence}");
+        } else {
+            assert!(
+                sentence.contains(&format!("{} earlier frame", NUMBERS[earlier])),
+                "{sentence}"
+            );
+        }
+        let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(summary["prompt_version"], "prompt-v2");
+        assert_eq!(summary["frames"].as_array().unwrap().len(), n);
+        assert_eq!(summary["frames"][n - 1], captions[n - 1]);
+        let line: serde_json::Value =
+            serde_json::from_str(std::fs::read_to_string(&record).unwrap().trim()).unwrap();
+        assert_eq!(line["prompt_version"], "prompt-v2");
+    }
+
+    // prompt-v1: the paper's sentence, whatever is sent, and named so.
+    let (url, body) = serve_once();
+    let out = assert_cmd::Command::cargo_bin("drkl")
+        .unwrap()
+        .args([
+            "decide",
+            &short,
+            "--vlm",
+            &url,
+            "--json",
+            "--prompt-version",
+            "v1",
+        ])
+        .args(["-o", d.join("ds-v1.json").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (captions, prompt) = images_and_prompt(&body.recv().unwrap());
+    assert_eq!(captions.len(), 3);
+    assert!(prompt.starts_with("You are the decision module of an automated vehicle. You see the current front-camera frame and four earlier frames sampled at 2 Hz.\n"), "{prompt}");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["prompt_version"], "prompt-v1");
+
+    // A prompt given whole has no known version; --prompt-version is not given with it.
+    let p = d.join("p.txt");
+    std::fs::write(&p, "Ego ahead.").unwrap();
+    let (url, _body) = serve_once();
+    let out = assert_cmd::Command::cargo_bin("drkl")
+        .unwrap()
+        .args(["decide", &short, "--vlm", &url, "--json"])
+        .args(["--prompt", p.to_str().unwrap()])
+        .args(["-o", d.join("ds-p.json").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(summary["prompt_version"].is_null(), "{summary}");
+    let out = assert_cmd::Command::cargo_bin("drkl")
+        .unwrap()
+        .args(["decide", &short, "--vlm", "http://127.0.0.1:9"])
+        .args(["--prompt", p.to_str().unwrap(), "--prompt-version", "v1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
+
 fn fixture() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scene/tests/fixtures/minimal.json")
 }
@@ -83,6 +241,12 @@ fn decide_sends_the_evidence_prompt_and_writes_d_s() {
     assert_eq!(content.len(), 7);
     assert_eq!(content[4]["text"], "t=0.0 s, bird's-eye view (rendered)");
     let prompt = content[6]["text"].as_str().unwrap();
+    // prompt-v2 says so.
+    assert!(
+        prompt.starts_with("You are the decision module of an automated vehicle. You see three rendered bird's-eye views of the scene"),
+        "{prompt}"
+    );
+    assert!(stdout.contains("1 answer(s) to prompt-v2;"), "{stdout}");
     assert_eq!(
         prompt.matches(&drkl_vlm::instructions()).count(),
         1,

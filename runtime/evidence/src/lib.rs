@@ -4,7 +4,8 @@
 //! - [`evidence`]: Z_s (events; every (risk relation, rule) pair with type, category, the
 //!   rendered description and the chain of rules) as serde types, and its compact text.
 //! - [`naming`]: display names and state → (entity, frame), from the adapter's facts.
-//! - [`prompt`]: the versioned template file, the checked [`prompt::Template`] (its
+//! - [`prompt`]: the versioned template files ([`prompt::PromptVersion`]: `prompt-v1`, and
+//!   `prompt-v2`, whose visual-input sentence is filled from what is sent), the checked [`prompt::Template`] (its
 //!   placeholders, the required ones and the errors that name where a template is wrong), and
 //!   the evidence modes.
 
@@ -14,7 +15,7 @@ pub mod prompt;
 
 pub use evidence::{extract, extract_with, Event, EventVocabulary, Evidence, ExtractOptions, Risk};
 pub use naming::Naming;
-pub use prompt::{Context, Mode, TEMPLATE_V1, TEMPLATE_VERSION};
+pub use prompt::{Context, Mode, PromptVersion, TEMPLATE_V1, TEMPLATE_V2, TEMPLATE_VERSION};
 
 /// Z_s as compact text (the `drkl reason --format text` output): events, then each risk with
 /// its type, category, rendered description and chain.

@@ -10,9 +10,67 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-/// The template shipped with this version; `template_version` names it in outputs.
+/// Template version 1 (`prompt-v1`), the text the paper's template had: it says the VLM sees
+/// "the current front-camera frame and four earlier frames sampled at 2 Hz" whatever is sent.
+/// Kept byte for byte so that its prompts can be made again (`--prompt-version v1`).
 pub const TEMPLATE_V1: &str = include_str!("../templates/prompt-v1.txt");
-pub const TEMPLATE_VERSION: &str = "prompt-v1";
+/// Template version 2 (`prompt-v2`, the default): version 1 with the visual-input sentence
+/// filled from what is actually sent (`{{visual_input}}`).
+pub const TEMPLATE_V2: &str = include_str!("../templates/prompt-v2.txt");
+/// The name of the default template's version ([`PromptVersion::DEFAULT`]), as records carry it.
+pub const TEMPLATE_VERSION: &str = PromptVersion::DEFAULT.as_str();
+/// Where the default template lies in the repository (the error messages point at it).
+pub const DEFAULT_TEMPLATE_FILE: &str = PromptVersion::DEFAULT.file();
+
+/// The built-in templates. Each prompt is made by one; its [`PromptVersion::as_str`] names it
+/// in what `drkl decide` prints and records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum PromptVersion {
+    /// `prompt-v1`: the fixed sentence "the current front-camera frame and four earlier frames
+    /// sampled at 2 Hz", whatever the VLM is sent.
+    #[serde(rename = "prompt-v1")]
+    V1,
+    /// `prompt-v2`: the visual-input sentence says what the VLM is sent.
+    #[serde(rename = "prompt-v2")]
+    V2,
+}
+
+impl PromptVersion {
+    pub const ALL: [PromptVersion; 2] = [PromptVersion::V1, PromptVersion::V2];
+    /// The version the commands use unless told otherwise.
+    pub const DEFAULT: PromptVersion = PromptVersion::V2;
+
+    /// `prompt-v1`, `prompt-v2`.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            PromptVersion::V1 => "prompt-v1",
+            PromptVersion::V2 => "prompt-v2",
+        }
+    }
+
+    /// The template's text.
+    pub const fn text(self) -> &'static str {
+        match self {
+            PromptVersion::V1 => TEMPLATE_V1,
+            PromptVersion::V2 => TEMPLATE_V2,
+        }
+    }
+
+    /// The template's file in the repository.
+    pub const fn file(self) -> &'static str {
+        match self {
+            PromptVersion::V1 => "runtime/evidence/templates/prompt-v1.txt",
+            PromptVersion::V2 => "runtime/evidence/templates/prompt-v2.txt",
+        }
+    }
+
+    /// Reads `prompt-v1`, `v1`, `prompt-v2` or `v2`.
+    pub fn parse(s: &str) -> Option<PromptVersion> {
+        PromptVersion::ALL
+            .into_iter()
+            .find(|v| v.as_str() == s || v.as_str().strip_prefix("prompt-") == Some(s))
+    }
+}
 
 /// What risk information the prompt carries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -294,22 +352,31 @@ fn evidence_title(mode: Mode) -> &'static str {
 }
 
 /// The placeholders of the template format, each replaced by its text: the context c_s, the
-/// evidence block's title and text, and the answer-format instructions.
-pub const PLACEHOLDERS: [&str; 4] = ["context", "evidence_title", "evidence", "instructions"];
+/// evidence block's title and text, the answer-format instructions, and the sentence that says
+/// what images the VLM is sent (`drkl_vlm::request::VisualInput::describe`).
+pub const PLACEHOLDERS: [&str; 5] = [
+    "context",
+    "evidence_title",
+    "evidence",
+    "instructions",
+    "visual_input",
+];
 
 /// The placeholders every template must have: without one of them the prompt would silently
 /// lack the scene context, the risk evidence, or the answer format the VLM's answer is parsed
-/// in. `{{evidence_title}}` and the `{{#evidence}}…{{/evidence}}` block are optional.
+/// in. `{{evidence_title}}`, `{{visual_input}}` and the `{{#evidence}}…{{/evidence}}` block are
+/// optional (`prompt-v2` has `{{visual_input}}`; a template without it describes the visual
+/// input in its own words, or not at all).
 pub const REQUIRED_PLACEHOLDERS: [&str; 3] = ["context", "evidence", "instructions"];
 
 /// What is wrong with a template, with the line and column (1-based) of the tag at fault.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum TemplateError {
-    #[error("the template is empty; start from the built-in one (runtime/evidence/templates/prompt-v1.txt), which has every placeholder")]
+    #[error("the template is empty; start from the built-in one ({file}), which has every placeholder", file = DEFAULT_TEMPLATE_FILE)]
     Empty,
     #[error("line {line}, column {column}: `{{{{` opens a tag that no `}}}}` closes; close it, e.g. `{{{{context}}}}`")]
     Unterminated { line: usize, column: usize },
-    #[error("line {line}, column {column}: unknown placeholder `{{{{{name}}}}}`; the template format has {{{{context}}}}, {{{{evidence_title}}}}, {{{{evidence}}}}, {{{{instructions}}}}, the block {{{{#evidence}}}}…{{{{/evidence}}}} and comments {{{{! … }}}}")]
+    #[error("line {line}, column {column}: unknown placeholder `{{{{{name}}}}}`; the template format has {{{{context}}}}, {{{{evidence_title}}}}, {{{{evidence}}}}, {{{{instructions}}}}, {{{{visual_input}}}}, the block {{{{#evidence}}}}…{{{{/evidence}}}} and comments {{{{! … }}}}")]
     Unknown {
         line: usize,
         column: usize,
@@ -323,7 +390,7 @@ pub enum TemplateError {
         "line {line}, column {column}: {{{{/evidence}}}} without a {{{{#evidence}}}} before it"
     )]
     Unopened { line: usize, column: usize },
-    #[error("no {{{{{name}}}}} placeholder: {why}; add {{{{{name}}}}} where it goes (runtime/evidence/templates/prompt-v1.txt shows every placeholder)")]
+    #[error("no {{{{{name}}}}} placeholder: {why}; add {{{{{name}}}}} where it goes ({file} shows every placeholder)", file = DEFAULT_TEMPLATE_FILE)]
     Missing {
         name: &'static str,
         why: &'static str,
@@ -447,19 +514,46 @@ impl Template {
         Ok(Template { parts: top })
     }
 
+    /// Whether the template has `{{visual_input}}`, i.e. words the visual input from what is
+    /// sent.
+    pub fn describes_visual_input(&self) -> bool {
+        fn has(parts: &[Part]) -> bool {
+            parts.iter().any(|p| match p {
+                Part::Placeholder(i) => PLACEHOLDERS[*i] == "visual_input",
+                Part::Evidence(inner) => has(inner),
+                Part::Text(_) => false,
+            })
+        }
+        has(&self.parts)
+    }
+
     /// The template with its placeholders replaced; the evidence blocks are kept only when
-    /// `evidence` (title, text) is given. Runs of blank lines a dropped block leaves become
-    /// one. The texts put in are not read for tags.
+    /// `evidence` (title, text) is given. `visual_input` is the sentence saying what images
+    /// the VLM is sent (unused by a template without `{{visual_input}}`, such as
+    /// `prompt-v1`). Runs of blank lines a dropped block leaves become one. The texts put in
+    /// are not read for tags.
     pub fn fill(
         &self,
         context: &str,
         evidence: Option<(&str, &str)>,
         instructions: &str,
+        visual_input: &str,
     ) -> String {
         let (title, text) = evidence.unwrap_or(("", ""));
-        let values = [context, title, text, instructions.trim_end()];
+        let values = [
+            context,
+            title,
+            text,
+            instructions.trim_end(),
+            visual_input.trim(),
+        ];
         let mut out = String::new();
-        fn put(parts: &[Part], values: &[&str; 4], keep_blocks: bool, out: &mut String) {
+        fn put(
+            parts: &[Part],
+            values: &[&str; PLACEHOLDERS.len()],
+            keep_blocks: bool,
+            out: &mut String,
+        ) {
             for p in parts {
                 match p {
                     Part::Text(t) => out.push_str(t),
@@ -495,12 +589,16 @@ pub fn fill(
     context: &str,
     evidence: Option<(&str, &str)>,
     instructions: &str,
+    visual_input: &str,
 ) -> Result<String, String> {
     let t = Template::parse(template).map_err(|e| e.to_string())?;
-    Ok(t.fill(context, evidence, instructions))
+    Ok(t.fill(context, evidence, instructions, visual_input))
 }
 
-/// Builds the prompt p_s = T(c_s, Z_s) in a mode.
+/// Builds the prompt p_s = T(c_s, Z_s) in a mode. `visual_input` is the sentence saying what
+/// images go with the prompt (`drkl_vlm::request::VisualInput::describe` of the frames sent);
+/// templates without `{{visual_input}}` (`prompt-v1`) leave it out.
+#[allow(clippy::too_many_arguments)]
 pub fn prompt(
     template: &str,
     mode: Mode,
@@ -509,6 +607,7 @@ pub fn prompt(
     z: &Evidence,
     retrieved: &[String],
     instructions: &str,
+    visual_input: &str,
 ) -> Result<String, String> {
     let text = evidence_text(mode, rb, z, retrieved)?;
     fill(
@@ -516,5 +615,6 @@ pub fn prompt(
         &context.render(),
         text.as_deref().map(|t| (evidence_title(mode), t)),
         instructions,
+        visual_input,
     )
 }

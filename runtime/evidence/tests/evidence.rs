@@ -128,6 +128,7 @@ fn prompts_in_every_mode() {
             &z,
             &retrieved,
             "ANSWER FORMAT",
+            "UNUSED BY V1",
         )
         .unwrap();
         assert!(!p.contains("{{"), "{p}");
@@ -139,7 +140,7 @@ fn prompts_in_every_mode() {
 #[test]
 fn modes_differ_in_what_they_carry() {
     let (rb, z, ctx) = run();
-    let p = |m| prompt::prompt(prompt::TEMPLATE_V1, m, &rb, &ctx, &z, &[], "").unwrap();
+    let p = |m| prompt::prompt(prompt::TEMPLATE_V1, m, &rb, &ctx, &z, &[], "", "").unwrap();
     assert!(!p(Mode::None).contains("car 7"));
     assert!(
         p(Mode::Inferred).contains("car 7 poses a risk to ego")
@@ -163,6 +164,7 @@ fn template_errors_are_reported() {
         &z,
         &[],
         "",
+        "",
     );
     assert!(bad.unwrap_err().contains("not closed"));
     let unknown = prompt::prompt(
@@ -173,6 +175,7 @@ fn template_errors_are_reported() {
         &z,
         &[],
         "",
+        "",
     );
     assert!(unknown.unwrap_err().contains("{{weather}}"));
     let retrieved = prompt::prompt(
@@ -182,6 +185,7 @@ fn template_errors_are_reported() {
         &ctx,
         &z,
         &["nope".into()],
+        "",
         "",
     );
     assert!(retrieved.unwrap_err().contains("`nope`"));
@@ -270,9 +274,26 @@ fn templates_are_checked_before_filling() {
     );
     let text = err("x {{foo}} y").to_string();
     assert!(
-        text.starts_with("line 1, column 3: unknown placeholder `{{foo}}`"),
+        text.starts_with("line 1, column 3: unknown placeholder `{{foo}}`")
+            && text.contains("{{visual_input}}"),
         "{text}"
     );
+    // The messages point at the default template, which has every placeholder.
+    for e in [err(""), err("{{context}} {{evidence}}")] {
+        let text = e.to_string();
+        assert!(
+            text.contains("(runtime/evidence/templates/prompt-v2.txt"),
+            "{text}"
+        );
+        assert!(!text.contains("prompt-v1"), "{text}");
+    }
+    Template::parse(prompt::TEMPLATE_V2).unwrap();
+    // {{visual_input}} is optional (v1 has none), and may stand anywhere.
+    Template::parse("{{visual_input}} {{context}} {{evidence}} {{instructions}}").unwrap();
+    Template::parse(
+        "{{context}} {{#evidence}}{{visual_input}}{{evidence}}{{/evidence}} {{instructions}}",
+    )
+    .unwrap();
 }
 
 /// The texts filled in are not read as tags: a rule description with `{{` in it stays as it
@@ -284,8 +305,73 @@ fn filled_texts_are_not_read_for_tags() {
     )
     .unwrap();
     assert_eq!(
-        t.fill("{{evidence}}", Some(("t", "{{x}}")), "fmt\n"),
+        t.fill("{{evidence}}", Some(("t", "{{x}}")), "fmt\n", "{{context}}"),
         "C: {{evidence}}\nE: {{x}}\nI: fmt\n"
     );
-    assert_eq!(t.fill("c", None, "fmt"), "C: c\nI: fmt\n");
+    assert_eq!(t.fill("c", None, "fmt", ""), "C: c\nI: fmt\n");
+    let v =
+        prompt::Template::parse("V: {{visual_input}}\n{{context}} {{evidence}} {{instructions}}")
+            .unwrap();
+    assert_eq!(
+        v.fill("c", None, "i", "You see {{evidence}}.\n"),
+        "V: You see {{evidence}}.\nc  i\n"
+    );
+}
+
+/// The visual-input sentence of prompt-v1, as prompt-v2 gets it when the VLM is sent what v1
+/// says it is.
+const V1_SENTENCE: &str =
+    "You see the current front-camera frame and four earlier frames sampled at 2 Hz.";
+
+/// prompt-v1 stays as it was, byte for byte; prompt-v2 is v1 with the visual-input sentence
+/// filled in: given v1's sentence, it makes v1's prompt in every mode.
+#[test]
+fn prompt_v2_is_v1_with_the_visual_input_filled_in() {
+    use prompt::{PromptVersion, Template};
+    let v1_line = format!("You are the decision module of an automated vehicle. {V1_SENTENCE}\n");
+    assert!(prompt::TEMPLATE_V1.contains(&v1_line));
+    assert!(!prompt::TEMPLATE_V1.contains("{{visual_input}}"));
+    let v2_line = "You are the decision module of an automated vehicle. {{visual_input}}\n";
+    assert!(prompt::TEMPLATE_V2.contains(v2_line));
+    // The texts after the comment are the same but for that line.
+    let body = |t: &str| t[t.find("}}\n").unwrap() + 3..].to_string();
+    assert_eq!(
+        body(prompt::TEMPLATE_V1).replace(&v1_line, ""),
+        body(prompt::TEMPLATE_V2).replace(v2_line, "")
+    );
+    assert!(Template::parse(prompt::TEMPLATE_V2)
+        .unwrap()
+        .describes_visual_input());
+    assert!(!Template::parse(prompt::TEMPLATE_V1)
+        .unwrap()
+        .describes_visual_input());
+
+    let (rb, z, ctx) = run();
+    let retrieved = vec!["lead_hard_braking".to_string()];
+    for mode in Mode::ALL {
+        let make = |v: PromptVersion, visual: &str| {
+            prompt::prompt(v.text(), mode, &rb, &ctx, &z, &retrieved, "FMT", visual).unwrap()
+        };
+        let v1 = make(PromptVersion::V1, "ignored");
+        assert_eq!(make(PromptVersion::V2, V1_SENTENCE), v1, "mode {mode:?}");
+        assert_eq!(
+            make(PromptVersion::V1, "other"),
+            v1,
+            "v1 ignores the visual input"
+        );
+        let v2 = make(PromptVersion::V2, "You see one image.");
+        assert!(v2.starts_with(
+            "You are the decision module of an automated vehicle. You see one image.\n"
+        ));
+    }
+    // The versions' names, as records carry them; the default is v2.
+    assert_eq!(prompt::TEMPLATE_VERSION, "prompt-v2");
+    assert_eq!(PromptVersion::DEFAULT, PromptVersion::V2);
+    assert_eq!(PromptVersion::parse("v1"), Some(PromptVersion::V1));
+    assert_eq!(PromptVersion::parse("prompt-v2"), Some(PromptVersion::V2));
+    assert_eq!(PromptVersion::parse("v3"), None);
+    assert_eq!(
+        serde_json::to_string(&PromptVersion::V1).unwrap(),
+        "\"prompt-v1\""
+    );
 }

@@ -321,9 +321,11 @@ pub fn from_scene(scene: &drkl_scene::Scene, frame: i64) -> Result<BevScene, Str
     })
 }
 
-/// The visual input for a scene without camera images: the current frame and the history frames
-/// at 2 Hz that the scene has (see [`crate::request::sample_2hz`]), each rendered as a BEV.
-pub fn scene_frames(scene: &drkl_scene::Scene, style: BevStyle) -> Result<Vec<Frame>, String> {
+/// Which of the scene's frames the visual input shows, without rendering them: for each 2 Hz
+/// slot the scene fills ([`crate::request::sample_2hz`]), `(slot offset, scene frame id)`, oldest
+/// first, the current frame last. [`scene_frames`] renders these; `drkl prompt` words its
+/// visual-input sentence from them.
+pub fn scene_slots(scene: &drkl_scene::Scene) -> Result<Vec<(f64, i64)>, String> {
     let current = scene.frame(scene.current_frame).ok_or_else(|| {
         format!(
             "scene `{}`: current_frame {} is not among its frames",
@@ -332,10 +334,19 @@ pub fn scene_frames(scene: &drkl_scene::Scene, style: BevStyle) -> Result<Vec<Fr
     })?;
     let past: Vec<&drkl_scene::Frame> = scene.frames.iter().filter(|f| f.t <= current.t).collect();
     let times: Vec<f64> = past.iter().map(|f| f.t).collect();
-    sample_2hz(&times, current.t)
+    Ok(sample_2hz(&times, current.t)
         .into_iter()
-        .map(|(offset_s, i)| {
-            let image = render(&from_scene(scene, past[i].id)?, style)?;
+        .map(|(offset_s, i)| (offset_s, past[i].id))
+        .collect())
+}
+
+/// The visual input for a scene without camera images: the current frame and the history frames
+/// at 2 Hz that the scene has ([`scene_slots`]), each rendered as a BEV.
+pub fn scene_frames(scene: &drkl_scene::Scene, style: BevStyle) -> Result<Vec<Frame>, String> {
+    scene_slots(scene)?
+        .into_iter()
+        .map(|(offset_s, frame)| {
+            let image = render(&from_scene(scene, frame)?, style)?;
             Ok(Frame {
                 offset_s,
                 view: BEV_VIEW.to_string(),

@@ -13,7 +13,7 @@ use crate::decide::{DecideError, Decided, Decider};
 use crate::repr::{
     ReprError, ReprSource, TokenEmbedding, DEFAULT_FALLBACK_WIDTH, MAX_FALLBACK_WIDTH,
 };
-use crate::request::{Frame, Image, VlmRequest, FRAME_OFFSETS};
+use crate::request::{camera_offsets, Frame, FrameSlot, Image, VisualInput, VlmRequest};
 use crate::{answer, instructions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -77,6 +77,21 @@ pub enum BackendKind {
     Replay,
 }
 
+/// The visual input's options, shared by `drkl decide` (which sends the frames) and `drkl
+/// prompt` (which words the prompt for them): camera images, else rendered bird's-eye views.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct CameraArgs {
+    /// Camera images, oldest first, the current frame last (up to five, 2 Hz apart): sent by
+    /// `drkl decide`; `drkl prompt` only counts them, to word the prompt for them. Without them
+    /// the frames are rendered bird's-eye views of the scene: the current frame and the earlier
+    /// frames the scene has at 2 Hz, up to 2 s back.
+    #[arg(long = "camera", num_args = 1..=5)]
+    pub cameras: Vec<PathBuf>,
+    /// Caption name of the camera images.
+    #[arg(long, default_value = "front camera")]
+    pub camera_view: String,
+}
+
 /// Arguments of `drkl decide`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct DecideArgs {
@@ -110,13 +125,8 @@ pub struct DecideArgs {
     /// format instructions are appended when it lacks them.
     #[arg(long)]
     pub prompt: Option<PathBuf>,
-    /// Camera images, oldest first, the current frame last (up to five, 2 Hz apart). Without
-    /// them the frames are rendered bird's-eye views of the scene.
-    #[arg(long = "camera", num_args = 1..=5)]
-    pub cameras: Vec<PathBuf>,
-    /// Caption name of the camera images.
-    #[arg(long, default_value = "front camera")]
-    pub camera_view: String,
+    #[command(flatten)]
+    pub camera: CameraArgs,
     /// Write the frames sent (rendered or given) into this folder (created if missing), as
     /// `<scene id>-<i>.png|jpg`, together with d_s.
     #[arg(long)]
@@ -241,14 +251,29 @@ pub fn ds_path(args: &DecideArgs, scene_id: &str) -> PathBuf {
 }
 
 /// One decision step for `scene` (read from `args.scene` by the caller), writing nothing but
-/// the `--record` recording.
+/// the `--record` recording: [`frames`], then [`decide_frames`] with a prompt of unknown version.
 pub fn decide(
     args: &DecideArgs,
     scene: &drkl_scene::Scene,
     prompt: Option<String>,
 ) -> Result<DecideOutput, DecideCommandError> {
     validate(args)?;
-    let prompt = match (&args.prompt, prompt) {
+    let frames = frames(&args.camera, scene)?;
+    decide_frames(args, scene, frames, prompt, None)
+}
+
+/// One decision step with the frames already made ([`frames`]): the caller words the prompt
+/// for exactly these frames (`VisualInput::of(&frames)`) and names the template that made it
+/// (`prompt_version`, reported and recorded), or passes no prompt with `--prompt FILE`.
+pub fn decide_frames(
+    args: &DecideArgs,
+    scene: &drkl_scene::Scene,
+    frames: Vec<Frame>,
+    prompt: Option<String>,
+    prompt_version: Option<String>,
+) -> Result<DecideOutput, DecideCommandError> {
+    validate(args)?;
+    let (prompt, prompt_version) = match (&args.prompt, prompt) {
         (Some(path), _) => {
             let text = std::fs::read_to_string(path).map_err(|e| {
                 DecideCommandError::Input(format!("--prompt {}: cannot read: {e}", path.display()))
@@ -261,9 +286,9 @@ pub fn decide(
                     path.display()
                 )));
             }
-            text
+            (text, None)
         }
-        (None, Some(p)) => p,
+        (None, Some(p)) => (p, prompt_version),
         (None, None) => {
             return Err(DecideCommandError::Input(
                 "no prompt: pass --prompt FILE with the risk-evidence prompt p_s".to_string(),
@@ -272,8 +297,9 @@ pub fn decide(
     };
     let request = VlmRequest {
         id: scene.id.clone(),
-        frames: frames(args, scene)?,
+        frames,
         prompt: with_instructions(prompt),
+        prompt_version,
     };
     let mut files = Vec::new();
     let table = match &args.embedding {
@@ -293,7 +319,7 @@ pub fn decide(
     report(
         &mut report_bytes,
         args,
-        &scene.id,
+        &request,
         &vlm.describe(),
         &decided,
         &ds_path,
@@ -313,20 +339,86 @@ pub fn with_instructions(prompt: String) -> String {
     }
 }
 
-fn frames(args: &DecideArgs, scene: &drkl_scene::Scene) -> Result<Vec<Frame>, DecideCommandError> {
-    if args.cameras.is_empty() {
-        return bev::scene_frames(scene, BevStyle::default()).map_err(DecideCommandError::Input);
+/// Where each frame of the visual input comes from.
+enum Source<'a> {
+    /// The scene's frame of this id, rendered as a bird's-eye view.
+    Render(i64),
+    /// A camera image file.
+    Camera(&'a Path),
+}
+
+/// The one rule for which frames `drkl decide` sends: the camera images, the last the current
+/// frame and each earlier one 0.5 s before the next; without them the scene's frames at 2 Hz
+/// ([`bev::scene_slots`]), rendered.
+fn plan<'a>(
+    camera: &'a CameraArgs,
+    scene: &drkl_scene::Scene,
+) -> Result<Vec<(FrameSlot, Source<'a>)>, DecideCommandError> {
+    if camera.cameras.is_empty() {
+        let slots = bev::scene_slots(scene).map_err(DecideCommandError::Input)?;
+        return Ok(slots
+            .into_iter()
+            .map(|(offset_s, frame)| {
+                let slot = FrameSlot {
+                    offset_s,
+                    view: bev::BEV_VIEW.to_string(),
+                };
+                (slot, Source::Render(frame))
+            })
+            .collect());
     }
-    // The last image is the current frame; earlier ones step back 0.5 s each.
-    let offsets = &FRAME_OFFSETS[FRAME_OFFSETS.len() - args.cameras.len()..];
-    args.cameras
+    let offsets = camera_offsets(camera.cameras.len()).ok_or_else(|| {
+        DecideCommandError::Input(format!(
+            "--camera: {} images; at most {} (the current frame and four earlier ones at 2 Hz)",
+            camera.cameras.len(),
+            crate::request::FRAME_OFFSETS.len()
+        ))
+    })?;
+    Ok(camera
+        .cameras
         .iter()
         .zip(offsets)
         .map(|(path, &offset_s)| {
-            Ok(Frame {
+            let slot = FrameSlot {
                 offset_s,
-                view: args.camera_view.clone(),
-                image: Image::read(path).map_err(DecideCommandError::Input)?,
+                view: camera.camera_view.clone(),
+            };
+            (slot, Source::Camera(path.as_path()))
+        })
+        .collect())
+}
+
+/// What `drkl decide` would show the VLM for this scene and these options, without reading
+/// or rendering an image: `drkl prompt` words the prompt's visual-input sentence from it.
+pub fn visual_input(
+    camera: &CameraArgs,
+    scene: &drkl_scene::Scene,
+) -> Result<VisualInput, DecideCommandError> {
+    Ok(VisualInput {
+        frames: plan(camera, scene)?.into_iter().map(|(s, _)| s).collect(),
+    })
+}
+
+/// The frames `drkl decide` sends: the camera images read, or the scene's frames rendered
+/// (the frames [`visual_input`] describes).
+pub fn frames(
+    camera: &CameraArgs,
+    scene: &drkl_scene::Scene,
+) -> Result<Vec<Frame>, DecideCommandError> {
+    plan(camera, scene)?
+        .into_iter()
+        .map(|(slot, source)| {
+            let image = match source {
+                Source::Render(frame) => {
+                    bev::from_scene(scene, frame).and_then(|b| bev::render(&b, BevStyle::default()))
+                }
+                Source::Camera(path) => Image::read(path),
+            }
+            .map_err(DecideCommandError::Input)?;
+            Ok(Frame {
+                offset_s: slot.offset_s,
+                view: slot.view,
+                image,
             })
         })
         .collect()
@@ -380,7 +472,7 @@ fn backend(args: &DecideArgs) -> Result<Box<dyn Vlm>, DecideCommandError> {
 fn report(
     out: &mut dyn Write,
     args: &DecideArgs,
-    id: &str,
+    request: &VlmRequest,
     backend: &str,
     decided: &Decided,
     ds_path: &Path,
@@ -389,10 +481,13 @@ fn report(
         ReprSource::HiddenStates { .. } => "final-layer hidden states".to_string(),
         ReprSource::TokenEmbedding { table, .. } => format!("fallback embedding ({table})"),
     };
+    let id = &request.id;
     if args.json {
         let summary = serde_json::json!({
             "scene": id,
             "backend": backend,
+            "frames": request.frames.iter().map(Frame::caption).collect::<Vec<_>>(),
+            "prompt_version": request.prompt_version,
             "attempts": decided.attempts,
             "answer": decided.answer,
             "d_s": {
@@ -408,9 +503,13 @@ fn report(
         )
     } else {
         write!(out, "{}", decided.answer.to_text())?;
+        let prompt = request
+            .prompt_version
+            .as_deref()
+            .map_or_else(String::new, |v| format!(" to {v}"));
         writeln!(
             out,
-            "\nscene {id}: {backend}, {} answer(s); d_s 3 × {} from {source} written to {}",
+            "\nscene {id}: {backend}, {} answer(s){prompt}; d_s 3 × {} from {source} written to {}",
             decided.attempts,
             decided.repr.width(),
             ds_path.display()

@@ -77,6 +77,7 @@ fn request() -> VlmRequest {
             "Ego: 12.0 m/s, lane 2, command follow_lane.\n\n{}",
             instructions()
         ),
+        prompt_version: None,
     }
 }
 

@@ -23,6 +23,7 @@ fn request(id: &str) -> VlmRequest {
         id: id.to_string(),
         frames: vec![],
         prompt: instructions(),
+        prompt_version: None,
     }
 }
 
@@ -72,7 +73,7 @@ fn a_bad_line_names_the_file_and_line() {
     )
     .unwrap();
     let err = Replay::open(&path).err().unwrap().to_string();
-    insta::assert_snapshot!(err.replace(&path.display().to_string(), "rec.jsonl"), @r#"rec.jsonl: line 3: not a recorded response (missing field `text` at line 1 column 11); each line must be {"id": …, "text": …, "states"?: …}"#);
+    insta::assert_snapshot!(err.replace(&path.display().to_string(), "rec.jsonl"), @r#"rec.jsonl: line 3: not a recorded response (missing field `text` at line 1 column 11); each line must be {"id": …, "text": …, "states"?: …, "prompt_version"?: …}"#);
 }
 
 #[test]
@@ -96,4 +97,43 @@ fn a_recorded_sglang_run_replays_to_the_same_d_s() {
     assert_eq!(replayed.answer, live_run.answer);
     assert_eq!(replayed.repr.concat(), live_run.repr.concat());
     assert_eq!(replayed.repr.width(), support::WIDTH);
+}
+
+/// The recorder notes the template that made the prompt; replay reads recordings with and
+/// without that note (those made before it was recorded) alike.
+#[test]
+fn recordings_name_the_prompt_version_and_old_ones_still_replay() {
+    let server = Server::start(vec![
+        Action::Json(200, support::chat_response(ANSWER)),
+        Action::Json(200, support::chat_response(ANSWER)),
+    ]);
+    let dir = scratch("version");
+    let path = dir.join("rec.jsonl");
+    let live =
+        drkl_vlm::backend::openai::OpenAiChat::new(HttpConfig::new(server.url.clone())).unwrap();
+    let recorder = Recorder::new(live, &path);
+    let versioned = VlmRequest {
+        prompt_version: Some("prompt-v2".into()),
+        ..request("new")
+    };
+    recorder.generate(&versioned).unwrap();
+    recorder.generate(&request("unknown")).unwrap();
+    let lines: Vec<serde_json::Value> = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines[0]["prompt_version"], "prompt-v2");
+    assert!(lines[1].get("prompt_version").is_none(), "{}", lines[1]);
+    // A line as recordings had it before, beside the new ones.
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    text.push_str(&format!(
+        "{}\n",
+        serde_json::json!({"id": "old", "text": ANSWER})
+    ));
+    std::fs::write(&path, text).unwrap();
+    let replay = Replay::open(&path).unwrap();
+    for id in ["new", "unknown", "old"] {
+        assert_eq!(replay.generate(&request(id)).unwrap().text, ANSWER);
+    }
 }

@@ -2,7 +2,7 @@
 
 use crate::error::{CliError, CliResult};
 use crate::pipeline::Pipeline;
-use drkl_evidence::prompt::Mode;
+use drkl_evidence::prompt::{Mode, PromptVersion};
 use drkl_scene::Scene;
 use std::path::{Path, PathBuf};
 
@@ -44,6 +44,25 @@ impl ModeArg {
     }
 }
 
+/// `--prompt-version`: which built-in template ([`PromptVersion`]) makes the prompt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PromptVersionArg {
+    /// prompt-v1, the paper's text: "the current front-camera frame and four earlier frames
+    /// sampled at 2 Hz", whatever is sent.
+    V1,
+    /// prompt-v2: the visual-input sentence says what is sent.
+    V2,
+}
+
+impl From<PromptVersionArg> for PromptVersion {
+    fn from(v: PromptVersionArg) -> PromptVersion {
+        match v {
+            PromptVersionArg::V1 => PromptVersion::V1,
+            PromptVersionArg::V2 => PromptVersion::V2,
+        }
+    }
+}
+
 /// How to read a scene and which rule base to run.
 #[derive(Debug, Clone, clap::Args)]
 pub struct SceneArgs {
@@ -64,10 +83,12 @@ pub const MAX_RATE_HZ: f64 = 100.0;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct AdapterArgs {
-    /// History frames before the current one (at most 100).
+    /// History frames before the current one that the scene adapter asserts facts about (at
+    /// most 100); not the frames a VLM is sent (`drkl decide` sends the scene's frames at 2 Hz,
+    /// up to 2 s back).
     #[arg(long, default_value_t = 4)]
     pub history: usize,
-    /// Sampling rate of the frames, Hz (above 0, at most 100).
+    /// Sampling rate of the adapter's frames, Hz (above 0, at most 100).
     #[arg(long, default_value_t = 2.0)]
     pub rate: f64,
 }
@@ -127,20 +148,36 @@ impl SceneArgs {
     }
 }
 
+/// A prompt template chosen by `--prompt-version` or `--template`, checked.
+#[derive(Debug, Clone)]
+pub struct ChosenTemplate {
+    pub text: String,
+    /// What made the prompt, as outputs and recordings name it: `prompt-v2`, `prompt-v1`, or
+    /// `template FILE`.
+    pub version: String,
+}
+
 /// The prompt template of `--template FILE` (noted as an input), checked before any scene is
 /// read: an empty file, an unknown `{{placeholder}}` or a missing required one
 /// (`drkl_evidence::prompt::REQUIRED_PLACEHOLDERS`) is an error naming the file, the place and
-/// the fix. Without a file, the built-in prompt-v1.
-pub fn read_template(path: Option<&Path>) -> CliResult<String> {
+/// the fix. Without a file, the built-in template of `version` (`--prompt-version`, default
+/// prompt-v2).
+pub fn read_template(path: Option<&Path>, version: PromptVersion) -> CliResult<ChosenTemplate> {
     let Some(p) = path else {
-        return Ok(drkl_evidence::prompt::TEMPLATE_V1.to_string());
+        return Ok(ChosenTemplate {
+            text: version.text().to_string(),
+            version: version.as_str().to_string(),
+        });
     };
     crate::output::register_input(p);
     let text = std::fs::read_to_string(p)
         .map_err(|e| CliError::msg(format!("--template {}: cannot read: {e}", p.display())))?;
     drkl_evidence::prompt::Template::parse(&text)
         .map_err(|e| CliError::msg(format!("--template {}: {e}", p.display())))?;
-    Ok(text)
+    Ok(ChosenTemplate {
+        text,
+        version: format!("template {}", p.display()),
+    })
 }
 
 /// The scene files (`*.json`) of a folder, sorted, not recursively; sidecars of scenes

@@ -3,7 +3,9 @@
 //! The VLM half (frames, backends, parsing, d_s) is `drkl_vlm::cli`; this module adds the
 //! risk-evidence prompt.
 
-use super::common::{read_template, warn_all, AdapterArgs, ModeArg};
+use super::common::{
+    read_template, warn_all, AdapterArgs, ChosenTemplate, ModeArg, PromptVersionArg,
+};
 use crate::error::{CliError, CliResult};
 use crate::output::{
     check_folder, check_output, emit, read_scene, refuse_same_outputs, register_input,
@@ -13,6 +15,7 @@ use crate::pipeline::Pipeline;
 use drkl_evidence::prompt::{self, Mode};
 use drkl_evidence::Context;
 use drkl_vlm::cli::BackendKind;
+use drkl_vlm::request::VisualInput;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, clap::Args)]
@@ -23,9 +26,16 @@ pub struct DecideCommandArgs {
     /// write the prompt with `drkl prompt --mode retrieved` and pass it with --prompt).
     #[arg(long, value_enum, default_value = "both")]
     pub mode: ModeArg,
-    /// The prompt template (as `drkl prompt --template`; checked the same way) instead of the
-    /// built-in prompt-v1; not with --prompt, which gives the whole prompt.
-    #[arg(long, conflicts_with = "prompt")]
+    /// The built-in template: v2 (prompt-v2) says what images are sent with the prompt (the
+    /// frames this request attaches: how many, how far apart, camera images or rendered
+    /// bird's-eye views); v1 (prompt-v1, the paper's text) always says "the current
+    /// front-camera frame and four earlier frames sampled at 2 Hz". Not with --prompt.
+    #[arg(long, value_enum, default_value = "v2", conflicts_with = "prompt")]
+    pub prompt_version: PromptVersionArg,
+    /// The prompt template (as `drkl prompt --template`; checked the same way, its
+    /// {{visual_input}} filled from the frames sent) instead of a built-in one; not with
+    /// --prompt, which gives the whole prompt.
+    #[arg(long, conflicts_with_all = ["prompt", "prompt_version"])]
     pub template: Option<PathBuf>,
     /// Run this rule base through the reference interpreter instead of the generated reasoner.
     #[arg(long)]
@@ -46,13 +56,13 @@ pub fn run(a: DecideCommandArgs) -> CliResult {
     drkl_vlm::cli::validate(v).map_err(|e| CliError::msg(e.to_string()))?;
     // Every file read is an input no output may replace (`--vlm rec.jsonl -o rec.jsonl`).
     let scene = read_scene(&v.scene)?;
-    for p in v.prompt.iter().chain(&v.cameras).chain(&v.embedding) {
+    for p in v.prompt.iter().chain(&v.camera.cameras).chain(&v.embedding) {
         register_input(p);
     }
     if v.backend == BackendKind::Replay {
         register_input(Path::new(&v.vlm));
     }
-    let template = read_template(a.template.as_deref())?;
+    let template = read_template(a.template.as_deref(), a.prompt_version.into())?;
     // The outputs are checked before the VLM is asked.
     let ds = drkl_vlm::cli::ds_path(v, &scene.id);
     check_output("-o", &ds, Folders::MustExist)?;
@@ -64,22 +74,31 @@ pub fn run(a: DecideCommandArgs) -> CliResult {
     if let Some(dir) = &v.save_frames {
         check_folder("--save-frames", dir)?;
     }
-    let prompt = match v.prompt {
-        Some(_) => None,
-        None => Some(evidence_prompt(&a, &scene, &template)?),
+    let vlm_error = |e: drkl_vlm::cli::DecideCommandError| CliError::msg(e.to_string());
+    // The frames first: the prompt says what they are.
+    let frames = drkl_vlm::cli::frames(&v.camera, &scene).map_err(vlm_error)?;
+    let (prompt, version) = match v.prompt {
+        Some(_) => (None, None),
+        None => {
+            let visual = VisualInput::of(&frames).describe();
+            let text = evidence_prompt(&a, &scene, &template, &visual)?;
+            (Some(text), Some(template.version))
+        }
     };
     let done =
-        drkl_vlm::cli::decide(v, &scene, prompt).map_err(|e| CliError::msg(e.to_string()))?;
+        drkl_vlm::cli::decide_frames(v, &scene, frames, prompt, version).map_err(vlm_error)?;
     // d_s and the frames together or not at all (the frames' folder made if missing).
     write_all_atomic(&done.files, Folders::Made)?;
     emit(None, &done.report)
 }
 
-/// p_s = T(c_s, Z_s) with the template (built-in or `--template`), as `drkl prompt` writes it.
+/// p_s = T(c_s, Z_s) with the template (built-in or `--template`), as `drkl prompt` writes it,
+/// its visual-input sentence `visual` worded for the frames sent.
 fn evidence_prompt(
     a: &DecideCommandArgs,
     scene: &drkl_scene::Scene,
-    template: &str,
+    template: &ChosenTemplate,
+    visual: &str,
 ) -> CliResult<String> {
     let mode = Mode::from(a.mode);
     if mode == Mode::Retrieved {
@@ -94,20 +113,21 @@ fn evidence_prompt(
     warn_all(&out.warnings);
     let ctx = Context::new(scene, &out.facts);
     prompt::prompt(
-        template,
+        &template.text,
         mode,
         p.rule_base(),
         &ctx,
         &out.evidence,
         &[],
         &drkl_vlm::instructions(),
+        visual,
     )
     .map_err(|e| {
         CliError::msg(format!(
             "{}: {e}",
             a.template
                 .as_ref()
-                .map_or("prompt-v1".into(), |t| t.display().to_string())
+                .map_or(template.version.clone(), |t| t.display().to_string())
         ))
     })
 }

@@ -191,6 +191,7 @@ fn vlm_query(vlm: &OpenAiChat, name: &str, scene: &Scene) -> Result<SceneQuery, 
         id: scene.id.clone(),
         frames: scene_frames(scene, BevStyle::default())?,
         prompt: VLM_DESCRIBE_PROMPT.to_string(),
+        prompt_version: None,
     };
     let reply = vlm
         .generate(&request)

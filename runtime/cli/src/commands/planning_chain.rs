@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::rc::Rc;
 use std::time::Duration;
 
-use drkl_evidence::prompt::{self, Mode};
+use drkl_evidence::prompt::{self, Mode, PromptVersion};
 use drkl_evidence::{Context, Evidence};
 use drkl_planner::command::source::{
     Comparison, Condition, DecisionSource, Origin, SourcedDecision,
@@ -20,6 +20,7 @@ use drkl_scene::Scene;
 use drkl_vlm::backend::openai::OpenAiChat;
 use drkl_vlm::backend::HttpConfig;
 use drkl_vlm::bev::{scene_frames, BevStyle};
+use drkl_vlm::request::VisualInput;
 use drkl_vlm::{Decider, Decision, TokenEmbedding, Vlm, VlmRequest};
 
 use crate::error::{CliError, CliResult};
@@ -46,6 +47,11 @@ pub struct ChainArgs {
     /// trained on the same.
     #[arg(long, default_value_t = drkl_vlm::repr::DEFAULT_FALLBACK_WIDTH)]
     pub embedding_width: usize,
+    /// The built-in prompt template of the VLM's prompts (with --vlm): v2 says what images are
+    /// sent (the scene's rendered bird's-eye views), v1 (the paper's text) "the current
+    /// front-camera frame and four earlier frames sampled at 2 Hz".
+    #[arg(long, value_enum, default_value = "v2")]
+    pub prompt_version: super::common::PromptVersionArg,
 }
 
 /// The retrieval baselines of Table II and their depths.
@@ -69,6 +75,7 @@ pub struct ChainSource {
     drivereg: DriveRegIndex,
     table: TokenEmbedding,
     vlm: Option<Box<dyn Vlm>>,
+    prompt_version: PromptVersion,
     conditions: Vec<Condition>,
     cache: RefCell<HashMap<String, Rc<Outcome>>>,
 }
@@ -116,6 +123,7 @@ impl ChainSource {
             pipeline,
             table,
             vlm,
+            prompt_version: args.prompt_version.into(),
             conditions,
             cache: RefCell::new(HashMap::new()),
         })
@@ -229,19 +237,22 @@ impl DecisionSource for ChainSource {
         match &self.vlm {
             Some(vlm) => {
                 let ctx = Context::new(scene, &out.facts);
+                let frames = scene_frames(scene, BevStyle::default())?;
                 let p = prompt::prompt(
-                    prompt::TEMPLATE_V1,
+                    self.prompt_version.text(),
                     mode,
                     self.pipeline.rule_base(),
                     &ctx,
                     &out.evidence,
                     &retrieved,
                     &drkl_vlm::instructions(),
+                    &VisualInput::of(&frames).describe(),
                 )?;
                 let request = VlmRequest {
                     id: scene.id.clone(),
-                    frames: scene_frames(scene, BevStyle::default())?,
+                    frames,
                     prompt: drkl_vlm::cli::with_instructions(p),
+                    prompt_version: Some(self.prompt_version.as_str().to_string()),
                 };
                 let decided = Decider::new(vlm.as_ref(), &self.table, 3)
                     .decide(&request)

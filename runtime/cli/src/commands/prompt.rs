@@ -1,6 +1,6 @@
 //! `drkl prompt SCENE --mode M`: the prompt p_s = T(c_s, Z_s) in one evidence mode.
 
-use super::common::{out_path, read_template, warn_all, ModeArg, SceneArgs};
+use super::common::{out_path, read_template, warn_all, ModeArg, PromptVersionArg, SceneArgs};
 use crate::error::{CliError, CliResult};
 use crate::output::emit;
 use drkl_evidence::prompt::{self, Mode};
@@ -18,14 +18,24 @@ pub struct PromptArgs {
     /// Rule ids for `--mode retrieved`, comma-separated, or @FILE with one id per line.
     #[arg(long)]
     pub retrieved: Option<String>,
-    /// Another template file instead of the built-in prompt-v1: text with the placeholders
-    /// {{context}}, {{evidence}} and {{instructions}} (each required), {{evidence_title}}, an
-    /// optional {{#evidence}}…{{/evidence}} block (dropped in mode none) and {{! comments }};
-    /// any other {{tag}} is an error. (prompt-v1 describes the VLM's visual input as `drkl
-    /// decide` sends it, the current frame and four earlier frames at 2 Hz, whatever --history
-    /// and --rate give the adapter.)
-    #[arg(long)]
+    /// The built-in template: v2 (prompt-v2) says what images `drkl decide` sends with the
+    /// prompt for this scene and --camera images (how many, how far apart, camera images or
+    /// rendered bird's-eye views); v1 (prompt-v1, the paper's text) always says "the current
+    /// front-camera frame and four earlier frames sampled at 2 Hz".
+    #[arg(long, value_enum, default_value = "v2")]
+    pub prompt_version: PromptVersionArg,
+    /// Another template file instead of a built-in one: text with the placeholders
+    /// {{context}}, {{evidence}} and {{instructions}} (each required), {{evidence_title}},
+    /// {{visual_input}} (the sentence saying what images are sent), an optional
+    /// {{#evidence}}…{{/evidence}} block (dropped in mode none) and {{! comments }}; any
+    /// other {{tag}} is an error.
+    #[arg(long, conflicts_with = "prompt_version")]
     pub template: Option<PathBuf>,
+    // The images the prompt will go with (`drkl decide --prompt FILE --camera IMG...`): the
+    // visual-input sentence is worded for them as `drkl decide` sends them; the images are not
+    // read. Without them, for the rendered bird's-eye views `drkl decide` sends.
+    #[command(flatten)]
+    pub camera: drkl_vlm::cli::CameraArgs,
     /// Write the prompt here instead of stdout (atomically).
     #[arg(long, short)]
     pub output: Option<PathBuf>,
@@ -70,7 +80,10 @@ pub fn run(a: PromptArgs) -> CliResult {
             "--retrieved is used only with --mode retrieved; drop it or pass --mode retrieved",
         ));
     }
-    let template = read_template(a.template.as_deref())?;
+    let template = read_template(a.template.as_deref(), a.prompt_version.into())?;
+    for c in &a.camera.cameras {
+        crate::output::register_input(c);
+    }
     let p = a.scene.pipeline()?;
     // An unknown id is the --retrieved list's fault, not the template's: say so before the
     // prompt is built.
@@ -103,21 +116,25 @@ pub fn run(a: PromptArgs) -> CliResult {
     let out = p.reason(&scene, &a.scene.file())?;
     warn_all(&out.warnings);
     let ctx = Context::new(&scene, &out.facts);
+    // Worded by the rule `drkl decide` sends its frames by.
+    let visual = drkl_vlm::cli::visual_input(&a.camera, &scene)
+        .map_err(|e| CliError::msg(format!("{}: {e}", a.scene.file())))?;
     let text = prompt::prompt(
-        &template,
+        &template.text,
         mode,
         p.rule_base(),
         &ctx,
         &out.evidence,
         &ids,
         &drkl_vlm::instructions(),
+        &visual.describe(),
     )
     .map_err(|e| {
         CliError::msg(format!(
             "{}: {e}",
             a.template
                 .as_ref()
-                .map_or("prompt-v1".into(), |t| t.display().to_string())
+                .map_or(template.version.clone(), |t| t.display().to_string())
         ))
     })?;
     emit(out_path(&a.output), &text)

@@ -2,7 +2,10 @@
 //!
 //! A recording is JSON Lines, one response per line:
 //! `{"id": "<scene id>", "text": "<answer>", "states": {"tokens": [...], "lon": [...],
-//! "lat": [...], "plan": [...]}}` with `states` optional (absent for chat-completion backends).
+//! "lat": [...], "plan": [...]}, "prompt_version": "prompt-v2"}` with `states` optional (absent
+//! for chat-completion backends) and `prompt_version` optional (the template that made the
+//! prompt, [`VlmRequest::prompt_version`]; absent when unknown, and in recordings made before
+//! it was recorded, which replay as before).
 //! Responses for one id are served in file order, so a recorded malformed answer followed by
 //! its corrected retry replays the same way.
 
@@ -22,6 +25,10 @@ pub struct Recorded {
     pub text: String,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub states: Option<DecisionStates>,
+    /// The template that made the prompt answered (`prompt-v2`, `prompt-v1`, `template FILE`);
+    /// informative only: replay serves responses by id and order whatever it says.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prompt_version: Option<String>,
 }
 
 pub struct Replay {
@@ -46,7 +53,7 @@ impl Replay {
             let rec: Recorded = serde_json::from_str(line).map_err(|e| {
                 err(format!(
                     "line {}: not a recorded response ({e}); each line must be \
-                     {{\"id\": …, \"text\": …, \"states\"?: …}}",
+                     {{\"id\": …, \"text\": …, \"states\"?: …, \"prompt_version\"?: …}}",
                     i + 1
                 ))
             })?;
@@ -136,6 +143,7 @@ impl<V: Vlm> Vlm for Recorder<V> {
                 HiddenOutcome::Found(s) => Some(s.clone()),
                 _ => None,
             },
+            prompt_version: request.prompt_version.clone(),
         };
         let err = |e: std::io::Error| VlmError::Replay {
             path: self.path.display().to_string(),
