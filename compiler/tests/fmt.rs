@@ -144,3 +144,71 @@ fn syntax_errors_are_not_formatted() {
     let err = format_source("module m\nevent rule r {\n").unwrap_err();
     assert_eq!(err[0].code, drklc::Code::E0001);
 }
+
+/// A body line may start with `(`: the line above ends at its last name (calls take their `(`
+/// with no space), and the formatter keeps the lines apart and every `name(` together.
+#[test]
+fn a_body_line_may_start_with_a_parenthesis() {
+    let text =
+        "module m\n\nevent rule r {\n    a: Vehicle\n    f: Frame\n    let v = speed(a @ f)\n    \
+                (v + 1 m/s) * 2 > abs(v)\n} => Stopped(a @ f)\n";
+    let parsed = parse(FileId(0), text);
+    assert!(parsed.diagnostics.is_empty(), "{:?}", parsed.diagnostics);
+    let Some(drklc::syntax::ast::Item::Rule(r)) = parsed.ast.items.get(1) else {
+        panic!("a rule: {:?}", parsed.ast.items);
+    };
+    assert_eq!(r.body.len(), 4, "{:?}", r.body);
+    assert_eq!(format_source(text).as_deref(), Ok(text));
+}
+
+/// The text of an expression: names, calls, numbers with units, `(...)`, `-` and operators,
+/// nested a few levels.
+fn expression() -> impl Strategy<Value = String> {
+    let leaf = prop_oneof![
+        Just("v".to_string()),
+        Just("speed(a @ f)".to_string()),
+        Just("2 m/s".to_string()),
+        Just("3".to_string()),
+    ];
+    leaf.prop_recursive(4, 24, 2, |inner| {
+        prop_oneof![
+            inner.clone().prop_map(|e| format!("({e})")),
+            inner.clone().prop_map(|e| format!("abs({e})")),
+            inner.clone().prop_map(|e| format!("-{e}")),
+            (inner.clone(), inner.clone()).prop_map(|(l, r)| format!("{l} + {r}")),
+            (inner.clone(), inner).prop_map(|(l, r)| format!("{l} * {r}")),
+        ]
+    })
+}
+
+use proptest::prelude::*;
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Whatever expression ends a `let` line, a next line that starts with `(` is an item of its
+    /// own; formatting keeps the AST, is idempotent, and never spaces a name from its `(`.
+    #[test]
+    fn lines_starting_with_parentheses_round_trip(
+        value in expression(), lhs in expression(), rhs in expression(),
+    ) {
+        let text = format!(
+            "module m\n\nevent rule r {{\n    a: Vehicle\n    f: Frame\n    let v = {value}\n    \
+             ({lhs}) < {rhs}\n}} => Stopped(a @ f)\n"
+        );
+        let parsed = parse(FileId(0), &text);
+        prop_assert!(parsed.diagnostics.is_empty(), "{text}\n{:?}", parsed.diagnostics);
+        let Some(drklc::syntax::ast::Item::Rule(r)) = parsed.ast.items.get(1) else {
+            panic!("a rule: {text}");
+        };
+        prop_assert_eq!(r.body.len(), 4, "{}", text);
+        let once = format_source(&text).expect("parses");
+        let twice = format_source(&once);
+        prop_assert_eq!(twice.as_ref(), Ok(&once));
+        prop_assert_eq!(shape(&text), shape(&once));
+        let spaced = once.as_bytes().windows(3).any(|w| {
+            (w[0].is_ascii_alphanumeric() || w[0] == b'_') && w[1] == b' ' && w[2] == b'('
+        });
+        prop_assert!(!spaced, "a name spaced from its `(`: {}", once);
+    }
+}

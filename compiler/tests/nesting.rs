@@ -1,7 +1,8 @@
 //! Deeply nested expressions: past `MAX_NESTING` levels they are an E0002 error; at the limit
 //! every stage (parser, type checker, lowering, formatter, interpreter, SWRL and description
-//! backends) works. Every check runs on a 1 MiB thread, half a test thread's default stack, in
-//! the debug build: before the limit, 500 pairs of parentheses overflowed the stack and aborted.
+//! backends) works, and so does a chain of thousands of `let`s in any order, a rule of as many
+//! atoms. Every check runs on a 1 MiB thread, half a test thread's default stack, in the debug
+//! build: before the limit, 500 pairs of parentheses overflowed the stack and aborted.
 
 use drklc::syntax::parser::MAX_NESTING;
 use std::path::Path;
@@ -110,7 +111,7 @@ fn chain(n: usize) -> String {
     s
 }
 
-/// `n + 1` lets, each defined by the next, so that checking `a0` checks all of them inside it.
+/// `n + 1` lets, each defined by the next (checking `a0` once checked all of them inside it).
 fn lets_in_reverse(n: usize) -> String {
     let mut s = String::new();
     for i in 0..n {
@@ -162,20 +163,37 @@ fn nesting_past_the_limit_is_e0002_not_a_crash() {
     let negs = |n: usize| format!("    {}speed(p @ f) <= slow", "- ".repeat(n));
     assert_eq!(codes_of(&negs(n)), e0002);
     assert_eq!(codes_of(&negs(20_000)), e0002);
-    assert_eq!(codes_of(&lets_in_reverse(5000)), e0002);
 }
 
-/// The fix the help gives for a let chain: the same lets written above their uses check clean.
+/// `let`s are checked in the order of their uses, not inside one another, and lowered and
+/// joined without recursion: a chain of 5000 in either order is a rule of 5000 atoms, and
+/// every stage runs it on the small stack (once the check stopped at 128 lets with E0002, and
+/// the interpreter recursed once per atom).
 #[test]
-fn lets_written_above_their_uses_nest_no_deeper() {
-    // Far past the check's depth limit, and within the interpreter's reach on this stack (it
-    // recurses once per body atom).
-    let mut lines = "    let a500 = speed(p @ f)\n".to_string();
-    for i in (0..500).rev() {
+fn let_chains_of_any_length_and_order_check_and_run() {
+    assert_eq!(codes_of(&lets_in_reverse(5000)), Vec::<String>::new());
+    let mut lines = "    let a5000 = speed(p @ f)\n".to_string();
+    for i in (0..5000).rev() {
         lines.push_str(&format!("    let a{i} = a{} * 1\n", i + 1));
     }
     lines.push_str("    a0 <= slow");
     assert_eq!(codes_of(&lines), Vec::<String>::new());
+}
+
+/// A cycle through `let`s is E0402 at the `let` it comes back to, and no check loops.
+#[test]
+fn a_let_cycle_is_e0402() {
+    let mut lines = String::new();
+    for i in 0..1000 {
+        lines.push_str(&format!("    let a{i} = a{} * 1\n", (i + 1) % 1000));
+    }
+    lines.push_str("    speed(p @ f) <= slow\n    a0 <= slow");
+    let (codes, text) = every_stage(rule_file(&lines));
+    assert_eq!(codes, ["E0402"]);
+    assert!(
+        text.contains("`a0` is defined in terms of itself"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -186,8 +204,7 @@ fn e0002_messages() {
     );
     let ops = format!("    {} <= slow", chain(MAX_NESTING + 6));
     let negs = format!("    {}speed(p @ f) <= slow", "- ".repeat(MAX_NESTING + 6));
-    let lets = lets_in_reverse(80);
-    let text = [parens, ops, negs, lets]
+    let text = [parens, ops, negs]
         .map(|lines| every_stage(rule_file(&lines)).1)
         .join("\n");
     insta::assert_snapshot!(text);

@@ -115,7 +115,35 @@ impl Engine for Interpreter<'_> {
     }
 }
 
-/// The rule a plan belongs to, as the recursive matcher needs it.
+/// Where a scan of a join stands: the step, what it matches, and the rows still to try.
+struct Cursor<'a> {
+    step: usize,
+    body: usize,
+    pred: PredId,
+    args: &'a [Arg],
+    table: &'a [Row],
+    rows: Rows<'a>,
+}
+
+enum Rows<'a> {
+    Range(std::ops::Range<u32>),
+    /// An index bucket's rows from the version's first, ascending: they end before `hi`.
+    Bucket(std::slice::Iter<'a, u32>, u32),
+}
+
+impl Iterator for Rows<'_> {
+    type Item = u32;
+
+    #[inline]
+    fn next(&mut self) -> Option<u32> {
+        match self {
+            Rows::Range(r) => r.next(),
+            Rows::Bucket(rows, hi) => rows.next().copied().filter(|r| r < hi),
+        }
+    }
+}
+
+/// The rule a plan belongs to, as the join needs it.
 struct Site<'a> {
     rule: &'a Rule,
     id: RuleId,
@@ -217,7 +245,7 @@ impl<'a> Eval<'a> {
             heads,
             premises: &sr.premises,
         };
-        self.step(&site, plan, 0, &mut binds, &mut premises, &mut out);
+        self.join(&site, plan, &mut binds, &mut premises, &mut out);
         for p in out {
             self.add(p);
         }
@@ -237,121 +265,176 @@ impl<'a> Eval<'a> {
         }
     }
 
-    fn step(
+    /// Runs a plan's join: a nested loop over its steps, kept on an explicit stack of one
+    /// cursor per scan entered (a rule of thousands of atoms needs no deep thread stack). A
+    /// filter or a computation has one outcome, so it needs no cursor: it runs as it is reached.
+    fn join(
         &self,
         site: &Site,
         plan: &Plan,
-        k: usize,
         binds: &mut [u64],
         premises: &mut [FactRef],
         out: &mut Vec<Pending>,
     ) {
-        let r = site.rule;
-        let Some(step) = plan.steps.get(k) else {
-            self.emit(site, binds, premises, out);
-            return;
+        let mut cursors: Vec<Cursor> = Vec::new();
+        let mut from = 0;
+        loop {
+            // Past the last matched scan: its builtins, then the next scan's first match (the
+            // scan is kept only if it has one) or the head.
+            if let Some(k) = self.builtins(site.rule, plan, from, binds) {
+                match self.cursor(plan, k, binds) {
+                    Some(mut cursor) => {
+                        if self.advance(&mut cursor, binds, premises) {
+                            cursors.push(cursor);
+                            from = k + 1;
+                            continue;
+                        }
+                    }
+                    None => self.emit(site, binds, premises, out),
+                }
+            }
+            // The next match of the innermost scan that has one left.
+            loop {
+                let Some(cursor) = cursors.last_mut() else {
+                    return;
+                };
+                if self.advance(cursor, binds, premises) {
+                    from = cursor.step + 1;
+                    break;
+                }
+                cursors.pop();
+            }
+        }
+    }
+
+    /// Runs the filters and computations from step `k` up to the next scan; the index of that
+    /// scan (or the number of steps) if they all pass.
+    fn builtins(&self, r: &Rule, plan: &Plan, mut k: usize, binds: &mut [u64]) -> Option<usize> {
+        while let Some(step) = plan.steps.get(k) {
+            let passed = match step {
+                Step::Scan { .. } => return Some(k),
+                Step::Filter { body } => match &r.body[*body] {
+                    BodyAtom::Builtin(b) => self.filter(r, b, binds),
+                    BodyAtom::Atom(_) => false,
+                },
+                Step::Compute { body, bind } => self.compute(&r.body[*body], *bind, binds),
+            };
+            if !passed {
+                return None;
+            }
+            k += 1;
+        }
+        Some(k)
+    }
+
+    /// The rows a scan (step `k`) may match, given the bindings of the steps before it; `None`
+    /// past the last step.
+    fn cursor<'p>(&'p self, plan: &'p Plan, k: usize, binds: &[u64]) -> Option<Cursor<'p>> {
+        let Step::Scan {
+            body,
+            pred,
+            version,
+            access,
+            args,
+        } = plan.steps.get(k)?
+        else {
+            return None;
         };
-        match step {
-            Step::Scan {
-                body,
-                pred,
-                version,
-                access,
-                args,
-            } => {
-                let p = pred.0 as usize;
-                let (lo, hi) = match version {
-                    Version::Full => (0, self.end[p]),
-                    Version::Old => (0, self.start[p]),
-                    Version::Delta => (self.start[p], self.end[p]),
-                    Version::Asserted => (0, self.rels[p].asserted.min(self.end[p])),
-                    Version::Derived => (self.rels[p].asserted, self.end[p]),
+        let p = pred.0 as usize;
+        let rel = &self.rels[p];
+        let (lo, hi) = match version {
+            Version::Full => (0, self.end[p]),
+            Version::Old => (0, self.start[p]),
+            Version::Delta => (self.start[p], self.end[p]),
+            Version::Asserted => (0, rel.asserted.min(self.end[p])),
+            Version::Derived => (rel.asserted, self.end[p]),
+        };
+        let rows = match access {
+            Access::Lookup => {
+                let mut key = [0u64; 2];
+                for (c, a) in args.iter().enumerate() {
+                    key[c] = self.arg_raw(a, binds);
+                }
+                let row = rel.find(&key).filter(|&row_id| row_id >= lo && row_id < hi);
+                Rows::Range(row.map_or(0..0, |r| r..r + 1))
+            }
+            Access::Index(c) => {
+                let key = self.arg_raw(&args[*c], binds);
+                let bucket = match self.idx[p][*c].get(&key) {
+                    Some(bucket) => &bucket[bucket.partition_point(|&x| x < lo)..],
+                    None => &[],
                 };
-                let rel = &self.rels[p];
-                let want = |a: &Arg, binds: &[u64]| match a {
-                    Arg::Const(c) => self.const_raw(c),
-                    Arg::Bound(v) | Arg::Bind(v) => binds[v.0 as usize],
+                Rows::Bucket(bucket.iter(), hi)
+            }
+            Access::Scan => Rows::Range(lo..hi),
+        };
+        Some(Cursor {
+            step: k,
+            body: *body,
+            pred: *pred,
+            args,
+            table: &rel.rows,
+            rows,
+        })
+    }
+
+    /// Moves a scan to its next matching row: binds its variables and premise and returns
+    /// true, or returns false when it has none left.
+    #[inline(always)]
+    fn advance(&self, c: &mut Cursor, binds: &mut [u64], premises: &mut [FactRef]) -> bool {
+        for row_id in c.rows.by_ref() {
+            if self.matches(c.table[row_id as usize], c.args, binds) {
+                premises[c.body] = FactRef {
+                    pred: c.pred,
+                    row: row_id,
                 };
-                let try_row = |row_id: u32,
-                               binds: &mut [u64],
-                               premises: &mut [FactRef],
-                               out: &mut Vec<Pending>| {
-                    let row = rel.rows[row_id as usize];
-                    for (c, a) in args.iter().enumerate() {
-                        match a {
-                            Arg::Bind(v) => binds[v.0 as usize] = row[c],
-                            _ => {
-                                if want(a, binds) != row[c] {
-                                    return;
-                                }
-                            }
-                        }
-                    }
-                    premises[*body] = FactRef {
-                        pred: *pred,
-                        row: row_id,
-                    };
-                    self.step(site, plan, k + 1, binds, premises, out);
-                };
-                match access {
-                    Access::Lookup => {
-                        let mut key = [0u64; 2];
-                        for (c, a) in args.iter().enumerate() {
-                            key[c] = want(a, binds);
-                        }
-                        if let Some(row_id) = rel.find(&key) {
-                            if row_id >= lo && row_id < hi {
-                                try_row(row_id, binds, premises, out);
-                            }
-                        }
-                    }
-                    Access::Index(c) => {
-                        let key = want(&args[*c], binds);
-                        if let Some(bucket) = self.idx[p][*c].get(&key) {
-                            let from = bucket.partition_point(|&x| x < lo);
-                            for &row_id in &bucket[from..] {
-                                if row_id >= hi {
-                                    break;
-                                }
-                                try_row(row_id, binds, premises, out);
-                            }
-                        }
-                    }
-                    Access::Scan => {
-                        for row_id in lo..hi {
-                            try_row(row_id, binds, premises, out);
-                        }
+                return true;
+            }
+        }
+        false
+    }
+
+    /// A computation `out = op(args)`: binds `out`, or checks it when it is bound already.
+    fn compute(&self, atom: &BodyAtom, bind: bool, binds: &mut [u64]) -> bool {
+        let BodyAtom::Builtin(Builtin::Arith { op, out, args }) = atom else {
+            return false;
+        };
+        let a = raw_num(self.term_raw(&args[0], binds));
+        let b = args
+            .get(1)
+            .map(|t| raw_num(self.term_raw(t, binds)))
+            .unwrap_or(0.0);
+        let Some(x) = builtins::arith(*op, a, b) else {
+            return false;
+        };
+        let raw = num_raw(x);
+        if bind {
+            binds[out.0 as usize] = raw;
+            true
+        } else {
+            binds[out.0 as usize] == raw
+        }
+    }
+
+    /// Whether a row fits a scan's arguments; binds the variables it binds, left to right.
+    fn matches(&self, row: [u64; 2], args: &[Arg], binds: &mut [u64]) -> bool {
+        for (c, a) in args.iter().enumerate() {
+            match a {
+                Arg::Bind(v) => binds[v.0 as usize] = row[c],
+                _ => {
+                    if self.arg_raw(a, binds) != row[c] {
+                        return false;
                     }
                 }
             }
-            Step::Filter { body } => {
-                let BodyAtom::Builtin(b) = &r.body[*body] else {
-                    return;
-                };
-                if self.filter(r, b, binds) {
-                    self.step(site, plan, k + 1, binds, premises, out);
-                }
-            }
-            Step::Compute { body, bind } => {
-                let BodyAtom::Builtin(Builtin::Arith { op, out: v, args }) = &r.body[*body] else {
-                    return;
-                };
-                let a = raw_num(self.term_raw(&args[0], binds));
-                let b = args
-                    .get(1)
-                    .map(|t| raw_num(self.term_raw(t, binds)))
-                    .unwrap_or(0.0);
-                let Some(x) = builtins::arith(*op, a, b) else {
-                    return;
-                };
-                let raw = num_raw(x);
-                if *bind {
-                    binds[v.0 as usize] = raw;
-                } else if binds[v.0 as usize] != raw {
-                    return;
-                }
-                self.step(site, plan, k + 1, binds, premises, out);
-            }
+        }
+        true
+    }
+
+    fn arg_raw(&self, a: &Arg, binds: &[u64]) -> u64 {
+        match a {
+            Arg::Const(c) => self.const_raw(c),
+            Arg::Bound(v) | Arg::Bind(v) => binds[v.0 as usize],
         }
     }
 

@@ -592,3 +592,37 @@ rule filtered: v(?x, ?n), ?n > 1.0 => C(?x)",
     let sub = rb.rule_by_name("sub").unwrap();
     assert_eq!(PremiseFromHead::of(&rb, sub, &[]), None);
 }
+
+/// The join keeps its place on a stack of its own, not the thread's: a rule of 1500 atoms runs
+/// on a 256 KiB thread (it recursed once per atom, and needed megabytes).
+#[test]
+fn a_rule_of_thousands_of_atoms_runs_on_a_small_stack() {
+    const N: usize = 1500;
+    let body: Vec<String> = (0..N)
+        .map(|i| format!("next(?a{i}, ?a{})", i + 1))
+        .collect();
+    let rules = format!(
+        "object next far\nrule long: {} => far(?a0, ?a{N})\n",
+        body.join(", ")
+    );
+    let facts: Vec<String> = (0..N + 1)
+        .map(|i| format!("next(f{i}, f{})", i + 1))
+        .collect();
+    let facts = facts.join(". ");
+    let closure = std::thread::Builder::new()
+        .stack_size(256 << 10)
+        .spawn(move || {
+            let rb = parse_rule_base(&rules).expect("parses");
+            let closure = close(&rb, &facts, ProvenanceLevel::Full);
+            let texts = closure.facts().map(|f| closure.fact_text(&rb, f));
+            texts.filter(|t| t.starts_with("far(")).collect::<Vec<_>>()
+        })
+        .expect("spawns")
+        .join()
+        .expect("no overflow");
+    // A chain of N + 1 links holds two paths of N links.
+    assert_eq!(
+        closure,
+        [format!("far(f0, f{N})"), format!("far(f1, f{})", N + 1)]
+    );
+}

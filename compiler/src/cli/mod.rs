@@ -76,10 +76,11 @@ pub const EXIT_OK: u8 = 0;
 pub const EXIT_ERRORS: u8 = 1;
 pub const EXIT_USAGE: u8 = 2;
 
-/// The stack of the threads that run a command, here and in `drkl`. The stages recurse on
-/// expressions (the parser bounds them: `syntax::parser::MAX_NESTING`, safe on 2 MiB) and the
-/// reference interpreter once per body atom of a rule; a big stack keeps even absurd rules
-/// (tens of thousands of atoms) from overflowing it, and costs only the pages a command touches.
+/// The stack of the threads that run a command, here and in `drkl`. No stage needs it big any
+/// more: they recurse only on expressions, which the parser bounds (`syntax::parser::MAX_NESTING`,
+/// safe on 2 MiB), and follow `let` chains and join a rule's atoms on explicit stacks
+/// (`tests/nesting.rs` runs a rule of 5000 atoms on 1 MiB). It stays a margin for what a command
+/// links in, and costs only the pages a command touches.
 pub const STACK: usize = 64 << 20;
 
 pub fn main() -> ExitCode {

@@ -14,19 +14,20 @@ pub fn explain(code: Code) -> Explanation {
         Code::E0001 => (
             "The text does not follow DRKL's grammar. The parser reports the first problem in each \
              item (module, const, rule or test) and carries on with the next item, so one missing \
-             brace costs only the item it is in. Every file starts with `module NAME`.",
+             brace costs only the item it is in. Every file starts with `module NAME`. A predicate or \
+             function and its `(` are written together (`speed(a @ f)`): after a space, `(` opens a \
+             new expression, which lets a body line start with `(`.",
             "event rule hard_braking {\n    a: Vehicle\n    f: Frame\n    acceleration(a @ f) < -4 m/s^2\n=> HardBraking(a @ f)      // the body's `}` is missing",
             "Write what the message expects at the marked place; here, close the body with `}` before `=>`.",
         ),
         Code::E0002 => (
             "An expression nests more than 64 levels deep. Each `(...)`, function call, `-` and binary \
-             operator is one level (`a + b + c` is two), and a `let` that uses a `let` defined further \
-             down is checked inside it, so a long chain of such `let`s nests too. The compiler's stages \
-             work through expressions level by level; the limit keeps them within their stack \
-             whatever the input. Rules written by hand nest a handful of levels.",
+             operator is one level (`a + b + c` is two). The compiler's stages work through \
+             expressions level by level; the limit keeps them within their stack whatever the input. \
+             `let`s do not add up: each is its own expression, however long a chain of them. Rules \
+             written by hand nest a handful of levels.",
             "    gap(a @ f) < ((((((((((...(2 m)...))))))))))     // E0002: 65 or more pairs",
-            "Name a part of the expression with `let` (`let part = ...`) and use `part` in its place; \
-             write each `let` above the lines that use it.",
+            "Name a part of the expression with `let` (`let part = ...`) and use `part` in its place.",
         ),
         Code::E0101 => (
             "A name is not known: a class, property or individual that the ontology does not declare, \

@@ -13,7 +13,6 @@ use super::{
 use crate::diagnostics::{did_you_mean, Code, Diagnostic};
 use crate::source::FileId;
 use crate::syntax::ast::{self, BinOp, CmpOp, ExprKind, Item, RuleKind, Span};
-use crate::syntax::parser::MAX_NESTING;
 use crate::syntax::Parsed;
 use drkl_vocab::{Datatype, TermKind, Vocabulary};
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
@@ -479,19 +478,7 @@ struct RuleCx<'r> {
     /// Names used as arguments of class atoms without being declared, with the class.
     class_atom_args: HashMap<String, String>,
     errors: usize,
-    /// How many expressions are being checked, one inside another (see [`MAX_CHECK_DEPTH`]).
-    depth: usize,
-    /// Checking went past [`MAX_CHECK_DEPTH`]; reported at the body item or head atom.
-    too_deep: bool,
-    too_deep_reported: bool,
 }
-
-/// How deeply checking may recurse through expressions, counting the `let`s it checks on the
-/// way: `let a = b + 1` above `let b = ...` checks `b` inside `a`. The parser holds a single
-/// expression to [`MAX_NESTING`] levels; a chain of such `let`s could go deeper, and lowering
-/// recurses the same way. Twice the expression limit fits a debug build's 2 MiB thread stack
-/// (`tests/nesting.rs`).
-const MAX_CHECK_DEPTH: usize = 2 * MAX_NESTING;
 
 impl<'a> Checker<'a> {
     fn rule(&mut self, file: FileId, r: &ast::RuleDecl) -> Option<Rule> {
@@ -510,11 +497,9 @@ impl<'a> Checker<'a> {
             let_state: HashMap::new(),
             class_atom_args: HashMap::new(),
             errors: 0,
-            depth: 0,
-            too_deep: false,
-            too_deep_reported: false,
         };
         self.declare_locals(&mut cx, &r.body);
+        self.check_lets(&mut cx, &r.body);
         let mut body = Vec::new();
         for item in &r.body {
             match item {
@@ -563,14 +548,12 @@ impl<'a> Checker<'a> {
                     }
                 }
             }
-            self.report_too_deep(&mut cx, item.span());
         }
         let mut head = Vec::new();
         for a in &r.head {
             if let Some(h) = self.atom(&mut cx, a, Place::Head) {
                 head.push(h);
             }
-            self.report_too_deep(&mut cx, a.span);
         }
         let (risk_type, category, describe) = self.rule_attrs(&mut cx, r);
         self.kind_contract(&cx, r, &head);
@@ -686,19 +669,89 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// Checks every `let` before the rest of the body, each after the `let`s its value names
+    /// (a depth-first order over those uses, kept on an explicit stack): the lets may be
+    /// written in any order, and a chain of any length is checked without one check running
+    /// inside another. A `let` reached again while its own uses are followed is on a cycle.
+    fn check_lets(&mut self, cx: &mut RuleCx, body: &[ast::BodyItem]) {
+        #[derive(Clone, Copy, PartialEq)]
+        enum Mark {
+            Open,
+            Closed,
+        }
+        let mut marks: HashMap<LocalId, Mark> = HashMap::new();
+        let mut order = Vec::new();
+        let mut cyclic = HashSet::new();
+        for item in body {
+            let ast::BodyItem::Let { name, .. } = item else {
+                continue;
+            };
+            let Some(&root) = cx.by_name.get(&name.name) else {
+                continue;
+            };
+            if marks.contains_key(&root) || !cx.lets.contains_key(&root) {
+                continue;
+            }
+            marks.insert(root, Mark::Open);
+            let mut stack = vec![(root, let_uses(cx, root), 0usize)];
+            while let Some((id, uses, next)) = stack.last_mut() {
+                let Some(&used) = uses.get(*next) else {
+                    marks.insert(*id, Mark::Closed);
+                    order.push(*id);
+                    stack.pop();
+                    continue;
+                };
+                *next += 1;
+                match marks.get(&used) {
+                    None => {
+                        marks.insert(used, Mark::Open);
+                        stack.push((used, let_uses(cx, used), 0));
+                    }
+                    Some(Mark::Open) => {
+                        if cyclic.insert(used) {
+                            self.report_let_cycle(cx, used);
+                        }
+                    }
+                    Some(Mark::Closed) => {}
+                }
+            }
+        }
+        for id in order {
+            if cyclic.contains(&id) {
+                // Its value is still checked, for its own errors and uses; its type stays the
+                // error type set by the report.
+                if let Some(value) = cx.lets.get(&id).copied() {
+                    self.expr(cx, value);
+                }
+            } else {
+                self.let_type(cx, id);
+            }
+        }
+    }
+
+    fn report_let_cycle(&mut self, cx: &mut RuleCx, id: LocalId) {
+        let l = &cx.locals[id.0 as usize];
+        self.emit(
+            Diagnostic::new(
+                Code::E0402,
+                format!("`{}` is defined in terms of itself", l.name),
+            )
+            .at(cx.file, l.span, "this `let` depends on its own value")
+            .with_help(
+                "every input of a computation must be bound by the body's atoms; break the cycle",
+            ),
+        );
+        cx.let_state
+            .insert(id, LetState::Done(Ty::Error, Expr::Number(0.0)));
+        cx.errors += 1;
+    }
+
     fn let_type(&mut self, cx: &mut RuleCx, id: LocalId) -> Ty {
         match cx.let_state.get(&id) {
             Some(LetState::Done(t, _)) => return t.clone(),
             Some(LetState::InProgress) => {
-                let l = &cx.locals[id.0 as usize];
-                self.emit(
-                    Diagnostic::new(Code::E0402, format!("`{}` is defined in terms of itself", l.name))
-                        .at(cx.file, l.span, "this `let` depends on its own value")
-                        .with_help("every input of a computation must be bound by the body's atoms; break the cycle"),
-                );
-                cx.let_state
-                    .insert(id, LetState::Done(Ty::Error, Expr::Number(0.0)));
-                cx.errors += 1;
+                // Not reached: `check_lets` checks the lets a value names first, and reports
+                // those on a cycle.
                 return Ty::Error;
             }
             Some(LetState::Pending) => {}
@@ -1282,41 +1335,10 @@ impl<'a> Checker<'a> {
         None
     }
 
-    /// E0002 at the item whose check went past [`MAX_CHECK_DEPTH`] (once per rule: the check
-    /// stopped there, and the `let`s it was checking now have the error type).
-    fn report_too_deep(&mut self, cx: &mut RuleCx, span: Span) {
-        if !cx.too_deep || cx.too_deep_reported {
-            return;
-        }
-        cx.too_deep_reported = true;
-        cx.errors += 1;
-        self.emit(
-            Diagnostic::new(
-                Code::E0002,
-                format!(
-                    "the `let`s this uses nest more than {MAX_CHECK_DEPTH} levels deep"
-                ),
-            )
-            .at(cx.file, span, "uses `let`s defined below it, which use `let`s below them, and so on")
-            .with_help("write each `let` above the lines that use it, so that none is checked inside another"),
-        );
-    }
-
-    /// Checks an expression; past [`MAX_CHECK_DEPTH`] levels it stops with the error type.
+    // On the stack once per level of nesting, which the parser bounds (`MAX_NESTING`); a
+    // `let` it names was checked before (`check_lets`). Each arm's work is in a
+    // function of its own, so that this frame stays small.
     fn expr(&mut self, cx: &mut RuleCx, e: &ast::Expr) -> (Expr, Ty) {
-        if cx.depth >= MAX_CHECK_DEPTH {
-            cx.too_deep = true;
-            return (Expr::Number(0.0), Ty::Error);
-        }
-        cx.depth += 1;
-        let checked = self.expr_kind(cx, e);
-        cx.depth -= 1;
-        checked
-    }
-
-    // On the stack once per level of nesting: each arm's work is in a function of its own, so
-    // that this frame stays small.
-    fn expr_kind(&mut self, cx: &mut RuleCx, e: &ast::Expr) -> (Expr, Ty) {
         match &e.kind {
             ExprKind::Number(q) => self.number_expr(cx, q),
             ExprKind::Paren(inner) => self.expr(cx, inner),
@@ -1379,7 +1401,7 @@ impl<'a> Checker<'a> {
         );
     }
 
-    /// The type of `lhs op rhs`, once both sides are checked (kept out of `expr_kind`, which is
+    /// The type of `lhs op rhs`, once both sides are checked (kept out of `expr`, which is
     /// on the stack once per level of nesting).
     fn binary_type(
         &mut self,
@@ -2127,10 +2149,6 @@ impl<'a> Checker<'a> {
     }
 
     fn unused(&mut self, cx: &RuleCx) {
-        // Past the depth limit the uses further down were never reached.
-        if cx.too_deep_reported {
-            return;
-        }
         for (i, l) in cx.locals.iter().enumerate() {
             // A declaration whose class was reported unknown is not also reported unused.
             let poisoned = matches!(&l.kind, LocalKind::Entity { class } if class.is_empty());
@@ -2156,6 +2174,27 @@ impl<'a> Checker<'a> {
 }
 
 use ast::RuleAttr;
+
+/// The `let`s a `let`'s value names, in the order they appear.
+fn let_uses(cx: &RuleCx, id: LocalId) -> Vec<LocalId> {
+    let mut uses = Vec::new();
+    let mut stack: Vec<&ast::Expr> = cx.lets.get(&id).copied().into_iter().collect();
+    while let Some(e) = stack.pop() {
+        match &e.kind {
+            ExprKind::Name(n) => {
+                if let Some(&l) = cx.by_name.get(&n.name).filter(|l| cx.lets.contains_key(l)) {
+                    uses.push(l);
+                }
+            }
+            ExprKind::Paren(inner) | ExprKind::Neg(inner) => stack.push(inner),
+            // Pushed last operand first, so that they are taken in the order written.
+            ExprKind::Binary { lhs, rhs, .. } => stack.extend([&**rhs, &**lhs]),
+            ExprKind::Call { args, .. } => stack.extend(args.iter().rev()),
+            ExprKind::Number(_) | ExprKind::State { .. } => {}
+        }
+    }
+    uses
+}
 
 fn display_dim(d: Dim) -> String {
     if d.is_none() {

@@ -275,22 +275,27 @@ impl<'a> RuleLowering<'a> {
         if let Some(t) = self.locals.get(&l) {
             return t.clone();
         }
+        let Some((value, name)) = self.let_value(l) else {
+            return Term::Const(Value::Num(0.0));
+        };
+        let t = self.expr(rb, value, Some(name));
+        self.locals.insert(l, t.clone());
+        t
+    }
+
+    /// A `let`'s value, and the name and unit of its result variable.
+    fn let_value(&self, l: hir::LocalId) -> Option<(&'a hir::Expr, ResultName)> {
         let r = self.rule;
         let value = r.body.iter().find_map(|b| match b {
             hir::BodyItem::Let { local, value } if *local == l => Some(value),
             _ => None,
-        });
-        let Some(value) = value else {
-            return Term::Const(Value::Num(0.0));
-        };
+        })?;
         let local = &r.locals[l.0 as usize];
         let unit = match &local.kind {
             LocalKind::Number { dim } => unit_of(*dim),
             LocalKind::Entity { .. } => None,
         };
-        let t = self.expr(rb, value, Some((local.name.clone(), unit)));
-        self.locals.insert(l, t.clone());
-        t
+        Some((value, (local.name.clone(), unit)))
     }
 
     fn state(&mut self, rb: &mut RuleBase, entity: hir::LocalId, frame: hir::LocalId) -> VarId {
@@ -329,88 +334,136 @@ impl<'a> RuleLowering<'a> {
         Atom { pred, args }
     }
 
-    /// Lowers an expression to a term. `name` names the result variable (a `let`).
-    fn expr(
-        &mut self,
-        rb: &mut RuleBase,
-        e: &hir::Expr,
-        name: Option<(String, Option<String>)>,
-    ) -> Term {
-        if let Some(v) = fold(e) {
-            return Term::Const(Value::Num(v));
+    /// Lowers an expression to a term. `name` names the result variable (a `let`). A `let`
+    /// it names is lowered where it is first used, in the middle of this expression, and so on
+    /// down a chain of `let`s of any length: the work is kept on explicit stacks, not the
+    /// thread's, in the order a recursive descent would do it (operands left to right).
+    fn expr(&mut self, rb: &mut RuleBase, e: &'a hir::Expr, name: Option<ResultName>) -> Term {
+        enum Task<'e> {
+            Lower(&'e hir::Expr, Option<ResultName>),
+            /// Apply an operation to the operands' terms on top of `terms`.
+            Unary(ArithOp, Option<ResultName>),
+            Pow(i32, Option<ResultName>),
+            Binary(BinOp, Option<ResultName>),
+            /// The term on top of `terms` is this `let`'s.
+            Bind(hir::LocalId),
         }
-        match e {
-            hir::Expr::Number(n) => Term::Const(Value::Num(*n)),
-            hir::Expr::Local(l) => self.local_term(rb, *l),
-            hir::Expr::Data { prop, subject } => {
-                let k = (prop.clone(), key(subject));
-                if let Some(v) = self.data.get(&k) {
-                    return Term::Var(*v);
+        let mut tasks = vec![Task::Lower(e, name)];
+        let mut terms: Vec<Term> = Vec::new();
+        while let Some(task) = tasks.pop() {
+            match task {
+                Task::Lower(e, name) => {
+                    if let Some(v) = fold(e) {
+                        terms.push(Term::Const(Value::Num(v)));
+                        continue;
+                    }
+                    match e {
+                        hir::Expr::Number(n) => terms.push(Term::Const(Value::Num(*n))),
+                        hir::Expr::Local(l) => match self.locals.get(l) {
+                            Some(t) => terms.push(t.clone()),
+                            None => match self.let_value(*l) {
+                                Some((value, let_name)) => {
+                                    tasks.push(Task::Bind(*l));
+                                    tasks.push(Task::Lower(value, Some(let_name)));
+                                }
+                                None => terms.push(Term::Const(Value::Num(0.0))),
+                            },
+                        },
+                        hir::Expr::Data { prop, subject } => {
+                            let t = self.data(rb, prop, subject);
+                            terms.push(t);
+                        }
+                        hir::Expr::Unary { op, arg } => {
+                            let op = match op {
+                                hir::UnaryFn::Neg => ArithOp::Neg,
+                                hir::UnaryFn::Abs => ArithOp::Abs,
+                                hir::UnaryFn::Round => ArithOp::Round,
+                                hir::UnaryFn::Floor => ArithOp::Floor,
+                                hir::UnaryFn::Ceil => ArithOp::Ceil,
+                            };
+                            tasks.push(Task::Unary(op, name));
+                            tasks.push(Task::Lower(arg, None));
+                        }
+                        hir::Expr::Pow { base, exp } => {
+                            tasks.push(Task::Pow(*exp, name));
+                            tasks.push(Task::Lower(base, None));
+                        }
+                        hir::Expr::Binary { op, lhs, rhs } => {
+                            tasks.push(Task::Binary(*op, name));
+                            tasks.push(Task::Lower(rhs, None));
+                            tasks.push(Task::Lower(lhs, None));
+                        }
+                    }
                 }
-                let subj = self.term(rb, subject);
-                let unit = rb.pred_by_name(prop).and_then(|p| rb.pred(p).unit.clone());
-                let v = match self.let_names.get(&k).cloned() {
-                    Some((l, n)) => {
-                        let v = self.var(n, Sort::Number, false, unit);
-                        self.locals.insert(l, Term::Var(v));
-                        v
+                Task::Unary(op, name) => {
+                    let a = pop(&mut terms);
+                    let t = self.arith(op, vec![a], name);
+                    terms.push(t);
+                }
+                Task::Pow(exp, name) => {
+                    let b = pop(&mut terms);
+                    let t = self.arith(
+                        ArithOp::Pow,
+                        vec![b, Term::Const(Value::Num(exp as f64))],
+                        name,
+                    );
+                    terms.push(t);
+                }
+                Task::Binary(op, name) => {
+                    let r = pop(&mut terms);
+                    let l = pop(&mut terms);
+                    let op = match op {
+                        BinOp::Add => ArithOp::Add,
+                        BinOp::Sub => ArithOp::Sub,
+                        BinOp::Mul => ArithOp::Mul,
+                        BinOp::Div => {
+                            self.body.push(BodyAtom::Builtin(Builtin::Compare {
+                                op: CmpOp::Ne,
+                                lhs: r.clone(),
+                                rhs: Term::Const(Value::Num(0.0)),
+                            }));
+                            ArithOp::Div
+                        }
+                    };
+                    let t = self.arith(op, vec![l, r], name);
+                    terms.push(t);
+                }
+                Task::Bind(l) => {
+                    if let Some(t) = terms.last() {
+                        self.locals.insert(l, t.clone());
                     }
-                    None => self.synthetic("v", Sort::Number, unit),
-                };
-                self.data.insert(k, v);
-                let pred = self.interner.id(rb, prop, PredKind::DataProperty);
-                self.body.push(BodyAtom::Atom(Atom {
-                    pred,
-                    args: vec![subj, Term::Var(v)],
-                }));
-                Term::Var(v)
-            }
-            hir::Expr::Unary { op, arg } => {
-                let a = self.expr(rb, arg, None);
-                let op = match op {
-                    hir::UnaryFn::Neg => ArithOp::Neg,
-                    hir::UnaryFn::Abs => ArithOp::Abs,
-                    hir::UnaryFn::Round => ArithOp::Round,
-                    hir::UnaryFn::Floor => ArithOp::Floor,
-                    hir::UnaryFn::Ceil => ArithOp::Ceil,
-                };
-                self.arith(op, vec![a], name)
-            }
-            hir::Expr::Pow { base, exp } => {
-                let b = self.expr(rb, base, None);
-                self.arith(
-                    ArithOp::Pow,
-                    vec![b, Term::Const(Value::Num(*exp as f64))],
-                    name,
-                )
-            }
-            hir::Expr::Binary { op, lhs, rhs } => {
-                let l = self.expr(rb, lhs, None);
-                let r = self.expr(rb, rhs, None);
-                let op = match op {
-                    BinOp::Add => ArithOp::Add,
-                    BinOp::Sub => ArithOp::Sub,
-                    BinOp::Mul => ArithOp::Mul,
-                    BinOp::Div => {
-                        self.body.push(BodyAtom::Builtin(Builtin::Compare {
-                            op: CmpOp::Ne,
-                            lhs: r.clone(),
-                            rhs: Term::Const(Value::Num(0.0)),
-                        }));
-                        ArithOp::Div
-                    }
-                };
-                self.arith(op, vec![l, r], name)
+                }
             }
         }
+        pop(&mut terms)
     }
 
-    fn arith(
-        &mut self,
-        op: ArithOp,
-        args: Vec<Term>,
-        name: Option<(String, Option<String>)>,
-    ) -> Term {
+    /// The variable of a data property application `prop(subject)`, its atom added once.
+    fn data(&mut self, rb: &mut RuleBase, prop: &str, subject: &hir::Term) -> Term {
+        let k = (prop.to_string(), key(subject));
+        if let Some(v) = self.data.get(&k) {
+            return Term::Var(*v);
+        }
+        let subj = self.term(rb, subject);
+        let unit = rb.pred_by_name(prop).and_then(|p| rb.pred(p).unit.clone());
+        let v = match self.let_names.get(&k).cloned() {
+            Some((l, n)) => {
+                let v = self.var(n, Sort::Number, false, unit);
+                self.locals.insert(l, Term::Var(v));
+                v
+            }
+            None => self.synthetic("v", Sort::Number, unit),
+        };
+        self.data.insert(k, v);
+        let pred = self.interner.id(rb, prop, PredKind::DataProperty);
+        self.body.push(BodyAtom::Atom(Atom {
+            pred,
+            args: vec![subj, Term::Var(v)],
+        }));
+        Term::Var(v)
+    }
+
+    fn arith(&mut self, op: ArithOp, args: Vec<Term>, name: Option<ResultName>) -> Term {
         let out = match name {
             Some((n, unit)) => self.var(n, Sort::Number, false, unit),
             None => self.synthetic("t", Sort::Number, None),
@@ -419,6 +472,14 @@ impl<'a> RuleLowering<'a> {
             .push(BodyAtom::Builtin(Builtin::Arith { op, out, args }));
         Term::Var(out)
     }
+}
+
+/// The name and unit of a `let`'s result variable.
+type ResultName = (String, Option<String>);
+
+/// The top of a lowering's term stack; every task pushes the term it stands for.
+fn pop(terms: &mut Vec<Term>) -> Term {
+    terms.pop().unwrap_or(Term::Const(Value::Num(0.0)))
 }
 
 /// The value of a literal-only expression, if it has one that is finite.

@@ -1,8 +1,10 @@
 //! A light lexical scan of a whole file, done before parsing: it finds the comments (the
 //! grammar skips them, the formatter needs them) and the top-level item boundaries, so that
 //! the parser can parse items one at a time and recover from a syntax error at the next item.
+//! It also measures each item's parentheses, which the grammar nests on pest's stack.
 
 use super::ast::Span;
+use super::parser::MAX_NESTING;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Comment {
@@ -15,8 +17,67 @@ pub struct Comment {
 #[derive(Debug, Clone, Default)]
 pub struct Scan {
     pub comments: Vec<Comment>,
-    /// Byte ranges of the top-level items, in order, covering every token of the file.
-    pub items: Vec<Span>,
+    /// The top-level items, in order, covering every token of the file.
+    pub items: Vec<ItemText>,
+}
+
+/// One top-level item's text, and how deeply its parentheses nest.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ItemText {
+    pub span: Span,
+    /// The deepest nesting of `(` in the item (comments and strings skipped).
+    pub paren_depth: usize,
+    /// The groups `( ... )` that open one level past [`MAX_NESTING`], from the `(` to its `)`,
+    /// or to the item's end when it is never closed (`closed` false).
+    pub too_deep: Vec<DeepGroup>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeepGroup {
+    pub span: Span,
+    pub closed: bool,
+}
+
+/// Parenthesis depth of the item being scanned.
+#[derive(Default)]
+struct Parens {
+    depth: usize,
+    max: usize,
+    groups: Vec<DeepGroup>,
+}
+
+impl Parens {
+    fn open(&mut self, at: usize) {
+        self.depth += 1;
+        self.max = self.max.max(self.depth);
+        if self.depth == MAX_NESTING + 1 {
+            self.groups.push(DeepGroup {
+                span: Span::new(at, at),
+                closed: false,
+            });
+        }
+    }
+
+    fn close(&mut self, at: usize) {
+        if self.depth == MAX_NESTING + 1 {
+            if let Some(g) = self.groups.last_mut() {
+                g.span.end = at + 1;
+                g.closed = true;
+            }
+        }
+        self.depth = self.depth.saturating_sub(1);
+    }
+
+    /// The measurements of an item ending at `end`; the next item starts from zero.
+    fn finish(&mut self, end: usize) -> (usize, Vec<DeepGroup>) {
+        let mut groups = std::mem::take(&mut self.groups);
+        for g in groups.iter_mut().filter(|g| !g.closed) {
+            g.span.end = end;
+        }
+        let max = std::mem::take(&mut self.max);
+        self.depth = 0;
+        (max, groups)
+    }
 }
 
 const ITEM_KEYWORDS: &[&str] = &["module", "const", "event", "relation", "risk", "test"];
@@ -45,6 +106,9 @@ pub fn scan(text: &str) -> Scan {
     let bytes = text.as_bytes();
     let mut out = Scan::default();
     let mut starts: Vec<usize> = Vec::new();
+    // The parentheses of the text before each start (the first entry: before the first one).
+    let mut parens = Parens::default();
+    let mut measured: Vec<(usize, Vec<DeepGroup>)> = Vec::new();
     let mut depth: usize = 0;
     // Start of a run of doc comments at depth 0 that may open the next item.
     let mut pending_doc: Option<usize> = None;
@@ -101,7 +165,9 @@ pub fn scan(text: &str) -> Scan {
                 // unclosed brace, which is how a missing `}` is contained to its own item.
                 if is_item_kw && (depth == 0 || at_column_0) {
                     depth = 0;
-                    starts.push(pending_doc.unwrap_or(start));
+                    let at = pending_doc.unwrap_or(start);
+                    measured.push(parens.finish(at));
+                    starts.push(at);
                 } else {
                     first_token.get_or_insert(start);
                 }
@@ -110,10 +176,12 @@ pub fn scan(text: &str) -> Scan {
             _ => {
                 first_token.get_or_insert(i);
                 pending_doc = None;
-                if b == b'{' {
-                    depth += 1;
-                } else if b == b'}' {
-                    depth = depth.saturating_sub(1);
+                match b {
+                    b'{' => depth += 1,
+                    b'}' => depth = depth.saturating_sub(1),
+                    b'(' => parens.open(i),
+                    b')' => parens.close(i),
+                    _ => {}
                 }
                 // Step over one whole UTF-8 character.
                 i += 1;
@@ -123,9 +191,15 @@ pub fn scan(text: &str) -> Scan {
             }
         }
     }
-    if let Some(ft) = first_token {
-        if starts.first().is_none_or(|&s| ft < s) {
-            starts.insert(0, ft);
+    measured.push(parens.finish(text.len()));
+    // `measured[k]` is the text before `starts[k]` (for k = 0, before the first item), and the
+    // last entry the text after the last start. The text before the first start is an item
+    // only when it holds a token; otherwise it holds no parentheses either.
+    let leading = first_token.filter(|&ft| starts.first().is_none_or(|&s| ft < s));
+    match leading {
+        Some(ft) => starts.insert(0, ft),
+        None => {
+            measured.remove(0);
         }
     }
     if starts.is_empty() {
@@ -133,9 +207,61 @@ pub fn scan(text: &str) -> Scan {
             starts.push(d);
         }
     }
+    let mut measured = measured.into_iter();
     for (k, &s) in starts.iter().enumerate() {
         let end = starts.get(k + 1).copied().unwrap_or(text.len());
-        out.items.push(Span::new(s, end));
+        let (paren_depth, too_deep) = measured.next().unwrap_or_default();
+        out.items.push(ItemText {
+            span: Span::new(s, end),
+            paren_depth,
+            too_deep,
+        });
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parens(n: usize) -> String {
+        format!("{}x{}", "(".repeat(n), ")".repeat(n))
+    }
+
+    /// Each item's parentheses are measured on their own, comments and strings skipped; the
+    /// groups past the limit run from their `(` to its `)`.
+    #[test]
+    fn parentheses_are_measured_per_item() {
+        let deep = parens(MAX_NESTING + 2);
+        let text = format!(
+            "module m\nconst c = 1 source \"((((\"\n// ((((((\nevent rule r {{\n    {deep} < 1\n}} => A(x)\n\
+             event rule s {{\n    {} < 1\n}} => A(x)\n",
+            parens(MAX_NESTING)
+        );
+        let s = scan(&text);
+        let depths: Vec<usize> = s.items.iter().map(|i| i.paren_depth).collect();
+        assert_eq!(depths, [0, 0, MAX_NESTING + 2, MAX_NESTING]);
+        let groups: Vec<&str> = s.items[2]
+            .too_deep
+            .iter()
+            .map(|g| &text[g.span.start..g.span.end])
+            .collect();
+        assert_eq!(groups, ["((x))"]);
+        assert!(s.items[2].too_deep[0].closed);
+        assert!(s.items[3].too_deep.is_empty());
+    }
+
+    /// A group never closed runs to the end of its item, and does not spill into the next.
+    #[test]
+    fn an_unclosed_group_ends_with_its_item() {
+        let text = format!(
+            "event rule r {{\n    x < {}\n}} => A(x)\nevent rule s {{\n}} => A(x)\n",
+            "(".repeat(MAX_NESTING + 1)
+        );
+        let s = scan(&text);
+        let g = s.items[0].too_deep[0];
+        assert!(!g.closed);
+        assert_eq!(g.span.end, s.items[0].span.end);
+        assert_eq!(s.items[1].paren_depth, 1);
+    }
 }

@@ -8,6 +8,7 @@ use crate::diagnostics::{Code, Diagnostic};
 use crate::source::FileId;
 use pest::iterators::Pair;
 use pest::Parser as _;
+use std::cell::{Cell, RefCell};
 
 #[derive(pest_derive::Parser)]
 #[grammar = "syntax/grammar.pest"]
@@ -38,38 +39,42 @@ pub fn parse(file: FileId, text: &str) -> Parsed {
         ..Parsed::default()
     };
     for chunk in &scan.items {
-        let src = &text[chunk.start..chunk.end];
-        // pest and the AST builder recurse once per pair of parentheses: measure them first.
-        if let Some((depth, at)) = paren_depth(src) {
+        let (start, src) = (chunk.span.start, &text[chunk.span.start..chunk.span.end]);
+        // pest and the AST builder recurse once per pair of parentheses: the lexical scan
+        // measured them. The item is skipped; its text outside the deep groups is still
+        // parsed, for its other syntax errors.
+        if let Some(first) = chunk.too_deep.first() {
             out.diagnostics
-                .push(too_deep_parens(file, chunk.start + at, depth));
+                .push(too_deep_parens(file, first.span.start, chunk.paren_depth));
+            if let Some(masked) = mask_groups(src, start, &chunk.too_deep) {
+                if let Err(e) = DrklParser::parse(Rule::item_only, &masked) {
+                    out.diagnostics.push(syntax_error(file, start, &masked, &e));
+                }
+            }
             out.broken.push(broken_item(src));
             continue;
         }
         match DrklParser::parse(Rule::item_only, src) {
             Ok(mut pairs) => {
-                let b = Builder {
-                    offset: chunk.start,
-                };
+                let b = Builder::new(file, start, src);
                 // item_only = ${ SOI ~ item_body }, item_body = !{ item ~ EOI }: the item is
                 // the first pair inside item_body.
                 let body = pairs.next().and_then(|p| p.into_inner().next());
                 if let Some(item) = body.and_then(|p| p.into_inner().next()) {
                     let item = b.item(item);
-                    // Operator chains and `-` runs nest without parentheses; every later stage
-                    // recurses on them, so the item is dropped as if it did not parse.
-                    if let Some(d) = too_deep_expr(file, &item) {
-                        out.diagnostics.push(d);
+                    // An expression past the nesting limit, or a name spaced from its `(`:
+                    // the item is dropped as if it did not parse.
+                    let problems = b.problems.into_inner();
+                    if !problems.is_empty() {
+                        out.diagnostics.extend(problems);
                         out.broken.push(broken_item(src));
-                        drop_flat(item);
                         continue;
                     }
                     out.ast.items.push(item);
                 }
             }
             Err(e) => {
-                out.diagnostics
-                    .push(syntax_error(file, chunk.start, src, &e));
+                out.diagnostics.push(syntax_error(file, start, src, &e));
                 out.broken.push(broken_item(src));
             }
         }
@@ -87,41 +92,6 @@ pub const MAX_NESTING: usize = 64;
 const NESTING_HELP: &str =
     "name a part of the expression with `let` (`let part = ...`) and use `part` in its place";
 
-/// The deepest nesting of parentheses in an item's text (comments and strings skipped, as the
-/// lexical scan skips them) and where the first one past [`MAX_NESTING`] opens, if any does.
-fn paren_depth(src: &str) -> Option<(usize, usize)> {
-    let bytes = src.as_bytes();
-    let (mut depth, mut max, mut first_over) = (0usize, 0usize, None);
-    let mut i = 0;
-    while i < bytes.len() {
-        match bytes[i] {
-            b'/' if bytes.get(i + 1) == Some(&b'/') => {
-                while i < bytes.len() && bytes[i] != b'\n' {
-                    i += 1;
-                }
-                continue;
-            }
-            b'"' => {
-                i += 1;
-                while i < bytes.len() && bytes[i] != b'"' && bytes[i] != b'\n' {
-                    i += if bytes[i] == b'\\' { 2 } else { 1 };
-                }
-            }
-            b'(' => {
-                depth += 1;
-                max = max.max(depth);
-                if depth > MAX_NESTING && first_over.is_none() {
-                    first_over = Some(i);
-                }
-            }
-            b')' => depth = depth.saturating_sub(1),
-            _ => {}
-        }
-        i += 1;
-    }
-    first_over.map(|at| (max, at))
-}
-
 fn too_deep_parens(file: FileId, at: usize, depth: usize) -> Diagnostic {
     Diagnostic::new(
         Code::E0002,
@@ -135,87 +105,27 @@ fn too_deep_parens(file: FileId, at: usize, depth: usize) -> Diagnostic {
     .with_help(NESTING_HELP)
 }
 
-/// E0002 for the first expression of a rule that nests deeper than [`MAX_NESTING`], found
-/// without recursion (the tree may be thousands of levels deep).
-fn too_deep_expr(file: FileId, item: &Item) -> Option<Diagnostic> {
-    let Item::Rule(r) = item else {
-        return None;
-    };
-    let roots = r.body.iter().flat_map(|b| match b {
-        BodyItem::Let { value, .. } => vec![value],
-        BodyItem::Compare { lhs, rhs, .. } => vec![lhs, rhs],
-        BodyItem::Decl { .. } | BodyItem::Atom(_) => Vec::new(),
-    });
-    for root in roots {
-        let mut stack = vec![(root, 0usize)];
-        // The deepest level, and the first (in the text) of the nodes one past the limit.
-        let (mut max, mut over): (usize, Option<(Span, &str)>) = (0, None);
-        while let Some((e, level)) = stack.pop() {
-            let children: Vec<&Expr> = match &e.kind {
-                ExprKind::Call { args, .. } => args.iter().collect(),
-                ExprKind::Neg(inner) | ExprKind::Paren(inner) => vec![inner],
-                ExprKind::Binary { lhs, rhs, .. } => vec![lhs, rhs],
-                ExprKind::Number(_) | ExprKind::Name(_) | ExprKind::State { .. } => Vec::new(),
-            };
-            if children.is_empty() {
-                continue;
+/// The item's text with each too-deep group (absolute spans, `offset` the item's start) made
+/// `(0)` padded with spaces, newlines kept: byte offsets and lines stay those of the file, and
+/// the parentheses nest no deeper than the limit allows pest. `None` when a group is never
+/// closed: the text after it is part of it, and no other error can be told apart.
+fn mask_groups(src: &str, offset: usize, groups: &[lexical::DeepGroup]) -> Option<String> {
+    let mut bytes = src.as_bytes().to_vec();
+    for g in groups {
+        if !g.closed {
+            return None;
+        }
+        let (from, to) = (g.span.start - offset, g.span.end - offset);
+        let mut zero = false;
+        for b in &mut bytes[from + 1..to - 1] {
+            if *b != b'\n' {
+                *b = if zero { b' ' } else { b'0' };
+                zero = true;
             }
-            let level = level + 1;
-            max = max.max(level);
-            if level == MAX_NESTING + 1 {
-                // What opens the level: the operator, the function name, the `-` or the `(`.
-                let first = Span::new(e.span.start, e.span.start + 1);
-                let head = match &e.kind {
-                    ExprKind::Binary { op_span, .. } => (*op_span, "this operator"),
-                    ExprKind::Call { func, .. } => (func.span, "this call"),
-                    ExprKind::Neg(_) => (first, "this `-`"),
-                    _ => (first, "this `(`"),
-                };
-                if over.is_none_or(|(s, _)| head.0.start < s.start) {
-                    over = Some(head);
-                }
-            }
-            stack.extend(children.into_iter().map(|c| (c, level)));
-        }
-        let Some((at, what)) = over else {
-            continue;
-        };
-        return Some(
-            Diagnostic::new(
-                Code::E0002,
-                format!("this expression nests {max} levels deep; at most {MAX_NESTING} are allowed"),
-            )
-            .at(file, at, format!("{what} is level {}", MAX_NESTING + 1))
-            .with_note("each `(...)`, function call, `-` and binary operator is one level: `a + b + c` is two")
-            .with_help(NESTING_HELP),
-        );
-    }
-    None
-}
-
-/// Drops an item's expressions without recursing: the drop glue of `Box<Expr>` recurses once
-/// per level, and a rejected expression may be thousands of levels deep.
-fn drop_flat(item: Item) {
-    let Item::Rule(r) = item else {
-        return;
-    };
-    let mut stack: Vec<Expr> = Vec::new();
-    for b in r.body {
-        match b {
-            BodyItem::Let { value, .. } => stack.push(value),
-            BodyItem::Compare { lhs, rhs, .. } => stack.extend([lhs, rhs]),
-            BodyItem::Decl { .. } | BodyItem::Atom(_) => {}
         }
     }
-    while let Some(mut e) = stack.pop() {
-        let leaf = ExprKind::Name(empty_ident(Span::default()));
-        match std::mem::replace(&mut e.kind, leaf) {
-            ExprKind::Call { args, .. } => stack.extend(args),
-            ExprKind::Neg(inner) | ExprKind::Paren(inner) => stack.push(*inner),
-            ExprKind::Binary { lhs, rhs, .. } => stack.extend([*lhs, *rhs]),
-            ExprKind::Number(_) | ExprKind::Name(_) | ExprKind::State { .. } => {}
-        }
-    }
+    // Every byte of a group was replaced by an ASCII one, so no character was cut.
+    String::from_utf8(bytes).ok()
 }
 
 fn broken_item(src: &str) -> BrokenItem {
@@ -408,7 +318,24 @@ fn syntax_error(
         .next()
         .unwrap_or("");
     let unterminated = token == "\"" && !rest_of_line[1.min(rest_of_line.len())..].contains('"');
-    let mut d = if unterminated {
+    // `Stopped (p)` where an atom must be: the name is there, its `(` is not next to it.
+    let applied_expected = matches!(&e.variant,
+        ErrorVariant::ParsingError { positives, .. } if positives.contains(&Rule::applied));
+    let spaced_paren = rest_of_line
+        .strip_prefix(token)
+        .filter(|_| {
+            applied_expected && token.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
+        })
+        .and_then(|tail| {
+            tail.trim_start_matches([' ', '\t'])
+                .starts_with('(')
+                .then_some(tail)
+        })
+        .filter(|tail| tail.starts_with([' ', '\t']));
+    let mut d = if let Some(tail) = spaced_paren {
+        let gap = tail.len() - tail.trim_start_matches([' ', '\t']).len();
+        spaced_from_paren(file, token, Span::new(abs, abs + len + gap + 1))
+    } else if unterminated {
         Diagnostic::new(Code::E0001, "unterminated string")
             .at(
                 file,
@@ -419,6 +346,11 @@ fn syntax_error(
     } else {
         Diagnostic::new(Code::E0001, message).at(file, Span::new(abs, abs + len), label)
     };
+    if let Some(name) = spaced_name(&src[..pos + lead]).filter(|_| token == "(") {
+        d = d.with_help(format!(
+            "write `{name}(` without the space: a name and its `(` are written together"
+        ));
+    }
     match token {
         "=<" => d = d.with_help("did you mean `<=`?"),
         "=>" if expected.first().is_some_and(|x| x == "`}`") => {
@@ -434,11 +366,60 @@ fn syntax_error(
     d
 }
 
-struct Builder {
-    offset: usize,
+/// E0001 for `name (`, `span` from the name to the `(`.
+fn spaced_from_paren(file: FileId, name: &str, span: Span) -> Diagnostic {
+    Diagnostic::new(Code::E0001, format!("a space between `{name}` and `(`"))
+        .at(file, span, "a name and its `(` are written together")
+        .with_help(format!(
+            "write `{name}(`: after a space, `(` opens a new expression (to start a body line \
+             with `(`, put it on a line of its own)"
+        ))
 }
 
-impl Builder {
+/// The name that ends `before` after spaces or tabs (`speed ` → `speed`), if one does.
+fn spaced_name(before: &str) -> Option<&str> {
+    let trimmed = before.trim_end_matches([' ', '\t']);
+    let name_start = trimmed
+        .char_indices()
+        .rev()
+        .find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_'))
+        .map_or(0, |(i, c)| i + c.len_utf8());
+    let name = &trimmed[name_start..];
+    let starts_well = name.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_');
+    (trimmed.len() < before.len() && starts_well).then_some(name)
+}
+
+/// Builds one item's AST from its pest pairs, measuring expressions on the way down.
+struct Builder<'s> {
+    file: FileId,
+    offset: usize,
+    /// The item's text (pest's positions are into it).
+    src: &'s str,
+    /// E0002 and E0001 found while building: the item is dropped.
+    problems: RefCell<Vec<Diagnostic>>,
+    /// The nesting of the expression being built (see [`Builder::node`]).
+    depth: Cell<Depth>,
+}
+
+#[derive(Clone, Copy, Default)]
+struct Depth {
+    /// The deepest level of a node with operands.
+    max: usize,
+    /// The first (in the text) of the nodes one level past [`MAX_NESTING`], and what it is.
+    over: Option<(Span, &'static str)>,
+}
+
+impl<'s> Builder<'s> {
+    fn new(file: FileId, offset: usize, src: &'s str) -> Self {
+        Builder {
+            file,
+            offset,
+            src,
+            problems: RefCell::new(Vec::new()),
+            depth: Cell::new(Depth::default()),
+        }
+    }
+
     fn span(&self, p: &Pair<Rule>) -> Span {
         let s = p.as_span();
         let len = trimmed_len(p.as_str());
@@ -644,7 +625,7 @@ impl Builder {
                     .unwrap_or_else(|| empty_ident(span));
                 let value = it
                     .next()
-                    .map(|e| self.expr(e))
+                    .map(|e| self.root_expr(e))
                     .unwrap_or_else(|| zero_expr(span));
                 BodyItem::Let { name, value, span }
             }
@@ -656,7 +637,7 @@ impl Builder {
                 let mut it = p.into_inner();
                 let lhs = it
                     .next()
-                    .map(|e| self.expr(e))
+                    .map(|e| self.root_expr(e))
                     .unwrap_or_else(|| zero_expr(span));
                 let (op, op_span) = it
                     .next()
@@ -664,7 +645,7 @@ impl Builder {
                     .unwrap_or((CmpOp::Eq, span));
                 let rhs = it
                     .next()
-                    .map(|e| self.expr(e))
+                    .map(|e| self.root_expr(e))
                     .unwrap_or_else(|| zero_expr(span));
                 BodyItem::Compare {
                     lhs,
@@ -696,7 +677,7 @@ impl Builder {
         let mut it = p.into_inner();
         let pred = it
             .next()
-            .map(|i| self.ident(i))
+            .map(|a| self.applied(a))
             .unwrap_or_else(|| empty_ident(span));
         let args = it.map(|t| self.term(t)).collect();
         Atom { pred, args, span }
@@ -747,7 +728,30 @@ impl Builder {
         (entity, frame)
     }
 
-    fn expr(&self, p: Pair<Rule>) -> Expr {
+    /// A whole expression (a `let`'s value, a side of a comparison): E0002 when it nests past
+    /// [`MAX_NESTING`], for the first such expression of the item.
+    fn root_expr(&self, p: Pair<Rule>) -> Expr {
+        self.depth.set(Depth::default());
+        let e = self.expr(p, 1);
+        let Depth { max, over } = self.depth.get();
+        let mut problems = self.problems.borrow_mut();
+        if let Some((at, what)) = over.filter(|_| !problems.iter().any(|d| d.code == Code::E0002)) {
+            problems.push(
+                Diagnostic::new(
+                    Code::E0002,
+                    format!("this expression nests {max} levels deep; at most {MAX_NESTING} are allowed"),
+                )
+                .at(self.file, at, format!("{what} is level {}", MAX_NESTING + 1))
+                .with_note("each `(...)`, function call, `-` and binary operator is one level: `a + b + c` is two")
+                .with_help(NESTING_HELP),
+            );
+        }
+        e
+    }
+
+    /// An expression whose node, if it has operands, is `level` levels below the root (the
+    /// root is level 1).
+    fn expr(&self, p: Pair<Rule>, level: usize) -> Expr {
         // Step through the single-child `expr`, `product` and `unary` wrappers in a loop: one
         // pair of parentheses is four grammar levels, and recursing through each of them made
         // the builder the first stage to run out of stack on deep nesting.
@@ -760,23 +764,44 @@ impl Builder {
             }
         }
         match p.as_rule() {
-            Rule::expr | Rule::product => self.binary_chain(p),
-            Rule::unary => self.negation(p),
-            Rule::paren => self.paren(p),
-            Rule::call => self.call(p),
+            Rule::expr | Rule::product => self.binary_chain(p, level),
+            Rule::unary => self.negation(p, level),
+            Rule::paren => self.paren(p, level),
+            Rule::call => self.call(p, level),
             _ => self.leaf(p),
         }
     }
 
-    /// `a + b - c` or `a * b / c`: left-associative, built in a loop.
-    fn binary_chain(&self, p: Pair<Rule>) -> Expr {
+    /// Measures a node with operands at `level`. Past the limit it becomes a leaf, so that
+    /// the tree of a rejected item stays shallow (the drop glue of `Box<Expr>` recurses, and
+    /// operator chains nest without parentheses, thousands of levels if written so).
+    fn node(&self, level: usize, e: Expr, head: (Span, &'static str)) -> Expr {
+        let mut d = self.depth.get();
+        d.max = d.max.max(level);
+        if level == MAX_NESTING + 1 && d.over.is_none_or(|(s, _)| head.0.start < s.start) {
+            d.over = Some(head);
+        }
+        self.depth.set(d);
+        if level > MAX_NESTING {
+            zero_expr(e.span)
+        } else {
+            e
+        }
+    }
+
+    /// `a + b - c` or `a * b / c`: left-associative, built in a loop; the first operator is
+    /// the deepest node.
+    fn binary_chain(&self, p: Pair<Rule>, level: usize) -> Expr {
         let span = self.span(&p);
-        let mut it = p.into_inner();
+        let parts: Vec<Pair<Rule>> = p.into_inner().collect();
+        let mut op_level = level + parts.len().saturating_sub(1) / 2;
+        let mut it = parts.into_iter();
         let Some(first) = it.next() else {
             return zero_expr(span);
         };
-        let mut acc = self.expr(first);
+        let mut acc = self.expr(first, op_level);
         while let (Some(op), Some(rhs)) = (it.next(), it.next()) {
+            op_level -= 1;
             let op_span = self.span(&op);
             let op = match op.as_str() {
                 "+" => BinOp::Add,
@@ -784,9 +809,9 @@ impl Builder {
                 "*" => BinOp::Mul,
                 _ => BinOp::Div,
             };
-            let rhs = self.expr(rhs);
+            let rhs = self.expr(rhs, op_level + 1);
             let s = acc.span.to(rhs.span);
-            acc = Expr {
+            let e = Expr {
                 kind: ExprKind::Binary {
                     op,
                     op_span,
@@ -795,12 +820,13 @@ impl Builder {
                 },
                 span: s,
             };
+            acc = self.node(op_level, e, (op_span, "this operator"));
         }
         acc
     }
 
     /// `- - x`: the negations wrap the primary, innermost last.
-    fn negation(&self, p: Pair<Rule>) -> Expr {
+    fn negation(&self, p: Pair<Rule>, level: usize) -> Expr {
         let span = self.span(&p);
         let mut negs = Vec::new();
         let mut primary = None;
@@ -808,45 +834,92 @@ impl Builder {
             if part.as_rule() == Rule::neg_op {
                 negs.push(self.span(&part));
             } else {
-                primary = Some(self.expr(part));
+                primary = Some(part);
             }
         }
-        let mut e = primary.unwrap_or_else(|| zero_expr(span));
-        for ns in negs.into_iter().rev() {
+        let mut e = match primary {
+            Some(part) => self.expr(part, level + negs.len()),
+            None => zero_expr(span),
+        };
+        for (i, ns) in negs.into_iter().enumerate().rev() {
             let s = ns.to(e.span);
-            e = Expr {
+            let neg = Expr {
                 kind: ExprKind::Neg(Box::new(e)),
                 span: s,
             };
+            e = self.node(
+                level + i,
+                neg,
+                (Span::new(s.start, s.start + 1), "this `-`"),
+            );
         }
         e
     }
 
-    fn paren(&self, p: Pair<Rule>) -> Expr {
+    fn paren(&self, p: Pair<Rule>, level: usize) -> Expr {
         let span = self.span(&p);
         let inner = p
             .into_inner()
             .next()
-            .map(|e| self.expr(e))
+            .map(|e| self.expr(e, level + 1))
             .unwrap_or_else(|| zero_expr(span));
-        Expr {
+        let e = Expr {
             kind: ExprKind::Paren(Box::new(inner)),
             span,
-        }
+        };
+        self.node(
+            level,
+            e,
+            (Span::new(span.start, span.start + 1), "this `(`"),
+        )
     }
 
-    fn call(&self, p: Pair<Rule>) -> Expr {
+    fn call(&self, p: Pair<Rule>, level: usize) -> Expr {
         let span = self.span(&p);
         let mut it = p.into_inner();
         let func = it
             .next()
-            .map(|i| self.ident(i))
+            .map(|a| self.applied(a))
             .unwrap_or_else(|| empty_ident(span));
-        let args = it.map(|a| self.expr(a)).collect();
-        Expr {
+        let args: Vec<Expr> = it.map(|a| self.expr(a, level + 1)).collect();
+        // `f()` has no operands: a leaf, as a name is.
+        if args.is_empty() {
+            return Expr {
+                kind: ExprKind::Call { func, args },
+                span,
+            };
+        }
+        let head = (func.span, "this call");
+        let e = Expr {
             kind: ExprKind::Call { func, args },
             span,
+        };
+        self.node(level, e, head)
+    }
+
+    /// The name of `name(`: an atom's predicate or a call's function.
+    fn applied(&self, p: Pair<Rule>) -> Ident {
+        let span = self.span(&p);
+        p.into_inner()
+            .next()
+            .map(|i| self.ident(i))
+            .unwrap_or_else(|| empty_ident(span))
+    }
+
+    /// E0001 for a name followed by a space and `(` on its line: it reads as the name and then
+    /// a new expression, which is seldom what was meant (`speed (a @ f)` for `speed(a @ f)`).
+    fn spaced_paren(&self, id: &Ident) {
+        let rest = &self.src[id.span.end - self.offset..];
+        let after = rest.trim_start_matches([' ', '\t']);
+        if after.len() == rest.len() || !after.starts_with('(') {
+            return;
         }
+        let paren = id.span.end + (rest.len() - after.len());
+        self.problems.borrow_mut().push(spaced_from_paren(
+            self.file,
+            &id.name,
+            Span::new(id.span.start, paren + 1),
+        ));
     }
 
     /// A number, a state term or a name.
@@ -870,6 +943,7 @@ impl Builder {
                     .next()
                     .map(|i| self.ident(i))
                     .unwrap_or_else(|| empty_ident(span));
+                self.spaced_paren(&id);
                 Expr {
                     kind: ExprKind::Name(id),
                     span,
@@ -1081,6 +1155,81 @@ mod tests {
         assert_eq!(docs(&src), [Some("The doc.".to_string())]);
         let src = format!("/// Not a doc either.\n// plain\n{RULE}");
         assert_eq!(docs(&src), [None]);
+    }
+
+    fn codes(src: &str) -> Vec<String> {
+        let parsed = parse(FileId(0), src);
+        parsed
+            .diagnostics
+            .iter()
+            .map(|d| d.code.to_string())
+            .collect()
+    }
+
+    /// A group of parentheses that is never closed: E0002 alone (the text after it is part of
+    /// it), and the next item is parsed as usual.
+    #[test]
+    fn an_unclosed_deep_group_is_e0002_alone() {
+        let src = format!(
+            "module m\nevent rule r {{\n    p: Pedestrian\n    x < {}\n}} => Stopped(p)\n{RULE}",
+            "(".repeat(MAX_NESTING + 1)
+        );
+        let parsed = parse(FileId(0), &src);
+        assert_eq!(codes(&src), ["E0002"]);
+        assert_eq!(parsed.ast.items.len(), 2, "the module and the next rule");
+    }
+
+    /// With the deep group closed, the item's other syntax errors are reported beside E0002;
+    /// the item itself is still dropped, and known by name.
+    #[test]
+    fn a_deep_item_reports_its_other_syntax_errors() {
+        let deep = format!(
+            "{}x{}",
+            "(".repeat(MAX_NESTING + 1),
+            ")".repeat(MAX_NESTING + 1)
+        );
+        let src = format!("event rule r {{\n    x < {deep}\n    = =\n}} => Stopped(p)\n");
+        let parsed = parse(FileId(0), &src);
+        assert_eq!(codes(&src), ["E0002", "E0001"]);
+        assert!(parsed.diagnostics[1].message.contains("found `=`"));
+        assert!(parsed.ast.items.is_empty());
+        assert_eq!(parsed.broken[0].name.as_deref(), Some("r"));
+        // Clean apart from the depth: E0002 alone.
+        let src = format!("event rule r {{\n    x < {deep}\n}} => Stopped(p)\n");
+        assert_eq!(codes(&src), ["E0002"]);
+    }
+
+    /// The name before a space, after any character (a multi-byte one once cut the text).
+    #[test]
+    fn the_name_before_a_space() {
+        assert_eq!(spaced_name("x < speed "), Some("speed"));
+        assert_eq!(spaced_name("é speed\t"), Some("speed"));
+        assert_eq!(spaced_name("🚗 "), None);
+        assert_eq!(spaced_name("speed"), None);
+        assert_eq!(spaced_name("2 "), None);
+    }
+
+    /// A name spaced from its `(` is E0001 wherever it stands; `(` on a line of its own starts
+    /// a new body item.
+    #[test]
+    fn names_take_their_parenthesis_without_a_space() {
+        let body = |lines: &str| {
+            format!("event rule r {{\n    p: Pedestrian\n{lines}\n}} => Stopped(p)\n")
+        };
+        assert!(codes(&body("    let v = x\n    (v + 1) > 2")).is_empty());
+        assert_eq!(codes(&body("    let v = x (v + 1) > 2")), ["E0001"]);
+        assert_eq!(codes(&body("    x (p) > 2")), ["E0001"]);
+        assert_eq!(codes(&body("    Stopped (p)")), ["E0001"]);
+        let parsed = parse(FileId(0), &body("    let v = x\n    (v + 1) > 2"));
+        let Some(Item::Rule(r)) = parsed.ast.items.first() else {
+            panic!("a rule");
+        };
+        assert!(
+            matches!(&r.body[1], BodyItem::Let { value, .. } if matches!(value.kind, ExprKind::Name(_)))
+        );
+        assert!(
+            matches!(&r.body[2], BodyItem::Compare { lhs, .. } if matches!(lhs.kind, ExprKind::Paren(_)))
+        );
     }
 
     /// `////` is a plain comment, and `///` inside a body is one too.
