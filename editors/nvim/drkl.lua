@@ -20,8 +20,10 @@ function M.setup(opts)
   opts = opts or {}
   local cmd = opts.cmd or { "drkl-lsp" }
   vim.cmd([[autocmd BufRead,BufNewFile *.drkl setfiletype drkl]])
+  -- The ontology's files too: hover, highlights, references and renames of a term from there.
+  vim.cmd([[autocmd BufRead,BufNewFile *.ofn setfiletype ofn]])
   vim.api.nvim_create_autocmd("FileType", {
-    pattern = "drkl",
+    pattern = { "drkl", "ofn" },
     callback = function(args)
       local root = find_root(vim.api.nvim_buf_get_name(args.buf))
       local id = clients[root]
@@ -30,7 +32,7 @@ function M.setup(opts)
         clients[root] = id
       end
       if id then vim.lsp.buf_attach_client(args.buf, id) end
-      vim.bo[args.buf].commentstring = "// %s"
+      vim.bo[args.buf].commentstring = vim.bo[args.buf].filetype == "ofn" and "# %s" or "// %s"
     end,
   })
 end

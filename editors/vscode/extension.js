@@ -1,4 +1,4 @@
-// Starts drkl-lsp for .drkl files (the binary path is the `drkl.server.path` setting).
+// Starts drkl-lsp for .drkl and .ofn files (the binary path is the `drkl.server.path` setting).
 const vscode = require("vscode");
 const { LanguageClient, TransportKind } = require("vscode-languageclient/node");
 
@@ -8,7 +8,12 @@ function activate(context) {
   const command = vscode.workspace.getConfiguration("drkl").get("server.path", "drkl-lsp");
   const serverOptions = { command, transport: TransportKind.stdio };
   const clientOptions = {
-    documentSelector: [{ scheme: "file", language: "drkl" }],
+    // Rule files, and the ontology's .ofn files: hover, highlights, references and renames
+    // of a term work from its name there too.
+    documentSelector: [
+      { scheme: "file", language: "drkl" },
+      { scheme: "file", pattern: "**/*.ofn" },
+    ],
     // Rules, ontology and the project file: a changed drkl.toml reloads the project.
     synchronize: {
       fileEvents: [

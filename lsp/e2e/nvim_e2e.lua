@@ -86,6 +86,39 @@ for _, r in pairs(comp or {}) do
 end
 if not found then fail("completion: no Vehicle") end
 
-print("nvim e2e: ok (diagnostic shown and cleared, hover, completion)")
+-- Rename a constant: its definition and its two uses. (The half-typed `x: ` line goes first:
+-- a rule that does not parse blocks a rename of a name used across the rule base.)
+vim.api.nvim_buf_set_lines(buf, target, target + 1, false, {})
+wait(function() return #errors() == 0 end, "the diagnostics to clear again")
+lines = vim.api.nvim_buf_get_lines(buf, 0, -1, false)
+local const_line
+for i, l in ipairs(lines) do
+  if l:find("const stopped_speed", 1, true) then const_line = i break end
+end
+if not const_line then fail("no constant to rename") end
+local rparams = {
+  textDocument = { uri = vim.uri_from_bufnr(buf) },
+  position = { line = const_line - 1, character = 8 },
+  newName = "standstill_speed",
+}
+local renamed = vim.lsp.buf_request_sync(buf, "textDocument/rename", rparams, 10000)
+local edits
+for _, r in pairs(renamed or {}) do
+  if r.result and r.result.changes then edits = r.result.changes[vim.uri_from_bufnr(buf)] end
+end
+if not edits or #edits ~= 3 then fail("rename: " .. vim.inspect(renamed)) end
+for _, e in ipairs(edits) do
+  if e.newText ~= "standstill_speed" then fail("rename edit: " .. vim.inspect(e)) end
+end
+-- A keyword is refused, with a message.
+rparams.newName = "rule"
+local refused = vim.lsp.buf_request_sync(buf, "textDocument/rename", rparams, 10000)
+local said
+for _, r in pairs(refused or {}) do
+  if r.error then said = r.error.message end
+end
+if not said or not said:find("keyword", 1, true) then fail("refusal: " .. vim.inspect(refused)) end
+
+print("nvim e2e: ok (diagnostic shown and cleared, hover, completion, rename)")
 vim.lsp.stop_client(client_id)
 vim.cmd("qall!")

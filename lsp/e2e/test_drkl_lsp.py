@@ -107,3 +107,63 @@ async def test_error_fix_hover_complete(client: LanguageClient):
     labels = {i.label for i in items}
     assert "Vehicle" in labels and "EgoVehicle" in labels
     assert all(i.kind == types.CompletionItemKind.Class for i in items)
+
+
+async def test_rename_prepare_refuse_and_quick_fix(client: LanguageClient):
+    """Rename a class from a rule file: the edit covers the open file, an unopened rule file and
+    the ontology; a taken name is refused with a message; a misspelling gets its quick fix."""
+    risks = STARTER / "rules" / "risks.drkl"
+    text = risks.read_text()
+    uri = risks.as_uri()
+    client.text_document_did_open(
+        types.DidOpenTextDocumentParams(
+            text_document=types.TextDocumentItem(uri=uri, language_id="drkl", version=1, text=text)
+        )
+    )
+    at = position_of(text, "HardBraking(lead", 2)
+    prepared = await client.text_document_prepare_rename_async(
+        types.PrepareRenameParams(text_document=types.TextDocumentIdentifier(uri=uri), position=at)
+    )
+    assert prepared.placeholder == "HardBraking"
+    assert prepared.range.start == position_of(text, "HardBraking(lead")
+
+    edit = await client.text_document_rename_async(
+        types.RenameParams(
+            text_document=types.TextDocumentIdentifier(uri=uri), position=at, new_name="SevereBraking"
+        )
+    )
+    changes = edit.changes
+    ontology = (STARTER / "ontology" / "starter.ofn").as_uri()
+    events = (STARTER / "rules" / "events.drkl").as_uri()
+    assert set(changes) == {uri, events, ontology}, changes.keys()
+    assert all(e.new_text == "SevereBraking" for es in changes.values() for e in es)
+    assert len(changes[ontology]) == 3  # Declaration, SubClassOf, the label's subject
+
+    # A name the ontology already has: refused, and the message says why.
+    with pytest.raises(Exception) as refused:
+        await client.text_document_rename_async(
+            types.RenameParams(
+                text_document=types.TextDocumentIdentifier(uri=uri), position=at, new_name="Braking"
+            )
+        )
+    assert "already a class of the ontology" in str(refused.value)
+
+    # A misspelt class: the quick fix writes the name the diagnostic suggests.
+    broken = text.replace("ego: EgoVehicle", "ego: EgoVehicel", 1)
+    client.text_document_did_change(
+        types.DidChangeTextDocumentParams(
+            text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=2),
+            content_changes=[types.TextDocumentContentChangeWholeDocument(text=broken)],
+        )
+    )
+    diags = await wait_for_diagnostics(client, uri, want_empty=False)
+    actions = await client.text_document_code_action_async(
+        types.CodeActionParams(
+            text_document=types.TextDocumentIdentifier(uri=uri),
+            range=diags[0].range,
+            context=types.CodeActionContext(diagnostics=diags),
+        )
+    )
+    assert [a.title for a in actions] == ["Change `EgoVehicel` to `EgoVehicle`"]
+    [fix] = actions[0].edit.changes[uri]
+    assert fix.new_text == "EgoVehicle" and fix.range == diags[0].range

@@ -7,7 +7,7 @@ use drklc::hir::LocalKind;
 use lsp_types as lsp;
 
 /// Built-in functions of the language, with their hover text.
-const BUILTINS: &[(&str, &str)] = &[
+pub(crate) const BUILTINS: &[(&str, &str)] = &[
     (
         "abs",
         "`abs(x)`: absolute value; keeps the unit (swrlb:abs).",
@@ -94,7 +94,7 @@ pub fn to_lsp_diagnostic(world: &World, d: &drklc::Diagnostic, path: &str) -> ls
 // ---------------------------------------------------------------------------------------------
 // Hover
 
-fn term_markdown(vocab: &Vocabulary, name: &str) -> Option<String> {
+pub(crate) fn term_markdown(vocab: &Vocabulary, name: &str) -> Option<String> {
     let kind = vocab.kind_of(name)?;
     let (info, detail) = match kind {
         TermKind::Class => {
@@ -168,7 +168,11 @@ fn or_any(v: &[String]) -> String {
 }
 
 /// The occurrence under `pos` in `path`.
-fn occurrence_at<'w>(world: &'w World, path: &str, pos: lsp::Position) -> Option<&'w Occurrence> {
+pub(crate) fn occurrence_at<'w>(
+    world: &'w World,
+    path: &str,
+    pos: lsp::Position,
+) -> Option<&'w Occurrence> {
     let offset = world.lines(path)?.offset(pos);
     index::at(world.occurrences.get(path)?, offset)
 }
@@ -317,6 +321,9 @@ fn rule_markdown(world: &World, name: &str) -> Option<String> {
 }
 
 pub fn hover(world: &World, path: &str, pos: lsp::Position) -> Option<lsp::Hover> {
+    if World::is_ontology(path) {
+        return ontology_hover(world, path, pos);
+    }
     let occ = occurrence_at(world, path, pos)?;
     let md = match occ.role {
         Role::Class | Role::Pred | Role::DataProp | Role::RiskType | Role::Category => {
@@ -347,6 +354,21 @@ pub fn hover(world: &World, path: &str, pos: lsp::Position) -> Option<lsp::Hover
     })
 }
 
+/// Hover on a name in an ontology file: what hovering the term in a rule file shows.
+fn ontology_hover(world: &World, path: &str, pos: lsp::Position) -> Option<lsp::Hover> {
+    let offset = world.lines(path)?.offset(pos);
+    let (name, mention) = crate::rename::term_in_ontology_at(world, path, offset)?;
+    let md = term_markdown(&world.vocabulary, &name)?;
+    let (start, end) = mention.name.unwrap_or(mention.token);
+    Some(lsp::Hover {
+        contents: lsp::HoverContents::Markup(lsp::MarkupContent {
+            kind: lsp::MarkupKind::Markdown,
+            value: md,
+        }),
+        range: Some(world.range(path, start, end)),
+    })
+}
+
 // ---------------------------------------------------------------------------------------------
 // Definition and references
 
@@ -361,15 +383,15 @@ fn location(world: &World, path: &str, start: usize, end: usize) -> Option<lsp::
 }
 
 /// Which namespace an occurrence's name lives in.
-#[derive(PartialEq)]
-enum Namespace {
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Namespace {
     Term,
     Rule,
     Constant,
     Local(usize),
 }
 
-fn namespace(world: &World, path: &str, occ: &Occurrence) -> Option<Namespace> {
+pub(crate) fn namespace(world: &World, path: &str, occ: &Occurrence) -> Option<Namespace> {
     Some(match occ.role {
         Role::Class
         | Role::Pred
@@ -379,14 +401,19 @@ fn namespace(world: &World, path: &str, occ: &Occurrence) -> Option<Namespace> {
         | Role::Category => Namespace::Term,
         Role::RuleDef | Role::RuleRef => Namespace::Rule,
         Role::ConstDef => Namespace::Constant,
-        Role::LocalDecl | Role::LocalRef | Role::Placeholder => Namespace::Local(occ.item),
+        Role::LocalDecl | Role::Placeholder => Namespace::Local(occ.item),
+        // A term of an atom: the item's variable (or test individual) if it declares one of
+        // that name, else an individual of the ontology (`red`).
+        Role::LocalRef => {
+            if declared_in_item(world, path, occ)? || world.vocabulary.kind_of(&occ.name).is_none()
+            {
+                Namespace::Local(occ.item)
+            } else {
+                Namespace::Term
+            }
+        }
         Role::Name => {
-            let is_local = world
-                .occurrences
-                .get(path)?
-                .iter()
-                .any(|o| o.item == occ.item && o.role == Role::LocalDecl && o.name == occ.name);
-            if is_local {
+            if declared_in_item(world, path, occ)? {
                 Namespace::Local(occ.item)
             } else {
                 Namespace::Constant
@@ -396,9 +423,23 @@ fn namespace(world: &World, path: &str, occ: &Occurrence) -> Option<Namespace> {
     })
 }
 
+/// Whether the item of `occ` declares a variable (or test individual) of its name.
+fn declared_in_item(world: &World, path: &str, occ: &Occurrence) -> Option<bool> {
+    Some(
+        world
+            .occurrences
+            .get(path)?
+            .iter()
+            .any(|o| o.item == occ.item && o.role == Role::LocalDecl && o.name == occ.name),
+    )
+}
+
 /// Where the ontology declares a term: the file, and the span of the term's name in its
 /// declaring axiom (the whole axiom when the name cannot be found in it).
-fn term_declaration<'w>(world: &'w World, name: &str) -> Option<(&'w str, usize, usize)> {
+pub(crate) fn term_declaration<'w>(
+    world: &'w World,
+    name: &str,
+) -> Option<(&'w str, usize, usize)> {
     let info = term_info(&world.vocabulary, name)?;
     let loc = &info.loc;
     let (start, end) = world
@@ -411,7 +452,7 @@ fn term_declaration<'w>(world: &'w World, name: &str) -> Option<(&'w str, usize,
     Some((&loc.file, start, end))
 }
 
-fn term_info<'v>(vocab: &'v Vocabulary, name: &str) -> Option<&'v drkl_vocab::TermInfo> {
+pub(crate) fn term_info<'v>(vocab: &'v Vocabulary, name: &str) -> Option<&'v drkl_vocab::TermInfo> {
     Some(match vocab.kind_of(name)? {
         TermKind::Class => &vocab.classes[name].info,
         TermKind::ObjectProperty => &vocab.object_properties[name].info,
@@ -472,10 +513,13 @@ pub fn references(
     pos: lsp::Position,
     include_declaration: bool,
 ) -> Vec<lsp::Location> {
-    // On a term's declaration in the ontology, or on a name in a rule file.
+    // On a term's name in the ontology (its declaration or any other axiom), or on a name
+    // in a rule file.
     let on_declaration = || {
         let offset = world.lines(path)?.offset(pos);
-        term_declared_at(world, path, offset)
+        crate::rename::term_in_ontology_at(world, path, offset)
+            .map(|(name, _)| name)
+            .or_else(|| term_declared_at(world, path, offset))
     };
     let (name, ns) = match occurrence_at(world, path, pos) {
         Some(occ) => match namespace(world, path, occ) {
@@ -1031,4 +1075,86 @@ pub fn formatting(world: &World, path: &str) -> Option<Vec<lsp::TextEdit>> {
         world.range(path, 0, text.len()),
         formatted,
     )])
+}
+
+// ---------------------------------------------------------------------------------------------
+// Workspace symbols
+
+/// How well `name` matches a workspace-symbol query, best first: the same name, a prefix,
+/// a substring, then a subsequence (the query's characters in order, as `lhb` matches
+/// `lead_hard_braking`), all ignoring case; `None` when it does not match. An empty query
+/// matches everything.
+pub fn query_rank(query: &str, name: &str) -> Option<u8> {
+    let q: String = query
+        .chars()
+        .filter(|c| !c.is_whitespace())
+        .flat_map(char::to_lowercase)
+        .collect();
+    let n = name.to_lowercase();
+    if q.is_empty() {
+        return Some(3);
+    }
+    if n == q {
+        return Some(0);
+    }
+    if n.starts_with(&q) {
+        return Some(1);
+    }
+    if n.contains(&q) {
+        return Some(2);
+    }
+    let mut chars = n.chars();
+    q.chars().all(|c| chars.any(|d| d == c)).then_some(3)
+}
+
+/// `workspace/symbol`: the rules, constants and ontology terms of the project whose names
+/// match `query` ([`query_rank`]), best matches first, then by name.
+#[allow(deprecated)] // `SymbolInformation::deprecated` must still be written.
+pub fn workspace_symbols(world: &World, query: &str) -> Vec<lsp::SymbolInformation> {
+    let mut found: Vec<(u8, lsp::SymbolInformation)> = Vec::new();
+    let mut push = |name: &str, kind, loc: Option<lsp::Location>, container: Option<String>| {
+        if let (Some(rank), Some(location)) = (query_rank(query, name), loc) {
+            found.push((
+                rank,
+                lsp::SymbolInformation {
+                    name: name.to_string(),
+                    kind,
+                    tags: None,
+                    deprecated: None,
+                    location,
+                    container_name: container,
+                },
+            ));
+        }
+    };
+    for (path, occs) in &world.occurrences {
+        let module = occs
+            .iter()
+            .find(|o| o.role == Role::Module)
+            .map(|o| o.name.clone());
+        for o in occs {
+            let kind = match o.role {
+                Role::RuleDef => lsp::SymbolKind::FUNCTION,
+                Role::ConstDef => lsp::SymbolKind::CONSTANT,
+                _ => continue,
+            };
+            let loc = location(world, path, o.span.start, o.span.end);
+            push(&o.name, kind, loc, module.clone());
+        }
+    }
+    let vocab = &world.vocabulary;
+    for (name, kind) in vocab.all_names() {
+        let kind = match kind {
+            TermKind::Class => lsp::SymbolKind::CLASS,
+            TermKind::ObjectProperty => lsp::SymbolKind::PROPERTY,
+            TermKind::DataProperty => lsp::SymbolKind::FIELD,
+            TermKind::Individual => lsp::SymbolKind::ENUM_MEMBER,
+        };
+        let loc = term_declaration(world, name)
+            .and_then(|(file, start, end)| location(world, file, start, end));
+        let module = term_info(vocab, name).map(|i| i.module.clone());
+        push(name, kind, loc, module);
+    }
+    found.sort_by(|(ra, a), (rb, b)| ra.cmp(rb).then_with(|| a.name.cmp(&b.name)));
+    found.into_iter().map(|(_, s)| s).collect()
 }

@@ -13,9 +13,12 @@
 //! A change to the project's `drkl.toml` (watched on disk, or edited, saved or closed in the
 //! client) loads the project afresh; the client's open documents keep their texts.
 
+pub mod actions;
 pub mod features;
 pub mod index;
 pub mod line_index;
+pub mod ofn;
+pub mod rename;
 pub mod server;
 pub mod transport;
 pub mod world;

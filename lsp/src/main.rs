@@ -8,11 +8,19 @@ fn main() {
              Speaks the Language Server Protocol over stdin/stdout. The project is found from the\n\
              client's root folder (a drkl.toml there or above an opened file), and loaded afresh\n\
              when that drkl.toml changes (on disk, or edited or saved in the client). Features:\n\
-             diagnostics (as `drklc check`), hover (terms, rules, constants, variables, test\n\
-             individuals), go to definition, find references (`describe` placeholders and the\n\
-             ontology declaration included), completion (placeholders inside `describe`),\n\
-             document symbols, formatting (as `drklc fmt`, line ends kept), semantic tokens,\n\
-             cancellation. A request whose `method` is not a string is answered InvalidRequest.\n\n\
+             diagnostics (as `drklc check`), quick fixes (the diagnostic's `did you mean`, the\n\
+             unit that fits a bare number, a spaced `name (`, a state term for an entity, a\n\
+             `///` line for W0103), hover (terms, rules, constants, variables, test individuals;\n\
+             a term's name in an .ofn file too), go to definition, find references (`describe`\n\
+             placeholders and the ontology declaration included), document highlights (writes:\n\
+             declarations, definitions, rule-head conclusions), rename with prepareRename\n\
+             (variables with their placeholders, constants, rules, ontology terms in every rule\n\
+             file and in the .ofn files; refused with a message for an invalid, miscased, taken\n\
+             or built-in name, or while a rule file has a syntax error), completion (placeholders\n\
+             inside `describe`), document symbols, workspace symbols (rules, constants, terms;\n\
+             case-insensitive substring or subsequence), formatting (as `drklc fmt`, line ends\n\
+             kept), semantic tokens, cancellation. A request whose `method` is not a string is\n\
+             answered InvalidRequest; a refused rename, RequestFailed with the reason.\n\n\
              Exit status: 0 when the session ends (`shutdown` then `exit`, or the client closes\n\
              the stream); 1 for `exit` before `shutdown`, or an I/O or protocol error (printed on\n\
              stderr)."

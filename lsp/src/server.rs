@@ -33,6 +33,19 @@ pub fn server_capabilities() -> lsp::ServerCapabilities {
             ..Default::default()
         }),
         document_symbol_provider: Some(lsp::OneOf::Left(true)),
+        document_highlight_provider: Some(lsp::OneOf::Left(true)),
+        workspace_symbol_provider: Some(lsp::OneOf::Left(true)),
+        rename_provider: Some(lsp::OneOf::Right(lsp::RenameOptions {
+            prepare_provider: Some(true),
+            work_done_progress_options: Default::default(),
+        })),
+        code_action_provider: Some(lsp::CodeActionProviderCapability::Options(
+            lsp::CodeActionOptions {
+                code_action_kinds: Some(vec![lsp::CodeActionKind::QUICKFIX]),
+                resolve_provider: Some(false),
+                work_done_progress_options: Default::default(),
+            },
+        )),
         document_formatting_provider: Some(lsp::OneOf::Left(true)),
         semantic_tokens_provider: Some(
             lsp::SemanticTokensServerCapabilities::SemanticTokensOptions(
@@ -621,6 +634,7 @@ impl Server {
                 Ok(())
             }
             Answer::BadParams(e) => respond_error(conn, req.id, ErrorCode::InvalidParams, &e),
+            Answer::Refused(e) => respond_error(conn, req.id, ErrorCode::RequestFailed, &e),
             Answer::UnknownMethod => {
                 respond_error(conn, req.id, ErrorCode::MethodNotFound, "unknown method")
             }
@@ -705,6 +719,9 @@ fn send_diagnostics(
 enum Answer {
     Value(serde_json::Value),
     BadParams(String),
+    /// A request the server understood but will not carry out (a rename it refuses): the
+    /// message says why, for the user.
+    Refused(String),
     UnknownMethod,
     /// The computation panicked (a bug); the message says so.
     Failed(String),
@@ -792,6 +809,50 @@ fn answer(world: &World, paths: &PathCache, req: &Request) -> Answer {
                 data: features::semantic_tokens(world, &uri_path(&p.text_document.uri)),
             })
         }),
+        DocumentHighlightRequest::METHOD => params::<lsp::DocumentHighlightParams>(req).map(|p| {
+            let tdp = p.text_document_position_params;
+            json(crate::rename::highlight(
+                world,
+                &uri_path(&tdp.text_document.uri),
+                tdp.position,
+            ))
+        }),
+        WorkspaceSymbolRequest::METHOD => params::<lsp::WorkspaceSymbolParams>(req).map(|p| {
+            json(lsp::WorkspaceSymbolResponse::Flat(
+                features::workspace_symbols(world, &p.query),
+            ))
+        }),
+        CodeActionRequest::METHOD => params::<lsp::CodeActionParams>(req).map(|p| {
+            json(crate::actions::code_actions(
+                world,
+                &uri_path(&p.text_document.uri),
+                p.range,
+                p.context.only.as_deref(),
+            ))
+        }),
+        PrepareRenameRequest::METHOD => {
+            let p = match params::<lsp::TextDocumentPositionParams>(req) {
+                Ok(p) => p,
+                Err(e) => return Answer::BadParams(e),
+            };
+            let path = uri_path(&p.text_document.uri);
+            match crate::rename::prepare(world, &path, p.position) {
+                Ok(r) => Ok(json(r)),
+                Err(why) => return Answer::Refused(why),
+            }
+        }
+        Rename::METHOD => {
+            let p = match params::<lsp::RenameParams>(req) {
+                Ok(p) => p,
+                Err(e) => return Answer::BadParams(e),
+            };
+            let tdp = p.text_document_position;
+            let path = uri_path(&tdp.text_document.uri);
+            match crate::rename::rename(world, &path, tdp.position, &p.new_name) {
+                Ok(edit) => Ok(json(edit)),
+                Err(why) => return Answer::Refused(why),
+            }
+        }
         _ => return Answer::UnknownMethod,
     };
     match result {

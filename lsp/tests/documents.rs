@@ -507,6 +507,24 @@ fn definition_and_references_answer_with_the_uri_the_client_opened() {
     let refs = refs.unwrap();
     assert_eq!(refs.len(), text.matches("lead_braking_thw").count());
     assert!(refs.iter().all(|l| l.uri == uri(&path)), "{refs:#?}");
+    // A rename edits the open document under the client's URI, and the files it has not
+    // opened under their own (canonical) paths.
+    let edit: Option<lsp::WorkspaceEdit> = c.result::<lsp::request::Rename>(lsp::RenameParams {
+        text_document_position: pos_params(&path, &text, "HardBraking(lead", 0),
+        new_name: "SevereBraking".into(),
+        work_done_progress_params: Default::default(),
+    });
+    let changes = edit.unwrap().changes.unwrap();
+    let mut uris: Vec<String> = changes.keys().map(|u| u.to_string()).collect();
+    uris.sort();
+    let canonical = |rel: &str| uri(&std::fs::canonicalize(dir.join("proj").join(rel)).unwrap());
+    let mut want = vec![
+        uri(&path).to_string(),
+        canonical("rules/events.drkl").to_string(),
+        canonical("ontology/starter.ofn").to_string(),
+    ];
+    want.sort();
+    assert_eq!(uris, want);
     c.shutdown();
     let _ = std::fs::remove_dir_all(&dir);
 }

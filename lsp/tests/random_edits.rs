@@ -110,7 +110,7 @@ fn edit_and_query(edited: &Path, queried: &Path, snippets: &[&str], n: usize, se
             text_document: lsp::TextDocumentIdentifier::new(uri(queried)),
             position: lsp::Position::new(line, rng.below(40) as u32),
         };
-        let resp = match version % 7 {
+        let resp = match version % 12 {
             0 => c.request::<lsp::request::HoverRequest>(lsp::HoverParams {
                 text_document_position_params: pos,
                 work_done_progress_params: Default::default(),
@@ -144,6 +144,31 @@ fn edit_and_query(edited: &Path, queried: &Path, snippets: &[&str], n: usize, se
                 work_done_progress_params: Default::default(),
                 partial_result_params: Default::default(),
             }),
+            6 => c.request::<lsp::request::PrepareRenameRequest>(pos),
+            7 => c.request::<lsp::request::Rename>(lsp::RenameParams {
+                text_document_position: pos,
+                new_name: ["renamed", "Renamed", "rule", "x y"][version % 4].into(),
+                work_done_progress_params: Default::default(),
+            }),
+            8 => {
+                c.request::<lsp::request::DocumentHighlightRequest>(lsp::DocumentHighlightParams {
+                    text_document_position_params: pos,
+                    work_done_progress_params: Default::default(),
+                    partial_result_params: Default::default(),
+                })
+            }
+            9 => c.request::<lsp::request::CodeActionRequest>(lsp::CodeActionParams {
+                text_document: pos.text_document,
+                range: lsp::Range::new(pos.position, lsp::Position::new(pos.position.line + 3, 0)),
+                context: Default::default(),
+                work_done_progress_params: Default::default(),
+                partial_result_params: Default::default(),
+            }),
+            10 => c.request::<lsp::request::WorkspaceSymbolRequest>(lsp::WorkspaceSymbolParams {
+                query: snippets[rng.below(snippets.len())].trim().into(),
+                work_done_progress_params: Default::default(),
+                partial_result_params: Default::default(),
+            }),
             _ => c.request::<lsp::request::Formatting>(lsp::DocumentFormattingParams {
                 text_document: pos.text_document,
                 options: Default::default(),
@@ -151,9 +176,11 @@ fn edit_and_query(edited: &Path, queried: &Path, snippets: &[&str], n: usize, se
             }),
         };
         if let Some(e) = resp.error {
-            assert_eq!(
-                e.code,
-                lsp_server::ErrorCode::ContentModified as i32,
+            // A rename may be refused (RequestFailed, with its reason); nothing may fail.
+            let refused = e.code == lsp_server::ErrorCode::RequestFailed as i32
+                && matches!(version % 12, 6 | 7);
+            assert!(
+                refused || e.code == lsp_server::ErrorCode::ContentModified as i32,
                 "edit {version}: {e:?}"
             );
         }
