@@ -28,8 +28,8 @@ pub fn cli() -> clap::Command {
     cmd
 }
 
-/// The stack of the threads that run a command (`main.rs`, `batch`'s workers): the reference
-/// interpreter (`--rules`) recurses once per body atom of a rule. drklc's, for the same reason.
+/// The stack of the threads that run a command (`main.rs`, `batch`'s workers): drklc's, a
+/// margin only (no stage recurses deeper than the parser's nesting bound; see there).
 pub const STACK: usize = drklc::cli::STACK;
 
 /// Runs `drkl` with these arguments; returns the exit status (0 ok, 1 bad input or failure,
