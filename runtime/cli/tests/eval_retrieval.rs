@@ -284,6 +284,12 @@ fn vlm_query_source_asks_a_local_server() {
     for b in &bodies {
         assert!(b.contains("KEYWORDS:") && b.contains("SUMMARY:"), "{b}");
         assert!(b.contains("data:image/png;base64,"), "the frames are sent");
+        // The prompt says what the request carries: these scenes' five BEV renderings.
+        assert!(
+            b.contains("You see five rendered bird's-eye views"),
+            "the describe prompt words the frames sent: {b}"
+        );
+        assert_eq!(b.matches("data:image/png;base64,").count(), 5, "{b}");
     }
     for line in std::fs::read_to_string(&per_scene).unwrap().lines() {
         let l: Value = serde_json::from_str(line).unwrap();

@@ -27,11 +27,18 @@ pub struct SceneQuery {
 }
 
 /// What the retrieval baselines ask a VLM about a scene's frames (the paper's VLM-extracted
-/// keywords and VLM-generated summary); [`SceneQuery::from_vlm_answer`] reads the answer.
-pub const VLM_DESCRIBE_PROMPT: &str = "You see the current front-camera frame of a driving scene and earlier frames. \
-Describe the scene for a search in a driving-risk rule base. Answer in exactly two parts, with no other text:\n\
+/// keywords and VLM-generated summary), after the sentence that says what the frames are
+/// ([`vlm_describe_prompt`]); [`SceneQuery::from_vlm_answer`] reads the answer.
+pub const VLM_DESCRIBE_INSTRUCTIONS: &str = "Describe the scene for a search in a driving-risk rule base. \
+Answer in exactly two parts, with no other text:\n\
 KEYWORDS: <comma-separated keywords: road users, their states and manoeuvres, road elements, visibility>\n\
 SUMMARY: <one paragraph describing the scene and what each road user is doing>";
+
+/// The describe prompt for frames that `visual_input` words (`drkl_vlm`'s
+/// `VisualInput::describe`, as prompt-v2 does), so the prompt says what the request carries.
+pub fn vlm_describe_prompt(visual_input: &str) -> String {
+    format!("{visual_input}\n{VLM_DESCRIBE_INSTRUCTIONS}")
+}
 
 /// Classes that every scene has; they would match every rule.
 const UBIQUITOUS: &[&str] = &["Frame", "CurrentFrame", "State", "EgoVehicle"];
@@ -229,7 +236,7 @@ impl SceneQuery {
         }
     }
 
-    /// Reads a VLM's answer to [`VLM_DESCRIBE_PROMPT`]: a `KEYWORDS:` line (comma-separated) and a
+    /// Reads a VLM's answer to [`vlm_describe_prompt`]: a `KEYWORDS:` line (comma-separated) and a
     /// `SUMMARY:` that runs to the end of the answer. Headers are case-insensitive; either one
     /// missing or empty is an error that quotes the answer's start.
     pub fn from_vlm_answer(text: &str) -> Result<Self, String> {

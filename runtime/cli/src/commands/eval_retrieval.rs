@@ -13,7 +13,7 @@ use crate::output::{
 };
 use crate::pipeline::Pipeline;
 use drkl_ir::closure::ProvenanceLevel;
-use drkl_retrieval::query::VLM_DESCRIBE_PROMPT;
+use drkl_retrieval::query::vlm_describe_prompt;
 use drkl_retrieval::{
     evaluate, Baselines, Pool, Retriever, SceneQuery, SceneReference, SceneRetrieval, TableRow,
 };
@@ -21,6 +21,7 @@ use drkl_scene::Scene;
 use drkl_vlm::backend::openai::OpenAiChat;
 use drkl_vlm::backend::HttpConfig;
 use drkl_vlm::bev::{scene_frames, BevStyle};
+use drkl_vlm::request::VisualInput;
 use drkl_vlm::{Vlm, VlmRequest};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -187,10 +188,11 @@ fn describer(a: &EvalRetrievalArgs) -> CliResult<Option<OpenAiChat>> {
 
 /// Asks the VLM to describe a scene's frames and reads its keywords and summary.
 fn vlm_query(vlm: &OpenAiChat, name: &str, scene: &Scene) -> Result<SceneQuery, String> {
+    let frames = scene_frames(scene, BevStyle::default())?;
     let request = VlmRequest {
         id: scene.id.clone(),
-        frames: scene_frames(scene, BevStyle::default())?,
-        prompt: VLM_DESCRIBE_PROMPT.to_string(),
+        prompt: vlm_describe_prompt(&VisualInput::of(&frames).describe()),
+        frames,
         prompt_version: None,
     };
     let reply = vlm
