@@ -161,8 +161,8 @@ fn a_body_line_may_start_with_a_parenthesis() {
     assert_eq!(format_source(text).as_deref(), Ok(text));
 }
 
-/// The text of an expression: names, calls, numbers with units, `(...)`, `-` and operators,
-/// nested a few levels.
+/// The text of an expression: names, calls (`min`/`max` with two arguments), numbers with
+/// units, `(...)`, `-` and operators, nested a few levels.
 fn expression() -> impl Strategy<Value = String> {
     let leaf = prop_oneof![
         Just("v".to_string()),
@@ -174,6 +174,8 @@ fn expression() -> impl Strategy<Value = String> {
         prop_oneof![
             inner.clone().prop_map(|e| format!("({e})")),
             inner.clone().prop_map(|e| format!("abs({e})")),
+            (inner.clone(), inner.clone()).prop_map(|(l, r)| format!("max({l}, {r})")),
+            (inner.clone(), inner.clone()).prop_map(|(l, r)| format!("min({l},{r})")),
             inner.clone().prop_map(|e| format!("-{e}")),
             (inner.clone(), inner.clone()).prop_map(|(l, r)| format!("{l} + {r}")),
             (inner.clone(), inner).prop_map(|(l, r)| format!("{l} * {r}")),
@@ -211,4 +213,14 @@ proptest! {
         });
         prop_assert!(!spaced, "a name spaced from its `(`: {}", once);
     }
+}
+
+/// `min` and `max` are calls like `abs`: their two arguments are separated by `, `.
+#[test]
+fn min_and_max_calls_are_formatted_like_other_calls() {
+    let text = "module m\n\nevent rule r {\n    a: Vehicle\n    f: Frame\n    \
+                let v = max( speed(a @ f),2 m/s )\n    min(v,max(v , 1 m/s))>1 m/s\n} => Stopped(a @ f)\n";
+    let want = "module m\n\nevent rule r {\n    a: Vehicle\n    f: Frame\n    \
+                let v = max(speed(a @ f), 2 m/s)\n    min(v, max(v, 1 m/s)) > 1 m/s\n} => Stopped(a @ f)\n";
+    assert_eq!(format_source(text).as_deref(), Ok(want));
 }

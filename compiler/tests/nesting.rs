@@ -137,6 +137,12 @@ fn every_stage_works_at_the_limit() {
         wrapped(n - 1, "abs(", "speed(p @ f)", ")")
     );
     assert_eq!(codes_of(&calls), Vec::<String>::new());
+    // Two-argument calls: `max(max(...speed(p @ f)..., 0), 0)`.
+    let max_calls = format!(
+        "    {} <= slow",
+        wrapped(n - 1, "max(", "speed(p @ f)", ", 0)")
+    );
+    assert_eq!(codes_of(&max_calls), Vec::<String>::new());
     // An operator chain (left-nested: one level per operator) ending in a call.
     let ops = format!("    {} <= slow", chain(n - 2));
     assert_eq!(codes_of(&ops), Vec::<String>::new());
@@ -157,6 +163,14 @@ fn nesting_past_the_limit_is_e0002_not_a_crash() {
     let calls = |n| format!("    {} <= slow", wrapped(n, "abs(", "speed(p @ f)", ")"));
     assert_eq!(codes_of(&calls(n)), e0002);
     assert_eq!(codes_of(&calls(5000)), e0002);
+    let min_calls = |n| {
+        format!(
+            "    {} <= slow",
+            wrapped(n, "min(", "speed(p @ f)", ", slow)")
+        )
+    };
+    assert_eq!(codes_of(&min_calls(n)), e0002);
+    assert_eq!(codes_of(&min_calls(5000)), e0002);
     let ops = |n| format!("    {} <= slow", chain(n));
     assert_eq!(codes_of(&ops(n)), e0002);
     assert_eq!(codes_of(&ops(20_000)), e0002);

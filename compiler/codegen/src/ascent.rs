@@ -206,6 +206,10 @@ fn rule_text(rb: &RuleBase, constants: &[String], rule: &Rule, order: Option<&[u
                     ArithOp::Round => format!("({a} + 0.5).floor()"),
                     ArithOp::Floor => format!("{a}.floor()"),
                     ArithOp::Ceil => format!("{a}.ceil()"),
+                    ArithOp::Min | ArithOp::Max => {
+                        let (on_ge, on_lt) = if *op == ArithOp::Max { ("a", "b") } else { ("b", "a") };
+                        format!("{{ let a: f64 = {a}; let b: f64 = {b}; if (a - b).abs() <= {span:?} {{ if a >= b {{ {on_ge} }} else {{ {on_lt} }} }} else {{ f64::NAN }} }}", span = drkl_ir::builtins::MIN_MAX_SPAN)
+                    }
                 };
                 let seen_out = !seen.insert(out.0);
                 if seen_out {

@@ -1367,6 +1367,14 @@ impl Gen<'_> {
             ArithOp::Round => finite(format!("({a} + 0.5).floor()")),
             ArithOp::Floor => finite(format!("{a}.floor()")),
             ArithOp::Ceil => finite(format!("{a}.ceil()")),
+            // drkl_ir::builtins::min_max, inline.
+            ArithOp::Min | ArithOp::Max => {
+                let (on_ge, on_lt) = if op == ArithOp::Max { ("a", "b") } else { ("b", "a") };
+                return format!(
+                    "{{ let a: f64 = {a}; let b: f64 = {b}; if (a - b).abs() <= {span:?} {{ Some(if a >= b {{ {on_ge} }} else {{ {on_lt} }}) }} else {{ None }} }}",
+                    span = drkl_ir::builtins::MIN_MAX_SPAN
+                );
+            }
             ArithOp::Pow => match args.get(1) {
                 Some(Term::Const(Value::Num(n))) if *n == n.trunc() && n.abs() <= i32::MAX as f64 => {
                     finite(format!("{a}.powi({})", *n as i32))

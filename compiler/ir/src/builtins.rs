@@ -26,8 +26,26 @@ pub fn arith(op: ArithOp, a: f64, b: f64) -> Option<f64> {
         ArithOp::Round => round(a),
         ArithOp::Floor => a.floor(),
         ArithOp::Ceil => a.ceil(),
+        ArithOp::Min => return min_max(false, a, b),
+        ArithOp::Max => return min_max(true, a, b),
     };
     r.is_finite().then_some(r)
+}
+
+/// The largest `|a - b|` for which `min`/`max` hold: the SWRL encoding computes
+/// `2 |a - b| + 1`, which must be finite (docs/owl-backend.md).
+pub const MIN_MAX_SPAN: f64 = f64::MAX / 2.0;
+
+/// `max(a, b)` (`larger`) or `min(a, b)`: `a` when `a >= b` for `max`, `b` for `min`, and the
+/// other input otherwise. `None` (the rule fails) when `|a - b|` is over [`MIN_MAX_SPAN`],
+/// where the SWRL encoding would overflow: every engine then agrees with Pellet.
+#[inline]
+pub fn min_max(larger: bool, a: f64, b: f64) -> Option<f64> {
+    if (a - b).abs() <= MIN_MAX_SPAN {
+        Some(if (a >= b) == larger { a } else { b })
+    } else {
+        None
+    }
 }
 
 /// `pow(a, n)`: integer exponents by repeated multiplication (`powi`), others by `powf`.

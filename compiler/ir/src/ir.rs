@@ -99,7 +99,10 @@ pub enum CmpOp {
 }
 
 /// Arithmetic built-ins, each of which Pellet evaluates (swrlb:add, subtract, multiply,
-/// divide, abs, unaryMinus, pow, round, floor, ceiling).
+/// divide, abs, unaryMinus, pow, round, floor, ceiling). `Min` and `Max` have no swrlb
+/// built-in: the SWRL backend writes them as a chain of the others that selects the smaller or
+/// larger input exactly (docs/owl-backend.md), so every engine computes the exact minimum or
+/// maximum (`builtins::min_max`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum ArithOp {
     Add,
@@ -114,13 +117,23 @@ pub enum ArithOp {
     Round,
     Floor,
     Ceil,
+    /// `min(a, b)`: the smaller input, exactly.
+    Min,
+    /// `max(a, b)`: the larger input, exactly.
+    Max,
 }
 
 impl ArithOp {
     /// Number of inputs.
     pub fn arity(self) -> usize {
         match self {
-            ArithOp::Add | ArithOp::Sub | ArithOp::Mul | ArithOp::Div | ArithOp::Pow => 2,
+            ArithOp::Add
+            | ArithOp::Sub
+            | ArithOp::Mul
+            | ArithOp::Div
+            | ArithOp::Pow
+            | ArithOp::Min
+            | ArithOp::Max => 2,
             _ => 1,
         }
     }

@@ -57,6 +57,8 @@ pub fn arith_name(op: ArithOp) -> &'static str {
         ArithOp::Round => "round",
         ArithOp::Floor => "floor",
         ArithOp::Ceil => "ceil",
+        ArithOp::Min => "min",
+        ArithOp::Max => "max",
     }
 }
 

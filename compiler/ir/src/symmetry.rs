@@ -9,7 +9,7 @@
 //!
 //! The test is syntactic. Atoms are compared in a normal form the caller gives (an inverse
 //! property's atom written as its partner's); built-ins must map onto built-ins of the same
-//! form, with the arguments of `!=`, `==`, `+` and `*` in either order, so `abs(a - b)` and
+//! form, with the arguments of `!=`, `==`, `+`, `*`, `min` and `max` in either order, so `abs(a - b)` and
 //! `abs(b - a)` do not match. A body it rejects is only a missed shortcut.
 
 use crate::ir::*;
@@ -121,7 +121,10 @@ impl Matching {
                     ([a1, a2], [b1, b2]) => self.pair(
                         (a1, a2),
                         (b1, b2),
-                        matches!(op, ArithOp::Add | ArithOp::Mul),
+                        matches!(
+                            op,
+                            ArithOp::Add | ArithOp::Mul | ArithOp::Min | ArithOp::Max
+                        ),
                     ),
                     _ => args.iter().zip(args2).all(|(s, t)| self.terms(s, t)),
                 }

@@ -253,6 +253,8 @@ impl RuleParser<'_> {
                 "round" => ArithOp::Round,
                 "floor" => ArithOp::Floor,
                 "ceil" => ArithOp::Ceil,
+                "min" => ArithOp::Min,
+                "max" => ArithOp::Max,
                 _ => return Err(format!("unknown built-in `{name}`")),
             };
             let args = args

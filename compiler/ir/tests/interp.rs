@@ -171,6 +171,9 @@ fn instantiations<'a>(rule: &Rule, known: &'a [Fact]) -> Vec<(Vec<&'a Fact>, Vec
                             ArithOp::Round => Some((a + 0.5).floor()),
                             ArithOp::Floor => Some(a.floor()),
                             ArithOp::Ceil => Some(a.ceil()),
+                            // Exact, and failing where the SWRL encoding overflows.
+                            ArithOp::Min => ((a - c).abs() <= f64::MAX / 2.0).then(|| a.min(c)),
+                            ArithOp::Max => ((a - c).abs() <= f64::MAX / 2.0).then(|| a.max(c)),
                         };
                         match r.filter(|x| x.is_finite()) {
                             Some(x) => {
@@ -361,6 +364,14 @@ fn builtins_round_half_up_and_fail_on_non_finite_results() {
     assert_eq!(arith(ArithOp::Ceil, -1.5, 0.0), Some(-1.0));
     assert_eq!(arith(ArithOp::Neg, 3.0, 0.0), Some(-3.0));
     assert_eq!(arith(ArithOp::Abs, -3.0, 0.0), Some(3.0));
+    assert_eq!(arith(ArithOp::Max, 0.1, 0.2), Some(0.2));
+    assert_eq!(arith(ArithOp::Min, 0.1, 0.2), Some(0.1));
+    assert_eq!(arith(ArithOp::Max, -3.0, -3.0), Some(-3.0));
+    assert_eq!(arith(ArithOp::Min, 1e16, 1.0), Some(1.0));
+    assert_eq!(arith(ArithOp::Max, f64::MAX, -f64::MAX), None);
+    let span = drkl_ir::builtins::MIN_MAX_SPAN;
+    assert_eq!(arith(ArithOp::Min, span, 0.0), Some(0.0));
+    assert_eq!(arith(ArithOp::Min, f64::MAX, 0.0), None);
 }
 
 #[test]

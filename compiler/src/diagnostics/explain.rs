@@ -46,7 +46,7 @@ pub fn explain(code: Code) -> Explanation {
         Code::E0103 => (
             "An atom or function has the wrong number of arguments: classes take one, properties two \
              (one when a data property is used as a function), `abs/round/floor/ceil` one, `pow` two \
-             with a literal integer exponent.",
+             with a literal integer exponent, `min/max` two in the same unit.",
             "    Vehicle(a, b)         // E0103: a class takes 1 argument",
             "Give the number of arguments the help shows.",
         ),
@@ -162,11 +162,11 @@ pub fn explain(code: Code) -> Explanation {
         Code::E0801 => (
             "The function is not a built-in that Pellet evaluates, so the SWRL backend could not emit the \
              rule and the two backends would disagree. Available: + - * /, abs, pow with an integer \
-             exponent, round, floor, ceil, and comparisons. There is no min, max, sqrt, trigonometry, \
-             string or date built-in.",
-            "    min(gap_front(a @ f), gap_rear(a @ f)) < 5 m   // E0801",
-            "Write two comparisons (`gap_front(a @ f) < 5 m` in one rule, `gap_rear(a @ f) < 5 m` in \
-             another), compare squares instead of roots, or let the scene adapter compute the value.",
+             exponent, round, floor, ceil, min and max of two values, and comparisons. There is no \
+             sqrt, trigonometry, string or date built-in.",
+            "    sqrt(pow(dx(a @ f), 2) + pow(dy(a @ f), 2)) < 5 m   // E0801",
+            "Compare squares instead of roots (`pow(dx(a @ f), 2) + pow(dy(a @ f), 2) < pow(5 m, 2)`), \
+             write two comparisons, or let the scene adapter compute the value.",
         ),
         Code::E0901 => (
             "An axiom of the ontology lies outside the OWL 2 RL fragment that DRKL turns into rules \

@@ -111,6 +111,12 @@ pub enum Expr {
         base: Box<Expr>,
         exp: i32,
     },
+    /// `min(lhs, rhs)` / `max(lhs, rhs)`, both sides in one unit.
+    MinMax {
+        max: bool,
+        lhs: Box<Expr>,
+        rhs: Box<Expr>,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -18,11 +18,9 @@ use drkl_vocab::{Datatype, TermKind, Vocabulary};
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 
 /// The built-in functions of the language (all evaluated by Pellet).
-const BUILTIN_FNS: &[&str] = &["abs", "pow", "round", "floor", "ceil"];
+const BUILTIN_FNS: &[&str] = &["abs", "pow", "round", "floor", "ceil", "min", "max"];
 /// Functions users reach for that Pellet cannot evaluate (E0801), with the way around.
 const NON_PELLET_FNS: &[(&str, &str)] = &[
-    ("min", "write two comparisons instead: `a < c` and `b < c`"),
-    ("max", "write two comparisons instead: `a < c` and `b < c`"),
     ("sqrt", "compare squares instead: `pow(x, 2) < pow(c, 2)`"),
     (
         "hypot",
@@ -113,6 +111,14 @@ enum Lit {
     No,
     Bare { text: String },
     Zero,
+}
+
+/// Where two operands that must share a unit meet: an operator, or a `min`/`max` call (the
+/// span of its name).
+#[derive(Debug, Clone, Copy)]
+enum Between {
+    Op(Span),
+    Args(Span),
 }
 
 /// What a term denotes, for domain and range checks.
@@ -1215,7 +1221,13 @@ impl<'a> Checker<'a> {
         }
         let (l, lt) = self.expr(cx, lhs);
         let (r, rt) = self.expr(cx, rhs);
-        self.same_units(cx.file, (&lt, lhs), (&rt, rhs), op_span, "compared with")?;
+        self.same_units(
+            cx.file,
+            (&lt, lhs),
+            (&rt, rhs),
+            Between::Op(op_span),
+            "compared with",
+        )?;
         let _ = span;
         Some(BodyItem::Compare { op, lhs: l, rhs: r })
     }
@@ -1253,15 +1265,28 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// Checks that two sides of `+`, `-` or a comparison have the same dimension.
+    /// Checks that two sides of `+`, `-` or a comparison, or the two arguments of `min` or
+    /// `max`, have the same dimension.
     fn same_units(
         &mut self,
         file: FileId,
         l: (&Ty, &ast::Expr),
         r: (&Ty, &ast::Expr),
-        op_span: Span,
+        between: Between,
         verb: &str,
     ) -> Option<Dim> {
+        let (op_span, both, second) = match between {
+            Between::Op(s) => (
+                s,
+                "so both sides must have the same unit",
+                "the right-hand side",
+            ),
+            Between::Args(s) => (
+                s,
+                "so both arguments must have the same unit",
+                "the second argument",
+            ),
+        };
         let (Ty::Num { dim: ld, lit: ll }, Ty::Num { dim: rd, lit: rl }) = (l.0, r.0) else {
             return None;
         };
@@ -1280,15 +1305,13 @@ impl<'a> Checker<'a> {
             (Lit::Bare { text }, _) if ld.is_none() => (l.1, r.1, *rd, text.clone()),
             _ => {
                 let ratio = ld.per(*rd);
-                let mut help = format!(
-                    "the right-hand side must be in `{ld}` to fit",
-                    ld = display_dim(*ld)
-                );
+                let mut help = format!("{second} must be in `{ld}` to fit", ld = display_dim(*ld));
                 if !ld.is_none() && !rd.is_none() {
                     if let Some(w) = ratio.describe() {
                         if !ratio.is_none() {
                             help.push_str(&format!(
-                                "; the two sides differ by `{}` ({w}): multiply the right-hand side by {w}, or use a quantity in `{ld}`",
+                                "; the two {} differ by `{}` ({w}): multiply {second} by {w}, or use a quantity in `{ld}`",
+                                if matches!(between, Between::Op(_)) { "sides" } else { "arguments" },
                                 display_dim(ratio),
                                 ld = display_dim(*ld)
                             ));
@@ -1313,7 +1336,7 @@ impl<'a> Checker<'a> {
                     )
                     .at(file, r.1.span, format!("this is in {}", in_unit(*rd)))
                     .with_secondary(file, l.1.span, format!("this is in {}", in_unit(*ld)))
-                    .with_secondary(file, op_span, "so both sides must have the same unit")
+                    .with_secondary(file, op_span, both)
                     .with_help(help),
                 );
                 return None;
@@ -1414,7 +1437,7 @@ impl<'a> Checker<'a> {
         match op {
             BinOp::Add | BinOp::Sub => {
                 let verb = if op == BinOp::Add { "plus" } else { "minus" };
-                match self.same_units(cx.file, (&lt, lhs), (&rt, rhs), op_span, verb) {
+                match self.same_units(cx.file, (&lt, lhs), (&rt, rhs), Between::Op(op_span), verb) {
                     Some(dim) => {
                         let lit = if matches!(
                             lt,
@@ -1567,6 +1590,9 @@ impl<'a> Checker<'a> {
             }
             return (Expr::Number(0.0), Ty::Error);
         }
+        if name == "min" || name == "max" {
+            return self.min_max_call(cx, e, func, args);
+        }
         if BUILTIN_FNS.contains(&name) {
             return self.builtin_call(cx, e, name, args);
         }
@@ -1579,7 +1605,7 @@ impl<'a> Checker<'a> {
             Diagnostic::new(Code::E0801, format!("`{name}` is not a built-in that Pellet can evaluate"))
                 .at(cx.file, func.span, "not supported by the SWRL backend")
                 .with_help(help)
-                .with_note("the built-ins are + - * /, abs, pow (integer exponent), round, floor, ceil and comparisons"),
+                .with_note("the built-ins are + - * /, abs, pow (integer exponent), round, floor, ceil, min, max and comparisons"),
         );
     }
 
@@ -1621,6 +1647,44 @@ impl<'a> Checker<'a> {
         )
     }
 
+    /// `min(a, b)` / `max(a, b)`: two arguments in one unit (as `a + b`), the result in it.
+    fn min_max_call(
+        &mut self,
+        cx: &mut RuleCx,
+        e: &ast::Expr,
+        func: &ast::Ident,
+        args: &[ast::Expr],
+    ) -> (Expr, Ty) {
+        let name = func.name.as_str();
+        if args.len() != 2 {
+            self.report_builtin_arity(cx, e, name, 2, args.len());
+            for a in args {
+                self.expr(cx, a);
+            }
+            return (Expr::Number(0.0), Ty::Error);
+        }
+        let (l, lt) = self.expr(cx, &args[0]);
+        let (r, rt) = self.expr(cx, &args[1]);
+        let ty = match self.same_units(
+            cx.file,
+            (&lt, &args[0]),
+            (&rt, &args[1]),
+            Between::Args(func.span),
+            "compared with",
+        ) {
+            Some(dim) => Ty::Num { dim, lit: Lit::No },
+            None => Ty::Error,
+        };
+        (
+            Expr::MinMax {
+                max: name == "max",
+                lhs: Box::new(l),
+                rhs: Box::new(r),
+            },
+            ty,
+        )
+    }
+
     fn report_builtin_arity(
         &mut self,
         cx: &RuleCx,
@@ -1641,6 +1705,8 @@ impl<'a> Checker<'a> {
             .at(cx.file, e.span, format!("expected {want}"))
             .with_help(if name == "pow" {
                 "write `pow(x, 2)`".to_string()
+            } else if want == 2 {
+                format!("write `{name}(a, b)`: two values in one unit")
             } else {
                 format!("write `{name}(x)`")
             }),

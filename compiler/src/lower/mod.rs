@@ -345,6 +345,8 @@ impl<'a> RuleLowering<'a> {
             Unary(ArithOp, Option<ResultName>),
             Pow(i32, Option<ResultName>),
             Binary(BinOp, Option<ResultName>),
+            /// `min`/`max` of the two terms on top of `terms`.
+            MinMax(ArithOp, Option<ResultName>),
             /// The term on top of `terms` is this `let`'s.
             Bind(hir::LocalId),
         }
@@ -393,6 +395,12 @@ impl<'a> RuleLowering<'a> {
                             tasks.push(Task::Lower(rhs, None));
                             tasks.push(Task::Lower(lhs, None));
                         }
+                        hir::Expr::MinMax { max, lhs, rhs } => {
+                            let op = if *max { ArithOp::Max } else { ArithOp::Min };
+                            tasks.push(Task::MinMax(op, name));
+                            tasks.push(Task::Lower(rhs, None));
+                            tasks.push(Task::Lower(lhs, None));
+                        }
                     }
                 }
                 Task::Unary(op, name) => {
@@ -425,6 +433,12 @@ impl<'a> RuleLowering<'a> {
                             ArithOp::Div
                         }
                     };
+                    let t = self.arith(op, vec![l, r], name);
+                    terms.push(t);
+                }
+                Task::MinMax(op, name) => {
+                    let r = pop(&mut terms);
+                    let l = pop(&mut terms);
                     let t = self.arith(op, vec![l, r], name);
                     terms.push(t);
                 }
@@ -498,6 +512,10 @@ fn fold(e: &hir::Expr) -> Option<f64> {
             }
         }
         hir::Expr::Pow { base, exp } => fold(base)?.powi(*exp),
+        hir::Expr::MinMax { max, lhs, rhs } => {
+            let (l, r) = (fold(lhs)?, fold(rhs)?);
+            drkl_ir::builtins::min_max(*max, l, r)?
+        }
         hir::Expr::Binary { op, lhs, rhs } => {
             let (l, r) = (fold(lhs)?, fold(rhs)?);
             match op {

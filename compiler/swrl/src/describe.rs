@@ -280,6 +280,15 @@ impl<'a> Words<'a> {
             ArithOp::Round => format!("{} rounded", a(0)),
             ArithOp::Floor => format!("{} rounded down", a(0)),
             ArithOp::Ceil => format!("{} rounded up", a(0)),
+            ArithOp::Min | ArithOp::Max => {
+                let t = |i: usize| args.get(i).map(|t| self.term(t, None)).unwrap_or_default();
+                let which = if op == ArithOp::Max {
+                    "larger"
+                } else {
+                    "smaller"
+                };
+                format!("the {which} of {} and {}", t(0), t(1))
+            }
         }
     }
 

@@ -91,12 +91,44 @@ struct RuleLowering<'a> {
     vocab: &'a Vocabulary,
     rb: &'a RuleBase,
     rule: &'a Rule,
+    /// The IRIs of the rule's variables, then those of the `min`/`max` encodings' own
+    /// variables (`MIN_MAX_STEPS` per `min`/`max`, in body order).
     var_iris: Vec<String>,
 }
 
+/// The variables of the `min`/`max` encoding (`min_max`), named after the result.
+const MIN_MAX_STEPS: [&str; 9] = [
+    "diff", "dist", "twice", "den", "ratio", "lt", "ge", "pa", "pb",
+];
+
 impl<'a> RuleLowering<'a> {
     fn new(vocab: &'a Vocabulary, rb: &'a RuleBase, rule: &'a Rule) -> Self {
-        let var_iris = names::variable_iris(rule.vars.iter().map(|v| v.name.as_str()));
+        let helpers: Vec<String> = rule
+            .body
+            .iter()
+            .filter_map(|b| match b {
+                BodyAtom::Builtin(Builtin::Arith {
+                    op: ArithOp::Min | ArithOp::Max,
+                    out,
+                    ..
+                }) => Some(out),
+                _ => None,
+            })
+            .flat_map(|out| {
+                let base = rule
+                    .vars
+                    .get(out.0 as usize)
+                    .map_or("m", |v| v.name.as_str())
+                    .to_string();
+                MIN_MAX_STEPS.iter().map(move |s| format!("{base}_{s}"))
+            })
+            .collect();
+        let var_iris = names::variable_iris(
+            rule.vars
+                .iter()
+                .map(|v| v.name.as_str())
+                .chain(helpers.iter().map(String::as_str)),
+        );
         RuleLowering {
             vocab,
             rb,
@@ -181,6 +213,7 @@ impl<'a> RuleLowering<'a> {
         &self,
         b: &Builtin,
         body: &[BodyAtom],
+        min_max_index: &mut usize,
         out: &mut Vec<BodyItem>,
     ) -> Result<(), LowerError> {
         match b {
@@ -204,6 +237,11 @@ impl<'a> RuleLowering<'a> {
                         args.len()
                     )));
                 }
+                if matches!(op, ArithOp::Min | ArithOp::Max) {
+                    let i = *min_max_index;
+                    *min_max_index += 1;
+                    return self.min_max(*op == ArithOp::Max, *result, args, i, out);
+                }
                 if *op == ArithOp::Div {
                     self.division_guard(&args[1], body, out)?;
                 }
@@ -224,6 +262,74 @@ impl<'a> RuleLowering<'a> {
                 atom: SwrlAtom::Same(self.iarg(x)?, self.iarg(y)?),
                 guard: false,
             }),
+        }
+        Ok(())
+    }
+
+    /// `m = max(a, b)` or `min(a, b)` (`index`: which of the rule's `min`/`max`) in swrlb
+    /// arithmetic that selects an input exactly, so that Pellet computes what the native
+    /// engines do (`drkl_ir::builtins::min_max`):
+    ///
+    /// ```text
+    /// d = a - b;  r = d / (2 |d| + 1)       r in [-1/2, 1/2], negative exactly when a < b
+    /// lt = floor(r);  ge = lt + 1           lt = -1, ge = 0 when a < b; lt = 0, ge = 1 otherwise
+    /// max: m = a * ge - b * lt              min: m = b * ge - a * lt
+    /// ```
+    ///
+    /// `d` has the sign of `a - b` and is zero only when `a == b` (IEEE subtraction), `2 |d| + 1`
+    /// is at least 1 (no division guard) and at least `2 |d|`, so `|r| <= 1/2`; one product is
+    /// the selected input times 1 and the other a zero, so `m` is that input, unrounded. It
+    /// overflows only when `|a - b| > MIN_MAX_SPAN`, where every engine fails the rule.
+    fn min_max(
+        &self,
+        larger: bool,
+        result: VarId,
+        args: &[Term],
+        index: usize,
+        out: &mut Vec<BodyItem>,
+    ) -> Result<(), LowerError> {
+        let base = self.rule.vars.len() + index * MIN_MAX_STEPS.len();
+        let v = |k: usize| -> Result<DArg, LowerError> {
+            self.var_iris
+                .get(base + k)
+                .cloned()
+                .map(DArg::Var)
+                .ok_or_else(|| self.err("a min/max variable is missing"))
+        };
+        let (a, b) = (self.darg(&args[0])?, self.darg(&args[1])?);
+        let (diff, dist, twice, den, ratio, lt, ge, pa, pb) = (
+            v(0)?,
+            v(1)?,
+            v(2)?,
+            v(3)?,
+            v(4)?,
+            v(5)?,
+            v(6)?,
+            v(7)?,
+            v(8)?,
+        );
+        let (first, second) = if larger {
+            (a.clone(), b.clone())
+        } else {
+            (b.clone(), a.clone())
+        };
+        let steps: [(&str, Vec<DArg>); 10] = [
+            ("subtract", vec![diff.clone(), a, b]),
+            ("abs", vec![dist.clone(), diff.clone()]),
+            ("multiply", vec![twice.clone(), dist, DArg::Double(2.0)]),
+            ("add", vec![den.clone(), twice, DArg::Double(1.0)]),
+            ("divide", vec![ratio.clone(), diff, den]),
+            ("floor", vec![lt.clone(), ratio]),
+            ("add", vec![ge.clone(), lt.clone(), DArg::Double(1.0)]),
+            ("multiply", vec![pa.clone(), first, ge]),
+            ("multiply", vec![pb.clone(), second, lt]),
+            ("subtract", vec![DArg::Var(self.var(result)?), pa, pb]),
+        ];
+        for (name, dargs) in steps {
+            out.push(BodyItem {
+                atom: SwrlAtom::Builtin(format!("{SWRLB}{name}"), dargs),
+                guard: false,
+            });
         }
         Ok(())
     }
@@ -262,13 +368,16 @@ impl<'a> RuleLowering<'a> {
 
     fn lower(&self) -> Result<SwrlRule, LowerError> {
         let mut body = Vec::new();
+        let mut min_max_index = 0;
         for b in &self.rule.body {
             match b {
                 BodyAtom::Atom(a) => body.push(BodyItem {
                     atom: self.atom(a)?,
                     guard: false,
                 }),
-                BodyAtom::Builtin(bi) => self.builtin(bi, &self.rule.body, &mut body)?,
+                BodyAtom::Builtin(bi) => {
+                    self.builtin(bi, &self.rule.body, &mut min_max_index, &mut body)?
+                }
             }
         }
         let head = self
@@ -321,6 +430,8 @@ fn arith_name(op: ArithOp) -> &'static str {
         ArithOp::Round => "round",
         ArithOp::Floor => "floor",
         ArithOp::Ceil => "ceiling",
+        ArithOp::Min => "min",
+        ArithOp::Max => "max",
     }
 }
 
