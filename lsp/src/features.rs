@@ -28,6 +28,14 @@ pub(crate) const BUILTINS: &[(&str, &str)] = &[
         "ceil",
         "`ceil(x)`: smallest integer ≥ x; keeps the unit (swrlb:ceiling).",
     ),
+    (
+        "min",
+        "`min(a, b)`: the smaller value, exactly; both in one unit, which it keeps (a chain of swrlb arithmetic in SWRL, docs/owl-backend.md).",
+    ),
+    (
+        "max",
+        "`max(a, b)`: the larger value, exactly; both in one unit, which it keeps (a chain of swrlb arithmetic in SWRL, docs/owl-backend.md).",
+    ),
 ];
 
 pub const KEYWORDS: &[&str] = &[
@@ -1157,4 +1165,16 @@ pub fn workspace_symbols(world: &World, query: &str) -> Vec<lsp::SymbolInformati
     }
     found.sort_by(|(ra, a), (rb, b)| ra.cmp(rb).then_with(|| a.name.cmp(&b.name)));
     found.into_iter().map(|(_, s)| s).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BUILTINS;
+
+    /// Hover and completion document every built-in the type checker knows, and no other.
+    #[test]
+    fn every_builtin_function_has_its_documentation() {
+        let documented: Vec<&str> = BUILTINS.iter().map(|(n, _)| *n).collect();
+        assert_eq!(documented, drklc::hir::typeck::BUILTIN_FNS);
+    }
 }

@@ -18,7 +18,7 @@ use drkl_vocab::{Datatype, TermKind, Vocabulary};
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 
 /// The built-in functions of the language (all evaluated by Pellet).
-const BUILTIN_FNS: &[&str] = &["abs", "pow", "round", "floor", "ceil", "min", "max"];
+pub const BUILTIN_FNS: &[&str] = &["abs", "pow", "round", "floor", "ceil", "min", "max"];
 /// Functions users reach for that Pellet cannot evaluate (E0801), with the way around.
 const NON_PELLET_FNS: &[(&str, &str)] = &[
     ("sqrt", "compare squares instead: `pow(x, 2) < pow(c, 2)`"),
