@@ -145,6 +145,35 @@ fn syntax_errors_are_not_formatted() {
     assert_eq!(err[0].code, drklc::Code::E0001);
 }
 
+/// A bare number before `source` is a number and its source (`source` is a keyword, never a
+/// unit), and the formatter writes it back on one line, as it does a quantity.
+#[test]
+fn a_unitless_constant_takes_its_source_on_the_same_line() {
+    let text = "module m\n\nconst k = 2.0 source \"a choice\"\nconst g = 9.81 m/s^2 source \"g\"\n";
+    let parsed = parse(FileId(0), text);
+    assert!(parsed.diagnostics.is_empty(), "{:?}", parsed.diagnostics);
+    let consts: Vec<_> = parsed
+        .ast
+        .items
+        .iter()
+        .filter_map(|i| match i {
+            drklc::syntax::ast::Item::Const(c) => Some(c),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(consts.len(), 2);
+    assert!(consts[0].value.unit.is_none(), "{:?}", consts[0]);
+    assert!(consts[0].source.is_some(), "{:?}", consts[0]);
+    assert_eq!(format_source(text).as_deref(), Ok(text));
+    let two_lines = "module m\n\nconst k = 2.0\n    source \"a choice\"\n";
+    let formatted = format_source(two_lines).unwrap();
+    assert_eq!(format_source(&formatted).as_deref(), Ok(formatted.as_str()));
+    assert!(
+        parse(FileId(0), &formatted).diagnostics.is_empty(),
+        "{formatted}"
+    );
+}
+
 /// A body line may start with `(`: the line above ends at its last name (calls take their `(`
 /// with no space), and the formatter keeps the lines apart and every `name(` together.
 #[test]
