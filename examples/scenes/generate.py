@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Writes the example scenes of examples/scenes/ (docs/scene-format.md, version 1).
+"""Writes the example scenes of examples/scenes/ (docs/scene-format.md, version 1; the
+left-hand-traffic scenes version 2).
 
 One scene per risk type of RISK_CATALOGUE §4.4 (27), plus the paper's qualitative case and a
 few near misses. Each scene `<id>.json` has a sidecar `<id>.expect.json`:
@@ -10,7 +11,10 @@ few near misses. Each scene `<id>.json` has a sidecar `<id>.expect.json`:
 
 Every scene is synthetic: straight roads along +x (right-hand traffic, lanes 3.5 m wide), the
 current frame at t = 2 s and four history frames at 2 Hz. Agents move with constant
-acceleration, so their history is computed backwards from the current state.
+acceleration, so their history is computed backwards from the current state. The `*_lht` scenes
+are left-hand traffic (`"driving_side": "left"`): `mirrored` reflects a right-hand scene across
+the road axis, so each means the same risk with the sides swapped, and the `n4`/`n5` near misses
+keep a right-hand scene's geometry but state left-hand traffic, where its hazard does not apply.
 
 Run from the repository root: `python3 examples/scenes/generate.py`. The test
 `tests/examples_scenes.rs` runs every scene through the adapter and the rule base.
@@ -116,6 +120,52 @@ def with_oncoming():
     """lane 1 (ego, y = 0) and the oncoming lane 9 (y = 3.5, driving -x)."""
     return [lane("1", 0.0, left=left("9", False)),
             lane("9", 3.5, x0=300.0, x1=-100.0, left=left("1", False))]
+
+
+def mirrored(body, id_):
+    """`body` reflected across the x axis as a left-hand-traffic scene named `id_`: every y,
+    heading and lateral velocity negated, left and right swapped (lane neighbours, turns,
+    route commands)."""
+    swap = {"turn_left": "turn_right", "turn_right": "turn_left",
+            "change_lane_left": "change_lane_right", "change_lane_right": "change_lane_left",
+            "left": "right", "right": "left"}
+
+    def point(p):
+        return [p[0], -p[1] if p[1] != 0.0 else 0.0]
+
+    def walk(x):
+        if isinstance(x, list):
+            return [walk(v) for v in x]
+        if not isinstance(x, dict):
+            return x
+        out = {}
+        for k, v in x.items():
+            if k in ("position", "velocity", "acceleration"):
+                out[k] = point(v)
+            elif k == "heading":
+                out[k] = -v if v != 0.0 else 0.0
+            elif k in ("centerline", "left_boundary", "right_boundary", "polygon", "points"):
+                out[{"left_boundary": "right_boundary",
+                     "right_boundary": "left_boundary"}.get(k, k)] = [point(p) for p in v]
+            elif k in ("left", "right"):
+                out[swap[k]] = walk(v)
+            elif k in ("turn", "command"):
+                out[k] = swap.get(v, v)
+            else:
+                out[k] = walk(v)
+        return out
+
+    m = walk(body)
+    m["version"] = 2
+    m["id"] = id_
+    m["driving_side"] = "left"
+    return m
+
+
+def left_hand(body, id_):
+    """`body` as it is, but stated as left-hand traffic."""
+    m = dict(body, version=2, id=id_, driving_side="left")
+    return m
 
 
 SCENES = []
@@ -544,7 +594,77 @@ add("d4b_collective_avoidance", "collective_avoidance_hidden_obstacle",
            agent(2, "car", track(24.0, 3.5, 10.0, a=-4.5))],
           two_lanes(), ["1"]))
 
+# ---- left-hand traffic -------------------------------------------------------------------
+
+BODIES = {id_: body for id_, _, _, _, body in SCENES}
+
+add("b3b_left_hook_lht", "right_hook_cyclist", ["cyclist_conflict_risk"],
+    "b3b mirrored into left-hand traffic: the ego slows to turn left while a cyclist on the "
+    "bike lane approaches 8 m behind on its left (the kerb side), 1 m/s faster.",
+    mirrored(BODIES["b3b_right_hook"], "b3b_left_hook_lht"))
+
+add("d1b_bus_hides_sidewalk_lht", "stopped_large_vehicle_hides_sidewalk",
+    ["occluded_crosswalk_risk"],
+    "d1b mirrored into left-hand traffic: a bus stands at a stop on the left (the kerb side) "
+    "15 m ahead, 3 m before a crosswalk, and hides the sidewalk behind it.",
+    mirrored(BODIES["d1b_bus_hides_sidewalk"], "d1b_bus_hides_sidewalk_lht"))
+
+add("a8b_right_turn_across_oncoming_lht", "left_turn_across_oncoming",
+    ["junction_crossing_conflict_risk"],
+    "a8b mirrored into left-hand traffic: the ego turns right, across the oncoming lane, while "
+    "an oncoming car reaches the crossing point at the same time.",
+    mirrored(BODIES["a8b_left_turn_across_oncoming"], "a8b_right_turn_across_oncoming_lht"))
+
+add("c11_oncoming_encroaching_lht", "oncoming_vehicle_encroaching",
+    ["oncoming_encroachment_risk"],
+    "c11 mirrored into left-hand traffic: the oncoming car on the ego's right drifts to its own "
+    "right, towards the ego lane, at 0.6 m/s.",
+    mirrored(BODIES["c11_oncoming_encroaching"], "c11_oncoming_encroaching_lht"))
+
+add("c8_double_parked_van_lht", "double_parked_vehicle_blocks_lane", ["blocked_lane_risk"],
+    "c8 mirrored into left-hand traffic: the car stands long stopped in the ego lane, away from "
+    "the kerb on the left, with a clear lane ahead: double parked.",
+    mirrored(BODIES["c8_double_parked_van"], "c8_double_parked_van_lht"))
+
 # ---- near misses -------------------------------------------------------------------------
+
+def offside_cyclist_lht():
+    """b3b mirrored into left-hand traffic (the ego turns left), but with the bike lane and the
+    cyclist back on the ego's right: the offside, away from the turn."""
+    body = mirrored(BODIES["b3b_right_hook"], "n4_left_turn_offside_cyclist_lht")
+    for l in body["map"]["lanes"]:
+        if l.get("kind") == "bike":
+            l["centerline"] = [[x, -y] for x, y in l["centerline"]]
+    for a in body["agents"]:
+        for st in a["states"]:
+            st["position"][1] = -st["position"][1]
+    return body
+
+
+add("n4_left_turn_offside_cyclist_lht", "right_hook_cyclist", [],
+    "b3b in left-hand traffic with the cyclist on the offside: the ego slows to turn left (the "
+    "kerb side) while a faster cyclist approaches 8 m behind on its right, away from the turn.",
+    offside_cyclist_lht())
+
+
+def offside_bus(id_, side):
+    """d1b with the ego 9 m farther back (the crosswalk 30.7 m ahead, past D1(a)'s 30 m) and
+    the bus on its right, stated as `side` traffic."""
+    body = json.loads(json.dumps(BODIES["d1b_bus_hides_sidewalk"]))
+    for st in body["ego"]["states"]:
+        st["position"][0] = round(st["position"][0] - 9.0, 4)
+    body.update(id=id_)
+    if side == "left":
+        body.update(version=2, driving_side="left")
+    return body
+
+
+add("n5_bus_on_offside_lht", "stopped_large_vehicle_hides_sidewalk", [],
+    "A bus stands on the ego's right 3 m before a crosswalk and hides the sidewalk behind it, "
+    "in left-hand traffic: the right is the offside, across from the kerb, where D1(b) does not "
+    "apply (the same scene in right-hand traffic is D1(b)); the crosswalk is 30.7 m ahead of "
+    "the ego, past D1(a)'s 30 m.",
+    offside_bus("n5_bus_on_offside_lht", "left"))
 
 add("n1_lead_stopped_far", "lead_vehicle_stopped_ahead", [],
     "As a1, but the ego is 60 m from the queued car at 12 m/s (TTC 5 s).",

@@ -174,7 +174,7 @@ struct Server {
     note: Option<String>,
 }
 
-/// The key of each URI ([`uri_path`]), computed once: finding it canonicalises the path, a
+/// The key of each URI (`uri_path`), computed once: finding it canonicalises the path, a
 /// system call, and every request and notification about a document needs it. An entry is
 /// dropped (so computed again) when the document is opened or closed, when a watched file
 /// event names it (a file created or deleted may change its canonical path), and on a

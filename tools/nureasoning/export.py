@@ -18,6 +18,8 @@ devkit classes field by field:
                annotations: {objects: [...], traffic_light_states: [...]},
                mission_goal, ...}]}
 
+`clip_location` (nuPlan's `sg-one-north`, `us-ma-boston`, ...) is kept as the devkit has it:
+`drkl import nureasoning` reads the driving side from it (Singapore drives on the left).
 Camera, lidar and reasoning paths are kept as they are (strings). Relative paths inside a
 clip pickle are resolved against --data-root.
 

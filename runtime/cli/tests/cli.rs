@@ -216,6 +216,41 @@ fn import_highway_env_and_reason_over_it() {
     stdout_of(&["reason", out.join("highway-0004.json").to_str().unwrap()]);
 }
 
+/// `--driving-side` states the side on every imported scene, in place of the importer's own
+/// reading (highway-env: right, left unstated), and the adapter's kerb side follows it.
+#[test]
+fn import_driving_side_overrides_the_importers_reading() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = root().join("runtime/scene/tests/fixtures/highway.jsonl");
+    let side_of = |args: &[&str]| -> (serde_json::Value, String) {
+        let out = dir.path().join(format!("scene-{}.json", args.len()));
+        let mut cmd = vec!["import", "highway-env", log.to_str().unwrap(), "-o"];
+        cmd.push(out.to_str().unwrap());
+        cmd.extend_from_slice(args);
+        drkl().args(&cmd).assert().success();
+        let scene: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        let facts = stdout_of(&["facts", out.to_str().unwrap()]);
+        (scene["driving_side"].clone(), facts)
+    };
+    let (unstated, facts) = side_of(&[]);
+    assert!(unstated.is_null(), "{unstated}");
+    assert!(facts.contains("#RightHandTrafficFrame>"), "{facts}");
+    let (left, facts) = side_of(&["--driving-side", "left"]);
+    assert_eq!(left, "left");
+    assert!(facts.contains("#LeftHandTrafficFrame>"), "{facts}");
+    assert!(!facts.contains("#RightHandTrafficFrame>"), "{facts}");
+    let bad = drkl()
+        .args(["import", "highway-env", log.to_str().unwrap(), "-o"])
+        .arg(dir.path().join("x.json"))
+        .args(["--driving-side", "middle"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("middle"));
+    assert!(!dir.path().join("x.json").exists());
+}
+
 /// A scene id comes from the input (here a nuReasoning clip token), so the file it names is
 /// kept inside the output folder; a failed multi-scene import leaves no folder behind.
 #[test]

@@ -1,8 +1,9 @@
 //! Synthetic scenes for benchmarks: `agents` participants plus the ego on a four-lane road,
 //! over `frames` frames at 2 Hz, asserted as docs/scene-facts.md says (entities, states,
-//! kinematics, Frenet coordinates, look-ahead measures, `in_lane`, `ahead_of`, `left_of` (with
-//! the ego, and between others inside the interaction neighbourhood), `directly_ahead_of` with
-//! `gap_to_lead`). Seeded, so every engine sees the same scene.
+//! kinematics, Frenet coordinates, look-ahead measures, `in_lane`, `ahead_of`, `left_of` and
+//! `left_of` between others inside the interaction neighbourhood, `kerb_side_of` with the ego),
+//! `directly_ahead_of` with `gap_to_lead`), in right-hand traffic (`RightHandTrafficFrame`,
+//! kerb-side and offside measures). Seeded, so every engine sees the same scene.
 //!
 //! Facts naming a predicate the rule base lacks are counted in [`Scene::skipped`] rather than
 //! failing, so the generator survives ontology edits; benchmarks print that count.
@@ -111,6 +112,8 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
     };
     for k in 0..frames {
         b.class("Frame", &frame(k));
+        // Right-hand traffic, the scene format's default driving side.
+        b.class("RightHandTrafficFrame", &frame(k));
         b.data("time_offset", &frame(k), -0.5 * k as f64);
         if k > 0 {
             b.obj("next_frame", &frame(k), &frame(k - 1));
@@ -191,6 +194,8 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
             b.data("longitudinal_velocity", st, *v);
             b.data("acceleration", st, ag.a);
             b.data("lateral_velocity", st, 0.1);
+            // Right-hand traffic: the offside is the left.
+            b.data("offside_lateral_velocity", st, 0.1);
             b.data("yaw_rate", st, 0.0);
             b.data("heading", st, 0.0);
             b.data("heading_to_lane", st, 0.0);
@@ -219,6 +224,17 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
                 "distance_to_right_road_edge",
                 st,
                 1.5 * LANE_W + d - ag.width / 2.0,
+            );
+            // Right-hand traffic: the kerb side is the right, the offside the left.
+            b.data(
+                "distance_to_kerb_side_road_edge",
+                st,
+                1.5 * LANE_W + d - ag.width / 2.0,
+            );
+            b.data(
+                "distance_to_offside_road_edge",
+                st,
+                2.5 * LANE_W - d - ag.width / 2.0,
             );
             b.data(
                 "distance_to_drivable_area",
@@ -276,6 +292,11 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
                 }
                 if near && sj.2 - si.2 > half_w {
                     b.obj("left_of", &sj.0, &si.0);
+                    // Right-hand traffic: the state on the right is on the kerb side (measured
+                    // against the ego only, as the adapter does).
+                    if i == 0 || j == 0 {
+                        b.obj("kerb_side_of", &si.0, &sj.0);
+                    }
                 }
             }
             if ai.vehicle {

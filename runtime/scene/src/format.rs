@@ -1,4 +1,5 @@
-//! The DRKL scene format, version 1: structured perception of one driving scene.
+//! The DRKL scene format, version 2 (version 1 scenes stay valid): structured perception of
+//! one driving scene. Version 2 adds `driving_side`.
 //!
 //! Units are SI throughout: metres, seconds, radians, m/s, m/s². Positions are in one planar
 //! world frame (x east, y north, as the source gives them); headings are counter-clockwise
@@ -8,8 +9,15 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// The format version this crate reads and writes.
-pub const FORMAT_VERSION: u32 = 1;
+/// The format version this crate writes (and the newest it reads).
+pub const FORMAT_VERSION: u32 = 2;
+
+/// The oldest format version this crate reads. Version 1 has no `driving_side`: its scenes are
+/// right-hand traffic.
+pub const MIN_FORMAT_VERSION: u32 = 1;
+
+/// The format version that introduced [`Scene::driving_side`].
+pub const DRIVING_SIDE_VERSION: u32 = 2;
 
 /// A planar point `[x, y]` in metres.
 pub type Point = [f64; 2];
@@ -19,7 +27,7 @@ pub type Point = [f64; 2];
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
-    /// Format version; must be 1.
+    /// Format version: 1 or 2 (`driving_side` needs 2).
     pub version: u32,
     /// Scene identifier, unique within a data set (used to name output files).
     pub id: String,
@@ -38,6 +46,54 @@ pub struct Scene {
     pub map: Map,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub route: Option<Route>,
+    /// The side of the road traffic keeps to (format version 2): `right` (the default when
+    /// absent) or `left` (UK, Japan, Singapore, ...). The adapter measures kerb-side and offside
+    /// facts from it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub driving_side: Option<DrivingSide>,
+}
+
+/// The side of the road traffic keeps to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum DrivingSide {
+    /// Right-hand traffic: the kerb is on the right, oncoming traffic passes on the left.
+    #[default]
+    Right,
+    /// Left-hand traffic: the kerb is on the left, oncoming traffic passes on the right.
+    Left,
+}
+
+impl DrivingSide {
+    /// The side's name in the format (`right`, `left`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            DrivingSide::Right => "right",
+            DrivingSide::Left => "left",
+        }
+    }
+
+    /// Parses `right` / `left` (as a command-line `--driving-side` would take it).
+    pub fn parse(text: &str) -> Option<DrivingSide> {
+        match text.trim().to_ascii_lowercase().as_str() {
+            "right" => Some(DrivingSide::Right),
+            "left" => Some(DrivingSide::Left),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for DrivingSide {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for DrivingSide {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        DrivingSide::parse(s).ok_or_else(|| format!("unknown driving side `{s}` (right, left)"))
+    }
 }
 
 /// Provenance of a scene.
@@ -404,6 +460,19 @@ impl Scene {
 
     pub fn lane(&self, id: &str) -> Option<&Lane> {
         self.map.lanes.iter().find(|l| l.id == id)
+    }
+
+    /// The side traffic keeps to: the stated `driving_side`, right when the scene states none
+    /// (every version 1 scene).
+    pub fn driving_side(&self) -> DrivingSide {
+        self.driving_side.unwrap_or_default()
+    }
+
+    /// States the driving side, overriding what an importer found in the source (the importers'
+    /// `--driving-side` override), and raises the version to the one that has the field.
+    pub fn set_driving_side(&mut self, side: DrivingSide) {
+        self.driving_side = Some(side);
+        self.version = self.version.max(DRIVING_SIDE_VERSION);
     }
 }
 

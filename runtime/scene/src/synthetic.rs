@@ -221,5 +221,6 @@ pub fn busy_road(seed: u64, agents: usize) -> Scene {
             command: RouteCommand::FollowLane,
             lanes: vec!["l0".into()],
         }),
+        driving_side: None,
     }
 }

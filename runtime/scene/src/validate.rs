@@ -161,14 +161,24 @@ impl Validator {
     }
 
     fn scene(&mut self, s: &Scene) {
-        if s.version != FORMAT_VERSION {
+        if !(MIN_FORMAT_VERSION..=FORMAT_VERSION).contains(&s.version) {
             self.push(
                 "version",
                 format!(
-                    "unsupported format version {}; this drkl reads version {FORMAT_VERSION}",
+                    "unsupported format version {}; this drkl reads versions {MIN_FORMAT_VERSION} to {FORMAT_VERSION}",
                     s.version
                 ),
             );
+        } else if s.version < DRIVING_SIDE_VERSION {
+            if let Some(side) = s.driving_side {
+                self.push(
+                    "driving_side",
+                    format!(
+                        "`driving_side` is a field of format version {DRIVING_SIDE_VERSION}, but this scene is version {}: set \"version\": {DRIVING_SIDE_VERSION} to state `{side}` (a version {} scene is right-hand traffic)",
+                        s.version, s.version
+                    ),
+                );
+            }
         }
         if s.id.trim().is_empty() {
             self.push("id", "scene id is empty");

@@ -447,3 +447,178 @@ fn a_vehicle_beside_a_lane_gets_its_map_distances_along_it() {
     close(&f, "distance_to_crosswalk", "bus_3_at_f0", 14.0);
     assert!(f.value("free_distance_ahead", "bus_3_at_f0").is_some());
 }
+
+/// `v` (a scene as JSON) mirrored across the world x axis: every y, heading and lateral
+/// component negated, left and right swapped (lane neighbours and boundaries, turns, route
+/// commands). The mirror of a right-hand scene is the same traffic in left-hand traffic.
+fn mirrored(v: &serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    fn point(p: &mut Value) {
+        if let Some(y) = p.get(1).and_then(Value::as_f64) {
+            p[1] = json!(-y);
+        }
+    }
+    fn walk(v: &mut Value) {
+        match v {
+            Value::Object(m) => {
+                for key in ["position", "velocity", "acceleration"] {
+                    if let Some(p) = m.get_mut(key) {
+                        point(p);
+                    }
+                }
+                if let Some(h) = m.get("heading").and_then(Value::as_f64) {
+                    m.insert("heading".into(), json!(-h));
+                }
+                for key in [
+                    "centerline",
+                    "left_boundary",
+                    "right_boundary",
+                    "polygon",
+                    "points",
+                ] {
+                    if let Some(Value::Array(ps)) = m.get_mut(key) {
+                        ps.iter_mut().for_each(point);
+                    }
+                }
+                for (a, b) in [("left", "right"), ("left_boundary", "right_boundary")] {
+                    let (x, y) = (m.remove(a), m.remove(b));
+                    if let Some(x) = x {
+                        m.insert(b.into(), x);
+                    }
+                    if let Some(y) = y {
+                        m.insert(a.into(), y);
+                    }
+                }
+                for key in ["turn", "command"] {
+                    if let Some(Value::String(s)) = m.get_mut(key) {
+                        let swapped = if s.contains("left") {
+                            s.replace("left", "right")
+                        } else {
+                            s.replace("right", "left")
+                        };
+                        *s = swapped;
+                    }
+                }
+                for (k, x) in m.iter_mut() {
+                    if !["position", "velocity", "acceleration"].contains(&k.as_str()) {
+                        walk(x);
+                    }
+                }
+            }
+            Value::Array(xs) => xs.iter_mut().for_each(walk),
+            _ => {}
+        }
+    }
+    let mut m = v.clone();
+    walk(&mut m);
+    m["version"] = json!(2);
+    m["driving_side"] = json!("left");
+    m
+}
+
+fn occluded_json() -> serde_json::Value {
+    serde_json::to_value(occluded_scene()).unwrap()
+}
+
+/// Every frame carries the scene's driving side; a scene that states none (version 1) is
+/// right-hand traffic, whose kerb side is the right.
+#[test]
+fn right_hand_traffic_is_the_default_and_the_kerb_is_on_the_right() {
+    let f = facts_of(&occluded_scene());
+    for frame in ["f0", "f_1", "f_2"] {
+        assert!(f.has("RightHandTrafficFrame", &[frame]));
+        assert!(!f.has("LeftHandTrafficFrame", &[frame]));
+    }
+    for x in f
+        .facts
+        .iter()
+        .filter(|x| x.pred == "distance_to_right_road_edge")
+    {
+        let Arg::Ind(s) = &x.args[0] else { panic!() };
+        let Arg::Num(right) = x.args[1] else { panic!() };
+        close(&f, "distance_to_kerb_side_road_edge", s, right);
+        let left = f.value("distance_to_left_road_edge", s).unwrap();
+        close(&f, "distance_to_offside_road_edge", s, left);
+    }
+    // The pedestrian walks to the right (towards the kerb): negative offside velocity.
+    close(&f, "lateral_velocity", "ped_4_at_f0", -1.4);
+    close(&f, "offside_lateral_velocity", "ped_4_at_f0", -1.4);
+    // The bus is in the left lane: the ego is on its kerb side, the bus on the ego's offside.
+    assert!(f.has("left_of", &["bus_3_at_f0", "ego_at_f0"]));
+    assert!(f.has("kerb_side_of", &["ego_at_f0", "bus_3_at_f0"]));
+    assert!(!f.has("kerb_side_of", &["bus_3_at_f0", "ego_at_f0"]));
+    // Measured for the pairs of left_of with the ego's state, and only those.
+    let with_ego = |x: &&drkl_scene::adapter::facts::SceneFact| {
+        x.args
+            .iter()
+            .any(|a| matches!(a, Arg::Ind(s) if s.starts_with("ego_at_")))
+    };
+    let kerb = f.with_pred("kerb_side_of").filter(with_ego).count();
+    assert!(kerb > 0);
+    assert_eq!(f.with_pred("kerb_side_of").count(), kerb);
+    assert_eq!(f.with_pred("left_of").filter(with_ego).count(), kerb);
+    assert!(
+        f.with_pred("left_of").count() > kerb,
+        "the scene has pairs without the ego"
+    );
+}
+
+/// The mirror image of a right-hand scene in left-hand traffic measures the same kerb-side
+/// and offside facts, while the left/right geometry swaps.
+#[test]
+fn a_mirrored_left_hand_scene_measures_the_same_side_relative_facts() {
+    let right = facts_of(&occluded_scene());
+    let mirror: Scene = serde_json::from_value(mirrored(&occluded_json())).unwrap();
+    assert_eq!(mirror.driving_side(), drkl_scene::DrivingSide::Left);
+    let left = facts_of(&drkl_scene::check(mirror, "mirror.json").unwrap());
+    for frame in ["f0", "f_1", "f_2"] {
+        assert!(left.has("LeftHandTrafficFrame", &[frame]));
+        assert!(!left.has("RightHandTrafficFrame", &[frame]));
+    }
+    let mut compared = 0;
+    for x in &right.facts {
+        let [Arg::Ind(s), Arg::Num(n)] = &x.args[..] else {
+            continue;
+        };
+        let (pred, want) = match x.pred {
+            // Side-relative: the same in the mirror.
+            "distance_to_kerb_side_road_edge"
+            | "distance_to_offside_road_edge"
+            | "offside_lateral_velocity"
+            | "speed"
+            | "route_s"
+            | "gap_to_lead"
+            | "free_distance_ahead" => (x.pred, *n),
+            // Geometry: swapped or negated.
+            "distance_to_right_road_edge" => ("distance_to_left_road_edge", *n),
+            "distance_to_left_road_edge" => ("distance_to_right_road_edge", *n),
+            "distance_to_right_lane_boundary" => ("distance_to_left_lane_boundary", *n),
+            "lateral_velocity" | "route_d" | "lane_offset" => (x.pred, -n),
+            _ => continue,
+        };
+        close(&left, pred, s, want);
+        compared += 1;
+    }
+    assert!(compared > 40, "compared {compared} values");
+    // kerb_side_of is the same set of pairs; left_of turns round.
+    let pairs = |f: &SceneFacts, pred: &str| -> std::collections::BTreeSet<(String, String)> {
+        f.with_pred(pred)
+            .map(|x| match &x.args[..] {
+                [Arg::Ind(a), Arg::Ind(b)] => (a.clone(), b.clone()),
+                _ => panic!(),
+            })
+            .collect()
+    };
+    assert!(!pairs(&right, "kerb_side_of").is_empty());
+    assert_eq!(pairs(&right, "kerb_side_of"), pairs(&left, "kerb_side_of"));
+    let turned: std::collections::BTreeSet<_> = pairs(&right, "left_of")
+        .into_iter()
+        .map(|(a, b)| (b, a))
+        .collect();
+    assert_eq!(turned, pairs(&left, "left_of"));
+    // In the mirror the bus is in the right lane, and still the ego is on its kerb side.
+    assert!(left.has("left_of", &["ego_at_f0", "bus_3_at_f0"]));
+    assert!(left.has("kerb_side_of", &["ego_at_f0", "bus_3_at_f0"]));
+    close(&left, "lateral_velocity", "ped_4_at_f0", 1.4);
+    close(&left, "offside_lateral_velocity", "ped_4_at_f0", -1.4);
+}

@@ -1,7 +1,8 @@
 //! The CommonRoad importer on every scenario of `../shared/data/commonroad` (skipped, saying
 //! so, when the folder is absent) and on small inline documents for its error paths.
 
-use drkl_scene::import::{import_commonroad, CommonRoadOptions};
+use drkl_scene::import::{driving_side_of_benchmark, import_commonroad, CommonRoadOptions};
+use drkl_scene::DrivingSide;
 use std::path::PathBuf;
 
 fn data_dir() -> Option<PathBuf> {
@@ -293,4 +294,39 @@ fn commonroad_signs_and_lane_ends_give_priority_and_merges() {
     let (_, y) = map_relations(&scene.map).ids(&scene.map);
     // Lanelet 2 (no sign on it now) and lanelet 6 (no priority sign) give way to lanelet 1.
     assert_eq!(y, vec![("6", "1"), ("2", "1")]);
+}
+
+/// The benchmark id's country code names the driving side: left for left-hand-traffic
+/// countries, none (right by default) for the others.
+#[test]
+fn the_driving_side_follows_the_benchmark_country() {
+    let scene =
+        import_commonroad(&tiny("car", "5"), "tiny.xml", &CommonRoadOptions::default()).unwrap();
+    assert_eq!(scene.driving_side, None);
+    assert_eq!(scene.driving_side(), DrivingSide::Right);
+    let uk = tiny("car", "5").replace(
+        "benchmarkID=\"TINY-1\"",
+        "benchmarkID=\"GBR_London-1_1_T-1\"",
+    );
+    let scene = import_commonroad(&uk, "tiny.xml", &CommonRoadOptions::default()).unwrap();
+    assert_eq!(scene.driving_side, Some(DrivingSide::Left));
+    // Without a benchmark id, the file name's country code.
+    let none = tiny("car", "5").replace(" benchmarkID=\"TINY-1\"", "");
+    let scene = import_commonroad(
+        &none,
+        "JPN_Tokyo-2_1_T-1.xml",
+        &CommonRoadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(scene.driving_side(), DrivingSide::Left);
+    for (id, side) in [
+        ("DEU_Muc-1_1_T-1", None),
+        ("ZAM_Tjunction-1_97_T-1", None),
+        ("USA_US101-5_1_T-1", None),
+        ("GBR_M25-1_1_T-1", Some(DrivingSide::Left)),
+        ("SGP_OneNorth-1_1_T-1", Some(DrivingSide::Left)),
+        ("gbr_lower-1", None),
+    ] {
+        assert_eq!(driving_side_of_benchmark(id), side, "{id}");
+    }
 }

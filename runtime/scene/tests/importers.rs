@@ -2,8 +2,11 @@
 //! written by tools/highway_env/export.py --steps 8 --seed 3 --vehicles 6).
 
 use drkl_scene::adapter::{scene_facts, AdapterConfig};
-use drkl_scene::import::{import_highway_env, import_nureasoning, StepOptions};
-use drkl_scene::{LightColor, RouteCommand, Turn};
+use drkl_scene::import::{
+    driving_side_of_location, import_highway_env, import_nureasoning, override_driving_side,
+    StepOptions,
+};
+use drkl_scene::{DrivingSide, LightColor, RouteCommand, Turn};
 
 const HIGHWAY: &str = include_str!("fixtures/highway.jsonl");
 const CLIP: &str = include_str!("fixtures/nureasoning_clip.json");
@@ -132,4 +135,41 @@ fn nureasoning_errors() {
         out.push_str(&format!("{e}\n"));
     }
     insta::assert_snapshot!(out);
+}
+
+/// The clip location names the driving side: Las Vegas keeps right, Singapore left.
+#[test]
+fn nureasoning_driving_side_from_the_clip_location() {
+    let scenes = import_nureasoning(CLIP, "clip.json", &StepOptions::default()).unwrap();
+    assert_eq!(scenes[0].driving_side, Some(DrivingSide::Right));
+    assert_eq!(scenes[0].version, 2);
+    let sg = CLIP.replace("us-nv-las-vegas-strip", "sg-one-north");
+    let scenes = import_nureasoning(&sg, "clip.json", &StepOptions::default()).unwrap();
+    assert_eq!(scenes[0].driving_side(), DrivingSide::Left);
+    let f = scene_facts(&scenes[0], &AdapterConfig::default(), "clip.json").unwrap();
+    assert!(f.has("LeftHandTrafficFrame", &["f0"]));
+    assert!(!f.has("RightHandTrafficFrame", &["f0"]));
+    for (location, side) in [
+        ("us-ma-boston", Some(DrivingSide::Right)),
+        ("us-pa-pittsburgh-hazelwood", Some(DrivingSide::Right)),
+        ("sg-one-north", Some(DrivingSide::Left)),
+        ("Singapore", Some(DrivingSide::Left)),
+        ("somewhere", None),
+    ] {
+        assert_eq!(driving_side_of_location(location), side, "{location}");
+    }
+}
+
+/// highway-env is right-hand traffic (the default, not stated); the override states a side.
+#[test]
+fn the_driving_side_override() {
+    let mut scenes = import_highway_env(HIGHWAY, "highway.jsonl", &StepOptions::default()).unwrap();
+    assert_eq!(scenes[0].driving_side, None);
+    assert_eq!(scenes[0].driving_side(), DrivingSide::Right);
+    override_driving_side(&mut scenes, DrivingSide::Left);
+    assert!(scenes
+        .iter()
+        .all(|s| s.driving_side() == DrivingSide::Left && s.version == 2));
+    assert_eq!("left".parse::<DrivingSide>(), Ok(DrivingSide::Left));
+    assert!("centre".parse::<DrivingSide>().is_err());
 }

@@ -149,7 +149,46 @@ fn dangling_references_and_bad_geometry() {
 #[test]
 fn unsupported_version() {
     let mut v = minimal();
+    v["version"] = json!(3);
+    insta::assert_snapshot!(error_of(&v));
+}
+
+/// Version 1 scenes stay valid and are right-hand traffic; version 2 states `driving_side`.
+#[test]
+fn driving_side_is_a_version_2_field() {
+    let v1 = parse_scene(&minimal().to_string(), "v1.json").unwrap();
+    assert_eq!(v1.driving_side, None);
+    assert_eq!(v1.driving_side(), drkl_scene::DrivingSide::Right);
+    for (version, side, want) in [
+        (2, None, drkl_scene::DrivingSide::Right),
+        (2, Some("right"), drkl_scene::DrivingSide::Right),
+        (2, Some("left"), drkl_scene::DrivingSide::Left),
+    ] {
+        let mut v = minimal();
+        v["version"] = json!(version);
+        if let Some(side) = side {
+            v["driving_side"] = json!(side);
+        }
+        let s = parse_scene(&v.to_string(), "v2.json").unwrap();
+        assert_eq!(s.driving_side(), want);
+        // Written back as it was read.
+        let back: Value = serde_json::from_str(&drkl_scene::to_json(&s)).unwrap();
+        assert_eq!(back.get("driving_side").and_then(Value::as_str), side);
+    }
+}
+
+#[test]
+fn driving_side_in_a_version_1_scene() {
+    let mut v = minimal();
+    v["driving_side"] = json!("left");
+    insta::assert_snapshot!(error_of(&v));
+}
+
+#[test]
+fn unknown_driving_side_lists_the_accepted_ones() {
+    let mut v = minimal();
     v["version"] = json!(2);
+    v["driving_side"] = json!("centre");
     insta::assert_snapshot!(error_of(&v));
 }
 

@@ -41,6 +41,11 @@ pub struct ImportArgs {
     /// highway-env / nuReasoning only: one scene every N steps (N ≥ 1) instead of a single one.
     #[arg(long)]
     pub every: Option<usize>,
+    /// The side of the road traffic keeps to, `right` or `left`, stated on every imported scene
+    /// in place of what the importer reads (CommonRoad: the benchmark id's country code;
+    /// nuReasoning: the clip location; highway-env: right). The rules' kerb side follows it.
+    #[arg(long, value_name = "SIDE")]
+    pub driving_side: Option<drkl_scene::DrivingSide>,
 }
 
 pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
@@ -84,7 +89,7 @@ pub fn run(a: ImportArgs) -> CliResult {
     crate::output::refuse_an_input_as("-o", &a.output)?;
     let text = std::fs::read_to_string(&a.input)
         .map_err(|e| CliError::msg(format!("{file}: cannot read: {e}")))?;
-    let scenes: Vec<Scene> = match a.format {
+    let mut scenes: Vec<Scene> = match a.format {
         Source::Commonroad => {
             let opts = import::CommonRoadOptions {
                 current_step: a.at,
@@ -107,6 +112,9 @@ pub fn run(a: ImportArgs) -> CliResult {
             import::import_nureasoning(&text, &file, &opts)?
         }
     };
+    if let Some(side) = a.driving_side {
+        import::override_driving_side(&mut scenes, side);
+    }
     write_scenes(&scenes, &a.output)?;
     eprintln!("imported {} scene(s) from {file}", scenes.len());
     Ok(())

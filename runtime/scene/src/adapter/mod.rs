@@ -561,11 +561,17 @@ impl<'s, S: FactSink> Adapter<'s, S> {
     // ----- frames -----
 
     fn frames(&mut self) {
+        // The scene's driving side, on every frame: the rules' kerb-side turns read it.
+        let side = match self.scene.driving_side() {
+            DrivingSide::Right => "RightHandTrafficFrame",
+            DrivingSide::Left => "LeftHandTrafficFrame",
+        };
         for (i, s) in self.samples.iter().enumerate() {
             self.out.class("Frame", &s.name);
             if i == 0 {
                 self.out.class("CurrentFrame", &s.name);
             }
+            self.out.class(side, &s.name);
             self.out.data("time_offset", &s.name, s.offset);
         }
         // next_frame between samples exactly one period apart.
@@ -1211,9 +1217,16 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 let w = g.lane.width;
                 let left_extra = self.side_widths(li, true);
                 let right_extra = self.side_widths(li, false);
+                let keep_left = self.scene.driving_side() == DrivingSide::Left;
                 if !is_static {
-                    self.out
-                        .data("lateral_velocity", &o.name, o.vel.dot(&normal));
+                    let lateral = o.vel.dot(&normal);
+                    self.out.data("lateral_velocity", &o.name, lateral);
+                    // Positive towards the offside: the left in right-hand traffic.
+                    self.out.data(
+                        "offside_lateral_velocity",
+                        &o.name,
+                        if keep_left { -lateral } else { lateral },
+                    );
                 }
                 self.out
                     .data("heading_to_lane", &o.name, wrap(o.heading - lane_heading));
@@ -1229,16 +1242,22 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                     &o.name,
                     w / 2.0 + f.d - half,
                 );
-                self.out.data(
-                    "distance_to_left_road_edge",
-                    &o.name,
-                    w / 2.0 - f.d - half + left_extra,
-                );
-                self.out.data(
-                    "distance_to_right_road_edge",
-                    &o.name,
-                    w / 2.0 + f.d - half + right_extra,
-                );
+                let to_left_edge = w / 2.0 - f.d - half + left_extra;
+                let to_right_edge = w / 2.0 + f.d - half + right_extra;
+                self.out
+                    .data("distance_to_left_road_edge", &o.name, to_left_edge);
+                self.out
+                    .data("distance_to_right_road_edge", &o.name, to_right_edge);
+                // The kerb is on the right in right-hand traffic, on the left in left-hand.
+                let (kerb, offside) = if keep_left {
+                    (to_left_edge, to_right_edge)
+                } else {
+                    (to_right_edge, to_left_edge)
+                };
+                self.out
+                    .data("distance_to_kerb_side_road_edge", &o.name, kerb);
+                self.out
+                    .data("distance_to_offside_road_edge", &o.name, offside);
                 if o.lane.is_some() {
                     self.out.object("in_lane", &o.name, &self.lanes[li].name);
                 }
@@ -1344,8 +1363,9 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         total
     }
 
-    /// `ahead_of` and `left_of` between the states of one frame: every pair with the ego's
-    /// state, and other pairs inside the interaction neighbourhood (docs/scene-facts.md §4).
+    /// `ahead_of` and `left_of` between the states of one frame: every pair with the ego's state,
+    /// and other pairs inside the interaction neighbourhood; `kerb_side_of` for the pairs with
+    /// the ego's state (docs/scene-facts.md §4).
     fn pair_relations(&mut self, obs: &[Obs]) {
         let ego_speed = obs
             .iter()
@@ -1374,6 +1394,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         // branch but the map's lanes (the outcomes are as good as random: one branch each
         // missed often), then asserted in order.
         let mut relations: Vec<u8> = Vec::with_capacity(probes.len());
+        let keep_left = self.scene.driving_side() == DrivingSide::Left;
         for (i, a) in probes.iter().enumerate() {
             relations.clear();
             relations.extend(probes.iter().map(|b| {
@@ -1396,6 +1417,15 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 }
                 if r & LEFT != 0 {
                     self.out.object("left_of", &obs[i].name, &obs[j].name);
+                    // The state on the left is on the kerb side in left-hand traffic, on the
+                    // offside in right-hand traffic (offside_of is kerb_side_of's inverse).
+                    // Measured against the ego only: the rules ask where a road user is from
+                    // the ego, and every pair would double the frame's pairwise facts.
+                    if probes[i].ego || probes[j].ego {
+                        let (kerb, off) = if keep_left { (i, j) } else { (j, i) };
+                        self.out
+                            .object("kerb_side_of", &obs[kerb].name, &obs[off].name);
+                    }
                 }
             }
         }

@@ -206,6 +206,7 @@ pub fn import_commonroad(
             .collect();
     }
     map.traffic_lights.retain(|l| !l.lanes.is_empty());
+    let driving_side = driving_side_of_benchmark(benchmark).or(driving_side_of_benchmark(&id));
     let scene = Scene {
         version: FORMAT_VERSION,
         id,
@@ -222,8 +223,33 @@ pub fn import_commonroad(
         agents,
         map,
         route: None,
+        driving_side,
     };
     crate::io::check(scene, file)
+}
+
+/// ISO 3166-1 alpha-3 codes of the countries and territories that drive on the left, as
+/// CommonRoad benchmark ids begin with them (`GBR_...`, `JPN_...`).
+pub const LEFT_HAND_TRAFFIC_COUNTRIES: &[&str] = &[
+    "AIA", "ATG", "AUS", "BGD", "BHS", "BMU", "BRB", "BRN", "BTN", "BWA", "CYM", "CYP", "DMA",
+    "FJI", "FLK", "GBR", "GGY", "GRD", "GUY", "HKG", "IDN", "IMN", "IND", "IRL", "JAM", "JEY",
+    "JPN", "KEN", "KIR", "KNA", "LCA", "LKA", "LSO", "MAC", "MDV", "MLT", "MOZ", "MSR", "MUS",
+    "MWI", "MYS", "NAM", "NPL", "NRU", "NZL", "PAK", "PNG", "SGP", "SLB", "SUR", "SWZ", "SYC",
+    "TCA", "THA", "TLS", "TON", "TTO", "TUV", "TZA", "UGA", "VCT", "VGB", "VIR", "WSM", "ZAF",
+    "ZMB", "ZWE",
+];
+
+/// The driving side a CommonRoad benchmark id states through its country code (the part
+/// before the first `_`, ISO 3166-1 alpha-3: `GBR_...` is the UK): left for the countries of
+/// [`LEFT_HAND_TRAFFIC_COUNTRIES`], none otherwise (`DEU_...`, the fictional `ZAM_...`, the
+/// converted `OSC_...`), which the format reads as right-hand traffic. CommonRoad XML has no
+/// other location field the side could come from (2020a's `<location>` holds a GeoNames id and
+/// GPS coordinates, not a country); `import::override_driving_side` overrides.
+pub fn driving_side_of_benchmark(id: &str) -> Option<DrivingSide> {
+    let code = id.split('_').next()?;
+    LEFT_HAND_TRAFFIC_COUNTRIES
+        .contains(&code)
+        .then_some(DrivingSide::Left)
 }
 
 fn file_stem(file: &str) -> String {

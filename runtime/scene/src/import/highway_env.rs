@@ -212,6 +212,8 @@ pub fn import_highway_env(
             }
             let scene = Scene {
                 version: FORMAT_VERSION,
+                // highway-env simulates right-hand traffic only: the default.
+                driving_side: None,
                 id: format!("{stem}-{:04}", cur.step),
                 source: Some(SourceInfo {
                     dataset: "highway-env".into(),

@@ -4,9 +4,20 @@ pub mod commonroad;
 pub mod highway_env;
 pub mod nureasoning;
 
-pub use commonroad::{import_commonroad, CommonRoadOptions};
+pub use commonroad::{driving_side_of_benchmark, import_commonroad, CommonRoadOptions};
 pub use highway_env::import_highway_env;
-pub use nureasoning::import_nureasoning;
+pub use nureasoning::{driving_side_of_location, import_nureasoning};
+
+use crate::format::{DrivingSide, Scene};
+
+/// The importers' `--driving-side` override: states `side` on every imported scene, in place
+/// of what the importer read from the source (CommonRoad: the benchmark id's country code;
+/// nuReasoning: the clip location; highway-env: right), and raises their format version to 2.
+pub fn override_driving_side(scenes: &mut [Scene], side: DrivingSide) {
+    for s in scenes {
+        s.set_driving_side(side);
+    }
+}
 
 /// Which steps become scenes.
 #[derive(Debug, Clone, Default)]

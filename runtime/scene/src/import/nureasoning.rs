@@ -13,9 +13,30 @@ use crate::import::StepOptions;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
+/// The driving side of a nuPlan / nuReasoning location: Singapore (`sg-one-north`) drives on
+/// the left, the US cities (`us-ma-boston`, `us-nv-las-vegas-strip`, `us-pa-pittsburgh-hazelwood`)
+/// on the right; an unknown location states none (right by default).
+pub fn driving_side_of_location(location: &str) -> Option<DrivingSide> {
+    let l = location.trim().to_ascii_lowercase();
+    if l.starts_with("sg-") || l.contains("singapore") {
+        Some(DrivingSide::Left)
+    } else if l.starts_with("us-")
+        || ["boston", "pittsburgh", "las-vegas", "las_vegas"]
+            .iter()
+            .any(|c| l.contains(c))
+    {
+        Some(DrivingSide::Right)
+    } else {
+        None
+    }
+}
+
 #[derive(Deserialize)]
 struct Clip {
     clip_token: String,
+    /// The nuPlan location the clip was recorded in (`sg-one-north`, `us-ma-boston`, ...).
+    #[serde(default)]
+    clip_location: Option<String>,
     #[serde(default)]
     scenario_type: Option<String>,
     #[serde(default)]
@@ -352,6 +373,10 @@ pub fn import_nureasoning(
             .collect();
         let scene = Scene {
             version: FORMAT_VERSION,
+            driving_side: clip
+                .clip_location
+                .as_deref()
+                .and_then(driving_side_of_location),
             id: format!("{}-{:03}", clip.clip_token, cur.frame_index),
             source: Some(SourceInfo {
                 dataset: "nureasoning".into(),
