@@ -481,19 +481,23 @@ impl Placed {
     }
 }
 
-/// Writes to `out` when given, else to stdout.
+/// Writes to `out` when given, else to stdout. A reader that closed the pipe early
+/// (`drkl facts S | head`) has what it wanted: that ends the output quietly, as drklc's does.
 pub fn emit(out: Option<&Path>, text: &str) -> CliResult {
     match out {
         Some(p) => write_atomic(p, text.as_bytes()),
         None => {
             let mut stdout = std::io::stdout().lock();
-            stdout
+            match stdout
                 .write_all(text.as_bytes())
                 .and_then(|_| stdout.flush())
-                .map_err(|source| CliError::Write {
+            {
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+                r => r.map_err(|source| CliError::Write {
                     path: "<stdout>".into(),
                     source,
-                })
+                }),
+            }
         }
     }
 }

@@ -596,6 +596,33 @@ fn scenes_with_futures(dir: &Path, count: usize) -> PathBuf {
     scenes
 }
 
+/// A reader that closes the pipe early (`drkl facts S | head`) ends the output quietly: exit 0,
+/// nothing on stderr (the facts of a scene are more than a pipe holds, so the write fails).
+#[test]
+fn a_closed_stdout_pipe_ends_quietly() {
+    let scene = root().join("examples/scenes/d4_paper_hidden_pedestrian.json");
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("drkl"))
+        .arg("facts")
+        .arg(&scene)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// stdout that cannot be written: every command reports it (exit 1, naming `<stdout>`)
 /// instead of panicking (exit 101).
 #[test]
