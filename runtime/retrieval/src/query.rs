@@ -40,8 +40,16 @@ pub fn vlm_describe_prompt(visual_input: &str) -> String {
     format!("{visual_input}\n{VLM_DESCRIBE_INSTRUCTIONS}")
 }
 
-/// Classes that every scene has; they would match every rule.
-const UBIQUITOUS: &[&str] = &["Frame", "CurrentFrame", "State", "EgoVehicle"];
+/// Classes that every scene has; they would match every rule. The driving side's frame class
+/// is on every frame of a scene: context a describer would not list as scene content.
+const UBIQUITOUS: &[&str] = &[
+    "Frame",
+    "CurrentFrame",
+    "State",
+    "EgoVehicle",
+    "RightHandTrafficFrame",
+    "LeftHandTrafficFrame",
+];
 
 /// Coarse motion and road-context states, read at the current frame off the adapter's measured
 /// numbers. The thresholds are fixed a priori (plain-language meanings, not tuned on the

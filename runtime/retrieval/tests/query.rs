@@ -17,6 +17,11 @@ fn rule_base() -> RuleBase {
         predicates: vec![
             p("Frame", PredKind::Class, None),
             p("CurrentFrame", PredKind::Class, None),
+            p(
+                "RightHandTrafficFrame",
+                PredKind::Class,
+                Some("right-hand traffic frame"),
+            ),
             p("Car", PredKind::Class, Some("car")),
             p("Pedestrian", PredKind::Class, Some("pedestrian")),
             p("has_state", PredKind::ObjectProperty, None),
@@ -135,4 +140,19 @@ fn a_vlm_description_becomes_a_query() {
     assert!(e.contains("KEYWORDS:"), "{e}");
     let e = SceneQuery::from_vlm_answer("KEYWORDS: car\nSUMMARY:").unwrap_err();
     assert!(e.contains("SUMMARY:"), "{e}");
+}
+
+/// The driving side's class is on every frame: scene context, not content, so it adds no
+/// keyword (`right`, `hand`) that would match every rule about a side of the road.
+#[test]
+fn the_driving_side_is_not_scene_content() {
+    let rb = rule_base();
+    let plain = SceneQuery::from_facts(&rb, &facts(&rb));
+    let mut with_side = facts(&rb);
+    for f in ["f0", "f_1"] {
+        with_side.push(fact(&rb, "RightHandTrafficFrame", &[ind(f)]));
+    }
+    let sided = SceneQuery::from_facts(&rb, &with_side);
+    assert_eq!(sided.keywords, plain.keywords);
+    assert_eq!(sided.summary, plain.summary);
 }
