@@ -264,6 +264,9 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
         let ego_speed = states[0].3;
         for (i, ai) in all.iter().enumerate() {
             let mut lead: Option<(usize, f64)> = None;
+            // visible_vru_distance_ahead: the nearest pedestrian or cyclist (all visible here)
+            // ahead within the 2 m near-path band, as the adapter measures it.
+            let mut vru = 150.0f64;
             for (j, aj) in all.iter().enumerate() {
                 if i == j {
                     continue;
@@ -278,6 +281,12 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
                             .max(INTERACTION_TIME_S * si.3.max(sj.3).max(ego_speed))
                         && ((sj.2 - si.2).abs() - half_w <= INTERACTION_GAP_D || side_by_side));
                 if sj.1 - si.1 > half_l {
+                    if !aj.vehicle
+                        && (sj.2 - si.2).abs() - ai.width / 2.0 < 2.0
+                        && sj.1 - si.1 < vru
+                    {
+                        vru = sj.1 - si.1;
+                    }
                     if near {
                         b.obj("ahead_of", &sj.0, &si.0);
                     }
@@ -304,6 +313,7 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
                 b.data("free_distance_ahead", &states[i].0, free);
                 // Nothing is hidden here, so the clear distance is the free one.
                 b.data("clear_distance_ahead", &states[i].0, free);
+                b.data("visible_vru_distance_ahead", &states[i].0, vru);
                 if let Some((j, gap)) = lead.filter(|(_, g)| *g <= 150.0) {
                     b.obj("directly_ahead_of", &states[j].0, &states[i].0);
                     b.data("gap_to_lead", &states[i].0, gap);

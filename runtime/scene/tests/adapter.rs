@@ -207,6 +207,61 @@ fn clear_distance_ahead_counts_what_the_ego_cannot_see() {
     assert!(f.value("gap_to_lead", "car_3_at_f0").is_none());
 }
 
+/// `visible_vru_distance_ahead` (docs/scene-facts.md §3): the route_s difference to the nearest
+/// pedestrian or cyclist the ego sees ahead within the 2 m near-path band (|Δd| − W/2 < 2 m),
+/// crossing or not, the cap when there is none: the measure behind the unexplained_* rules'
+/// ruling out of visible_cause_crossing_vru.
+#[test]
+fn visible_vru_distance_ahead_measures_the_nearest_visible_vru_beside_the_path() {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    let ped = |id: u64, x: f64, y: f64| {
+        json!({ "id": id, "category": "pedestrian", "size": { "length": 0.6, "width": 0.6 },
+                "states": [ { "frame": 2, "position": [x, y], "heading": 1.57, "velocity": [0.0, 1.4] } ] })
+    };
+    // The ego (width 1.8 m) at x = 10: ped 1 beside its lane 2.5 m off its centre line
+    // (2.5 − 0.9 = 1.6 m < 2 m) 22 m ahead; ped 2 nearer but 3.5 m off (2.6 m, outside the
+    // band); ped 3 behind it.
+    v["agents"] = json!([ped(1, 32.0, 2.5), ped(2, 20.0, 3.5), ped(3, 0.0, 1.0)]);
+    let f = facts_of(&serde_json::from_value(v.clone()).unwrap());
+    for p in ["ped_1_at_f0", "ped_2_at_f0", "ped_3_at_f0"] {
+        assert!(f.has("VisibleFromEgo", &[p]), "{p} visible");
+    }
+    close(&f, "visible_vru_distance_ahead", "ego_at_f0", 22.0);
+    // Pedestrians get no look-ahead measurements.
+    assert!(f
+        .value("visible_vru_distance_ahead", "ped_1_at_f0")
+        .is_none());
+    // Only ped 2 and ped 3: nothing in the band ahead, the cap.
+    v["agents"] = json!([ped(2, 20.0, 3.5), ped(3, 0.0, 1.0)]);
+    let f = facts_of(&serde_json::from_value(v).unwrap());
+    close(&f, "visible_vru_distance_ahead", "ego_at_f0", 150.0);
+}
+
+/// A pedestrian the ego cannot see does not count: one on the lane just beyond a stopped car
+/// ahead of the ego, hidden behind it, is in the band of both vehicles, and both get the cap;
+/// another one beside the lane further on, in sight, is measured for both.
+#[test]
+fn visible_vru_distance_ahead_ignores_hidden_vrus() {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    let car = json!({ "id": 1, "category": "car", "size": { "length": 4.0, "width": 1.8 },
+        "states": [ { "frame": 2, "position": [30.0, 0.0], "heading": 0.0, "velocity": [0.0, 0.0] } ] });
+    let ped = |id: u64, x: f64, y: f64| {
+        json!({ "id": id, "category": "pedestrian", "size": { "length": 0.6, "width": 0.6 },
+                "states": [ { "frame": 2, "position": [x, y], "heading": 1.57, "velocity": [0.0, 1.4] } ] })
+    };
+    v["agents"] = json!([car.clone(), ped(2, 33.0, 0.2)]);
+    let f = facts_of(&serde_json::from_value(v.clone()).unwrap());
+    assert!(f.has("VisibleFromEgo", &["car_1_at_f0"]));
+    assert!(f.has("OccludedFromEgo", &["ped_2_at_f0"]));
+    close(&f, "visible_vru_distance_ahead", "ego_at_f0", 150.0);
+    close(&f, "visible_vru_distance_ahead", "car_1_at_f0", 150.0);
+    v["agents"] = json!([car, ped(2, 33.0, 0.2), ped(3, 50.0, 2.6)]);
+    let f = facts_of(&serde_json::from_value(v).unwrap());
+    assert!(f.has("VisibleFromEgo", &["ped_3_at_f0"]));
+    close(&f, "visible_vru_distance_ahead", "ego_at_f0", 40.0);
+    close(&f, "visible_vru_distance_ahead", "car_1_at_f0", 20.0);
+}
+
 #[test]
 fn the_adapter_never_asserts_events_or_risks() {
     let f = facts_of(&occluded_scene());

@@ -54,6 +54,11 @@ pub const INTERACTION_TIME_S: f64 = 4.0;
 /// it, whatever their gap in the route frame.
 pub const INTERACTION_GAP_D: f64 = 7.5;
 
+/// The near-path band of `visible_vru_distance_ahead`, m: rules-src/lanes.drkl's
+/// `near_path_lateral` (RISK_CATALOGUE §4.4 B1(b)), which `near_path_of` and with it
+/// `visible_cause_crossing_vru` use.
+pub const NEAR_PATH_LATERAL: f64 = 2.0;
+
 /// Look-ahead of a vehicle outside every lane polygon (docs/scene-facts.md §3): its footprint
 /// centre may lie this far outside the polygon's edge of a lane of its direction (within a
 /// quarter turn of its heading), m, beside the lane's length, and its map distances (stop
@@ -1567,6 +1572,11 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 name,
                 clamp(lead.map_or(cap, |(gap, _)| gap)),
             );
+            self.out.data(
+                "visible_vru_distance_ahead",
+                name,
+                self.visible_vru_distance_ahead(o, obs),
+            );
 
             let m = self.map_ahead(&me, front, e.size.length, path, ahead);
             Self::emit_map_ahead(
@@ -1628,6 +1638,32 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 self.out.data("distance_to_min_lane_width", name, wat);
             }
         }
+    }
+
+    /// `visible_vru_distance_ahead` of a state (docs/scene-facts.md §3): the smallest
+    /// route_s(p) − route_s(s) over the pedestrians and cyclists p of the frame that the ego
+    /// sees, that are ahead of s (`ahead_of`: the difference exceeds half their lengths) and
+    /// within the near-path band beside it (|route_d(p) − route_d(s)| − W_s/2 < 2 m), capped at
+    /// the horizon. The same numbers, in the same order of operations, as the conditions of
+    /// `near_path` and `visible_cause_crossing_vru` (rules-src/lanes.drkl, causes.drkl), so
+    /// that a value above the visible-cause reach rules that cause out exactly.
+    fn visible_vru_distance_ahead(&self, o: &Obs, obs: &[Obs]) -> f64 {
+        let cap = self.cfg.horizon;
+        let e = &self.entities[o.entity];
+        let mut best = cap;
+        for p in obs {
+            let pe = &self.entities[p.entity];
+            if p.entity == o.entity || !pe.is_vru() || !p.visible {
+                continue;
+            }
+            let ds = p.route.s - o.route.s;
+            let ahead = ds > (pe.size.length + e.size.length) / 2.0;
+            let near = (p.route.d - o.route.d).abs() - e.size.width / 2.0 < NEAR_PATH_LATERAL;
+            if ahead && near && ds < best {
+                best = ds;
+            }
+        }
+        best
     }
 
     /// The map features ahead of a vehicle state along `path`: the next stop line (index),
