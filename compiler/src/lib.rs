@@ -39,6 +39,8 @@ pub mod source;
 pub mod syntax;
 
 pub use diagnostics::{Code, Diagnostic, Label, Severity};
+/// The language's built-in functions (`abs`, `min`, ...), for tools that document them.
+pub use hir::typeck::BUILTIN_FNS;
 pub use project::driver::{
     check, check_descriptions, check_inputs, check_rules_cached, check_sources,
     check_with_vocabulary, check_with_vocabulary_cached, CheckOutput, ParseCache,

@@ -1175,6 +1175,6 @@ mod tests {
     #[test]
     fn every_builtin_function_has_its_documentation() {
         let documented: Vec<&str> = BUILTINS.iter().map(|(n, _)| *n).collect();
-        assert_eq!(documented, drklc::hir::typeck::BUILTIN_FNS);
+        assert_eq!(documented, drklc::BUILTIN_FNS);
     }
 }

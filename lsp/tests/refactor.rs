@@ -37,28 +37,6 @@ fn starter_copy(tag: &str, edited: &str, edit: impl Fn(&str) -> String) -> PathB
     dir
 }
 
-/// The position of the `nth` match of `needle` in `text`, `delta` bytes into it.
-fn nth_pos(
-    path: &Path,
-    text: &str,
-    needle: &str,
-    nth: usize,
-    delta: usize,
-) -> lsp::TextDocumentPositionParams {
-    let offset = text
-        .match_indices(needle)
-        .nth(nth)
-        .unwrap_or_else(|| panic!("{needle:?} #{nth}"))
-        .0
-        + delta;
-    let line = text[..offset].matches('\n').count() as u32;
-    let col = (offset - text[..offset].rfind('\n').map_or(0, |i| i + 1)) as u32;
-    lsp::TextDocumentPositionParams {
-        text_document: lsp::TextDocumentIdentifier::new(uri(path)),
-        position: lsp::Position::new(line, col),
-    }
-}
-
 fn rename(
     c: &mut Client,
     at: lsp::TextDocumentPositionParams,

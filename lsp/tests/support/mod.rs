@@ -200,9 +200,22 @@ pub fn pos_params(
     needle: &str,
     delta: usize,
 ) -> lsp::TextDocumentPositionParams {
+    nth_pos(path, text, needle, 0, delta)
+}
+
+/// The position of the `nth` match of `needle` in `text`, `delta` bytes into it.
+pub fn nth_pos(
+    path: &Path,
+    text: &str,
+    needle: &str,
+    nth: usize,
+    delta: usize,
+) -> lsp::TextDocumentPositionParams {
     let offset = text
-        .find(needle)
-        .unwrap_or_else(|| panic!("{needle:?} in text"))
+        .match_indices(needle)
+        .nth(nth)
+        .unwrap_or_else(|| panic!("{needle:?} #{nth} in text"))
+        .0
         + delta;
     let line = text[..offset].matches('\n').count() as u32;
     let col = (offset - text[..offset].rfind('\n').map_or(0, |i| i + 1)) as u32;
