@@ -9,8 +9,10 @@
 //! closure hands to the thread's next reasoner (`Reasoner::recycle`), in the same iterations;
 //! the other columns free each closure's buffers (`Closure::into_storage`) instead.
 
-use drkl_ir::closure::{Engine, ProvenanceLevel};
+use drkl_ir::closure::{Engine, FactRef, ProvenanceLevel};
+use drkl_ir::ir::{Origin, RuleBase};
 use drkl_reasoner::{rule_base, synthetic, Reasoner};
+use std::collections::{BTreeMap, HashSet};
 use std::time::{Duration, Instant};
 
 fn median(mut v: Vec<Duration>) -> f64 {
@@ -89,5 +91,54 @@ fn main() {
                 median(std::mem::take(&mut recycled[l]))
             );
         }
+    }
+    composition(rb, 30);
+}
+
+/// Where the closure's facts come from at `agents` × 5, at `Full` provenance: each derived
+/// fact counted once, under the source of its first derivation (a DSL rule, or the kind of
+/// ontology axiom). It says what the closure's size is made of, which bounds what faster
+/// per-fact code can win.
+fn composition(rb: &RuleBase, agents: usize) {
+    let scene = synthetic::scene(rb, agents, 5, 7);
+    let mut symbols = Reasoner::symbols_template();
+    let input = scene.encode(rb, &mut symbols);
+    let mut r = Reasoner::with_symbols(symbols.freeze()).expect("template");
+    for &(p, row) in &input {
+        r.insert_row(p, row);
+    }
+    let c = r.run(ProvenanceLevel::Full);
+    let mut seen: HashSet<FactRef> = HashSet::new();
+    let mut by_source: BTreeMap<String, usize> = BTreeMap::new();
+    let mut derivations = 0;
+    for d in c.derivations() {
+        derivations += 1;
+        if !seen.insert(d.head) || c.is_asserted(d.head) {
+            continue;
+        }
+        let source = match &rb.rules[d.rule.0 as usize].origin {
+            Origin::Source { .. } => "DSL rules".to_string(),
+            Origin::Ontology { axiom, .. } => {
+                axiom.split('(').next().unwrap_or(axiom).to_string() + " axioms"
+            }
+        };
+        *by_source.entry(source).or_default() += 1;
+    }
+    let asserted = c.facts().filter(|&f| c.is_asserted(f)).count();
+    println!();
+    println!(
+        "closure composition at {agents} × 5: {} facts, {asserted} asserted, {} derived ({derivations} derivations)",
+        c.len(),
+        c.len() - asserted
+    );
+    println!("| derived by (first derivation) | facts | share of closure |");
+    println!("|---|---|---|");
+    let mut rows: Vec<_> = by_source.into_iter().collect();
+    rows.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    for (source, n) in rows {
+        println!(
+            "| {source} | {n} | {:.1} % |",
+            100.0 * n as f64 / c.len() as f64
+        );
     }
 }
