@@ -38,10 +38,9 @@ pub(crate) const BUILTINS: &[(&str, &str)] = &[
     ),
 ];
 
-pub const KEYWORDS: &[&str] = &[
-    "module", "const", "source", "event", "relation", "risk", "rule", "type", "category",
-    "describe", "let", "test", "facts", "expect", "not", "by", "true", "false",
-];
+/// The reserved words, offered by completion and highlighted as keywords: the compiler's list,
+/// which its tests hold to the grammar.
+pub use drklc::syntax::KEYWORDS;
 
 const UNITS: &[&str] = &[
     "m", "s", "m/s", "m/s^2", "m/s^3", "rad", "rad/s", "rad/s^2", "1/m", "km/h", "deg", "ms", "g",
@@ -806,6 +805,8 @@ fn typed_locals(world: &World, path: &str, offset: usize) -> Vec<(String, String
     out
 }
 
+/// How a line that opens an item with variables of its own starts: a rule of each kind, or a
+/// test (a keyword of `drklc::syntax::KEYWORDS` and its space).
 const ITEM_KEYWORDS: [&str; 4] = ["event ", "relation ", "risk ", "test "];
 
 /// The bytes of the item holding `offset`, read off the text: from the last line at or
@@ -1169,12 +1170,30 @@ pub fn workspace_symbols(world: &World, query: &str) -> Vec<lsp::SymbolInformati
 
 #[cfg(test)]
 mod tests {
-    use super::BUILTINS;
+    use super::{BUILTINS, ITEM_KEYWORDS};
+    use drklc::syntax::ast::RuleKind;
 
     /// Hover and completion document every built-in the type checker knows, and no other.
     #[test]
     fn every_builtin_function_has_its_documentation() {
         let documented: Vec<&str> = BUILTINS.iter().map(|(n, _)| *n).collect();
         assert_eq!(documented, drklc::BUILTIN_FNS);
+    }
+
+    /// `item_bounds` finds rules and tests by their first keyword: those of the compiler.
+    #[test]
+    fn item_keywords_open_the_rules_and_tests_of_the_grammar() {
+        let words: Vec<&str> = ITEM_KEYWORDS
+            .iter()
+            .map(|k| k.strip_suffix(' ').expect("a keyword and its space"))
+            .collect();
+        let mut opening: Vec<&str> = [RuleKind::Event, RuleKind::Relation, RuleKind::Risk]
+            .map(RuleKind::keyword)
+            .to_vec();
+        opening.push("test");
+        assert_eq!(words, opening);
+        for w in words {
+            assert!(drklc::syntax::KEYWORDS.contains(&w), "`{w}`");
+        }
     }
 }

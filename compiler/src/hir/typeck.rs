@@ -1585,10 +1585,7 @@ impl<'a> Checker<'a> {
         let name = func.name.as_str();
         if let Some((_, help)) = NON_PELLET_FNS.iter().find(|(n, _)| *n == name) {
             self.report_non_pellet(cx, func, help);
-            for a in args {
-                self.expr(cx, a);
-            }
-            return (Expr::Number(0.0), Ty::Error);
+            return self.failed_call(cx, args);
         }
         if name == "min" || name == "max" {
             return self.min_max_call(cx, e, func, args);
@@ -1616,13 +1613,8 @@ impl<'a> Checker<'a> {
         name: &str,
         args: &[ast::Expr],
     ) -> (Expr, Ty) {
-        let want = if name == "pow" { 2 } else { 1 };
-        if args.len() != want {
-            self.report_builtin_arity(cx, e, name, want, args.len());
-            for a in args {
-                self.expr(cx, a);
-            }
-            return (Expr::Number(0.0), Ty::Error);
+        if !self.builtin_arity_ok(cx, e, name, args) {
+            return self.failed_call(cx, args);
         }
         let (x, t) = self.expr(cx, &args[0]);
         if name == "pow" {
@@ -1656,12 +1648,8 @@ impl<'a> Checker<'a> {
         args: &[ast::Expr],
     ) -> (Expr, Ty) {
         let name = func.name.as_str();
-        if args.len() != 2 {
-            self.report_builtin_arity(cx, e, name, 2, args.len());
-            for a in args {
-                self.expr(cx, a);
-            }
-            return (Expr::Number(0.0), Ty::Error);
+        if !self.builtin_arity_ok(cx, e, name, args) {
+            return self.failed_call(cx, args);
         }
         let (l, lt) = self.expr(cx, &args[0]);
         let (r, rt) = self.expr(cx, &args[1]);
@@ -1685,14 +1673,32 @@ impl<'a> Checker<'a> {
         )
     }
 
-    fn report_builtin_arity(
+    /// A call that cannot be typed: its arguments are still checked, for their own
+    /// diagnostics, and the call stands for an error value.
+    fn failed_call(&mut self, cx: &mut RuleCx, args: &[ast::Expr]) -> (Expr, Ty) {
+        for a in args {
+            self.expr(cx, a);
+        }
+        (Expr::Number(0.0), Ty::Error)
+    }
+
+    /// Whether a call of the built-in `name` (one of `BUILTIN_FNS`) has as many arguments as
+    /// the built-in takes; reports E0103 when not. The one place for that diagnostic.
+    fn builtin_arity_ok(
         &mut self,
         cx: &RuleCx,
         e: &ast::Expr,
         name: &str,
-        want: usize,
-        got: usize,
-    ) {
+        args: &[ast::Expr],
+    ) -> bool {
+        let want = match name {
+            "pow" | "min" | "max" => 2,
+            _ => 1,
+        };
+        let got = args.len();
+        if got == want {
+            return true;
+        }
         self.emit(
             Diagnostic::new(
                 Code::E0103,
@@ -1703,14 +1709,13 @@ impl<'a> Checker<'a> {
                 ),
             )
             .at(cx.file, e.span, format!("expected {want}"))
-            .with_help(if name == "pow" {
-                "write `pow(x, 2)`".to_string()
-            } else if want == 2 {
-                format!("write `{name}(a, b)`: two values in one unit")
-            } else {
-                format!("write `{name}(x)`")
+            .with_help(match name {
+                "pow" => "write `pow(x, 2)`".to_string(),
+                "min" | "max" => format!("write `{name}(a, b)`: two values in one unit"),
+                _ => format!("write `{name}(x)`"),
             }),
         );
+        false
     }
 
     /// `pow(x, n)` once `x` is checked: `n` must be a literal integer.
