@@ -16,11 +16,13 @@ fn main() {
              declarations, definitions, rule-head conclusions), rename with prepareRename\n\
              (variables with their placeholders, constants, rules, ontology terms in every rule\n\
              file and in the .ofn files; refused with a message for an invalid, miscased, taken\n\
-             or built-in name, or while a rule file has a syntax error), completion (placeholders\n\
-             inside `describe`), document symbols, workspace symbols (rules, constants, terms;\n\
-             case-insensitive substring or subsequence), formatting (as `drklc fmt`, line ends\n\
-             kept), semantic tokens, cancellation. A request whose `method` is not a string is\n\
-             answered InvalidRequest; a refused rename, RequestFailed with the reason.\n\n\
+             or built-in name, or while a rule file has a syntax error; the edit also brings\n\
+             descriptions/ and a renamed term's join-statistics key in step, so `drklc check`\n\
+             stays clean), completion (placeholders inside `describe`), document symbols,\n\
+             workspace symbols (rules, constants, terms; case-insensitive substring or\n\
+             subsequence), formatting (as `drklc fmt`, line ends kept), semantic tokens,\n\
+             cancellation. A request whose `method` is not a string is answered InvalidRequest;\n\
+             a refused rename, RequestFailed with the reason.\n\n\
              Exit status: 0 when the session ends (`shutdown` then `exit`, or the client closes\n\
              the stream); 1 for `exit` before `shutdown`, or an I/O or protocol error (printed on\n\
              stderr)."

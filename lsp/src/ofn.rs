@@ -7,6 +7,13 @@
 //! name (after `#`, else after the last `/`), as the compiler's ontology loader reads it.
 //! Comments (`# ...`) and string literals are skipped, so a name mentioned in an
 //! `rdfs:comment` is never taken for a use of the term.
+//!
+//! The tokens are the compiler's ([`drkl_owl::scan::lex_tolerant`]): the same rules that
+//! load the ontology, in the mode that never fails, since a buffer is often malformed while
+//! it is typed (an unterminated IRI yields no token, an unterminated string runs to the end).
+
+use drkl_owl::scan::{lex_tolerant, Token, TokenKind};
+use std::collections::HashMap;
 
 /// One IRI written in the text.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -36,101 +43,42 @@ impl Mention {
 
 /// The local name of an IRI, as the compiler's loader takes it: after `#`, else after the
 /// last `/`.
-pub fn local_name(iri: &str) -> &str {
-    match iri.rfind('#') {
-        Some(i) => &iri[i + 1..],
-        None => iri.rsplit('/').next().unwrap_or(iri),
-    }
-}
+pub use drkl_owl::local_name;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Tok {
-    Open,
-    Close,
-    Iri,
-    Str,
-    Word,
-}
-
-fn lex(text: &str) -> Vec<(Tok, usize, usize)> {
-    let bytes = text.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < bytes.len() {
-        let start = i;
-        match bytes[i] {
-            b' ' | b'\t' | b'\n' | b'\r' => i += 1,
-            b'#' => {
-                while i < bytes.len() && bytes[i] != b'\n' {
-                    i += 1;
-                }
-            }
-            b'(' => {
-                out.push((Tok::Open, i, i + 1));
-                i += 1;
-            }
-            b')' => {
-                out.push((Tok::Close, i, i + 1));
-                i += 1;
-            }
-            b'<' => {
-                while i < bytes.len() && bytes[i] != b'>' && bytes[i] != b'\n' {
-                    i += 1;
-                }
-                if bytes.get(i) == Some(&b'>') {
-                    i += 1;
-                    out.push((Tok::Iri, start, i));
-                }
-            }
-            b'"' => {
-                i += 1;
-                while i < bytes.len() && bytes[i] != b'"' {
-                    i += if bytes[i] == b'\\' { 2 } else { 1 };
-                }
-                i = (i + 1).min(bytes.len());
-                out.push((Tok::Str, start, i));
-            }
-            _ => {
-                while i < bytes.len()
-                    && !matches!(
-                        bytes[i],
-                        b' ' | b'\t' | b'\n' | b'\r' | b'(' | b')' | b'"' | b'<'
-                    )
-                {
-                    i += 1;
-                }
-                out.push((Tok::Word, start, i));
-            }
-        }
-    }
-    out
+/// A word: a keyword such as `Class`, or a name such as `drkg:Car` or `name:=`.
+fn is_word(kind: TokenKind) -> bool {
+    matches!(kind, TokenKind::Ident | TokenKind::Other)
 }
 
 /// Every IRI written in `text`, in order. Prefix declarations themselves are not mentions.
 pub fn mentions(text: &str) -> Vec<Mention> {
-    let toks = lex(text);
-    let mut prefixes: std::collections::HashMap<&str, String> = std::collections::HashMap::new();
+    let toks = lex_tolerant(text);
+    let word_of = |t: &Token| &text[t.start..t.end];
+    let mut prefixes: HashMap<&str, String> = HashMap::new();
     let mut out = Vec::new();
     let mut k = 0;
     while k < toks.len() {
-        let (tok, start, end) = toks[k];
-        let word = &text[start..end];
+        let Token { kind, start, end } = toks[k];
+        let word = word_of(&toks[k]);
         // `Prefix(name:=<iri>)`
-        if tok == Tok::Word && word.ends_with(":=") {
-            if let Some(&(Tok::Iri, s, e)) = toks.get(k + 1) {
-                prefixes.insert(&word[..word.len() - 2], text[s + 1..e - 1].to_string());
+        if is_word(kind) && word.ends_with(":=") {
+            if let Some(iri) = toks.get(k + 1).filter(|t| t.kind == TokenKind::FullIri) {
+                prefixes.insert(
+                    &word[..word.len() - 2],
+                    text[iri.start + 1..iri.end - 1].to_string(),
+                );
                 k += 2;
                 continue;
             }
         }
         // `Declaration(Class(NAME))`: the name is declared.
         let declaration = k >= 4
-            && toks[k - 1].0 == Tok::Open
-            && toks[k - 2].0 == Tok::Word
-            && toks[k - 3].0 == Tok::Open
-            && &text[toks[k - 4].1..toks[k - 4].2] == "Declaration";
-        let mention = match tok {
-            Tok::Iri => {
+            && toks[k - 1].kind == TokenKind::Open
+            && is_word(toks[k - 2].kind)
+            && toks[k - 3].kind == TokenKind::Open
+            && word_of(&toks[k - 4]) == "Declaration";
+        let mention = match kind {
+            TokenKind::FullIri => {
                 let iri = text[start + 1..end - 1].to_string();
                 let n = local_name(&iri).len();
                 Some(Mention {
@@ -140,7 +88,7 @@ pub fn mentions(text: &str) -> Vec<Mention> {
                     declaration,
                 })
             }
-            Tok::Word => {
+            TokenKind::Ident | TokenKind::Other => {
                 // `^^xsd:double` after a literal: the datatype.
                 let skip = if word.starts_with("^^") { 2 } else { 0 };
                 let word = &word[skip..];
@@ -163,7 +111,7 @@ pub fn mentions(text: &str) -> Vec<Mention> {
                     _ => None,
                 }
             }
-            _ => None,
+            TokenKind::Open | TokenKind::Close | TokenKind::Str => None,
         };
         out.extend(mention);
         k += 1;
@@ -224,5 +172,54 @@ mod tests {
         assert_eq!(split.name, None);
         // rdfs: and xsd: are not declared here: not mentions.
         assert!(ms.iter().all(|m| !m.iri.contains("double")));
+    }
+
+    const DRKG: &str = "https://w3id.org/drkl/drkg#";
+
+    #[test]
+    fn malformed_text_keeps_the_mentions_around_it() {
+        // An IRI without its `>`: that line's tail is lost, the next line's names are not.
+        let text = "Prefix(drkg:=<https://w3id.org/drkl/drkg#>)\n\
+            Declaration(Class(<https://w3id.org/drkl/drkg#Open drkg:Lost))\n\
+            SubClassOf(drkg:Kept drkg:Braking)\n\
+            \u{1}>)) é drkg:AfterStray";
+        let iris: Vec<String> = mentions(text).into_iter().map(|m| m.iri).collect();
+        let local: Vec<&str> = iris.iter().map(|i| local_name(i)).collect();
+        assert_eq!(local, ["Kept", "Braking", "AfterStray"], "{iris:?}");
+        assert!(iris.iter().all(|i| i.starts_with(DRKG)));
+
+        // A string without its closing quote runs to the end: nothing after it is a name.
+        let text = "Prefix(drkg:=<https://w3id.org/drkl/drkg#>)\n\
+            AnnotationAssertion(rdfs:comment drkg:A \"open\n\
+            SubClassOf(drkg:B drkg:C)";
+        let local: Vec<String> = mentions(text)
+            .iter()
+            .map(|m| m.local_name().to_string())
+            .collect();
+        assert_eq!(local, ["A"]);
+    }
+
+    /// Every cut of a document (a buffer mid-typing), and every offset in it, answers
+    /// without a panic, with spans inside the text.
+    #[test]
+    fn every_cut_of_a_document_answers() {
+        for cut in (0..=TEXT.len()).filter(|&i| TEXT.is_char_boundary(i)) {
+            let part = &TEXT[..cut];
+            for m in mentions(part) {
+                assert!(
+                    m.token.0 <= m.token.1 && m.token.1 <= part.len(),
+                    "{part:?}"
+                );
+                if let Some((s, e)) = m.name {
+                    assert!(
+                        m.token.0 <= s && s <= e && e <= m.token.1,
+                        "{part:?}: {m:?}"
+                    );
+                }
+            }
+            for offset in [0, cut / 2, cut] {
+                let _ = mention_at(part, offset);
+            }
+        }
     }
 }

@@ -7,12 +7,18 @@
 //! open documents), and, for a term, every token in the ontology's `.ofn` files that spells
 //! its IRI (`drkg:Name`, `:Name`, `<...#Name>`; comments and strings are left alone).
 //!
+//! The checked-in files generated from the rules (descriptions/, the join planner's
+//! statistics) are edited too, where that is mechanical (see [`generated`]), so that
+//! `drklc check` does not report them stale after the rename.
+//!
 //! A rename is refused, with a message saying why, when the new name is not an identifier
 //! of the grammar, is a keyword or built-in, breaks the naming convention of its kind
 //! (docs/language.md: classes `UpperCamelCase`; properties, individuals, rules, constants
 //! and variables `snake_case`), or is taken by another name that a use could then mean; and
 //! when a rule file has a syntax error, since the uses in the item that does not parse
 //! cannot be found.
+
+mod generated;
 
 use crate::features::{self, Namespace};
 use crate::index::Role;
@@ -585,6 +591,13 @@ pub fn rename(
             world.range(&p.path, p.start, p.end),
             new.to_string(),
         ));
+    }
+    let term = match &symbol {
+        Symbol::Term(old) => Some(old.as_str()),
+        _ => None,
+    };
+    for (uri, edits) in generated::edits(world, &places, new, term) {
+        changes.entry(uri).or_default().extend(edits);
     }
     Ok(lsp::WorkspaceEdit {
         changes: Some(changes),

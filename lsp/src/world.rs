@@ -121,6 +121,11 @@ impl World {
         self.project.is_some()
     }
 
+    /// The project, when a drkl.toml was found.
+    pub fn project(&self) -> Option<&drklc::Project> {
+        self.project.as_ref()
+    }
+
     /// The project's drkl.toml (canonical), if one was found.
     pub fn config(&self) -> Option<&Path> {
         self.project.as_ref()?.config.as_deref()

@@ -25,6 +25,8 @@ fn starter_copy(tag: &str, edited: &str, edit: impl Fn(&str) -> String) -> PathB
         "rules/events.drkl",
         "rules/relations.drkl",
         "rules/risks.drkl",
+        "descriptions/rules.json",
+        "descriptions/rules.md",
     ] {
         let (_, mut text) = starter(rel);
         if rel == edited {
@@ -72,6 +74,9 @@ fn prepare(
     }
 }
 
+/// Where [`with_statistics`] puts the join planner's statistics in a starter copy.
+const STATISTICS: &str = "rules/join-statistics.json";
+
 /// `RequestFailed`: what a refused rename answers.
 const REFUSED: i32 = -32803;
 
@@ -85,14 +90,21 @@ fn refused(r: Result<lsp::WorkspaceEdit, (i32, String)>, says: &str) {
     }
 }
 
-/// Byte offset of a position in an ASCII-column text.
+/// Byte offset of a position (its column in UTF-16 units, as the protocol counts).
 fn offset(text: &str, p: lsp::Position) -> usize {
     let start: usize = text
         .split_inclusive('\n')
         .take(p.line as usize)
         .map(str::len)
         .sum();
-    start + p.character as usize
+    let mut units = 0;
+    for (i, c) in text[start..].char_indices() {
+        if units >= p.character as usize {
+            return start + i;
+        }
+        units += c.len_utf16();
+    }
+    text.len()
 }
 
 /// `text` with `edits` applied.
@@ -121,9 +133,16 @@ fn applied(
         "rules/events.drkl",
         "rules/relations.drkl",
         "rules/risks.drkl",
+        // Generated files, where the project has them.
+        "descriptions/rules.json",
+        "descriptions/rules.md",
+        STATISTICS,
     ] {
         let path = root.join(rel);
-        let text = std::fs::read_to_string(&path).unwrap();
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            assert!(!rel.ends_with(".drkl") && !rel.ends_with(".ofn"), "{rel}");
+            continue;
+        };
         let edits = changes.get(&uri(&path)).cloned().unwrap_or_default();
         let words: Vec<String> = edits
             .iter()
@@ -205,7 +224,15 @@ fn rename_a_variable_a_let_and_a_test_individual() {
 
     let edit = rename(&mut c, at, "leader").unwrap();
     let (files, replaced) = applied(&root, &edit);
-    assert_eq!(replaced.keys().collect::<Vec<_>>(), ["rules/risks.drkl"]);
+    // The descriptions name the variable too ("lead ahead of ego ...").
+    assert_eq!(
+        replaced.keys().collect::<Vec<_>>(),
+        [
+            "descriptions/rules.json",
+            "descriptions/rules.md",
+            "rules/risks.drkl"
+        ]
+    );
     assert_eq!(replaced["rules/risks.drkl"].len(), 6, "{replaced:?}");
     assert!(replaced["rules/risks.drkl"].iter().all(|w| w == "lead"));
     let risks = &files["rules/risks.drkl"];
@@ -978,4 +1005,219 @@ fn hover_in_an_ontology_file_shows_the_term() {
         );
     }
     c.shutdown();
+}
+
+/// Gives a starter copy a statistics file that fits its rule base (every predicate measured,
+/// one column for a class, two for a property), named by its drkl.toml.
+fn with_statistics(root: &Path) {
+    let project = drklc::Project::load(root).unwrap();
+    let out = drklc::check(&project).unwrap();
+    let rb = out.rule_base.as_ref().expect("the starter is clean");
+    let mut predicates = serde_json::Map::new();
+    for p in &rb.predicates {
+        let columns = match out.vocabulary.kind_of(&p.name) {
+            Some(drkl_vocab::TermKind::Class) => 1,
+            _ => 2,
+        };
+        predicates.insert(
+            p.name.clone(),
+            serde_json::json!({"rows": 3.0, "distinct": vec![2.0; columns]}),
+        );
+    }
+    let stats = serde_json::json!({
+        "format": 1,
+        "about": "made up for a test of rename",
+        "scenes": 1,
+        "predicates": predicates,
+    });
+    std::fs::write(
+        root.join(STATISTICS),
+        serde_json::to_string_pretty(&stats).unwrap() + "\n",
+    )
+    .unwrap();
+    let config = root.join("drkl.toml");
+    let toml = std::fs::read_to_string(&config).unwrap();
+    std::fs::write(
+        &config,
+        toml.replace(
+            "descriptions = \"descriptions\"",
+            &format!("descriptions = \"descriptions\"\nstatistics = \"{STATISTICS}\""),
+        ),
+    )
+    .unwrap();
+}
+
+/// What `drklc check` reports about the project on disk: errors, W0901 (statistics) and
+/// E0903 (descriptions).
+fn check_on_disk(root: &Path) -> Vec<String> {
+    let project = drklc::Project::load(root).unwrap();
+    let out = drklc::check(&project).unwrap();
+    let stale = drklc::check_descriptions(&project, &out);
+    out.diagnostics
+        .iter()
+        .chain(&stale)
+        .filter(|d| d.is_error() || d.code == drklc::Code::W0901)
+        .map(|d| format!("{} {}", d.code.as_str(), d.message))
+        .collect()
+}
+
+/// A rename keeps the checked-in descriptions and the statistics in step: `drklc check` of
+/// the renamed project reports neither E0903 nor W0901, without `drklc build` or
+/// `drkl statistics`.
+#[test]
+fn a_rename_keeps_the_generated_files_in_step() {
+    // (tag, file, needle, delta, new name, whether the statistics change)
+    let cases = [
+        // A rule: its id in both description files.
+        (
+            "rule",
+            "rules/risks.drkl",
+            "by hard_braking",
+            3,
+            "harsh_braking",
+            false,
+        ),
+        // A class without a label: "is turning" becomes "is swerving"; its key.
+        (
+            "class",
+            "rules/events.drkl",
+            "Turning(a @ f)",
+            0,
+            "Swerving",
+            true,
+        ),
+        // A data property without a label: "a at f's acceleration"; its key.
+        (
+            "property",
+            "rules/events.drkl",
+            "acceleration(a @ f)",
+            0,
+            "accel",
+            true,
+        ),
+        // A variable: the sentences that name it.
+        (
+            "variable",
+            "rules/events.drkl",
+            "a: TrafficParticipant",
+            0,
+            "agent",
+            false,
+        ),
+    ];
+    for (tag, file, needle, delta, new_name, statistics) in cases {
+        let root = starter_copy(&format!("generated-{tag}"), "", |t: &str| t.to_string());
+        with_statistics(&root);
+        assert_eq!(check_on_disk(&root), Vec::<String>::new(), "{tag}: before");
+        let path = root.join(file);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut c = Client::start(&root);
+        let edit = rename(&mut c, nth_pos(&path, &text, needle, 0, delta), new_name).unwrap();
+        c.shutdown();
+        let (files, replaced) = applied(&root, &edit);
+        assert!(
+            replaced.contains_key("descriptions/rules.json")
+                && replaced.contains_key("descriptions/rules.md"),
+            "{tag}: {replaced:?}"
+        );
+        assert_eq!(replaced.contains_key(STATISTICS), statistics, "{tag}");
+        if statistics {
+            assert_eq!(replaced[STATISTICS].len(), 1, "{tag}: the one key");
+            assert!(
+                files[STATISTICS].contains(&format!("\"{new_name}\": {{")),
+                "{tag}"
+            );
+        }
+        for (rel, text) in &files {
+            std::fs::write(root.join(rel), text).unwrap();
+        }
+        assert_eq!(check_on_disk(&root), Vec::<String>::new(), "{tag}: after");
+        let _ = std::fs::remove_dir_all(&root);
+    }
+}
+
+/// Descriptions that were stale before the rename are left as they are: rewriting them would
+/// slip unrelated changes into the rename.
+#[test]
+fn stale_descriptions_are_not_rewritten_by_a_rename() {
+    let root = starter_copy("stale-descriptions", "descriptions/rules.md", |t: &str| {
+        t.replacen("brakes hard", "brakes very hard", 1)
+    });
+    let path = root.join("rules/events.drkl");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut c = Client::start(&root);
+    let edit = rename(
+        &mut c,
+        nth_pos(&path, &text, "event rule turning", 0, 11),
+        "yawing",
+    )
+    .unwrap();
+    c.shutdown();
+    let (files, replaced) = applied(&root, &edit);
+    assert!(
+        !replaced.contains_key("descriptions/rules.md"),
+        "{replaced:?}"
+    );
+    // rules.json was in step: it follows the rename, in the changed letters only.
+    assert_eq!(replaced["descriptions/rules.json"], ["turn"]);
+    assert!(files["descriptions/rules.json"].contains("\"id\": \"yawing\""));
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+/// A malformed ontology buffer (an IRI without its `>`, stray bytes, an unterminated string)
+/// never brings the server down: every request at every kind of place answers, and once the
+/// text is fixed its names work again.
+#[test]
+fn a_malformed_ontology_buffer_is_served() {
+    let root = starter_copy("malformed-ofn", "", |t: &str| t.to_string());
+    let ofn_path = root.join("ontology/starter.ofn");
+    let ofn = std::fs::read_to_string(&ofn_path).unwrap();
+    let broken = ofn.replacen(
+        "SubClassOf(drkg:Car drkg:Vehicle)",
+        "SubClassOf(<https://w3id.org/drkl/drkg#Car drkg:Vehicle)\n\u{1}>)) é ^^ @ :=",
+        1,
+    ) + "AnnotationAssertion(rdfs:comment drkg:Car \"never closed\n";
+    let mut c = Client::start(&root);
+    c.open(&ofn_path, &broken);
+    let _ = c.diagnostics_for(&ofn_path);
+    let mut places = vec![
+        nth_pos(&ofn_path, &broken, "<https://w3id.org/drkl/drkg#Car", 0, 3),
+        nth_pos(&ofn_path, &broken, "\u{1}>", 0, 1),
+        nth_pos(&ofn_path, &broken, "é ^^", 0, 2),
+        nth_pos(&ofn_path, &broken, "\"never closed", 0, 4),
+    ];
+    let end = broken.lines().count() as u32;
+    places.push(lsp::TextDocumentPositionParams {
+        text_document: lsp::TextDocumentIdentifier::new(uri(&ofn_path)),
+        position: lsp::Position::new(end + 3, 0),
+    });
+    for at in places {
+        // A panic would answer InternalError: only answers and refusals pass.
+        let _ = hover_md(&mut c, at.clone());
+        if let Err((code, message)) = prepare(&mut c, at.clone()) {
+            assert_eq!(code, REFUSED, "{message}");
+        }
+        if let Err((code, message)) = rename(&mut c, at.clone(), "Automobile") {
+            assert_eq!(code, REFUSED, "{message}");
+        }
+        let _ = highlights(&mut c, at.clone());
+        let refs = c.request::<lsp::request::References>(lsp::ReferenceParams {
+            text_document_position: at,
+            work_done_progress_params: Default::default(),
+            partial_result_params: Default::default(),
+            context: lsp::ReferenceContext {
+                include_declaration: true,
+            },
+        });
+        assert!(refs.error.is_none(), "{refs:?}");
+    }
+    // The file does not load while it is broken, so its names are not terms; fixed, they are.
+    c.change(&ofn_path, 2, &ofn);
+    let _ = c.diagnostics_for(&ofn_path);
+    let at = nth_pos(&ofn_path, &ofn, "SubClassOf(drkg:Truck", 0, 17);
+    let md = hover_md(&mut c, at.clone()).expect("a hover on drkg:Truck");
+    assert!(md.contains("Truck"), "{md}");
+    assert!(!highlights(&mut c, at).is_empty());
+    c.shutdown();
+    let _ = std::fs::remove_dir_all(&root);
 }

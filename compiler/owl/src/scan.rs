@@ -5,6 +5,9 @@
 //! scanner splits a document into its prefix declarations, the ontology header and the
 //! byte range of every item inside `Ontology( ... )`. Each item is then parsed by horned-owl
 //! on its own, which ties every component to its text.
+//!
+//! The same token rules serve editors through [`lex_tolerant`], which never fails: the
+//! language server finds the names in an `.ofn` buffer while it is being typed.
 
 /// A `Prefix(name:=<iri>)` declaration.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -35,8 +38,11 @@ pub struct ScanError {
     pub message: String,
 }
 
-#[derive(Debug, Clone, PartialEq, Eq)]
-enum Tok {
+/// What a token of functional syntax is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TokenKind {
+    /// A keyword-like word: ASCII letters, digits and `_`, starting with a letter
+    /// (`Ontology`, `SubClassOf`).
     Ident,
     Open,
     Close,
@@ -44,17 +50,36 @@ enum Tok {
     FullIri,
     /// `"..."` (with an optional `^^type` or `@lang` lexed as further tokens)
     Str,
-    /// Anything else without spaces: prefixed names, `^^`, `@en`, `:=`, numbers.
+    /// Anything else without spaces: prefixed names, `^^xsd:double`, `@en`, `name:=`, numbers.
     Other,
 }
 
-fn lex(text: &str) -> Result<Vec<(Tok, usize, usize)>, ScanError> {
+/// One token and its bytes in the text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Token {
+    pub kind: TokenKind,
+    pub start: usize,
+    pub end: usize,
+}
+
+/// The tokens of a text and what was malformed in it, in text order.
+struct Lexed {
+    tokens: Vec<Token>,
+    problems: Vec<ScanError>,
+}
+
+/// The one set of token rules. Malformed text is recorded as a problem and lexing goes on:
+/// an IRI without its `>` on the same line yields no token and lexing resumes at the line
+/// break; a string without its closing `"` runs to the end of the text.
+fn lex(text: &str) -> Lexed {
     let bytes = text.as_bytes();
-    let mut out = Vec::new();
+    let mut tokens = Vec::new();
+    let mut problems = Vec::new();
+    let mut push = |kind, start, end| tokens.push(Token { kind, start, end });
     let mut i = 0;
     while i < bytes.len() {
-        let c = bytes[i];
-        match c {
+        let start = i;
+        match bytes[i] {
             b' ' | b'\t' | b'\n' | b'\r' => i += 1,
             b'#' => {
                 while i < bytes.len() && bytes[i] != b'\n' {
@@ -62,104 +87,125 @@ fn lex(text: &str) -> Result<Vec<(Tok, usize, usize)>, ScanError> {
                 }
             }
             b'(' => {
-                out.push((Tok::Open, i, i + 1));
                 i += 1;
+                push(TokenKind::Open, start, i);
             }
             b')' => {
-                out.push((Tok::Close, i, i + 1));
                 i += 1;
+                push(TokenKind::Close, start, i);
             }
             b'<' => {
-                let start = i;
-                while i < bytes.len() && bytes[i] != b'>' {
-                    if bytes[i] == b'\n' {
-                        return Err(ScanError {
-                            start,
-                            end: i,
-                            message: "unterminated IRI: `<` without a closing `>` on the same line"
-                                .into(),
-                        });
-                    }
+                while i < bytes.len() && bytes[i] != b'>' && bytes[i] != b'\n' {
                     i += 1;
                 }
-                if i == bytes.len() {
-                    return Err(ScanError {
+                if i < bytes.len() && bytes[i] == b'>' {
+                    i += 1;
+                    push(TokenKind::FullIri, start, i);
+                } else {
+                    let message = if i < bytes.len() {
+                        "unterminated IRI: `<` without a closing `>` on the same line"
+                    } else {
+                        "unterminated IRI: `<` without a closing `>`"
+                    };
+                    problems.push(ScanError {
                         start,
                         end: i,
-                        message: "unterminated IRI: `<` without a closing `>`".into(),
+                        message: message.into(),
                     });
                 }
-                i += 1;
-                out.push((Tok::FullIri, start, i));
             }
             b'"' => {
-                let start = i;
                 i += 1;
-                loop {
-                    if i >= bytes.len() {
-                        return Err(ScanError {
-                            start,
-                            end: bytes.len(),
-                            message: "unterminated string literal: add the closing `\"`".into(),
-                        });
-                    }
-                    match bytes[i] {
-                        b'\\' => i += 2,
-                        b'"' => {
-                            i += 1;
-                            break;
-                        }
-                        _ => i += 1,
-                    }
+                while i < bytes.len() && bytes[i] != b'"' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
                 }
-                out.push((Tok::Str, start, i.min(bytes.len())));
+                if i < bytes.len() {
+                    i += 1;
+                } else {
+                    // An escape just before the end may have stepped past it.
+                    i = bytes.len();
+                    problems.push(ScanError {
+                        start,
+                        end: i,
+                        message: "unterminated string literal: add the closing `\"`".into(),
+                    });
+                }
+                push(TokenKind::Str, start, i);
             }
             _ => {
-                let start = i;
                 while i < bytes.len() && !b" \t\n\r()<\"#".contains(&bytes[i]) {
                     i += 1;
                 }
-                // `^^<iri>` and `^^xsd:double` follow literals; keep the word itself.
                 let word = &text[start..i];
                 let is_ident = word.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_')
                     && word.bytes().next().is_some_and(|b| b.is_ascii_alphabetic());
-                out.push((if is_ident { Tok::Ident } else { Tok::Other }, start, i));
+                let kind = if is_ident {
+                    TokenKind::Ident
+                } else {
+                    TokenKind::Other
+                };
+                push(kind, start, i);
             }
         }
     }
-    Ok(out)
+    Lexed { tokens, problems }
+}
+
+/// The tokens of a text that may be malformed (an editor's unsaved buffer): never fails.
+/// The rules are [`scan`]'s; where [`scan`] would report an unterminated IRI, no token is
+/// made and lexing resumes at the line break, and an unterminated string runs to the end.
+/// Comments yield no tokens. Every other byte belongs to some token (a stray byte is part
+/// of an [`TokenKind::Other`] word), so nothing is skipped silently.
+pub fn lex_tolerant(text: &str) -> Vec<Token> {
+    lex(text).tokens
+}
+
+/// The tokens of a well-formed text, or its first malformed token.
+fn lex_strict(text: &str) -> Result<Vec<Token>, ScanError> {
+    let Lexed { tokens, problems } = lex(text);
+    match problems.into_iter().next() {
+        Some(problem) => Err(problem),
+        None => Ok(tokens),
+    }
 }
 
 /// Scan a document into its outline.
 pub fn scan(text: &str) -> Result<Outline, ScanError> {
-    let toks = lex(text)?;
+    let toks = lex_strict(text)?;
     let mut outline = Outline::default();
     let mut k = 0;
-    let word = |k: usize| -> &str { &text[toks[k].1..toks[k].2] };
+    let word = |k: usize| -> &str { &text[toks[k].start..toks[k].end] };
 
     // Prefix declarations.
-    while k < toks.len() && toks[k].0 == Tok::Ident && word(k) == "Prefix" {
-        let start = toks[k].1;
+    while k < toks.len() && toks[k].kind == TokenKind::Ident && word(k) == "Prefix" {
+        let start = toks[k].start;
+        if toks.get(k + 1).map(|t| t.kind) != Some(TokenKind::Open) {
+            return Err(ScanError {
+                start,
+                end: toks[k].end,
+                message: "expected `(` after `Prefix`".into(),
+            });
+        }
         let close = matching_close(&toks, k + 1, text)?;
-        let inner = &text[toks[k + 1].2..toks[close].1];
+        let inner = &text[toks[k + 1].end..toks[close].start];
         let (name, iri) = parse_prefix(inner).ok_or_else(|| ScanError {
             start,
-            end: toks[close].2,
+            end: toks[close].end,
             message: "malformed prefix declaration: write `Prefix(name:=<http://...#>)`".into(),
         })?;
         outline.prefixes.push(PrefixDecl {
             name,
             iri,
             start,
-            end: toks[close].2,
+            end: toks[close].end,
         });
         k = close + 1;
     }
 
-    if k >= toks.len() || toks[k].0 != Tok::Ident || word(k) != "Ontology" {
+    if k >= toks.len() || toks[k].kind != TokenKind::Ident || word(k) != "Ontology" {
         let (start, end) = toks
             .get(k)
-            .map(|t| (t.1, t.2))
+            .map(|t| (t.start, t.end))
             .unwrap_or((text.len(), text.len()));
         return Err(ScanError {
             start,
@@ -167,11 +213,11 @@ pub fn scan(text: &str) -> Result<Outline, ScanError> {
             message: "expected `Ontology(` after the prefix declarations".into(),
         });
     }
-    let ont_start = toks[k].1;
-    if toks.get(k + 1).map(|t| &t.0) != Some(&Tok::Open) {
+    let ont_start = toks[k].start;
+    if toks.get(k + 1).map(|t| t.kind) != Some(TokenKind::Open) {
         return Err(ScanError {
-            start: toks[k].1,
-            end: toks[k].2,
+            start: toks[k].start,
+            end: toks[k].end,
             message: "expected `(` after `Ontology`".into(),
         });
     }
@@ -179,7 +225,7 @@ pub fn scan(text: &str) -> Result<Outline, ScanError> {
     let mut j = k + 2;
     // Ontology IRI and version IRI: the tokens before the first item.
     let mut header_iris = 0;
-    while j < ont_close && matches!(toks[j].0, Tok::FullIri | Tok::Other) {
+    while j < ont_close && matches!(toks[j].kind, TokenKind::FullIri | TokenKind::Other) {
         if header_iris == 0 {
             outline.ontology_iri = Some(word(j).to_string());
         }
@@ -187,10 +233,12 @@ pub fn scan(text: &str) -> Result<Outline, ScanError> {
         j += 1;
     }
     while j < ont_close {
-        if toks[j].0 != Tok::Ident || toks.get(j + 1).map(|t| &t.0) != Some(&Tok::Open) {
+        if toks[j].kind != TokenKind::Ident
+            || toks.get(j + 1).map(|t| t.kind) != Some(TokenKind::Open)
+        {
             return Err(ScanError {
-                start: toks[j].1,
-                end: toks[j].2,
+                start: toks[j].start,
+                end: toks[j].end,
                 message: format!(
                     "expected an axiom such as `SubClassOf(...)`, found `{}`",
                     word(j)
@@ -198,32 +246,28 @@ pub fn scan(text: &str) -> Result<Outline, ScanError> {
             });
         }
         let close = matching_close(&toks, j + 1, text)?;
-        outline.items.push((toks[j].1, toks[close].2));
+        outline.items.push((toks[j].start, toks[close].end));
         j = close + 1;
     }
-    outline.ontology_span = (ont_start, toks[ont_close].2);
+    outline.ontology_span = (ont_start, toks[ont_close].end);
     if let Some(t) = toks.get(ont_close + 1) {
         return Err(ScanError {
-            start: t.1,
-            end: t.2,
+            start: t.start,
+            end: t.end,
             message: "unexpected text after the ontology's closing `)`".into(),
         });
     }
     Ok(outline)
 }
 
-/// Index of the `)` matching the `(` at `open`.
-fn matching_close(
-    toks: &[(Tok, usize, usize)],
-    open: usize,
-    text: &str,
-) -> Result<usize, ScanError> {
+/// Index of the `)` matching the `(` at `open` (callers check that one is there).
+fn matching_close(toks: &[Token], open: usize, text: &str) -> Result<usize, ScanError> {
     let mut depth = 0usize;
     for (i, t) in toks.iter().enumerate().skip(open) {
-        match t.0 {
-            Tok::Open => depth += 1,
-            Tok::Close => {
-                depth -= 1;
+        match t.kind {
+            TokenKind::Open => depth += 1,
+            TokenKind::Close => {
+                depth = depth.saturating_sub(1);
                 if depth == 0 {
                     return Ok(i);
                 }
@@ -231,7 +275,7 @@ fn matching_close(
             _ => {}
         }
     }
-    let start = toks.get(open).map(|t| t.1).unwrap_or(text.len());
+    let start = toks.get(open).map(|t| t.start).unwrap_or(text.len());
     Err(ScanError {
         start,
         end: start + 1,
@@ -269,5 +313,115 @@ mod tests {
         let e = scan(text).unwrap_err();
         assert!(e.message.contains("never closed"), "{e:?}");
         assert_eq!(&text[e.start..e.end], "(");
+    }
+
+    fn words(text: &str) -> Vec<(TokenKind, &str)> {
+        lex_tolerant(text)
+            .into_iter()
+            .map(|t| (t.kind, &text[t.start..t.end]))
+            .collect()
+    }
+
+    #[test]
+    fn both_modes_lex_well_formed_text_alike() {
+        use TokenKind::*;
+        let text = "Prefix(:=<http://x#>) # c\nOntology(<http://x>\n  AnnotationAssertion(rdfs:label :A \"a \\\" (b)\"@en)\n  DataPropertyRange(:p xsd:double))";
+        assert_eq!(lex_strict(text).unwrap(), lex_tolerant(text));
+        assert_eq!(
+            words(text)[..6],
+            [
+                (Ident, "Prefix"),
+                (Open, "("),
+                (Other, ":="),
+                (FullIri, "<http://x#>"),
+                (Close, ")"),
+                (Ident, "Ontology"),
+            ]
+        );
+        assert!(words(text).contains(&(Str, "\"a \\\" (b)\"")));
+        assert!(words(text).contains(&(Other, "@en")));
+        assert!(words(text).contains(&(Other, "xsd:double")));
+    }
+
+    #[test]
+    fn an_unterminated_iri_is_dropped_up_to_its_line_break() {
+        use TokenKind::*;
+        let text = "Declaration(Class(<http://x#A)\nDeclaration(Class(:B))";
+        let e = scan(text).unwrap_err();
+        assert!(e.message.contains("on the same line"), "{e:?}");
+        assert_eq!(&text[e.start..e.end], "<http://x#A)");
+        let toks = words(text);
+        assert!(!toks.iter().any(|&(k, _)| k == FullIri), "{toks:?}");
+        assert_eq!(
+            toks[4..],
+            [
+                (Ident, "Declaration"),
+                (Open, "("),
+                (Ident, "Class"),
+                (Open, "("),
+                (Other, ":B"),
+                (Close, ")"),
+                (Close, ")")
+            ]
+        );
+        // At the end of the text.
+        assert_eq!(words("(:A <http://x"), [(Open, "("), (Other, ":A")]);
+    }
+
+    #[test]
+    fn an_unterminated_string_runs_to_the_end() {
+        let text = "Ontology(:A \"open (\n:B)";
+        let e = scan(text).unwrap_err();
+        assert!(e.message.contains("unterminated string"), "{e:?}");
+        assert_eq!(words(text).last(), Some(&(TokenKind::Str, "\"open (\n:B)")));
+        // An escape as the very last byte does not step past the text.
+        let toks = lex_tolerant("\"a\\");
+        assert_eq!((toks[0].start, toks[0].end), (0, 3));
+    }
+
+    #[test]
+    fn stray_bytes_are_words_and_malformed_outlines_are_errors() {
+        use TokenKind::*;
+        assert_eq!(
+            words("> \u{1} é:x ))"),
+            [
+                (Other, ">"),
+                (Other, "\u{1}"),
+                (Other, "é:x"),
+                (Close, ")"),
+                (Close, ")")
+            ]
+        );
+        for text in [
+            "Prefix)",
+            "Prefix",
+            "Ontology)",
+            "Ontology(:A))",
+            ")",
+            "Prefix(:=)Ontology()",
+        ] {
+            assert!(scan(text).is_err(), "{text:?}");
+        }
+    }
+
+    /// Every cut of a real document (an editor's buffer mid-typing) lexes, with tokens in
+    /// order, inside the text and on character boundaries.
+    #[test]
+    fn tolerant_lexing_never_fails_on_a_cut_document() {
+        let text = "Prefix(drkg:=<https://w3id.org/drkl/drkg#>)\nOntology(<https://w3id.org/drkl/x>\n# é comment\nAnnotationAssertion(rdfs:comment drkg:A \"é \\\" ü\"@en)\nDataPropertyAssertion(drkg:p drkg:a \"1.5\"^^xsd:double)\n)\n";
+        for cut in (0..=text.len()).filter(|&i| text.is_char_boundary(i)) {
+            let part = &text[..cut];
+            let toks = lex_tolerant(part);
+            let mut last = 0;
+            for t in &toks {
+                assert!(
+                    last <= t.start && t.start < t.end && t.end <= part.len(),
+                    "{part:?}: {t:?}"
+                );
+                assert!(part.is_char_boundary(t.start) && part.is_char_boundary(t.end));
+                last = t.end;
+            }
+            let _ = scan(part);
+        }
     }
 }
