@@ -483,9 +483,11 @@ fn a_vehicle_beside_a_lane_gets_its_map_distances_along_it() {
     for p in [
         "free_distance_ahead",
         "clear_distance_ahead",
+        "visible_vru_distance_ahead",
         "gap_to_lead",
         "distance_to_lane_end",
         "max_curvature_ahead",
+        "min_lane_width_ahead",
     ] {
         assert!(f.value(p, "bus_3_at_f0").is_none(), "{p}");
     }
@@ -501,6 +503,8 @@ fn a_vehicle_beside_a_lane_gets_its_map_distances_along_it() {
     let f = facts_of(&curb_bus(0.0, 0.0));
     close(&f, "distance_to_crosswalk", "bus_3_at_f0", 14.0);
     assert!(f.value("free_distance_ahead", "bus_3_at_f0").is_some());
+    close(&f, "visible_vru_distance_ahead", "bus_3_at_f0", 150.0);
+    assert!(f.value("min_lane_width_ahead", "bus_3_at_f0").is_some());
 }
 
 /// `v` (a scene as JSON) mirrored across the world x axis: every y, heading and lateral

@@ -383,16 +383,21 @@ fn meets_polygon_exactly(p: V2, q: V2, poly: &[V2]) -> bool {
 
 /// Whether two polygons overlap (a vertex inside the other, or crossing edges).
 pub fn polygons_overlap(a: &[V2], b: &[V2]) -> bool {
+    polygons_overlap_boxed(a, &Aabb::of(a), b, &Aabb::of(b))
+}
+
+/// [`polygons_overlap`] with the polygons' boxes computed once by the caller (an occlusion
+/// shadow tested against every lane polygon, whose box the adapter keeps).
+pub fn polygons_overlap_boxed(a: &[V2], box_a: &Aabb, b: &[V2], box_b: &Aabb) -> bool {
     // Disjoint boxes first: most pairs (a footprint and a crosswalk, a shadow and a lane) are
     // far apart.
-    let (box_a, box_b) = (Aabb::of(a), Aabb::of(b));
-    if box_a.misses(&box_b) {
+    if box_a.misses(box_b) {
         return false;
     }
     if a.iter().any(|&p| point_in_polygon(p, b)) || b.iter().any(|&p| point_in_polygon(p, a)) {
         return true;
     }
-    (0..a.len()).any(|i| segment_meets_boxed_polygon(a[i], a[(i + 1) % a.len()], b, &box_b))
+    (0..a.len()).any(|i| segment_meets_boxed_polygon(a[i], a[(i + 1) % a.len()], b, box_b))
 }
 
 /// Distance from point `p` to segment a→b.

@@ -236,6 +236,15 @@ struct MapAhead<'s> {
     cross: Option<(f64, usize)>,
 }
 
+/// The traffic ahead of a vehicle state ([`Adapter::traffic_ahead`]): the lead (its gap, m,
+/// and its index in the frame), the gap to the nearest visible entity ahead, and
+/// `visible_vru_distance_ahead` (the horizon when there is none).
+struct TrafficAhead {
+    lead: Option<(f64, usize)>,
+    visible_lead: Option<f64>,
+    visible_vru: f64,
+}
+
 /// The look-ahead's paths, made on first use: the route's features, and per lane the path
 /// that follows it with its features.
 struct LookAheadPaths {
@@ -844,17 +853,15 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         best.map(|b| b.1)
     }
 
+    /// The listed driving lane from whose centreline `pos` lies the least far sideways
+    /// (|d| of its projection; the first of equals).
     fn nearest_lane(&self, pos: V2) -> Option<usize> {
+        // Each lane projected once, not once per comparison it takes part in.
         (0..self.lanes.len())
             .filter(|&i| self.lanes[i].listed && self.lanes[i].lane.kind != LaneKind::Sidewalk)
-            .min_by(|&a, &b| {
-                self.lanes[a]
-                    .centre
-                    .project(pos)
-                    .d
-                    .abs()
-                    .total_cmp(&self.lanes[b].centre.project(pos).d.abs())
-            })
+            .map(|i| (i, self.lanes[i].centre.project(pos).d.abs()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i)
     }
 
     /// The lane sequence from `start` forward (the preferred successor: the route's, else the
@@ -1376,9 +1383,9 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             .iter()
             .find(|o| self.entities[o.entity].is_ego)
             .map_or(0.0, |o| o.speed);
-        // What the test reads of each state, side by side: the loop visits every ordered
-        // pair of the frame's states (~900), and reading them through each observation and
-        // its entity cost more than the test.
+        // What the test reads of each state, side by side: the loop visits every pair of the
+        // frame's states (~450), and reading them through each observation and its entity
+        // cost more than the test.
         let probes: Vec<PairProbe> = obs
             .iter()
             .map(|o| {
@@ -1395,14 +1402,16 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             })
             .collect();
         // A frame observes each entity once, so a pair of distinct states is a pair of
-        // distinct entities. Each state's row of relations is worked out first, with no
-        // branch but the map's lanes (the outcomes are as good as random: one branch each
-        // missed often), then asserted in order.
-        let mut relations: Vec<u8> = Vec::with_capacity(probes.len());
+        // distinct entities. The relations (row i, column j: of obs[i] to obs[j]) are worked
+        // out first, with no branch but the map's lanes (the outcomes are as good as random:
+        // one branch each missed often), then asserted row by row. The neighbourhood is
+        // symmetric and b.s − a.s is exactly −(a.s − b.s) (likewise d), so each unordered
+        // pair is measured once for both its entries; the diagonal stays 0.
+        let n = probes.len();
+        let mut relations = vec![0u8; n * n];
         let keep_left = self.scene.driving_side() == DrivingSide::Left;
         for (i, a) in probes.iter().enumerate() {
-            relations.clear();
-            relations.extend(probes.iter().map(|b| {
+            for (j, b) in probes.iter().enumerate().skip(i + 1) {
                 let half_l = (a.length + b.length) / 2.0;
                 let half_w = (a.width + b.width) / 2.0;
                 let (ds, dd) = (a.s - b.s, a.d - b.d);
@@ -1413,10 +1422,14 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 if within && !near {
                     near = self.side_by_side(a.lane, b.lane);
                 }
-                u8::from(near) * (u8::from(ds > half_l) | u8::from(dd > half_w) << 1)
-            }));
-            relations[i] = 0;
-            for (j, &r) in relations.iter().enumerate() {
+                let near = u8::from(near);
+                relations[i * n + j] = near * (u8::from(ds > half_l) | u8::from(dd > half_w) << 1);
+                relations[j * n + i] =
+                    near * (u8::from(-ds > half_l) | u8::from(-dd > half_w) << 1);
+            }
+        }
+        for (i, row) in relations.chunks_exact(n.max(1)).enumerate() {
+            for (j, &r) in row.iter().enumerate() {
                 if r & AHEAD != 0 {
                     self.out.object("ahead_of", &obs[i].name, &obs[j].name);
                 }
@@ -1505,79 +1518,32 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             let me = proj[i];
             let front = me.s + e.size.length / 2.0;
             let name = &o.name;
+            let clamp = |x: f64| x.clamp(0.0, cap);
             // Off every lane: only what the map holds ahead (its stop lines, intersections
             // and crosswalks), not the traffic or the lane's shape, which are another lane's.
-            let beside = !e.is_ego && o.lane.is_none();
-            if beside {
-                let m = self.map_ahead(&me, front, e.size.length, path, ahead);
-                Self::emit_map_ahead(
-                    &mut self.out,
-                    (
-                        &self.stop_line_names,
-                        &self.intersection_names,
-                        &self.crosswalk_names,
-                    ),
-                    cap,
+            // Either way the facts come in one order: traffic, map, shape.
+            let in_lane = e.is_ego || o.lane.is_some();
+            if in_lane {
+                let t = self.traffic_ahead(i, obs, proj, path, ahead);
+                if let Some((gap, j)) = t.lead {
+                    self.out.object("directly_ahead_of", &obs[j].name, name);
+                    self.out.data("gap_to_lead", name, gap);
+                }
+                self.out.data(
+                    "free_distance_ahead",
                     name,
-                    m,
+                    clamp(t.visible_lead.unwrap_or(cap)),
                 );
-                continue;
+                // The same look along the lane, counting what the ego cannot see too: in a
+                // queue the cars hidden behind its tail are still ahead of one another.
+                self.out.data(
+                    "clear_distance_ahead",
+                    name,
+                    clamp(t.lead.map_or(cap, |(gap, _)| gap)),
+                );
+                self.out
+                    .data("visible_vru_distance_ahead", name, t.visible_vru);
             }
-            let half_w = |lane_idx: Option<usize>| {
-                lane_idx.map_or(1.75, |l: usize| self.lanes[l].lane.width / 2.0)
-            };
-            // Nearest entity ahead along the path (lead), and the nearest visible one. What
-            // the test of each other state reads of this one and of the path, made once.
-            let mut lead: Option<(f64, usize)> = None;
-            let mut visible_lead: Option<f64> = None;
-            let no_lanes = path.lanes.is_empty();
-            let (default_half_w, own_half_w) = (half_w(None), half_w(o.lane) * 0.8);
-            let beyond = path.line.length() + 1.0;
-            for (j, p) in obs.iter().enumerate() {
-                if j == i {
-                    continue;
-                }
-                let f = proj[j];
-                let on_path = p.lane.is_some_and(|l| ahead.on_path[l])
-                    || (no_lanes && f.d.abs() < default_half_w)
-                    || f.d.abs() < own_half_w;
-                if !on_path || f.s <= me.s || f.s > beyond {
-                    continue;
-                }
-                let gap = f.s - me.s - (e.size.length + self.entities[p.entity].size.length) / 2.0;
-                if gap > cap {
-                    continue;
-                }
-                if lead.is_none_or(|(g, _)| gap < g) {
-                    lead = Some((gap, j));
-                }
-                if p.visible && visible_lead.is_none_or(|g| gap < g) {
-                    visible_lead = Some(gap);
-                }
-            }
-            if let Some((gap, j)) = lead {
-                self.out.object("directly_ahead_of", &obs[j].name, name);
-                self.out.data("gap_to_lead", name, gap);
-            }
-            let clamp = |x: f64| x.clamp(0.0, cap);
-            self.out.data(
-                "free_distance_ahead",
-                name,
-                clamp(visible_lead.unwrap_or(cap)),
-            );
-            // The same look along the lane, counting what the ego cannot see too: in a queue
-            // the cars hidden behind its tail are still ahead of one another.
-            self.out.data(
-                "clear_distance_ahead",
-                name,
-                clamp(lead.map_or(cap, |(gap, _)| gap)),
-            );
-            self.out.data(
-                "visible_vru_distance_ahead",
-                name,
-                self.visible_vru_distance_ahead(o, obs),
-            );
-
             let m = self.map_ahead(&me, front, e.size.length, path, ahead);
             Self::emit_map_ahead(
                 &mut self.out,
@@ -1590,6 +1556,9 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 name,
                 m,
             );
+            if !in_lane {
+                continue;
+            }
             // Lane end: the path ends without successor, or at a lane that merges away.
             let mut end = path.line.length();
             for (pi, &l) in path.lanes.iter().enumerate() {
@@ -1640,30 +1609,64 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         }
     }
 
-    /// `visible_vru_distance_ahead` of a state (docs/scene-facts.md §3): the smallest
-    /// route_s(p) − route_s(s) over the pedestrians and cyclists p of the frame that the ego
-    /// sees, that are ahead of s (`ahead_of`: the difference exceeds half their lengths) and
-    /// within the near-path band beside it (|route_d(p) − route_d(s)| − W_s/2 < 2 m), capped at
-    /// the horizon. The same numbers, in the same order of operations, as the conditions of
-    /// `near_path` and `visible_cause_crossing_vru` (rules-src/lanes.drkl, causes.drkl), so
-    /// that a value above the visible-cause reach rules that cause out exactly.
-    fn visible_vru_distance_ahead(&self, o: &Obs, obs: &[Obs]) -> f64 {
-        let cap = self.cfg.horizon;
+    /// What lies ahead of the vehicle state `obs[i]` among the frame's other states, in one
+    /// scan of them: along `path` (onto which `proj` projects every state) the nearest entity
+    /// and the nearest visible one, and in the route frame the nearest visible VRU.
+    fn traffic_ahead(
+        &self,
+        i: usize,
+        obs: &[Obs],
+        proj: &[Frenet],
+        path: &Path,
+        ahead: &PathAhead,
+    ) -> TrafficAhead {
+        let (o, me) = (&obs[i], proj[i]);
         let e = &self.entities[o.entity];
-        let mut best = cap;
-        for p in obs {
-            let pe = &self.entities[p.entity];
-            if p.entity == o.entity || !pe.is_vru() || !p.visible {
+        let cap = self.cfg.horizon;
+        let half_w =
+            |lane_idx: Option<usize>| lane_idx.map_or(1.75, |l| self.lanes[l].lane.width / 2.0);
+        // What the path test of each other state reads of this one and of the path, made once.
+        let no_lanes = path.lanes.is_empty();
+        let (default_half_w, own_half_w) = (half_w(None), half_w(o.lane) * 0.8);
+        let beyond = path.line.length() + 1.0;
+        let mut t = TrafficAhead {
+            lead: None,
+            visible_lead: None,
+            visible_vru: cap,
+        };
+        for (j, p) in obs.iter().enumerate() {
+            // A frame observes each entity once: j == i is the state's own entity.
+            if j == i {
                 continue;
             }
-            let ds = p.route.s - o.route.s;
-            let ahead = ds > (pe.size.length + e.size.length) / 2.0;
-            let near = (p.route.d - o.route.d).abs() - e.size.width / 2.0 < NEAR_PATH_LATERAL;
-            if ahead && near && ds < best {
-                best = ds;
+            let pe = &self.entities[p.entity];
+            // Before the path tests below, which it does not depend on: a VRU beside the lane
+            // counts.
+            if p.visible && pe.is_vru() {
+                match vru_ahead_in_band(o, e.size, p, pe.size.length) {
+                    Some(ds) if ds < t.visible_vru => t.visible_vru = ds,
+                    _ => {}
+                }
+            }
+            let f = proj[j];
+            let on_path = p.lane.is_some_and(|l| ahead.on_path[l])
+                || (no_lanes && f.d.abs() < default_half_w)
+                || f.d.abs() < own_half_w;
+            if !on_path || f.s <= me.s || f.s > beyond {
+                continue;
+            }
+            let gap = f.s - me.s - (e.size.length + pe.size.length) / 2.0;
+            if gap > cap {
+                continue;
+            }
+            if t.lead.is_none_or(|(g, _)| gap < g) {
+                t.lead = Some((gap, j));
+            }
+            if p.visible && t.visible_lead.is_none_or(|g| gap < g) {
+                t.visible_lead = Some(gap);
             }
         }
-        best
+        t
     }
 
     /// The map features ahead of a vehicle state along `path`: the next stop line (index),
@@ -1721,7 +1724,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
     }
 
     /// Asserts [`Adapter::map_ahead`]'s findings for state `name`: the distances (the cap
-    /// when there is none) and the `next_*` relations.
+    /// when there is none) and the `next_*` relations. It takes the fields it needs, not
+    /// `self`: the look-ahead's path may be the route, borrowed from `self` meanwhile.
     fn emit_map_ahead(
         out: &mut S,
         names: (&[Named], &FxHashMap<&'s str, Named>, &[Named]),
@@ -1887,16 +1891,23 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             self.out.data("region_s_max", &r, s1);
             self.out.data("region_d_min", &r, d0);
             self.out.data("region_d_max", &r, d1);
+            // The shadow's box once, and the lanes' kept ones: it is tested against every
+            // listed lane, crosswalk and state.
+            let shadow_box = Aabb::of(&shadow);
             let covered: Vec<&Named> = self
                 .lanes
                 .iter()
-                .filter(|g| g.listed && polygons_overlap(&shadow, &g.polygon))
+                .filter(|g| {
+                    g.listed && polygons_overlap_boxed(&shadow, &shadow_box, &g.polygon, &g.bbox)
+                })
                 .map(|g| &g.name)
                 .chain(
                     self.crosswalk_polys
                         .iter()
                         .zip(&self.crosswalk_names)
-                        .filter(|(poly, _)| polygons_overlap(&shadow, poly))
+                        .filter(|(poly, _)| {
+                            polygons_overlap_boxed(&shadow, &shadow_box, poly, &Aabb::of(poly))
+                        })
                         .map(|(_, name)| name),
                 )
                 .collect();
@@ -1907,7 +1918,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 if o.entity == occ.entity || self.entities[o.entity].is_ego {
                     continue;
                 }
-                if polygons_overlap(&o.footprint, &shadow) {
+                let fp = &o.footprint;
+                if polygons_overlap_boxed(fp, &Aabb::of(fp), &shadow, &shadow_box) {
                     self.out.object("in_region", &o.name, &r);
                 }
             }
@@ -2004,6 +2016,21 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             }
         }
     }
+}
+
+/// One candidate of `visible_vru_distance_ahead` (docs/scene-facts.md §3) for the vehicle
+/// state `s` of size `s_size`: route_s(p) − route_s(s) when the pedestrian or cyclist state `p`
+/// (of length `p_length`) is ahead of s (`ahead_of`: the difference exceeds half their
+/// lengths) and within the near-path band beside it (|route_d(p) − route_d(s)| − W_s/2 < 2 m).
+/// The same numbers, in the same order of operations, as the conditions of `near_path` and
+/// `visible_cause_crossing_vru` (rules-src/lanes.drkl, causes.drkl), so that a measure above
+/// the visible-cause reach rules that cause out exactly. The caller keeps the smallest, capped
+/// at the horizon, over the VRUs the ego sees.
+fn vru_ahead_in_band(s: &Obs, s_size: Size, p: &Obs, p_length: f64) -> Option<f64> {
+    let ds = p.route.s - s.route.s;
+    let ahead = ds > (p_length + s_size.length) / 2.0;
+    let near = (p.route.d - s.route.d).abs() - s_size.width / 2.0 < NEAR_PATH_LATERAL;
+    (ahead && near).then_some(ds)
 }
 
 /// The lane polygon: both boundaries when given, else the centreline widened by width/2.
