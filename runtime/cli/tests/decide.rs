@@ -1,45 +1,16 @@
 //! `drkl decide` through the binary: the risk-evidence prompt reaches a local chat-completions
 //! server on 127.0.0.1, the answer is printed and d_s written.
 
-use std::io::{BufRead, BufReader, Read, Write};
-use std::net::TcpListener;
-use std::path::PathBuf;
-use std::sync::mpsc;
+use drkl_test_support::Server;
+use std::path::{Path, PathBuf};
 
 const ANSWER: &str = "SCENE:\nStraight two-lane road; car 7 ahead slows down.\nEVENTS:\n- car 7 decelerates\nRISKS:\n- car 7 -> ego: rear-end risk\nDECISION:\nBrake gently and keep the lane.\n<lon:decelerate_gently> <lat:keep_lane> <plan>";
 
-/// Serve one chat-completions request with `ANSWER`; the request body comes back on the channel.
-fn serve_once() -> (String, mpsc::Receiver<String>) {
-    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
-    let url = format!("http://{}", listener.local_addr().unwrap());
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let Ok((stream, _)) = listener.accept() else {
-            return;
-        };
-        let mut reader = BufReader::new(stream.try_clone().unwrap());
-        let mut length = 0;
-        loop {
-            let mut line = String::new();
-            if reader.read_line(&mut line).unwrap_or(0) == 0 {
-                return;
-            }
-            let line = line.trim_end().to_ascii_lowercase();
-            if line.is_empty() {
-                break;
-            }
-            if let Some(v) = line.strip_prefix("content-length:") {
-                length = v.trim().parse().unwrap();
-            }
-        }
-        let mut body = vec![0; length];
-        reader.read_exact(&mut body).unwrap();
-        let _ = tx.send(String::from_utf8(body).unwrap());
-        let reply = serde_json::json!({"choices": [{"message": {"role": "assistant", "content": ANSWER}, "finish_reason": "stop"}]}).to_string();
-        let mut stream = stream;
-        let _ = write!(stream, "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{reply}", reply.len());
-    });
-    (url, rx)
+/// The one request a stand-in server answered: `drkl decide` asks once for a good answer.
+fn only_request(server: &Server) -> String {
+    let mut bodies = server.bodies();
+    assert_eq!(bodies.len(), 1, "one request: {bodies:?}");
+    bodies.remove(0)
 }
 
 /// The images of a chat-completions request and the prompt sent with them.
@@ -106,11 +77,12 @@ fn decide_describes_the_images_it_sends() {
         (&full, vec!["--camera", &cams[1]], 1, "front camera image"),
     ];
     for (i, (scene, extra, n, kind)) in cases.into_iter().enumerate() {
-        let (url, body) = serve_once();
+        let server = Server::chat(ANSWER);
+        let url = &server.url;
         let record = d.join(format!("rec-{i}.jsonl"));
         let out = assert_cmd::Command::cargo_bin("drkl")
             .unwrap()
-            .args(["decide", scene, "--vlm", &url, "--json", "--mode", "none"])
+            .args(["decide", scene, "--vlm", url, "--json", "--mode", "none"])
             .args(["--record", record.to_str().unwrap()])
             .args(["-o", d.join(format!("ds-{i}.json")).to_str().unwrap()])
             .args(&extra)
@@ -121,7 +93,7 @@ fn decide_describes_the_images_it_sends() {
             "{extra:?}: {}",
             String::from_utf8_lossy(&out.stderr)
         );
-        let (captions, prompt) = images_and_prompt(&body.recv().unwrap());
+        let (captions, prompt) = images_and_prompt(&only_request(&server));
         assert_eq!(captions.len(), n, "{extra:?}: {captions:?}");
         let sentence = prompt.lines().next().unwrap();
         assert!(
@@ -147,14 +119,14 @@ fn decide_describes_the_images_it_sends() {
     }
 
     // prompt-v1: the paper's sentence, whatever is sent, and named so.
-    let (url, body) = serve_once();
+    let server = Server::chat(ANSWER);
     let out = assert_cmd::Command::cargo_bin("drkl")
         .unwrap()
         .args([
             "decide",
             &short,
             "--vlm",
-            &url,
+            &server.url,
             "--json",
             "--prompt-version",
             "v1",
@@ -167,37 +139,115 @@ fn decide_describes_the_images_it_sends() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let (captions, prompt) = images_and_prompt(&body.recv().unwrap());
+    let (captions, prompt) = images_and_prompt(&only_request(&server));
     assert_eq!(captions.len(), 3);
     assert!(prompt.starts_with("You are the decision module of an automated vehicle. You see the current front-camera frame and four earlier frames sampled at 2 Hz.\n"), "{prompt}");
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["prompt_version"], "prompt-v1");
+}
 
-    // A prompt given whole has no known version; --prompt-version is not given with it.
-    let p = d.join("p.txt");
-    std::fs::write(&p, "Ego ahead.").unwrap();
-    let (url, _body) = serve_once();
+/// `drkl ARGS…`, which must succeed.
+fn drkl_ok(args: &[&str]) -> std::process::Output {
     let out = assert_cmd::Command::cargo_bin("drkl")
         .unwrap()
-        .args(["decide", &short, "--vlm", &url, "--json"])
-        .args(["--prompt", p.to_str().unwrap()])
-        .args(["-o", d.join("ds-p.json").to_str().unwrap()])
+        .args(args)
         .output()
         .unwrap();
     assert!(
         out.status.success(),
-        "{}",
+        "drkl {args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert!(summary["prompt_version"].is_null(), "{summary}");
+    out
+}
+
+/// A prompt given whole (`drkl prompt -o FILE`, then `drkl decide --prompt FILE`) is sent as
+/// written. Its version cannot be told from the text: `--prompt-version` states the template
+/// that made it, and without it the version is recorded as `unknown`, in so many words (a
+/// missing field would read like a recording made before versions were recorded).
+#[test]
+fn a_prompt_file_has_the_version_stated_or_unknown() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let short = fixture().to_str().unwrap().to_string();
+    let p = d.join("p.txt").to_str().unwrap().to_string();
+    let ds = d.join("ds.json").to_str().unwrap().to_string();
+    drkl_ok(&[
+        "prompt",
+        &short,
+        "--prompt-version",
+        "v1",
+        "--mode",
+        "none",
+        "-o",
+        &p,
+    ]);
+    let written = std::fs::read_to_string(&p).unwrap();
+    for (stated, expected) in [
+        (&["--prompt-version", "v1"][..], "prompt-v1"),
+        (&[], "unknown"),
+    ] {
+        let server = Server::chat(ANSWER);
+        let record = d.join(format!("rec-{expected}.jsonl"));
+        let mut args = vec![
+            "decide",
+            &short,
+            "--vlm",
+            &server.url,
+            "--json",
+            "--prompt",
+            &p,
+        ];
+        args.extend_from_slice(stated);
+        args.extend(["--record", record.to_str().unwrap(), "-o", &ds]);
+        let out = drkl_ok(&args);
+        let (_, prompt) = images_and_prompt(&only_request(&server));
+        assert_eq!(prompt, written, "the file is sent as written");
+        let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(summary["prompt_version"], expected, "{summary}");
+        let line: serde_json::Value =
+            serde_json::from_str(std::fs::read_to_string(&record).unwrap().trim()).unwrap();
+        assert_eq!(line["prompt_version"], expected, "{line}");
+    }
+    // The text report names it too.
+    let server = Server::chat(ANSWER);
+    let out = drkl_ok(&[
+        "decide",
+        &short,
+        "--vlm",
+        &server.url,
+        "--prompt",
+        &p,
+        "-o",
+        &ds,
+    ]);
+    let report = String::from_utf8_lossy(&out.stdout);
+    assert!(report.contains("1 answer(s) to unknown;"), "{report}");
+
+    // An empty prompt file is refused before anything is asked or written.
+    let empty = d.join("empty.txt");
+    std::fs::write(&empty, "\n").unwrap();
+    let ds_empty = d.join("ds-empty.json").to_str().unwrap().to_string();
+    let server = Server::chat(ANSWER);
     let out = assert_cmd::Command::cargo_bin("drkl")
         .unwrap()
-        .args(["decide", &short, "--vlm", "http://127.0.0.1:9"])
-        .args(["--prompt", p.to_str().unwrap(), "--prompt-version", "v1"])
+        .args(["decide", &short, "--vlm", &server.url, "-o", &ds_empty])
+        .args([
+            "--prompt",
+            empty.to_str().unwrap(),
+            "--prompt-version",
+            "v2",
+        ])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!("--prompt {}: the file is empty", empty.display())),
+        "{err}"
+    );
+    assert!(server.received().is_empty());
+    assert!(!Path::new(&ds_empty).exists());
 }
 
 fn fixture() -> PathBuf {
@@ -208,14 +258,14 @@ fn fixture() -> PathBuf {
 fn decide_sends_the_evidence_prompt_and_writes_d_s() {
     let dir = tempfile::tempdir().unwrap();
     let ds = dir.path().join("minimal.ds.json");
-    let (url, body) = serve_once();
+    let server = Server::chat(ANSWER);
     let out = assert_cmd::Command::cargo_bin("drkl")
         .unwrap()
         .args([
             "decide",
             fixture().to_str().unwrap(),
             "--vlm",
-            &url,
+            &server.url,
             "--mode",
             "both",
             "--out",
@@ -235,7 +285,7 @@ fn decide_sends_the_evidence_prompt_and_writes_d_s() {
     );
     assert!(stdout.contains("scene minimal:"), "{stdout}");
 
-    let body: serde_json::Value = serde_json::from_str(&body.recv().unwrap()).unwrap();
+    let body: serde_json::Value = serde_json::from_str(&only_request(&server)).unwrap();
     let content = body["messages"][0]["content"].as_array().unwrap();
     // The fixture has 1 s of history at 2 Hz: three rendered frames, then the prompt.
     assert_eq!(content.len(), 7);

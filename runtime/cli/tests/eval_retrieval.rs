@@ -2,6 +2,7 @@
 //! SWRL-activated row scores 100 % by construction, and bad arguments fail clearly.
 
 use assert_cmd::Command;
+use drkl_test_support::Server;
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::PathBuf;
@@ -200,47 +201,6 @@ fn retrieved_ids_feed_the_prompt() {
 const DESCRIPTION: &str =
     "KEYWORDS: pedestrian, crosswalk, braking truck\nSUMMARY: A truck brakes before a crosswalk.";
 
-/// A local chat-completions stand-in: answers every request with `DESCRIPTION` and sends each
-/// request body back on the channel.
-fn describe_server() -> (String, std::sync::mpsc::Receiver<String>) {
-    use std::io::{BufRead, BufReader, Read, Write};
-    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-    let url = format!("http://{}", listener.local_addr().unwrap());
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        for stream in listener.incoming() {
-            let Ok(mut stream) = stream else { return };
-            let mut reader = BufReader::new(stream.try_clone().unwrap());
-            let mut length = 0;
-            loop {
-                let mut line = String::new();
-                if reader.read_line(&mut line).unwrap_or(0) == 0 {
-                    break;
-                }
-                let line = line.trim_end().to_ascii_lowercase();
-                if line.is_empty() {
-                    break;
-                }
-                if let Some(v) = line.strip_prefix("content-length:") {
-                    length = v.trim().parse().unwrap();
-                }
-            }
-            let mut body = vec![0; length];
-            if reader.read_exact(&mut body).is_err() {
-                continue;
-            }
-            let _ = tx.send(String::from_utf8_lossy(&body).into_owned());
-            let reply = serde_json::json!({"choices": [{"message": {"role": "assistant", "content": DESCRIPTION}, "finish_reason": "stop"}]}).to_string();
-            let _ = write!(
-                stream,
-                "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{reply}",
-                reply.len()
-            );
-        }
-    });
-    (url, rx)
-}
-
 /// `--query-source vlm`: each scene's frames and the describe prompt go to the server, and its
 /// keywords and summary become the query recorded per scene.
 #[test]
@@ -252,7 +212,8 @@ fn vlm_query_source_asks_a_local_server() {
         std::fs::copy(root().join("examples/scenes").join(s), scenes.join(s)).unwrap();
     }
     let per_scene = dir.path().join("scenes.jsonl");
-    let (url, requests) = describe_server();
+    // Answers every request with `DESCRIPTION`.
+    let server = Server::chat(DESCRIPTION);
     let out = Command::cargo_bin("drkl")
         .unwrap()
         .args(["eval", "retrieval"])
@@ -265,7 +226,7 @@ fn vlm_query_source_asks_a_local_server() {
             "--query-source",
             "vlm",
             "--vlm",
-            &url,
+            &server.url,
         ])
         .arg("--per-scene")
         .arg(&per_scene)
@@ -279,7 +240,7 @@ fn vlm_query_source_asks_a_local_server() {
     let table: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(table["scenes"], 2);
     assert!(table["query_source"].as_str().unwrap().contains("VLM"));
-    let bodies: Vec<String> = requests.try_iter().collect();
+    let bodies = server.bodies();
     assert_eq!(bodies.len(), 2, "one request per scene");
     for b in &bodies {
         assert!(b.contains("KEYWORDS:") && b.contains("SUMMARY:"), "{b}");

@@ -2,46 +2,12 @@
 //! training run on synthetic scenes, planning one scene with the fallback and with a local
 //! chat-completions stand-in on 127.0.0.1, and the evaluation table in JSON.
 
-use std::io::{BufRead, BufReader, Read, Write};
-use std::net::TcpListener;
 use std::path::Path;
 
 use assert_cmd::Command;
+use drkl_test_support::Server;
 
 const ANSWER: &str = "SCENE:\nThree-lane road.\nEVENTS:\n- none\nRISKS:\n- none\nDECISION:\nSlow down and keep the lane.\n<lon:decelerate_strongly> <lat:keep_lane> <plan>";
-
-/// Answer every chat-completions request with `ANSWER` (no hidden states: d_s uses the fallback
-/// embedding of the VLM's tokens).
-fn serve() -> String {
-    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
-    let url = format!("http://{}", listener.local_addr().unwrap());
-    std::thread::spawn(move || {
-        for stream in listener.incoming() {
-            let Ok(stream) = stream else { return };
-            let mut reader = BufReader::new(stream.try_clone().unwrap());
-            let mut length = 0;
-            loop {
-                let mut line = String::new();
-                if reader.read_line(&mut line).unwrap_or(0) == 0 {
-                    break;
-                }
-                let line = line.trim_end().to_ascii_lowercase();
-                if line.is_empty() {
-                    break;
-                }
-                if let Some(v) = line.strip_prefix("content-length:") {
-                    length = v.trim().parse().unwrap();
-                }
-            }
-            let mut body = vec![0; length];
-            let _ = reader.read_exact(&mut body);
-            let reply = serde_json::json!({"choices": [{"message": {"role": "assistant", "content": ANSWER}, "finish_reason": "stop"}]}).to_string();
-            let mut stream = stream;
-            let _ = write!(stream, "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{reply}", reply.len());
-        }
-    });
-    url
-}
 
 fn drkl() -> Command {
     Command::cargo_bin("drkl").unwrap()
@@ -108,8 +74,9 @@ fn train_plan_and_evaluate() {
     assert_eq!(plan["decision"]["origin"], "fallback_policy");
     assert!(tmp.path().join("plan.png").exists());
 
-    // With a VLM: its decision tokens drive d_s.
-    let url = serve();
+    // With a VLM: its decision tokens drive d_s (a chat-completions stand-in has no hidden
+    // states, so d_s is the fallback embedding of the VLM's tokens).
+    let server = Server::chat(ANSWER);
     let out_vlm = tmp.path().join("plan_vlm.json");
     drkl()
         .arg("plan")
@@ -119,13 +86,18 @@ fn train_plan_and_evaluate() {
         .arg("--checkpoint")
         .arg(&ckpt)
         .arg("--vlm")
-        .arg(&url)
+        .arg(&server.url)
         .assert()
         .success();
     let plan: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out_vlm).unwrap()).unwrap();
     assert_eq!(plan["decision"]["origin"], "vlm");
     assert_eq!(plan["decision"]["lon"], "decelerate_strongly");
+    assert_eq!(
+        server.received().len(),
+        1,
+        "one well-formed answer is asked once"
+    );
 
     let eval = drkl()
         .args(["eval", "planning"])

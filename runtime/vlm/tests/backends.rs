@@ -2,9 +2,8 @@
 //! request contents, hidden-state extraction, and faults (timeout, HTTP 500, truncated JSON,
 //! answers without decision tokens).
 
-mod support;
-
 use base64::Engine as _;
+use drkl_test_support::{chat_response, generate_response, row, Action, Server};
 use drkl_vlm::backend::openai::OpenAiChat;
 use drkl_vlm::backend::sglang::{ChatTemplate, SglangGenerate};
 use drkl_vlm::backend::HttpConfig;
@@ -16,7 +15,6 @@ use drkl_vlm::{
 };
 use serde_json::Value;
 use std::time::Duration;
-use support::{chat_response, generate_response, row, Action, Server};
 
 const BODY: &str = "SCENE:
 Two-lane urban road in daylight; the ego drives in the right lane at 12 m/s.
@@ -439,7 +437,7 @@ fn sglang_hidden_states_are_taken_at_the_decision_tokens() {
     assert_eq!(decided.repr.lon, expect(">"));
     assert_eq!(decided.repr.lat, expect("keep_lane>"));
     assert_eq!(decided.repr.plan, expect(" <plan>"));
-    assert_eq!(decided.repr.width(), support::WIDTH);
+    assert_eq!(decided.repr.width(), drkl_test_support::WIDTH);
     assert_eq!(
         decided.repr.source,
         ReprSource::HiddenStates {

@@ -1,12 +1,10 @@
 //! `drkl decide` end to end: scene file in, four-level answer printed, d_s written.
 
-mod support;
-
 use clap::Parser;
+use drkl_test_support::{chat_response, generate_response, Action, Server};
 use drkl_vlm::cli::{decide, DecideArgs, DecideCommandError};
 use drkl_vlm::DecisionRepr;
 use std::path::PathBuf;
-use support::{chat_response, generate_response, Action, Server};
 
 #[derive(Parser)]
 struct Decide {
@@ -154,9 +152,9 @@ fn decide_with_sglang_writes_hidden_state_d_s_as_safetensors() {
     assert_eq!(summary["answer"]["decision"]["lon"], "decelerate_gently");
     assert_eq!(summary["d_s"]["source"]["kind"], "hidden_states");
     let repr = DecisionRepr::load(&ds).unwrap();
-    assert_eq!(repr.width(), support::WIDTH);
+    assert_eq!(repr.width(), drkl_test_support::WIDTH);
     // <plan> is the second-to-last piece; its own state is row 20 + its index.
-    assert_eq!(repr.plan, support::row(20 + pieces.len() - 2));
+    assert_eq!(repr.plan, drkl_test_support::row(20 + pieces.len() - 2));
 }
 
 #[test]

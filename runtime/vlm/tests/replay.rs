@@ -1,13 +1,11 @@
 //! The replay backend and the recorder that writes its files.
 
-mod support;
-
+use drkl_test_support::{generate_response, Action, Server};
 use drkl_vlm::backend::replay::{Recorder, Replay};
 use drkl_vlm::backend::sglang::{ChatTemplate, SglangGenerate};
 use drkl_vlm::backend::HttpConfig;
 use drkl_vlm::{instructions, Decider, HiddenOutcome, TokenEmbedding, Vlm, VlmRequest};
 use std::path::PathBuf;
-use support::{generate_response, Action, Server};
 
 const ANSWER: &str = "SCENE:\nA road.\nEVENTS:\n- none\nRISKS:\n- none\nDECISION:\nCruise.\n<lon:keep> <lat:keep_lane> <plan>";
 
@@ -96,7 +94,7 @@ fn a_recorded_sglang_run_replays_to_the_same_d_s() {
         .unwrap();
     assert_eq!(replayed.answer, live_run.answer);
     assert_eq!(replayed.repr.concat(), live_run.repr.concat());
-    assert_eq!(replayed.repr.width(), support::WIDTH);
+    assert_eq!(replayed.repr.width(), drkl_test_support::WIDTH);
 }
 
 /// The recorder notes the template that made the prompt; replay reads recordings with and
@@ -104,8 +102,8 @@ fn a_recorded_sglang_run_replays_to_the_same_d_s() {
 #[test]
 fn recordings_name_the_prompt_version_and_old_ones_still_replay() {
     let server = Server::start(vec![
-        Action::Json(200, support::chat_response(ANSWER)),
-        Action::Json(200, support::chat_response(ANSWER)),
+        Action::Json(200, drkl_test_support::chat_response(ANSWER)),
+        Action::Json(200, drkl_test_support::chat_response(ANSWER)),
     ]);
     let dir = scratch("version");
     let path = dir.join("rec.jsonl");

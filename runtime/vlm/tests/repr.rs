@@ -150,3 +150,49 @@ fn bad_d_s_files_are_rejected_with_the_file_named() {
     );
     assert!(TokenEmbedding::seeded(1, 0).is_err());
 }
+
+/// Saving is atomic: a save that cannot take the target's place (a folder is in the way) fails
+/// naming the file and leaves nothing beside it, and a save over an older file replaces it whole.
+#[test]
+fn a_failed_save_leaves_no_file_behind() {
+    let dir = scratch("atomic");
+    let names = || {
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    let table = TokenEmbedding::seeded(3, 8).unwrap();
+    let repr = table.embed(&decision(LonAction::Keep, LatAction::KeepLane));
+    for name in ["d_s.json", "d_s.safetensors", "embedding.safetensors"] {
+        std::fs::create_dir(dir.join(name)).unwrap();
+    }
+    for name in ["d_s.json", "d_s.safetensors"] {
+        let path = dir.join(name);
+        let err = repr.save(&path).unwrap_err();
+        assert!(
+            matches!(&err, ReprError::File { path: p, .. } if *p == path.display().to_string()),
+            "{err}"
+        );
+    }
+    let path = dir.join("embedding.safetensors");
+    let err = table.save(&path).unwrap_err();
+    assert!(
+        err.to_string().starts_with(&path.display().to_string()),
+        "{err}"
+    );
+    assert_eq!(
+        names(),
+        ["d_s.json", "d_s.safetensors", "embedding.safetensors"],
+        "no temporary file is left"
+    );
+
+    // Over an older file: the new content, whole, and still no temporary file.
+    let path = dir.join("older.json");
+    std::fs::write(&path, "older content").unwrap();
+    repr.save(&path).unwrap();
+    assert_eq!(DecisionRepr::load(&path).unwrap(), repr);
+    assert_eq!(names().len(), 4);
+}

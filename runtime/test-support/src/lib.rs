@@ -1,6 +1,16 @@
-//! A scripted HTTP/1.1 server on 127.0.0.1 that stands in for vLLM/SGLang in the tests: each
-//! accepted connection takes the next scripted action, and every request is recorded.
-#![allow(dead_code)]
+//! drkl-test-support: the stand-in VLM server of the runtime's tests.
+//!
+//! [`Server`] is a scripted HTTP/1.1 server on 127.0.0.1 that speaks what the VLM backends
+//! speak (OpenAI-compatible chat completions, SGLang `/generate`): each accepted connection
+//! takes the next scripted [`Action`], and every request is recorded ([`Server::received`]).
+//! `drkl-vlm`'s tests drive the backends against it in process; `drkl`'s tests point the
+//! binary's `--vlm` at it.
+//!
+//! Why a crate of its own, `publish = false` and only ever a dev-dependency: both `drkl-vlm`
+//! and `drkl` need it, and a feature-gated module of `drkl-vlm` would put test code into the
+//! library's public API and its feature set (a feature switched on by one crate's tests is on
+//! for every crate built with them). This crate depends on nothing of DRKL, so it adds no
+//! dependency cycle, and it never reaches a non-test build.
 
 use std::collections::VecDeque;
 use std::io::{BufRead, BufReader, Read, Write};
@@ -20,6 +30,7 @@ pub enum Action {
     CutOff { body: String, declared: usize },
 }
 
+/// One request as the server read it.
 #[derive(Debug, Clone)]
 pub struct Received {
     pub method: String,
@@ -36,8 +47,29 @@ impl Received {
             .map(|(_, v)| v.as_str())
     }
 
+    /// The body as JSON; panics (failing the test) when it is not.
     pub fn json(&self) -> serde_json::Value {
         serde_json::from_str(&self.body).expect("request body is JSON")
+    }
+}
+
+/// Which action answers the next connection.
+enum Script {
+    /// These, in order; HTTP 500 once they run out.
+    Queue(VecDeque<Action>),
+    /// This one, for every connection.
+    Always(Action),
+}
+
+impl Script {
+    fn next(&mut self) -> Action {
+        match self {
+            Script::Queue(q) => q.pop_front().unwrap_or(Action::Json(
+                500,
+                r#"{"error":"no scripted reply left"}"#.to_string(),
+            )),
+            Script::Always(a) => a.clone(),
+        }
     }
 }
 
@@ -50,19 +82,36 @@ impl Server {
     /// Start a server that answers connections with `actions` in order (HTTP 500 when they run
     /// out). The accept thread ends after `actions.len() + 4` connections or when the test ends.
     pub fn start(actions: Vec<Action>) -> Server {
-        let listener = TcpListener::bind("127.0.0.1:0").expect("bind 127.0.0.1");
-        let url = format!("http://{}", listener.local_addr().unwrap());
-        let received = Arc::new(Mutex::new(Vec::new()));
         let max = actions.len() + 4;
-        let queue = Arc::new(Mutex::new(VecDeque::from(actions)));
+        Server::spawn(Script::Queue(VecDeque::from(actions)), Some(max))
+    }
+
+    /// Start a server that answers every connection with `action`, for commands that send one
+    /// request per scene.
+    pub fn always(action: Action) -> Server {
+        Server::spawn(Script::Always(action), None)
+    }
+
+    /// Start a server that answers every chat-completions request with `text`.
+    pub fn chat(text: &str) -> Server {
+        Server::always(Action::Json(200, chat_response(text)))
+    }
+
+    fn spawn(script: Script, max_connections: Option<usize>) -> Server {
+        let listener = TcpListener::bind("127.0.0.1:0").expect("bind 127.0.0.1");
+        let url = format!("http://{}", listener.local_addr().expect("a bound address"));
+        let received = Arc::new(Mutex::new(Vec::new()));
         let rec = Arc::clone(&received);
         thread::spawn(move || {
-            for stream in listener.incoming().take(max) {
+            let mut script = script;
+            let connections = listener.incoming();
+            let connections: Box<dyn Iterator<Item = _>> = match max_connections {
+                Some(max) => Box::new(connections.take(max)),
+                None => Box::new(connections),
+            };
+            for stream in connections {
                 let Ok(stream) = stream else { continue };
-                let action = queue.lock().unwrap().pop_front().unwrap_or(Action::Json(
-                    500,
-                    r#"{"error":"no scripted reply left"}"#.to_string(),
-                ));
+                let action = script.next();
                 let rec = Arc::clone(&rec);
                 thread::spawn(move || serve(stream, action, rec));
             }
@@ -70,18 +119,32 @@ impl Server {
         Server { url, received }
     }
 
+    /// Every request read so far, in the order they were read. A request is recorded before
+    /// it is answered, so once a client has its answer, its request is here.
     pub fn received(&self) -> Vec<Received> {
-        self.received.lock().unwrap().clone()
+        lock(&self.received).clone()
     }
+
+    /// The bodies of [`Server::received`].
+    pub fn bodies(&self) -> Vec<String> {
+        self.received().into_iter().map(|r| r.body).collect()
+    }
+}
+
+/// The lock, also after a serving thread panicked (each holds it for one push).
+fn lock(received: &Mutex<Vec<Received>>) -> std::sync::MutexGuard<'_, Vec<Received>> {
+    received.lock().unwrap_or_else(|p| p.into_inner())
 }
 
 fn serve(stream: TcpStream, action: Action, rec: Arc<Mutex<Vec<Received>>>) {
     stream.set_read_timeout(Some(Duration::from_secs(5))).ok();
-    let mut reader = BufReader::new(stream.try_clone().unwrap());
-    let Some(request) = read_request(&mut reader) else {
+    let Ok(reading) = stream.try_clone() else {
         return;
     };
-    rec.lock().unwrap().push(request);
+    let Some(request) = read_request(&mut BufReader::new(reading)) else {
+        return;
+    };
+    lock(&rec).push(request);
     let mut stream = stream;
     respond(&mut stream, action);
 }
@@ -210,4 +273,47 @@ pub fn generate_response(pieces: &[&str], prompt_rows: usize) -> String {
         }
     })
     .to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sends one POST with `body` and returns the whole response.
+    fn post(url: &str, body: &str) -> String {
+        let mut stream = TcpStream::connect(url.trim_start_matches("http://")).unwrap();
+        write!(
+            stream,
+            "POST /v1/chat/completions HTTP/1.1\r\nHost: x\r\nContent-Length: {}\r\n\r\n{body}",
+            body.len()
+        )
+        .unwrap();
+        let mut reply = String::new();
+        stream.read_to_string(&mut reply).unwrap();
+        reply
+    }
+
+    #[test]
+    fn a_queue_answers_in_order_then_fails_and_records_every_request() {
+        let server = Server::start(vec![Action::Json(200, "{\"a\":1}".into())]);
+        let first = post(&server.url, "{\"n\":1}");
+        assert!(first.starts_with("HTTP/1.1 200 OK") && first.ends_with("{\"a\":1}"));
+        let second = post(&server.url, "{\"n\":2}");
+        assert!(second.starts_with("HTTP/1.1 500"), "{second}");
+        assert_eq!(server.bodies(), ["{\"n\":1}", "{\"n\":2}"]);
+        assert_eq!(server.received()[0].path, "/v1/chat/completions");
+        assert_eq!(server.received()[1].json()["n"], 2);
+    }
+
+    #[test]
+    fn always_answers_every_request_alike() {
+        let server = Server::chat("hello");
+        for _ in 0..3 {
+            let reply = post(&server.url, "{}");
+            let json = reply.split("\r\n\r\n").nth(1).unwrap();
+            let json: serde_json::Value = serde_json::from_str(json).unwrap();
+            assert_eq!(json["choices"][0]["message"]["content"], "hello");
+        }
+        assert_eq!(server.received().len(), 3);
+    }
 }
