@@ -1,11 +1,13 @@
 //! Writing outputs: to stdout, or atomically to a file (a temporary file in the same folder,
-//! then a rename), so that no half-written file is ever left behind.
+//! then a rename: `drkl_vlm::atomic::StagedFile`, which d_s files share), so that no
+//! half-written file is ever left behind.
 //!
 //! The commands register every file they read ([`register_input`], [`read_scene`]) in the
 //! invocation's [`Registry`]; a write here refuses a path that is one of them, since the rename
 //! would put the output in the input's place and destroy it (`drkl reason S -o S`).
 
 use crate::error::{CliError, CliResult};
+use drkl_vlm::atomic::{temporary_beside, StagedFile};
 use std::cell::RefCell;
 use std::collections::HashMap;
 use std::io::Write;
@@ -344,39 +346,16 @@ fn place_all(staged: Vec<Staged>) -> CliResult {
     Ok(())
 }
 
-/// A file written in full under a temporary name beside its target, not yet in place.
-/// Dropping it without putting it in place removes the temporary file.
-struct Staged {
-    tmp: PathBuf,
-    path: PathBuf,
-    done: bool,
-}
+/// A file written in full under a temporary name beside its target, not yet in place
+/// (`drkl_vlm`'s [`StagedFile`], the runtime's one atomic writer). Dropping it without putting
+/// it in place removes the temporary file.
+struct Staged(StagedFile);
 
 /// A staged file put in place, with the file it replaced (if any) kept under a temporary
 /// name until the whole group is in place.
 struct Placed {
     path: PathBuf,
     old: Option<PathBuf>,
-}
-
-/// A name beside `path` for a temporary file, unique to this process and thread.
-fn beside(path: &Path, what: &str) -> PathBuf {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    dir.join(
-        format!(
-            ".{name}.{what}-{}-{:?}",
-            std::process::id(),
-            std::thread::current().id()
-        )
-        .replace(['(', ')'], ""),
-    )
 }
 
 fn write_error(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
@@ -391,22 +370,9 @@ fn write_error(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
 fn stage(path: &Path, bytes: &[u8]) -> CliResult<Staged> {
     refuse_a_folder(path)?;
     refuse_an_input(path)?;
-    let mut staged = Staged {
-        tmp: beside(path, "tmp"),
-        path: path.to_path_buf(),
-        done: false,
-    };
-    let written = (|| {
-        let mut f = std::fs::File::create(&staged.tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()
-    })();
-    if let Err(e) = written {
-        staged.done = true;
-        let _ = std::fs::remove_file(&staged.tmp);
-        return Err(write_error(path)(e));
-    }
-    Ok(staged)
+    StagedFile::write(path, bytes)
+        .map(Staged)
+        .map_err(write_error(path))
 }
 
 fn refuse_a_folder(path: &Path) -> CliResult {
@@ -421,42 +387,30 @@ fn refuse_a_folder(path: &Path) -> CliResult {
 
 impl Staged {
     /// Puts the file in place (a rename over the target).
-    fn commit(mut self) -> CliResult {
-        std::fs::rename(&self.tmp, &self.path).map_err(write_error(&self.path))?;
-        self.done = true;
-        Ok(())
+    fn commit(self) -> CliResult {
+        let path = self.0.target().to_path_buf();
+        self.0.place().map_err(write_error(&path))
     }
 
     /// Puts the file in place, first moving a file already there to a temporary name.
-    fn replace_keeping_old(mut self) -> CliResult<Placed> {
+    fn replace_keeping_old(self) -> CliResult<Placed> {
+        let path = self.0.target().to_path_buf();
         // Checked again: a folder made since staging would be moved aside, not refused.
-        refuse_a_folder(&self.path)?;
-        let old = if self.path.exists() {
-            let old = beside(&self.path, "old");
-            std::fs::rename(&self.path, &old).map_err(write_error(&self.path))?;
+        refuse_a_folder(&path)?;
+        let old = if path.exists() {
+            let old = temporary_beside(&path, "old");
+            std::fs::rename(&path, &old).map_err(write_error(&path))?;
             Some(old)
         } else {
             None
         };
-        if let Err(e) = std::fs::rename(&self.tmp, &self.path) {
+        if let Err(e) = self.0.place() {
             if let Some(old) = &old {
-                let _ = std::fs::rename(old, &self.path);
+                let _ = std::fs::rename(old, &path);
             }
-            return Err(write_error(&self.path)(e));
+            return Err(write_error(&path)(e));
         }
-        self.done = true;
-        Ok(Placed {
-            path: self.path.clone(),
-            old,
-        })
-    }
-}
-
-impl Drop for Staged {
-    fn drop(&mut self) {
-        if !self.done {
-            let _ = std::fs::remove_file(&self.tmp);
-        }
+        Ok(Placed { path, old })
     }
 }
 

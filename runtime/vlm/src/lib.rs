@@ -7,6 +7,7 @@
 //! the visual stand-in for scenes without camera images. `docs/vlm.md` is the reference.
 
 pub mod answer;
+pub mod atomic;
 pub mod backend;
 pub mod bev;
 pub mod cli;

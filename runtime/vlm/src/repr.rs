@@ -2,6 +2,7 @@
 //! fallback embedding for backends without hidden states, and d_s files (JSON or safetensors).
 
 use crate::answer::Decision;
+use crate::atomic::write_atomically;
 use crate::backend::DecisionStates;
 use crate::vocab::{LatAction, LonAction};
 use safetensors::tensor::{Dtype, TensorView};
@@ -97,9 +98,11 @@ impl DecisionRepr {
 
     /// Write d_s; the extension picks the format: `.safetensors` (one F32 tensor `d_s` of shape
     /// [3, width], the source as metadata) or anything else as JSON.
+    /// The file is written atomically ([`write_atomically`]): a failed save leaves no part of
+    /// it, and an older file of that name as it was.
     pub fn save(&self, path: &Path) -> Result<(), ReprError> {
         let bytes = self.to_bytes(path)?;
-        std::fs::write(path, bytes).map_err(|e| ReprError::File {
+        write_atomically(path, &bytes).map_err(|e| ReprError::File {
             path: path.display().to_string(),
             detail: e.to_string(),
         })
@@ -272,7 +275,8 @@ impl TokenEmbedding {
         })
     }
 
-    /// Save the table in the form [`TokenEmbedding::load`] reads.
+    /// Save the table in the form [`TokenEmbedding::load`] reads, atomically
+    /// ([`write_atomically`]).
     pub fn save(&self, path: &Path) -> Result<(), ReprError> {
         let file_err = |detail: String| ReprError::File {
             path: path.display().to_string(),
@@ -288,7 +292,7 @@ impl TokenEmbedding {
             .map_err(|e| file_err(e.to_string()))?;
         let bytes = safetensors::serialize([("embedding", view)], None)
             .map_err(|e| file_err(e.to_string()))?;
-        std::fs::write(path, bytes).map_err(|e| file_err(e.to_string()))
+        write_atomically(path, &bytes).map_err(|e| file_err(e.to_string()))
     }
 
     pub fn width(&self) -> usize {
