@@ -263,8 +263,9 @@ pub fn decide(
 }
 
 /// One decision step with the frames already made ([`frames`]): the caller words the prompt
-/// for exactly these frames (`VisualInput::of(&frames)`) and names the template that made it
-/// (`prompt_version`, reported and recorded), or passes no prompt with `--prompt FILE`.
+/// for exactly these frames (`VisualInput::of(&frames)`), or passes none with `--prompt FILE`
+/// (read here), and names the template that made it (`prompt_version`, reported and
+/// recorded; `None` when not known).
 pub fn decide_frames(
     args: &DecideArgs,
     scene: &drkl_scene::Scene,
@@ -286,7 +287,7 @@ pub fn decide_frames(
                     path.display()
                 )));
             }
-            (text, None)
+            (text, prompt_version)
         }
         (None, Some(p)) => (p, prompt_version),
         (None, None) => {

@@ -12,7 +12,7 @@ use crate::output::{
     write_all_atomic, Folders,
 };
 use crate::pipeline::Pipeline;
-use drkl_evidence::prompt::{self, Mode};
+use drkl_evidence::prompt::{self, Mode, PromptVersion};
 use drkl_evidence::Context;
 use drkl_vlm::cli::BackendKind;
 use drkl_vlm::request::VisualInput;
@@ -26,12 +26,15 @@ pub struct DecideCommandArgs {
     /// write the prompt with `drkl prompt --mode retrieved` and pass it with --prompt).
     #[arg(long, value_enum, default_value = "both")]
     pub mode: ModeArg,
-    /// The built-in template: v2 (prompt-v2) says what images are sent with the prompt (the
-    /// frames this request attaches: how many, how far apart, camera images or rendered
-    /// bird's-eye views); v1 (prompt-v1, the paper's text) always says "the current
-    /// front-camera frame and four earlier frames sampled at 2 Hz". Not with --prompt.
-    #[arg(long, value_enum, default_value = "v2", conflicts_with = "prompt")]
-    pub prompt_version: PromptVersionArg,
+    /// The built-in template (default v2): v2 (prompt-v2) says what images are sent with the
+    /// prompt (the frames this request attaches: how many, how far apart, camera images or
+    /// rendered bird's-eye views); v1 (prompt-v1, the paper's text) always says "the current
+    /// front-camera frame and four earlier frames sampled at 2 Hz". With --prompt FILE it
+    /// builds nothing: it states the template that made FILE (`drkl prompt --prompt-version
+    /// V -o FILE`), for the report and the --record recording; without it such a prompt's
+    /// version is recorded as `unknown`.
+    #[arg(long, value_enum)]
+    pub prompt_version: Option<PromptVersionArg>,
     /// The prompt template (as `drkl prompt --template`; checked the same way, its
     /// {{visual_input}} filled from the frames sent) instead of a built-in one; not with
     /// --prompt, which gives the whole prompt.
@@ -62,7 +65,8 @@ pub fn run(a: DecideCommandArgs) -> CliResult {
     if v.backend == BackendKind::Replay {
         register_input(Path::new(&v.vlm));
     }
-    let template = read_template(a.template.as_deref(), a.prompt_version.into())?;
+    let built_in = a.prompt_version.unwrap_or(PromptVersionArg::V2);
+    let template = read_template(a.template.as_deref(), built_in.into())?;
     // The outputs are checked before the VLM is asked.
     let ds = drkl_vlm::cli::ds_path(v, &scene.id);
     check_output("-o", &ds, Folders::MustExist)?;
@@ -77,20 +81,32 @@ pub fn run(a: DecideCommandArgs) -> CliResult {
     let vlm_error = |e: drkl_vlm::cli::DecideCommandError| CliError::msg(e.to_string());
     // The frames first: the prompt says what they are.
     let frames = drkl_vlm::cli::frames(&v.camera, &scene).map_err(vlm_error)?;
-    let (prompt, version) = match v.prompt {
-        Some(_) => (None, None),
+    // `decide_frames` reads a `--prompt FILE` itself; its version is the one stated, or
+    // `unknown`.
+    let (prompt, version) = match &v.prompt {
+        Some(_) => {
+            let stated = a.prompt_version.map(|s| PromptVersion::from(s).as_str());
+            (None, stated.unwrap_or(UNKNOWN_PROMPT_VERSION))
+        }
         None => {
             let visual = VisualInput::of(&frames).describe();
-            let text = evidence_prompt(&a, &scene, &template, &visual)?;
-            (Some(text), Some(template.version))
+            (
+                Some(evidence_prompt(&a, &scene, &template, &visual)?),
+                template.version.as_str(),
+            )
         }
     };
-    let done =
-        drkl_vlm::cli::decide_frames(v, &scene, frames, prompt, version).map_err(vlm_error)?;
+    let done = drkl_vlm::cli::decide_frames(v, &scene, frames, prompt, Some(version.to_string()))
+        .map_err(vlm_error)?;
     // d_s and the frames together or not at all (the frames' folder made if missing).
     write_all_atomic(&done.files, Folders::Made)?;
     emit(None, &done.report)
 }
+
+/// What the report and the recording name as the version of a `--prompt FILE` prompt given
+/// without `--prompt-version`: said outright, where a missing field would read like a
+/// recording made before versions were recorded.
+pub const UNKNOWN_PROMPT_VERSION: &str = "unknown";
 
 /// p_s = T(c_s, Z_s) with the template (built-in or `--template`), as `drkl prompt` writes it,
 /// its visual-input sentence `visual` worded for the frames sent.
