@@ -26,6 +26,13 @@ fn path(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// `drkl ARGS…`, which must fail with status 1 (bad input); its error output.
+fn stderr_of_failure(args: &[&str]) -> String {
+    let done = run(args);
+    assert_eq!(done.status.code(), Some(1), "drkl {args:?}");
+    String::from_utf8(done.stderr).unwrap()
+}
+
 /// `drkl conformance --cases-only -o OUT ARGS…`, which must succeed.
 fn write_cases(out: &Path, args: &[&str]) {
     let mut all = vec!["conformance", "--cases-only", "-o", path(out)];
@@ -137,7 +144,7 @@ fn bad_input_writes_nothing() {
     // A bad scene among good ones: named, status 1, no folder.
     let bad = dir.path().join("bad.json");
     std::fs::write(&bad, "{ \"version\": 1, ").unwrap();
-    let done = run(&[
+    let err = stderr_of_failure(&[
         "conformance",
         "--cases-only",
         "-o",
@@ -145,8 +152,6 @@ fn bad_input_writes_nothing() {
         path(&scene(A)),
         path(&bad),
     ]);
-    assert_eq!(done.status.code(), Some(1));
-    let err = String::from_utf8(done.stderr).unwrap();
     assert!(err.contains("bad.json"), "{err}");
     assert!(!out.exists());
 
@@ -154,7 +159,7 @@ fn bad_input_writes_nothing() {
     let other = dir.path().join("elsewhere");
     std::fs::create_dir(&other).unwrap();
     std::fs::copy(scene(A), other.join(A)).unwrap();
-    let done = run(&[
+    let err = stderr_of_failure(&[
         "conformance",
         "--cases-only",
         "-o",
@@ -162,8 +167,6 @@ fn bad_input_writes_nothing() {
         path(&scene(A)),
         path(&other.join(A)),
     ]);
-    assert_eq!(done.status.code(), Some(1));
-    let err = String::from_utf8(done.stderr).unwrap();
     assert!(
         err.contains("would both be the case scene-a1_lead_stopped_at_red"),
         "{err}"
@@ -171,7 +174,7 @@ fn bad_input_writes_nothing() {
     assert!(!out.exists());
 
     // A harness that is not there: the fix is named.
-    let done = run(&[
+    let err = stderr_of_failure(&[
         "conformance",
         "-o",
         path(&out),
@@ -179,10 +182,97 @@ fn bad_input_writes_nothing() {
         path(&dir.path().join("no_such.py")),
         path(&scene(A)),
     ]);
-    assert_eq!(done.status.code(), Some(1));
-    let err = String::from_utf8(done.stderr).unwrap();
     assert!(err.contains("the Pellet harness is not there"), "{err}");
     assert!(err.contains("--cases-only"), "{err}");
+}
+
+/// The harness's files go through drkl's output checks and its atomic group write: a file
+/// where the folder should be is refused by name before any scene is closed, and a case that
+/// cannot be written leaves the folder as it was: no ontology, no half-written case, no
+/// temporary file, and the older cases still there.
+#[test]
+fn the_harness_files_are_written_as_one_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let names = |d: &Path| {
+        let mut names: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+
+    let file = dir.path().join("conf.txt");
+    std::fs::write(&file, "not a folder").unwrap();
+    let err = stderr_of_failure(&[
+        "conformance",
+        "--cases-only",
+        "-o",
+        path(&file),
+        path(&scene(A)),
+    ]);
+    assert!(
+        err.contains(&format!(
+            "-o {}: a file of that name is in the way",
+            file.display()
+        )),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder");
+    let below = file.join("conf");
+    let err = stderr_of_failure(&[
+        "conformance",
+        "--cases-only",
+        "-o",
+        path(&below),
+        path(&scene(A)),
+    ]);
+    assert!(err.contains("is a file, not a folder"), "{err}");
+
+    // A folder where one file of B's case goes: A's case and the ontology are not written
+    // either, and the case left from before stays.
+    let out = dir.path().join("conf");
+    let older = out.join("cases/test-left-from-before");
+    std::fs::create_dir_all(&older).unwrap();
+    std::fs::write(older.join("case.json"), "{}").unwrap();
+    let blocked = out.join("cases/scene-a3_slower_truck_ahead/closure.jsonl");
+    std::fs::create_dir_all(&blocked).unwrap();
+    let err = stderr_of_failure(&[
+        "conformance",
+        "-o",
+        path(&out),
+        path(&scene(A)),
+        path(&scene(B)),
+    ]);
+    assert!(
+        err.contains(&format!(
+            "{}: cannot write: a folder of that name is in the way",
+            blocked.display()
+        )),
+        "{err}"
+    );
+    assert_eq!(names(&out), ["cases"]);
+    assert_eq!(
+        names(&out.join("cases")),
+        ["scene-a3_slower_truck_ahead", "test-left-from-before"]
+    );
+    assert_eq!(names(blocked.parent().unwrap()), ["closure.jsonl"]);
+    assert_eq!(
+        std::fs::read_to_string(older.join("case.json")).unwrap(),
+        "{}"
+    );
+
+    // Once the way is clear the same run writes everything.
+    std::fs::remove_dir(&blocked).unwrap();
+    write_cases(&out, &[path(&scene(A)), path(&scene(B))]);
+    assert_eq!(
+        names(&out),
+        ["cases", "drkg.nt", "drkg.ofn", "drkg.owl", "heads.json"]
+    );
+    assert_eq!(
+        names(&out.join("cases/scene-a3_slower_truck_ahead")),
+        ["case.json", "closure.jsonl", "derivations.json", "facts.nt"]
+    );
 }
 
 /// A stand-in harness (the real one's arguments, its verdict as its exit status): what it is

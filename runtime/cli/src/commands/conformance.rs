@@ -10,6 +10,7 @@
 
 use super::common::{scene_args_files, warn_all, AdapterArgs};
 use crate::error::{CliError, CliResult};
+use crate::output::{check_folder, check_output, write_all_atomic, Folders};
 use crate::pipeline::{build_root, Pipeline};
 use drkl_ir::closure::ProvenanceLevel;
 use drkl_ir::Fact;
@@ -24,9 +25,10 @@ pub struct ConformanceArgs {
     /// Scene files, or folders of them (every `*.json` scene in the folder).
     #[arg(required = true)]
     pub scenes: Vec<PathBuf>,
-    /// The harness's folder: `drkg.owl`, `drkg.nt`, `heads.json`, and `cases/scene-<file
-    /// name>/` per scene. Without --cases-only its `cases/` is replaced, so that the check
-    /// covers exactly these scenes.
+    /// The harness's folder (made if missing): `drkg.owl`, `drkg.nt`, `heads.json`, and
+    /// `cases/scene-<file name>/` per scene, written together or not at all (a failed write
+    /// leaves the folder as it was). Without --cases-only the other cases in its `cases/` are
+    /// then removed, so that the check covers exactly these scenes.
     #[arg(long, short)]
     pub output: PathBuf,
     /// Run this rule base (a folder of .drkl files or a drkl.toml) through the reference
@@ -74,6 +76,10 @@ pub const SUBCOMMAND: super::Subcommand = crate::subcommand!(
 );
 
 pub fn run(a: ConformanceArgs) -> CliResult {
+    let out = &a.output;
+    // The folder is checked before any scene is closed, as every output is.
+    check_folder("-o", out)?;
+    check_output("-o", &out.join("drkg.owl"), Folders::Made)?;
     let files = pick(&scene_args_files(&a.scenes)?, a.max);
     let names = case_names(&files)?;
     let mut p = Pipeline::from_option(a.rules.as_deref())?;
@@ -88,21 +94,12 @@ pub fn run(a: ConformanceArgs) -> CliResult {
     // folder as it was.
     let closed = close_scenes(&p, &files)?;
 
-    let out = &a.output;
-    let failed =
-        |e: drkl_swrl::conformance::CaseError| CliError::msg(format!("{}: {e}", out.display()));
     let compiled = drkl_swrl::compile(vocab, rb)
         .map_err(|e| CliError::msg(format!("the rule base cannot be written as SWRL: {e}")))?;
-    write_ontology(out, &compiled).map_err(failed)?;
-    let cases_dir = out.join("cases");
-    if !a.cases_only && cases_dir.exists() {
-        std::fs::remove_dir_all(&cases_dir).map_err(|source| CliError::Write {
-            path: cases_dir.display().to_string(),
-            source,
-        })?;
-    }
-    for (name, c) in names.iter().zip(&closed) {
-        let case = Case {
+    let cases: Vec<Case> = names
+        .iter()
+        .zip(&closed)
+        .map(|(name, c)| Case {
             name: name.clone(),
             scene: c.scene.clone(),
             source: c.source.clone(),
@@ -111,8 +108,14 @@ pub fn run(a: ConformanceArgs) -> CliResult {
             consistent: c.consistent,
             native_us: c.native_us,
             native_engine: engine.clone(),
-        };
-        write_case(&cases_dir, vocab, rb, &case).map_err(failed)?;
+        })
+        .collect();
+    let harness = render_harness(out, &compiled, &cases, vocab, rb)?;
+    // The ontology and every case together or not at all.
+    write_all_atomic(&harness, Folders::Made)?;
+    let cases_dir = out.join("cases");
+    if !a.cases_only {
+        remove_other_cases(&cases_dir, &names)?;
     }
     eprintln!(
         "conformance: {} ({} SWRL rules) and {} scene case(s) under {}",
@@ -125,6 +128,114 @@ pub fn run(a: ConformanceArgs) -> CliResult {
         return Ok(());
     }
     check_with_pellet(&a)
+}
+
+/// The harness's files for `out`: the ontology with `heads.json`, and each case's folder under
+/// `cases/`, as `(path under out, bytes)` for [`write_all_atomic`].
+///
+/// `drkl_swrl::conformance` renders them only by writing them into a folder, so they are
+/// written into a private staging folder first and read back from there: the files under `out`
+/// then go through the invocation's output checks and the atomic group write like every other
+/// output of drkl (a bad path is refused by name, and a failure leaves no half-written case).
+fn render_harness(
+    out: &Path,
+    compiled: &drkl_swrl::Compiled,
+    cases: &[Case],
+    vocab: &drkl_vocab::Vocabulary,
+    rb: &drkl_ir::RuleBase,
+) -> CliResult<Vec<(PathBuf, Vec<u8>)>> {
+    let staging = Staging::new()?;
+    let failed =
+        |e: drkl_swrl::conformance::CaseError| CliError::msg(format!("{}: {e}", out.display()));
+    write_ontology(&staging.0, compiled).map_err(failed)?;
+    for case in cases {
+        write_case(&staging.0.join("cases"), vocab, rb, case).map_err(failed)?;
+    }
+    let mut files = Vec::new();
+    collect_files(&staging.0, Path::new(""), &mut files)?;
+    files.sort();
+    Ok(files
+        .into_iter()
+        .map(|(rel, bytes)| (out.join(rel), bytes))
+        .collect())
+}
+
+/// A folder of its own under the system's temporary folder, removed with what is in it when
+/// dropped.
+struct Staging(PathBuf);
+
+impl Staging {
+    fn new() -> CliResult<Staging> {
+        // The process and thread make the name unique: the in-process tests run commands on
+        // several threads at once.
+        let dir = std::env::temp_dir().join(
+            format!(
+                "drkl-conformance-{}-{:?}",
+                std::process::id(),
+                std::thread::current().id()
+            )
+            .replace(['(', ')'], ""),
+        );
+        // A folder left by a killed run of this process id and thread is stale.
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).map_err(|source| CliError::Write {
+            path: dir.display().to_string(),
+            source,
+        })?;
+        Ok(Staging(dir))
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Every file below `dir` (`rel` below the staging folder), with its bytes.
+fn collect_files(dir: &Path, rel: &Path, files: &mut Vec<(PathBuf, Vec<u8>)>) -> CliResult {
+    let read_error = |path: &Path| {
+        let path = path.display().to_string();
+        move |e: std::io::Error| CliError::msg(format!("{path}: cannot read back: {e}"))
+    };
+    for entry in std::fs::read_dir(dir).map_err(read_error(dir))? {
+        let path = entry.map_err(read_error(dir))?.path();
+        let Some(name) = path.file_name() else {
+            continue;
+        };
+        let rel = rel.join(name);
+        if path.is_dir() {
+            collect_files(&path, &rel, files)?;
+        } else {
+            files.push((rel, std::fs::read(&path).map_err(read_error(&path))?));
+        }
+    }
+    Ok(())
+}
+
+/// Removes what `cases_dir` holds besides the cases of `names`, so that the check covers
+/// exactly these scenes. Done after the new cases are in place: a failed write keeps the
+/// older ones.
+fn remove_other_cases(cases_dir: &Path, names: &[String]) -> CliResult {
+    let Ok(entries) = std::fs::read_dir(cases_dir) else {
+        return Ok(());
+    };
+    for entry in entries.flatten() {
+        if names.iter().any(|n| entry.file_name() == n.as_str()) {
+            continue;
+        }
+        let path = entry.path();
+        let removed = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        removed.map_err(|source| CliError::Write {
+            path: path.display().to_string(),
+            source,
+        })?;
+    }
+    Ok(())
 }
 
 /// What computes the closures, for `case.json`.
