@@ -1,4 +1,5 @@
-//! `drklc build` and `drklc stats` on a copy of the starter rule base.
+//! `drklc build` and `drklc stats` on a copy of the starter rule base, and `drklc stats` on
+//! a rule of its own.
 
 use assert_cmd::Command;
 use drkl_owl::{read_components, Format};
@@ -122,5 +123,95 @@ fn stats_json_has_the_table_iv_shape() {
             assert!(min as f64 <= mean && mean <= max as f64, "{c}");
         }
         assert!(c["name"].is_string() && c["types"].as_u64().is_some());
+    }
+}
+
+/// The starter ontology and one risk rule that divides by a `max`.
+const MAX_HEADWAY_RULE: &str = r#"module closing
+
+/// Time headway under which the rule fires.
+const short_thw = 2 s source "test"
+
+/// The headway to the lead at the larger of the two speeds is short.
+risk rule short_headway
+    type lead_vehicle_braking_risk
+    category vehicle_interaction
+    describe "{lead} ahead of {ego} at headway {thw}"
+{
+    ego: EgoVehicle
+    lead: Vehicle
+    now: CurrentFrame
+    ahead_in_lane(lead @ now, ego @ now)
+    let thw = gap_to_lead(ego @ now) / max(speed(ego @ now), speed(lead @ now))
+    thw < short_thw
+} => poses_risk_to(lead, ego)
+"#;
+
+fn max_headway_project() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::create_dir_all(dir.path().join("ontology")).expect("mkdir");
+    std::fs::create_dir_all(dir.path().join("rules")).expect("mkdir");
+    std::fs::copy(
+        repo().join("examples/starter/ontology/starter.ofn"),
+        dir.path().join("ontology/starter.ofn"),
+    )
+    .expect("copy ontology");
+    std::fs::write(
+        dir.path().join("drkl.toml"),
+        "[project]\nname = \"t\"\nontology = \"ontology\"\nrules = \"rules\"\n",
+    )
+    .expect("write drkl.toml");
+    std::fs::write(dir.path().join("rules/closing.drkl"), MAX_HEADWAY_RULE).expect("write rule");
+    dir
+}
+
+/// Table IV counts the rule as written. Atoms: EgoVehicle, Vehicle, ahead_in_lane, gap_to_lead,
+/// two speeds, max, divide, lessThan (CurrentFrame, has_state and at_frame place things in
+/// time). Vars: ego, lead, now, two states, gap, two speeds, the max and thw. The SWRL form
+/// has nine atoms and nine variables more for the max's exact encoding, and a division guard.
+#[test]
+fn stats_count_a_max_as_one_atom_and_no_division_guard() {
+    let dir = max_headway_project();
+    let json = Command::cargo_bin("drklc")
+        .expect("drklc binary")
+        .args(["stats", "--format", "json"])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let v: serde_json::Value =
+        serde_json::from_slice(&json.get_output().stdout).expect("one JSON object");
+    assert_eq!(
+        v["categories"],
+        serde_json::json!([{"name": "vehicle_interaction", "types": 1, "rules": 1,
+            "vars": {"mean": 10.0, "min": 10, "max": 10},
+            "atoms": {"mean": 9.0, "min": 9, "max": 9}}])
+    );
+    let text = Command::cargo_bin("drklc")
+        .expect("drklc binary")
+        .arg("stats")
+        .arg(dir.path())
+        .assert()
+        .success();
+    let text = String::from_utf8_lossy(&text.get_output().stdout).into_owned();
+    assert!(
+        text.ends_with(
+            "Counted as written: a min or max is one atom and adds no variable (its SWRL \
+             encoding: ten atoms, nine variables more).\n"
+        ),
+        "{text}"
+    );
+}
+
+/// `drklc stats --help` says what the table counts.
+#[test]
+fn stats_help_defines_the_counts() {
+    let help = Command::cargo_bin("drklc")
+        .expect("drklc binary")
+        .args(["stats", "--help"])
+        .assert()
+        .success();
+    let help = String::from_utf8_lossy(&help.get_output().stdout).into_owned();
+    for part in ["as written", "ten swrlb atoms", "`divisor != 0` guard"] {
+        assert!(help.contains(part), "{part:?} missing from:\n{help}");
     }
 }

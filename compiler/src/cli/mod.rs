@@ -49,7 +49,7 @@ subcommands! {
     Check => check,
     /// Explain a diagnostic code (e.g. `drklc explain E0301`), or list every code.
     Explain => explain,
-    /// Rule-base statistics (the paper's Table IV) from the compiled SWRL rules.
+    /// Rule-base statistics (the paper's Table IV), counting the rules as written.
     Stats => stats,
     /// Format rule files canonically, keeping comments (`--check`: only report).
     Fmt => fmt,

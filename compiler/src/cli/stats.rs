@@ -1,10 +1,20 @@
-//! `drklc stats [PATH] [--format json]`: the paper's Table IV for the rule base, computed
-//! from the compiled SWRL rules (see `drkl_swrl::stats` for what counts as a semantic atom).
+//! `drklc stats [PATH] [--format json]`: the paper's Table IV for the rule base as its rules
+//! are written (`drkl_swrl::stats` counts them on their SWRL form, skipping what the lowering
+//! marks as added for the engines).
 
 use super::common::{print_diagnostics, usage_error, write_stdout, ProjectArgs};
 use super::{EXIT_ERRORS, EXIT_OK};
 use drkl_swrl::stats::{render_table, rule_base_stats};
 use std::process::ExitCode;
+
+/// What the table counts, for `--help`.
+const DEFINITION: &str = "\
+Table IV describes the rules as written. Per risk rule, vars are its distinct variables
+(entities, frames, states and values) and atoms its antecedent atoms, except has_state,
+at_frame and frame-class atoms (the lowering of `x @ f`) and the `divisor != 0` guard the
+compiler puts before a division. A `min` or `max` is one built-in atom with no variables of
+its own: the SWRL backend's exact encoding of it, ten swrlb atoms over nine helper variables,
+is not counted (docs/owl-backend.md).";
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Format {
@@ -16,6 +26,7 @@ pub enum Format {
 }
 
 #[derive(Debug, clap::Args)]
+#[command(after_long_help = DEFINITION)]
 pub struct Args {
     #[command(flatten)]
     pub project: ProjectArgs,
@@ -46,7 +57,11 @@ pub fn run(args: Args) -> ExitCode {
             Ok(json) => json + "\n",
             Err(e) => return usage_error(&format!("cannot write the statistics as JSON: {e}")),
         },
-        Format::Text => render_table(&out.vocabulary, &compiled.rules, &stats),
+        Format::Text => {
+            render_table(&out.vocabulary, &compiled.rules, &stats)
+                + "Counted as written: a min or max is one atom and adds no variable (its SWRL \
+                   encoding: ten atoms, nine variables more).\n"
+        }
     };
     match write_stdout(&text) {
         Ok(()) => ExitCode::from(EXIT_OK),

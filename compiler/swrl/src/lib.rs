@@ -8,7 +8,7 @@
 //!   stale check behind E0903.
 //! - [`facts`]: scene facts → N-Triples, closures → JSON lines (for the Pellet harness).
 //! - [`conformance`]: the Pellet harness's input: the ontology with `heads.json`, and cases.
-//! - [`stats`]: the paper's Table IV from the compiled SWRL rules.
+//! - [`stats`]: the paper's Table IV for the rules as written, counted on their SWRL form.
 //! - [`names`]: the IRIs everything is written in.
 
 pub mod conformance;

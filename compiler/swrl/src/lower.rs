@@ -32,14 +32,40 @@ pub struct SwrlRule {
     pub module: Option<String>,
     pub body: Vec<BodyItem>,
     pub head: Vec<SwrlAtom>,
+    /// The variables of the `min`/`max` encodings (`MIN_MAX_STEPS` per `min`/`max`), which
+    /// the rule does not write.
+    pub encoding_vars: BTreeSet<String>,
 }
 
-/// A body atom and whether the compiler added it (the guard before a division) rather than
-/// lowering it from the rule's text.
+/// A body atom and where it comes from, so that the rule can be counted as written
+/// (`crate::stats`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyItem {
     pub atom: SwrlAtom,
-    pub guard: bool,
+    pub origin: AtomOrigin,
+}
+
+/// What in the rule a SWRL body atom stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AtomOrigin {
+    /// An atom, comparison or arithmetic step of the rule, one for one.
+    Written,
+    /// The `notEqual(?divisor, 0)` guard before a division, which no author writes: the
+    /// front end's or this backend's (`RuleLowering::division_guard`).
+    DivisionGuard,
+    /// One of the atoms encoding a `min`/`max` (`RuleLowering::min_max`); the rule writes
+    /// one atom, which `first` stands for.
+    MinMax { first: bool },
+}
+
+impl AtomOrigin {
+    /// Whether the atom is one the rule writes (a `min`/`max` counted once).
+    pub fn is_written(self) -> bool {
+        matches!(
+            self,
+            AtomOrigin::Written | AtomOrigin::MinMax { first: true }
+        )
+    }
 }
 
 /// A rule the backend cannot express (the front end should have rejected it).
@@ -209,6 +235,13 @@ impl<'a> RuleLowering<'a> {
         })
     }
 
+    fn compare(&self, op: CmpOp, lhs: &Term, rhs: &Term) -> Result<SwrlAtom, LowerError> {
+        Ok(SwrlAtom::Builtin(
+            format!("{SWRLB}{}", compare_name(op)),
+            vec![self.darg(lhs)?, self.darg(rhs)?],
+        ))
+    }
+
     fn builtin(
         &self,
         b: &Builtin,
@@ -218,11 +251,8 @@ impl<'a> RuleLowering<'a> {
     ) -> Result<(), LowerError> {
         match b {
             Builtin::Compare { op, lhs, rhs } => out.push(BodyItem {
-                atom: SwrlAtom::Builtin(
-                    format!("{SWRLB}{}", compare_name(*op)),
-                    vec![self.darg(lhs)?, self.darg(rhs)?],
-                ),
-                guard: false,
+                atom: self.compare(*op, lhs, rhs)?,
+                origin: AtomOrigin::Written,
             }),
             Builtin::Arith {
                 op,
@@ -251,16 +281,16 @@ impl<'a> RuleLowering<'a> {
                 }
                 out.push(BodyItem {
                     atom: SwrlAtom::Builtin(format!("{SWRLB}{}", arith_name(*op)), dargs),
-                    guard: false,
+                    origin: AtomOrigin::Written,
                 });
             }
             Builtin::Different(x, y) => out.push(BodyItem {
                 atom: SwrlAtom::Different(self.iarg(x)?, self.iarg(y)?),
-                guard: false,
+                origin: AtomOrigin::Written,
             }),
             Builtin::Same(x, y) => out.push(BodyItem {
                 atom: SwrlAtom::Same(self.iarg(x)?, self.iarg(y)?),
-                guard: false,
+                origin: AtomOrigin::Written,
             }),
         }
         Ok(())
@@ -325,10 +355,10 @@ impl<'a> RuleLowering<'a> {
             ("multiply", vec![pb.clone(), second, lt]),
             ("subtract", vec![DArg::Var(self.var(result)?), pa, pb]),
         ];
-        for (name, dargs) in steps {
+        for (step, (name, dargs)) in steps.into_iter().enumerate() {
             out.push(BodyItem {
                 atom: SwrlAtom::Builtin(format!("{SWRLB}{name}"), dargs),
-                guard: false,
+                origin: AtomOrigin::MinMax { first: step == 0 },
             });
         }
         Ok(())
@@ -360,7 +390,7 @@ impl<'a> RuleLowering<'a> {
         if !stated && !out.iter().any(|b| b.atom == guard) {
             out.push(BodyItem {
                 atom: guard,
-                guard: true,
+                origin: AtomOrigin::DivisionGuard,
             });
         }
         Ok(())
@@ -369,12 +399,20 @@ impl<'a> RuleLowering<'a> {
     fn lower(&self) -> Result<SwrlRule, LowerError> {
         let mut body = Vec::new();
         let mut min_max_index = 0;
-        for b in &self.rule.body {
+        for (i, b) in self.rule.body.iter().enumerate() {
             match b {
                 BodyAtom::Atom(a) => body.push(BodyItem {
                     atom: self.atom(a)?,
-                    guard: false,
+                    origin: AtomOrigin::Written,
                 }),
+                BodyAtom::Builtin(Builtin::Compare { op, lhs, rhs })
+                    if guards_division(b, self.rule.body.get(i + 1)) =>
+                {
+                    body.push(BodyItem {
+                        atom: self.compare(*op, lhs, rhs)?,
+                        origin: AtomOrigin::DivisionGuard,
+                    })
+                }
                 BodyAtom::Builtin(bi) => {
                     self.builtin(bi, &self.rule.body, &mut min_max_index, &mut body)?
                 }
@@ -403,8 +441,37 @@ impl<'a> RuleLowering<'a> {
             module: meta.module.clone(),
             body,
             head,
+            encoding_vars: self
+                .var_iris
+                .iter()
+                .skip(self.rule.vars.len())
+                .cloned()
+                .collect(),
         })
     }
+}
+
+/// Whether `atom` is the `divisor != 0` guard that the front end's lowering (`compiler/src/lower`)
+/// puts right before each division, here `next`. The IR does not mark it; its place does: a
+/// comparison the rule states itself never stands right before a division, as the division's
+/// own guard comes in between.
+fn guards_division(atom: &BodyAtom, next: Option<&BodyAtom>) -> bool {
+    let (
+        BodyAtom::Builtin(Builtin::Compare {
+            op: CmpOp::Ne,
+            lhs: divisor,
+            rhs: Term::Const(Value::Num(zero)),
+        }),
+        Some(BodyAtom::Builtin(Builtin::Arith {
+            op: ArithOp::Div,
+            args,
+            ..
+        })),
+    ) = (atom, next)
+    else {
+        return false;
+    };
+    *zero == 0.0 && args.get(1) == Some(divisor)
 }
 
 fn compare_name(op: CmpOp) -> &'static str {

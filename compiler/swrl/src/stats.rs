@@ -1,12 +1,18 @@
-//! Rule-base statistics: the paper's Table IV, computed from the compiled SWRL rules.
+//! Rule-base statistics: the paper's Table IV for the rules as written, counted on their SWRL
+//! form by what the lowering marks each atom as ([`AtomOrigin`]).
 //!
 //! Per risk category: the number of risk types and risk rules, and the mean (min–max) of
-//! - **vars**: the distinct SWRL variables of a risk rule (body and head, state and value
-//!   variables included), and
-//! - **atoms**: its *semantic* antecedent atoms: every body atom except those that only place
-//!   an entity in time — `has_state(x, s)`, `at_frame(s, f)` (the lowering of `x @ f`) and
-//!   class atoms on a frame (`Frame(f)`, `CurrentFrame(f)`, any subclass of `Frame`) — and
-//!   except the `notEqual(?d, 0)` guard the compiler puts before a division.
+//! - **vars**: the distinct variables of a risk rule (body and head, state and value variables
+//!   included), less those of the `min`/`max` encodings ([`SwrlRule::encoding_vars`]), and
+//! - **atoms**: its *semantic* antecedent atoms: the body atoms the rule writes
+//!   ([`AtomOrigin::is_written`]: a `min`/`max` is one atom, not the ten of its encoding, and
+//!   the `notEqual(?d, 0)` guard the compiler puts before a division is none), except those
+//!   that only place an entity in time — `has_state(x, s)`, `at_frame(s, f)` (the lowering of
+//!   `x @ f`) and class atoms on a frame (`Frame(f)`, `CurrentFrame(f)`, any subclass of
+//!   `Frame`).
+//!
+//! [`AtomOrigin`]: crate::lower::AtomOrigin
+//! [`AtomOrigin::is_written`]: crate::lower::AtomOrigin::is_written
 
 use std::collections::BTreeSet;
 
@@ -69,7 +75,8 @@ pub struct RuleBaseStats {
     pub categories: Vec<CategoryStats>,
 }
 
-/// The distinct variables of a rule.
+/// The distinct variables of a rule as written: its SWRL variables less the `min`/`max`
+/// encodings' own.
 pub fn rule_variables(rule: &SwrlRule) -> BTreeSet<String> {
     let mut vars = BTreeSet::new();
     let mut i = |a: &IArg| {
@@ -97,7 +104,7 @@ pub fn rule_variables(rule: &SwrlRule) -> BTreeSet<String> {
             vars.insert(v);
         }
     }
-    vars
+    &vars - &rule.encoding_vars
 }
 
 /// Whether a body atom counts as a semantic antecedent atom (see the module docs).
@@ -109,15 +116,15 @@ pub fn is_semantic(vocab: &Vocabulary, atom: &SwrlAtom) -> bool {
     }
 }
 
-/// The number of semantic antecedent atoms of a rule.
+/// The number of semantic antecedent atoms of a rule as written.
 pub fn semantic_atoms(vocab: &Vocabulary, rule: &SwrlRule) -> usize {
     rule.body
         .iter()
-        .filter(|b| !b.guard && is_semantic(vocab, &b.atom))
+        .filter(|b| b.origin.is_written() && is_semantic(vocab, &b.atom))
         .count()
 }
 
-/// Table IV for the compiled rules.
+/// Table IV for the compiled rules, as written.
 pub fn rule_base_stats(vocab: &Vocabulary, rules: &[SwrlRule]) -> RuleBaseStats {
     let risk: Vec<&SwrlRule> = rules.iter().filter(|r| r.kind == RuleKind::Risk).collect();
     let mut order: Vec<String> = Vec::new();

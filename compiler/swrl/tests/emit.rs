@@ -36,7 +36,7 @@ fn a_division_is_guarded_against_a_zero_divisor() {
         .position(|b| format!("{:?}", b.atom).contains("swrlb#divide"))
         .unwrap();
     let guard = &r.body[divide - 1];
-    assert!(guard.guard);
+    assert_eq!(guard.origin, drkl_swrl::lower::AtomOrigin::DivisionGuard);
     assert_eq!(
         format!("{:?}", guard.atom),
         r#"Builtin("http://www.w3.org/2003/11/swrlb#notEqual", [Var("urn:swrl:var#speed_1"), Double(0.0)])"#
