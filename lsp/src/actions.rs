@@ -18,6 +18,7 @@
 use crate::features;
 use crate::world::World;
 use drklc::syntax::ast::{Item, Span};
+use drklc::syntax::is_identifier;
 use lsp_types as lsp;
 use std::collections::HashMap;
 
@@ -92,11 +93,6 @@ fn quoted<'h>(help: &'h str, prefix: &str, suffix: &str) -> Option<&'h str> {
     rest.starts_with(suffix).then_some(quote)
 }
 
-fn is_ident(s: &str) -> bool {
-    s.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
-        && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-}
-
 fn fix(world: &World, path: &str, text: &str, d: &drklc::Diagnostic, span: Span) -> Option<Fix> {
     let code = d.code.as_str();
     let here = text.get(span.start..span.end)?;
@@ -124,7 +120,7 @@ fn fix(world: &World, path: &str, text: &str, d: &drklc::Diagnostic, span: Span)
         // `write `x` instead of `x @ ...``
         let entity = quoted(help, "write ", " instead of")?;
         let (name, frame) = here.split_once('@')?;
-        if name.trim() != entity || !is_ident(frame.trim()) {
+        if name.trim() != entity || !is_identifier(frame.trim()) {
             return None;
         }
         return Some(Fix {
@@ -136,7 +132,7 @@ fn fix(world: &World, path: &str, text: &str, d: &drklc::Diagnostic, span: Span)
     if code == "E0001" {
         // `write `speed(`...`: a space between a name and its `(`.
         let applied = quoted(help, "write ", "")?;
-        let name = applied.strip_suffix('(').filter(|n| is_ident(n))?;
+        let name = applied.strip_suffix('(').filter(|n| is_identifier(n))?;
         let title = format!("Remove the space between `{name}` and `(`");
         // The span runs from the name to the `(`...
         if let Some(gap) = here.strip_prefix(name).and_then(|r| r.strip_suffix('(')) {
@@ -212,8 +208,11 @@ fn did_you_mean(code: &str, message: &str, here: &str, span: Span, want: &str) -
         return ok.then(|| fix(span, here));
     }
     let one_token = |s: &str| !s.is_empty() && !s.contains(char::is_whitespace);
-    (one_token(here) && one_token(want) && here != want && (is_ident(here) == is_ident(want)))
-        .then(|| fix(span, here))
+    (one_token(here)
+        && one_token(want)
+        && here != want
+        && (is_identifier(here) == is_identifier(want)))
+    .then(|| fix(span, here))
 }
 
 /// W0103: a `///` line above the risk rule whose name is at `name`.

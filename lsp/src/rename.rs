@@ -382,16 +382,15 @@ fn kind_word(world: &World, symbol: &Symbol) -> &'static str {
 /// Whether `new` may name a symbol of this kind: an identifier of the grammar, no keyword or
 /// built-in, and the documented case convention.
 fn check_name(world: &World, symbol: &Symbol, new: &str) -> Result<(), String> {
-    let ident = new.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
-        && new.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    if !ident {
-        return Err(format!(
-            "`{new}` is not a DRKL identifier: a name is ASCII letters, digits and `_`, and does \
-             not start with a digit"
-        ));
-    }
-    if features::KEYWORDS.contains(&new) {
-        return Err(format!("`{new}` is a keyword of DRKL"));
+    if !drklc::syntax::is_identifier(new) {
+        return Err(if features::KEYWORDS.contains(&new) {
+            format!("`{new}` is a keyword of DRKL")
+        } else {
+            format!(
+                "`{new}` is not a DRKL identifier: a name is ASCII letters, digits and `_`, and \
+                 does not start with a digit"
+            )
+        });
     }
     if features::BUILTINS.iter().any(|(b, _)| *b == new) {
         return Err(format!("`{new}` is a built-in function of DRKL"));
