@@ -13,7 +13,7 @@ use drkl_ir::{Fact, RuleBase, Value};
 use drkl_owl::doc::SwrlAtom;
 use drkl_vocab::Vocabulary;
 
-use crate::emit::{render_all, write_dir, BackendError, Compiled};
+use crate::emit::{files, render_all, BackendError, Compiled};
 use crate::facts::{closure_to_jsonl, facts_to_ntriples, FactError, SceneIris};
 use crate::names::scene_namespace;
 
@@ -70,21 +70,42 @@ pub struct Case<'a> {
     pub native_engine: String,
 }
 
-fn write(path: &Path, text: &str) -> Result<(), CaseError> {
-    std::fs::write(path, text).map_err(|error| CaseError::Io {
-        path: path.to_path_buf(),
-        error,
-    })
+/// A file of the harness's input: its path relative to the folder it goes in, and its text.
+pub type HarnessFile = (PathBuf, String);
+
+fn write_files(dir: &Path, files: &[HarnessFile]) -> Result<(), CaseError> {
+    for (rel, text) in files {
+        let path = dir.join(rel);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|error| CaseError::Io {
+                path: parent.to_path_buf(),
+                error,
+            })?;
+        }
+        std::fs::write(&path, text).map_err(|error| CaseError::Io { path, error })?;
+    }
+    Ok(())
+}
+
+/// `drkg.ofn`, `drkg.owl`, `drkg.nt` and `heads.json`, rendered: the files
+/// [`write_ontology`] writes, for a caller that writes them its own way (`drkl conformance`
+/// writes them with its cases as one atomic group).
+pub fn ontology_files(compiled: &Compiled) -> Result<Vec<HarnessFile>, CaseError> {
+    let emitted = render_all(compiled).map_err(BackendError::from)?;
+    let mut out: Vec<HarnessFile> = files(&emitted)
+        .into_iter()
+        .map(|(name, text)| (PathBuf::from(name), text.to_string()))
+        .collect();
+    out.push((
+        PathBuf::from("heads.json"),
+        serde_json::to_string_pretty(&rule_heads(compiled)).expect("plain data"),
+    ));
+    Ok(out)
 }
 
 /// Writes `drkg.ofn`, `drkg.owl`, `drkg.nt` and `heads.json` into `out`.
 pub fn write_ontology(out: &Path, compiled: &Compiled) -> Result<(), CaseError> {
-    let emitted = render_all(compiled).map_err(BackendError::from)?;
-    write_dir(out, &emitted)?;
-    write(
-        &out.join("heads.json"),
-        &serde_json::to_string_pretty(&rule_heads(compiled)).expect("plain data"),
-    )
+    write_files(out, &ontology_files(compiled)?)
 }
 
 /// For each class or property IRI, the ids of the rules whose head concludes it: the harness
@@ -114,20 +135,19 @@ pub fn write_case(
     rb: &RuleBase,
     case: &Case,
 ) -> Result<(), CaseError> {
-    let dir = cases_dir.join(&case.name);
-    std::fs::create_dir_all(&dir).map_err(|error| CaseError::Io {
-        path: dir.clone(),
-        error,
-    })?;
+    write_files(cases_dir, &case_files(vocab, rb, case)?)
+}
+
+/// The files of `case`, rendered, under `<name>/`: the files [`write_case`] writes.
+pub fn case_files(
+    vocab: &Vocabulary,
+    rb: &RuleBase,
+    case: &Case,
+) -> Result<Vec<HarnessFile>, CaseError> {
+    let dir = PathBuf::from(&case.name);
     let closure: Vec<Fact> = case.closure.iter().map(|(f, _)| f.clone()).collect();
-    write(
-        &dir.join("facts.nt"),
-        &facts_to_ntriples(vocab, rb, &case.scene, case.facts)?,
-    )?;
-    write(
-        &dir.join("closure.jsonl"),
-        &closure_to_jsonl(vocab, rb, &case.scene, &closure)?,
-    )?;
+    let facts = facts_to_ntriples(vocab, rb, &case.scene, case.facts)?;
+    let closure = closure_to_jsonl(vocab, rb, &case.scene, &closure)?;
     // Which rules derive each assertion, for the harness's mismatch reports; the ontology's
     // axioms are one entry, since a mismatch is never explained by which axiom it was.
     let iris = SceneIris::new(vocab, rb, &case.scene);
@@ -146,10 +166,6 @@ pub fn write_case(
             }
         }
     }
-    write(
-        &dir.join("derivations.json"),
-        &serde_json::to_string(&derivations).expect("plain data"),
-    )?;
     let meta = serde_json::json!({
         "scene": case.scene,
         "namespace": scene_namespace(&case.scene),
@@ -161,10 +177,18 @@ pub fn write_case(
         "native_us": case.native_us,
         "native_engine": case.native_engine,
     });
-    write(
-        &dir.join("case.json"),
-        &serde_json::to_string_pretty(&meta).expect("plain data"),
-    )
+    Ok(vec![
+        (dir.join("facts.nt"), facts),
+        (dir.join("closure.jsonl"), closure),
+        (
+            dir.join("derivations.json"),
+            serde_json::to_string(&derivations).expect("plain data"),
+        ),
+        (
+            dir.join("case.json"),
+            serde_json::to_string_pretty(&meta).expect("plain data"),
+        ),
+    ])
 }
 
 /// The individuals the facts name.

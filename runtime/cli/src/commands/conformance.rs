@@ -14,7 +14,7 @@ use crate::output::{check_folder, check_output, write_all_atomic, Folders};
 use crate::pipeline::{build_root, Pipeline};
 use drkl_ir::closure::ProvenanceLevel;
 use drkl_ir::Fact;
-use drkl_swrl::conformance::{write_case, write_ontology, Case};
+use drkl_swrl::conformance::{case_files, ontology_files, Case};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -131,12 +131,9 @@ pub fn run(a: ConformanceArgs) -> CliResult {
 }
 
 /// The harness's files for `out`: the ontology with `heads.json`, and each case's folder under
-/// `cases/`, as `(path under out, bytes)` for [`write_all_atomic`].
-///
-/// `drkl_swrl::conformance` renders them only by writing them into a folder, so they are
-/// written into a private staging folder first and read back from there: the files under `out`
-/// then go through the invocation's output checks and the atomic group write like every other
-/// output of drkl (a bad path is refused by name, and a failure leaves no half-written case).
+/// `cases/`, as `(path under out, bytes)` for [`write_all_atomic`], so that they go through the
+/// invocation's output checks and the atomic group write like every other output of drkl (a
+/// bad path is refused by name, and a failure leaves no half-written case).
 fn render_harness(
     out: &Path,
     compiled: &drkl_swrl::Compiled,
@@ -144,73 +141,22 @@ fn render_harness(
     vocab: &drkl_vocab::Vocabulary,
     rb: &drkl_ir::RuleBase,
 ) -> CliResult<Vec<(PathBuf, Vec<u8>)>> {
-    let staging = Staging::new()?;
     let failed =
         |e: drkl_swrl::conformance::CaseError| CliError::msg(format!("{}: {e}", out.display()));
-    write_ontology(&staging.0, compiled).map_err(failed)?;
+    let mut files = ontology_files(compiled).map_err(failed)?;
     for case in cases {
-        write_case(&staging.0.join("cases"), vocab, rb, case).map_err(failed)?;
+        let rendered = case_files(vocab, rb, case).map_err(failed)?;
+        files.extend(
+            rendered
+                .into_iter()
+                .map(|(rel, text)| (Path::new("cases").join(rel), text)),
+        );
     }
-    let mut files = Vec::new();
-    collect_files(&staging.0, Path::new(""), &mut files)?;
     files.sort();
     Ok(files
         .into_iter()
-        .map(|(rel, bytes)| (out.join(rel), bytes))
+        .map(|(rel, text)| (out.join(rel), text.into_bytes()))
         .collect())
-}
-
-/// A folder of its own under the system's temporary folder, removed with what is in it when
-/// dropped.
-struct Staging(PathBuf);
-
-impl Staging {
-    fn new() -> CliResult<Staging> {
-        // The process and thread make the name unique: the in-process tests run commands on
-        // several threads at once.
-        let dir = std::env::temp_dir().join(
-            format!(
-                "drkl-conformance-{}-{:?}",
-                std::process::id(),
-                std::thread::current().id()
-            )
-            .replace(['(', ')'], ""),
-        );
-        // A folder left by a killed run of this process id and thread is stale.
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).map_err(|source| CliError::Write {
-            path: dir.display().to_string(),
-            source,
-        })?;
-        Ok(Staging(dir))
-    }
-}
-
-impl Drop for Staging {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-/// Every file below `dir` (`rel` below the staging folder), with its bytes.
-fn collect_files(dir: &Path, rel: &Path, files: &mut Vec<(PathBuf, Vec<u8>)>) -> CliResult {
-    let read_error = |path: &Path| {
-        let path = path.display().to_string();
-        move |e: std::io::Error| CliError::msg(format!("{path}: cannot read back: {e}"))
-    };
-    for entry in std::fs::read_dir(dir).map_err(read_error(dir))? {
-        let path = entry.map_err(read_error(dir))?.path();
-        let Some(name) = path.file_name() else {
-            continue;
-        };
-        let rel = rel.join(name);
-        if path.is_dir() {
-            collect_files(&path, &rel, files)?;
-        } else {
-            files.push((rel, std::fs::read(&path).map_err(read_error(&path))?));
-        }
-    }
-    Ok(())
 }
 
 /// Removes what `cases_dir` holds besides the cases of `names`, so that the check covers
