@@ -1063,36 +1063,58 @@ impl<'a> Checker<'a> {
         let args: Vec<Option<(Term, TermTy)>> =
             a.args.iter().map(|t| self.term(cx, t, place)).collect();
         let kind = kind?;
-        let arity = if kind == PredKind::Class { 1 } else { 2 };
-        if a.args.len() != arity {
-            let shape = match kind {
-                PredKind::Class => format!("`{}(x)`", a.pred.name),
-                PredKind::ObjectProperty => format!("`{}(subject, object)`", a.pred.name),
-                PredKind::DataProperty => format!("`{}(subject, value)`", a.pred.name),
-            };
-            self.emit(
-                Diagnostic::new(
-                    Code::E0103,
-                    format!(
-                        "`{}` takes {arity} argument{}, but {}",
-                        a.pred.name,
-                        if arity == 1 { "" } else { "s" },
-                        given(a.args.len())
-                    ),
-                )
-                .at(cx.file, a.span, format!("expected {arity}"))
-                .with_help(format!("write {shape}")),
-            );
+        if !self.atom_arity_ok(cx.file, a, kind) {
             return None;
         }
         let args: Vec<(Term, TermTy)> = args.into_iter().collect::<Option<Vec<_>>>()?;
+        let tys: Vec<&TermTy> = args.iter().map(|(_, t)| t).collect();
+        self.check_signature(cx.file, a, kind, &tys);
+        Some(Atom {
+            pred: a.pred.name.clone(),
+            kind,
+            args: args.into_iter().map(|(t, _)| t).collect(),
+        })
+    }
+
+    /// E0103 unless the atom has as many arguments as its predicate takes: a rule's atom and
+    /// a test's fact alike.
+    fn atom_arity_ok(&mut self, file: FileId, a: &ast::Atom, kind: PredKind) -> bool {
+        let arity = if kind == PredKind::Class { 1 } else { 2 };
+        if a.args.len() == arity {
+            return true;
+        }
+        let shape = match kind {
+            PredKind::Class => format!("`{}(x)`", a.pred.name),
+            PredKind::ObjectProperty => format!("`{}(subject, object)`", a.pred.name),
+            PredKind::DataProperty => format!("`{}(subject, value)`", a.pred.name),
+        };
+        self.emit(
+            Diagnostic::new(
+                Code::E0103,
+                format!(
+                    "`{}` takes {arity} argument{}, but {}",
+                    a.pred.name,
+                    if arity == 1 { "" } else { "s" },
+                    given(a.args.len())
+                ),
+            )
+            .at(file, a.span, format!("expected {arity}"))
+            .with_help(format!("write {shape}")),
+        );
+        false
+    }
+
+    /// Each argument of an atom of the right arity against its predicate's signature: the
+    /// class, the property's domain and range, a data value's unit. `tys` are the arguments'
+    /// types, in order; a rule's atom and a test's fact are checked alike.
+    fn check_signature(&mut self, file: FileId, a: &ast::Atom, kind: PredKind, tys: &[&TermTy]) {
         let name = a.pred.name.as_str();
         match kind {
             PredKind::Class => {
                 self.check_fit(
-                    cx.file,
+                    file,
                     a.args[0].span(),
-                    &args[0].1,
+                    tys[0],
                     &[name.to_string()],
                     name,
                     Role::Class,
@@ -1106,21 +1128,14 @@ impl<'a> Checker<'a> {
                     .cloned()
                     .unwrap_or_default();
                 self.check_fit(
-                    cx.file,
+                    file,
                     a.args[0].span(),
-                    &args[0].1,
+                    tys[0],
                     &p.domain,
                     name,
                     Role::Domain,
                 );
-                self.check_fit(
-                    cx.file,
-                    a.args[1].span(),
-                    &args[1].1,
-                    &p.range,
-                    name,
-                    Role::Range,
-                );
+                self.check_fit(file, a.args[1].span(), tys[1], &p.range, name, Role::Range);
             }
             PredKind::DataProperty => {
                 let p = self
@@ -1130,22 +1145,17 @@ impl<'a> Checker<'a> {
                     .cloned()
                     .unwrap_or_default();
                 self.check_fit(
-                    cx.file,
+                    file,
                     a.args[0].span(),
-                    &args[0].1,
+                    tys[0],
                     &p.domain,
                     name,
                     Role::Domain,
                 );
-                let want = self.prop_dim(cx.file, name, a.pred.span);
-                self.check_value(cx.file, name, want, &args[1].1, a.args[1].span());
+                let want = self.prop_dim(file, name, a.pred.span);
+                self.check_value(file, name, want, tys[1], a.args[1].span());
             }
         }
-        Some(Atom {
-            pred: name.to_string(),
-            kind,
-            args: args.into_iter().map(|(t, _)| t).collect(),
-        })
     }
 
     /// A data value given to a data property must be a number in the property's unit.
@@ -2566,76 +2576,13 @@ impl<'a> Checker<'a> {
         let args: Vec<Option<(Value, TermTy)>> =
             a.args.iter().map(|t| self.test_term(cx, t)).collect();
         let kind = kind?;
-        let arity = if kind == PredKind::Class { 1 } else { 2 };
-        if a.args.len() != arity {
-            self.emit(
-                Diagnostic::new(
-                    Code::E0103,
-                    format!(
-                        "`{}` takes {arity} argument{}, but {}",
-                        a.pred.name,
-                        if arity == 1 { "" } else { "s" },
-                        given(a.args.len())
-                    ),
-                )
-                .at(cx.file, a.span, format!("expected {arity}")),
-            );
+        if !self.atom_arity_ok(cx.file, a, kind) {
             return None;
         }
         let args: Vec<(Value, TermTy)> = args.into_iter().collect::<Option<Vec<_>>>()?;
+        let tys: Vec<&TermTy> = args.iter().map(|(_, t)| t).collect();
+        self.check_signature(cx.file, a, kind, &tys);
         let name = a.pred.name.as_str();
-        match kind {
-            PredKind::Class => self.check_fit(
-                cx.file,
-                a.args[0].span(),
-                &args[0].1,
-                &[name.to_string()],
-                name,
-                Role::Class,
-            ),
-            PredKind::ObjectProperty => {
-                let p = self
-                    .vocab
-                    .object_properties
-                    .get(name)
-                    .cloned()
-                    .unwrap_or_default();
-                self.check_fit(
-                    cx.file,
-                    a.args[0].span(),
-                    &args[0].1,
-                    &p.domain,
-                    name,
-                    Role::Domain,
-                );
-                self.check_fit(
-                    cx.file,
-                    a.args[1].span(),
-                    &args[1].1,
-                    &p.range,
-                    name,
-                    Role::Range,
-                );
-            }
-            PredKind::DataProperty => {
-                let p = self
-                    .vocab
-                    .data_properties
-                    .get(name)
-                    .cloned()
-                    .unwrap_or_default();
-                self.check_fit(
-                    cx.file,
-                    a.args[0].span(),
-                    &args[0].1,
-                    &p.domain,
-                    name,
-                    Role::Domain,
-                );
-                let want = self.prop_dim(cx.file, name, a.pred.span);
-                self.check_value(cx.file, name, want, &args[1].1, a.args[1].span());
-            }
-        }
         Some(Fact {
             pred: name.to_string(),
             kind,
