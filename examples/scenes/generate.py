@@ -177,8 +177,10 @@ def add(id_, rule, expected, doc, body):
 
 # ---- A. vehicle interaction --------------------------------------------------------------
 
-add("a1_lead_stopped_at_red", "lead_vehicle_stopped_ahead", ["lead_vehicle_stopped_risk"],
-    "A car waits at a red light 25 m ahead in the ego lane; the ego still drives 12 m/s.",
+add("a1_lead_stopped_at_red", "lead_vehicle_stopped_ahead",
+    ["lead_vehicle_stopped_risk", "traffic_signal_risk"],
+    "A car waits at a red light 25 m ahead in the ego lane; the ego still drives 12 m/s "
+    "(and, 2.8 s from the red light's line, does not brake for it).",
     scene("a1_lead_stopped_at_red", track(0.0, 0.0, 12.0),
           [agent(1, "car", stopped(30.0, 0.0))],
           two_lanes(), ["1"],
@@ -360,6 +362,14 @@ add("c3_red_light_hard_stop", "red_light_hard_stop", ["traffic_signal_risk"],
           traffic_lights=[{"id": "1", "lanes": ["1"],
                            "states": [{"frame": f, "state": "red"} for f in range(5)]}]))
 
+add("c3c_red_light_not_braking", "red_light_not_braking", ["traffic_signal_risk"],
+    "The light 30 m ahead shows red; the ego keeps 12 m/s, 2.5 s from the line (2.4 m/s^2 "
+    "would still stop it, but it does not brake).",
+    scene("c3c_red_light_not_braking", track(0.0, 0.0, 12.0), [], two_lanes(), ["1"],
+          stop_lines=[{"id": "1", "lane": "1", "points": [[32.3, -1.75], [32.3, 1.75]]}],
+          traffic_lights=[{"id": "1", "lanes": ["1"],
+                           "states": [{"frame": f, "state": "red"} for f in range(5)]}]))
+
 add("c4_stop_sign_too_fast", "stop_sign_approach_too_fast", ["stop_yield_control_risk"],
     "A stop sign 25 m ahead; the ego keeps 12 m/s (2.9 m/s^2 to stop).",
     scene("c4_stop_sign_too_fast", track(0.0, 0.0, 12.0), [], two_lanes(), ["1"],
@@ -450,6 +460,14 @@ add("d3_occluded_junction", "occluded_priority_approach", ["occluded_junction_ri
           [agent(1, "truck", stopped(20.0, -4.5), {"length": 10.0, "width": 2.5})],
           lanes_y, ["1", "3", "5"], **extra_y))
 
+add("c4b_priority_traffic_at_yield", "priority_traffic_at_give_way",
+    ["stop_yield_control_risk"],
+    "The ego at 8 m/s must give way (a yield sign) at the junction 28 m ahead, and a car on the "
+    "road from the right, which has priority, is 13 m from the junction at 10 m/s.",
+    scene("c4b_priority_traffic_at_yield", track(0.0, 0.0, 8.0),
+          [agent(1, "car", track(40.0, -25.0, 10.0, heading=math.pi / 2))],
+          lanes_y, ["1", "3", "5"], **extra_y))
+
 add("d4_paper_hidden_pedestrian", "unexplained_braking_hidden_agent",
     ["inferred_hidden_hazard_risk"],
     "The paper's qualitative case: the car ahead in the left lane brakes hard with nothing visible "
@@ -459,7 +477,7 @@ add("d4_paper_hidden_pedestrian", "unexplained_braking_hidden_agent",
            agent(2, "pedestrian", track(19.0, 4.5, 0.9, heading=-math.pi / 2), PED)],
           two_lanes(), ["1"]))
 
-# ---- second rules of the risk types (one scene for each of the 39 risk rules) -------------
+# ---- second rules of the risk types (one scene for each of the 41 risk rules) -------------
 
 add("a2b_closing_on_braking_lead", "lead_vehicle_braking_drac",
     ["lead_vehicle_braking_risk", "insufficient_headway_risk"],
