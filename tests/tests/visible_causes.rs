@@ -1,19 +1,21 @@
-//! The visible-cause check never contradicts itself: no state of any bundled scene is both
-//! `ExplainedBehaviour` (it has a visible cause) and an unexpected event of unexplained
-//! behaviour (`UnexplainedBraking`, `UnexplainedStop`, `UnexplainedSwerve`,
-//! `CollectiveAvoidance`). Horn rules have no negation, so `rules-src/causes.drkl` builds the
-//! "no visible cause" events (`ClearPathAhead`, `NoControlAhead`) as the complements of its
-//! visible-cause rules' conditions; this test holds them to it over every example scene, the
-//! scene adapter's fixtures, a few synthetic busy roads and (where `../shared/data` exists) the
-//! CommonRoad scenarios. `SuddenAppearance`, the one `UnexpectedEvent` that is about being seen
-//! rather than behaving, may sit beside an explained braking of the same state.
+//! The visible-cause check is a partition. It never contradicts itself: no state of any bundled
+//! scene is both `ExplainedBehaviour` (it has a visible cause) and an unexpected event of
+//! unexplained behaviour (`UnexplainedBraking`, `UnexplainedStop`, `UnexplainedSwerve`,
+//! `CollectiveAvoidance`). And it never stays silent: every measured vehicle state the ego sees
+//! that meets an unexplained_* rule's trigger is one or the other. Horn rules have no negation,
+//! so `rules-src/causes.drkl` builds the "no visible cause" events (`ClearPathAhead`,
+//! `NoControlAhead`) as the exact complements of its visible-cause rules' conditions; this test
+//! holds them to it over every example scene, the scene adapter's fixtures, a few synthetic busy
+//! roads and (where `../shared/data` exists) the CommonRoad scenarios. `SuddenAppearance`, the
+//! one `UnexpectedEvent` that is about being seen rather than behaving, may sit beside an
+//! explained braking of the same state.
 
 use drkl_ir::Value;
 use drkl_reasoner::{rule_base, Closure, Engine, ProvenanceLevel, Reasoner};
 use drkl_scene::adapter::{scene_facts, AdapterConfig};
 use drkl_scene::import::{import_commonroad, CommonRoadOptions};
 use drkl_scene::Scene;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
@@ -68,6 +70,129 @@ fn contradictions(closure: &Closure) -> Vec<String> {
     for s in members(closure, "UnexpectedEvent").intersection(&explained) {
         if !sudden.contains(s) && !out.iter().any(|o| o.starts_with(&format!("{s}:"))) {
             out.push(format!("{s}: ExplainedBehaviour and UnexpectedEvent"));
+        }
+    }
+    out
+}
+
+/// The binary facts of predicate `pred` in `closure` whose subject is an individual:
+/// (subject, object).
+fn pairs(closure: &Closure, pred: &str) -> Vec<(String, Value)> {
+    let rb = rule_base();
+    let p = rb
+        .pred_by_name(pred)
+        .unwrap_or_else(|| panic!("`{pred}` is no predicate of the rule base"));
+    closure
+        .facts_of(p)
+        .filter_map(|f| match &closure.fact(rb, f).args[..] {
+            [Value::Ind(s), o] => Some((s.clone(), o.clone())),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The object property `pred` of `closure`: (subject, object) pairs of individuals.
+fn links(closure: &Closure, pred: &str) -> BTreeSet<(String, String)> {
+    pairs(closure, pred)
+        .into_iter()
+        .filter_map(|(s, o)| match o {
+            Value::Ind(o) => Some((s, o)),
+            Value::Num(_) => None,
+        })
+        .collect()
+}
+
+/// The measurements the visible-cause rules and their complements read of a vehicle state: its
+/// reach and stopping distance (speed, acceleration) and the lead, VRU and stop-line look-ahead.
+/// A state missing one gets neither side by design (docs/rule-base.md, Causes).
+const MEASUREMENTS: [&str; 5] = [
+    "speed",
+    "acceleration",
+    "free_distance_ahead",
+    "visible_vru_distance_ahead",
+    "distance_to_stop_line",
+];
+
+/// rules-src/longitudinal.drkl's `curb_distance`: `unexplained_stop` asks for a stop at least
+/// this far from the kerb-side road edge.
+const CURB_DISTANCE: f64 = 0.5;
+
+/// What [`undecided`] found in one closure: per trigger, how many states it checked, and the
+/// states it left undecided.
+struct Partition {
+    checked: BTreeMap<&'static str, usize>,
+    undecided: Vec<String>,
+}
+
+/// The states of `closure` that meet an unexplained_* rule's trigger (its conditions but the
+/// visible-cause complements) and have every measurement the rules read; of those, the ones that
+/// are neither explained nor unexplained: "`state`: `trigger` but neither ExplainedBehaviour
+/// nor `unexplained`".
+fn undecided(closure: &Closure) -> Partition {
+    let vehicles = members(closure, "Vehicle");
+    let entity_of: BTreeMap<String, String> = links(closure, "has_state")
+        .into_iter()
+        .map(|(e, s)| (s, e))
+        .collect();
+    let frame_of: BTreeMap<String, String> = links(closure, "at_frame").into_iter().collect();
+    let precedes = links(closure, "precedes");
+    let mut candidates: BTreeSet<String> = members(closure, "VisibleFromEgo")
+        .into_iter()
+        .filter(|s| entity_of.get(s).is_some_and(|e| vehicles.contains(e)))
+        .collect();
+    for m in MEASUREMENTS {
+        candidates = &candidates & &members(closure, m);
+    }
+    // unexplained_stop's other conditions: in a lane, away from the kerb, and moving at an
+    // earlier frame (`precedes(p, f)`, `Moving(v @ p)`).
+    let in_lane: BTreeSet<String> = links(closure, "in_lane").into_iter().map(|p| p.0).collect();
+    let away_from_kerb: BTreeSet<String> = pairs(closure, "distance_to_kerb_side_road_edge")
+        .into_iter()
+        .filter(|(_, d)| matches!(d, Value::Num(d) if *d >= CURB_DISTANCE))
+        .map(|p| p.0)
+        .collect();
+    let moving = members(closure, "Moving");
+    let moved_before = |s: &String| {
+        let (Some(e), Some(f)) = (entity_of.get(s), frame_of.get(s)) else {
+            return false;
+        };
+        moving.iter().any(|m| {
+            entity_of.get(m) == Some(e)
+                && frame_of
+                    .get(m)
+                    .is_some_and(|p| precedes.contains(&(p.clone(), f.clone())))
+        })
+    };
+    let stopped: BTreeSet<String> = members(closure, "Stopped")
+        .into_iter()
+        .filter(|s| in_lane.contains(s) && away_from_kerb.contains(s) && moved_before(s))
+        .collect();
+    let braking = &members(closure, "HardBraking") | &members(closure, "SuddenStop");
+    let explained = members(closure, "ExplainedBehaviour");
+    let mut out = Partition {
+        checked: BTreeMap::new(),
+        undecided: Vec::new(),
+    };
+    for (trigger, states, unexplained) in [
+        ("HardBraking or SuddenStop", braking, "UnexplainedBraking"),
+        (
+            "a stop in a lane away from the kerb",
+            stopped,
+            "UnexplainedStop",
+        ),
+        (
+            "Swerving",
+            members(closure, "Swerving"),
+            "UnexplainedSwerve",
+        ),
+    ] {
+        let decided = &explained | &members(closure, unexplained);
+        let triggered = &states & &candidates;
+        *out.checked.entry(trigger).or_default() += triggered.len();
+        for s in triggered.difference(&decided) {
+            out.undecided.push(format!(
+                "{s}: {trigger} but neither ExplainedBehaviour nor {unexplained}"
+            ));
         }
     }
     out
@@ -133,6 +258,35 @@ fn no_state_is_both_explained_and_unexplained() {
     assert!(
         problems.is_empty(),
         "states with a visible cause that are also unexpected:\n{}",
+        problems.join("\n")
+    );
+}
+
+/// The other half of the partition: every vehicle state the ego sees that brakes hard, stops
+/// suddenly, stops in a lane away from the kerb after moving, or swerves, and has the
+/// measurements the rules read, is `ExplainedBehaviour` or the unexplained event of its
+/// behaviour. Neither would leave the prompt silent on why the vehicle does what it does.
+#[test]
+fn every_triggered_state_is_explained_or_unexplained() {
+    let mut problems = Vec::new();
+    let mut checked: BTreeMap<&str, usize> = BTreeMap::new();
+    for (name, scene) in &scenes() {
+        let partition = undecided(&closure_of(scene, name));
+        for (trigger, n) in partition.checked {
+            *checked.entry(trigger).or_default() += n;
+        }
+        for p in partition.undecided {
+            problems.push(format!("{name}: {p}"));
+        }
+    }
+    eprintln!("triggered states checked: {checked:?}");
+    // The check holds something to its word: the bundled scenes have states of each trigger.
+    for (trigger, n) in &checked {
+        assert!(*n > 0, "no state of the scenes meets the trigger {trigger}");
+    }
+    assert!(
+        problems.is_empty(),
+        "states whose behaviour the visible-cause check leaves undecided:\n{}",
         problems.join("\n")
     );
 }

@@ -210,7 +210,7 @@ fn clear_distance_ahead_counts_what_the_ego_cannot_see() {
 /// `visible_vru_distance_ahead` (docs/scene-facts.md §3): the route_s difference to the nearest
 /// pedestrian or cyclist the ego sees ahead within the 2 m near-path band (|Δd| − W/2 < 2 m),
 /// crossing or not, the cap when there is none: the measure behind the unexplained_* rules'
-/// ruling out of visible_cause_crossing_vru.
+/// ruling out of visible_cause_vru_near_path.
 #[test]
 fn visible_vru_distance_ahead_measures_the_nearest_visible_vru_beside_the_path() {
     let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
@@ -680,4 +680,42 @@ fn a_mirrored_left_hand_scene_measures_the_same_side_relative_facts() {
     assert!(left.has("kerb_side_of", &["ego_at_f0", "bus_3_at_f0"]));
     close(&left, "lateral_velocity", "ped_4_at_f0", 1.4);
     close(&left, "offside_lateral_velocity", "ped_4_at_f0", -1.4);
+}
+
+/// `nearest_visible_ahead_of` names what `free_distance_ahead` measures to (docs/scene-facts.md
+/// §4): behind a stopped car the ego sees, a second car hidden behind it and, just beside the
+/// ego's line of sight past the first car, a cone further along the lane. The second car is
+/// directly ahead of the first; the cone is the nearest visible entity ahead of it.
+#[test]
+fn nearest_visible_ahead_of_skips_what_the_ego_cannot_see() {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    let standing = |id: u64, category: &str, x: f64, y: f64, size: f64| {
+        json!({ "id": id, "category": category, "size": { "length": size, "width": size.min(1.8) },
+                "states": [ { "frame": 2, "position": [x, y], "heading": 0.0, "velocity": [0.0, 0.0] } ] })
+    };
+    v["agents"] = json!([
+        standing(1, "car", 30.0, 0.0, 4.0),
+        standing(2, "car", 37.0, 0.0, 4.0),
+        standing(3, "traffic_cone", 40.0, 1.6, 0.4)
+    ]);
+    let f = facts_of(&serde_json::from_value(v).unwrap());
+    assert!(f.has("VisibleFromEgo", &["car_1_at_f0"]));
+    assert!(f.has("OccludedFromEgo", &["car_2_at_f0"]));
+    assert!(f.has("VisibleFromEgo", &["obst_3_at_f0"]));
+    assert!(f.has("directly_ahead_of", &["car_2_at_f0", "car_1_at_f0"]));
+    assert!(f.has("nearest_visible_ahead_of", &["obst_3_at_f0", "car_1_at_f0"]));
+    assert!(!f.has("nearest_visible_ahead_of", &["car_2_at_f0", "car_1_at_f0"]));
+    close(
+        &f,
+        "free_distance_ahead",
+        "car_1_at_f0",
+        40.0 - 30.0 - (4.0 + 0.4) / 2.0,
+    );
+    // The ego's lead is visible: both relations name it.
+    assert!(f.has("directly_ahead_of", &["car_1_at_f0", "ego_at_f0"]));
+    assert!(f.has("nearest_visible_ahead_of", &["car_1_at_f0", "ego_at_f0"]));
+    // The hidden car has the cone ahead too, whatever the ego sees of the car itself; the cone,
+    // an obstacle, gets no look-ahead.
+    assert!(f.has("nearest_visible_ahead_of", &["obst_3_at_f0", "car_2_at_f0"]));
+    assert_eq!(f.with_pred("nearest_visible_ahead_of").count(), 3);
 }

@@ -56,7 +56,7 @@ pub const INTERACTION_GAP_D: f64 = 7.5;
 
 /// The near-path band of `visible_vru_distance_ahead`, m: rules-src/lanes.drkl's
 /// `near_path_lateral` (RISK_CATALOGUE §4.4 B1(b)), which `near_path_of` and with it
-/// `visible_cause_crossing_vru` use.
+/// `visible_cause_vru_near_path` use.
 pub const NEAR_PATH_LATERAL: f64 = 2.0;
 
 /// Look-ahead of a vehicle outside every lane polygon (docs/scene-facts.md §3): its footprint
@@ -236,12 +236,12 @@ struct MapAhead<'s> {
     cross: Option<(f64, usize)>,
 }
 
-/// The traffic ahead of a vehicle state ([`Adapter::traffic_ahead`]): the lead (its gap, m,
-/// and its index in the frame), the gap to the nearest visible entity ahead, and
+/// The traffic ahead of a vehicle state ([`Adapter::traffic_ahead`]): the lead and the nearest
+/// visible entity ahead (each its gap, m, and its index in the frame), and
 /// `visible_vru_distance_ahead` (the horizon when there is none).
 struct TrafficAhead {
     lead: Option<(f64, usize)>,
-    visible_lead: Option<f64>,
+    visible_lead: Option<(f64, usize)>,
     visible_vru: f64,
 }
 
@@ -1532,8 +1532,15 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 self.out.data(
                     "free_distance_ahead",
                     name,
-                    clamp(t.visible_lead.unwrap_or(cap)),
+                    clamp(t.visible_lead.map_or(cap, |(gap, _)| gap)),
                 );
+                // What free_distance_ahead measures to: visible_cause_lead reads it, so that
+                // the lead cause holds exactly when ClearPathAhead does not, also where an
+                // occluded entity lies between (directly_ahead_of names that one).
+                if let Some((_, j)) = t.visible_lead {
+                    self.out
+                        .object("nearest_visible_ahead_of", &obs[j].name, name);
+                }
                 // The same look along the lane, counting what the ego cannot see too: in a
                 // queue the cars hidden behind its tail are still ahead of one another.
                 self.out.data(
@@ -1662,8 +1669,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             if t.lead.is_none_or(|(g, _)| gap < g) {
                 t.lead = Some((gap, j));
             }
-            if p.visible && t.visible_lead.is_none_or(|g| gap < g) {
-                t.visible_lead = Some(gap);
+            if p.visible && t.visible_lead.is_none_or(|(g, _)| gap < g) {
+                t.visible_lead = Some((gap, j));
             }
         }
         t
@@ -2023,7 +2030,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
 /// (of length `p_length`) is ahead of s (`ahead_of`: the difference exceeds half their
 /// lengths) and within the near-path band beside it (|route_d(p) − route_d(s)| − W_s/2 < 2 m).
 /// The same numbers, in the same order of operations, as the conditions of `near_path` and
-/// `visible_cause_crossing_vru` (rules-src/lanes.drkl, causes.drkl), so that a measure above
+/// `visible_cause_vru_near_path` (rules-src/lanes.drkl, causes.drkl), so that a measure above
 /// the visible-cause reach rules that cause out exactly. The caller keeps the smallest, capped
 /// at the horizon, over the VRUs the ego sees.
 fn vru_ahead_in_band(s: &Obs, s_size: Size, p: &Obs, p_length: f64) -> Option<f64> {
