@@ -103,14 +103,14 @@ fn links(closure: &Closure, pred: &str) -> BTreeSet<(String, String)> {
 }
 
 /// The measurements the visible-cause rules and their complements read of a vehicle state: its
-/// reach and stopping distance (speed, acceleration) and the lead, VRU and stop-line look-ahead.
-/// A state missing one gets neither side by design (docs/rule-base.md, Causes).
+/// reach and stopping distance (speed, acceleration) and the lead, VRU and controlling-stop-line
+/// look-ahead. A state missing one gets neither side by design (docs/rule-base.md, Causes).
 const MEASUREMENTS: [&str; 5] = [
     "speed",
     "acceleration",
     "free_distance_ahead",
     "visible_vru_distance_ahead",
-    "distance_to_stop_line",
+    "distance_to_controlling_stop_line",
 ];
 
 /// rules-src/longitudinal.drkl's `curb_distance`: `unexplained_stop` asks for a stop at least
@@ -328,5 +328,53 @@ fn braking_to_stop_at_a_red_light_is_explained_only() {
     assert!(has("ExplainedBehaviour"));
     assert!(!has("NoControlAhead"));
     assert!(!has("UnexplainedBraking"));
+    assert!(contradictions(&closure).is_empty());
+}
+
+/// The fixture with car_7 10 m further on, braking as hard 12 m before the line (it would stop
+/// 4.5 m on; twice that reaches to within 5 m of the line), and the line's light showing
+/// `colour` at the current frame.
+fn hard_braking_near_the_line(colour: &str) -> Closure {
+    let path = root().join("runtime/scene/tests/fixtures/minimal.json");
+    let text = std::fs::read_to_string(&path).expect("readable");
+    let mut v: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    v["agents"][0]["states"][0]["position"] = serde_json::json!([40.0, 0.0]);
+    v["agents"][0]["states"][1]["position"] = serde_json::json!([44.0, 0.0]);
+    v["map"]["traffic_lights"][0]["states"][0]["state"] = serde_json::json!(colour);
+    let name = format!("minimal_hard_braking_at_{colour}.json");
+    let scene = drkl_scene::parse_scene(&v.to_string(), &name).unwrap_or_else(|e| panic!("{e}"));
+    closure_of(&scene, &name)
+}
+
+/// The canonical unexplained braking: braking hard with a clear path just before a line whose
+/// light shows green. The green line controls nothing (the adapter gives car_7 no controlling
+/// line), so the braking is unexplained, as the paper's chain needs; not explained.
+#[test]
+fn hard_braking_just_before_a_green_light_is_unexplained_only() {
+    let closure = hard_braking_near_the_line("green");
+    let has = |class: &str| members(&closure, class).contains("car_7_at_f0");
+    assert!(has("GreenLightAhead"));
+    assert!(has("HardBraking"));
+    assert!(has("ClearPathAhead"));
+    assert!(has("NoControlAhead"));
+    assert!(has("UnexplainedBraking"));
+    assert!(!has("ExplainedBehaviour"));
+    assert!(contradictions(&closure).is_empty());
+}
+
+/// The near miss: the same braking before the same line showing red is explained by the line
+/// and its light, and not unexplained.
+#[test]
+fn hard_braking_just_before_a_red_light_is_explained_only() {
+    let closure = hard_braking_near_the_line("red");
+    let has = |class: &str| members(&closure, class).contains("car_7_at_f0");
+    assert!(has("RedLightAhead"));
+    assert!(has("HardBraking"));
+    assert!(has("ExplainedBehaviour"));
+    assert!(!has("NoControlAhead"));
+    assert!(!has("UnexplainedBraking"));
+    let causes = links(&closure, "has_visible_cause");
+    assert!(causes.contains(&("car_7_at_f0".into(), "sl_s1".into())));
+    assert!(causes.contains(&("car_7_at_f0".into(), "tl_tl1_at_f0".into())));
     assert!(contradictions(&closure).is_empty());
 }

@@ -1,9 +1,11 @@
 //! Synthetic scenes for benchmarks: `agents` participants plus the ego on a four-lane road,
 //! over `frames` frames at 2 Hz, asserted as docs/scene-facts.md says (entities, states,
-//! kinematics, Frenet coordinates, look-ahead measures, `in_lane`, `ahead_of`, `left_of` and
-//! `left_of` between others inside the interaction neighbourhood, `kerb_side_of` with the ego),
-//! `directly_ahead_of` with `gap_to_lead`), in right-hand traffic (`RightHandTrafficFrame`,
-//! kerb-side and offside measures). Seeded, so every engine sees the same scene.
+//! kinematics, Frenet coordinates, look-ahead measures with no stop line within the horizon,
+//! `in_lane`, `ahead_of` and `left_of` with the ego and between others inside the interaction
+//! neighbourhood, `kerb_side_of` with the ego, `directly_ahead_of` with `gap_to_lead` and, as
+//! everything is visible, `nearest_visible_ahead_of` naming the same lead), in right-hand
+//! traffic (`RightHandTrafficFrame`, kerb-side and offside measures). Seeded, so every engine
+//! sees the same scene.
 //!
 //! Facts naming a predicate the rule base lacks are counted in [`Scene::skipped`] rather than
 //! failing, so the generator survives ontology edits; benchmarks print that count.
@@ -245,6 +247,7 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
                 b.obj("in_lane", st, &format!("lane_{}", ag.lane));
                 for (p, v) in [
                     ("distance_to_stop_line", 150.0),
+                    ("distance_to_controlling_stop_line", 150.0),
                     ("distance_to_intersection", 150.0),
                     ("distance_to_crosswalk", 150.0),
                     ("distance_to_lane_end", 150.0),
@@ -316,6 +319,8 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
                 b.data("visible_vru_distance_ahead", &states[i].0, vru);
                 if let Some((j, gap)) = lead.filter(|(_, g)| *g <= 150.0) {
                     b.obj("directly_ahead_of", &states[j].0, &states[i].0);
+                    // Everything is visible, so the lead is also the nearest visible entity.
+                    b.obj("nearest_visible_ahead_of", &states[j].0, &states[i].0);
                     b.data("gap_to_lead", &states[i].0, gap);
                 }
             }

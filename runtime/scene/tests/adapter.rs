@@ -719,3 +719,129 @@ fn nearest_visible_ahead_of_skips_what_the_ego_cannot_see() {
     assert!(f.has("nearest_visible_ahead_of", &["obst_3_at_f0", "car_2_at_f0"]));
     assert_eq!(f.with_pred("nearest_visible_ahead_of").count(), 3);
 }
+
+/// The minimal scene with the light of its one stop line (s1, on l1 at x = 58) showing `colours`
+/// at the current frame, one light per colour, each controlling l1.
+fn minimal_with_lights(colours: &[&str]) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    v["map"]["traffic_lights"] = colours
+        .iter()
+        .enumerate()
+        .map(|(i, c)| json!({ "id": format!("tl{}", i + 1), "lanes": ["l1"], "states": [ { "frame": 2, "state": c } ] }))
+        .collect();
+    v
+}
+
+/// `next_controlling_stop_line` and `distance_to_controlling_stop_line` (docs/scene-facts.md §3,
+/// §4): a signal line all of whose lights show green does not control, frame by frame. At the
+/// current frame the light shows green: the ego heads for the line but no line controls it (the
+/// cap); at the history frames the light has no state, and an unknown light controls.
+#[test]
+fn a_green_only_signal_line_does_not_control() {
+    let f = facts_of(&serde_json::from_value(minimal_with_lights(&["green"])).unwrap());
+    assert!(f.has("next_stop_line", &["ego_at_f0", "sl_s1"]));
+    close(&f, "distance_to_stop_line", "ego_at_f0", 58.0 - 12.25);
+    assert!(!f.has("next_controlling_stop_line", &["ego_at_f0", "sl_s1"]));
+    close(&f, "distance_to_controlling_stop_line", "ego_at_f0", 150.0);
+    close(
+        &f,
+        "distance_to_controlling_stop_line",
+        "car_7_at_f0",
+        150.0,
+    );
+    // One frame earlier the ego's front is 5 m back and the light's state unknown.
+    assert!(f.has("next_controlling_stop_line", &["ego_at_f_1", "sl_s1"]));
+    close(
+        &f,
+        "distance_to_controlling_stop_line",
+        "ego_at_f_1",
+        58.0 - 7.25,
+    );
+    assert!(f.has("next_controlling_stop_line", &["car_7_at_f_1", "sl_s1"]));
+}
+
+/// Every other signal line controls: a red, yellow or unknown light, or lights of different
+/// colours on one line (green and red). The controlling line is then the next line itself, at
+/// the same distance.
+#[test]
+fn a_signal_line_with_any_light_not_green_controls() {
+    for colours in [
+        &["red"][..],
+        &["yellow"],
+        &["unknown"],
+        &["off"],
+        &["green", "red"],
+        &["red", "green"],
+        &["green", "green", "yellow"],
+    ] {
+        let f = facts_of(&serde_json::from_value(minimal_with_lights(colours)).unwrap());
+        assert!(
+            f.has("next_controlling_stop_line", &["ego_at_f0", "sl_s1"]),
+            "{colours:?}"
+        );
+        close(
+            &f,
+            "distance_to_controlling_stop_line",
+            "ego_at_f0",
+            58.0 - 12.25,
+        );
+        close(
+            &f,
+            "distance_to_controlling_stop_line",
+            "car_7_at_f0",
+            58.0 - 36.0,
+        );
+    }
+    // Two lights, both green: the line does not control.
+    let f = facts_of(&serde_json::from_value(minimal_with_lights(&["green", "green"])).unwrap());
+    assert!(!f.has("next_controlling_stop_line", &["ego_at_f0", "sl_s1"]));
+    close(&f, "distance_to_controlling_stop_line", "ego_at_f0", 150.0);
+}
+
+/// Past a green-only signal line the look-ahead goes on to the next line that controls: l1 ends
+/// at x = 70 in l3, whose plain stop line s2 (no sign, no light) at x = 90 controls car 7
+/// (front at x = 36) though its next stop line is the green s1. With no light at all, s1 is a
+/// plain line and controls.
+#[test]
+fn the_controlling_line_lies_past_a_green_one() {
+    let with_lights = |lights: serde_json::Value| {
+        let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+        v["map"]["lanes"][0]["centerline"] = json!([[-50.0, 0.0], [70.0, 0.0]]);
+        v["map"]["lanes"][0]["successors"] = json!(["l3"]);
+        v["map"]["lanes"].as_array_mut().unwrap().push(
+            json!({ "id": "l3", "centerline": [[70.0, 0.0], [150.0, 0.0]], "width": 3.5,
+                          "predecessors": ["l1"] }),
+        );
+        v["map"]["stop_lines"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({ "id": "s2", "lane": "l3", "points": [[90.0, -1.75], [90.0, 1.75]] }));
+        v["map"]["traffic_lights"] = lights;
+        facts_of(&serde_json::from_value(v).unwrap())
+    };
+    let f = with_lights(
+        json!([ { "id": "tl1", "lanes": ["l1"], "states": [ { "frame": 2, "state": "green" } ] } ]),
+    );
+    assert!(f.has("SignalStopLine", &["sl_s1"]));
+    assert!(f.has("StopLine", &["sl_s2"]));
+    assert!(f.has("next_stop_line", &["car_7_at_f0", "sl_s1"]));
+    close(&f, "distance_to_stop_line", "car_7_at_f0", 58.0 - 36.0);
+    assert!(f.has("next_controlling_stop_line", &["car_7_at_f0", "sl_s2"]));
+    assert!(!f.has("next_controlling_stop_line", &["car_7_at_f0", "sl_s1"]));
+    close(
+        &f,
+        "distance_to_controlling_stop_line",
+        "car_7_at_f0",
+        90.0 - 36.0,
+    );
+    let f = with_lights(json!([]));
+    assert!(f.has("StopLine", &["sl_s1"]));
+    assert!(!f.has("SignalStopLine", &["sl_s1"]));
+    assert!(f.has("next_controlling_stop_line", &["car_7_at_f0", "sl_s1"]));
+    close(
+        &f,
+        "distance_to_controlling_stop_line",
+        "car_7_at_f0",
+        58.0 - 36.0,
+    );
+}

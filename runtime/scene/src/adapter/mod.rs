@@ -228,10 +228,12 @@ struct PathAhead {
 }
 
 /// The map features ahead of a vehicle state ([`Adapter::map_ahead`]): the next stop line
-/// (index in the map) and crosswalk (index), the next intersection (id), each with its
-/// distance, m.
+/// (index in the map), the next one that controls the state in its frame
+/// ([`Adapter::stop_lines_controlling`]) and crosswalk (index), the next intersection (id),
+/// each with its distance, m.
 struct MapAhead<'s> {
     stop: Option<(f64, usize)>,
+    controlling_stop: Option<(f64, usize)>,
     inter: Option<(f64, &'s str)>,
     cross: Option<(f64, usize)>,
 }
@@ -608,6 +610,35 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             .traffic_lights
             .iter()
             .find(|t| t.lanes.iter().any(|l| l == id))
+    }
+
+    /// Per stop line of the map, whether it controls the traffic on its lane at scene frame
+    /// `frame`: every line does except a signal line all of whose lights show green then. A
+    /// light with no state at the frame, or one off or unknown, is not green, so its line
+    /// controls: the ego cannot tell that the way is open.
+    fn stop_lines_controlling(&self, frame: i64) -> Vec<bool> {
+        self.scene
+            .map
+            .stop_lines
+            .iter()
+            .map(|sl| {
+                let mut lights = self
+                    .scene
+                    .map
+                    .traffic_lights
+                    .iter()
+                    .filter(|t| t.lanes.contains(&sl.lane))
+                    .peekable();
+                let signalised = lights.peek().is_some();
+                let all_green = lights.all(|t| {
+                    t.states
+                        .iter()
+                        .find(|s| s.frame == frame)
+                        .is_some_and(|s| s.state == LightColor::Green)
+                });
+                !(signalised && all_green)
+            })
+            .collect()
     }
 
     fn has_sign(&self, lane: usize, kind: SignKind) -> bool {
@@ -1461,8 +1492,9 @@ impl<'s, S: FactSink> Adapter<'s, S> {
 
     // ----- look-ahead along each vehicle's path -----
 
-    fn look_ahead(&mut self, _k: usize, obs: &[Obs], paths: &mut LookAheadPaths) {
+    fn look_ahead(&mut self, k: usize, obs: &[Obs], paths: &mut LookAheadPaths) {
         let cap = self.cfg.horizon;
+        let controlling = self.stop_lines_controlling(self.samples[k].frame);
         // The vehicles of one lane share its path (`paths`) and, in this frame, the
         // projections of every observation onto it; the ego's path is the route, onto which
         // `observe` has projected them already.
@@ -1551,7 +1583,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 self.out
                     .data("visible_vru_distance_ahead", name, t.visible_vru);
             }
-            let m = self.map_ahead(&me, front, e.size.length, path, ahead);
+            let m = self.map_ahead(&me, front, e.size.length, path, ahead, &controlling);
             Self::emit_map_ahead(
                 &mut self.out,
                 (
@@ -1677,6 +1709,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
     }
 
     /// The map features ahead of a vehicle state along `path`: the next stop line (index),
+    /// the next one that `controlling` (per stop line of the map) says controls it,
     /// intersection (id) and crosswalk (index), each with its distance, within the horizon.
     fn map_ahead(
         &self,
@@ -1685,14 +1718,23 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         length: f64,
         path: &Path,
         ahead: &PathAhead,
+        controlling: &[bool],
     ) -> MapAhead<'s> {
         let cap = self.cfg.horizon;
-        // Stop lines on the path.
+        // Stop lines on the path: the nearest, and the nearest that controls (the causes read
+        // it, so that a line whose lights all show green does not explain a braking).
         let mut stop: Option<(f64, usize)> = None;
+        let mut controlling_stop: Option<(f64, usize)> = None;
         for &(s, sl) in &ahead.stop_lines {
             let d = s - front;
-            if d >= 0.0 && d <= cap && stop.is_none_or(|(x, _)| d < x) {
+            if !(0.0..=cap).contains(&d) {
+                continue;
+            }
+            if stop.is_none_or(|(x, _)| d < x) {
                 stop = Some((d, sl));
+            }
+            if controlling[sl] && controlling_stop.is_none_or(|(x, _)| d < x) {
+                controlling_stop = Some((d, sl));
             }
         }
         // Next intersection: the first path lane inside one, from the vehicle on.
@@ -1727,7 +1769,12 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 cross = Some((d, c));
             }
         }
-        MapAhead { stop, inter, cross }
+        MapAhead {
+            stop,
+            controlling_stop,
+            inter,
+            cross,
+        }
     }
 
     /// Asserts [`Adapter::map_ahead`]'s findings for state `name`: the distances (the cap
@@ -1744,6 +1791,14 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         out.data("distance_to_stop_line", name, m.stop.map_or(cap, |s| s.0));
         if let Some((_, sl)) = m.stop {
             out.object("next_stop_line", name, &stop_lines[sl]);
+        }
+        out.data(
+            "distance_to_controlling_stop_line",
+            name,
+            m.controlling_stop.map_or(cap, |s| s.0),
+        );
+        if let Some((_, sl)) = m.controlling_stop {
+            out.object("next_controlling_stop_line", name, &stop_lines[sl]);
         }
         out.data(
             "distance_to_intersection",
