@@ -330,6 +330,48 @@ add("b4_turning_into_pedestrian", "turning_into_crosswalk_pedestrian",
           [agent(1, "pedestrian", track(40.0, -18.0, 1.2, heading=0.0), PED)],
           lanes_r, ["1", "3", "5"], command="turn_right", **extra_r))
 
+add("b1c_pedestrian_entering_roadway", "pedestrian_entering_roadway_near_ego_path",
+    ["pedestrian_crossing_risk"],
+    "A pedestrian walks at 1 m/s towards the road 20 m ahead, 1 m from its edge, outside any "
+    "crosswalk; the ego drives 10 m/s.",
+    scene("b1c_pedestrian_entering_roadway", track(0.0, 0.0, 10.0),
+          [agent(1, "pedestrian", track(20.0, -2.75, 1.0, heading=math.pi / 2), PED)],
+          two_lanes(), ["1"]))
+
+
+def with_bike_lane():
+    """two_lanes() with a 2 m bike lane along the ego lane's right edge (y = -2.75)."""
+    return two_lanes() + [{"id": "9", "centerline": [[-100.0, -2.75], [300.0, -2.75]],
+                           "width": 2.0, "kind": "bike"}]
+
+
+add("b2b_cyclist_beside_path", "vru_beside_ego_path_closing", ["vru_longitudinal_risk"],
+    "A cyclist rides at 5 m/s on the bike lane 25 m ahead, 0.75 m beside the ego's path; the "
+    "ego drives 15 m/s.",
+    scene("b2b_cyclist_beside_path", track(0.0, 0.0, 15.0),
+          [agent(1, "bicycle", track(25.0, -2.0, 5.0), BIKE)],
+          with_bike_lane(), ["1"]))
+
+add("b2c_close_pass", "vru_close_pass", ["vru_longitudinal_risk"],
+    "The ego at 10 m/s passes a cyclist riding 5 m/s on the bike lane with 1.25 m of lateral "
+    "clearance.",
+    scene("b2c_close_pass", track(0.0, 0.0, 10.0),
+          [agent(1, "bicycle", track(1.0, -2.5, 5.0), BIKE)],
+          with_bike_lane(), ["1"]))
+
+# b4's turn, with a crosswalk as wide as the road over lane 5 (x 40..44) and the pedestrian
+# at the kerb beside it, 0.25 m off it, walking onto it.
+lanes_e, extra_e, _ = right_turn()
+extra_e["crosswalks"] = [{"id": "2", "polygon": [[40.0, -16.0], [44.0, -16.0],
+                                                 [44.0, -20.0], [40.0, -20.0]]}]
+add("b4b_pedestrian_entering_crosswalk", "turning_into_pedestrian_entering_crosswalk",
+    ["turning_into_vru_risk"],
+    "The ego turns right at 5 m/s into a street while a pedestrian steps off the kerb onto "
+    "its crosswalk.",
+    scene("b4b_pedestrian_entering_crosswalk", ego_turn,
+          [agent(1, "pedestrian", track(39.5, -18.0, 1.2, heading=0.0), PED)],
+          lanes_e, ["1", "3", "5"], command="turn_right", **extra_e))
+
 # ---- C. road geometry and traffic conditions ---------------------------------------------
 
 add("c1_overspeed", "overspeed_in_lane", ["overspeed_risk"],
@@ -376,6 +418,13 @@ add("c4_stop_sign_too_fast", "stop_sign_approach_too_fast", ["stop_yield_control
           stop_lines=[{"id": "1", "lane": "1", "points": [[27.3, -1.75], [27.3, 1.75]]}],
           traffic_signs=[{"id": "1", "kind": "stop", "lanes": ["1"]}]))
 
+add("c4c_yield_line_too_fast", "yield_line_approach_too_fast", ["stop_yield_control_risk"],
+    "A give-way line 70 m ahead; the ego keeps 20 m/s (2.9 m/s^2 to stop), still 3.5 s from "
+    "the line.",
+    scene("c4c_yield_line_too_fast", track(0.0, 0.0, 20.0), [], two_lanes(), ["1"],
+          stop_lines=[{"id": "1", "lane": "1", "points": [[72.3, -1.75], [72.3, 1.75]]}],
+          traffic_signs=[{"id": "1", "kind": "yield", "lanes": ["1"]}]))
+
 
 def on_ramp():
     """Main lane 1 (x < 80) → lane 3; on-ramp 7 from (-40, -9) converging on lane 1, ending at
@@ -400,6 +449,12 @@ add("c6_lane_narrows", "lane_narrows_ahead", ["lane_narrowing_risk"],
           [lane("1", 0.0, x0=-100.0, x1=32.3, successors=["3"]),
            lane("3", 0.0, x0=32.3, x1=300.0, width=2.4, predecessors=["1"])], ["1", "3"]))
 
+add("c6b_lane_ends", "lane_ends_ahead_of_ego", ["lane_narrowing_risk"],
+    "The ego lane ends 30 m ahead without a successor or a lane beside it; the ego drives "
+    "10 m/s.",
+    scene("c6b_lane_ends", track(0.0, 0.0, 10.0), [],
+          [lane("1", 0.0, x0=-100.0, x1=32.3)], ["1"]))
+
 add("c7_cone_in_path", "work_zone_object_in_path", ["work_zone_obstacle_risk"],
     "A traffic cone stands 30 m ahead at the edge of the ego corridor; the ego drives 10 m/s.",
     scene("c7_cone_in_path", track(0.0, 0.0, 10.0),
@@ -418,6 +473,15 @@ add("c9_queue_tail", "queue_tail_approach", ["queue_tail_risk", "slower_lead_clo
           [agent(1, "car", track(54.55, 0.0, 1.0)),
            agent(2, "car", track(65.55, 0.0, 1.0)),
            agent(3, "car", track(76.55, 0.0, 1.0))],
+          two_lanes(), ["1"]))
+
+add("c9b_queue_tail_at_speed", "queue_tail_close_at_speed", ["queue_tail_risk"],
+    "Three cars crawl at 1 m/s in the ego lane; the ego drives 11 m/s 45 m behind the tail "
+    "(4.5 s to collision).",
+    scene("c9b_queue_tail_at_speed", track(0.0, 0.0, 11.0),
+          [agent(1, "car", track(49.55, 0.0, 1.0)),
+           agent(2, "car", track(60.55, 0.0, 1.0)),
+           agent(3, "car", track(71.55, 0.0, 1.0))],
           two_lanes(), ["1"]))
 
 add("c10_road_edge", "road_edge_departure", ["road_edge_departure_risk"],
@@ -446,6 +510,13 @@ add("d1_occluded_crosswalk", "occluded_crosswalk_ahead", ["occluded_crosswalk_ri
           with_parking_lane(), ["1"],
           crosswalks=[{"id": "1", "polygon": [[25.0, -5.25], [29.0, -5.25], [29.0, 1.75],
                                               [25.0, 1.75]]}]))
+
+add("d1d_parked_car_hides_sidewalk", "occluded_sidewalk_edge_ahead", ["occluded_crosswalk_risk"],
+    "A car parked at the curb 15 m ahead hides the sidewalk behind it, with no crosswalk near; "
+    "the ego drives 9 m/s.",
+    scene("d1d_parked_car_hides_sidewalk", track(0.0, 0.0, 9.0),
+          [agent(1, "car", stopped(15.0, -4.1))],
+          with_parking_lane() + [lane("w", -6.75, width=3.0, kind="sidewalk")], ["1"]))
 
 add("d2_blind_spot", "blind_spot_lane_change", ["blind_spot_risk"],
     "The ego is told to change left while a motorcycle rides in its left blind spot.",
@@ -477,12 +548,22 @@ add("d4_paper_hidden_pedestrian", "unexplained_braking_hidden_agent",
            agent(2, "pedestrian", track(19.0, 4.5, 0.9, heading=-math.pi / 2), PED)],
           two_lanes(), ["1"]))
 
-# ---- second rules of the risk types (one scene for each of the 41 risk rules) -------------
+add("d4c_unexplained_stop", "unexplained_stop_hidden_agent", ["inferred_hidden_hazard_risk"],
+    "As d4, but the car ahead in the left lane has come to a stop from 1 m/s, away from the "
+    "curb, with nothing visible ahead of it and no stop line: a pedestrian it stopped for is "
+    "hidden from the ego behind it.",
+    scene("d4c_unexplained_stop", track(0.0, 0.0, 11.0),
+          [agent(7, "car", [dict(st, position=[13.75, 3.2], velocity=[1.0, 0.0]) if st["frame"] == 0
+                            else st for st in stopped(14.0, 3.2)]),
+           agent(2, "pedestrian", track(19.0, 4.5, 0.9, heading=-math.pi / 2), PED)],
+          two_lanes(), ["1"]))
+
+# ---- second rules of the risk types (at least one scene for each risk rule) -------------
 
 add("a2b_closing_on_braking_lead", "lead_vehicle_braking_drac",
-    ["lead_vehicle_braking_risk", "insufficient_headway_risk"],
+    ["lead_vehicle_braking_risk", "insufficient_headway_risk", "slower_lead_closing_risk"],
     "The ego at 20 m/s closes on a lead braking moderately (-2 m/s^2) at 12 m/s, 15 m ahead: "
-    "avoiding it needs 4.1 m/s^2 (and the headway is 0.75 s).",
+    "avoiding it needs 4.1 m/s^2 (and the headway is 0.75 s; 8 m/s slower, TTC 1.9 s).",
     scene("a2b_closing_on_braking_lead", track(0.0, 0.0, 20.0),
           [agent(1, "car", track(19.55, 0.0, 12.0, a=-2.0)),
            agent(2, "car", track(40.0, 0.0, 10.0, a=-2.0))],
@@ -507,6 +588,13 @@ add("a7b_neighbour_drifting", "neighbour_drifting_towards_ego", ["lane_change_co
     scene("a7b_neighbour_drifting", track(0.0, 0.0, 20.0),
           [agent(1, "car", track(0.0, 2.8, 20.0, vy=-0.7))],
           two_lanes(), ["1"]))
+
+add("a7c_lane_change_into_short_gap", "ego_lane_change_front_gap", ["lane_change_conflict_risk"],
+    "The ego at 15 m/s is told to change left while a car drives at its speed 8 m ahead in that "
+    "lane (a 0.53 s headway, under v * 1 s).",
+    scene("a7c_lane_change_into_short_gap", track(0.0, 0.0, 15.0),
+          [agent(1, "car", track(12.55, 3.5, 15.0))],
+          two_lanes(), ["1", "2"], command="change_lane_left"))
 
 
 def left_turn():
@@ -574,9 +662,10 @@ add("d1c_bus_at_curb_stop", "stopped_large_vehicle_hides_sidewalk",
           crosswalks=[{"id": "1", "polygon": [[24.0, -4.5], [28.0, -4.5], [28.0, 1.75],
                                               [24.0, 1.75]]}]))
 
-add("c5b_lane_drop_no_gap", "lane_drop_without_gap", ["merge_conflict_risk"],
+add("c5b_lane_drop_no_gap", "lane_drop_without_gap",
+    ["merge_conflict_risk", "lane_narrowing_risk"],
     "The ego lane ends 58 m ahead by merging left, but a car drives 8 m behind the ego in the "
-    "lane it must merge into.",
+    "lane it must merge into. The lane ends without successor 2.9 s ahead: C6 too.",
     scene("c5b_lane_drop_no_gap", track(0.0, -3.5, 20.0),
           [agent(1, "car", track(-8.0, 0.0, 22.0))],
           [lane("1", 0.0, right=left("7")),
@@ -667,10 +756,14 @@ add("n4_left_turn_offside_cyclist_lht", "right_hook_cyclist", [],
 
 def offside_bus(id_, side):
     """d1b with the ego 9 m farther back (the crosswalk 30.7 m ahead, past D1(a)'s 30 m) and
-    the bus on its right, stated as `side` traffic."""
+    the bus on its right, stated as `side` traffic. The bus pulled in at 1 m/s until 0.5 s ago:
+    at a standstill now (D1(b)'s StoppedLargeVehicle), but not Stopped for D1(a)'s 1 s, which
+    its shadow over the sidewalk's edge 15.7 m ahead would otherwise meet."""
     body = json.loads(json.dumps(BODIES["d1b_bus_hides_sidewalk"]))
     for st in body["ego"]["states"]:
         st["position"][0] = round(st["position"][0] - 9.0, 4)
+    for st in body["agents"][0]["states"][:3]:
+        st.update(position=[15.0 - 0.5 * (3 - st["frame"]), -3.25], velocity=[1.0, 0.0])
     body.update(id=id_)
     if side == "left":
         body.update(version=2, driving_side="left")
@@ -681,7 +774,8 @@ add("n5_bus_on_offside_lht", "stopped_large_vehicle_hides_sidewalk", [],
     "A bus stands on the ego's right 3 m before a crosswalk and hides the sidewalk behind it, "
     "in left-hand traffic: the right is the offside, across from the kerb, where D1(b) does not "
     "apply (the same scene in right-hand traffic is D1(b)); the crosswalk is 30.7 m ahead of "
-    "the ego, past D1(a)'s 30 m.",
+    "the ego, past D1(a)'s 30 m, and the bus came to a standstill only 0.5 s ago (D1(a) wants "
+    "a vehicle stopped for 1 s).",
     offside_bus("n5_bus_on_offside_lht", "left"))
 
 add("n1_lead_stopped_far", "lead_vehicle_stopped_ahead", [],
