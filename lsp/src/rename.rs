@@ -8,7 +8,7 @@
 //! its IRI (`drkg:Name`, `:Name`, `<...#Name>`; comments and strings are left alone).
 //!
 //! The checked-in files generated from the rules (descriptions/, the join planner's
-//! statistics) are edited too, where that is mechanical (see [`generated`]), so that
+//! statistics) are edited too, where that is mechanical (see the `generated` submodule), so that
 //! `drklc check` does not report them stale after the rename.
 //!
 //! A rename is refused, with a message saying why, when the new name is not an identifier
