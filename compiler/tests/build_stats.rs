@@ -1,13 +1,12 @@
 //! `drklc build` and `drklc stats` on a copy of the starter rule base, and `drklc stats` on
 //! a rule of its own.
 
+mod support;
+
 use assert_cmd::Command;
 use drkl_owl::{read_components, Format};
-use std::path::{Path, PathBuf};
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+use std::path::Path;
+use support::{repo, temp_project};
 
 fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).expect("mkdir");
@@ -148,21 +147,7 @@ risk rule short_headway
 "#;
 
 fn max_headway_project() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().expect("temp dir");
-    std::fs::create_dir_all(dir.path().join("ontology")).expect("mkdir");
-    std::fs::create_dir_all(dir.path().join("rules")).expect("mkdir");
-    std::fs::copy(
-        repo().join("examples/starter/ontology/starter.ofn"),
-        dir.path().join("ontology/starter.ofn"),
-    )
-    .expect("copy ontology");
-    std::fs::write(
-        dir.path().join("drkl.toml"),
-        "[project]\nname = \"t\"\nontology = \"ontology\"\nrules = \"rules\"\n",
-    )
-    .expect("write drkl.toml");
-    std::fs::write(dir.path().join("rules/closing.drkl"), MAX_HEADWAY_RULE).expect("write rule");
-    dir
+    temp_project(&[("closing.drkl", MAX_HEADWAY_RULE)])
 }
 
 /// Table IV counts the rule as written. Atoms: EgoVehicle, Vehicle, ahead_in_lane, gap_to_lead,

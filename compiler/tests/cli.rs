@@ -1,35 +1,13 @@
 //! The `drklc` binary: exit statuses and output (temp paths redacted).
 
-use assert_cmd::Command;
-use std::path::{Path, PathBuf};
+mod support;
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+use assert_cmd::Command;
+use std::path::Path;
+use support::{repo, temp_project};
 
 fn drklc() -> Command {
     Command::cargo_bin("drklc").expect("drklc binary")
-}
-
-/// A project in a temp dir: the starter ontology plus the given rule files.
-fn temp_project(rules: &[(&str, &str)]) -> tempfile::TempDir {
-    let dir = tempfile::tempdir().expect("temp dir");
-    std::fs::create_dir_all(dir.path().join("ontology")).expect("mkdir");
-    std::fs::create_dir_all(dir.path().join("rules")).expect("mkdir");
-    std::fs::copy(
-        repo().join("examples/starter/ontology/starter.ofn"),
-        dir.path().join("ontology/starter.ofn"),
-    )
-    .expect("copy ontology");
-    std::fs::write(
-        dir.path().join("drkl.toml"),
-        "[project]\nname = \"t\"\nontology = \"ontology\"\nrules = \"rules\"\n",
-    )
-    .expect("write drkl.toml");
-    for (name, text) in rules {
-        std::fs::write(dir.path().join("rules").join(name), text).expect("write rule file");
-    }
-    dir
 }
 
 fn redact(text: &[u8], dir: &Path) -> String {
