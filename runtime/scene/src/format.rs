@@ -310,6 +310,31 @@ pub struct Lane {
     pub yields_to: Vec<String>,
 }
 
+impl Lane {
+    /// A driving lane with nothing but its id, centreline and width: no boundaries,
+    /// topology, neighbours, speed limit, intersection or signs. Importers and tests fill in
+    /// what their source has with `Lane { field, ..Lane::new(..) }`.
+    pub fn new(id: impl Into<String>, centerline: Vec<Point>, width: f64) -> Lane {
+        Lane {
+            id: id.into(),
+            centerline,
+            width,
+            left_boundary: None,
+            right_boundary: None,
+            successors: vec![],
+            predecessors: vec![],
+            left: None,
+            right: None,
+            speed_limit: None,
+            kind: LaneKind::Driving,
+            intersection: None,
+            turn: None,
+            merges_into: None,
+            yields_to: vec![],
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Turn {

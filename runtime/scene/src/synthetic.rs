@@ -32,13 +32,6 @@ fn lane(
         ([-100.0, y], [400.0, y])
     };
     Lane {
-        id: id.into(),
-        centerline: vec![a, [150.0, y], b],
-        width: 3.5,
-        left_boundary: None,
-        right_boundary: None,
-        successors: vec![],
-        predecessors: vec![],
         left: left.map(|(l, s)| Neighbour {
             lane: l.into(),
             same_direction: s,
@@ -48,11 +41,7 @@ fn lane(
             same_direction: s,
         }),
         speed_limit: Some(13.9),
-        kind: LaneKind::Driving,
-        intersection: None,
-        turn: None,
-        merges_into: None,
-        yields_to: vec![],
+        ..Lane::new(id, vec![a, [150.0, y], b], 3.5)
     }
 }
 

@@ -10,11 +10,11 @@ fn data_dir() -> Option<PathBuf> {
     dir.is_dir().then_some(dir)
 }
 
-#[test]
-fn imports_every_shared_scenario() {
+/// The shared scenarios' XML files in name order, or `None` (the skip said) without the data.
+fn scenario_files() -> Option<Vec<PathBuf>> {
     let Some(dir) = data_dir() else {
         eprintln!("skipped: ../shared/data/commonroad is absent");
-        return;
+        return None;
     };
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
@@ -22,6 +22,14 @@ fn imports_every_shared_scenario() {
         .filter(|p| p.extension().is_some_and(|e| e == "xml"))
         .collect();
     files.sort();
+    Some(files)
+}
+
+#[test]
+fn imports_every_shared_scenario() {
+    let Some(files) = scenario_files() else {
+        return;
+    };
     assert!(
         files.len() >= 11,
         "expected the eleven scenarios, found {}",
@@ -150,16 +158,9 @@ fn xml_errors_name_the_file_and_place() {
 #[test]
 fn shared_scenarios_yield_merge_and_priority_relations() {
     use drkl_scene::adapter::{scene_facts, topology::map_relations, AdapterConfig};
-    let Some(dir) = data_dir() else {
-        eprintln!("skipped: ../shared/data/commonroad is absent");
+    let Some(files) = scenario_files() else {
         return;
     };
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "xml"))
-        .collect();
-    files.sort();
     let mut summary = String::new();
     let (mut with_merges, mut with_yields, mut asserted) = (0, 0, 0);
     for f in &files {

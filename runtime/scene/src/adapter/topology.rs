@@ -398,23 +398,7 @@ mod tests {
     use crate::format::{Intersection, Neighbour, TrafficLight, TrafficSign};
 
     fn lane(id: &str, pts: &[[f64; 2]]) -> Lane {
-        Lane {
-            id: id.into(),
-            centerline: pts.to_vec(),
-            width: 3.5,
-            left_boundary: None,
-            right_boundary: None,
-            successors: vec![],
-            predecessors: vec![],
-            left: None,
-            right: None,
-            speed_limit: None,
-            kind: LaneKind::Driving,
-            intersection: None,
-            turn: None,
-            merges_into: None,
-            yields_to: vec![],
-        }
+        Lane::new(id, pts.to_vec(), 3.5)
     }
 
     fn succ(map: &mut Map, a: &str, b: &str) {

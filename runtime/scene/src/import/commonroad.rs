@@ -721,9 +721,6 @@ impl Ctx<'_> {
                 }
             }
             map.lanes.push(Lane {
-                id,
-                centerline,
-                width,
                 left_boundary: Some(left),
                 right_boundary: Some(right),
                 successors: refs("successor"),
@@ -732,10 +729,7 @@ impl Ctx<'_> {
                 right: neighbour("adjacentRight"),
                 speed_limit,
                 kind,
-                intersection: None,
-                turn: None,
-                merges_into: None,
-                yields_to: vec![],
+                ..Lane::new(id, centerline, width)
             });
         }
         // References to crosswalk lanelets are not lane references.

@@ -127,11 +127,6 @@ pub fn import_highway_env(
             .lanes
             .iter()
             .map(|l| Lane {
-                id: l.id.clone(),
-                centerline: l.centerline.clone(),
-                width: l.width,
-                left_boundary: None,
-                right_boundary: None,
                 successors: l.successors.clone(),
                 predecessors: l.predecessors.clone(),
                 left: l.left.clone().map(|lane| Neighbour {
@@ -143,11 +138,7 @@ pub fn import_highway_env(
                     same_direction: true,
                 }),
                 speed_limit: l.speed_limit,
-                kind: LaneKind::Driving,
-                intersection: None,
-                turn: None,
-                merges_into: None,
-                yields_to: vec![],
+                ..Lane::new(l.id.clone(), l.centerline.clone(), l.width)
             })
             .collect(),
         ..Map::default()

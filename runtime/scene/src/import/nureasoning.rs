@@ -457,21 +457,8 @@ fn build_map(clip: &Clip, file: &str) -> Result<Map, SceneError> {
             groups.entry(g).or_default().push((ix, lanes.len()));
         }
         lanes.push(Lane {
-            id: format!("l{}", l.id),
-            centerline,
-            width,
-            left_boundary: None,
-            right_boundary: None,
-            successors: vec![],
-            predecessors: vec![],
-            left: None,
-            right: None,
             speed_limit: l.speed_limit.filter(|v| v.is_finite() && *v > 0.0),
-            kind: LaneKind::Driving,
-            intersection: None,
-            turn: None,
-            merges_into: None,
-            yields_to: vec![],
+            ..Lane::new(format!("l{}", l.id), centerline, width)
         });
     }
     for (i, c) in clip.map.lane_connectors.iter().enumerate() {
@@ -488,17 +475,7 @@ fn build_map(clip: &Clip, file: &str) -> Result<Map, SceneError> {
             direction(&centerline, true) - direction(&centerline, false),
         );
         lanes.push(Lane {
-            id: format!("c{}", c.id),
-            centerline,
-            width: 3.5,
-            left_boundary: None,
-            right_boundary: None,
-            successors: vec![],
-            predecessors: vec![],
-            left: None,
-            right: None,
             speed_limit: c.speed_limit.filter(|v| v.is_finite() && *v > 0.0),
-            kind: LaneKind::Driving,
             intersection: c.intersection_id.map(|x| format!("i{x}")),
             turn: c.intersection_id.map(|_| {
                 if turn > 0.5 {
@@ -509,8 +486,7 @@ fn build_map(clip: &Clip, file: &str) -> Result<Map, SceneError> {
                     Turn::Straight
                 }
             }),
-            merges_into: None,
-            yields_to: vec![],
+            ..Lane::new(format!("c{}", c.id), centerline, 3.5)
         });
     }
     // Successors: a start within 1.5 m of an end, heading within 45°.
