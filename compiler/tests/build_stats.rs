@@ -96,17 +96,21 @@ fn build_refuses_a_rule_base_with_errors_and_writes_nothing() {
     assert!(!out.exists());
 }
 
+/// `drklc stats --format json` of the project in `dir`, which must succeed.
+fn stats_json(dir: &Path) -> serde_json::Value {
+    let out = Command::cargo_bin("drklc")
+        .expect("drklc binary")
+        .args(["stats", "--format", "json"])
+        .arg(dir)
+        .assert()
+        .success();
+    serde_json::from_slice(&out.get_output().stdout).expect("one JSON object")
+}
+
 #[test]
 fn stats_json_has_the_table_iv_shape() {
     let dir = starter_copy();
-    let assert = Command::cargo_bin("drklc")
-        .expect("drklc binary")
-        .args(["stats", "--format", "json"])
-        .arg(dir.path())
-        .assert()
-        .success();
-    let v: serde_json::Value =
-        serde_json::from_slice(&assert.get_output().stdout).expect("one JSON object");
+    let v = stats_json(dir.path());
     let risk_rules = v["risk_rules"].as_u64().expect("risk_rules");
     assert!(v["total_rules"].as_u64().expect("total_rules") >= risk_rules);
     let cats = v["categories"].as_array().expect("categories");
@@ -157,14 +161,7 @@ fn max_headway_project() -> tempfile::TempDir {
 #[test]
 fn stats_count_a_max_as_one_atom_and_no_division_guard() {
     let dir = max_headway_project();
-    let json = Command::cargo_bin("drklc")
-        .expect("drklc binary")
-        .args(["stats", "--format", "json"])
-        .arg(dir.path())
-        .assert()
-        .success();
-    let v: serde_json::Value =
-        serde_json::from_slice(&json.get_output().stdout).expect("one JSON object");
+    let v = stats_json(dir.path());
     assert_eq!(
         v["categories"],
         serde_json::json!([{"name": "vehicle_interaction", "types": 1, "rules": 1,
