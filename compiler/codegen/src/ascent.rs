@@ -180,7 +180,7 @@ fn rule_text(rb: &RuleBase, constants: &[String], rule: &Rule, order: Option<&[u
             .unwrap_or(0);
         let bi = pending.remove(k);
         body.push(match bi {
-            Builtin::Compare { op, lhs, rhs } => {
+            Builtin::Compare { op, lhs, rhs, .. } => {
                 let sym = pretty::cmp_op(*op);
                 if term_sort(rule, lhs) == Sort::Number && term_sort(rule, rhs) == Sort::Number {
                     format!("if {} {sym} {}", num(lhs), num(rhs))

@@ -1322,7 +1322,7 @@ impl Gen<'_> {
 
     fn condition(&self, rule: &Rule, b: &Builtin) -> String {
         match b {
-            Builtin::Compare { op, lhs, rhs } => {
+            Builtin::Compare { op, lhs, rhs, .. } => {
                 let numeric =
                     term_sort(rule, lhs) == Sort::Number && term_sort(rule, rhs) == Sort::Number;
                 let sym = drkl_ir::pretty::cmp_op(*op);

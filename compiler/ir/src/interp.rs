@@ -440,7 +440,7 @@ impl<'a> Eval<'a> {
 
     fn filter(&self, r: &Rule, b: &Builtin, binds: &[u64]) -> bool {
         match b {
-            Builtin::Compare { op, lhs, rhs } => {
+            Builtin::Compare { op, lhs, rhs, .. } => {
                 let (x, y) = (self.term_raw(lhs, binds), self.term_raw(rhs, binds));
                 let numeric = crate::analysis::term_sort(r, lhs) == Sort::Number
                     && crate::analysis::term_sort(r, rhs) == Sort::Number;

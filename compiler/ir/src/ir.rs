@@ -147,6 +147,19 @@ pub enum Builtin {
         op: CmpOp,
         lhs: Term,
         rhs: Term,
+        /// This is the `divisor != 0` guard the front end puts before a division (see
+        /// [`Builtin::division_guard`]), not a comparison the rule states. It is a mark only:
+        /// every engine evaluates the comparison as any other, and the backends that count or
+        /// render the rule as written (the SWRL lowering's `AtomOrigin`, `drklc stats`) read it.
+        ///
+        /// A flag rather than a `NonZero` built-in of its own, so that the interpreter, the
+        /// analysis and the code generator keep one path for every comparison and cannot
+        /// drift apart on the guard's meaning. It is not serialised, so that the rule base's
+        /// JSON (embedded in the generated reasoner) is unchanged: a rule base read back from
+        /// JSON has the guard as a stated comparison, which evaluates the same and lowers to
+        /// the same SWRL atom.
+        #[serde(skip)]
+        division_guard: bool,
     },
     Arith {
         op: ArithOp,
@@ -157,6 +170,40 @@ pub enum Builtin {
     Different(Term, Term),
     /// owl:sameAs / swrl SameIndividualAtom (only as an equality test, never derived).
     Same(Term, Term),
+}
+
+impl Builtin {
+    /// `lhs op rhs` as the rule states it.
+    pub fn compare(op: CmpOp, lhs: Term, rhs: Term) -> Builtin {
+        Builtin::Compare {
+            op,
+            lhs,
+            rhs,
+            division_guard: false,
+        }
+    }
+
+    /// `divisor != 0`, the guard that keeps a division by zero from satisfying the rule
+    /// ([`ArithOp::Div`]), marked as such.
+    pub fn division_guard(divisor: Term) -> Builtin {
+        Builtin::Compare {
+            op: CmpOp::Ne,
+            lhs: divisor,
+            rhs: Term::Const(Value::Num(0.0)),
+            division_guard: true,
+        }
+    }
+
+    /// Whether this is a division guard ([`Builtin::division_guard`]).
+    pub fn is_division_guard(&self) -> bool {
+        matches!(
+            self,
+            Builtin::Compare {
+                division_guard: true,
+                ..
+            }
+        )
+    }
 }
 
 /// One conjunct of a rule body, in source order (the analysis picks the evaluation order).

@@ -64,7 +64,7 @@ pub fn arith_name(op: ArithOp) -> &'static str {
 
 pub fn builtin(rule: &Rule, b: &Builtin) -> String {
     match b {
-        Builtin::Compare { op, lhs, rhs } => {
+        Builtin::Compare { op, lhs, rhs, .. } => {
             format!("{} {} {}", term(rule, lhs), cmp_op(*op), term(rule, rhs))
         }
         Builtin::Arith { op, out, args } => {

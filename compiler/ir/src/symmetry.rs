@@ -94,11 +94,12 @@ impl Matching {
     fn builtins(&mut self, a: &Builtin, b: &Builtin) -> bool {
         match (a, b) {
             (
-                Builtin::Compare { op, lhs, rhs },
+                Builtin::Compare { op, lhs, rhs, .. },
                 Builtin::Compare {
                     op: op2,
                     lhs: lhs2,
                     rhs: rhs2,
+                    ..
                 },
             ) if op == op2 => {
                 let symmetric = matches!(op, CmpOp::Eq | CmpOp::Ne);

@@ -234,7 +234,7 @@ impl RuleParser<'_> {
                     self.numeric(&lhs);
                     self.numeric(&rhs);
                 }
-                return Ok(BodyAtom::Builtin(Builtin::Compare { op, lhs, rhs }));
+                return Ok(BodyAtom::Builtin(Builtin::compare(op, lhs, rhs)));
             }
         }
         if let Some((l, r)) = s.split_once('=') {

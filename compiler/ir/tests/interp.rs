@@ -195,7 +195,7 @@ fn instantiations<'a>(rule: &Rule, known: &'a [Fact]) -> Vec<(Vec<&'a Fact>, Vec
                     continue;
                 };
                 let ok = match bi {
-                    Builtin::Compare { op, lhs, rhs } => {
+                    Builtin::Compare { op, lhs, rhs, .. } => {
                         let (l, r) = (val(lhs, &b).unwrap(), val(rhs, &b).unwrap());
                         match (&l, &r) {
                             (Value::Num(x), Value::Num(y)) => match op {

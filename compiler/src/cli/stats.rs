@@ -57,11 +57,7 @@ pub fn run(args: Args) -> ExitCode {
             Ok(json) => json + "\n",
             Err(e) => return usage_error(&format!("cannot write the statistics as JSON: {e}")),
         },
-        Format::Text => {
-            render_table(&out.vocabulary, &compiled.rules, &stats)
-                + "Counted as written: a min or max is one atom and adds no variable (its SWRL \
-                   encoding: ten atoms, nine variables more).\n"
-        }
+        Format::Text => render_table(&out.vocabulary, &compiled.rules, &stats),
     };
     match write_stdout(&text) {
         Ok(()) => ExitCode::from(EXIT_OK),

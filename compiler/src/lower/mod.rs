@@ -5,7 +5,7 @@
 //! - each distinct data property application `p(t)` becomes an atom `p(t, v)` with a fresh
 //!   number variable (a `let` of exactly `p(t)` gives `v` the user's name);
 //! - arithmetic becomes `Arith` built-ins, comparisons `Compare`; every division is preceded by
-//!   a `divisor != 0` guard; constants are already inlined as numbers and literal-only
+//!   a `divisor != 0` guard, marked as one ([`Builtin::division_guard`]); constants are already inlined as numbers and literal-only
 //!   sub-expressions are folded;
 //! - description placeholders become [`TemplatePart::Var`].
 
@@ -202,11 +202,8 @@ impl<'a> RuleLowering<'a> {
                 hir::BodyItem::Compare { op, lhs, rhs } => {
                     let l = self.expr(rb, lhs, None);
                     let r = self.expr(rb, rhs, None);
-                    self.body.push(BodyAtom::Builtin(Builtin::Compare {
-                        op: cmp(*op),
-                        lhs: l,
-                        rhs: r,
-                    }));
+                    self.body
+                        .push(BodyAtom::Builtin(Builtin::compare(cmp(*op), l, r)));
                 }
                 hir::BodyItem::Different(a, b) => {
                     let a = self.term(rb, a);
@@ -425,11 +422,8 @@ impl<'a> RuleLowering<'a> {
                         BinOp::Sub => ArithOp::Sub,
                         BinOp::Mul => ArithOp::Mul,
                         BinOp::Div => {
-                            self.body.push(BodyAtom::Builtin(Builtin::Compare {
-                                op: CmpOp::Ne,
-                                lhs: r.clone(),
-                                rhs: Term::Const(Value::Num(0.0)),
-                            }));
+                            self.body
+                                .push(BodyAtom::Builtin(Builtin::division_guard(r.clone())));
                             ArithOp::Div
                         }
                     };

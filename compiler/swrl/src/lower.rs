@@ -51,7 +51,8 @@ pub enum AtomOrigin {
     /// An atom, comparison or arithmetic step of the rule, one for one.
     Written,
     /// The `notEqual(?divisor, 0)` guard before a division, which no author writes: the
-    /// front end's or this backend's (`RuleLowering::division_guard`).
+    /// front end's (the IR marks it: `Builtin::Compare { division_guard: true, .. }`) or this
+    /// backend's (`RuleLowering::division_guard`).
     DivisionGuard,
     /// One of the atoms encoding a `min`/`max` (`RuleLowering::min_max`); the rule writes
     /// one atom, which `first` stands for.
@@ -250,9 +251,18 @@ impl<'a> RuleLowering<'a> {
         out: &mut Vec<BodyItem>,
     ) -> Result<(), LowerError> {
         match b {
-            Builtin::Compare { op, lhs, rhs } => out.push(BodyItem {
+            Builtin::Compare {
+                op,
+                lhs,
+                rhs,
+                division_guard,
+            } => out.push(BodyItem {
                 atom: self.compare(*op, lhs, rhs)?,
-                origin: AtomOrigin::Written,
+                origin: if *division_guard {
+                    AtomOrigin::DivisionGuard
+                } else {
+                    AtomOrigin::Written
+                },
             }),
             Builtin::Arith {
                 op,
@@ -366,7 +376,8 @@ impl<'a> RuleLowering<'a> {
 
     /// A division by zero must not satisfy the rule (Pellet would otherwise compute
     /// "Infinity" and declare the ontology inconsistent): `notEqual(?divisor, 0)` before it,
-    /// unless the rule already says so or the divisor is a non-zero literal.
+    /// unless the rule already says so (the front end's marked guard or a comparison the rule
+    /// states) or the divisor is a non-zero literal.
     fn division_guard(
         &self,
         divisor: &Term,
@@ -380,7 +391,7 @@ impl<'a> RuleLowering<'a> {
         }
         let zero = Term::Const(Value::Num(0.0));
         let stated = body.iter().any(|b| {
-            matches!(b, BodyAtom::Builtin(Builtin::Compare { op: CmpOp::Ne, lhs, rhs })
+            matches!(b, BodyAtom::Builtin(Builtin::Compare { op: CmpOp::Ne, lhs, rhs, .. })
                 if (lhs == divisor && *rhs == zero) || (rhs == divisor && *lhs == zero))
         });
         let guard = SwrlAtom::Builtin(
@@ -399,20 +410,12 @@ impl<'a> RuleLowering<'a> {
     fn lower(&self) -> Result<SwrlRule, LowerError> {
         let mut body = Vec::new();
         let mut min_max_index = 0;
-        for (i, b) in self.rule.body.iter().enumerate() {
+        for b in &self.rule.body {
             match b {
                 BodyAtom::Atom(a) => body.push(BodyItem {
                     atom: self.atom(a)?,
                     origin: AtomOrigin::Written,
                 }),
-                BodyAtom::Builtin(Builtin::Compare { op, lhs, rhs })
-                    if guards_division(b, self.rule.body.get(i + 1)) =>
-                {
-                    body.push(BodyItem {
-                        atom: self.compare(*op, lhs, rhs)?,
-                        origin: AtomOrigin::DivisionGuard,
-                    })
-                }
                 BodyAtom::Builtin(bi) => {
                     self.builtin(bi, &self.rule.body, &mut min_max_index, &mut body)?
                 }
@@ -449,29 +452,6 @@ impl<'a> RuleLowering<'a> {
                 .collect(),
         })
     }
-}
-
-/// Whether `atom` is the `divisor != 0` guard that the front end's lowering (`compiler/src/lower`)
-/// puts right before each division, here `next`. The IR does not mark it; its place does: a
-/// comparison the rule states itself never stands right before a division, as the division's
-/// own guard comes in between.
-fn guards_division(atom: &BodyAtom, next: Option<&BodyAtom>) -> bool {
-    let (
-        BodyAtom::Builtin(Builtin::Compare {
-            op: CmpOp::Ne,
-            lhs: divisor,
-            rhs: Term::Const(Value::Num(zero)),
-        }),
-        Some(BodyAtom::Builtin(Builtin::Arith {
-            op: ArithOp::Div,
-            args,
-            ..
-        })),
-    ) = (atom, next)
-    else {
-        return false;
-    };
-    *zero == 0.0 && args.get(1) == Some(divisor)
 }
 
 fn compare_name(op: CmpOp) -> &'static str {

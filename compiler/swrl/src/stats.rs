@@ -6,10 +6,10 @@
 //!   included), less those of the `min`/`max` encodings ([`SwrlRule::encoding_vars`]), and
 //! - **atoms**: its *semantic* antecedent atoms: the body atoms the rule writes
 //!   ([`AtomOrigin::is_written`]: a `min`/`max` is one atom, not the ten of its encoding, and
-//!   the `notEqual(?d, 0)` guard the compiler puts before a division is none), except those
-//!   that only place an entity in time — `has_state(x, s)`, `at_frame(s, f)` (the lowering of
-//!   `x @ f`) and class atoms on a frame (`Frame(f)`, `CurrentFrame(f)`, any subclass of
-//!   `Frame`).
+//!   the `notEqual(?d, 0)` guard the compiler puts before a division, which the IR marks, is
+//!   none), except those that only place an entity in time — `has_state(x, s)`,
+//!   `at_frame(s, f)` (the lowering of `x @ f`) and class atoms on a frame (`Frame(f)`,
+//!   `CurrentFrame(f)`, any subclass of `Frame`).
 //!
 //! [`AtomOrigin`]: crate::lower::AtomOrigin
 //! [`AtomOrigin::is_written`]: crate::lower::AtomOrigin::is_written
@@ -165,7 +165,8 @@ pub fn rule_base_stats(vocab: &Vocabulary, rules: &[SwrlRule]) -> RuleBaseStats 
     }
 }
 
-/// The table as text, with category labels and a total row (as in the paper).
+/// The table as text, with category labels and a total row (as in the paper), and the lines
+/// that say what it counts and leaves out.
 pub fn render_table(vocab: &Vocabulary, rules: &[SwrlRule], stats: &RuleBaseStats) -> String {
     let risk: Vec<&SwrlRule> = rules.iter().filter(|r| r.kind == RuleKind::Risk).collect();
     let all_vars: Vec<usize> = risk.iter().map(|r| rule_variables(r).len()).collect();
@@ -220,5 +221,9 @@ pub fn render_table(vocab: &Vocabulary, rules: &[SwrlRule], stats: &RuleBaseStat
          and division guards.\n",
         stats.total_rules, stats.risk_rules
     ));
+    out.push_str(
+        "Counted as written: a min or max is one atom and adds no variable (its SWRL encoding: \
+         ten atoms, nine variables more).\n",
+    );
     out
 }

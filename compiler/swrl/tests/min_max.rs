@@ -43,6 +43,7 @@ fn rule_base(vocab: &drkl_vocab::Vocabulary) -> RuleBase {
         op: CmpOp::Gt,
         lhs: Term::Var(m),
         rhs: Term::Var(n),
+        division_guard: false,
     }));
     let head = vec![b.atom("HardBraking", &[s])];
     rb.rules.push(Rule {

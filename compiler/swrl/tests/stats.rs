@@ -63,13 +63,21 @@ fn var_named(rule: &Rule, name: &str) -> VarId {
     VarId(i as u32)
 }
 
-/// `speed != 0`, the comparison the front end puts before a division by `speed`.
+/// `speed != 0` as the rule states it.
 fn speed_not_zero(rule: &Rule) -> BodyAtom {
     BodyAtom::Builtin(Builtin::Compare {
         op: CmpOp::Ne,
         lhs: Term::Var(var_named(rule, "speed#1")),
         rhs: Term::Const(Value::Num(0.0)),
+        division_guard: false,
     })
+}
+
+/// `speed != 0`, the guard the front end puts before a division by `speed`, marked as such.
+fn speed_guard(rule: &Rule) -> BodyAtom {
+    BodyAtom::Builtin(Builtin::division_guard(Term::Var(var_named(
+        rule, "speed#1",
+    ))))
 }
 
 #[test]
@@ -98,6 +106,7 @@ fn a_max_is_one_atom_with_no_variables_of_its_own() {
                 op: CmpOp::Gt,
                 lhs: Term::Var(m),
                 rhs: Term::Const(Value::Num(0.0)),
+                division_guard: false,
             }),
         ],
     );
@@ -132,7 +141,7 @@ fn the_front_ends_division_guard_is_marked_and_not_counted() {
     let backend_guarded = compile(&vocab, &common::rule_base(&vocab)).unwrap();
     let mut rb = common::rule_base(&vocab);
     let (rule, divide) = risk_rule(&mut rb);
-    let guard = speed_not_zero(rule);
+    let guard = speed_guard(rule);
     rule.body.insert(divide, guard);
     let compiled = compile(&vocab, &rb).unwrap();
     let risk = &compiled.rules[1];
@@ -159,5 +168,39 @@ fn a_comparison_the_rule_states_counts_where_it_makes_the_guard_needless() {
     // The backend adds no guard of its own, and the stated comparison is an atom of the rule.
     assert_eq!(risk.body.len(), 15);
     assert!(risk.body.iter().all(|b| b.origin == AtomOrigin::Written));
+    assert_eq!(semantic_atoms(&vocab, risk), 10);
+}
+
+#[test]
+fn the_guard_is_known_by_its_mark_not_by_its_place() {
+    let vocab = common::vocabulary();
+    let backend_guarded = compile(&vocab, &common::rule_base(&vocab)).unwrap();
+    // The marked guard first in the body, far from the division: still the guard.
+    let mut rb = common::rule_base(&vocab);
+    let (rule, _) = risk_rule(&mut rb);
+    let guard = speed_guard(rule);
+    rule.body.insert(0, guard);
+    let compiled = compile(&vocab, &rb).unwrap();
+    let risk = &compiled.rules[1];
+    assert_eq!(risk.body.len(), backend_guarded.rules[1].body.len());
+    assert_eq!(risk.body[0].origin, AtomOrigin::DivisionGuard);
+    assert_eq!(semantic_atoms(&vocab, risk), 9);
+
+    // A comparison the rule states right before the division: an atom of the rule.
+    let mut rb = common::rule_base(&vocab);
+    let (rule, divide) = risk_rule(&mut rb);
+    let stated = speed_not_zero(rule);
+    rule.body.insert(divide, stated);
+    let compiled = compile(&vocab, &rb).unwrap();
+    let risk = &compiled.rules[1];
+    assert_eq!(risk.body, {
+        let mut written = backend_guarded.rules[1].body.clone();
+        for b in &mut written {
+            if b.origin == AtomOrigin::DivisionGuard {
+                b.origin = AtomOrigin::Written;
+            }
+        }
+        written
+    });
     assert_eq!(semantic_atoms(&vocab, risk), 10);
 }

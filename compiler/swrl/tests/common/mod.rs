@@ -86,6 +86,7 @@ pub fn rule_base(vocab: &Vocabulary) -> RuleBase {
         op: CmpOp::Lt,
         lhs: Term::Var(acc),
         rhs: Term::Const(Value::Num(-4.0)),
+        division_guard: false,
     }));
     let head = vec![b.atom("HardBraking", &[s])];
     let hard_braking = Rule {
@@ -128,6 +129,7 @@ pub fn rule_base(vocab: &Vocabulary) -> RuleBase {
         op: CmpOp::Lt,
         lhs: Term::Var(thw),
         rhs: Term::Const(Value::Num(2.0)),
+        division_guard: false,
     }));
     b.body.push(BodyAtom::Builtin(Builtin::Different(
         Term::Var(lead),
