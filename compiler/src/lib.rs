@@ -26,6 +26,11 @@
 //! - [`Diagnostic`] `{ code, severity, message, primary: Option<Label>, secondary, help, notes }`
 //!   with `Label { file: FileId, span, message }`; `sources.get(file)` gives path, text, line_col.
 //! - `drklc::fmt::format_source(text) -> Result<String, Vec<Diagnostic>>`.
+//! - [`CheckOutput::descriptions`]`() -> Option<`[`Descriptions`]`>`: the files of the
+//!   descriptions folder for the lowered rule base, as `drklc build` writes them and
+//!   `drklc check` compares them.
+//! - [`ofn`]: the ontology's functional syntax as the compiler reads it (the lexer that never
+//!   fails, an IRI's local name), for tools that look into `.ofn` buffers.
 //!
 //! Subcommands live in `cli/`, one module per subcommand, registered in `cli/mod.rs`.
 
@@ -38,9 +43,21 @@ pub mod project;
 pub mod source;
 pub mod syntax;
 
+/// OWL 2 functional syntax (`ontology/*.ofn`) as the compiler's ontology loader reads it, for
+/// tools that work on the ontology's text (the language server): the same tokens, and an IRI's
+/// local name as the loader takes it (the name a rule writes).
+pub mod ofn {
+    /// The local name of an IRI: after `#`, else after the last `/`.
+    pub use drkl_owl::local_name;
+    /// The loader's lexer; [`lex_tolerant`] is its mode that never fails (an unterminated IRI
+    /// yields no token, an unterminated string runs to the end), for buffers being typed.
+    pub use drkl_owl::scan::{lex_tolerant, Token, TokenKind};
+}
+
 pub use diagnostics::{Code, Diagnostic, Label, Severity};
 /// The language's built-in functions (`abs`, `min`, ...), for tools that document them.
 pub use hir::typeck::BUILTIN_FNS;
+pub use project::descriptions::{DescriptionFile, Descriptions};
 pub use project::driver::{
     check, check_descriptions, check_inputs, check_rules_cached, check_sources,
     check_with_vocabulary, check_with_vocabulary_cached, CheckOutput, ParseCache,

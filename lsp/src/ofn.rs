@@ -8,11 +8,11 @@
 //! Comments (`# ...`) and string literals are skipped, so a name mentioned in an
 //! `rdfs:comment` is never taken for a use of the term.
 //!
-//! The tokens are the compiler's ([`drkl_owl::scan::lex_tolerant`]): the same rules that
+//! The tokens are the compiler's ([`drklc::ofn::lex_tolerant`]): the same rules that
 //! load the ontology, in the mode that never fails, since a buffer is often malformed while
 //! it is typed (an unterminated IRI yields no token, an unterminated string runs to the end).
 
-use drkl_owl::scan::{lex_tolerant, Token, TokenKind};
+use drklc::ofn::{lex_tolerant, Token, TokenKind};
 use std::collections::HashMap;
 
 /// One IRI written in the text.
@@ -43,7 +43,7 @@ impl Mention {
 
 /// The local name of an IRI, as the compiler's loader takes it: after `#`, else after the
 /// last `/`.
-pub use drkl_owl::local_name;
+pub use drklc::ofn::local_name;
 
 /// A word: a keyword such as `Class`, or a name such as `drkg:Car` or `name:=`.
 fn is_word(kind: TokenKind) -> bool {

@@ -3,7 +3,7 @@
 
 use super::common::{print_diagnostics, usage_error, ProjectArgs};
 use super::{EXIT_ERRORS, EXIT_OK};
-use drkl_swrl::describe::{describe_rules, render_descriptions, write_descriptions, DEFAULT_DIR};
+use drkl_swrl::describe::{write_descriptions, DEFAULT_DIR};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -45,12 +45,14 @@ pub fn run(args: Args) -> ExitCode {
     if let Err(e) = drkl_swrl::write_dir(&args.out, &emitted) {
         return usage_error(&e.to_string());
     }
-    let descriptions = describe_rules(vocab, rb);
+    let descriptions = out
+        .descriptions()
+        .expect("a clean check has a rule base, which has descriptions");
     let dir = project
         .descriptions
         .clone()
         .unwrap_or_else(|| project.root.join(DEFAULT_DIR));
-    if let Err(e) = write_descriptions(&dir, &render_descriptions(&descriptions)) {
+    if let Err(e) = write_descriptions(&dir, &descriptions.files) {
         return usage_error(&format!("cannot write {}: {e}", dir.display()));
     }
     say!(
@@ -58,7 +60,7 @@ pub fn run(args: Args) -> ExitCode {
         args.out.display(),
         compiled.rules.len(),
         dir.display(),
-        descriptions.len()
+        descriptions.rules
     );
     ExitCode::from(EXIT_OK)
 }

@@ -73,10 +73,10 @@ pub fn check(project: &Project) -> Result<CheckOutput, ProjectError> {
 /// reasoner's build script must not fail on it), and only for a clean rule base, whose
 /// descriptions are defined.
 pub fn check_descriptions(project: &Project, out: &CheckOutput) -> Vec<Diagnostic> {
-    let (Some(dir), Some(rb)) = (&project.descriptions, &out.rule_base) else {
+    let (Some(dir), Some(descriptions)) = (&project.descriptions, out.descriptions()) else {
         return Vec::new();
     };
-    drkl_swrl::describe::check_descriptions(dir, &out.vocabulary, rb)
+    drkl_swrl::describe::stale_descriptions(dir, &descriptions.files)
         .into_iter()
         .map(|stale| {
             let what = match stale.problem {

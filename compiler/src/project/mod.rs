@@ -1,5 +1,6 @@
 //! The project: `drkl.toml`, the files it names, and the driver that runs every stage.
 
+pub mod descriptions;
 pub mod driver;
 pub mod statistics;
 

@@ -347,7 +347,7 @@ impl<'a> Words<'a> {
 
     fn builtin(&self, b: &Builtin) -> Option<String> {
         match b {
-            Builtin::Compare { op, lhs, rhs } => {
+            Builtin::Compare { op, lhs, rhs, .. } => {
                 let unit = self.unit_of(lhs).or(self.unit_of(rhs));
                 let word = match op {
                     CmpOp::Lt => "is under",
@@ -499,7 +499,8 @@ fn markdown(descriptions: &[RuleDescription]) -> String {
     out
 }
 
-/// The files of `dir` that are missing or differ from `files`.
+/// The files of `dir` that are missing or differ from `files` (`drklc check` reports each as
+/// an E0903, "run `drklc build`").
 pub fn stale_descriptions(dir: &Path, files: &[DescriptionFile]) -> Vec<StaleFile> {
     files
         .iter()
@@ -518,12 +519,6 @@ pub fn stale_descriptions(dir: &Path, files: &[DescriptionFile]) -> Vec<StaleFil
             }
         })
         .collect()
-}
-
-/// What `drklc check` calls: the files of the descriptions folder `dir` that do not match
-/// the rule base (each one is an E0903, "run `drklc build`").
-pub fn check_descriptions(dir: &Path, vocab: &Vocabulary, rb: &RuleBase) -> Vec<StaleFile> {
-    stale_descriptions(dir, &render_descriptions(&describe_rules(vocab, rb)))
 }
 
 /// Write the files into `dir` (created if missing).

@@ -54,10 +54,9 @@ type Texts = Vec<(String, String)>;
 /// does not compare them).
 fn descriptions(ontology: &Texts, rules: &Texts) -> Option<BTreeMap<&'static str, String>> {
     let out = drklc::check_sources(ontology, rules);
-    let rb = out.rule_base.as_ref()?;
-    let described = drkl_swrl::describe::describe_rules(&out.vocabulary, rb);
     Some(
-        drkl_swrl::describe::render_descriptions(&described)
+        out.descriptions()?
+            .files
             .into_iter()
             .map(|f| (f.name, f.text))
             .collect(),
