@@ -2,40 +2,10 @@
 //! half-written output), the subcommands, and the generated reasoner agreeing with the
 //! reference interpreter (`--rules`) on the bundled example scenes.
 
-use assert_cmd::Command;
+mod support;
+
 use std::path::{Path, PathBuf};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn minimal() -> PathBuf {
-    root().join("runtime/scene/tests/fixtures/minimal.json")
-}
-
-fn drkl() -> Command {
-    Command::cargo_bin("drkl").unwrap()
-}
-
-fn stdout_of(args: &[&str]) -> String {
-    let out = drkl().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "drkl {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
-fn stderr_of_failure(args: &[&str]) -> String {
-    let out = drkl().args(args).output().unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "drkl {args:?} should fail with 1"
-    );
-    String::from_utf8(out.stderr).unwrap()
-}
+use support::{copy_dir, drkl_cmd, drkl_ok, minimal, root, run, stderr_of_failure, stdout_of};
 
 #[test]
 fn reason_json_has_events_and_risks() {
@@ -188,18 +158,15 @@ fn import_highway_env_and_reason_over_it() {
     let dir = tempfile::tempdir().unwrap();
     let log = root().join("runtime/scene/tests/fixtures/highway.jsonl");
     let out = dir.path().join("scenes");
-    drkl()
-        .args([
-            "import",
-            "highway-env",
-            log.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--every",
-            "2",
-        ])
-        .assert()
-        .success();
+    drkl_ok(&[
+        "import",
+        "highway-env",
+        log.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--every",
+        "2",
+    ]);
     let mut names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -227,7 +194,7 @@ fn import_driving_side_overrides_the_importers_reading() {
         let mut cmd = vec!["import", "highway-env", log.to_str().unwrap(), "-o"];
         cmd.push(out.to_str().unwrap());
         cmd.extend_from_slice(args);
-        drkl().args(&cmd).assert().success();
+        drkl_ok(&cmd);
         let scene: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
         let facts = stdout_of(&["facts", out.to_str().unwrap()]);
@@ -240,7 +207,7 @@ fn import_driving_side_overrides_the_importers_reading() {
     assert_eq!(left, "left");
     assert!(facts.contains("#LeftHandTrafficFrame>"), "{facts}");
     assert!(!facts.contains("#RightHandTrafficFrame>"), "{facts}");
-    let bad = drkl()
+    let bad = drkl_cmd()
         .args(["import", "highway-env", log.to_str().unwrap(), "-o"])
         .arg(dir.path().join("x.json"))
         .args(["--driving-side", "middle"])
@@ -275,7 +242,7 @@ fn import_keeps_untrusted_ids_inside_the_output_folder() {
             "2".into(),
         ]
     };
-    drkl().args(args(&out)).assert().success();
+    drkl_ok(&args(&out));
     let names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -294,9 +261,7 @@ fn import_keeps_untrusted_ids_inside_the_output_folder() {
     let blocked = dir.path().join("blocked");
     std::fs::write(&blocked, "a file, not a folder").unwrap();
     let inner = blocked.join("scenes");
-    let out = drkl().args(args(&inner)).output().unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8(out.stderr).unwrap();
+    let err = stderr_of_failure(&args(&inner));
     assert!(err.contains("blocked"), "{err}");
     assert!(!inner.exists());
 
@@ -309,9 +274,7 @@ fn import_keeps_untrusted_ids_inside_the_output_folder() {
     std::fs::create_dir_all(in_the_way.join("keep")).unwrap();
     let older = partial.join(&names[0]);
     std::fs::write(&older, "an older scene").unwrap();
-    let out = drkl().args(args(&partial)).output().unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8(out.stderr).unwrap();
+    let err = stderr_of_failure(&args(&partial));
     assert!(err.contains("a folder of that name is in the way"), "{err}");
     let mut left: Vec<String> = std::fs::read_dir(&partial)
         .unwrap()
@@ -332,18 +295,15 @@ fn import_commonroad_when_the_data_is_there() {
     }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("cutin.json");
-    drkl()
-        .args([
-            "import",
-            "commonroad",
-            data.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--at",
-            "40",
-        ])
-        .assert()
-        .success();
+    drkl_ok(&[
+        "import",
+        "commonroad",
+        data.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--at",
+        "40",
+    ]);
     let scene = drkl_scene::read_scene(&out).unwrap();
     assert_eq!(scene.current_frame, 40);
     stdout_of(&["reason", out.to_str().unwrap()]);
@@ -380,17 +340,14 @@ fn batch_reports_bad_scenes_and_goes_on() {
     );
     std::fs::write(input.join("broken.json"), "{").unwrap();
     let out = dir.path().join("out");
-    let o = drkl()
-        .args([
-            "batch",
-            input.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--jobs",
-            "2",
-        ])
-        .output()
-        .unwrap();
+    let o = run(&[
+        "batch",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ]);
     assert_eq!(o.status.code(), Some(1));
     let table = String::from_utf8(o.stdout).unwrap();
     assert!(table.contains("overspeed_risk"), "{table}");
@@ -487,8 +444,7 @@ fn every_commonroad_scenario_reasons_end_to_end() {
 fn statistics_measure_the_closure_predicate_by_predicate() {
     let scene = root().join("examples/scenes/a5_cut_in.json");
     let scene = scene.to_str().unwrap();
-    let out = drkl().args(["statistics", scene]).output().unwrap();
-    assert!(out.status.success());
+    let out = drkl_ok(&["statistics", scene]);
     let stats: drkl_ir::statistics::Statistics = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(stats.scenes, 1);
     // Two participants: the plans would be fitted to a small scene, which is said.
@@ -534,17 +490,13 @@ fn statistics_measure_the_closure_predicate_by_predicate() {
     // Generated scenes, and folders; with nothing to measure, a clear error.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("stats.json");
-    let run = drkl()
-        .args([
-            "statistics",
-            "--synthetic",
-            "2",
-            "-o",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(run.status.success());
+    let run = drkl_ok(&[
+        "statistics",
+        "--synthetic",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert!(
         run.stderr.is_empty(),
         "{}",
@@ -857,18 +809,14 @@ fn batch_jobs_are_checked_and_capped() {
             jobs.into(),
         ]
     };
-    let o = drkl().args(args("0")).output().unwrap();
-    assert_eq!(o.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = stderr_of_failure(&args("0"));
     assert!(err.contains("--jobs 0: give at least 1"), "{err}");
     assert!(!out.exists());
     // One scene, one worker: a large --jobs starts no thousands of threads (uncapped, this
     // run would start 1000 of them, each with a 64 MiB stack).
-    drkl().args(args("1000")).assert().success();
+    drkl_ok(&args("1000"));
     // Above the maximum, --jobs is refused.
-    let o = drkl().args(args("200000")).output().unwrap();
-    assert_eq!(o.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = stderr_of_failure(&args("200000"));
     assert!(
         err.contains("--jobs 200000: at most 1024 worker threads"),
         "{err}"
@@ -887,16 +835,12 @@ fn batch_warns_about_a_scene_named_summary_json() {
     copy_scenes(&input, &["c1_overspeed.json"]);
     std::fs::copy(minimal(), input.join("summary.json")).unwrap();
     let out = dir.path().join("out");
-    let o = drkl()
-        .args([
-            "batch",
-            input.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(o.status.success());
+    let o = drkl_ok(&[
+        "batch",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("summary.json: skipped") && err.contains("rename the scene"),
@@ -914,15 +858,12 @@ fn batch_warns_about_a_scene_named_summary_json() {
     assert!(err.contains("is not a batch summary"), "{err}");
     assert_eq!(std::fs::read(input.join("summary.json")).unwrap(), before);
     // A summary of an earlier run is skipped without a word.
-    let o = drkl()
-        .args([
-            "batch",
-            out.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = run(&[
+        "batch",
+        out.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(!String::from_utf8_lossy(&o.stderr).contains("skipped"));
     let help = stdout_of(&["batch", "--help"]);
     assert!(
@@ -979,9 +920,7 @@ fn train_planner_checks_its_options_and_outputs_before_training() {
     let mut messages = String::new();
     for (extra, flag) in cases {
         let args = base(&extra);
-        let o = drkl().args(&args).output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        let err = stderr_of_failure(&args);
         assert!(err.contains(flag), "{args:?}: {err}");
         messages.push_str(&err.replace(d.to_str().unwrap(), "<dir>"));
     }
@@ -1203,36 +1142,21 @@ fn a_very_long_rule_runs_through_the_interpreter() {
     std::fs::create_dir(&input).unwrap();
     copy_scenes(&input, &["a1_lead_stopped_at_red.json"]);
     let out = dir.path().join("out");
-    drkl()
-        .args([
-            "batch",
-            input.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .args(["--rules", rules.to_str().unwrap()])
-        .assert()
-        .success();
-    drkl()
-        .args([
-            "reason",
-            input.join("a1_lead_stopped_at_red.json").to_str().unwrap(),
-        ])
-        .args(["--rules", rules.to_str().unwrap()])
-        .assert()
-        .success();
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        if e.path().is_dir() {
-            copy_dir(&e.path(), &to.join(e.file_name()));
-        } else {
-            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
-        }
-    }
+    let rules = rules.to_str().unwrap();
+    drkl_ok(&[
+        "batch",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--rules",
+        rules,
+    ]);
+    drkl_ok(&[
+        "reason",
+        input.join("a1_lead_stopped_at_red.json").to_str().unwrap(),
+        "--rules",
+        rules,
+    ]);
 }
 
 /// `--retrieved` outside `--mode retrieved` would be silently unused: refused.
@@ -1293,10 +1217,7 @@ fn templates_are_checked_by_prompt_and_decide() {
             }
             v
         };
-        let run = |t: &str| {
-            let a = args(t);
-            stderr_of_failure(&a.iter().map(String::as_str).collect::<Vec<_>>())
-        };
+        let run = |t: &str| stderr_of_failure(&args(t));
         let err = run(&empty);
         assert!(
             err.contains(&format!("--template {empty}: the template is empty")),
@@ -1319,11 +1240,18 @@ fn templates_are_checked_by_prompt_and_decide() {
     }
     assert!(!out.exists() && !d.join("ds.json").exists());
     // --template and --prompt together are a usage error.
-    let out = drkl()
-        .args(["decide", s, "--vlm", &rec, "--backend", "replay"])
-        .args(["--template", &unknown, "--prompt", &empty])
-        .output()
-        .unwrap();
+    let out = run(&[
+        "decide",
+        s,
+        "--vlm",
+        &rec,
+        "--backend",
+        "replay",
+        "--template",
+        &unknown,
+        "--prompt",
+        &empty,
+    ]);
     assert_eq!(out.status.code(), Some(2));
     // A good template is what the prompt is made of.
     let good = write(
@@ -1446,7 +1374,7 @@ fn eval_retrieval_reports_bad_scenes_and_exits_1_unless_allowed() {
         v.extend(extra.iter().map(|s| s.to_string()));
         v
     };
-    let out = drkl().args(args(&[])).output().unwrap();
+    let out = run(&args(&[]));
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(
@@ -1467,8 +1395,7 @@ fn eval_retrieval_reports_bad_scenes_and_exits_1_unless_allowed() {
         1
     );
     std::fs::remove_file(&per_scene).unwrap();
-    let out = drkl().args(args(&["--allow-failures"])).output().unwrap();
-    assert_eq!(out.status.code(), Some(0));
+    let out = drkl_ok(&args(&["--allow-failures"]));
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(
         err.contains("warning: skipped ") && err.contains("broken.json"),
@@ -1477,18 +1404,14 @@ fn eval_retrieval_reports_bad_scenes_and_exits_1_unless_allowed() {
     assert!(per_scene.is_file());
     // batch takes the same flag.
     let evidence = dir.path().join("evidence");
-    let out = drkl()
-        .args([
-            "batch",
-            scenes.to_str().unwrap(),
-            "--out",
-            evidence.to_str().unwrap(),
-        ])
-        .arg("--allow-failures")
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0));
-    assert!(String::from_utf8(out.stdout).unwrap().contains("1 failed"));
+    let out = stdout_of(&[
+        "batch",
+        scenes.to_str().unwrap(),
+        "--out",
+        evidence.to_str().unwrap(),
+        "--allow-failures",
+    ]);
+    assert!(out.contains("1 failed"));
     // When no scene can be read, the error lists them (not "no scenes").
     let only_bad = dir.path().join("only-bad");
     std::fs::create_dir(&only_bad).unwrap();
@@ -1546,17 +1469,14 @@ fn batch_workers_refuse_to_write_over_an_input() {
     let out = dir.path().join("out");
     std::fs::create_dir(&out).unwrap();
     std::os::unix::fs::symlink(scenes.join("b.json"), out.join("b.evidence.json")).unwrap();
-    let run = drkl()
-        .args([
-            "batch",
-            scenes.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .args(["--jobs", "2"])
-        .output()
-        .unwrap();
-    assert_eq!(run.status.code(), Some(1));
+    stderr_of_failure(&[
+        "batch",
+        scenes.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ]);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["ok"], 1);

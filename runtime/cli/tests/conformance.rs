@@ -3,46 +3,34 @@
 //! the command's exit status (against a stand-in harness), and, where Pellet is installed
 //! (tools/conformance/setup.sh), a real check of a bundled scene passes.
 
-use assert_cmd::Command;
-use std::path::{Path, PathBuf};
+mod support;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use std::path::{Path, PathBuf};
+use support::{drkl_cmd, drkl_ok, fails, root, run, stderr_of_failure, succeeds};
 
 fn scene(name: &str) -> PathBuf {
     root().join("examples/scenes").join(name)
-}
-
-fn drkl() -> Command {
-    Command::cargo_bin("drkl").unwrap()
-}
-
-fn run(args: &[&str]) -> std::process::Output {
-    drkl().args(args).output().unwrap()
 }
 
 fn path(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
-/// `drkl ARGS…`, which must fail with status 1 (bad input); its error output.
-fn stderr_of_failure(args: &[&str]) -> String {
-    let done = run(args);
-    assert_eq!(done.status.code(), Some(1), "drkl {args:?}");
-    String::from_utf8(done.stderr).unwrap()
-}
-
 /// `drkl conformance --cases-only -o OUT ARGS…`, which must succeed.
+#[track_caller]
 fn write_cases(out: &Path, args: &[&str]) {
     let mut all = vec!["conformance", "--cases-only", "-o", path(out)];
     all.extend_from_slice(args);
-    let done = run(&all);
-    assert!(
-        done.status.success(),
-        "drkl {all:?}: {}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    drkl_ok(&all);
+}
+
+/// `drkl conformance --cases-only -o OUT ARGS…`, which must fail with status 1 (bad input); its
+/// error output.
+#[track_caller]
+fn cases_error(out: &Path, args: &[&str]) -> String {
+    let mut all = vec!["conformance", "--cases-only", "-o", path(out)];
+    all.extend_from_slice(args);
+    stderr_of_failure(&all)
 }
 
 const A: &str = "a1_lead_stopped_at_red.json";
@@ -144,14 +132,7 @@ fn bad_input_writes_nothing() {
     // A bad scene among good ones: named, status 1, no folder.
     let bad = dir.path().join("bad.json");
     std::fs::write(&bad, "{ \"version\": 1, ").unwrap();
-    let err = stderr_of_failure(&[
-        "conformance",
-        "--cases-only",
-        "-o",
-        path(&out),
-        path(&scene(A)),
-        path(&bad),
-    ]);
+    let err = cases_error(&out, &[path(&scene(A)), path(&bad)]);
     assert!(err.contains("bad.json"), "{err}");
     assert!(!out.exists());
 
@@ -159,14 +140,7 @@ fn bad_input_writes_nothing() {
     let other = dir.path().join("elsewhere");
     std::fs::create_dir(&other).unwrap();
     std::fs::copy(scene(A), other.join(A)).unwrap();
-    let err = stderr_of_failure(&[
-        "conformance",
-        "--cases-only",
-        "-o",
-        path(&out),
-        path(&scene(A)),
-        path(&other.join(A)),
-    ]);
+    let err = cases_error(&out, &[path(&scene(A)), path(&other.join(A))]);
     assert!(
         err.contains("would both be the case scene-a1_lead_stopped_at_red"),
         "{err}"
@@ -204,13 +178,7 @@ fn the_harness_files_are_written_as_one_step() {
 
     let file = dir.path().join("conf.txt");
     std::fs::write(&file, "not a folder").unwrap();
-    let err = stderr_of_failure(&[
-        "conformance",
-        "--cases-only",
-        "-o",
-        path(&file),
-        path(&scene(A)),
-    ]);
+    let err = cases_error(&file, &[path(&scene(A))]);
     assert!(
         err.contains(&format!(
             "-o {}: a file of that name is in the way",
@@ -220,13 +188,7 @@ fn the_harness_files_are_written_as_one_step() {
     );
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder");
     let below = file.join("conf");
-    let err = stderr_of_failure(&[
-        "conformance",
-        "--cases-only",
-        "-o",
-        path(&below),
-        path(&scene(A)),
-    ]);
+    let err = cases_error(&below, &[path(&scene(A))]);
     assert!(err.contains("is a file, not a folder"), "{err}");
 
     // A folder where one file of B's case goes: A's case and the ontology are not written
@@ -313,28 +275,13 @@ sys.exit(verdict)
         "5",
         path(&a),
     ];
-    let done = drkl()
-        .args(args)
-        .env("STAND_IN_VERDICT", "0")
-        .output()
-        .unwrap();
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    let done = succeeds(drkl_cmd().args(args).env("STAND_IN_VERDICT", "0"));
     assert!(String::from_utf8_lossy(&done.stdout).contains("stand-in: 1 case(s), verdict 0"));
     let report = std::fs::read_to_string(out.join("report.json")).unwrap();
     assert_eq!(report, r#"{"cases": ["scene-a1_lead_stopped_at_red"]}"#);
     assert!(!stale.exists());
 
-    let done = drkl()
-        .args(args)
-        .env("STAND_IN_VERDICT", "1")
-        .output()
-        .unwrap();
-    assert_eq!(done.status.code(), Some(1));
-    let err = String::from_utf8(done.stderr).unwrap();
+    let err = fails(drkl_cmd().args(args).env("STAND_IN_VERDICT", "1"));
     assert!(
         err.contains("the Pellet check failed (exit status 1)"),
         "{err}"
@@ -361,13 +308,8 @@ fn a_bundled_scene_agrees_with_pellet() {
     }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("conf");
-    let done = run(&["conformance", "-o", path(&out), path(&scene(A))]);
+    let done = drkl_ok(&["conformance", "-o", path(&out), path(&scene(A))]);
     let stdout = String::from_utf8_lossy(&done.stdout);
-    assert!(
-        done.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
     assert!(
         stdout.contains("ok   scene-a1_lead_stopped_at_red"),
         "{stdout}"

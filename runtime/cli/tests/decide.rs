@@ -1,8 +1,11 @@
 //! `drkl decide` through the binary: the risk-evidence prompt reaches a local chat-completions
 //! server on 127.0.0.1, the answer is printed and d_s written.
 
-use drkl_test_support::Server;
-use std::path::{Path, PathBuf};
+mod support;
+
+use drkl_test_support::{camera_images, Server};
+use std::path::Path;
+use support::{drkl_cmd, drkl_ok, fails, minimal, root, stderr_of_failure, succeeds};
 
 const ANSWER: &str = "SCENE:\nStraight two-lane road; car 7 ahead slows down.\nEVENTS:\n- car 7 decelerates\nRISKS:\n- car 7 -> ego: rear-end risk\nDECISION:\nBrake gently and keep the lane.\n<lon:decelerate_gently> <lat:keep_lane> <plan>";
 
@@ -40,25 +43,13 @@ const NUMBERS: [&str; 6] = ["no", "one", "two", "three", "four", "five"];
 fn decide_describes_the_images_it_sends() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let png = drkl_vlm::bev::render(
-        &drkl_vlm::bev::BevScene::default(),
-        drkl_vlm::bev::BevStyle {
-            size_px: 16,
-            half_extent_m: 5.0,
-        },
-    )
-    .unwrap();
-    let cams: Vec<String> = (0..2)
-        .map(|i| {
-            let p = d.join(format!("cam-{i}.png"));
-            std::fs::write(&p, &png.bytes).unwrap();
-            p.display().to_string()
-        })
+    let cams: Vec<String> = camera_images(d, 2)
+        .iter()
+        .map(|p| p.display().to_string())
         .collect();
-    let full = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples/scenes/d4_paper_hidden_pedestrian.json");
+    let full = root().join("examples/scenes/d4_paper_hidden_pedestrian.json");
     let full = full.to_str().unwrap().to_string();
-    let short = fixture().to_str().unwrap().to_string();
+    let short = minimal().to_str().unwrap().to_string();
     let cases: Vec<(&str, Vec<&str>, usize, &str)> = vec![
         (&full, vec![], 5, "rendered bird's-eye views"),
         (&short, vec![], 3, "rendered bird's-eye views"),
@@ -80,18 +71,12 @@ fn decide_describes_the_images_it_sends() {
         let server = Server::chat(ANSWER);
         let url = &server.url;
         let record = d.join(format!("rec-{i}.jsonl"));
-        let out = assert_cmd::Command::cargo_bin("drkl")
-            .unwrap()
-            .args(["decide", scene, "--vlm", url, "--json", "--mode", "none"])
-            .args(["--record", record.to_str().unwrap()])
-            .args(["-o", d.join(format!("ds-{i}.json")).to_str().unwrap()])
-            .args(&extra)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{extra:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
+        let out = succeeds(
+            drkl_cmd()
+                .args(["decide", scene, "--vlm", url, "--json", "--mode", "none"])
+                .args(["--record", record.to_str().unwrap()])
+                .args(["-o", d.join(format!("ds-{i}.json")).to_str().unwrap()])
+                .args(&extra),
         );
         let (captions, prompt) = images_and_prompt(&only_request(&server));
         assert_eq!(captions.len(), n, "{extra:?}: {captions:?}");
@@ -120,45 +105,22 @@ fn decide_describes_the_images_it_sends() {
 
     // prompt-v1: the paper's sentence, whatever is sent, and named so.
     let server = Server::chat(ANSWER);
-    let out = assert_cmd::Command::cargo_bin("drkl")
-        .unwrap()
-        .args([
-            "decide",
-            &short,
-            "--vlm",
-            &server.url,
-            "--json",
-            "--prompt-version",
-            "v1",
-        ])
-        .args(["-o", d.join("ds-v1.json").to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = drkl_ok(&[
+        "decide",
+        &short,
+        "--vlm",
+        &server.url,
+        "--json",
+        "--prompt-version",
+        "v1",
+        "-o",
+        d.join("ds-v1.json").to_str().unwrap(),
+    ]);
     let (captions, prompt) = images_and_prompt(&only_request(&server));
     assert_eq!(captions.len(), 3);
     assert!(prompt.starts_with("You are the decision module of an automated vehicle. You see the current front-camera frame and four earlier frames sampled at 2 Hz.\n"), "{prompt}");
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["prompt_version"], "prompt-v1");
-}
-
-/// `drkl ARGS…`, which must succeed.
-fn drkl_ok(args: &[&str]) -> std::process::Output {
-    let out = assert_cmd::Command::cargo_bin("drkl")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "drkl {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
 }
 
 /// A prompt given whole (`drkl prompt -o FILE`, then `drkl decide --prompt FILE`) is sent as
@@ -169,7 +131,7 @@ fn drkl_ok(args: &[&str]) -> std::process::Output {
 fn a_prompt_file_has_the_version_stated_or_unknown() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let short = fixture().to_str().unwrap().to_string();
+    let short = minimal().to_str().unwrap().to_string();
     let p = d.join("p.txt").to_str().unwrap().to_string();
     let ds = d.join("ds.json").to_str().unwrap().to_string();
     drkl_ok(&[
@@ -229,19 +191,18 @@ fn a_prompt_file_has_the_version_stated_or_unknown() {
     std::fs::write(&empty, "\n").unwrap();
     let ds_empty = d.join("ds-empty.json").to_str().unwrap().to_string();
     let server = Server::chat(ANSWER);
-    let out = assert_cmd::Command::cargo_bin("drkl")
-        .unwrap()
-        .args(["decide", &short, "--vlm", &server.url, "-o", &ds_empty])
-        .args([
-            "--prompt",
-            empty.to_str().unwrap(),
-            "--prompt-version",
-            "v2",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr_of_failure(&[
+        "decide",
+        &short,
+        "--vlm",
+        &server.url,
+        "-o",
+        &ds_empty,
+        "--prompt",
+        empty.to_str().unwrap(),
+        "--prompt-version",
+        "v2",
+    ]);
     assert!(
         err.contains(&format!("--prompt {}: the file is empty", empty.display())),
         "{err}"
@@ -250,35 +211,22 @@ fn a_prompt_file_has_the_version_stated_or_unknown() {
     assert!(!Path::new(&ds_empty).exists());
 }
 
-fn fixture() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scene/tests/fixtures/minimal.json")
-}
-
 #[test]
 fn decide_sends_the_evidence_prompt_and_writes_d_s() {
     let dir = tempfile::tempdir().unwrap();
     let ds = dir.path().join("minimal.ds.json");
     let server = Server::chat(ANSWER);
-    let out = assert_cmd::Command::cargo_bin("drkl")
-        .unwrap()
-        .args([
-            "decide",
-            fixture().to_str().unwrap(),
-            "--vlm",
-            &server.url,
-            "--mode",
-            "both",
-            "--out",
-            ds.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let out = drkl_ok(&[
+        "decide",
+        minimal().to_str().unwrap(),
+        "--vlm",
+        &server.url,
+        "--mode",
+        "both",
+        "--out",
+        ds.to_str().unwrap(),
+    ]);
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     assert!(
         stdout.starts_with("SCENE:\nStraight two-lane road"),
         "{stdout}"
@@ -309,20 +257,15 @@ fn decide_sends_the_evidence_prompt_and_writes_d_s() {
 
 #[test]
 fn decide_rejects_retrieved_mode_without_a_prompt_file() {
-    let out = assert_cmd::Command::cargo_bin("drkl")
-        .unwrap()
-        .args([
-            "decide",
-            fixture().to_str().unwrap(),
-            "--vlm",
-            "http://127.0.0.1:9",
-            "--mode",
-            "retrieved",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    insta::assert_snapshot!(String::from_utf8_lossy(&out.stderr).trim_end(), @"error: --mode retrieved needs the retrieved rule ids: write the prompt with `drkl prompt --mode retrieved --retrieved …` and pass it with --prompt FILE");
+    let err = stderr_of_failure(&[
+        "decide",
+        minimal().to_str().unwrap(),
+        "--vlm",
+        "http://127.0.0.1:9",
+        "--mode",
+        "retrieved",
+    ]);
+    insta::assert_snapshot!(err.trim_end(), @"error: --mode retrieved needs the retrieved rule ids: write the prompt with `drkl prompt --mode retrieved --retrieved …` and pass it with --prompt FILE");
 }
 
 /// A replayed recording is not recorded again: `--record` with `--backend replay` would be
@@ -333,15 +276,13 @@ fn decide_refuses_record_with_replay() {
     let recording = dir.path().join("rec.jsonl");
     std::fs::write(&recording, "").unwrap();
     let again = dir.path().join("again.jsonl");
-    let out = assert_cmd::Command::cargo_bin("drkl")
-        .unwrap()
-        .args(["decide", fixture().to_str().unwrap(), "--backend", "replay"])
-        .args(["--vlm", recording.to_str().unwrap()])
-        .args(["--record", again.to_str().unwrap()])
-        .args(["-o", dir.path().join("d.json").to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    insta::assert_snapshot!(String::from_utf8_lossy(&out.stderr).trim_end(), @"error: --record: a replayed recording is not recorded again; drop --record, or record from a live backend (openai or sglang)");
+    let err = fails(
+        drkl_cmd()
+            .args(["decide", minimal().to_str().unwrap(), "--backend", "replay"])
+            .args(["--vlm", recording.to_str().unwrap()])
+            .args(["--record", again.to_str().unwrap()])
+            .args(["-o", dir.path().join("d.json").to_str().unwrap()]),
+    );
+    insta::assert_snapshot!(err.trim_end(), @"error: --record: a replayed recording is not recorded again; drop --record, or record from a live backend (openai or sglang)");
     assert!(!again.exists() && !dir.path().join("d.json").exists());
 }

@@ -1,15 +1,12 @@
 //! `drkl eval retrieval`: the table is recomputable from the per-scene file it writes, the
 //! SWRL-activated row scores 100 % by construction, and bad arguments fail clearly.
 
-use assert_cmd::Command;
+mod support;
+
 use drkl_test_support::Server;
 use serde_json::Value;
 use std::collections::BTreeSet;
-use std::path::PathBuf;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use support::{drkl_cmd, fails, root, stderr_of_failure, succeeds};
 
 fn set(v: &Value) -> BTreeSet<String> {
     v.as_array()
@@ -45,26 +42,20 @@ fn recompute(lines: &[Value], key: &str, pool: &str) -> (Option<f64>, Option<f64
 fn table_is_recomputable_from_the_per_scene_file() {
     let dir = tempfile::tempdir().unwrap();
     let per_scene = dir.path().join("scenes.jsonl");
-    let out = Command::cargo_bin("drkl")
-        .unwrap()
-        .args(["eval", "retrieval"])
-        .arg(root().join("examples/scenes"))
-        .args([
-            "--generate",
-            "20",
-            "--k",
-            "5,16",
-            "--format",
-            "json",
-            "--per-scene",
-        ])
-        .arg(&per_scene)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeeds(
+        drkl_cmd()
+            .args(["eval", "retrieval"])
+            .arg(root().join("examples/scenes"))
+            .args([
+                "--generate",
+                "20",
+                "--k",
+                "5,16",
+                "--format",
+                "json",
+                "--per-scene",
+            ])
+            .arg(&per_scene),
     );
     let table: Value = serde_json::from_slice(&out.stdout).unwrap();
     let lines: Vec<Value> = std::fs::read_to_string(&per_scene)
@@ -127,13 +118,8 @@ fn table_is_recomputable_from_the_per_scene_file() {
 
 #[test]
 fn depth_zero_is_rejected() {
-    let out = Command::cargo_bin("drkl")
-        .unwrap()
-        .args(["eval", "retrieval", "--generate", "1", "--k", "0"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--k"));
+    let err = stderr_of_failure(&["eval", "retrieval", "--generate", "1", "--k", "0"]);
+    assert!(err.contains("--k"));
 }
 
 /// The ids a baseline retrieved for a scene feed `drkl prompt --mode retrieved --retrieved @FILE`,
@@ -146,18 +132,12 @@ fn retrieved_ids_feed_the_prompt() {
     let scene = root().join("examples/scenes/a2_lead_hard_braking.json");
     std::fs::copy(&scene, scenes.join("a2_lead_hard_braking.json")).unwrap();
     let ids_dir = dir.path().join("ids");
-    let out = Command::cargo_bin("drkl")
-        .unwrap()
-        .args(["eval", "retrieval"])
-        .arg(&scenes)
-        .args(["--k", "5", "--format", "json", "--ids-dir"])
-        .arg(&ids_dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        drkl_cmd()
+            .args(["eval", "retrieval"])
+            .arg(&scenes)
+            .args(["--k", "5", "--format", "json", "--ids-dir"])
+            .arg(&ids_dir),
     );
     for method in ["KnowVal@5", "DriveReg@5"] {
         let file = ids_dir.join(format!("a2_lead_hard_braking.{method}.txt"));
@@ -167,18 +147,12 @@ fn retrieved_ids_feed_the_prompt() {
             .map(str::to_string)
             .collect();
         assert!(!ids.is_empty() && ids.len() <= 5, "{method}: {ids:?}");
-        let prompt = Command::cargo_bin("drkl")
-            .unwrap()
-            .arg("prompt")
-            .arg(&scene)
-            .args(["--mode", "retrieved", "--retrieved"])
-            .arg(format!("@{}", file.display()))
-            .output()
-            .unwrap();
-        assert!(
-            prompt.status.success(),
-            "{}",
-            String::from_utf8_lossy(&prompt.stderr)
+        let prompt = succeeds(
+            drkl_cmd()
+                .arg("prompt")
+                .arg(&scene)
+                .args(["--mode", "retrieved", "--retrieved"])
+                .arg(format!("@{}", file.display())),
         );
         let text = String::from_utf8_lossy(&prompt.stdout);
         assert!(text.contains("Retrieved risk rules"), "{text}");
@@ -214,28 +188,22 @@ fn vlm_query_source_asks_a_local_server() {
     let per_scene = dir.path().join("scenes.jsonl");
     // Answers every request with `DESCRIPTION`.
     let server = Server::chat(DESCRIPTION);
-    let out = Command::cargo_bin("drkl")
-        .unwrap()
-        .args(["eval", "retrieval"])
-        .arg(&scenes)
-        .args([
-            "--k",
-            "5",
-            "--format",
-            "json",
-            "--query-source",
-            "vlm",
-            "--vlm",
-            &server.url,
-        ])
-        .arg("--per-scene")
-        .arg(&per_scene)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeeds(
+        drkl_cmd()
+            .args(["eval", "retrieval"])
+            .arg(&scenes)
+            .args([
+                "--k",
+                "5",
+                "--format",
+                "json",
+                "--query-source",
+                "vlm",
+                "--vlm",
+                &server.url,
+            ])
+            .arg("--per-scene")
+            .arg(&per_scene),
     );
     let table: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(table["scenes"], 2);
@@ -267,42 +235,32 @@ fn vlm_query_source_asks_a_local_server() {
         assert_eq!(l["query"]["summary"], "A truck brakes before a crosswalk.");
     }
     // Without a server the option is refused, naming what is missing.
-    let out = Command::cargo_bin("drkl")
-        .unwrap()
-        .args([
-            "eval",
-            "retrieval",
-            "--generate",
-            "1",
-            "--query-source",
-            "vlm",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--vlm URL"));
+    let err = stderr_of_failure(&[
+        "eval",
+        "retrieval",
+        "--generate",
+        "1",
+        "--query-source",
+        "vlm",
+    ]);
+    assert!(err.contains("--vlm URL"));
 }
 
 /// A depth given twice is refused (once it corrupted the table: the duplicate retrievals
 /// shifted every method's scenes against the references); repeated runs of a depth agree.
 #[test]
 fn a_repeated_depth_is_refused_and_depths_do_not_mix() {
-    let run = |k: &str| {
-        Command::cargo_bin("drkl")
-            .unwrap()
-            .args(["eval", "retrieval"])
+    let eval = |k: &str| {
+        let mut cmd = drkl_cmd();
+        cmd.args(["eval", "retrieval"])
             .arg(root().join("examples/scenes"))
-            .args(["--k", k, "--format", "json"])
-            .output()
-            .unwrap()
+            .args(["--k", k, "--format", "json"]);
+        cmd
     };
-    let o = run("5,5");
-    assert_eq!(o.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = fails(&mut eval("5,5"));
     assert!(err.contains("--k 5,5: depth 5 is given twice"), "{err}");
     let rows = |k: &str| -> Vec<Value> {
-        let o = run(k);
-        assert!(o.status.success());
+        let o = succeeds(&mut eval(k));
         let t: Value = serde_json::from_slice(&o.stdout).unwrap();
         t["rows"].as_array().unwrap().clone()
     };

@@ -12,9 +12,9 @@ mod support;
 
 use proptest::prelude::*;
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::OnceLock;
-use support::{cases, drkl, root};
+use support::{cases, copy_dir, drkl, root};
 
 /// The rule files, as (path under rules-src, text).
 fn rule_files() -> &'static [(PathBuf, String)] {
@@ -147,19 +147,6 @@ fn rule_edit() -> impl Strategy<Value = RuleEdit> {
         any::<usize>().prop_map(|at| RuleEdit::DeleteCondition { at }),
         any::<usize>().prop_map(|at| RuleEdit::RepeatCondition { at }),
     ]
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap().flatten() {
-        let p = e.path();
-        let dest = to.join(e.file_name());
-        if p.is_dir() {
-            copy_dir(&p, &dest);
-        } else {
-            std::fs::copy(&p, &dest).unwrap();
-        }
-    }
 }
 
 const SCENES: &[&str] = &[

@@ -2,41 +2,39 @@
 //! training run on synthetic scenes, planning one scene with the fallback and with a local
 //! chat-completions stand-in on 127.0.0.1, and the evaluation table in JSON.
 
+mod support;
+
 use std::path::Path;
 
-use assert_cmd::Command;
 use drkl_test_support::Server;
+use support::{drkl_cmd, succeeds};
 
 const ANSWER: &str = "SCENE:\nThree-lane road.\nEVENTS:\n- none\nRISKS:\n- none\nDECISION:\nSlow down and keep the lane.\n<lon:decelerate_strongly> <lat:keep_lane> <plan>";
-
-fn drkl() -> Command {
-    Command::cargo_bin("drkl").unwrap()
-}
 
 fn train(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf) {
     let ckpt = dir.join("planner.safetensors");
     let scenes = dir.join("scenes");
-    drkl()
-        .args([
-            "train-planner",
-            "--synthetic",
-            "24",
-            "--stage1-steps",
-            "3",
-            "--stage2-steps",
-            "3",
-            "--batch-size",
-            "8",
-            "--quiet",
-            "--export-count",
-            "6",
-        ])
-        .arg("-o")
-        .arg(&ckpt)
-        .arg("--export-synthetic")
-        .arg(&scenes)
-        .assert()
-        .success();
+    succeeds(
+        drkl_cmd()
+            .args([
+                "train-planner",
+                "--synthetic",
+                "24",
+                "--stage1-steps",
+                "3",
+                "--stage2-steps",
+                "3",
+                "--batch-size",
+                "8",
+                "--quiet",
+                "--export-count",
+                "6",
+            ])
+            .arg("-o")
+            .arg(&ckpt)
+            .arg("--export-synthetic")
+            .arg(&scenes),
+    );
     (ckpt, scenes)
 }
 
@@ -55,16 +53,16 @@ fn train_plan_and_evaluate() {
     files.sort();
     assert_eq!(files.len(), 6);
     let out = tmp.path().join("plan.json");
-    let run = drkl()
-        .arg("plan")
-        .arg(&files[1])
-        .arg("-o")
-        .arg(&out)
-        .arg("--checkpoint")
-        .arg(&ckpt)
-        .assert()
-        .success();
-    let stdout = String::from_utf8(run.get_output().stdout.clone()).unwrap();
+    let run = succeeds(
+        drkl_cmd()
+            .arg("plan")
+            .arg(&files[1])
+            .arg("-o")
+            .arg(&out)
+            .arg("--checkpoint")
+            .arg(&ckpt),
+    );
+    let stdout = String::from_utf8(run.stdout).unwrap();
     assert!(stdout.contains("fallback"), "{stdout}");
     let plan: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
@@ -78,17 +76,17 @@ fn train_plan_and_evaluate() {
     // states, so d_s is the fallback embedding of the VLM's tokens).
     let server = Server::chat(ANSWER);
     let out_vlm = tmp.path().join("plan_vlm.json");
-    drkl()
-        .arg("plan")
-        .arg(&files[1])
-        .arg("-o")
-        .arg(&out_vlm)
-        .arg("--checkpoint")
-        .arg(&ckpt)
-        .arg("--vlm")
-        .arg(&server.url)
-        .assert()
-        .success();
+    succeeds(
+        drkl_cmd()
+            .arg("plan")
+            .arg(&files[1])
+            .arg("-o")
+            .arg(&out_vlm)
+            .arg("--checkpoint")
+            .arg(&ckpt)
+            .arg("--vlm")
+            .arg(&server.url),
+    );
     let plan: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out_vlm).unwrap()).unwrap();
     assert_eq!(plan["decision"]["origin"], "vlm");
@@ -99,14 +97,14 @@ fn train_plan_and_evaluate() {
         "one well-formed answer is asked once"
     );
 
-    let eval = drkl()
-        .args(["eval", "planning"])
-        .arg(&scenes)
-        .args(["--all", "--format", "json", "--checkpoint"])
-        .arg(&ckpt)
-        .assert()
-        .success();
-    let rows: serde_json::Value = serde_json::from_slice(&eval.get_output().stdout).unwrap();
+    let eval = succeeds(
+        drkl_cmd()
+            .args(["eval", "planning"])
+            .arg(&scenes)
+            .args(["--all", "--format", "json", "--checkpoint"])
+            .arg(&ckpt),
+    );
+    let rows: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
     let names: Vec<&str> = rows
         .as_array()
         .unwrap()
@@ -134,7 +132,7 @@ fn train_plan_and_evaluate() {
         }
         assert_eq!(r["scenes"], 6);
     }
-    let caption = String::from_utf8(eval.get_output().stderr.clone()).unwrap();
+    let caption = String::from_utf8(eval.stderr).unwrap();
     assert!(caption.contains("fallback"), "{caption}");
 }
 
@@ -152,7 +150,7 @@ fn a_missing_checkpoint_says_how_to_make_one() {
         .unwrap()
         .unwrap()
         .path();
-    let run = drkl()
+    let run = drkl_cmd()
         .arg("plan")
         .arg(&file)
         .arg("--checkpoint")

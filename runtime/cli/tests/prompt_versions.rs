@@ -2,19 +2,13 @@
 //! decide` sends with the prompt for the same scene and options; prompt-v1 (`--prompt-version
 //! v1`) keeps the paper's fixed sentence.
 
-use assert_cmd::Command;
-use std::path::PathBuf;
+mod support;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use support::{minimal, root, run, stdout_of};
 
 /// Current frame at 1 s, frames every 0.5 s: 1 s of history.
 fn short_history() -> String {
-    root()
-        .join("runtime/scene/tests/fixtures/minimal.json")
-        .display()
-        .to_string()
+    minimal().display().to_string()
 }
 
 /// Current frame at 2 s, frames every 0.5 s: the paper's 2 s of history.
@@ -23,20 +17,6 @@ fn full_history() -> String {
         .join("examples/scenes/d4_paper_hidden_pedestrian.json")
         .display()
         .to_string()
-}
-
-fn stdout_of(args: &[&str]) -> String {
-    let out = Command::cargo_bin("drkl")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "drkl {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
 }
 
 const V1_LINE: &str = "You are the decision module of an automated vehicle. You see the current front-camera frame and four earlier frames sampled at 2 Hz.";
@@ -135,12 +115,14 @@ fn own_templates_may_describe_the_visual_input() {
         p.starts_with("IMAGES: You see three rendered bird's-eye views"),
         "{p}"
     );
-    let out = Command::cargo_bin("drkl")
-        .unwrap()
-        .args(["prompt", &short_history(), "--template", t])
-        .args(["--prompt-version", "v1"])
-        .output()
-        .unwrap();
+    let out = run(&[
+        "prompt",
+        &short_history(),
+        "--template",
+        t,
+        "--prompt-version",
+        "v1",
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("cannot be used with"), "{err}");

@@ -1,12 +1,11 @@
 //! The input registry is per invocation: commands run at once in one process (as the
 //! in-process tests are) never see, or reset, each other's inputs.
 
-use std::path::{Path, PathBuf};
+mod support;
 
-fn minimal() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../runtime/scene/tests/fixtures/minimal.json")
-}
+#[cfg(unix)]
+use std::path::Path;
+use support::minimal;
 
 /// One thread runs `drkl batch` where one evidence file would replace an input scene (a
 /// symbolic link to it sits in `--out`): refused, each time, by the worker that reasons over

@@ -11,10 +11,15 @@
 //! library's public API and its feature set (a feature switched on by one crate's tests is on
 //! for every crate built with them). This crate depends on nothing of DRKL, so it adds no
 //! dependency cycle, and it never reaches a non-test build.
+//!
+//! It also holds what several test files make alike: the tests' one image, [`tiny_png`] (a
+//! checked-in PNG, since drawing one would take `drkl-vlm`'s renderer, a dependency cycle), and
+//! the text of a small scene file, [`scene_text`].
 
 use std::collections::VecDeque;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{TcpListener, TcpStream};
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::thread;
 use std::time::Duration;
@@ -275,6 +280,52 @@ pub fn generate_response(pieces: &[&str], prompt_rows: usize) -> String {
     .to_string()
 }
 
+/// A 16 × 16 px PNG, `fixtures/tiny.png`: `drkl_vlm::bev::render` of an empty
+/// `BevScene` at `BevStyle { size_px: 16, half_extent_m: 5.0 }`, rendered once and checked in.
+/// The stand-in for a camera image wherever any PNG will do (`drkl-vlm`'s `visual_input` tests
+/// check that it decodes).
+pub fn tiny_png() -> &'static [u8] {
+    include_bytes!("../fixtures/tiny.png")
+}
+
+/// Writes [`tiny_png`] to `dir/cam-0.png` … `dir/cam-{n-1}.png`, oldest first, as the images a
+/// `--camera` option takes; their paths.
+pub fn camera_images(dir: &Path, n: usize) -> Vec<PathBuf> {
+    (0..n)
+        .map(|i| {
+            let path = dir.join(format!("cam-{i}.png"));
+            std::fs::write(&path, tiny_png())
+                .unwrap_or_else(|e| panic!("writing {}: {e}", path.display()));
+            path
+        })
+        .collect()
+}
+
+/// A scene file's text: scene `id` with a frame at each of `times` (s), the last the current
+/// frame; the ego (4.5 × 1.8 m) drives along x at 10 m/s, from x = 0 at t = 0, on one straight
+/// lane `l1`; `agents` is the scene's `agents` array, as JSON.
+pub fn scene_text(id: &str, times: &[f64], agents: &str) -> String {
+    let frames: Vec<String> = times
+        .iter()
+        .enumerate()
+        .map(|(i, t)| format!(r#"{{"id": {i}, "t": {t}}}"#))
+        .collect();
+    let states: Vec<String> = times
+        .iter()
+        .enumerate()
+        .map(|(i, t)| format!(r#"{{"frame": {i}, "position": [{}, 0.0], "heading": 0.0, "velocity": [10.0, 0.0]}}"#, 10.0 * t))
+        .collect();
+    format!(
+        r#"{{"version": 1, "id": "{id}", "frames": [{}], "current_frame": {},
+            "ego": {{"size": {{"length": 4.5, "width": 1.8}}, "states": [{}]}},
+            "agents": {agents},
+            "map": {{"lanes": [{{"id": "l1", "centerline": [[-50.0, 0.0], [150.0, 0.0]], "width": 3.5}}]}}}}"#,
+        frames.join(","),
+        times.len() - 1,
+        states.join(","),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -303,6 +354,19 @@ mod tests {
         assert_eq!(server.bodies(), ["{\"n\":1}", "{\"n\":2}"]);
         assert_eq!(server.received()[0].path, "/v1/chat/completions");
         assert_eq!(server.received()[1].json()["n"], 2);
+    }
+
+    #[test]
+    fn the_camera_images_are_the_tiny_png() {
+        assert!(tiny_png().starts_with(b"\x89PNG\r\n\x1a\n"));
+        let dir = std::env::temp_dir().join(format!("drkl-test-support-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let images = camera_images(&dir, 2);
+        assert_eq!(images, [dir.join("cam-0.png"), dir.join("cam-1.png")]);
+        for p in &images {
+            assert_eq!(std::fs::read(p).unwrap(), tiny_png());
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

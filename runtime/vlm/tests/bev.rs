@@ -1,5 +1,6 @@
 //! The bird's-eye-view stand-in: geometry of the rendering and the frames drawn for a scene.
 
+use drkl_test_support::scene_text;
 use drkl_vlm::bev::{self, AgentKind, BevAgent, BevLane, BevScene, BevStyle, Footprint};
 use tiny_skia::Pixmap;
 
@@ -99,28 +100,15 @@ fn the_view_is_ego_centred_with_the_heading_up() {
     }
 }
 
+/// A scene of `times` (s), the last the current frame, with a pedestrian standing 30 m ahead
+/// in the current frame.
 fn scene_json(times: &[f64]) -> String {
-    let frames: Vec<String> = times
-        .iter()
-        .enumerate()
-        .map(|(i, t)| format!(r#"{{"id": {i}, "t": {t}}}"#))
-        .collect();
-    let states: Vec<String> = times
-        .iter()
-        .enumerate()
-        .map(|(i, t)| format!(r#"{{"frame": {i}, "position": [{}, 0.0], "heading": 0.0, "velocity": [10.0, 0.0]}}"#, 10.0 * t))
-        .collect();
-    format!(
-        r#"{{"version": 1, "id": "bev-test", "frames": [{}], "current_frame": {},
-            "ego": {{"size": {{"length": 4.5, "width": 1.8}}, "states": [{}]}},
-            "agents": [{{"id": 3, "category": "pedestrian", "size": {{"length": 0.6, "width": 0.6}},
-                        "states": [{{"frame": {}, "position": [30.0, 4.0], "heading": 3.1, "velocity": [0.0, 0.0]}}]}}],
-            "map": {{"lanes": [{{"id": "l1", "centerline": [[-50.0, 0.0], [150.0, 0.0]], "width": 3.5}}]}}}}"#,
-        frames.join(","),
-        times.len() - 1,
-        states.join(","),
-        times.len() - 1,
-    )
+    let current = times.len() - 1;
+    let pedestrian = format!(
+        r#"[{{"id": 3, "category": "pedestrian", "size": {{"length": 0.6, "width": 0.6}},
+              "states": [{{"frame": {current}, "position": [30.0, 4.0], "heading": 3.1, "velocity": [0.0, 0.0]}}]}}]"#
+    );
+    scene_text("bev-test", times, &pedestrian)
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! `drkl decide` end to end: scene file in, four-level answer printed, d_s written.
 
 use clap::Parser;
-use drkl_test_support::{chat_response, generate_response, Action, Server};
+use drkl_test_support::{camera_images, chat_response, generate_response, Action, Server};
 use drkl_vlm::cli::{decide, DecideArgs, DecideCommandError};
 use drkl_vlm::DecisionRepr;
 use std::path::PathBuf;
@@ -207,17 +207,7 @@ fn decide_replays_a_recording_and_reports_a_missing_prompt() {
 fn camera_images_replace_the_rendered_frames() {
     let dir = scratch("camera");
     let scene = scene_file(&dir);
-    let png = drkl_vlm::bev::render(
-        &drkl_vlm::bev::BevScene::default(),
-        drkl_vlm::bev::BevStyle {
-            size_px: 16,
-            half_extent_m: 5.0,
-        },
-    )
-    .unwrap();
-    let (older, current) = (dir.join("cam-0.png"), dir.join("cam-1.png"));
-    std::fs::write(&older, &png.bytes).unwrap();
-    std::fs::write(&current, &png.bytes).unwrap();
+    let [older, current]: [PathBuf; 2] = camera_images(&dir, 2).try_into().unwrap();
     let server = Server::start(vec![Action::Json(200, chat_response(ANSWER))]);
     let ds = dir.join("d_s.json");
     let args = parse(&[

@@ -2,10 +2,12 @@
 //! carries, and, before any image is made, from the same rule `drkl decide` sends frames by.
 
 use clap::Parser;
+use drkl_test_support::{camera_images, scene_text, tiny_png};
 use drkl_vlm::bev::BEV_VIEW;
 use drkl_vlm::cli::{frames, visual_input, CameraArgs};
-use drkl_vlm::request::{FrameSlot, VisualInput};
-use std::path::PathBuf;
+use drkl_vlm::request::{FrameSlot, ImageMime, VisualInput};
+use drkl_vlm::Image;
+use tiny_skia::Pixmap;
 
 fn input(view: &str, offsets: &[f64]) -> VisualInput {
     VisualInput {
@@ -62,25 +64,7 @@ fn the_sentence_says_how_many_images_how_far_apart_and_of_what() {
 
 /// A scene of `times` (s), the last the current frame.
 fn scene(times: &[f64]) -> drkl_scene::Scene {
-    let frames: Vec<String> = times
-        .iter()
-        .enumerate()
-        .map(|(i, t)| format!(r#"{{"id": {i}, "t": {t}}}"#))
-        .collect();
-    let states: Vec<String> = times
-        .iter()
-        .enumerate()
-        .map(|(i, t)| format!(r#"{{"frame": {i}, "position": [{}, 0.0], "heading": 0.0, "velocity": [10.0, 0.0]}}"#, 10.0 * t))
-        .collect();
-    let text = format!(
-        r#"{{"version": 1, "id": "visual", "frames": [{}], "current_frame": {},
-            "ego": {{"size": {{"length": 4.5, "width": 1.8}}, "states": [{}]}},
-            "agents": [], "map": {{"lanes": [{{"id": "l1", "centerline": [[-50.0, 0.0], [150.0, 0.0]], "width": 3.5}}]}}}}"#,
-        frames.join(","),
-        times.len() - 1,
-        states.join(","),
-    );
-    drkl_scene::parse_scene(&text, "visual.json").unwrap()
+    drkl_scene::parse_scene(&scene_text("visual", times, "[]"), "visual.json").unwrap()
 }
 
 #[derive(Parser)]
@@ -101,18 +85,7 @@ fn camera_args(args: &[&str]) -> CameraArgs {
 fn the_planned_input_is_the_input_sent() {
     let dir = std::env::temp_dir().join(format!("drkl-vlm-visual-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let png = drkl_vlm::bev::render(
-        &drkl_vlm::bev::BevScene::default(),
-        drkl_vlm::bev::BevStyle {
-            size_px: 16,
-            half_extent_m: 5.0,
-        },
-    )
-    .unwrap();
-    let images: Vec<PathBuf> = (0..3).map(|i| dir.join(format!("cam-{i}.png"))).collect();
-    for p in &images {
-        std::fs::write(p, &png.bytes).unwrap();
-    }
+    let images = camera_images(&dir, 3);
     let image_args: Vec<&str> = std::iter::once("--camera")
         .chain(images.iter().map(|p| p.to_str().unwrap()))
         .collect();
@@ -138,4 +111,14 @@ fn the_planned_input_is_the_input_sent() {
         assert_eq!(planned.describe(), VisualInput::of(&sent).describe());
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The camera images of the tests, `drkl_test_support::tiny_png`: a PNG by its signature, and
+/// one that decodes, 16 × 16 px.
+#[test]
+fn the_test_image_is_a_png_that_decodes() {
+    let image = Image::from_bytes(tiny_png().to_vec()).expect("a PNG or JPEG signature");
+    assert_eq!(image.mime, ImageMime::Png);
+    let pixmap = Pixmap::decode_png(tiny_png()).expect("the test image decodes");
+    assert_eq!((pixmap.width(), pixmap.height()), (16, 16));
 }
