@@ -619,9 +619,10 @@ def left_turn():
 
 lanes_l, extra_l = left_turn()
 add("a8b_left_turn_across_oncoming", "left_turn_across_oncoming",
-    ["junction_crossing_conflict_risk"],
+    ["junction_crossing_conflict_risk", "curve_speed_risk"],
     "The ego is about to turn left at 8 m/s while an oncoming car at 12 m/s reaches the "
-    "crossing point at the same time (LTAP/OD).",
+    "crossing point at the same time (LTAP/OD); the turn's 10 m radius, 22 m ahead, is also "
+    "too tight for 8 m/s (C2: 6.4 m/s² lateral).",
     scene("a8b_left_turn_across_oncoming", track(10.0, 0.0, 8.0),
           [agent(1, "car", track(80.0, 3.5, 12.0, heading=math.pi))],
           lanes_l, ["1", "3", "5"], command="turn_left", **extra_l))
@@ -701,6 +702,54 @@ add("d4b_collective_avoidance", "collective_avoidance_hidden_obstacle",
            agent(2, "car", track(24.0, 3.5, 10.0, a=-4.5))],
           two_lanes(), ["1"]))
 
+# ---- branches added for the known gaps (docs/rule-base.md) ----------------------------
+
+add("a1b_stopped_car_beyond_the_lead", "stopped_vehicle_ahead_in_lane",
+    ["lead_vehicle_stopped_risk"],
+    "Two cars wait at a red light in the ego lane, 25 m and 34.5 m ahead; the ego still drives "
+    "12 m/s. The second car, beyond the ego's lead, is 2.9 s away too.",
+    scene("a1b_stopped_car_beyond_the_lead", track(0.0, 0.0, 12.0),
+          [agent(1, "car", stopped(29.55, 0.0)),
+           agent(2, "car", stopped(39.05, 0.0))],
+          two_lanes(), ["1"],
+          stop_lines=[{"id": "1", "lane": "1", "points": [[42.0, -1.75], [42.0, 1.75]]}],
+          traffic_lights=[{"id": "1", "lanes": ["1"],
+                           "states": [{"frame": f, "state": "red"} for f in range(5)]}]))
+
+
+add("a6b_cut_out_reveals_debris", "cut_out_reveals_static_obstacle",
+    ["cut_out_revealed_obstacle_risk", "work_zone_obstacle_risk"],
+    "The lead swerves into the left lane and reveals debris lying 40 m ahead of the ego in its "
+    "lane (in the ego's path 2.6 s away, so the work-zone rule fires too).",
+    scene("a6b_cut_out_reveals_debris", track(0.0, 0.0, 16.0),
+          [agent(1, "car", track(20.0, 2.6, 15.0, vy=2.0)),
+           agent(2, "static_obstacle", stopped(42.8, 0.0), {"length": 1.0, "width": 0.8})],
+          two_lanes(), ["1"]))
+
+add("a7b2_neighbour_ahead_drifting", "neighbour_ahead_drifting_towards_ego",
+    ["lane_change_conflict_risk"],
+    "A car 10 m ahead in the left lane drifts towards the ego lane at 0.7 m/s; 0.95 m apart "
+    "laterally now, 0.25 m in 1 s.",
+    scene("a7b2_neighbour_ahead_drifting", track(0.0, 0.0, 20.0),
+          [agent(1, "car", track(14.55, 2.8, 20.0, vy=-0.7))],
+          two_lanes(), ["1"]))
+
+add("c7b_cone_in_wide_lane", "work_zone_object_in_ego_lane", ["work_zone_obstacle_risk"],
+    "A traffic cone stands 30 m ahead near the left edge of the ego's 4.5 m wide lane, 0.75 m "
+    "clear of the ego's footprint; the ego drives 10 m/s.",
+    scene("c7b_cone_in_wide_lane", track(0.0, 0.0, 10.0),
+          [agent(1, "traffic_cone", stopped(30.0, 1.9), {"length": 0.4, "width": 0.4})],
+          [lane("1", 0.0, width=4.5, left=left("2")),
+           lane("2", 4.0, right=left("1"))], ["1"]))
+
+add("d2b_standing_car_in_blind_spot", "blind_spot_lane_change", ["blind_spot_risk"],
+    "In slow traffic the ego at 3 m/s is told to change left while a car stands in its left "
+    "blind spot (the left lane is jammed).",
+    scene("d2b_standing_car_in_blind_spot", track(0.0, 0.0, 3.0),
+          [agent(1, "car", stopped(-3.0, 3.5))],
+          two_lanes(), ["1", "2"], command="change_lane_left"))
+
+
 # ---- left-hand traffic -------------------------------------------------------------------
 
 BODIES = {id_: body for id_, _, _, _, body in SCENES}
@@ -717,9 +766,10 @@ add("d1b_bus_hides_sidewalk_lht", "stopped_large_vehicle_hides_sidewalk",
     mirrored(BODIES["d1b_bus_hides_sidewalk"], "d1b_bus_hides_sidewalk_lht"))
 
 add("a8b_right_turn_across_oncoming_lht", "left_turn_across_oncoming",
-    ["junction_crossing_conflict_risk"],
+    ["junction_crossing_conflict_risk", "curve_speed_risk"],
     "a8b mirrored into left-hand traffic: the ego turns right, across the oncoming lane, while "
-    "an oncoming car reaches the crossing point at the same time.",
+    "an oncoming car reaches the crossing point at the same time; the turn is too tight for "
+    "8 m/s (C2).",
     mirrored(BODIES["a8b_left_turn_across_oncoming"], "a8b_right_turn_across_oncoming_lht"))
 
 add("c11_oncoming_encroaching_lht", "oncoming_vehicle_encroaching",

@@ -251,13 +251,22 @@ pub fn scene(rb: &RuleBase, agents: usize, frames: usize, seed: u64) -> Scene {
                     ("distance_to_intersection", 150.0),
                     ("distance_to_crosswalk", 150.0),
                     ("distance_to_lane_end", 150.0),
-                    ("max_curvature_ahead", 0.002),
-                    ("distance_to_max_curvature", 120.0),
-                    ("min_lane_width_ahead", LANE_W),
-                    ("distance_to_min_lane_width", 150.0),
+                    ("distance_to_dead_end", 150.0),
                 ] {
                     b.data(p, st, v);
                 }
+                // The shape ahead as look-ahead points: the own lane's width, and one gentle
+                // curve (radius 500 m) 120 m ahead.
+                let w = format!("{st}_width_1");
+                b.class("LaneWidthPoint", &w);
+                b.obj("look_ahead_point_of", &w, st);
+                b.data("point_distance", &w, 0.0);
+                b.data("point_lane_width", &w, LANE_W);
+                let k = format!("{st}_curve_1");
+                b.class("CurvaturePoint", &k);
+                b.obj("look_ahead_point_of", &k, st);
+                b.data("point_distance", &k, 120.0);
+                b.data("point_curvature", &k, 0.002);
             } else {
                 b.data("distance_to_nearest_crosswalk", st, 40.0);
             }

@@ -26,6 +26,36 @@ fn close(f: &SceneFacts, pred: &str, subject: &str, want: f64) {
     );
 }
 
+/// The look-ahead points of class `class` of `state` (docs/scene-facts.md §3), each as
+/// (`point_distance`, the value of `value`), nearest first.
+fn points(f: &SceneFacts, class: &str, value: &str, state: &str) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = f
+        .with_pred("look_ahead_point_of")
+        .filter_map(|x| match &x.args[..] {
+            [Arg::Ind(p), Arg::Ind(s)] if s == state && f.has(class, &[p]) => Some((
+                f.value("point_distance", p)
+                    .expect("a point has its distance"),
+                f.value(value, p).expect("a point has its value"),
+            )),
+            _ => None,
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+trait HasObjectOf {
+    /// Whether some fact of `pred` has `object` as its second argument.
+    fn has_object_of(&self, pred: &str, object: &str) -> bool;
+}
+
+impl HasObjectOf for SceneFacts {
+    fn has_object_of(&self, pred: &str, object: &str) -> bool {
+        self.with_pred(pred)
+            .any(|x| matches!(&x.args[..], [_, Arg::Ind(o)] if o == object))
+    }
+}
+
 #[test]
 fn entities_frames_and_states() {
     let f = facts_of(&minimal());
@@ -110,7 +140,15 @@ fn lanes_relations_and_look_ahead() {
         1.75 - 0.9 + 3.5,
     );
     close(&f, "distance_to_right_road_edge", "ego_at_f0", 1.75 - 0.9);
-    close(&f, "max_curvature_ahead", "ego_at_f0", 0.0);
+    // A straight route: no curvature point. One lane width point, the own lane's, at 0 m.
+    assert!(points(&f, "CurvaturePoint", "point_curvature", "ego_at_f0").is_empty());
+    assert_eq!(
+        points(&f, "LaneWidthPoint", "point_lane_width", "ego_at_f0"),
+        vec![(0.0, 3.5)]
+    );
+    // Both lanes end at x = 150 without successor: a dead end, 150 − 12.25 m ahead.
+    close(&f, "distance_to_dead_end", "ego_at_f0", 150.0 - 12.25);
+    close(&f, "distance_to_lane_end", "ego_at_f0", 150.0 - 12.25);
     assert!(f.has("route_command", &["ego_at_f0", "follow_lane"]));
     assert!(f.has("VisibleFromEgo", &["car_7_at_f0"]));
 }
@@ -402,6 +440,8 @@ fn a_lane_drop_is_measured_from_the_map() {
     assert!(!f.has("merges_into", &["lane_l2", "lane_l1"]));
     // The ego's front is at x = 12.25.
     close(&f, "distance_to_lane_end", "ego_at_f0", 100.0 - 12.25);
+    // The dropped lane ends without successor: a dead end too.
+    close(&f, "distance_to_dead_end", "ego_at_f0", 100.0 - 12.25);
     // Lanes that end together (the minimal map's two lanes at x = 150) do not merge.
     assert!(f.with_pred("merges_into").count() == 1);
     assert!(!facts_of(&minimal()).has("merges_into", &["lane_l1", "lane_l2"]));
@@ -486,11 +526,11 @@ fn a_vehicle_beside_a_lane_gets_its_map_distances_along_it() {
         "visible_vru_distance_ahead",
         "gap_to_lead",
         "distance_to_lane_end",
-        "max_curvature_ahead",
-        "min_lane_width_ahead",
+        "distance_to_dead_end",
     ] {
         assert!(f.value(p, "bus_3_at_f0").is_none(), "{p}");
     }
+    assert!(!f.has_object_of("look_ahead_point_of", "bus_3_at_f0"));
     // Just inside and just beyond the tolerance: 2.9 m and 3.1 m outside the edge.
     let f = facts_of(&curb_bus(-1.75 - 2.9, 0.0));
     close(&f, "distance_to_crosswalk", "bus_3_at_f0", 14.0);
@@ -504,7 +544,10 @@ fn a_vehicle_beside_a_lane_gets_its_map_distances_along_it() {
     close(&f, "distance_to_crosswalk", "bus_3_at_f0", 14.0);
     assert!(f.value("free_distance_ahead", "bus_3_at_f0").is_some());
     close(&f, "visible_vru_distance_ahead", "bus_3_at_f0", 150.0);
-    assert!(f.value("min_lane_width_ahead", "bus_3_at_f0").is_some());
+    assert_eq!(
+        points(&f, "LaneWidthPoint", "point_lane_width", "bus_3_at_f0"),
+        vec![(0.0, 3.5)]
+    );
 }
 
 /// `v` (a scene as JSON) mirrored across the world x axis: every y, heading and lateral
@@ -844,4 +887,127 @@ fn the_controlling_line_lies_past_a_green_one() {
         "car_7_at_f0",
         58.0 - 36.0,
     );
+}
+
+/// The ego's lane l1 bends gently at x = 30 and more sharply at x = 60, then straight, then
+/// back by as much as at x = 60 (at x = 120). The curvature of a vertex is its turn over the
+/// mean length of its two segments (`Polyline::curvatures`).
+#[test]
+fn every_curve_sharper_than_the_nearer_ones_is_a_point() {
+    let pts: [[f64; 2]; 6] = [
+        [-50.0, 0.0],
+        [30.0, 0.0],
+        [60.0, 3.0],
+        [90.0, 12.0],
+        [120.0, 21.0],
+        [150.0, 24.0],
+    ];
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    v["map"]["lanes"][0]["centerline"] = json!(pts);
+    v["map"]["lanes"].as_array_mut().unwrap().truncate(1);
+    v["map"]["lanes"][0].as_object_mut().unwrap().remove("left");
+    for k in ["crosswalks", "stop_lines", "traffic_lights"] {
+        v["map"][k] = json!([]);
+    }
+    let f = facts_of(&serde_json::from_value(v).unwrap());
+    let seg = |i: usize| {
+        let (a, b) = (pts[i], pts[i + 1]);
+        (b[0] - a[0]).hypot(b[1] - a[1])
+    };
+    let dir = |i: usize| (pts[i + 1][1] - pts[i][1]).atan2(pts[i + 1][0] - pts[i][0]);
+    let kappa = |i: usize| (dir(i) - dir(i - 1)).abs() / ((seg(i - 1) + seg(i)) / 2.0);
+    // The ego's centre is at x = 10, 20 m before the first bend.
+    let got = points(&f, "CurvaturePoint", "point_curvature", "ego_at_f0");
+    let want = [(20.0, kappa(1)), (20.0 + seg(1), kappa(2))];
+    assert_eq!(got.len(), 2, "{got:?}");
+    for ((gd, gk), (wd, wk)) in got.iter().zip(want) {
+        assert!((gd - wd).abs() < 1e-6 && (gk - wk).abs() < 1e-9, "{got:?}");
+    }
+    // The nearer, gentler bend is listed though a sharper one lies beyond it; the straight
+    // vertex at x = 90 and the bend at x = 120, no sharper than the one at x = 60, are not.
+    assert!(kappa(1) < kappa(2) && (kappa(4) - kappa(2)).abs() < 1e-12);
+    // Car 7 at x = 34 is past the first bend: its first point is the second bend.
+    let car = points(&f, "CurvaturePoint", "point_curvature", "car_7_at_f0");
+    assert_eq!(car.len(), 1, "{car:?}");
+    assert!((car[0].1 - kappa(2)).abs() < 1e-9);
+}
+
+/// The ego's route runs over four lanes, 3.5, 3.0, 3.2 and 2.6 m wide, starting at
+/// x = −50, 40, 80 and 120.
+#[test]
+fn every_lane_narrower_than_the_nearer_ones_is_a_point() {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    let lane = |id: &str, x0: f64, x1: f64, w: f64, pred: &[&str], succ: &[&str]| {
+        json!({ "id": id, "centerline": [[x0, 0.0], [x1, 0.0]], "width": w,
+                "predecessors": pred, "successors": succ })
+    };
+    v["map"]["lanes"] = json!([
+        lane("l1", -50.0, 40.0, 3.5, &[], &["l1b"]),
+        lane("l1b", 40.0, 80.0, 3.0, &["l1"], &["l1c"]),
+        lane("l1c", 80.0, 120.0, 3.2, &["l1b"], &["l1d"]),
+        lane("l1d", 120.0, 400.0, 2.6, &["l1c"], &[]),
+    ]);
+    for k in ["crosswalks", "stop_lines", "traffic_lights"] {
+        v["map"][k] = json!([]);
+    }
+    v["route"]["lanes"] = json!(["l1", "l1b", "l1c", "l1d"]);
+    let f = facts_of(&serde_json::from_value(v).unwrap());
+    // Distances from the ego's centre at x = 10; l1c (3.2 m) is wider than l1b before it.
+    let got = points(&f, "LaneWidthPoint", "point_lane_width", "ego_at_f0");
+    let want = [(0.0, 3.5), (30.0, 3.0), (110.0, 2.6)];
+    assert_eq!(got.len(), want.len(), "{got:?}");
+    for ((gd, gw), (wd, ww)) in got.iter().zip(want) {
+        assert!((gd - wd).abs() < 1e-6 && (gw - ww).abs() < 1e-9, "{got:?}");
+    }
+    // Straight joins are no curves; l1d goes on past the horizon: no dead end.
+    assert!(points(&f, "CurvaturePoint", "point_curvature", "ego_at_f0").is_empty());
+    close(&f, "distance_to_dead_end", "ego_at_f0", 150.0);
+}
+
+/// An on-ramp: the ego's lane `ramp` joins the main lane `main` at x = 60, both continuing
+/// onto `on`, which goes on past the horizon. The ramp ends (it merges) but has a successor.
+#[test]
+fn a_merging_lane_with_a_successor_is_no_dead_end() {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    v["ego"]["states"] = json!([
+        { "frame": 2, "position": [10.0, -3.5], "heading": 0.0, "velocity": [10.0, 0.0] }
+    ]);
+    v["agents"] = json!([]);
+    v["map"] = json!({
+        "lanes": [
+            { "id": "main", "centerline": [[-50.0, 0.0], [60.0, 0.0]], "width": 3.5,
+              "successors": ["on"] },
+            { "id": "ramp", "centerline": [[-50.0, -3.5], [20.0, -3.5], [60.0, 0.0]], "width": 3.5,
+              "successors": ["on"] },
+            { "id": "on", "centerline": [[60.0, 0.0], [400.0, 0.0]], "width": 3.5,
+              "predecessors": ["main", "ramp"] }
+        ]
+    });
+    v["route"] = json!({ "command": "follow_lane", "lanes": ["ramp", "on"] });
+    let f = facts_of(&serde_json::from_value(v).unwrap());
+    assert!(f.has("merges_into", &["lane_ramp", "lane_main"]));
+    assert!(f.has("in_lane", &["ego_at_f0", "lane_ramp"]));
+    let d_end = f.value("distance_to_lane_end", "ego_at_f0").unwrap();
+    assert!(d_end < 60.0, "{d_end}");
+    close(&f, "distance_to_dead_end", "ego_at_f0", 150.0);
+}
+
+/// Two traffic lights control lane l1 (a primary and a repeater head): its stop line is
+/// controlled by both, as its controlling-stop-line measure reads both.
+#[test]
+fn a_stop_line_is_controlled_by_every_light_of_its_lane() {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    v["map"]["traffic_lights"] = json!([
+        { "id": "tl1", "lanes": ["l1"], "states": [ { "frame": 2, "state": "green" } ] },
+        { "id": "tl2", "lanes": ["l2"], "states": [ { "frame": 2, "state": "red" } ] },
+        { "id": "tl3", "lanes": ["l1", "l2"], "states": [ { "frame": 2, "state": "red" } ] }
+    ]);
+    let f = facts_of(&serde_json::from_value(v).unwrap());
+    assert!(f.has("SignalStopLine", &["sl_s1"]));
+    assert!(f.has("controlled_by_signal", &["sl_s1", "tl_tl1"]));
+    assert!(f.has("controlled_by_signal", &["sl_s1", "tl_tl3"]));
+    assert!(!f.has("controlled_by_signal", &["sl_s1", "tl_tl2"]));
+    assert_eq!(f.with_pred("controlled_by_signal").count(), 2);
+    // Not all green: the line controls.
+    assert!(f.has("next_controlling_stop_line", &["ego_at_f0", "sl_s1"]));
 }

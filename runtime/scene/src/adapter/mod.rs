@@ -66,6 +66,12 @@ pub const NEAR_PATH_LATERAL: f64 = 2.0;
 /// at the curb, a car on a parking strip, both up to 3 m wide beside the lane.
 pub const OFF_LANE_TOLERANCE: f64 = 3.0;
 
+/// Curvature below which a centreline counts as straight, 1/m (radius 1000 km): the rounding
+/// noise of a straight polyline's vertex angles, not a curve. Even at the highest speed scene
+/// validation admits (1000 m/s) it makes a lateral acceleration v²κ of 1 m/s², so no
+/// `CurvaturePoint` a rule could need is left out (docs/scene-facts.md §3).
+pub const CURVATURE_RESOLUTION: f64 = 1e-6;
+
 /// Whether a longitudinal gap (|Δs| less half lengths) lies within the neighbourhood, where
 /// `speed` is the fastest of the pair and the ego.
 pub fn within_longitudinal(gap_s: f64, speed: f64) -> bool {
@@ -604,12 +610,18 @@ impl<'s, S: FactSink> Adapter<'s, S> {
     // ----- map -----
 
     fn has_light(&self, lane: usize) -> Option<&'s TrafficLight> {
-        let id = &self.lanes[lane].lane.id;
+        self.lights_of(lane).next()
+    }
+
+    /// Every traffic light that controls `lane`, in map order (the lights
+    /// [`Self::stop_lines_controlling`] reads for a stop line of the lane).
+    fn lights_of(&self, lane: usize) -> impl Iterator<Item = &'s TrafficLight> + 's {
+        let id = self.lanes[lane].lane.id.as_str();
         self.scene
             .map
             .traffic_lights
             .iter()
-            .find(|t| t.lanes.iter().any(|l| l == id))
+            .filter(move |t| t.lanes.iter().any(|l| l == id))
     }
 
     /// Per stop line of the map, whether it controls the traffic on its lane at scene frame
@@ -802,8 +814,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             if !self.lanes[li].listed {
                 continue;
             }
-            let light = self.has_light(li);
-            let class = if light.is_some() {
+            let lights: Vec<&TrafficLight> = self.lights_of(li).collect();
+            let class = if !lights.is_empty() {
                 "SignalStopLine"
             } else if self.has_sign(li, SignKind::Stop) {
                 "StopSignLine"
@@ -815,7 +827,8 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             self.out.class(class, name);
             let lane = self.lanes[li].name.clone();
             self.out.object("stop_line_of", name, &lane);
-            if let Some(t) = light {
+            // Every light of the lane, as the controlling-stop-line measure reads them.
+            for t in lights {
                 self.out
                     .object("controlled_by_signal", name, &format!("tl_{}", t.id));
             }
@@ -1614,21 +1627,38 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 || end < path.line.length();
             let d_end = if ends { clamp(end - front) } else { cap };
             self.out.data("distance_to_lane_end", name, d_end);
-            // Curvature and width ahead.
-            let (mut kmax, mut kat) = (0.0f64, cap);
+            // A dead end: the path ends at a lane without successor (a lane drop beside a
+            // lane that goes on is one too), unlike a lane that merges on into a successor
+            // it shares with the lane it joins (a zip merge, an on-ramp), which
+            // distance_to_lane_end also counts.
+            let dead_end = path
+                .lanes
+                .last()
+                .is_some_and(|&l| self.lanes[l].lane.successors.is_empty());
+            let d_dead = if dead_end {
+                clamp(path.line.length() - front)
+            } else {
+                cap
+            };
+            self.out.data("distance_to_dead_end", name, d_dead);
+            // The shape ahead as points: each vertex whose curvature exceeds that of every
+            // nearer one, and each lane narrower than every nearer one, so that a nearer
+            // curve or narrowing is never hidden by a sharper or narrower one farther on.
+            let mut kmax = CURVATURE_RESOLUTION;
+            let mut n = 0;
             for &(s, k) in &ahead.curvatures {
                 if s > me.s && s - me.s <= cap && k > kmax {
                     kmax = k;
-                    kat = s - me.s;
+                    n += 1;
+                    let p = format!("{}_curve_{n}", name.as_str());
+                    self.out.class("CurvaturePoint", &p);
+                    self.out.object("look_ahead_point_of", &p, name);
+                    self.out.data("point_distance", &p, s - me.s);
+                    self.out.data("point_curvature", &p, k);
                 }
             }
-            self.out.data("max_curvature_ahead", name, kmax);
-            self.out.data(
-                "distance_to_max_curvature",
-                name,
-                if kmax > 0.0 { kat } else { cap },
-            );
-            let (mut wmin, mut wat) = (f64::INFINITY, 0.0);
+            let mut wmin = f64::INFINITY;
+            let mut n = 0;
             for (pi, &l) in path.lanes.iter().enumerate() {
                 let start = path.starts[pi];
                 let stop_s = start + self.lanes[l].centre.length();
@@ -1638,12 +1668,13 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 let w = self.lanes[l].lane.width;
                 if w < wmin {
                     wmin = w;
-                    wat = (start - me.s).max(0.0);
+                    n += 1;
+                    let p = format!("{}_width_{n}", name.as_str());
+                    self.out.class("LaneWidthPoint", &p);
+                    self.out.object("look_ahead_point_of", &p, name);
+                    self.out.data("point_distance", &p, (start - me.s).max(0.0));
+                    self.out.data("point_lane_width", &p, w);
                 }
-            }
-            if wmin.is_finite() {
-                self.out.data("min_lane_width_ahead", name, wmin);
-                self.out.data("distance_to_min_lane_width", name, wat);
             }
         }
     }
