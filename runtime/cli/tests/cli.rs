@@ -362,6 +362,55 @@ fn batch_reports_bad_scenes_and_goes_on() {
     assert_eq!(summary["risk_types"]["overspeed_risk"]["scenes"], 1);
 }
 
+/// The evidence files are written by writer threads of their own, behind a bounded queue:
+/// with more scenes than the queue holds, every file still lands, and a write that fails (the
+/// evidence path is a folder) is that scene's failure while the rest go on.
+#[test]
+fn batch_writers_keep_up_and_report_a_failed_write() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = dir.path().join("scenes");
+    std::fs::create_dir(&scenes).unwrap();
+    let n = 90;
+    for i in 0..n {
+        std::fs::copy(minimal(), scenes.join(format!("s{i:02}.json"))).unwrap();
+    }
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(out.join("s07.evidence.json")).unwrap();
+    let o = run(&[
+        "batch",
+        scenes.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["scenes"], n);
+    assert_eq!(summary["ok"], n - 1);
+    let failed = &summary["failed"];
+    assert_eq!(failed.as_array().unwrap().len(), 1, "{failed}");
+    assert!(
+        failed[0]["file"].as_str().unwrap().ends_with("s07.json"),
+        "{failed}"
+    );
+    for i in (0..n).filter(|&i| i != 7) {
+        let evidence = out.join(format!("s{i:02}.evidence.json"));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&evidence).unwrap()).unwrap();
+        assert!(v.get("risks").is_some(), "{}", evidence.display());
+    }
+    assert!(out.join("s07.evidence.json").is_dir());
+    // No temporary file is left beside the outputs.
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
 /// `--rules` runs the repository's rule base through the reference interpreter: on every
 /// bundled example scene it must find exactly the risks the generated reasoner finds.
 #[test]

@@ -81,40 +81,108 @@ fn is_a_summary(path: &Path) -> bool {
         .is_some_and(|v| v.get("risk_types").is_some() && v.get("scenes_per_second").is_some())
 }
 
+/// How many threads write the evidence files. Each write is synced to disk before its rename
+/// (`drkl_vlm::atomic`), which takes milliseconds on a disk and nothing of the CPU: done by the
+/// reasoning workers it bounded `batch` at ~240 scenes/s on one thread. Writers of their own
+/// let the syncs overlap the next scenes' reasoning and each other, and the file system commits
+/// concurrent syncs together (measured on this project's 2-core VM: 4.1 ms a file one at a
+/// time, 0.3–0.8 ms with 8 at once; BENCHMARKS.md, session 23).
+const WRITERS: usize = 8;
+
+/// How many evidence files may wait for a writer: a reasoning worker that is this far ahead
+/// of the writers waits, so a slow disk bounds the memory the waiting files take.
+const WRITE_QUEUE: usize = 64;
+
+/// One evidence file for a writer: the scene's index, its path and its bytes.
+type WriteJob = (usize, PathBuf, String);
+
 /// Processes every scene; returns the summary (also when some scenes fail).
 pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar) -> Summary {
     let start = Instant::now();
-    let results: Vec<Result<Vec<String>, Failure>> = files
-        .par_iter()
-        .map(|f| {
-            let file = f.display().to_string();
-            let r = (|| -> CliResult<Vec<String>> {
-                let scene = crate::output::read_scene(f)?;
-                let o = p.evidence(&scene, &file)?;
-                for w in &o.warnings {
-                    progress.suspend(|| eprintln!("warning: {w}"));
-                }
-                let mut json =
-                    serde_json::to_string_pretty(&o.evidence).expect("evidence serializes");
-                json.push('\n');
-                let stem = f
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or(scene.id.clone());
-                write_atomic(&out.join(format!("{stem}.evidence.json")), json.as_bytes())?;
-                Ok(o.evidence
-                    .risks
-                    .iter()
-                    .map(|r| r.risk_type.clone())
-                    .collect())
-            })();
-            progress.inc(1);
-            r.map_err(|e| Failure {
-                file,
-                error: e.to_string(),
+    // The writers check their outputs against this run's inputs, as the workers would.
+    let inputs = crate::output::Registry::current();
+    let (jobs, queue) = std::sync::mpsc::sync_channel::<WriteJob>(WRITE_QUEUE);
+    let queue = std::sync::Mutex::new(queue);
+    let (reasoned, written) = std::thread::scope(|s| {
+        let writers: Vec<_> = (0..WRITERS.min(files.len()).max(1))
+            .map(|_| {
+                let inputs = inputs.clone();
+                let queue = &queue;
+                s.spawn(move || {
+                    inputs.adopt();
+                    let mut done = Vec::new();
+                    loop {
+                        // The lock is held only while waiting for the next job, not while
+                        // writing it.
+                        let job = queue.lock().unwrap_or_else(|e| e.into_inner()).recv();
+                        let Ok((i, path, json)) = job else { break };
+                        done.push((i, write_atomic(&path, json.as_bytes())));
+                        progress.inc(1);
+                    }
+                    done
+                })
             })
-        })
-        .collect();
+            .collect();
+        let reasoned: Vec<Result<Vec<String>, Failure>> = files
+            .par_iter()
+            .enumerate()
+            .map_with(jobs, |jobs, (i, f)| {
+                let file = f.display().to_string();
+                let r = (|| -> CliResult<Vec<String>> {
+                    let scene = crate::output::read_scene(f)?;
+                    let o = p.evidence(&scene, &file)?;
+                    for w in &o.warnings {
+                        progress.suspend(|| eprintln!("warning: {w}"));
+                    }
+                    let mut json =
+                        serde_json::to_string_pretty(&o.evidence).expect("evidence serializes");
+                    json.push('\n');
+                    let stem = f
+                        .file_stem()
+                        .map(|s| s.to_string_lossy().into_owned())
+                        .unwrap_or(scene.id.clone());
+                    let path = out.join(format!("{stem}.evidence.json"));
+                    // Fails only when every writer has stopped, which a panic alone does
+                    // (and the scope then passes it on).
+                    jobs.send((i, path, json))
+                        .map_err(|_| CliError::msg("the evidence writers stopped"))?;
+                    Ok(o.evidence
+                        .risks
+                        .iter()
+                        .map(|r| r.risk_type.clone())
+                        .collect())
+                })();
+                if r.is_err() {
+                    progress.inc(1);
+                }
+                r.map_err(|e| Failure {
+                    file,
+                    error: e.to_string(),
+                })
+            })
+            .collect();
+        // Every worker's sender is dropped with the `map_with` states, so the writers see the
+        // queue close once it is empty.
+        let mut written: Vec<Option<CliResult>> = (0..files.len()).map(|_| None).collect();
+        for w in writers {
+            for (i, r) in w.join().unwrap_or_else(|e| std::panic::resume_unwind(e)) {
+                written[i] = Some(r);
+            }
+        }
+        (reasoned, written)
+    });
+    // A scene is done when its evidence is in place.
+    let results = reasoned
+        .into_iter()
+        .zip(written)
+        .zip(files)
+        .map(|((r, w), f)| match (r, w) {
+            (Ok(_), Some(Err(e))) => Err(Failure {
+                file: f.display().to_string(),
+                error: e.to_string(),
+            }),
+            (r, _) => r,
+        });
     let seconds = start.elapsed().as_secs_f64();
     let mut risk_types: BTreeMap<String, TypeCount> = BTreeMap::new();
     let mut failed = Vec::new();
