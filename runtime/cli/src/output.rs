@@ -316,14 +316,51 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], folders: Folders) -> CliRe
         Folders::MustExist => Vec::new(),
         Folders::Made => make_parent_folders(files)?,
     };
-    let written = files
-        .iter()
-        .map(|(path, bytes)| stage(path, bytes))
-        .collect::<CliResult<Vec<Staged>>>()
-        .and_then(place_all);
+    let written = stage_all(files).and_then(place_all);
     // Every temporary file is gone by now (a `Staged` removes its own when dropped), so the
     // folders made are empty again after a failure.
     written.inspect_err(|_| remove_made_folders(&made))
+}
+
+/// How many threads stage a group's files at once. Each file is synced before it is renamed,
+/// which takes milliseconds of disk and none of the CPU, and the file system commits concurrent
+/// syncs together: a folder of scenes from `drkl import` is staged in a fraction of the time
+/// one file after another takes (as `batch`'s writers, `commands::batch::WRITERS`).
+const STAGING_THREADS: usize = 8;
+
+/// Stages every file (the checks on the calling thread, whose input registry they read; the
+/// writes and syncs on up to [`STAGING_THREADS`] threads), in order. On a failure the files
+/// staged so far are removed again, and the error is the first in the group's order.
+fn stage_all(files: &[(PathBuf, Vec<u8>)]) -> CliResult<Vec<Staged>> {
+    for (path, _) in files {
+        refuse_a_folder(path)?;
+        refuse_an_input(path)?;
+    }
+    if files.len() < 2 {
+        return files.iter().map(|(p, b)| stage_checked(p, b)).collect();
+    }
+    let chunk = files.len().div_ceil(STAGING_THREADS);
+    let staged: Vec<CliResult<Vec<Staged>>> = std::thread::scope(|s| {
+        let workers: Vec<_> = files
+            .chunks(chunk)
+            .map(|part| {
+                s.spawn(move || {
+                    part.iter()
+                        .map(|(p, b)| stage_checked(p, b))
+                        .collect::<CliResult<Vec<Staged>>>()
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| w.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    let mut all = Vec::with_capacity(files.len());
+    for part in staged {
+        all.extend(part?);
+    }
+    Ok(all)
 }
 
 /// Puts every staged file in place, or none: a failure rolls back those already placed.
@@ -370,6 +407,11 @@ fn write_error(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
 fn stage(path: &Path, bytes: &[u8]) -> CliResult<Staged> {
     refuse_a_folder(path)?;
     refuse_an_input(path)?;
+    stage_checked(path, bytes)
+}
+
+/// [`stage`] once its checks are done.
+fn stage_checked(path: &Path, bytes: &[u8]) -> CliResult<Staged> {
     StagedFile::write(path, bytes)
         .map(Staged)
         .map_err(write_error(path))
@@ -486,6 +528,42 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&a).unwrap(), "new a");
         assert_eq!(std::fs::read_to_string(&b).unwrap(), "new b");
         assert_eq!(names_in(dir.path()), ["a.json", "b.json"]);
+    }
+
+    /// A large group is staged on several threads: all of it lands in order; when two of its
+    /// writes fail, nothing is placed, no temporary file is left, and the error names the
+    /// first failing file in the group's order.
+    #[test]
+    fn a_large_group_is_staged_concurrently_and_fails_whole() {
+        let dir = tempfile::tempdir().unwrap();
+        let files: Vec<(PathBuf, Vec<u8>)> = (0..40)
+            .map(|i| {
+                (
+                    dir.path().join(format!("f{i:02}.json")),
+                    format!("{i}").into_bytes(),
+                )
+            })
+            .collect();
+        write_all_atomic(&files, Folders::MustExist).unwrap();
+        for (i, (path, _)) in files.iter().enumerate() {
+            assert_eq!(std::fs::read_to_string(path).unwrap(), format!("{i}"));
+        }
+        let bad = tempfile::tempdir().unwrap();
+        let mut group: Vec<(PathBuf, Vec<u8>)> = (0..40)
+            .map(|i| (bad.path().join(format!("g{i:02}.json")), b"new".to_vec()))
+            .collect();
+        // No such folder (and MustExist): their writes fail, the 13th's first in order.
+        group[13].0 = bad.path().join("missing/g13.json");
+        group[31].0 = bad.path().join("missing/g31.json");
+        let err = write_all_atomic(&group, Folders::MustExist)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("g13.json"), "{err}");
+        assert!(
+            names_in(bad.path()).is_empty(),
+            "{:?}",
+            names_in(bad.path())
+        );
     }
 
     /// Placing the second file fails after the first is in place: the first's older version
