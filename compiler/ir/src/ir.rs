@@ -154,11 +154,10 @@ pub enum Builtin {
         ///
         /// A flag rather than a `NonZero` built-in of its own, so that the interpreter, the
         /// analysis and the code generator keep one path for every comparison and cannot
-        /// drift apart on the guard's meaning. It is not serialised, so that the rule base's
-        /// JSON (embedded in the generated reasoner) is unchanged: a rule base read back from
-        /// JSON has the guard as a stated comparison, which evaluates the same and lowers to
-        /// the same SWRL atom.
-        #[serde(skip)]
+        /// drift apart on the guard's meaning. Serialised only when set, so the JSON of every
+        /// other comparison is as before, and a rule base read back from JSON (the one the
+        /// generated reasoner embeds) equals the one lowered from the sources.
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
         division_guard: bool,
     },
     Arith {
