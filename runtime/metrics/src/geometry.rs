@@ -1,6 +1,7 @@
 //! Planar geometry the metrics need: oriented boxes, simple polygons, overlap areas, point
 //! containment and distances. Written here rather than pulled from a GIS crate because the terms
-//! only need convex–convex clipping and point queries on simple polygons.
+//! only need convex–convex clipping and point queries on simple polygons. The primitives the
+//! scene adapter computes too (the cross product, box corners) come from `drkl-geometry`.
 
 use serde::{Deserialize, Serialize};
 
@@ -25,11 +26,25 @@ impl Point {
     }
 
     fn cross(self, o: Point) -> f64 {
-        self.x * o.y - self.y * o.x
+        drkl_geometry::cross(self.into(), o.into())
     }
 
     fn dot(self, o: Point) -> f64 {
         self.x * o.x + self.y * o.y
+    }
+}
+
+impl From<Point> for [f64; 2] {
+    #[inline]
+    fn from(p: Point) -> [f64; 2] {
+        [p.x, p.y]
+    }
+}
+
+impl From<[f64; 2]> for Point {
+    #[inline]
+    fn from([x, y]: [f64; 2]) -> Point {
+        Point::new(x, y)
     }
 }
 
@@ -229,6 +244,9 @@ fn line_intersection(p: Point, q: Point, a: Point, b: Point) -> Point {
     Point::new(p.x + t * r.x, p.y + t * r.y)
 }
 
+/// Distance from `p` to the segment `a`–`b`. Not shared with the scene adapter's
+/// `point_segment_distance`: this one measures with `hypot`, that one with the square root of
+/// the squared norm, and the two differ in the last bits.
 pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
     let ab = b.sub(a);
     let len2 = ab.dot(ab);
@@ -263,12 +281,11 @@ pub fn segments_intersect(a: Point, b: Point, c: Point, d: Point) -> bool {
 }
 
 /// The four corners of a box centred at (`cx`, `cy`) with heading `yaw`, in the devkit's order:
-/// front-left, front-right, rear-right, rear-left.
+/// front-left, front-right, rear-right, rear-left ([`drkl_geometry::box_corners`], with the
+/// heading as an angle).
 pub fn box_corners(cx: f64, cy: f64, half_l: f64, half_w: f64, yaw: f64) -> [Point; 4] {
     let (s, c) = yaw.sin_cos();
-    let dx = [half_l, half_l, -half_l, -half_l];
-    let dy = [half_w, -half_w, -half_w, half_w];
-    std::array::from_fn(|i| Point::new(cx + c * dx[i] - s * dy[i], cy + s * dx[i] + c * dy[i]))
+    drkl_geometry::box_corners([cx, cy], [c, s], half_l, half_w).map(Point::from)
 }
 
 pub fn box_polygon(cx: f64, cy: f64, half_l: f64, half_w: f64, yaw: f64) -> Polygon {

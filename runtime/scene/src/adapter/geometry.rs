@@ -1,5 +1,6 @@
 //! Planar geometry for the adapter: polylines with Frenet projection, polygons, oriented
-//! footprints and segment intersection.
+//! footprints and segment intersection. The primitives the planning metrics compute too (the
+//! cross product, box corners) come from `drkl-geometry`.
 
 use crate::format::Point;
 use nalgebra::Vector2;
@@ -24,9 +25,10 @@ pub fn wrap(a: f64) -> f64 {
     x
 }
 
-/// 2-D cross product (z component).
+/// 2-D cross product (z component): [`drkl_geometry::cross`].
+#[inline]
 pub fn cross(a: V2, b: V2) -> f64 {
-    a.x * b.y - a.y * b.x
+    drkl_geometry::cross([a.x, a.y], [b.x, b.y])
 }
 
 /// A polyline with cumulative arc length, for Frenet coordinates. Its points are fixed when
@@ -400,7 +402,9 @@ pub fn polygons_overlap_boxed(a: &[V2], box_a: &Aabb, b: &[V2], box_b: &Aabb) ->
     (0..a.len()).any(|i| segment_meets_boxed_polygon(a[i], a[(i + 1) % a.len()], b, box_b))
 }
 
-/// Distance from point `p` to segment a→b.
+/// Distance from point `p` to segment a→b. Not shared with the metrics'
+/// `point_segment_distance`: this one takes the square root of the squared norm, that one
+/// `hypot`, and the two differ in the last bits.
 pub fn point_segment_distance(p: V2, a: V2, b: V2) -> f64 {
     let ab = b - a;
     let len2 = ab.norm_squared();
@@ -438,16 +442,17 @@ pub fn footprint(centre: V2, heading: f64, length: f64, width: f64) -> [V2; 4] {
     footprint_along(centre, V2::new(heading.cos(), heading.sin()), length, width)
 }
 
-/// [`footprint`] with the heading given as its unit vector `dir` (one the caller keeps).
+/// [`footprint`] with the heading given as its unit vector `dir` (one the caller keeps):
+/// [`drkl_geometry::box_corners`].
+#[inline]
 pub fn footprint_along(centre: V2, dir: V2, length: f64, width: f64) -> [V2; 4] {
-    let f = dir * (length / 2.0);
-    let l = V2::new(-dir.y, dir.x) * (width / 2.0);
-    [
-        centre + f + l,
-        centre + f - l,
-        centre - f - l,
-        centre - f + l,
-    ]
+    drkl_geometry::box_corners(
+        [centre.x, centre.y],
+        [dir.x, dir.y],
+        length / 2.0,
+        width / 2.0,
+    )
+    .map(|[x, y]| V2::new(x, y))
 }
 
 /// The first crossing of the polyline `a` with the polyline `b`: arc lengths along each.
