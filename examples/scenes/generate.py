@@ -282,11 +282,15 @@ add("b1_pedestrian_on_crosswalk", "pedestrian_on_crosswalk_in_path",
           [agent(1, "pedestrian", track(42.0, -1.5, 1.4, heading=math.pi / 2), PED)],
           two_lanes(), ["1"], crosswalks=[CROSSWALK]))
 
+# A 5.5 m kerb lane: the cyclist at its edge is in the ego lane but 1.05 m clear of the ego's
+# path, vru_ahead_in_lane_closing's case (within 1 m it is vru_beside_ego_path_closing's).
 add("b2_cyclist_ahead_in_lane", "vru_ahead_in_lane_closing", ["vru_longitudinal_risk"],
-    "A cyclist rides at 5 m/s 25 m ahead in the ego lane; the ego drives 14 m/s.",
+    "A cyclist rides at 5 m/s 25 m ahead at the kerb edge of the ego's wide lane, 1.05 m clear "
+    "of its path; the ego drives 14 m/s.",
     scene("b2_cyclist_ahead_in_lane", track(0.0, 0.0, 14.0),
-          [agent(1, "bicycle", track(28.2, 0.3, 5.0), BIKE)],
-          two_lanes(), ["1"]))
+          [agent(1, "bicycle", track(28.2, -2.3, 5.0), BIKE)],
+          [lane("1", 0.0, width=5.5, left=left("2")), lane("2", 4.5, right=left("1"))],
+          ["1"]))
 
 add("b3_cyclist_crossing", "cyclist_crossing_ego_path", ["cyclist_conflict_risk"],
     "A cyclist crosses the road 30 m ahead at 5 m/s, outside any crosswalk.",
@@ -567,6 +571,23 @@ add("a2b_closing_on_braking_lead", "lead_vehicle_braking_drac",
     scene("a2b_closing_on_braking_lead", track(0.0, 0.0, 20.0),
           [agent(1, "car", track(19.55, 0.0, 12.0, a=-2.0)),
            agent(2, "car", track(40.0, 0.0, 10.0, a=-2.0))],
+          two_lanes(), ["1"]))
+
+def braking_onset(states, a):
+    """The same track with a braking of `a` (m/s^2) measured at the current frame only: the
+    vehicle has just begun to brake (its speed has not dropped yet)."""
+    states[-1]["acceleration"] = [a, 0.0]
+    return states
+
+
+add("a2c_faster_lead_braking", "faster_lead_braking_drac", ["lead_vehicle_braking_risk"],
+    "The ego at 20 m/s follows a lead 20.5 m ahead (1.03 s) that is 1 m/s faster and has just "
+    "begun to brake at -6 m/s^2: at constant accelerations the gap closes within 3 s (24 m "
+    "closed by then, before the lead stops), and stopping behind where the lead stops needs "
+    "3.5 m/s^2. Not yet HardBraking (the braking is one frame old), and the lead is not slower "
+    "than the ego: A2(a) and A2(b)'s closing rule take over later.",
+    scene("a2c_faster_lead_braking", track(0.0, 0.0, 20.0),
+          [agent(1, "car", braking_onset(track(25.05, 0.0, 21.0), -6.0))],
           two_lanes(), ["1"]))
 
 add("a4b_follower_close_behind", "follower_tailgating_decelerating_ego",
