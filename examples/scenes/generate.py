@@ -535,6 +535,13 @@ add("d3_occluded_junction", "occluded_priority_approach", ["occluded_junction_ri
           [agent(1, "truck", stopped(20.0, -4.5), {"length": 10.0, "width": 2.5})],
           lanes_y, ["1", "3", "5"], **extra_y))
 
+lanes_u, extra_u = crossroads()
+add("d3b_occluded_unsigned_junction", "occluded_priority_approach", ["occluded_junction_risk"],
+    "No sign and no light at the junction ahead: in right-hand traffic the ego gives way to the road from the right, which a truck parked at the corner hides.",
+    scene("d3b_occluded_unsigned_junction", track(0.0, 0.0, 8.0),
+          [agent(1, "truck", stopped(20.0, -4.5), {"length": 10.0, "width": 2.5})],
+          lanes_u, ["1", "3", "5"], **extra_u))
+
 add("c4b_priority_traffic_at_yield", "priority_traffic_at_give_way",
     ["stop_yield_control_risk"],
     "The ego at 8 m/s must give way (a yield sign) at the junction 28 m ahead, and a car on the "

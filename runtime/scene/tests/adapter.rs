@@ -495,6 +495,80 @@ fn priority_is_measured_from_yield_and_stop_signs() {
     assert_eq!(f.with_pred("yields_to").count(), 0);
 }
 
+/// A four-way junction of two-lane roads: the ego comes up from the south (`s`) towards `w`
+/// (from the west), `e` (from the east) and `n` (from the north), each going straight on;
+/// `signs` and `lights` are the map's, on the approaches.
+fn crossroads_scene(signs: serde_json::Value, lights: serde_json::Value) -> Scene {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    v["ego"]["states"] = json!([
+        { "frame": 2, "position": [1.75, -40.0], "heading": std::f64::consts::FRAC_PI_2, "velocity": [0.0, 8.0] }
+    ]);
+    v["agents"] = json!([]);
+    let lane = |id: &str, pts: serde_json::Value, pred: &[&str], succ: &[&str], x: Option<&str>| {
+        let mut l = json!({ "id": id, "centerline": pts, "width": 3.5,
+                            "predecessors": pred, "successors": succ });
+        if let Some(x) = x {
+            l["intersection"] = json!(x);
+        }
+        l
+    };
+    v["map"] = json!({
+        "lanes": [
+            lane("s", json!([[1.75, -100.0], [1.75, -5.0]]), &[], &["sn"], None),
+            lane("n", json!([[-1.75, 100.0], [-1.75, 5.0]]), &[], &["ns"], None),
+            lane("w", json!([[-100.0, -1.75], [-5.0, -1.75]]), &[], &["we"], None),
+            lane("e", json!([[100.0, 1.75], [5.0, 1.75]]), &[], &["ew"], None),
+            lane("sn", json!([[1.75, -5.0], [1.75, 5.0]]), &["s"], &["out_n"], Some("x")),
+            lane("ns", json!([[-1.75, 5.0], [-1.75, -5.0]]), &["n"], &["out_s"], Some("x")),
+            lane("we", json!([[-5.0, -1.75], [5.0, -1.75]]), &["w"], &["out_e"], Some("x")),
+            lane("ew", json!([[5.0, 1.75], [-5.0, 1.75]]), &["e"], &["out_w"], Some("x")),
+            lane("out_n", json!([[1.75, 5.0], [1.75, 100.0]]), &["sn"], &[], None),
+            lane("out_s", json!([[-1.75, -5.0], [-1.75, -100.0]]), &["ns"], &[], None),
+            lane("out_e", json!([[5.0, -1.75], [100.0, -1.75]]), &["we"], &[], None),
+            lane("out_w", json!([[-5.0, 1.75], [-100.0, 1.75]]), &["ew"], &[], None),
+        ],
+        "intersections": [ { "id": "x", "lanes": ["sn", "ns", "we", "ew"] } ],
+        "traffic_signs": signs,
+        "traffic_lights": lights
+    });
+    v["route"] = json!({ "command": "go_straight", "lanes": ["s", "sn", "out_n"] });
+    serde_json::from_value(v).unwrap()
+}
+
+#[test]
+fn approach_sides_are_measured_at_an_unsigned_junction() {
+    let f = facts_of(&crossroads_scene(json!([]), json!([])));
+    // Seen from each approach, the one from its right drives leftwards across it.
+    for (right, of) in [("e", "s"), ("s", "w"), ("w", "n"), ("n", "e")] {
+        let (r, o) = (format!("lane_{right}"), format!("lane_{of}"));
+        assert!(f.has("approaches_from_right_of", &[&r, &o]), "{right} {of}");
+        assert!(f.has("approaches_from_left_of", &[&o, &r]), "{of} {right}");
+    }
+    assert_eq!(f.with_pred("approaches_from_right_of").count(), 4);
+    assert_eq!(f.with_pred("approaches_from_left_of").count(), 4);
+    // Opposite approaches (s and n, w and e) enter from no side; nothing gives way by the map.
+    assert!(!f.has("approaches_from_right_of", &["lane_n", "lane_s"]));
+    assert!(!f.has("approaches_from_left_of", &["lane_n", "lane_s"]));
+    assert_eq!(f.with_pred("yields_to").count(), 0);
+}
+
+#[test]
+fn approach_sides_are_not_asserted_at_a_signed_or_lit_junction() {
+    let yield_sign = json!([ { "id": "t1", "kind": "yield", "lanes": ["s"] } ]);
+    let f = facts_of(&crossroads_scene(yield_sign, json!([])));
+    assert_eq!(f.with_pred("approaches_from_right_of").count(), 0);
+    assert_eq!(f.with_pred("approaches_from_left_of").count(), 0);
+    // The sign gives the priority instead.
+    assert!(f.has("yields_to", &["lane_s", "lane_w"]));
+    let priority = json!([ { "id": "t1", "kind": "priority_road", "lanes": ["w", "e"] } ]);
+    let f = facts_of(&crossroads_scene(priority, json!([])));
+    assert_eq!(f.with_pred("approaches_from_right_of").count(), 0);
+    let light = json!([ { "id": "tl1", "position": [3.5, -5.0], "lanes": ["s"] } ]);
+    let f = facts_of(&crossroads_scene(json!([]), light));
+    assert_eq!(f.with_pred("approaches_from_right_of").count(), 0);
+    assert_eq!(f.with_pred("yields_to").count(), 0);
+}
+
 /// A bus stopped at the curb (in a bus bay) beside lane l1, outside every lane polygon, 14 m
 /// before the crosswalk and 12 m before l1's stop line (both measured along l1).
 fn curb_bus(y: f64, heading: f64) -> Scene {

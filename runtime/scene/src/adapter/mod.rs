@@ -278,6 +278,8 @@ struct Adapter<'s, S> {
     /// ([`topology::map_relations`]).
     merges: Vec<Vec<usize>>,
     yields: Vec<Vec<usize>>,
+    /// Per lane, the approach lanes that enter its unsigned, unlit intersection from its right.
+    from_right: Vec<Vec<usize>>,
     /// Each crosswalk's polygon (`scene.map.crosswalks` order).
     crosswalk_polys: Vec<Vec<V2>>,
     /// Each intersection's outline where the map gives one (`scene.map.intersections` order).
@@ -476,6 +478,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             neighbours: Vec::new(),
             merges: vec![Vec::new(); scene.map.lanes.len()],
             yields: vec![Vec::new(); scene.map.lanes.len()],
+            from_right: vec![Vec::new(); scene.map.lanes.len()],
             crosswalk_polys: scene
                 .map
                 .crosswalks
@@ -545,6 +548,9 @@ impl<'s, S: FactSink> Adapter<'s, S> {
         }
         for (l, y) in rel.yields_to {
             a.yields[l].push(y);
+        }
+        for (r, l) in rel.approaches_from_right_of {
+            a.from_right[l].push(r);
         }
         a.out.current_frame("f0");
         a.route = a.ego_route(ego_now);
@@ -723,6 +729,13 @@ impl<'s, S: FactSink> Adapter<'s, S> {
             }
             for &j in self.yields[i].iter().filter(|&&j| listed_lane(j)) {
                 rels.push(("yields_to", name.clone(), self.lanes[j].name.clone()));
+            }
+            if listed_lane(i) {
+                for &j in self.from_right[i].iter().filter(|&&j| listed_lane(j)) {
+                    let other = self.lanes[j].name.clone();
+                    rels.push(("approaches_from_right_of", other.clone(), name.clone()));
+                    rels.push(("approaches_from_left_of", name.clone(), other));
+                }
             }
             if let Some(x) = &l.intersection {
                 rels.push((

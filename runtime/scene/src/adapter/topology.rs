@@ -32,6 +32,15 @@ pub const LANE_DROP_CONTINUE: f64 = 20.0;
 /// place priority-road signs where the road begins, not at each junction.
 pub const SIGN_REACH: f64 = 100.0;
 
+/// Approach sides at unsigned junctions: another approach lane whose direction at its end
+/// differs from a lane's by more than this and less than `π - APPROACH_SIDE_MIN_ANGLE` enters
+/// from one side of it, rad (45°: halfway between straight on and square; nearer straight on
+/// it runs the same way or comes towards the lane, and neither is a side).
+pub const APPROACH_SIDE_MIN_ANGLE: f64 = std::f64::consts::FRAC_PI_4;
+
+/// Lane pairs by index: `(l1, l2)`.
+type LanePairs = Vec<(usize, usize)>;
+
 /// Lane pairs by id: `(l1, l2)`.
 pub type IdPairs<'m> = Vec<(&'m str, &'m str)>;
 
@@ -43,6 +52,11 @@ pub struct MapRelations {
     pub merges_into: Vec<(usize, usize)>,
     /// `(l1, l2)`: traffic on l1 gives way to traffic on l2.
     pub yields_to: Vec<(usize, usize)>,
+    /// `(l1, l2)`: approach lanes of one intersection without traffic lights and without
+    /// priority signs (stop, yield, priority road) on its approaches; l1 enters it from the
+    /// right of l2 (by their directions at their ends). `approaches_from_left_of` is the
+    /// reverse pair.
+    pub approaches_from_right_of: Vec<(usize, usize)>,
 }
 
 impl MapRelations {
@@ -116,14 +130,17 @@ pub fn map_relations(map: &Map) -> MapRelations {
         }
     }
     let merges_now: Vec<(usize, usize)> = merges.iter().copied().collect();
-    for (a, b) in derived_yields(map, &idx, &merges_now) {
+    let (derived, sides) = derived_yields(map, &idx, &merges_now);
+    for (a, b) in derived {
         if a != b {
             yields.insert((a, b));
         }
     }
+    let sides: BTreeSet<(usize, usize)> = sides.into_iter().filter(|(a, b)| a != b).collect();
     MapRelations {
         merges_into: merges.into_iter().collect(),
         yields_to: yields.into_iter().collect(),
+        approaches_from_right_of: sides.into_iter().collect(),
     }
 }
 
@@ -311,11 +328,17 @@ struct Signs {
 ///   connectors here and on the lanes up to [`SIGN_REACH`] before it) to every other approach lane of that
 ///   intersection that is not so marked, except its own same-direction neighbours;
 /// - a lane with a stop or yield sign that merges into another gives way to it.
+///
+/// Second, at each intersection without traffic lights whose approaches carry no stop, yield
+/// or priority-road sign, the pairs `(a, b)` of approach lanes where a enters from the right of
+/// b: a's direction over its last [`MERGE_PROBE`] is b's turned to the left by more than
+/// [`APPROACH_SIDE_MIN_ANGLE`] and less than its supplement (seen from b, traffic from the
+/// right drives leftwards). A measurement, not a priority: who gives way there is traffic law.
 fn derived_yields(
     map: &Map,
     idx: &dyn Fn(&str) -> Option<usize>,
     merges: &[(usize, usize)],
-) -> Vec<(usize, usize)> {
+) -> (LanePairs, LanePairs) {
     let lanes = &map.lanes;
     let mut signs = vec![Signs::default(); lanes.len()];
     for s in &map.traffic_signs {
@@ -345,6 +368,7 @@ fn derived_yields(
     }
     let in_some_intersection: BTreeSet<usize> = connectors.values().flatten().copied().collect();
     let mut out = Vec::new();
+    let mut sides = Vec::new();
     for members in connectors.values() {
         // Approach lanes, each with the signs on it and on its connectors into here.
         let mut approach: std::collections::BTreeMap<usize, Signs> = Default::default();
@@ -370,6 +394,24 @@ fn derived_yields(
         if signalised || approach.len() < 2 {
             continue;
         }
+        if approach.values().all(|s| !s.give_way && !s.priority) {
+            let heading: Vec<(usize, f64)> = approach
+                .keys()
+                .map(|&a| (a, end_heading(&lanes[a])))
+                .collect();
+            for &(a, ha) in &heading {
+                for &(b, hb) in &heading {
+                    let turn = wrap(ha - hb);
+                    if a != b
+                        && turn > APPROACH_SIDE_MIN_ANGLE
+                        && turn < std::f64::consts::PI - APPROACH_SIDE_MIN_ANGLE
+                    {
+                        sides.push((a, b));
+                    }
+                }
+            }
+            continue;
+        }
         let any_priority = approach.values().any(|s| s.priority);
         let minor = |s: &Signs| s.give_way || (any_priority && !s.priority);
         for (&a, sa) in &approach {
@@ -389,7 +431,7 @@ fn derived_yields(
             out.push((a, b));
         }
     }
-    out
+    (out, sides)
 }
 
 #[cfg(test)]
