@@ -322,14 +322,15 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], folders: Folders) -> CliRe
     written.inspect_err(|_| remove_made_folders(&made))
 }
 
-/// How many threads stage a group's files at once. Each file is synced before it is renamed,
-/// which takes milliseconds of disk and none of the CPU, and the file system commits concurrent
-/// syncs together: a folder of scenes from `drkl import` is staged in a fraction of the time
-/// one file after another takes (as `batch`'s writers, `commands::batch::WRITERS`).
-const STAGING_THREADS: usize = 8;
+/// How many threads write synced files at once: `batch`'s evidence writers and the staging of
+/// a group ([`write_all_atomic`]). Each file is synced to disk before its rename, which takes
+/// milliseconds of disk and none of the CPU, and the file system commits concurrent syncs
+/// together (measured on this project's 2-core VM: 4.1 ms a file one at a time, 0.3–0.8 ms
+/// with 8 at once; BENCHMARKS.md, session 23).
+pub const WRITE_THREADS: usize = 8;
 
 /// Stages every file (the checks on the calling thread, whose input registry they read; the
-/// writes and syncs on up to [`STAGING_THREADS`] threads), in order. On a failure the files
+/// writes and syncs on up to [`WRITE_THREADS`] threads), in order. On a failure the files
 /// staged so far are removed again, and the error is the first in the group's order.
 fn stage_all(files: &[(PathBuf, Vec<u8>)]) -> CliResult<Vec<Staged>> {
     for (path, _) in files {
@@ -339,7 +340,7 @@ fn stage_all(files: &[(PathBuf, Vec<u8>)]) -> CliResult<Vec<Staged>> {
     if files.len() < 2 {
         return files.iter().map(|(p, b)| stage_checked(p, b)).collect();
     }
-    let chunk = files.len().div_ceil(STAGING_THREADS);
+    let chunk = files.len().div_ceil(WRITE_THREADS);
     let staged: Vec<CliResult<Vec<Staged>>> = std::thread::scope(|s| {
         let workers: Vec<_> = files
             .chunks(chunk)

@@ -447,22 +447,38 @@ fn a_lane_drop_is_measured_from_the_map() {
     assert!(!facts_of(&minimal()).has("merges_into", &["lane_l1", "lane_l2"]));
 }
 
+/// The minimal scene with no agents and the ego alone at (x, -40) driving north at 8 m/s, for
+/// the junction maps below.
+fn junction_approach(x: f64) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    v["ego"]["states"] = json!([
+        { "frame": 2, "position": [x, -40.0], "heading": std::f64::consts::FRAC_PI_2, "velocity": [0.0, 8.0] }
+    ]);
+    v["agents"] = json!([]);
+    v
+}
+
+/// A 3.5 m lane of a junction map, in the scene format's JSON; `x` is the intersection it
+/// belongs to, if any.
+fn lane(
+    id: &str,
+    pts: serde_json::Value,
+    pred: &[&str],
+    succ: &[&str],
+    x: Option<&str>,
+) -> serde_json::Value {
+    let mut l = json!({ "id": id, "centerline": pts, "width": 3.5,
+                        "predecessors": pred, "successors": succ });
+    if let Some(x) = x {
+        l["intersection"] = json!(x);
+    }
+    l
+}
+
 /// A T junction: the ego comes up the side road `s`, which has a yield sign, towards the
 /// main road (`w` from the west, `e` from the east); the map states no priority.
 fn tee_scene(side_sign: &str) -> Scene {
-    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
-    v["ego"]["states"] = json!([
-        { "frame": 2, "position": [0.0, -40.0], "heading": std::f64::consts::FRAC_PI_2, "velocity": [0.0, 8.0] }
-    ]);
-    v["agents"] = json!([]);
-    let lane = |id: &str, pts: serde_json::Value, pred: &[&str], succ: &[&str], x: Option<&str>| {
-        let mut l = json!({ "id": id, "centerline": pts, "width": 3.5,
-                            "predecessors": pred, "successors": succ });
-        if let Some(x) = x {
-            l["intersection"] = json!(x);
-        }
-        l
-    };
+    let mut v = junction_approach(0.0);
     v["map"] = json!({
         "lanes": [
             lane("w", json!([[-100.0, -1.75], [-5.0, -1.75]]), &[], &["we"], None),
@@ -499,19 +515,7 @@ fn priority_is_measured_from_yield_and_stop_signs() {
 /// (from the west), `e` (from the east) and `n` (from the north), each going straight on;
 /// `signs` and `lights` are the map's, on the approaches.
 fn crossroads_scene(signs: serde_json::Value, lights: serde_json::Value) -> Scene {
-    let mut v: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
-    v["ego"]["states"] = json!([
-        { "frame": 2, "position": [1.75, -40.0], "heading": std::f64::consts::FRAC_PI_2, "velocity": [0.0, 8.0] }
-    ]);
-    v["agents"] = json!([]);
-    let lane = |id: &str, pts: serde_json::Value, pred: &[&str], succ: &[&str], x: Option<&str>| {
-        let mut l = json!({ "id": id, "centerline": pts, "width": 3.5,
-                            "predecessors": pred, "successors": succ });
-        if let Some(x) = x {
-            l["intersection"] = json!(x);
-        }
-        l
-    };
+    let mut v = junction_approach(1.75);
     v["map"] = json!({
         "lanes": [
             lane("s", json!([[1.75, -100.0], [1.75, -5.0]]), &[], &["sn"], None),

@@ -4,7 +4,7 @@
 
 use super::common::{at_most, scene_files, AdapterArgs};
 use crate::error::{CliError, CliResult};
-use crate::output::{create_folder, emit, write_atomic};
+use crate::output::{create_folder, emit, write_atomic, WRITE_THREADS};
 use crate::pipeline::Pipeline;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -81,14 +81,6 @@ fn is_a_summary(path: &Path) -> bool {
         .is_some_and(|v| v.get("risk_types").is_some() && v.get("scenes_per_second").is_some())
 }
 
-/// How many threads write the evidence files. Each write is synced to disk before its rename
-/// (`drkl_vlm::atomic`), which takes milliseconds on a disk and nothing of the CPU: done by the
-/// reasoning workers it bounded `batch` at ~240 scenes/s on one thread. Writers of their own
-/// let the syncs overlap the next scenes' reasoning and each other, and the file system commits
-/// concurrent syncs together (measured on this project's 2-core VM: 4.1 ms a file one at a
-/// time, 0.3–0.8 ms with 8 at once; BENCHMARKS.md, session 23).
-const WRITERS: usize = 8;
-
 /// How many evidence files may wait for a writer: a reasoning worker that is this far ahead
 /// of the writers waits, so a slow disk bounds the memory the waiting files take.
 const WRITE_QUEUE: usize = 64;
@@ -103,8 +95,10 @@ pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar
     let inputs = crate::output::Registry::current();
     let (jobs, queue) = std::sync::mpsc::sync_channel::<WriteJob>(WRITE_QUEUE);
     let queue = std::sync::Mutex::new(queue);
+    // The evidence files are written by threads of their own (`WRITE_THREADS`): done by the
+    // reasoning workers, each file's sync bounded `batch` at ~240 scenes/s on one worker.
     let (reasoned, written) = std::thread::scope(|s| {
-        let writers: Vec<_> = (0..WRITERS.min(files.len()).max(1))
+        let writers: Vec<_> = (0..WRITE_THREADS.min(files.len()).max(1))
             .map(|_| {
                 let inputs = inputs.clone();
                 let queue = &queue;
