@@ -638,11 +638,19 @@ pub struct SeenPairs {
 
 impl SeenPairs {
     /// Every pair unmarked; the buffers (and each rule's first head predicate) kept.
+    ///
+    /// Most rules mark nothing in a scene, and filling their empty bit vectors is not free:
+    /// `fill` on an empty `Vec<u64>` calls `memset` with length 0 at the vector's dangling
+    /// address, and glibc's AVX-512 `memset` takes ~120 ns for that (a masked store to an
+    /// unmapped page). Over ~620 rules it was ~75 µs a scene, a tenth of the per-scene path
+    /// (BENCHMARKS.md, session 24), so empty vectors are skipped.
     fn clear(&mut self) {
-        for (_, bits) in &mut self.first {
-            bits.fill(0);
-        }
-        for (_, _, bits) in &mut self.more {
+        let marked = self
+            .first
+            .iter_mut()
+            .map(|(_, bits)| bits)
+            .chain(self.more.iter_mut().map(|(_, _, bits)| bits));
+        for bits in marked.filter(|bits| !bits.is_empty()) {
             bits.fill(0);
         }
     }
@@ -1018,5 +1026,34 @@ impl<const N: usize> Bounds<N> {
 impl<const N: usize> Default for Bounds<N> {
     fn default() -> Self {
         Self::new()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SeenPairs;
+
+    #[test]
+    fn cleared_marks_are_new_again_and_keep_their_buffers() {
+        let mut seen = SeenPairs::default();
+        // Rule 3 marks rows of predicate 7 (its first head) and of predicate 9 (a second
+        // head); rule 1 marks nothing and stays an empty vector.
+        assert!(seen.insert(3, 7, 130));
+        assert!(!seen.insert(3, 7, 130));
+        assert!(seen.insert(3, 9, 2));
+        assert!(!seen.insert(3, 9, 2));
+        assert!(seen.insert(0, 7, 0));
+        let capacity = seen.first[3].1.capacity();
+        seen.clear();
+        assert!(seen.first[1].1.is_empty(), "a rule that marked nothing");
+        assert_eq!(seen.first[3].1.capacity(), capacity);
+        assert!(seen.first[3].1.iter().all(|&w| w == 0));
+        assert!(seen.insert(3, 7, 130), "cleared, so new again");
+        assert!(
+            seen.insert(3, 9, 2),
+            "a second head's marks are cleared too"
+        );
+        assert!(seen.insert(0, 7, 0));
+        assert!(!seen.insert(0, 7, 0));
     }
 }
