@@ -754,12 +754,38 @@ add("a6b_cut_out_reveals_debris", "cut_out_reveals_static_obstacle",
            agent(2, "static_obstacle", stopped(42.8, 0.0), {"length": 1.0, "width": 0.8})],
           two_lanes(), ["1"]))
 
+add("a6c_cut_out_reveals_standing_pedestrian", "cut_out_reveals_standing_vru",
+    ["cut_out_revealed_obstacle_risk"],
+    "The lead swerves into the left lane and reveals a pedestrian standing in the ego lane 40 m "
+    "ahead of the ego at 16 m/s (2.5 s away).",
+    scene("a6c_cut_out_reveals_standing_pedestrian", track(0.0, 0.0, 16.0),
+          [agent(1, "car", track(20.0, 2.6, 15.0, vy=2.0)),
+           agent(2, "pedestrian", stopped(42.55, 0.0), PED)],
+          two_lanes(), ["1"]))
+
+add("a6d_cut_out_reveals_standing_animal", "cut_out_reveals_standing_animal",
+    ["cut_out_revealed_obstacle_risk"],
+    "The lead swerves into the left lane and reveals a deer standing in the ego lane 40 m ahead "
+    "of the ego at 16 m/s (2.5 s away).",
+    scene("a6d_cut_out_reveals_standing_animal", track(0.0, 0.0, 16.0),
+          [agent(1, "car", track(20.0, 2.6, 15.0, vy=2.0)),
+           agent(2, "animal", stopped(42.9, 0.0), {"length": 1.2, "width": 0.5})],
+          two_lanes(), ["1"]))
+
 add("a7b2_neighbour_ahead_drifting", "neighbour_ahead_drifting_towards_ego",
     ["lane_change_conflict_risk"],
     "A car 10 m ahead in the left lane drifts towards the ego lane at 0.7 m/s; 0.95 m apart "
     "laterally now, 0.25 m in 1 s.",
     scene("a7b2_neighbour_ahead_drifting", track(0.0, 0.0, 20.0),
           [agent(1, "car", track(14.55, 2.8, 20.0, vy=-0.7))],
+          two_lanes(), ["1"]))
+
+add("a7b3_neighbour_behind_drifting", "neighbour_behind_drifting_towards_ego",
+    ["lane_change_conflict_risk"],
+    "A car 10 m behind the ego in the left lane, at its speed of 20 m/s (a 0.5 s headway), "
+    "drifts towards the ego lane at 0.7 m/s; 0.95 m apart laterally now, 0.25 m in 1 s.",
+    scene("a7b3_neighbour_behind_drifting", track(0.0, 0.0, 20.0),
+          [agent(1, "car", track(-14.55, 2.8, 20.0, vy=-0.7))],
           two_lanes(), ["1"]))
 
 add("c7b_cone_in_wide_lane", "work_zone_object_in_ego_lane", ["work_zone_obstacle_risk"],
