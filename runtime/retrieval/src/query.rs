@@ -51,6 +51,29 @@ const UBIQUITOUS: &[&str] = &[
     "LeftHandTrafficFrame",
 ];
 
+/// The adapter's measurement carriers: individuals (and the relation naming their state) that
+/// exist only to hold one measured number each, a look-ahead point's distance and the curvature
+/// or lane width there (W3C n-ary pattern). Like `has_state` and `at_frame` they are structure,
+/// not content: every vehicle state has a `LaneWidthPoint` for its own lane, so their words
+/// (`look`, `point`, `width`, `curvatur`) were on nearly every query and matched the two rules
+/// that read them (`curve_too_fast`, `lane_narrows_ahead`), which KnowVal then returned for
+/// almost every scene (EXPERIMENTS.md, Table I discussion). Measured numbers are not keywords,
+/// whatever carries them.
+const MEASUREMENT_CARRIERS: &[&str] = &[
+    "LookAheadPoint",
+    "CurvaturePoint",
+    "LaneWidthPoint",
+    "look_ahead_point_of",
+];
+
+/// Whether facts of `name` are scene content a describer would name (a class or relation).
+fn is_content(name: &str) -> bool {
+    !UBIQUITOUS.contains(&name)
+        && !MEASUREMENT_CARRIERS.contains(&name)
+        && name != "has_state"
+        && name != "at_frame"
+}
+
 /// Coarse motion and road-context states, read at the current frame off the adapter's measured
 /// numbers. The thresholds are fixed a priori (plain-language meanings, not tuned on the
 /// evaluation scenes) so that the baseline queries stay what a describer would say.
@@ -143,7 +166,7 @@ fn current_states(rb: &RuleBase, facts: &[Fact]) -> Vec<(String, String, Vec<&'s
                     numbers.entry(s).or_default().insert(pred.name.as_str(), *v);
                 }
             }
-            (PredKind::Class, [a]) if !UBIQUITOUS.contains(&pred.name.as_str()) => {
+            (PredKind::Class, [a]) if is_content(&pred.name) => {
                 if let Some(e) = ind(a) {
                     let label = pred.label.clone().unwrap_or_else(|| pred.name.clone());
                     category.entry(e).or_insert(label);
@@ -184,10 +207,10 @@ impl SceneQuery {
         for fact in facts {
             let pred = rb.pred(fact.pred);
             match pred.kind {
-                PredKind::Class if !UBIQUITOUS.contains(&pred.name.as_str()) => {
+                PredKind::Class if is_content(&pred.name) => {
                     *class_counts.entry(pred.name.clone()).or_default() += 1;
                 }
-                PredKind::ObjectProperty if pred.name != "has_state" && pred.name != "at_frame" => {
+                PredKind::ObjectProperty if is_content(&pred.name) => {
                     *relations.entry(pred.name.clone()).or_default() += 1;
                 }
                 _ => {}

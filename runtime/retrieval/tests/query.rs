@@ -30,6 +30,14 @@ fn rule_base() -> RuleBase {
             p("speed", PredKind::DataProperty, None),
             p("distance_to_crosswalk", PredKind::DataProperty, None),
             p("ahead_of", PredKind::ObjectProperty, Some("ahead of")),
+            p("LaneWidthPoint", PredKind::Class, Some("lane width point")),
+            p("CurvaturePoint", PredKind::Class, Some("curvature point")),
+            p(
+                "look_ahead_point_of",
+                PredKind::ObjectProperty,
+                Some("look-ahead point of"),
+            ),
+            p("point_lane_width", PredKind::DataProperty, None),
         ],
         ..Default::default()
     }
@@ -155,4 +163,29 @@ fn the_driving_side_is_not_scene_content() {
     let sided = SceneQuery::from_facts(&rb, &with_side);
     assert_eq!(sided.keywords, plain.keywords);
     assert_eq!(sided.summary, plain.summary);
+}
+
+/// The look-ahead points carry one measurement each (every vehicle state has one for its own
+/// lane): structure, like `has_state`, so they add no keyword and no sentence.
+#[test]
+fn measurement_carriers_are_not_scene_content() {
+    let rb = rule_base();
+    let plain = SceneQuery::from_facts(&rb, &facts(&rb));
+    let mut with_points = facts(&rb);
+    for (point, class, state) in [
+        ("car_1_at_f0_width_1", "LaneWidthPoint", "car_1_at_f0"),
+        ("ego_at_f0_width_1", "LaneWidthPoint", "ego_at_f0"),
+        ("ego_at_f0_curve_1", "CurvaturePoint", "ego_at_f0"),
+    ] {
+        with_points.push(fact(&rb, class, &[ind(point)]));
+        with_points.push(fact(&rb, "look_ahead_point_of", &[ind(point), ind(state)]));
+        with_points.push(fact(
+            &rb,
+            "point_lane_width",
+            &[ind(point), Value::Num(3.5)],
+        ));
+    }
+    let q = SceneQuery::from_facts(&rb, &with_points);
+    assert_eq!(q.keywords, plain.keywords);
+    assert_eq!(q.summary, plain.summary);
 }
