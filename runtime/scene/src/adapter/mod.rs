@@ -1663,7 +1663,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 if s > me.s && s - me.s <= cap && k > kmax {
                     kmax = k;
                     n += 1;
-                    let p = format!("{}_curve_{n}", name.as_str());
+                    let p = joined(&[name.as_str(), "_curve_", itoa::Buffer::new().format(n)]);
                     self.out.class("CurvaturePoint", &p);
                     self.out.object("look_ahead_point_of", &p, name);
                     self.out.data("point_distance", &p, s - me.s);
@@ -1682,7 +1682,7 @@ impl<'s, S: FactSink> Adapter<'s, S> {
                 if w < wmin {
                     wmin = w;
                     n += 1;
-                    let p = format!("{}_width_{n}", name.as_str());
+                    let p = joined(&[name.as_str(), "_width_", itoa::Buffer::new().format(n)]);
                     self.out.class("LaneWidthPoint", &p);
                     self.out.object("look_ahead_point_of", &p, name);
                     self.out.data("point_distance", &p, (start - me.s).max(0.0));
