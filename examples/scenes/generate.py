@@ -218,14 +218,19 @@ add("a5_cut_in", "cut_in_short_ttc",
           [agent(1, "car", track(16.55, 1.0, 15.0, vy=-2.0))],
           two_lanes(), ["1"]))
 
+def cut_out_reveals(id_, revealed):
+    """The A6 layout: the ego at 16 m/s behind a lead at 15 m/s that swerves into the left
+    lane, revealing `revealed` (agent 2) standing in the ego lane."""
+    return scene(id_, track(0.0, 0.0, 16.0),
+                 [agent(1, "car", track(20.0, 2.6, 15.0, vy=2.0)), revealed],
+                 two_lanes(), ["1"])
+
+
 add("a6_cut_out_reveals_stopped", "cut_out_reveals_stopped_vehicle",
     ["cut_out_revealed_obstacle_risk", "lead_vehicle_stopped_risk", "blocked_lane_risk"],
     "The lead swerves into the left lane and reveals a car stopped 40 m ahead of the ego "
     "(a stopped lead 2.5 s away that blocks the lane, too).",
-    scene("a6_cut_out_reveals_stopped", track(0.0, 0.0, 16.0),
-          [agent(1, "car", track(20.0, 2.6, 15.0, vy=2.0)),
-           agent(2, "car", stopped(44.55, 0.0))],
-          two_lanes(), ["1"]))
+    cut_out_reveals("a6_cut_out_reveals_stopped", agent(2, "car", stopped(44.55, 0.0))))
 
 add("a7_lane_change_into_fast_car", "ego_lane_change_rear_conflict",
     ["lane_change_conflict_risk"],
@@ -749,28 +754,22 @@ add("a6b_cut_out_reveals_debris", "cut_out_reveals_static_obstacle",
     ["cut_out_revealed_obstacle_risk", "work_zone_obstacle_risk"],
     "The lead swerves into the left lane and reveals debris lying 40 m ahead of the ego in its "
     "lane (in the ego's path 2.6 s away, so the work-zone rule fires too).",
-    scene("a6b_cut_out_reveals_debris", track(0.0, 0.0, 16.0),
-          [agent(1, "car", track(20.0, 2.6, 15.0, vy=2.0)),
-           agent(2, "static_obstacle", stopped(42.8, 0.0), {"length": 1.0, "width": 0.8})],
-          two_lanes(), ["1"]))
+    cut_out_reveals("a6b_cut_out_reveals_debris",
+                    agent(2, "static_obstacle", stopped(42.8, 0.0), {"length": 1.0, "width": 0.8})))
 
 add("a6c_cut_out_reveals_standing_pedestrian", "cut_out_reveals_standing_vru",
     ["cut_out_revealed_obstacle_risk"],
     "The lead swerves into the left lane and reveals a pedestrian standing in the ego lane 40 m "
     "ahead of the ego at 16 m/s (2.5 s away).",
-    scene("a6c_cut_out_reveals_standing_pedestrian", track(0.0, 0.0, 16.0),
-          [agent(1, "car", track(20.0, 2.6, 15.0, vy=2.0)),
-           agent(2, "pedestrian", stopped(42.55, 0.0), PED)],
-          two_lanes(), ["1"]))
+    cut_out_reveals("a6c_cut_out_reveals_standing_pedestrian",
+                    agent(2, "pedestrian", stopped(42.55, 0.0), PED)))
 
 add("a6d_cut_out_reveals_standing_animal", "cut_out_reveals_standing_animal",
     ["cut_out_revealed_obstacle_risk"],
     "The lead swerves into the left lane and reveals a deer standing in the ego lane 40 m ahead "
     "of the ego at 16 m/s (2.5 s away).",
-    scene("a6d_cut_out_reveals_standing_animal", track(0.0, 0.0, 16.0),
-          [agent(1, "car", track(20.0, 2.6, 15.0, vy=2.0)),
-           agent(2, "animal", stopped(42.9, 0.0), {"length": 1.2, "width": 0.5})],
-          two_lanes(), ["1"]))
+    cut_out_reveals("a6d_cut_out_reveals_standing_animal",
+                    agent(2, "animal", stopped(42.9, 0.0), {"length": 1.2, "width": 0.5})))
 
 add("a7b2_neighbour_ahead_drifting", "neighbour_ahead_drifting_towards_ego",
     ["lane_change_conflict_risk"],
