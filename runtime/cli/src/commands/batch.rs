@@ -88,21 +88,31 @@ const WRITE_QUEUE: usize = 64;
 /// One evidence file for a writer: the scene's index, its path and its bytes.
 type WriteJob = (usize, PathBuf, String);
 
-/// Processes every scene; returns the summary (also when some scenes fail).
-pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar) -> Summary {
-    let start = Instant::now();
-    // The writers check their outputs against this run's inputs, as the workers would.
-    let inputs = crate::output::Registry::current();
-    let (jobs, queue) = std::sync::mpsc::sync_channel::<WriteJob>(WRITE_QUEUE);
-    let queue = std::sync::Mutex::new(queue);
-    // The evidence files are written by threads of their own (`WRITE_THREADS`): done by the
-    // reasoning workers, each file's sync bounded `batch` at ~240 scenes/s on one worker.
-    let (reasoned, written) = std::thread::scope(|s| {
-        let writers: Vec<_> = (0..WRITE_THREADS.min(files.len()).max(1))
+/// The threads that write the evidence files (`WRITE_THREADS`), fed through a bounded queue.
+/// Done by the reasoning workers, each file's sync bounded `batch` at ~240 scenes/s on one
+/// worker; on threads of their own the syncs overlap the reasoning and each other.
+struct Writers<'scope> {
+    threads: Vec<std::thread::ScopedJoinHandle<'scope, Vec<(usize, CliResult)>>>,
+}
+
+impl<'scope> Writers<'scope> {
+    /// Starts `n` writers (at least one) in `scope`; the workers send them files through the
+    /// returned sender. The writers stop once every clone of it is dropped and the queue is
+    /// empty.
+    fn start<'env>(
+        scope: &'scope std::thread::Scope<'scope, 'env>,
+        n: usize,
+        progress: &'scope ProgressBar,
+    ) -> (Self, std::sync::mpsc::SyncSender<WriteJob>) {
+        // The writers check their outputs against this run's inputs, as the workers would.
+        let inputs = crate::output::Registry::current();
+        let (jobs, queue) = std::sync::mpsc::sync_channel::<WriteJob>(WRITE_QUEUE);
+        let queue = std::sync::Arc::new(std::sync::Mutex::new(queue));
+        let threads = (0..n.max(1))
             .map(|_| {
                 let inputs = inputs.clone();
-                let queue = &queue;
-                s.spawn(move || {
+                let queue = queue.clone();
+                scope.spawn(move || {
                     inputs.adopt();
                     let mut done = Vec::new();
                     loop {
@@ -117,67 +127,99 @@ pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar
                 })
             })
             .collect();
-        let reasoned: Vec<Result<Vec<String>, Failure>> = files
-            .par_iter()
-            .enumerate()
-            .map_with(jobs, |jobs, (i, f)| {
-                let file = f.display().to_string();
-                let r = (|| -> CliResult<Vec<String>> {
-                    let scene = crate::output::read_scene(f)?;
-                    let o = p.evidence(&scene, &file)?;
-                    for w in &o.warnings {
-                        progress.suspend(|| eprintln!("warning: {w}"));
-                    }
-                    let mut json =
-                        serde_json::to_string_pretty(&o.evidence).expect("evidence serializes");
-                    json.push('\n');
-                    let stem = f
-                        .file_stem()
-                        .map(|s| s.to_string_lossy().into_owned())
-                        .unwrap_or(scene.id.clone());
-                    let path = out.join(format!("{stem}.evidence.json"));
-                    // Fails only when every writer has stopped, which a panic alone does
-                    // (and the scope then passes it on).
-                    jobs.send((i, path, json))
-                        .map_err(|_| CliError::msg("the evidence writers stopped"))?;
-                    Ok(o.evidence
-                        .risks
-                        .iter()
-                        .map(|r| r.risk_type.clone())
-                        .collect())
-                })();
-                if r.is_err() {
-                    progress.inc(1);
-                }
-                r.map_err(|e| Failure {
-                    file,
-                    error: e.to_string(),
-                })
-            })
-            .collect();
-        // Every worker's sender is dropped with the `map_with` states, so the writers see the
-        // queue close once it is empty.
-        let mut written: Vec<Option<CliResult>> = (0..files.len()).map(|_| None).collect();
-        for w in writers {
+        (Writers { threads }, jobs)
+    }
+
+    /// Waits for the writers (every sender must be dropped first); each of the `n` scenes'
+    /// write result, `None` for a scene that sent no file.
+    fn finish(self, n: usize) -> Vec<Option<CliResult>> {
+        let mut written: Vec<Option<CliResult>> = (0..n).map(|_| None).collect();
+        for w in self.threads {
             for (i, r) in w.join().unwrap_or_else(|e| std::panic::resume_unwind(e)) {
                 written[i] = Some(r);
             }
         }
-        (reasoned, written)
+        written
+    }
+}
+
+/// Reasons over scene `f` (the `i`th) and sends its evidence file to the writers; the risk
+/// types of its (relation, rule) pairs.
+fn reason_one(
+    p: &Pipeline,
+    (i, f): (usize, &PathBuf),
+    out: &Path,
+    jobs: &std::sync::mpsc::SyncSender<WriteJob>,
+    progress: &ProgressBar,
+) -> CliResult<Vec<String>> {
+    let file = f.display().to_string();
+    let scene = crate::output::read_scene(f)?;
+    let o = p.evidence(&scene, &file)?;
+    for w in &o.warnings {
+        progress.suspend(|| eprintln!("warning: {w}"));
+    }
+    let mut json = serde_json::to_string_pretty(&o.evidence).expect("evidence serializes");
+    json.push('\n');
+    let stem = f
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or(scene.id.clone());
+    let path = out.join(format!("{stem}.evidence.json"));
+    // Fails only when every writer has stopped, which a panic alone does (and the scope then
+    // passes it on).
+    jobs.send((i, path, json))
+        .map_err(|_| CliError::msg("the evidence writers stopped"))?;
+    Ok(o.evidence
+        .risks
+        .iter()
+        .map(|r| r.risk_type.clone())
+        .collect())
+}
+
+/// Processes every scene; returns the summary (also when some scenes fail).
+pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar) -> Summary {
+    let start = Instant::now();
+    let (reasoned, written) = std::thread::scope(|s| {
+        let (writers, jobs) = Writers::start(s, WRITE_THREADS.min(files.len()), progress);
+        let reasoned: Vec<CliResult<Vec<String>>> = files
+            .par_iter()
+            .enumerate()
+            .map_with(jobs, |jobs, scene| {
+                let r = reason_one(p, scene, out, jobs, progress);
+                if r.is_err() {
+                    progress.inc(1);
+                }
+                r
+            })
+            .collect();
+        // Every worker's sender is dropped with the `map_with` states, so the writers see the
+        // queue close once it is empty.
+        (reasoned, writers.finish(files.len()))
     });
     // A scene is done when its evidence is in place.
     let results = reasoned
         .into_iter()
         .zip(written)
         .zip(files)
-        .map(|((r, w), f)| match (r, w) {
-            (Ok(_), Some(Err(e))) => Err(Failure {
+        .map(|((r, w), f)| {
+            let r = match (r, w) {
+                (Ok(_), Some(Err(e))) => Err(e),
+                (r, _) => r,
+            };
+            r.map_err(|e| Failure {
                 file: f.display().to_string(),
                 error: e.to_string(),
-            }),
-            (r, _) => r,
+            })
         });
-    let seconds = start.elapsed().as_secs_f64();
+    summarise(results, files.len(), start.elapsed().as_secs_f64())
+}
+
+/// The summary of `scenes` scenes' results, processed in `seconds`.
+fn summarise(
+    results: impl Iterator<Item = Result<Vec<String>, Failure>>,
+    scenes: usize,
+    seconds: f64,
+) -> Summary {
     let mut risk_types: BTreeMap<String, TypeCount> = BTreeMap::new();
     let mut failed = Vec::new();
     let mut ok = 0;
@@ -198,7 +240,7 @@ pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar
         }
     }
     Summary {
-        scenes: files.len(),
+        scenes,
         ok,
         failed,
         seconds,
