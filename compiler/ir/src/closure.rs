@@ -612,7 +612,10 @@ impl<S: Slot> IdSlots<S> {
         };
         if want > self.slots.len() {
             self.allocate(want);
-        } else {
+        } else if !self.slots.is_empty() {
+            // Not on an empty table: glibc's AVX-512 `memset` of length 0 at an empty `Vec`'s
+            // dangling address takes ~120 ns (`SeenPairs::clear` in the reasoner's support
+            // code; BENCHMARKS.md, session 24).
             self.slots.fill(S::FREE);
         }
         self.len = 0;
