@@ -136,7 +136,8 @@ pub fn map_relations(map: &Map) -> MapRelations {
             yields.insert((a, b));
         }
     }
-    let sides: BTreeSet<(usize, usize)> = sides.into_iter().filter(|(a, b)| a != b).collect();
+    // Sorted and once each: a lane can approach two intersections with the same other lane.
+    let sides: BTreeSet<(usize, usize)> = sides.into_iter().collect();
     MapRelations {
         merges_into: merges.into_iter().collect(),
         yields_to: yields.into_iter().collect(),
