@@ -130,7 +130,7 @@ pub fn map_relations(map: &Map) -> MapRelations {
         }
     }
     let merges_now: Vec<(usize, usize)> = merges.iter().copied().collect();
-    let (derived, sides) = derived_yields(map, &idx, &merges_now);
+    let (derived, sides) = derived_yields_and_sides(map, &idx, &merges_now);
     for (a, b) in derived {
         if a != b {
             yields.insert((a, b));
@@ -335,7 +335,7 @@ struct Signs {
 /// b: a's direction over its last [`MERGE_PROBE`] is b's turned to the left by more than
 /// [`APPROACH_SIDE_MIN_ANGLE`] and less than its supplement (seen from b, traffic from the
 /// right drives leftwards). A measurement, not a priority: who gives way there is traffic law.
-fn derived_yields(
+fn derived_yields_and_sides(
     map: &Map,
     idx: &dyn Fn(&str) -> Option<usize>,
     merges: &[(usize, usize)],
