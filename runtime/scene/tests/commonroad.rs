@@ -152,9 +152,9 @@ fn xml_errors_name_the_file_and_place() {
     insta::assert_snapshot!(out);
 }
 
-/// How many shared CommonRoad scenarios yield the measured map relations `merges_into` and
-/// `yields_to` (docs/scene-facts.md §2), scenario by scenario, and that the adapter asserts
-/// them as facts.
+/// How many shared CommonRoad scenarios yield the measured map relations `merges_into`,
+/// `yields_to` and the approach sides at unsigned junctions (docs/scene-facts.md §2), scenario
+/// by scenario, and that the adapter asserts them as facts.
 #[test]
 fn shared_scenarios_yield_merge_and_priority_relations() {
     use drkl_scene::adapter::{scene_facts, topology::map_relations, AdapterConfig};
@@ -162,26 +162,40 @@ fn shared_scenarios_yield_merge_and_priority_relations() {
         return;
     };
     let mut summary = String::new();
-    let (mut with_merges, mut with_yields, mut asserted) = (0, 0, 0);
+    let (mut with_merges, mut with_yields, mut with_sides, mut asserted) = (0, 0, 0, 0);
     for f in &files {
         let text = std::fs::read_to_string(f).unwrap();
         let name = f.file_name().unwrap().to_string_lossy().into_owned();
         let scene = import_commonroad(&text, &name, &CommonRoadOptions::default()).unwrap();
         let rel = map_relations(&scene.map);
         let (m, y) = rel.ids(&scene.map);
+        let sides = rel.approaches_from_right_of.len();
         with_merges += usize::from(!m.is_empty());
         with_yields += usize::from(!y.is_empty());
+        with_sides += usize::from(sides > 0);
         let facts = scene_facts(&scene, &AdapterConfig::default(), &name).unwrap();
-        let n_facts = ["merges_into", "yields_to"].map(|p| facts.with_pred(p).count());
+        let n_facts = [
+            "merges_into",
+            "yields_to",
+            "approaches_from_right_of",
+            "approaches_from_left_of",
+        ]
+        .map(|p| facts.with_pred(p).count());
+        assert_eq!(
+            n_facts[2], n_facts[3],
+            "{name}: each approaches_from_right_of pair has its approaches_from_left_of reverse"
+        );
         asserted += usize::from(n_facts.iter().any(|&n| n > 0));
         summary.push_str(&format!(
-            "{name}: merges_into={m:?} yields_to={y:?} (asserted within the horizon: {} merges_into, {} yields_to)\n",
+            "{name}: merges_into={m:?} yields_to={y:?} approaches_from_right_of pairs={sides} (asserted within the horizon: {} merges_into, {} yields_to, {} approaches_from_right_of, {} approaches_from_left_of)\n",
             n_facts[0],
-            n_facts[1]
+            n_facts[1],
+            n_facts[2],
+            n_facts[3]
         ));
     }
     summary.push_str(&format!(
-        "scenarios: {} with merges_into: {with_merges} with yields_to: {with_yields} asserting either: {asserted}\n",
+        "scenarios: {} with merges_into: {with_merges} with yields_to: {with_yields} with approach sides: {with_sides} asserting any: {asserted}\n",
         files.len()
     ));
     insta::assert_snapshot!(summary);
