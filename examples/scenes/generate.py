@@ -750,6 +750,22 @@ add("a1b_stopped_car_beyond_the_lead", "stopped_vehicle_ahead_in_lane",
                            "states": [{"frame": f, "state": "red"} for f in range(5)]}]))
 
 
+add("a1c_stopped_car_beyond_the_lead_next_segment", "stopped_vehicle_ahead_in_lane",
+    ["lead_vehicle_stopped_risk"],
+    "a1b across lanelet boundaries: the ego lane is mapped as three segments (ending 20 m and "
+    "32 m ahead). Two cars wait at a red light, the ego's lead 25 m ahead on the second segment "
+    "and the other 34.5 m ahead on the third; the ego still drives 12 m/s, 2.9 s from the second.",
+    scene("a1c_stopped_car_beyond_the_lead_next_segment", track(0.0, 0.0, 12.0),
+          [agent(1, "car", stopped(29.55, 0.0)),
+           agent(2, "car", stopped(39.05, 0.0))],
+          [lane("1", 0.0, x0=-100.0, x1=20.0, successors=["3"]),
+           lane("3", 0.0, x0=20.0, x1=32.0, predecessors=["1"], successors=["5"]),
+           lane("5", 0.0, x0=32.0, x1=300.0, predecessors=["3"])], ["1", "3", "5"],
+          stop_lines=[{"id": "1", "lane": "5", "points": [[42.0, -1.75], [42.0, 1.75]]}],
+          traffic_lights=[{"id": "1", "lanes": ["5"],
+                           "states": [{"frame": f, "state": "red"} for f in range(5)]}]))
+
+
 add("a6b_cut_out_reveals_debris", "cut_out_reveals_static_obstacle",
     ["cut_out_revealed_obstacle_risk", "work_zone_obstacle_risk"],
     "The lead swerves into the left lane and reveals debris lying 40 m ahead of the ego in its "
