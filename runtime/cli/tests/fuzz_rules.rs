@@ -10,6 +10,7 @@
 
 mod support;
 
+use drkl_test_support::rule_edits::{apply_all, rule_edit};
 use proptest::prelude::*;
 use serde_json::Value;
 use std::path::PathBuf;
@@ -39,116 +40,6 @@ fn rule_files() -> &'static [(PathBuf, String)] {
     })
 }
 
-/// A rule-level edit, at the `at`-th place of its kind in the file.
-#[derive(Debug, Clone)]
-enum RuleEdit {
-    Number { at: usize, value: usize },
-    Comparison { at: usize, op: usize },
-    DeleteCondition { at: usize },
-    RepeatCondition { at: usize },
-}
-
-/// Values a threshold may be set to: zero, tiny, huge, negative.
-const NUMBERS: &[&str] = &["0.0", "1e-9", "1e9", "1e300", "0.5", "100.0", "3"];
-const COMPARISONS: &[&str] = &[">=", "<=", "<", ">", "==", "!="];
-
-/// Byte ranges of the numeric literals of `text` (digits, an optional fraction, outside
-/// identifiers).
-fn numbers(text: &str) -> Vec<(usize, usize)> {
-    let b = text.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < b.len() {
-        let starts = b[i].is_ascii_digit()
-            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'));
-        if !starts {
-            i += 1;
-            continue;
-        }
-        let s = i;
-        while i < b.len() && (b[i].is_ascii_digit() || b[i] == b'.') {
-            i += 1;
-        }
-        out.push((s, i));
-    }
-    out
-}
-
-/// Byte ranges of the comparison operators (spaced, as the formatter writes them).
-fn comparisons(text: &str) -> Vec<(usize, usize)> {
-    let mut out = Vec::new();
-    for op in [" >= ", " <= ", " < ", " > ", " == ", " != "] {
-        out.extend(
-            text.match_indices(op)
-                .map(|(i, m)| (i + 1, i + m.len() - 1)),
-        );
-    }
-    out.sort();
-    out
-}
-
-/// Byte ranges of the lines that are one condition of a rule body: an atom or comparison
-/// on a line of its own.
-fn conditions(text: &str) -> Vec<(usize, usize)> {
-    let mut out = Vec::new();
-    let mut start = 0;
-    for line in text.split_inclusive('\n') {
-        let t = line.trim();
-        let is_condition = t.contains('(')
-            && !t.starts_with("//")
-            && !t.starts_with("expect")
-            && !t.contains("=>")
-            && !t.contains('{')
-            && !t.contains('}')
-            && !t.contains('"');
-        if is_condition {
-            out.push((start, start + line.len()));
-        }
-        start += line.len();
-    }
-    out
-}
-
-fn apply(text: &str, edit: &RuleEdit) -> String {
-    let pick = |places: Vec<(usize, usize)>, at: usize| {
-        (!places.is_empty()).then(|| places[at % places.len()])
-    };
-    let mut s = text.to_string();
-    match edit {
-        RuleEdit::Number { at, value } => {
-            if let Some((a, b)) = pick(numbers(text), *at) {
-                s.replace_range(a..b, NUMBERS[value % NUMBERS.len()]);
-            }
-        }
-        RuleEdit::Comparison { at, op } => {
-            if let Some((a, b)) = pick(comparisons(text), *at) {
-                s.replace_range(a..b, COMPARISONS[op % COMPARISONS.len()]);
-            }
-        }
-        RuleEdit::DeleteCondition { at } => {
-            if let Some((a, b)) = pick(conditions(text), *at) {
-                s.replace_range(a..b, "");
-            }
-        }
-        RuleEdit::RepeatCondition { at } => {
-            if let Some((a, b)) = pick(conditions(text), *at) {
-                let line = text[a..b].to_string();
-                s.insert_str(b, &line);
-            }
-        }
-    }
-    s
-}
-
-fn rule_edit() -> impl Strategy<Value = RuleEdit> {
-    prop_oneof![
-        (any::<usize>(), any::<usize>()).prop_map(|(at, value)| RuleEdit::Number { at, value }),
-        (any::<usize>(), any::<usize>()).prop_map(|(at, op)| RuleEdit::Comparison { at, op }),
-        any::<usize>().prop_map(|at| RuleEdit::DeleteCondition { at }),
-        any::<usize>().prop_map(|at| RuleEdit::RepeatCondition { at }),
-    ]
-}
-
 const SCENES: &[&str] = &[
     "a1_lead_stopped_at_red.json",
     "b1_pedestrian_on_crosswalk.json",
@@ -164,7 +55,7 @@ proptest! {
     ) {
         let files = rule_files();
         let (name, text) = &files[which % files.len()];
-        let edited = edits.iter().fold(text.clone(), |t, e| apply(&t, e));
+        let edited = apply_all(text, &edits);
         let dir = tempfile::tempdir().unwrap();
         std::fs::copy(root().join("drkl.toml"), dir.path().join("drkl.toml")).unwrap();
         copy_dir(&root().join("ontology"), &dir.path().join("ontology"));

@@ -15,6 +15,11 @@
 //! It also holds what several test files make alike: the tests' one image, [`tiny_png`] (a
 //! checked-in PNG, since drawing one would take `drkl-vlm`'s renderer, a dependency cycle), and
 //! the text of a small scene file, [`scene_text`].
+//!
+//! And the rule-level edits of the property tests over the rule base ([`rule_edits`]), which
+//! `drkl` and `drkl-tests` both run.
+
+pub mod rule_edits;
 
 use std::collections::VecDeque;
 use std::io::{BufRead, BufReader, Read, Write};
