@@ -115,6 +115,40 @@ fn check_bad_project_file_exits_2() {
     assert!(stderr.contains("is not a valid project file"), "{stderr}");
 }
 
+/// Windows editors save UTF-8 with a byte-order mark: it is not text, so such a file checks
+/// as without it (before, its first item was "unexpected `\u{FEFF}`"), and `fmt` keeps it. A
+/// file in another encoding names its first bad byte's place and the fix.
+#[test]
+fn check_reads_a_byte_order_mark_and_names_a_file_that_is_not_utf8() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let bom = dir.path().join("bom.drkl");
+    let text = "\u{FEFF}module a\n\nconst k = 2.0 m source \"a test\"\n";
+    std::fs::write(&bom, text).expect("write");
+    let out = drklc().arg("check").arg(&bom).output().expect("runs");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        redact(&out.stderr, dir.path())
+    );
+    let out = drklc()
+        .args(["fmt", "--check"])
+        .arg(&bom)
+        .output()
+        .expect("runs");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "formatted as it stands, mark included"
+    );
+
+    let latin1 = dir.path().join("latin1.drkl");
+    std::fs::write(&latin1, b"module a\n\n// caf\xe9\n").expect("write");
+    let out = drklc().arg("check").arg(&latin1).output().expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    insta::assert_snapshot!(redact(&out.stderr, dir.path()));
+}
+
 #[test]
 fn usage_error_exits_2() {
     let out = drklc().arg("frobnicate").output().expect("runs");

@@ -96,6 +96,8 @@ const TOKENS: &[&str] = &[
     "poses_risk_to",
     "é",
     "\u{1F697}",
+    // A byte-order mark: skipped at the start of a file, an error anywhere else.
+    "\u{FEFF}",
 ];
 
 fn check(text: &str) {

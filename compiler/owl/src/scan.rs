@@ -76,7 +76,9 @@ fn lex(text: &str) -> Lexed {
     let mut tokens = Vec::new();
     let mut problems = Vec::new();
     let mut push = |kind, start, end| tokens.push(Token { kind, start, end });
-    let mut i = 0;
+    // A byte-order mark (Windows editors save UTF-8 with one) is not text: the document
+    // starts after it, and offsets stay those of the text as given.
+    let mut i = if text.starts_with('\u{FEFF}') { 3 } else { 0 };
     while i < bytes.len() {
         let start = i;
         match bytes[i] {

@@ -122,6 +122,23 @@ fn locates_declarations_and_unsupported_axioms() {
     assert_eq!(&MINI[u.loc.start..u.loc.end], u.text);
 }
 
+/// A byte-order mark (Windows editors save UTF-8 with one) is not text: the module loads as
+/// without it, and locations stay offsets into the text as given (before, the first `Prefix`
+/// was not recognised and the whole file failed).
+#[test]
+fn a_byte_order_mark_is_not_text() {
+    let marked = format!("\u{FEFF}{MINI}");
+    let (v, errors) = load(&marked);
+    assert!(errors.is_empty(), "{errors:?}");
+    let (plain, _) = load(MINI);
+    assert_eq!(v.axioms, plain.axioms);
+    assert_eq!(v.prefixes, plain.prefixes);
+    assert_eq!(v.modules, plain.modules);
+    let loc = &v.classes["Car"].info.loc;
+    assert_eq!(loc.start, plain.classes["Car"].info.loc.start + 3);
+    assert_eq!(&marked[loc.start..loc.end], "Declaration(Class(:Car))");
+}
+
 /// The parser reports a byte; where that byte starts a multi-byte character the error's
 /// range is the whole character, so it can be sliced and rendered (found by fuzzing).
 #[test]

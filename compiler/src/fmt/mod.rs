@@ -31,6 +31,10 @@ pub fn format_source(text: &str) -> Result<String, Vec<Diagnostic>> {
         }
     }
     p.file(&parsed.ast);
+    // A byte-order mark stays: the file's encoding is its author's choice, not layout.
+    if text.starts_with('\u{FEFF}') {
+        p.out.insert(0, '\u{FEFF}');
+    }
     Ok(p.out)
 }
 

@@ -108,8 +108,7 @@ impl Project {
     }
 
     fn from_config(path: &Path) -> Result<Project, ProjectError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| err(format!("cannot read `{}`: {e}", path.display())))?;
+        let text = read_text(path)?;
         Self::from_config_text(path, &text)
     }
 
@@ -227,11 +226,7 @@ impl Project {
 
     /// Reads every file of the project.
     pub fn read(&self) -> Result<Inputs, ProjectError> {
-        let read = |p: &PathBuf| {
-            std::fs::read_to_string(p)
-                .map(|t| (display(p), t))
-                .map_err(|e| err(format!("cannot read `{}`: {e}", p.display())))
-        };
+        let read = |p: &PathBuf| read_text(p).map(|t| (display(p), t));
         Ok(Inputs {
             ontology: self
                 .ontology_files()?
@@ -273,6 +268,27 @@ fn find_config_above(start: &Path) -> Option<PathBuf> {
 }
 
 /// A path as users see it: without a leading `./`.
+/// A project file's text. A file that is not UTF-8 (saved in Latin-1 or UTF-16, or not text at
+/// all) is named with the line and column of its first bad byte and how to fix it, where the
+/// standard library says only "stream did not contain valid UTF-8".
+fn read_text(path: &Path) -> Result<String, ProjectError> {
+    let bytes =
+        std::fs::read(path).map_err(|e| err(format!("cannot read `{}`: {e}", path.display())))?;
+    String::from_utf8(bytes).map_err(|e| {
+        let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        let line = 1 + good.iter().filter(|&&b| b == b'\n').count();
+        let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        // Characters, not bytes, as an editor counts columns.
+        let column = 1 + String::from_utf8_lossy(&good[line_start..]).chars().count();
+        let byte = e.as_bytes()[good.len()];
+        err(format!(
+            "cannot read `{}`: it is not UTF-8 text (byte 0x{byte:02X} at line {line}, column \
+             {column}); DRKL reads UTF-8 only: save the file as UTF-8",
+            path.display()
+        ))
+    })
+}
+
 fn display(p: &Path) -> String {
     let s = p.to_string_lossy().replace('\\', "/");
     let mut s = s.as_str();

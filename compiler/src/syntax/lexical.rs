@@ -112,10 +112,12 @@ pub fn scan(text: &str) -> Scan {
     let mut depth: usize = 0;
     // Start of a run of doc comments at depth 0 that may open the next item.
     let mut pending_doc: Option<usize> = None;
-    let mut line_start = 0usize;
     // Any token before the first item start also forms an item (it will not parse).
     let mut first_token: Option<usize> = None;
-    let mut i = 0;
+    // A byte-order mark (Windows editors save UTF-8 with one) is not text: the file starts
+    // after it. Spans stay offsets into the text as given, so an editor's positions hold.
+    let mut i = if text.starts_with('\u{FEFF}') { 3 } else { 0 };
+    let mut line_start = i;
     while i < bytes.len() {
         let b = bytes[i];
         match b {

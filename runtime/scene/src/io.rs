@@ -7,6 +7,9 @@ use std::path::Path;
 
 /// Parses and validates a scene from JSON text; `file` names it in errors.
 pub fn parse_scene(text: &str, file: &str) -> Result<Scene, SceneError> {
+    // A byte-order mark is ignored, as RFC 8259 §8.1 allows (Windows editors write one);
+    // it stands before the first line's text, so lines and columns keep their meaning.
+    let text = text.strip_prefix('\u{FEFF}').unwrap_or(text);
     let de = &mut serde_json::Deserializer::from_str(text);
     let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();

@@ -27,6 +27,23 @@ fn the_minimal_scene_is_valid_and_round_trips() {
     assert_eq!(scene, again);
 }
 
+/// A byte-order mark before the JSON is ignored (RFC 8259 §8.1 allows it; Windows editors
+/// write one), and an error after it keeps its line and column.
+#[test]
+fn a_byte_order_mark_is_ignored() {
+    let marked = format!("\u{FEFF}{MINIMAL}");
+    let scene = parse_scene(&marked, "marked.json").unwrap();
+    assert_eq!(scene, parse_scene(MINIMAL, "minimal.json").unwrap());
+    let plain = "{\n  \"version\": 1,\n  oops\n}";
+    let broken = format!("\u{FEFF}{plain}");
+    let (a, b) = (
+        parse_scene(&broken, "s.json").unwrap_err().to_string(),
+        parse_scene(plain, "s.json").unwrap_err().to_string(),
+    );
+    assert_eq!(a, b);
+    assert!(a.contains("line 3, column 3"), "{a}");
+}
+
 #[test]
 fn malformed_json_names_line_and_column() {
     let err = parse_scene("{\n  \"version\": 1,\n  \"id\": \"x\",,\n}", "bad.json").unwrap_err();
