@@ -111,6 +111,36 @@ fn starter_and_rule_base_are_formatted() {
     }
 }
 
+/// A checkout with CRLF line endings (git's `autocrlf` on Windows) is formatted as it stands:
+/// every formatted file of the corpus, its `\n`s turned into `\r\n`, formats to itself,
+/// comments included, and a messy CRLF file formats to the LF result in CRLF. A file whose
+/// first line ends in `\n` is written with `\n` throughout, whatever its other lines say.
+#[test]
+fn line_endings_follow_the_first_line() {
+    let mut files = 0;
+    for f in corpus() {
+        let text = std::fs::read_to_string(&f).expect("readable");
+        if format_source(&text).as_ref() != Ok(&text) {
+            continue;
+        }
+        files += 1;
+        let crlf = text.replace('\n', "\r\n");
+        assert_eq!(
+            format_source(&crlf).as_ref(),
+            Ok(&crlf),
+            "{} with CRLF line endings",
+            f.display()
+        );
+    }
+    assert!(files >= 3, "{files} formatted files in the corpus");
+
+    let messy = "module  a\r\n// why\r\nconst k=1.0 s source \"x\"   \r\n";
+    let lf = format_source(&messy.replace("\r\n", "\n")).expect("formats");
+    assert_eq!(format_source(messy), Ok(lf.replace('\n', "\r\n")));
+    let mixed = "module a\n// why\r\nconst k = 1.0 s source \"x\"\r\n";
+    assert_eq!(format_source(mixed), Ok(lf));
+}
+
 #[test]
 fn messy_file_formats_canonically() {
     let messy = r#"// header comment

@@ -31,11 +31,21 @@ pub fn format_source(text: &str) -> Result<String, Vec<Diagnostic>> {
         }
     }
     p.file(&parsed.ast);
+    // Line endings follow the file's first one, as rustfmt's `Auto` does: a checkout with
+    // CRLF (git's `autocrlf` on Windows) is formatted as it stands, not reported as unformatted
+    // in every file. The printer itself writes `\n` only.
+    if first_line_ends_crlf(text) {
+        p.out = p.out.replace('\n', "\r\n");
+    }
     // A byte-order mark stays: the file's encoding is its author's choice, not layout.
     if text.starts_with('\u{FEFF}') {
         p.out.insert(0, '\u{FEFF}');
     }
     Ok(p.out)
+}
+
+fn first_line_ends_crlf(text: &str) -> bool {
+    text.find('\n').is_some_and(|i| text[..i].ends_with('\r'))
 }
 
 fn item_doc(item: &Item) -> Option<&Doc> {
