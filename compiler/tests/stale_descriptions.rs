@@ -74,3 +74,35 @@ fn edited_description_template_makes_descriptions_stale_until_build() {
         "build refreshed the descriptions"
     );
 }
+
+/// A checkout with CRLF line endings everywhere (git's `autocrlf` on Windows) checks clean:
+/// its descriptions say what the rules generate, whatever their line endings (before, both
+/// files were E0903 on every such checkout). A real difference is still one.
+#[test]
+fn a_crlf_checkout_is_current() {
+    let starter = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/starter");
+    let tmp = tempfile::tempdir().unwrap();
+    let project = tmp.path().join("starter");
+    copy_dir(&starter, &project);
+    let mut crlf = Vec::new();
+    for dir in ["rules", "ontology", "descriptions"] {
+        for entry in std::fs::read_dir(project.join(dir)).unwrap() {
+            let path = entry.unwrap().path();
+            let text = std::fs::read_to_string(&path).unwrap();
+            std::fs::write(&path, text.replace('\n', "\r\n")).unwrap();
+            crlf.push(path);
+        }
+    }
+    assert!(crlf.iter().any(|p| p.ends_with("descriptions/rules.md")));
+    let (code, out) = drklc(&["check"], &project);
+    assert_eq!(code, 0, "{out}");
+    let (code, out) = drklc(&["fmt", "--check"], &project);
+    assert_eq!(code, 0, "{out}");
+
+    let md = project.join("descriptions/rules.md");
+    let text = std::fs::read_to_string(&md).unwrap();
+    std::fs::write(&md, text.replacen("brakes hard", "brakes sharply", 1)).unwrap();
+    let (code, out) = drklc(&["check"], &project);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("E0903") && out.contains("rules.md"), "{out}");
+}

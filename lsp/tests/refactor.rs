@@ -1164,6 +1164,47 @@ fn stale_descriptions_are_not_rewritten_by_a_rename() {
     let _ = std::fs::remove_dir_all(&root);
 }
 
+/// Descriptions checked out with CRLF line endings (git's `autocrlf` on Windows) are in step
+/// with the rules, so a rename edits them too, against their own lines, and they keep CRLF
+/// throughout: `drklc check` is clean before and after.
+#[test]
+fn a_rename_keeps_crlf_descriptions_in_step() {
+    let crlf = |t: &str| t.replace('\n', "\r\n");
+    let root = starter_copy("crlf-descriptions", "descriptions/rules.md", crlf);
+    let json = root.join("descriptions/rules.json");
+    std::fs::write(&json, crlf(&std::fs::read_to_string(&json).unwrap())).unwrap();
+    assert_eq!(check_on_disk(&root), Vec::<String>::new(), "before");
+    let path = root.join("rules/risks.drkl");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut c = Client::start(&root);
+    let edit = rename(
+        &mut c,
+        nth_pos(&path, &text, "by hard_braking", 0, 3),
+        "harsh_braking",
+    )
+    .unwrap();
+    c.shutdown();
+    let (files, replaced) = applied(&root, &edit);
+    assert!(
+        replaced.contains_key("descriptions/rules.json")
+            && replaced.contains_key("descriptions/rules.md"),
+        "{replaced:?}"
+    );
+    for (rel, text) in &files {
+        std::fs::write(root.join(rel), text).unwrap();
+    }
+    assert_eq!(check_on_disk(&root), Vec::<String>::new(), "after");
+    for rel in ["descriptions/rules.md", "descriptions/rules.json"] {
+        let text = &files[rel];
+        assert!(text.contains("harsh_braking"), "{rel}");
+        assert!(
+            !text.replace("\r\n", "").contains('\n'),
+            "{rel} keeps CRLF throughout"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}
+
 /// A malformed ontology buffer (an IRI without its `>`, stray bytes, an unterminated string)
 /// never brings the server down: every request at every kind of place answers, and once the
 /// text is fixed its names work again.

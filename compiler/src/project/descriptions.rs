@@ -4,8 +4,8 @@
 //! the folder in step with a rename.
 
 use super::driver::CheckOutput;
-pub use drkl_swrl::describe::DescriptionFile;
 use drkl_swrl::describe::{describe_rules, render_descriptions};
+pub use drkl_swrl::describe::{same_text, DescriptionFile};
 
 /// A rule base's descriptions, as the files of its descriptions folder.
 #[derive(Debug, Clone, PartialEq)]

@@ -507,7 +507,7 @@ pub fn stale_descriptions(dir: &Path, files: &[DescriptionFile]) -> Vec<StaleFil
         .filter_map(|f| {
             let path = dir.join(f.name);
             match std::fs::read_to_string(&path) {
-                Ok(text) if text == f.text => None,
+                Ok(text) if same_text(&text, &f.text) => None,
                 Ok(_) => Some(StaleFile {
                     path,
                     problem: Staleness::Differs,
@@ -519,6 +519,13 @@ pub fn stale_descriptions(dir: &Path, files: &[DescriptionFile]) -> Vec<StaleFil
             }
         })
         .collect()
+}
+
+/// Whether a checked-in description file says what the rules generate. Its line endings do
+/// not count: a checkout with CRLF line endings (git's `autocrlf` on Windows) holds the same
+/// descriptions, which `drklc build` writes with `\n`.
+pub fn same_text(checked_in: &str, generated: &str) -> bool {
+    checked_in == generated || checked_in.replace("\r\n", "\n") == generated
 }
 
 /// Write the files into `dir` (created if missing).
@@ -533,6 +540,15 @@ pub fn write_descriptions(dir: &Path, files: &[DescriptionFile]) -> std::io::Res
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn checked_in_files_compare_without_their_line_endings() {
+        let generated = "# Rules\n\n- a\n";
+        assert!(same_text(generated, generated));
+        assert!(same_text("# Rules\r\n\r\n- a\r\n", generated));
+        assert!(!same_text("# Rules\r\n\r\n- b\r\n", generated));
+        assert!(!same_text("# Rules\n\n- a", generated));
+    }
 
     #[test]
     fn numbers_keep_at_most_two_decimals() {

@@ -114,13 +114,24 @@ fn description_edits(
             continue;
         };
         let path = dir.join(name);
-        if std::fs::read_to_string(&path).ok().as_ref() != Some(old_text) {
+        let Some(on_disk) = std::fs::read_to_string(&path)
+            .ok()
+            .filter(|t| drklc::project::descriptions::same_text(t, old_text))
+        else {
             continue;
-        }
+        };
         let Ok(uri) = lsp::Url::from_file_path(&path) else {
             continue;
         };
-        out.push((uri, text_edits(&path, old_text, new_text)));
+        // The edits are made against the file as it is on disk: with CRLF line endings (a
+        // Windows checkout) the texts take them too, so positions and new lines agree.
+        let edits = if on_disk == *old_text {
+            text_edits(&path, old_text, new_text)
+        } else {
+            let crlf = |t: &str| t.replace('\n', "\r\n");
+            text_edits(&path, &crlf(old_text), &crlf(new_text))
+        };
+        out.push((uri, edits));
     }
     out
 }
