@@ -160,9 +160,12 @@ pub fn scan(text: &str) -> Scan {
                 }
                 let word = &text[start..i];
                 let at_column_0 = start == line_start;
-                let is_item_kw = ITEM_KEYWORDS.contains(&word)
+                // A bare `rule` at column 0 is a rule without its kind: an item of its own,
+                // so that its error says so instead of running on from the item before.
+                let is_item_kw = (ITEM_KEYWORDS.contains(&word)
                     && (!matches!(word, "event" | "relation" | "risk")
-                        || next_word(bytes, i) == b"rule");
+                        || next_word(bytes, i) == b"rule"))
+                    || (word == "rule" && at_column_0);
                 // A keyword at depth 0 opens an item; at column 0 it does so even inside an
                 // unclosed brace, which is how a missing `}` is contained to its own item.
                 if is_item_kw && (depth == 0 || at_column_0) {

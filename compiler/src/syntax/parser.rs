@@ -358,6 +358,18 @@ fn syntax_error(
         }
         _ => {}
     }
+    if pos == 0 && token == "rule" {
+        return Diagnostic::new(Code::E0001, "a rule without its kind")
+            .at(
+                file,
+                Span::new(abs, abs + len),
+                "`event`, `relation` or `risk` goes here",
+            )
+            .with_help(
+                "write `event rule` (it derives an event), `relation rule` (a relation between \
+                 entities) or `risk rule` (a risk, with its `type` and `category`)",
+            );
+    }
     if pos == 0 && expected.iter().any(|x| x == "`module`") {
         d = d.with_help(
             "every item starts with `module`, `const`, `event rule`, `relation rule`, `risk rule` or `test`",
