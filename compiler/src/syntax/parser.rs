@@ -351,8 +351,34 @@ fn syntax_error(
             "write `{name}(` without the space: a name and its `(` are written together"
         ));
     }
+    // `a < b and c > d`: `and` reads as a name, and the error lands on what follows it.
+    let joiner = spaced_name(&src[..pos + lead]).filter(|w| matches!(*w, "and" | "or"));
+    match joiner {
+        Some("and") => {
+            d = d.with_help(
+                "DRKL has no `and`: put each condition on a line of its own (all of a body's \
+                 lines must hold)",
+            )
+        }
+        Some(_) => {
+            d = d.with_help(
+                "DRKL has no `or`: write one rule per alternative (a fact holds when any rule \
+                 derives it)",
+            )
+        }
+        None => {}
+    }
+    let comparison_expected = matches!(&e.variant,
+        ErrorVariant::ParsingError { positives, .. } if positives.contains(&Rule::cmp_op));
     match token {
         "=<" => d = d.with_help("did you mean `<=`?"),
+        "&&" | "&" => d = d.with_help("DRKL has no `&&`: put each condition on a line of its own"),
+        "||" | "|" => d = d.with_help("DRKL has no `||`: write one rule per alternative"),
+        "=" if comparison_expected => {
+            d = d.with_help(
+                "compare with `==`; a single `=` gives a value (`let x = ...`, a test's facts)",
+            )
+        }
         "=>" if expected.first().is_some_and(|x| x == "`}`") => {
             d = d.with_help("close the rule body with `}` before `=>`")
         }
