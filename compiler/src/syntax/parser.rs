@@ -371,6 +371,13 @@ fn syntax_error(
     let comparison_expected = matches!(&e.variant,
         ErrorVariant::ParsingError { positives, .. } if positives.contains(&Rule::cmp_op));
     match token {
+        "not" if expected.iter().any(|x| x == "`let`") => {
+            d = d.with_help(
+                "a rule body has no `not`: rules are monotone, as SWRL and OWL 2 RL are, so state \
+                 what holds instead (a comparison such as `acceleration(a @ f) > -0.5 m/s^2`, or \
+                 a class that a rule asserts); `not` is for a test's `expect not`",
+            )
+        }
         "=<" => d = d.with_help("did you mean `<=`?"),
         "&&" | "&" => d = d.with_help("DRKL has no `&&`: put each condition on a line of its own"),
         "||" | "|" => d = d.with_help("DRKL has no `||`: write one rule per alternative"),
