@@ -17,6 +17,7 @@ pub mod dot;
 pub mod interp;
 pub mod ir;
 pub mod names;
+pub mod near_miss;
 pub mod ontology;
 pub mod pretty;
 pub mod statistics;

@@ -5,6 +5,7 @@ use crate::analysis::{analyse, AnalysisError};
 use crate::closure::{Closure, Engine, ProvenanceLevel};
 use crate::interp::Interpreter;
 use crate::ir::*;
+use crate::near_miss::{why_not, NearMiss};
 use std::borrow::Cow;
 
 /// Why an expectation failed.
@@ -58,7 +59,15 @@ impl Failure {
 pub struct FailedExpectation {
     pub failure: Failure,
     pub origin: Origin,
+    /// For an expected fact that the rule meant to derive it does not: where that rule's body
+    /// stops matching ([`crate::near_miss`]). The rule is the `by` rule; without `by`, each
+    /// DSL rule that concludes the fact's predicate, when there are at most
+    /// [`NEAR_MISS_RULES`] of them.
+    pub why_not: Vec<NearMiss>,
 }
+
+/// The most rules a failed `expect ATOM` without `by` is explained by.
+pub const NEAR_MISS_RULES: usize = 3;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct TestResult {
@@ -132,6 +141,7 @@ pub fn run_tests(rb: &RuleBase, filter: Option<&str>) -> Result<TestReport, Vec<
                         error: e.to_string(),
                     },
                     origin: test.origin.clone(),
+                    why_not: Vec::new(),
                 });
             }
         }
@@ -139,9 +149,16 @@ pub fn run_tests(rb: &RuleBase, filter: Option<&str>) -> Result<TestReport, Vec<
         record_coverage(rb, &closure, &mut coverage);
         for e in &test.expects {
             if let Some(failure) = check(rb, &closure, e) {
+                let why_not = match failure {
+                    Failure::Missing { .. } | Failure::WrongRule { .. } => {
+                        near_misses(rb, &closure, e)
+                    }
+                    _ => Vec::new(),
+                };
                 failures.push(FailedExpectation {
                     failure,
                     origin: e.origin.clone(),
+                    why_not,
                 });
             }
         }
@@ -203,6 +220,31 @@ fn check(rb: &RuleBase, c: &Closure, e: &Expectation) -> Option<Failure> {
         }
         (true, _, _) => None,
     }
+}
+
+/// Where the rules meant to derive `e`'s fact stop matching the test's closure.
+fn near_misses(rb: &RuleBase, closure: &Closure, e: &Expectation) -> Vec<NearMiss> {
+    let rules: Vec<RuleId> = match e.by {
+        Some(r) => vec![r],
+        None => {
+            let concluding: Vec<RuleId> = rb
+                .rule_ids()
+                .filter(|&r| {
+                    let rule = rb.rule(r);
+                    matches!(rule.origin, Origin::Source { .. })
+                        && rule.head.iter().any(|h| h.pred == e.fact.pred)
+                })
+                .collect();
+            if concluding.len() > NEAR_MISS_RULES {
+                return Vec::new();
+            }
+            concluding
+        }
+    };
+    rules
+        .into_iter()
+        .filter_map(|r| why_not(rb, closure, r, &e.fact))
+        .collect()
 }
 
 fn record_coverage(rb: &RuleBase, c: &Closure, cov: &mut Coverage) {

@@ -86,6 +86,9 @@ pub fn render_report(
                 place(out, &f.origin),
                 f.failure.message()
             ));
+            for miss in &f.why_not {
+                s.push_str(&format!("    {}\n", miss.text()));
+            }
         }
         for i in &r.inconsistencies {
             s.push_str(&format!(
@@ -200,6 +203,32 @@ test fails_every_way {
     expect not HardBraking(car1 @ f0) by hard_braking
     expect not Vehicle(car1)
 }
+
+/// Two vehicles in one lane.
+relation rule lead_in_lane {
+    a: Vehicle
+    b: Vehicle
+    f: Frame
+    l: Lane
+    in_lane(a @ f, l)
+    in_lane(b @ f, l)
+    a != b
+    gap_to_lead(b @ f) > 0 m
+} => ahead_in_lane(a @ f, b @ f)
+
+test in_other_lanes {
+    facts {
+        car1: Car
+        car2: Car
+        lane1: Lane
+        lane2: Lane
+        f0: CurrentFrame
+        car2 @ f0 { gap_to_lead = 12 m }
+        in_lane(car1 @ f0, lane1)
+        in_lane(car2 @ f0, lane2)
+    }
+    expect ahead_in_lane(car1 @ f0, car2 @ f0) by lead_in_lane
+}
 "#;
 
     fn output() -> CheckOutput {
@@ -218,9 +247,23 @@ test fails_every_way {
         assert!(!out.has_errors(), "{}", out.render_text());
         let rb = out.rule_base.as_ref().unwrap();
         let report = run_tests(rb, None).unwrap();
-        assert_eq!((report.passed(), report.failed()), (1, 1));
+        assert_eq!((report.passed(), report.failed()), (1, 2));
         let text = render_report(&out, rb, &report, true);
-        assert!(text.ends_with("1 passed, 1 failed\n"));
+        assert!(text.ends_with("1 passed, 2 failed\n"));
+        // Where each rule meant to derive a missing fact stops, with the values there.
+        assert!(
+            text.contains(
+                "`hard_braking` fails at `acceleration(a @ f) < -4 m/s^2` \
+                 (acceleration(car2 @ f0) is -1 m/s^2)"
+            ),
+            "{text}"
+        );
+        assert!(
+            text.contains(
+                "`lead_in_lane` fails at `in_lane(b @ f, l)` (no in_lane(car2 @ f0, lane1))"
+            ),
+            "{text}"
+        );
         insta::assert_snapshot!(text);
     }
 
