@@ -24,8 +24,12 @@ pub struct NearMiss {
     /// The condition, in the rule's terms (`speed(a @ f) < 0.5 m/s`).
     pub condition: String,
     /// What the matches that reached it had there (`speed(car @ f0) is 1 m/s`), at most
-    /// [`SHOWN`]; empty when the condition is an atom that nothing in the closure matches.
+    /// [`SHOWN`] and then how many more; for an atom whose predicate has no facts at all,
+    /// that alone.
     pub found: Vec<String>,
+    /// Whether the matches were cut at [`MOST_CANDIDATES`] on the way (so the condition is
+    /// where the first of them stop, not necessarily all).
+    pub partial: bool,
 }
 
 impl NearMiss {
@@ -45,36 +49,57 @@ pub const SHOWN: usize = 3;
 
 /// The most partial matches followed: enough for a test's few facts, and a bound on the work
 /// when a condition early in a rule matches widely.
-const MOST_CANDIDATES: usize = 4096;
+pub const MOST_CANDIDATES: usize = 4096;
 
 /// Why `rule` does not derive `fact` in `closure`: `None` when no head atom of the rule has
 /// `fact`'s predicate and values (the rule cannot conclude it at all), or when every
 /// condition holds (then the rule does derive it).
 pub fn why_not(rb: &RuleBase, closure: &Closure, rule: RuleId, fact: &Fact) -> Option<NearMiss> {
     let r = rb.rule(rule);
-    let names = Names::new(rb, r);
     let start = r
         .head
         .iter()
         .find_map(|h| unify(closure, h, fact, vec![None; r.vars.len()]))?;
+    first_failure(rb, closure, rule, start)
+}
+
+/// Why `rule` concludes nothing in `closure` (`drkl reason --why-not`): the first condition
+/// that no match passes, from no bindings at all; `None` when the rule fires.
+pub fn why_silent(rb: &RuleBase, closure: &Closure, rule: RuleId) -> Option<NearMiss> {
+    first_failure(rb, closure, rule, vec![None; rb.rule(rule).vars.len()])
+}
+
+fn first_failure(
+    rb: &RuleBase,
+    closure: &Closure,
+    rule: RuleId,
+    start: Binding,
+) -> Option<NearMiss> {
+    let r = rb.rule(rule);
+    let names = Names::new(rb, r);
     let mut candidates = vec![start];
     let mut left: Vec<usize> = (0..r.body.len()).collect();
     let mut held = 0;
+    let mut partial = false;
     while !left.is_empty() {
-        let bound = &candidates[0];
-        let at = next_condition(r, &left, bound);
+        let at = next_condition(r, &left, &candidates[0]);
         let item = left.remove(at);
-        let next: Vec<Binding> = candidates
-            .iter()
-            .flat_map(|b| extend(closure, r, &r.body[item], b))
-            .take(MOST_CANDIDATES)
-            .collect();
+        let mut next: Vec<Binding> = Vec::new();
+        for b in &candidates {
+            next.extend(extend(closure, r, &r.body[item], b));
+            if next.len() > MOST_CANDIDATES {
+                next.truncate(MOST_CANDIDATES);
+                partial = true;
+                break;
+            }
+        }
         if next.is_empty() {
             return Some(NearMiss {
                 rule: r.name.clone(),
                 held,
                 condition: names.condition(&r.body[item]),
                 found: names.found(closure, &r.body[item], &candidates),
+                partial,
             });
         }
         held += 1;
@@ -415,7 +440,17 @@ impl<'a> Names<'a> {
                 })
                 .collect()
         };
+        if let BodyAtom::Atom(a) = b {
+            if closure.relation(a.pred).rows.is_empty() {
+                return vec![format!(
+                    "there are no {} facts at all",
+                    self.rb.pred(a.pred).name
+                )];
+            }
+        }
         let mut out: Vec<String> = Vec::new();
+        let mut seen = std::collections::HashSet::new();
+        let mut more = 0;
         for c in candidates {
             let values = Some((closure, c));
             let line = match b {
@@ -425,6 +460,12 @@ impl<'a> Names<'a> {
                     format!("no {}({})", self.rb.pred(a.pred).name, args.join(", "))
                 }
                 BodyAtom::Builtin(builtin) => {
+                    // A computed side has no unit of its own: it takes that of what it is
+                    // compared with.
+                    let compared = match builtin {
+                        Builtin::Compare { lhs, rhs, .. } => self.unit_of(&[lhs, rhs]),
+                        _ => None,
+                    };
                     let inputs = match builtin {
                         Builtin::Compare { lhs, rhs, .. }
                         | Builtin::Different(lhs, rhs)
@@ -437,7 +478,9 @@ impl<'a> Names<'a> {
                             let raw = c[v]?;
                             let var = &self.rule.vars[v];
                             let value = match var.sort {
-                                Sort::Number => Names::number(raw_num(raw), var.unit.as_deref()),
+                                Sort::Number => {
+                                    Names::number(raw_num(raw), var.unit.as_deref().or(compared))
+                                }
                                 Sort::Individual => {
                                     pretty::value(&closure.decode(Sort::Individual, raw))
                                 }
@@ -452,12 +495,17 @@ impl<'a> Names<'a> {
                     parts.join(", ")
                 }
             };
-            if !line.is_empty() && !out.contains(&line) {
+            if line.is_empty() || !seen.insert(line.clone()) {
+                continue;
+            }
+            if out.len() < SHOWN {
                 out.push(line);
+            } else {
+                more += 1;
             }
-            if out.len() == SHOWN {
-                break;
-            }
+        }
+        if more > 0 {
+            out.push(format!("{more} more like these"));
         }
         out
     }

@@ -49,10 +49,14 @@ fn a_comparison_that_fails_shows_its_inputs() {
 #[test]
 fn an_atom_that_nothing_matches_shows_it_with_its_bound_terms() {
     let rb = rb();
-    let c = close(&rb, "Car(c1). speed(c1, 20)");
+    let c = close(&rb, "Car(c1). speed(c1, 20). gap(c2, 8)");
     let m = miss(&rb, &c, "headway", "Risky(c1)").expect("a near miss");
     assert_eq!(m.condition, "gap(x, g)");
     assert_eq!(m.found, vec!["no gap(c1, g)"]);
+    // Without any fact of the predicate, that is the whole story.
+    let c = close(&rb, "Car(c1). speed(c1, 20)");
+    let m = miss(&rb, &c, "headway", "Risky(c1)").expect("a near miss");
+    assert_eq!(m.found, vec!["there are no gap facts at all"]);
 }
 
 #[test]
@@ -75,7 +79,10 @@ fn each_distinct_match_is_shown_up_to_the_limit() {
     );
     let m = miss(&rb, &c, "near_fast", "Risky(c1)").expect("a near miss");
     assert_eq!(m.condition, "w > 10");
-    assert_eq!(m.found, vec!["w is 1", "w is 2", "w is 3"]);
+    assert_eq!(
+        m.found,
+        vec!["w is 1", "w is 2", "w is 3", "1 more like these"]
+    );
 }
 
 #[test]
@@ -95,4 +102,16 @@ fn no_near_miss_where_the_rule_derives_the_fact_or_cannot_conclude_it() {
     assert_eq!(miss(&rb, &c, "fast", "Risky(c1)"), None, "another head");
     // An individual no fact names: nothing can bind the head to it.
     assert_eq!(miss(&rb, &c, "near_ego", "ahead(c1, nobody)"), None);
+}
+
+#[test]
+fn a_silent_rule_is_explained_from_no_bindings_and_a_firing_one_not() {
+    let rb = rb();
+    let c = close(&rb, "Car(c1). speed(c1, 4). Car(c2). speed(c2, 6)");
+    let fast = rb.rule_by_name("fast").unwrap();
+    let m = drkl_ir::near_miss::why_silent(&rb, &c, fast).expect("nothing is fast");
+    assert_eq!(m.condition, "v > 10");
+    assert_eq!(m.found, vec!["v is 4", "v is 6"]);
+    let c = close(&rb, "Car(c1). speed(c1, 4). Car(c2). speed(c2, 16)");
+    assert_eq!(drkl_ir::near_miss::why_silent(&rb, &c, fast), None);
 }

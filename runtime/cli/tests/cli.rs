@@ -42,6 +42,58 @@ fn reason_text_with_explain_draws_trees() {
     assert!(text.contains("[asserted]"));
 }
 
+/// `--why-not RULE`: a rule that fires says so; one that concludes nothing says where it stops
+/// matching the scene, with the values there, in text and in JSON; an unknown rule is an error
+/// that suggests the nearest name, before the scene is read.
+#[test]
+fn reason_why_not_says_where_a_silent_rule_stops() {
+    let scene = minimal();
+    let scene = scene.to_str().unwrap();
+    let text = stdout_of(&[
+        "reason",
+        scene,
+        "--format",
+        "text",
+        "--why-not",
+        "lead_vehicle_hard_braking",
+        "--why-not",
+        "red_light_not_braking",
+    ]);
+    assert!(
+        text.contains("why not: `lead_vehicle_hard_braking` fires in this scene"),
+        "{text}"
+    );
+    assert!(
+        text.contains(
+            "why not: `red_light_not_braking` fails at `distance < v_ego * 3` \
+             (distance is 45.75 m, v_ego * 3 is 30 m)"
+        ),
+        "{text}"
+    );
+
+    let json = stdout_of(&["reason", scene, "--why-not", "red_light_not_braking"]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let w = &v["why_not"][0];
+    assert_eq!(w["rule"], "red_light_not_braking");
+    assert_eq!(w["fires"], false);
+    assert_eq!(w["fails_at"], "distance < v_ego * 3");
+    assert!(w["held"].as_u64().unwrap() > 0);
+    // Without the option the JSON is the evidence alone.
+    let plain: serde_json::Value = serde_json::from_str(&stdout_of(&["reason", scene])).unwrap();
+    assert!(plain.get("why_not").is_none() && plain.get("explanations").is_none());
+
+    let err = stderr_of_failure(&[
+        "reason",
+        "/no/such/scene.json",
+        "--why-not",
+        "lead_hard_braking",
+    ]);
+    assert!(
+        err.contains("no rule `lead_hard_braking`: did you mean `lead_vehicle_hard_braking`?"),
+        "{err}"
+    );
+}
+
 #[test]
 fn reason_writes_the_output_file() {
     let dir = tempfile::tempdir().unwrap();
