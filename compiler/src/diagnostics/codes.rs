@@ -46,6 +46,7 @@ codes! {
     E0604 = "E0604", "risk rule without `describe`";
     E0605 = "E0605", "rule head does not fit the rule's kind";
     E0701 = "E0701", "duplicate name";
+    E0702 = "E0702", "a test gives one subject more than one value of a functional data property";
     E0801 = "E0801", "built-in that Pellet cannot evaluate";
     E0901 = "E0901", "ontology axiom outside the supported OWL 2 RL fragment";
     E0902 = "E0902", "ontology file cannot be read or parsed";

@@ -159,6 +159,13 @@ pub fn explain(code: Code) -> Explanation {
             "event rule hard_braking { ... } => ...\nevent rule hard_braking { ... } => ...   // E0701",
             "Rename one of them.",
         ),
+        Code::E0702 => (
+            "A test's `facts` give one subject two different values of a functional data property \
+             (one value per subject, as `speed` of a state). The test's closure would be \
+             inconsistent, and which value a rule saw would be arbitrary.",
+            "    car1 @ f0 { speed = 3 m/s, speed = 5 m/s }   // E0702",
+            "Keep one value, or give the other to another state: `car1 @ f_1 { speed = 5 m/s }`.",
+        ),
         Code::E0801 => (
             "The function is not a built-in that Pellet evaluates, so the SWRL backend could not emit the \
              rule and the two backends would disagree. Available: + - * /, abs, pow with an integer \

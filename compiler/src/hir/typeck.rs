@@ -2346,6 +2346,8 @@ struct TestCx {
     individuals: BTreeMap<String, (String, Span)>,
     poisoned: HashSet<String>,
     states: Vec<(String, String)>,
+    /// The value each subject was given for each functional data property, and where.
+    functional_values: HashMap<(String, String), (f64, Span)>,
 }
 
 impl<'a> Checker<'a> {
@@ -2357,6 +2359,7 @@ impl<'a> Checker<'a> {
             individuals: BTreeMap::new(),
             poisoned: HashSet::new(),
             states: Vec::new(),
+            functional_values: HashMap::new(),
         };
         let mut out = Test {
             name: t.name.name.clone(),
@@ -2466,7 +2469,14 @@ impl<'a> Checker<'a> {
         (after == before && self.suppressed == suppressed_before).then_some(out)
     }
 
-    fn test_ident(&mut self, cx: &mut TestCx, id: &ast::Ident) -> Option<(Value, TermTy)> {
+    /// A name in a test; `example` is the class its E0201 help declares it with (`Car`, or
+    /// `CurrentFrame` for the frame of `x @ f`).
+    fn test_ident(
+        &mut self,
+        cx: &mut TestCx,
+        id: &ast::Ident,
+        example: &str,
+    ) -> Option<(Value, TermTy)> {
         if let Some((class, _)) = cx.individuals.get(&id.name) {
             let classes = if class.is_empty() {
                 Vec::new()
@@ -2513,7 +2523,10 @@ impl<'a> Checker<'a> {
             .at(cx.file, id.span, "not declared in the `facts` block");
             d = match did_you_mean(&id.name, cands) {
                 Some(s) => d.with_help(format!("did you mean `{s}`?")),
-                None => d.with_help(format!("declare it in `facts`, e.g. `{}: Car`", id.name)),
+                None => d.with_help(format!(
+                    "declare it in `facts`, e.g. `{}: {example}`",
+                    id.name
+                )),
             };
             self.emit(d);
         }
@@ -2522,7 +2535,7 @@ impl<'a> Checker<'a> {
 
     fn test_term(&mut self, cx: &mut TestCx, t: &ast::Term) -> Option<(Value, TermTy)> {
         match t {
-            ast::Term::Var(id) => self.test_ident(cx, id),
+            ast::Term::Var(id) => self.test_ident(cx, id, "Car"),
             ast::Term::Lit(q) => {
                 let (v, dim) = quantity_value(cx.file, q, self.diags)?;
                 Some((
@@ -2534,8 +2547,8 @@ impl<'a> Checker<'a> {
                 ))
             }
             ast::Term::State { entity, frame, .. } => {
-                let e = self.test_ident(cx, entity);
-                let f = self.test_ident(cx, frame);
+                let e = self.test_ident(cx, entity, "Car");
+                let f = self.test_ident(cx, frame, "CurrentFrame");
                 let (Some((Value::Individual(en), _)), Some((Value::Individual(fr), fty))) = (e, f)
                 else {
                     return None;
@@ -2669,6 +2682,36 @@ impl<'a> Checker<'a> {
         };
         let want = self.prop_dim(cx.file, name, asg.prop.span);
         self.check_value(cx.file, name, want, &vty, asg.value.span());
+        if p.functional {
+            let shown = match subject {
+                Value::State { entity, frame } => format!("{entity} @ {frame}"),
+                Value::Individual(n) => n.clone(),
+                Value::Number(x) => x.to_string(),
+            };
+            let here = asg.value.span();
+            match cx.functional_values.get(&(shown.clone(), name.to_string())) {
+                Some(&(first, at)) if first != value => {
+                    self.emit(
+                        Diagnostic::new(
+                            Code::E0702,
+                            format!("`{shown}` is given more than one value of `{name}`"),
+                        )
+                        .at(cx.file, here, "another value")
+                        .with_secondary(cx.file, at, "the first")
+                        .with_help(format!(
+                            "`{name}` is functional (one value per subject): keep one, or give \
+                             the other to another state (another frame)"
+                        )),
+                    );
+                    return None;
+                }
+                Some(_) => {}
+                None => {
+                    cx.functional_values
+                        .insert((shown, name.to_string()), (value, here));
+                }
+            }
+        }
         Some(Fact {
             pred: name.to_string(),
             kind: PredKind::DataProperty,
