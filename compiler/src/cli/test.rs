@@ -96,6 +96,21 @@ pub fn render_report(
             ));
         }
     }
+    // A test that passes on an inconsistent closure proves less than it seems (any fact of a
+    // clashing subject may be an accident of the clash): say so, as for a failed one.
+    for r in report
+        .results
+        .iter()
+        .filter(|r| r.passed() && !r.inconsistencies.is_empty())
+    {
+        for i in &r.inconsistencies {
+            s.push_str(&format!(
+                "note: {} ({}) passed, but its closure is inconsistent: {i}\n",
+                r.name,
+                place(out, &r.origin)
+            ));
+        }
+    }
     if coverage {
         s.push_str(&coverage_text(out, rb, report));
     }
@@ -229,6 +244,16 @@ test in_other_lanes {
     }
     expect ahead_in_lane(car1 @ f0, car2 @ f0) by lead_in_lane
 }
+
+test passes_on_a_clash {
+    facts {
+        car3: Car
+        f0: CurrentFrame
+        Frame(car3)
+        car3 @ f0 { acceleration = -5 m/s^2 }
+    }
+    expect HardBraking(car3 @ f0)
+}
 "#;
 
     fn output() -> CheckOutput {
@@ -247,9 +272,13 @@ test in_other_lanes {
         assert!(!out.has_errors(), "{}", out.render_text());
         let rb = out.rule_base.as_ref().unwrap();
         let report = run_tests(rb, None).unwrap();
-        assert_eq!((report.passed(), report.failed()), (1, 2));
+        assert_eq!((report.passed(), report.failed()), (2, 2));
         let text = render_report(&out, rb, &report, true);
-        assert!(text.ends_with("1 passed, 2 failed\n"));
+        assert!(text.ends_with("2 passed, 2 failed\n"));
+        assert!(
+            text.contains("note: passes_on_a_clash (brakes.drkl:61:1) passed, but its closure is inconsistent"),
+            "{text}"
+        );
         // Where each rule meant to derive a missing fact stops, with the values there.
         assert!(
             text.contains(
