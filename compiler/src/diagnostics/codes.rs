@@ -55,6 +55,7 @@ codes! {
     W0101 = "W0101", "unit-carrying literal in a risk rule body";
     W0102 = "W0102", "unused variable";
     W0103 = "W0103", "risk rule without a doc comment";
+    W0104 = "W0104", "rule whose comparisons cannot hold together";
     W0901 = "W0901", "statistics do not match the rule base";
 }
 

@@ -232,6 +232,14 @@ pub fn explain(code: Code) -> Explanation {
             "Write `/// Lead vehicle brakes hard while the ego follows closely.` directly above \
              `risk rule`, with no plain `//` line in between.",
         ),
+        Code::W0104 => (
+            "Two or more comparisons of one value with numbers leave no number that meets them \
+             all, so the rule never fires: a comparison turned round or a mistyped threshold. A \
+             value is a data property of a term or a `let`; `let v = speed(a @ f)` and \
+             `speed(a @ f)` are one value.",
+            "    speed(a @ f) < 3 m/s\n    speed(a @ f) > 5 m/s   // W0104",
+            "Turn the wrong comparison round, or fix the threshold.",
+        ),
     };
     Explanation {
         summary,

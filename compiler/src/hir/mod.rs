@@ -3,6 +3,7 @@
 //! (`typeck`, `units`). A HIR item exists only for AST items that checked clean enough to lower;
 //! the lowering (`crate::lower`) never sees a name it has to look up again.
 
+pub mod contradictions;
 pub mod resolve;
 pub mod typeck;
 pub mod units;
