@@ -152,7 +152,7 @@ fn main() {
         let out = dir.join(format!("out{threads}"));
         std::fs::create_dir_all(&out).unwrap();
         let bar = indicatif::ProgressBar::hidden();
-        let summary = pool.install(|| batch(&p, &files, &out, &bar));
+        let summary = pool.install(|| batch(&p, &[], &files, &out, &bar));
         assert_eq!(summary.ok, files.len());
         println!(
             "batch: {} scene files (read + validate + reason + write), {threads} thread(s): {:.2} s, {:.0} scenes/s",

@@ -414,6 +414,51 @@ fn batch_reports_bad_scenes_and_goes_on() {
     assert_eq!(summary["risk_types"]["overspeed_risk"]["scenes"], 1);
 }
 
+/// `batch --why-not RULE`: per rule, the scenes it fires in and, over the others, the
+/// condition it stops at, in the table and in `summary.json`; without the option the summary
+/// has no `why_not`.
+#[test]
+fn batch_why_not_counts_where_a_rule_stops() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in");
+    std::fs::create_dir(&input).unwrap();
+    copy_scenes(&input, &["a2_lead_hard_braking.json", "c1_overspeed.json"]);
+    let out = dir.path().join("out");
+    let o = run(&[
+        "batch",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--why-not",
+        "lead_vehicle_hard_braking",
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        table.contains(
+            "why not `lead_vehicle_hard_braking`: fires in 1 of 2 scene(s); in the others it \
+             stops at\n       1  lead_of(lead @ now, ego @ now)\n"
+        ),
+        "{table}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let w = &summary["why_not"]["lead_vehicle_hard_braking"];
+    assert_eq!(w["fires"], 1);
+    assert_eq!(w["stops_at"]["lead_of(lead @ now, ego @ now)"], 1);
+
+    let o = run(&[
+        "batch",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(summary.get("why_not").is_none(), "{summary}");
+}
+
 /// The evidence files are written by writer threads of their own, behind a bounded queue:
 /// with more scenes than the queue holds, every file still lands, and a write that fails (the
 /// evidence path is a folder) is that scene's failure while the rest go on.

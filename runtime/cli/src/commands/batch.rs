@@ -1,6 +1,8 @@
 //! `drkl batch DIR --out DIR`: the risk evidence of every scene of a folder, in parallel
 //! (rayon) with a progress bar; bad scenes are reported and the rest go on. Ends with a
 //! summary table of the risk types found and writes `summary.json` beside the evidence files.
+//! `--why-not RULE` adds, per named rule, in how many scenes it fires and where it stops in
+//! the others (the first condition no match passes, `drkl_ir::near_miss`), most often first.
 
 use super::common::{at_most, scene_files, AdapterArgs};
 use crate::error::{CliError, CliResult};
@@ -33,6 +35,11 @@ pub struct BatchArgs {
     /// Worker threads, 1 to 1024 (default: all cores); never more than there are scenes.
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// For RULE, count the scenes it fires in and, over the others, the condition it stops at
+    /// (the first of its conditions, in the order written, that no match passes), most often
+    /// first; in the table and in `summary.json` (repeatable).
+    #[arg(long = "why-not", value_name = "RULE")]
+    pub why_not: Vec<String>,
     #[command(flatten)]
     pub adapter: AdapterArgs,
 }
@@ -53,6 +60,26 @@ pub struct Summary {
     pub scenes_per_second: f64,
     /// Risk type → (scenes with it, (relation, rule) pairs).
     pub risk_types: BTreeMap<String, TypeCount>,
+    /// `--why-not` rule → where it stops over the scenes.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub why_not: BTreeMap<String, RuleOutcomes>,
+}
+
+/// Over the scenes reasoned: how often a rule fires, and the conditions it stops at.
+#[derive(Debug, Serialize, Default)]
+pub struct RuleOutcomes {
+    pub fires: usize,
+    /// Condition (in the rule's terms) → scenes in which the rule stops there.
+    pub stops_at: BTreeMap<String, usize>,
+}
+
+/// What one scene gives the summary.
+#[derive(Debug, Default)]
+struct SceneResult {
+    /// The risk type of each (relation, rule) pair.
+    risk_types: Vec<String>,
+    /// Per `--why-not` rule: the condition it stops at, `None` where it fires.
+    why_not: Vec<(String, Option<String>)>,
 }
 
 #[derive(Debug, Serialize, Default)]
@@ -147,11 +174,12 @@ impl<'scope> Writers<'scope> {
 /// types of its (relation, rule) pairs.
 fn reason_one(
     p: &Pipeline,
+    why_not: &[drkl_ir::RuleId],
     (i, f): (usize, &PathBuf),
     out: &Path,
     jobs: &std::sync::mpsc::SyncSender<WriteJob>,
     progress: &ProgressBar,
-) -> CliResult<Vec<String>> {
+) -> CliResult<SceneResult> {
     let file = f.display().to_string();
     let scene = crate::output::read_scene(f)?;
     let o = p.evidence(&scene, &file)?;
@@ -169,23 +197,40 @@ fn reason_one(
     // passes it on).
     jobs.send((i, path, json))
         .map_err(|_| CliError::msg("the evidence writers stopped"))?;
-    Ok(o.evidence
-        .risks
-        .iter()
-        .map(|r| r.risk_type.clone())
-        .collect())
+    let rb = p.rule_base();
+    Ok(SceneResult {
+        risk_types: o
+            .evidence
+            .risks
+            .iter()
+            .map(|r| r.risk_type.clone())
+            .collect(),
+        why_not: why_not
+            .iter()
+            .map(|&r| {
+                let stop = drkl_ir::near_miss::why_silent(rb, &o.closure, r).map(|m| m.condition);
+                (rb.rule(r).name.clone(), stop)
+            })
+            .collect(),
+    })
 }
 
 /// Processes every scene; returns the summary (also when some scenes fail).
-pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar) -> Summary {
+pub fn batch(
+    p: &Pipeline,
+    why_not: &[drkl_ir::RuleId],
+    files: &[PathBuf],
+    out: &Path,
+    progress: &ProgressBar,
+) -> Summary {
     let start = Instant::now();
     let (reasoned, written) = std::thread::scope(|s| {
         let (writers, jobs) = Writers::start(s, WRITE_THREADS.min(files.len()), progress);
-        let reasoned: Vec<CliResult<Vec<String>>> = files
+        let reasoned: Vec<CliResult<SceneResult>> = files
             .par_iter()
             .enumerate()
             .map_with(jobs, |jobs, scene| {
-                let r = reason_one(p, scene, out, jobs, progress);
+                let r = reason_one(p, why_not, scene, out, jobs, progress);
                 if r.is_err() {
                     progress.inc(1);
                 }
@@ -216,19 +261,27 @@ pub fn batch(p: &Pipeline, files: &[PathBuf], out: &Path, progress: &ProgressBar
 
 /// The summary of `scenes` scenes' results, processed in `seconds`.
 fn summarise(
-    results: impl Iterator<Item = Result<Vec<String>, Failure>>,
+    results: impl Iterator<Item = Result<SceneResult, Failure>>,
     scenes: usize,
     seconds: f64,
 ) -> Summary {
     let mut risk_types: BTreeMap<String, TypeCount> = BTreeMap::new();
+    let mut why_not: BTreeMap<String, RuleOutcomes> = BTreeMap::new();
     let mut failed = Vec::new();
     let mut ok = 0;
     for r in results {
         match r {
-            Ok(types) => {
+            Ok(scene) => {
                 ok += 1;
+                for (rule, stop) in scene.why_not {
+                    let o = why_not.entry(rule).or_default();
+                    match stop {
+                        None => o.fires += 1,
+                        Some(condition) => *o.stops_at.entry(condition).or_default() += 1,
+                    }
+                }
                 let mut seen = std::collections::BTreeSet::new();
-                for t in types {
+                for t in scene.risk_types {
                     let c = risk_types.entry(t.clone()).or_default();
                     c.pairs += 1;
                     if seen.insert(t) {
@@ -250,6 +303,7 @@ fn summarise(
             0.0
         },
         risk_types,
+        why_not,
     }
 }
 
@@ -277,6 +331,22 @@ pub fn table(s: &Summary) -> String {
         s.seconds,
         s.scenes_per_second
     ));
+    for (rule, o) in &s.why_not {
+        t.push_str(&format!(
+            "why not `{rule}`: fires in {} of {} scene(s)",
+            o.fires, s.ok
+        ));
+        if o.stops_at.is_empty() {
+            t.push('\n');
+            continue;
+        }
+        t.push_str("; in the others it stops at\n");
+        let mut stops: Vec<(&String, &usize)> = o.stops_at.iter().collect();
+        stops.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
+        for (condition, n) in stops {
+            t.push_str(&format!("  {n:>6}  {condition}\n"));
+        }
+    }
     for f in &s.failed {
         t.push_str(&format!("failed: {}\n", f.error.replace('\n', "\n  ")));
     }
@@ -300,6 +370,7 @@ pub fn run(a: BatchArgs) -> CliResult {
     }
     let mut p = Pipeline::from_option(a.rules.as_deref())?;
     a.adapter.apply(&mut p)?;
+    let why_not = super::reason::why_not_rules(p.rule_base(), &a.why_not)?;
     let files = scene_files(&a.dir)?;
     let skipped = a.dir.join(SUMMARY);
     if skipped.is_file() && !is_a_summary(&skipped) {
@@ -336,7 +407,7 @@ pub fn run(a: BatchArgs) -> CliResult {
         ProgressStyle::with_template("{bar:40} {pos}/{len} scenes {elapsed}")
             .expect("valid template"),
     );
-    let summary = pool.install(|| batch(&p, &files, &a.out, &progress));
+    let summary = pool.install(|| batch(&p, &why_not, &files, &a.out, &progress));
     progress.finish_and_clear();
     let mut json = serde_json::to_string_pretty(&summary).expect("summary serializes");
     json.push('\n');

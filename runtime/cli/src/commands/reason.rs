@@ -100,7 +100,10 @@ impl WhyNot {
 
 /// The rules `--why-not` names, each looked up (an unknown name is an error that suggests the
 /// nearest rule name), before the scene is read.
-fn why_not_rules(rb: &drkl_ir::RuleBase, names: &[String]) -> CliResult<Vec<drkl_ir::RuleId>> {
+pub(crate) fn why_not_rules(
+    rb: &drkl_ir::RuleBase,
+    names: &[String],
+) -> CliResult<Vec<drkl_ir::RuleId>> {
     names
         .iter()
         .map(|name| {
