@@ -208,7 +208,19 @@ fn reason_one(
         why_not: why_not
             .iter()
             .map(|&r| {
-                let stop = drkl_ir::near_miss::why_silent(rb, &o.closure, r).map(|m| m.condition);
+                // A stop found after cutting the matches is counted apart: it is where the
+                // first of them stop, not necessarily all.
+                let stop = drkl_ir::near_miss::why_silent(rb, &o.closure, r).map(|m| {
+                    if m.partial {
+                        format!(
+                            "{} (of the first {} matches)",
+                            m.condition,
+                            drkl_ir::near_miss::MOST_CANDIDATES
+                        )
+                    } else {
+                        m.condition
+                    }
+                });
                 (rb.rule(r).name.clone(), stop)
             })
             .collect(),
