@@ -2,7 +2,9 @@
 //! condition, starting from the bindings the expected fact gives the rule's head, up to the
 //! first condition that no match passes. `drklc test` reports it under a failed
 //! `expect ATOM by RULE`, so that a rule author sees *which* condition fails and with what
-//! values, rather than only that the fact is missing.
+//! values, rather than only that the fact is missing; `drkl reason --why-not RULE` and
+//! `drkl batch --why-not RULE` ask the same of a rule that concludes nothing in a scene,
+//! starting from no bindings ([`why_silent`]).
 //!
 //! Conditions are taken in the order the rule states them, except that a built-in waits until
 //! its inputs are bound (DL-safety guarantees some order binds them). Conditions are shown in
@@ -40,7 +42,15 @@ impl NearMiss {
         } else {
             format!(" ({})", self.found.join("; "))
         };
-        format!("`{}` fails at `{}`{found}", self.rule, self.condition)
+        let partial = if self.partial {
+            format!(", of the first {MOST_CANDIDATES} matches")
+        } else {
+            String::new()
+        };
+        format!(
+            "`{}` fails at `{}`{found}{partial}",
+            self.rule, self.condition
+        )
     }
 }
 

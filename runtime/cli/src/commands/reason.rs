@@ -72,32 +72,6 @@ struct WhyNot {
     partial: bool,
 }
 
-impl WhyNot {
-    fn text(&self) -> String {
-        if self.fires {
-            return format!("`{}` fires in this scene", self.rule);
-        }
-        let found = if self.found.is_empty() {
-            String::new()
-        } else {
-            format!(" ({})", self.found.join("; "))
-        };
-        let partial = if self.partial {
-            format!(
-                ", of the first {} matches",
-                drkl_ir::near_miss::MOST_CANDIDATES
-            )
-        } else {
-            String::new()
-        };
-        format!(
-            "`{}` fails at `{}`{found}{partial}",
-            self.rule,
-            self.fails_at.as_deref().unwrap_or_default()
-        )
-    }
-}
-
 /// The rules `--why-not` names, each looked up (an unknown name is an error that suggests the
 /// nearest rule name), before the scene is read.
 pub(crate) fn why_not_rules(
@@ -134,29 +108,39 @@ pub fn run(a: ReasonArgs) -> CliResult {
     let out = p.evidence(&scene, &a.scene.file())?;
     warn_all(&out.warnings);
     let rb = p.rule_base();
-    let why_not: Vec<WhyNot> = why_not_rules
+    // Each as JSON, and as a line for the text format.
+    let (why_not, why_not_lines): (Vec<WhyNot>, Vec<String>) = why_not_rules
         .iter()
         .map(
             |&r| match drkl_ir::near_miss::why_silent(rb, &out.closure, r) {
-                None => WhyNot {
-                    rule: rb.rule(r).name.clone(),
-                    fires: true,
-                    held: None,
-                    fails_at: None,
-                    found: Vec::new(),
-                    partial: false,
-                },
-                Some(m) => WhyNot {
-                    rule: m.rule,
-                    fires: false,
-                    held: Some(m.held),
-                    fails_at: Some(m.condition),
-                    found: m.found,
-                    partial: m.partial,
-                },
+                None => {
+                    let rule = rb.rule(r).name.clone();
+                    let line = format!("`{rule}` fires in this scene");
+                    let w = WhyNot {
+                        rule,
+                        fires: true,
+                        held: None,
+                        fails_at: None,
+                        found: Vec::new(),
+                        partial: false,
+                    };
+                    (w, line)
+                }
+                Some(m) => {
+                    let line = m.text();
+                    let w = WhyNot {
+                        rule: m.rule,
+                        fires: false,
+                        held: Some(m.held),
+                        fails_at: Some(m.condition),
+                        found: m.found,
+                        partial: m.partial,
+                    };
+                    (w, line)
+                }
             },
         )
-        .collect();
+        .unzip();
     let explanations: Vec<Explanation> = if a.explain {
         let mut seen = std::collections::BTreeSet::new();
         out.evidence
@@ -191,8 +175,8 @@ pub fn run(a: ReasonArgs) -> CliResult {
             for e in explanations {
                 s.push_str(&format!("\nwhy {}:\n{}\n", e.fact, e.tree.trim_end()));
             }
-            for w in &why_not {
-                s.push_str(&format!("\nwhy not: {}\n", w.text()));
+            for line in &why_not_lines {
+                s.push_str(&format!("\nwhy not: {line}\n"));
             }
             s
         }
