@@ -64,6 +64,22 @@ pub fn round(a: f64) -> f64 {
     (a + 0.5).floor()
 }
 
+/// A comparison of two raw values (`closure::num_raw` bits for numbers, symbols for
+/// individuals): numbers compare as numbers; individuals are only equal or not, and any
+/// ordering of them is false.
+#[inline]
+pub fn compare_raw(op: CmpOp, numbers: bool, x: u64, y: u64) -> bool {
+    if numbers {
+        compare(op, crate::closure::raw_num(x), crate::closure::raw_num(y))
+    } else {
+        match op {
+            CmpOp::Eq => x == y,
+            CmpOp::Ne => x != y,
+            _ => false,
+        }
+    }
+}
+
 #[inline]
 pub fn compare(op: CmpOp, a: f64, b: f64) -> bool {
     match op {

@@ -444,15 +444,7 @@ impl<'a> Eval<'a> {
                 let (x, y) = (self.term_raw(lhs, binds), self.term_raw(rhs, binds));
                 let numeric = crate::analysis::term_sort(r, lhs) == Sort::Number
                     && crate::analysis::term_sort(r, rhs) == Sort::Number;
-                if numeric {
-                    builtins::compare(*op, raw_num(x), raw_num(y))
-                } else {
-                    match op {
-                        CmpOp::Eq => x == y,
-                        CmpOp::Ne => x != y,
-                        _ => false,
-                    }
-                }
+                builtins::compare_raw(*op, numeric, x, y)
             }
             Builtin::Different(a, c) => self.term_raw(a, binds) != self.term_raw(c, binds),
             Builtin::Same(a, c) => self.term_raw(a, binds) == self.term_raw(c, binds),

@@ -204,16 +204,7 @@ fn extend(closure: &Closure, r: &Rule, item: &BodyAtom, b: &Binding) -> Vec<Bind
                 return Vec::new();
             };
             let numeric = term_sort(r, lhs) == Sort::Number && term_sort(r, rhs) == Sort::Number;
-            let passes = if numeric {
-                builtins::compare(*op, raw_num(x), raw_num(y))
-            } else {
-                match op {
-                    CmpOp::Eq => x == y,
-                    CmpOp::Ne => x != y,
-                    _ => false,
-                }
-            };
-            if passes {
+            if builtins::compare_raw(*op, numeric, x, y) {
                 vec![b.clone()]
             } else {
                 Vec::new()

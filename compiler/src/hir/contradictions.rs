@@ -154,7 +154,7 @@ fn contradiction(vocab: &Vocabulary, sources: &SourceMap, rule: &Rule) -> Option
         let text = format!(
             "{} {} {}",
             expr_text(rule, value),
-            op_text(op),
+            op.as_str(),
             number_text(vocab, rule, key, x)
         );
         let at = match values.iter().position(|(k, _, _)| *k == key) {
@@ -201,17 +201,6 @@ fn name_span(sources: &SourceMap, rule: &Rule) -> Span {
             Span::new(start, start + rule.name.len())
         }
         None => rule.span,
-    }
-}
-
-fn op_text(op: CmpOp) -> &'static str {
-    match op {
-        CmpOp::Lt => "<",
-        CmpOp::Le => "<=",
-        CmpOp::Gt => ">",
-        CmpOp::Ge => ">=",
-        CmpOp::Eq => "==",
-        CmpOp::Ne => "!=",
     }
 }
 

@@ -377,6 +377,11 @@ fn copy_scenes(to: &Path, names: &[&str]) {
     }
 }
 
+/// The `summary.json` a batch wrote into `out`.
+fn summary_of(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
 #[test]
 fn batch_reports_bad_scenes_and_goes_on() {
     let dir = tempfile::tempdir().unwrap();
@@ -408,8 +413,7 @@ fn batch_reports_bad_scenes_and_goes_on() {
     assert!(out.join("a2_lead_hard_braking.evidence.json").is_file());
     assert!(out.join("c1_overspeed.evidence.json").is_file());
     assert!(!out.join("broken.evidence.json").exists());
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = summary_of(&out);
     assert_eq!(summary["ok"], 2);
     assert_eq!(summary["risk_types"]["overspeed_risk"]["scenes"], 1);
 }
@@ -441,8 +445,7 @@ fn batch_why_not_counts_where_a_rule_stops() {
         ),
         "{table}"
     );
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = summary_of(&out);
     let w = &summary["why_not"]["lead_vehicle_hard_braking"];
     assert_eq!(w["fires"], 1);
     assert_eq!(w["stops_at"]["lead_of(lead @ now, ego @ now)"], 1);
@@ -454,8 +457,7 @@ fn batch_why_not_counts_where_a_rule_stops() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(0));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = summary_of(&out);
     assert!(summary.get("why_not").is_none(), "{summary}");
 }
 
@@ -482,8 +484,7 @@ fn batch_writers_keep_up_and_report_a_failed_write() {
         "2",
     ]);
     assert_eq!(o.status.code(), Some(1));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = summary_of(&out);
     assert_eq!(summary["scenes"], n);
     assert_eq!(summary["ok"], n - 1);
     let failed = &summary["failed"];
@@ -1623,8 +1624,7 @@ fn batch_workers_refuse_to_write_over_an_input() {
         "--jobs",
         "2",
     ]);
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = summary_of(&out);
     assert_eq!(summary["ok"], 1);
     let failed = summary["failed"][0]["error"].as_str().unwrap();
     assert!(failed.contains("also an input of the command"), "{failed}");
