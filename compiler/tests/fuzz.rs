@@ -98,6 +98,11 @@ const TOKENS: &[&str] = &[
     "\u{1F697}",
     // A byte-order mark: skipped at the start of a file, an error anywhere else.
     "\u{FEFF}",
+    // Joiners from other languages, which get their own help.
+    "and",
+    "or",
+    "&&",
+    "||",
 ];
 
 fn check(text: &str) {
