@@ -368,18 +368,9 @@ impl<'a> Names<'a> {
         self.term_at(t, None, 0)
     }
 
-    /// A number as it would be written beside `unit`: at most three decimals, the unit after.
+    /// A number as it would be written beside `unit` ([`pretty::short_num`]), the unit after.
     fn number(x: f64, unit: Option<&str>) -> String {
-        let mut s = format!("{x:.3}");
-        while s.ends_with('0') {
-            s.pop();
-        }
-        if s.ends_with('.') {
-            s.pop();
-        }
-        if s == "-0" {
-            s = "0".into();
-        }
+        let s = pretty::short_num(x);
         match unit {
             Some(u) if !u.is_empty() => format!("{s} {u}"),
             _ => s,

@@ -22,6 +22,24 @@ pub fn num(x: f64) -> String {
     }
 }
 
+/// A number for people: at most three decimals, without trailing zeros (`30`, `0.278`,
+/// `-4.5`), `-0` as `0`. Messages show thresholds and measured values this way.
+pub fn short_num(x: f64) -> String {
+    let mut s = format!("{x:.3}");
+    if s.contains('.') {
+        while s.ends_with('0') {
+            s.pop();
+        }
+        if s.ends_with('.') {
+            s.pop();
+        }
+    }
+    if s == "-0" {
+        s = "0".into();
+    }
+    s
+}
+
 pub fn term(rule: &Rule, t: &Term) -> String {
     match t {
         Term::Var(v) => format!("?{}", rule.vars[v.0 as usize].name),
@@ -139,4 +157,19 @@ pub fn rule_base(rb: &RuleBase) -> String {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short_num;
+
+    #[test]
+    fn short_numbers_keep_at_most_three_decimals_and_no_trailing_zeros() {
+        assert_eq!(short_num(30.0), "30");
+        assert_eq!(short_num(100.0), "100");
+        assert_eq!(short_num(10.0 / 36.0), "0.278");
+        assert_eq!(short_num(-4.5), "-4.5");
+        assert_eq!(short_num(-0.0001), "0");
+        assert_eq!(short_num(1e9), "1000000000");
+    }
 }

@@ -10,8 +10,7 @@
 
 use super::{BodyItem, Expr, Hir, LocalKind, Rule, Term, UnaryFn};
 use crate::diagnostics::{Code, Diagnostic};
-use crate::source::SourceMap;
-use crate::syntax::ast::{CmpOp, Span};
+use crate::syntax::ast::CmpOp;
 use drkl_vocab::Vocabulary;
 
 /// One end of an interval: the bound and whether it is included.
@@ -104,9 +103,9 @@ fn number(e: &Expr) -> Option<f64> {
 }
 
 /// Reports every rule of `hir` whose comparisons cannot hold together.
-pub fn check(vocab: &Vocabulary, sources: &SourceMap, hir: &Hir, diags: &mut Vec<Diagnostic>) {
+pub fn check(vocab: &Vocabulary, hir: &Hir, diags: &mut Vec<Diagnostic>) {
     for rule in &hir.rules {
-        if let Some(d) = contradiction(vocab, sources, rule) {
+        if let Some(d) = contradiction(vocab, rule) {
             diags.push(d);
         }
     }
@@ -129,7 +128,7 @@ fn resolved<'r>(rule: &'r Rule, e: &'r Expr) -> &'r Expr {
     e
 }
 
-fn contradiction(vocab: &Vocabulary, sources: &SourceMap, rule: &Rule) -> Option<Diagnostic> {
+fn contradiction(vocab: &Vocabulary, rule: &Rule) -> Option<Diagnostic> {
     // Per value: the interval so far and the comparisons that made it, as written.
     let mut values: Vec<(&Expr, Interval, Vec<String>)> = Vec::new();
     for item in &rule.body {
@@ -179,7 +178,7 @@ fn contradiction(vocab: &Vocabulary, sources: &SourceMap, rule: &Rule) -> Option
                         conditions.join(" and ")
                     ),
                 )
-                .at(rule.file, name_span(sources, rule), "never fires")
+                .at(rule.file, rule.name_span, "never fires")
                 .with_help(
                     "check the comparisons for one turned round (`<` for `>`) or a mistyped \
                      threshold",
@@ -188,20 +187,6 @@ fn contradiction(vocab: &Vocabulary, sources: &SourceMap, rule: &Rule) -> Option
         }
     }
     None
-}
-
-/// The rule's name in its source (the whole rule where the text is not at hand).
-fn name_span(sources: &SourceMap, rule: &Rule) -> Span {
-    let text = &sources.get(rule.file).text;
-    let within = text.get(rule.span.start..rule.span.end).unwrap_or("");
-    let needle = format!("rule {}", rule.name);
-    match within.find(&needle) {
-        Some(i) => {
-            let start = rule.span.start + i + "rule ".len();
-            Span::new(start, start + rule.name.len())
-        }
-        None => rule.span,
-    }
 }
 
 /// A threshold in the canonical unit of the value it bounds (numbers are SI in the HIR).
@@ -214,13 +199,7 @@ fn number_text(vocab: &Vocabulary, rule: &Rule, key: &Expr, x: f64) -> String {
         },
         _ => None,
     };
-    let mut s = format!("{x:.3}");
-    while s.ends_with('0') {
-        s.pop();
-    }
-    if s.ends_with('.') {
-        s.pop();
-    }
+    let s = drkl_ir::pretty::short_num(x);
     match unit.filter(|u| !u.is_empty()) {
         Some(u) => format!("{s} {u}"),
         None => s,

@@ -150,6 +150,8 @@ pub struct Rule {
     pub kind: RuleKind,
     pub file: FileId,
     pub span: Span,
+    /// The rule's name in its source, where diagnostics about the whole rule point.
+    pub name_span: Span,
     pub doc: Option<String>,
     pub module: Option<String>,
     pub risk_type: Option<String>,
@@ -203,6 +205,17 @@ pub struct Test {
 }
 
 /// The scene-local name of the state individual of `entity @ frame` in tests.
+/// A test value as the test writes it: `car1`, `car1 @ f0`, `3`.
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Individual(i) => f.write_str(i),
+            Value::State { entity, frame } => write!(f, "{entity} @ {frame}"),
+            Value::Number(n) => write!(f, "{n}"),
+        }
+    }
+}
+
 pub fn state_name(entity: &str, frame: &str) -> String {
     format!("{entity}@{frame}")
 }

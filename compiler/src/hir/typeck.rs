@@ -574,6 +574,7 @@ impl<'a> Checker<'a> {
             kind: r.kind,
             file,
             span: r.span,
+            name_span: r.name.span,
             doc: r.doc.as_ref().map(|d| d.text.clone()),
             module: self.globals.modules.get(&file).cloned(),
             risk_type,
@@ -2683,11 +2684,7 @@ impl<'a> Checker<'a> {
         let want = self.prop_dim(cx.file, name, asg.prop.span);
         self.check_value(cx.file, name, want, &vty, asg.value.span());
         if p.functional {
-            let shown = match subject {
-                Value::State { entity, frame } => format!("{entity} @ {frame}"),
-                Value::Individual(n) => n.clone(),
-                Value::Number(x) => x.to_string(),
-            };
+            let shown = subject.to_string();
             let here = asg.value.span();
             match cx.functional_values.get(&(shown.clone(), name.to_string())) {
                 Some(&(first, at)) if first != value => {

@@ -543,14 +543,6 @@ fn value(v: &hir::Value) -> Value {
     }
 }
 
-fn value_text(v: &hir::Value) -> String {
-    match v {
-        hir::Value::Individual(i) => i.clone(),
-        hir::Value::State { entity, frame } => format!("{entity} @ {frame}"),
-        hir::Value::Number(n) => format!("{n}"),
-    }
-}
-
 fn lower_test(
     interner: &Interner,
     rb: &mut RuleBase,
@@ -583,7 +575,7 @@ fn lower_test(
         .iter()
         .map(|x| {
             let pred = interner.id(rb, &x.fact.pred, pred_kind(x.fact.kind));
-            let args: Vec<String> = x.fact.args.iter().map(value_text).collect();
+            let args: Vec<String> = x.fact.args.iter().map(hir::Value::to_string).collect();
             let mut text = format!(
                 "{}{}({})",
                 if x.negated { "not " } else { "" },

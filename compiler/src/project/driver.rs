@@ -222,7 +222,7 @@ fn check_against(
     let refs: Vec<(FileId, &Parsed)> = files.iter().map(|f| (f.file, &*f.parsed)).collect();
     let globals = hir::resolve::collect(&refs, &mut diags);
     let hir = hir::typeck::check(&vocabulary, &globals, &refs, &mut diags);
-    hir::contradictions::check(&vocabulary, &sources, &hir, &mut diags);
+    hir::contradictions::check(&vocabulary, &hir, &mut diags);
     let rb = (depth == Depth::Lower).then(|| lower_to_ir(&hir, &vocabulary, &sources, &mut diags));
     diagnostics::sort(&mut diags);
     let has_errors = diags.iter().any(Diagnostic::is_error);

@@ -377,6 +377,18 @@ fn copy_scenes(to: &Path, names: &[&str]) {
     }
 }
 
+/// `drkl batch INPUT --out OUT` and then `extra`.
+fn batch_args<'a>(input: &'a Path, out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "batch",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    args
+}
+
 /// The `summary.json` a batch wrote into `out`.
 fn summary_of(out: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
@@ -397,14 +409,7 @@ fn batch_reports_bad_scenes_and_goes_on() {
     );
     std::fs::write(input.join("broken.json"), "{").unwrap();
     let out = dir.path().join("out");
-    let o = run(&[
-        "batch",
-        input.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--jobs",
-        "2",
-    ]);
+    let o = run(&batch_args(&input, &out, &["--jobs", "2"]));
     assert_eq!(o.status.code(), Some(1));
     let table = String::from_utf8(o.stdout).unwrap();
     assert!(table.contains("overspeed_risk"), "{table}");
@@ -428,14 +433,11 @@ fn batch_why_not_counts_where_a_rule_stops() {
     std::fs::create_dir(&input).unwrap();
     copy_scenes(&input, &["a2_lead_hard_braking.json", "c1_overspeed.json"]);
     let out = dir.path().join("out");
-    let o = run(&[
-        "batch",
-        input.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--why-not",
-        "lead_vehicle_hard_braking",
-    ]);
+    let o = run(&batch_args(
+        &input,
+        &out,
+        &["--why-not", "lead_vehicle_hard_braking"],
+    ));
     assert_eq!(o.status.code(), Some(0));
     let table = String::from_utf8(o.stdout).unwrap();
     assert!(
@@ -450,12 +452,7 @@ fn batch_why_not_counts_where_a_rule_stops() {
     assert_eq!(w["fires"], 1);
     assert_eq!(w["stops_at"]["lead_of(lead @ now, ego @ now)"], 1);
 
-    let o = run(&[
-        "batch",
-        input.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run(&batch_args(&input, &out, &[]));
     assert_eq!(o.status.code(), Some(0));
     let summary = summary_of(&out);
     assert!(summary.get("why_not").is_none(), "{summary}");
@@ -475,14 +472,7 @@ fn batch_writers_keep_up_and_report_a_failed_write() {
     }
     let out = dir.path().join("out");
     std::fs::create_dir_all(out.join("s07.evidence.json")).unwrap();
-    let o = run(&[
-        "batch",
-        scenes.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--jobs",
-        "2",
-    ]);
+    let o = run(&batch_args(&scenes, &out, &["--jobs", "2"]));
     assert_eq!(o.status.code(), Some(1));
     let summary = summary_of(&out);
     assert_eq!(summary["scenes"], n);
@@ -982,12 +972,7 @@ fn batch_warns_about_a_scene_named_summary_json() {
     copy_scenes(&input, &["c1_overspeed.json"]);
     std::fs::copy(minimal(), input.join("summary.json")).unwrap();
     let out = dir.path().join("out");
-    let o = drkl_ok(&[
-        "batch",
-        input.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = drkl_ok(&batch_args(&input, &out, &[]));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("summary.json: skipped") && err.contains("rename the scene"),
@@ -996,21 +981,11 @@ fn batch_warns_about_a_scene_named_summary_json() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("1 scene(s): 1 ok"));
     // Into its own folder: the scene would be replaced, so batch refuses.
     let before = std::fs::read(input.join("summary.json")).unwrap();
-    let err = stderr_of_failure(&[
-        "batch",
-        input.to_str().unwrap(),
-        "--out",
-        input.to_str().unwrap(),
-    ]);
+    let err = stderr_of_failure(&batch_args(&input, &input, &[]));
     assert!(err.contains("is not a batch summary"), "{err}");
     assert_eq!(std::fs::read(input.join("summary.json")).unwrap(), before);
     // A summary of an earlier run is skipped without a word.
-    let o = run(&[
-        "batch",
-        out.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run(&batch_args(&out, &out, &[]));
     assert!(!String::from_utf8_lossy(&o.stderr).contains("skipped"));
     let help = stdout_of(&["batch", "--help"]);
     assert!(
@@ -1290,14 +1265,7 @@ fn a_very_long_rule_runs_through_the_interpreter() {
     copy_scenes(&input, &["a1_lead_stopped_at_red.json"]);
     let out = dir.path().join("out");
     let rules = rules.to_str().unwrap();
-    drkl_ok(&[
-        "batch",
-        input.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--rules",
-        rules,
-    ]);
+    drkl_ok(&batch_args(&input, &out, &["--rules", rules]));
     drkl_ok(&[
         "reason",
         input.join("a1_lead_stopped_at_red.json").to_str().unwrap(),
@@ -1551,13 +1519,7 @@ fn eval_retrieval_reports_bad_scenes_and_exits_1_unless_allowed() {
     assert!(per_scene.is_file());
     // batch takes the same flag.
     let evidence = dir.path().join("evidence");
-    let out = stdout_of(&[
-        "batch",
-        scenes.to_str().unwrap(),
-        "--out",
-        evidence.to_str().unwrap(),
-        "--allow-failures",
-    ]);
+    let out = stdout_of(&batch_args(&scenes, &evidence, &["--allow-failures"]));
     assert!(out.contains("1 failed"));
     // When no scene can be read, the error lists them (not "no scenes").
     let only_bad = dir.path().join("only-bad");
@@ -1616,14 +1578,7 @@ fn batch_workers_refuse_to_write_over_an_input() {
     let out = dir.path().join("out");
     std::fs::create_dir(&out).unwrap();
     std::os::unix::fs::symlink(scenes.join("b.json"), out.join("b.evidence.json")).unwrap();
-    stderr_of_failure(&[
-        "batch",
-        scenes.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--jobs",
-        "2",
-    ]);
+    stderr_of_failure(&batch_args(&scenes, &out, &["--jobs", "2"]));
     let summary = summary_of(&out);
     assert_eq!(summary["ok"], 1);
     let failed = summary["failed"][0]["error"].as_str().unwrap();
