@@ -35,6 +35,12 @@ pub struct NearMiss {
 }
 
 impl NearMiss {
+    /// `of the first 4096 matches` when the matches were cut on the way ([`NearMiss::partial`]).
+    pub fn cut_note(&self) -> Option<String> {
+        self.partial
+            .then(|| format!("of the first {MOST_CANDIDATES} matches"))
+    }
+
     /// One line: ``slow_stop` fails at `speed(a @ f) < 0.5 m/s` (speed(car @ f0) is 1 m/s)`.
     pub fn text(&self) -> String {
         let found = if self.found.is_empty() {
@@ -42,11 +48,10 @@ impl NearMiss {
         } else {
             format!(" ({})", self.found.join("; "))
         };
-        let partial = if self.partial {
-            format!(", of the first {MOST_CANDIDATES} matches")
-        } else {
-            String::new()
-        };
+        let partial = self
+            .cut_note()
+            .map(|note| format!(", {note}"))
+            .unwrap_or_default();
         format!(
             "`{}` fails at `{}`{found}{partial}",
             self.rule, self.condition

@@ -115,3 +115,25 @@ fn a_silent_rule_is_explained_from_no_bindings_and_a_firing_one_not() {
     let c = close(&rb, "Car(c1). speed(c1, 4). Car(c2). speed(c2, 16)");
     assert_eq!(drkl_ir::near_miss::why_silent(&rb, &c, fast), None);
 }
+
+#[test]
+fn matches_beyond_the_limit_are_cut_and_the_near_miss_says_so() {
+    let rb = rb();
+    let mut facts = String::from("Car(c1)");
+    for i in 0..drkl_ir::near_miss::MOST_CANDIDATES + 10 {
+        facts.push_str(&format!(". near(c1, y{i}). speed(y{i}, 1)"));
+    }
+    let c = close(&rb, &facts);
+    let m = miss(&rb, &c, "near_fast", "Risky(c1)").expect("a near miss");
+    assert!(m.partial);
+    assert_eq!(m.condition, "w > 10");
+    assert_eq!(m.cut_note().as_deref(), Some("of the first 4096 matches"));
+    assert!(
+        m.text().ends_with(", of the first 4096 matches"),
+        "{}",
+        m.text()
+    );
+    let c = close(&rb, "Car(c1). near(c1, a). speed(a, 1)");
+    let m = miss(&rb, &c, "near_fast", "Risky(c1)").expect("a near miss");
+    assert!(!m.partial && m.cut_note().is_none());
+}

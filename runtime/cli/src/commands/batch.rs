@@ -210,17 +210,11 @@ fn reason_one(
             .map(|&r| {
                 // A stop found after cutting the matches is counted apart: it is where the
                 // first of them stop, not necessarily all.
-                let stop = drkl_ir::near_miss::why_silent(rb, &o.closure, r).map(|m| {
-                    if m.partial {
-                        format!(
-                            "{} (of the first {} matches)",
-                            m.condition,
-                            drkl_ir::near_miss::MOST_CANDIDATES
-                        )
-                    } else {
-                        m.condition
-                    }
-                });
+                let stop =
+                    drkl_ir::near_miss::why_silent(rb, &o.closure, r).map(|m| match m.cut_note() {
+                        Some(note) => format!("{} ({note})", m.condition),
+                        None => m.condition,
+                    });
                 (rb.rule(r).name.clone(), stop)
             })
             .collect(),
