@@ -16,9 +16,12 @@ end
 
 local clients = {}
 
+-- opts.cmd: the server command ({ "drkl-lsp" }); opts.run_tests: "onSave" (the default: the
+-- rule base's tests run at the start and after each save) or "onCommand" (only from a lens).
 function M.setup(opts)
   opts = opts or {}
   local cmd = opts.cmd or { "drkl-lsp" }
+  local init_options = { runTests = opts.run_tests or "onSave" }
   vim.cmd([[autocmd BufRead,BufNewFile *.drkl setfiletype drkl]])
   -- The ontology's files too: hover, highlights, references and renames of a term from there.
   vim.cmd([[autocmd BufRead,BufNewFile *.ofn setfiletype ofn]])
@@ -28,10 +31,24 @@ function M.setup(opts)
       local root = find_root(vim.api.nvim_buf_get_name(args.buf))
       local id = clients[root]
       if not id then
-        id = vim.lsp.start_client({ name = "drkl", cmd = cmd, root_dir = root })
+        id = vim.lsp.start_client({
+          name = "drkl",
+          cmd = cmd,
+          root_dir = root,
+          init_options = init_options,
+        })
         clients[root] = id
       end
       if id then vim.lsp.buf_attach_client(args.buf, id) end
+      if vim.bo[args.buf].filetype == "drkl" then
+        -- Each test's lens shows its last result (`:lua vim.lsp.codelens.run()` on its line
+        -- runs the tests). Neovim 0.7 does not take the server's refresh requests, so the
+        -- lenses are asked for again as the editor goes idle.
+        vim.api.nvim_create_autocmd({ "BufEnter", "CursorHold", "InsertLeave", "BufWritePost" }, {
+          buffer = args.buf,
+          callback = function() vim.lsp.codelens.refresh() end,
+        })
+      end
       vim.bo[args.buf].commentstring = vim.bo[args.buf].filetype == "ofn" and "# %s" or "// %s"
     end,
   })

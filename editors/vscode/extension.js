@@ -5,9 +5,12 @@ const { LanguageClient, TransportKind } = require("vscode-languageclient/node");
 let client;
 
 function activate(context) {
-  const command = vscode.workspace.getConfiguration("drkl").get("server.path", "drkl-lsp");
+  const config = vscode.workspace.getConfiguration("drkl");
+  const command = config.get("server.path", "drkl-lsp");
   const serverOptions = { command, transport: TransportKind.stdio };
   const clientOptions = {
+    // When the rule base's tests run (their failures are diagnostics, their results lenses).
+    initializationOptions: { runTests: config.get("tests.run", "onSave") },
     // Rule files, and the ontology's .ofn files: hover, highlights, references and renames
     // of a term work from its name there too.
     documentSelector: [

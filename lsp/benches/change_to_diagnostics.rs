@@ -3,7 +3,9 @@
 //! `cargo bench -p drkl-lsp --bench change_to_diagnostics` runs the real server over an
 //! in-memory connection: it opens a rule file, then repeatedly sends a full-text change
 //! (alternately introducing and removing an error) and waits for the publishDiagnostics that
-//! answers it. Prints the median and percentiles.
+//! answers it. Prints the median and percentiles. Then it runs the rule base's tests through
+//! the `drkl.runTests` command, as a save does, and prints the time from the command to the
+//! announced result (the run lowers the rules and runs every test on a thread of its own).
 
 use lsp_server::{Connection, Message, Notification, Request, RequestId};
 use lsp_types as lsp;
@@ -30,6 +32,8 @@ fn main() {
     #[allow(deprecated)]
     let init = lsp::InitializeParams {
         root_uri: Some(lsp::Url::from_file_path(&root).unwrap()),
+        // No test run at the start: it would share the cores with the changes measured.
+        initialization_options: Some(serde_json::json!({ "runTests": "onCommand" })),
         ..Default::default()
     };
     client
@@ -93,6 +97,40 @@ fn main() {
         ms(times[times.len() * 9 / 10]),
         ms(*times.last().unwrap())
     );
+
+    let mut runs = Vec::new();
+    let mut summary = String::new();
+    for i in 0..7 {
+        let start = Instant::now();
+        client
+            .sender
+            .send(Message::Request(Request::new(
+                RequestId::from(1000 + i),
+                lsp::request::ExecuteCommand::METHOD.into(),
+                lsp::ExecuteCommandParams {
+                    command: drkl_lsp::test_runs::RUN_TESTS.into(),
+                    arguments: Vec::new(),
+                    work_done_progress_params: Default::default(),
+                },
+            )))
+            .unwrap();
+        let said = wait_for(
+            &client,
+            |m| matches!(m, Message::Notification(n) if n.method == lsp::notification::ShowMessage::METHOD),
+        );
+        runs.push(start.elapsed());
+        summary = match said {
+            Message::Notification(n) => n.params["message"].as_str().unwrap_or("").to_string(),
+            _ => String::new(),
+        };
+    }
+    runs.sort();
+    println!(
+        "drkl.runTests → the announced result ({summary}), {} runs: median {:.1} ms, max {:.1} ms",
+        runs.len(),
+        ms(runs[runs.len() / 2]),
+        ms(*runs.last().unwrap())
+    );
     client
         .sender
         .send(Message::Request(Request::new(
@@ -116,14 +154,15 @@ fn send(client: &Connection, method: &str, params: impl serde::Serialize) {
         .unwrap();
 }
 
-fn wait_for(client: &Connection, pred: impl Fn(&Message) -> bool) {
+/// The first message that `pred` accepts.
+fn wait_for(client: &Connection, pred: impl Fn(&Message) -> bool) -> Message {
     loop {
         let m = client
             .receiver
             .recv_timeout(Duration::from_secs(30))
             .expect("server answers");
         if pred(&m) {
-            return;
+            return m;
         }
     }
 }

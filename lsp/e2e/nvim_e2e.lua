@@ -119,6 +119,47 @@ for _, r in pairs(refused or {}) do
 end
 if not said or not said:find("keyword", 1, true) then fail("refusal: " .. vim.inspect(refused)) end
 
-print("nvim e2e: ok (diagnostic shown and cleared, hover, completion, rename)")
+-- The tests' lenses: each test of risks.drkl shows its result; running a lens runs the tests
+-- (workspace/executeCommand), whose summary comes back as a message.
+local said_messages = {}
+local show_message = vim.lsp.handlers["window/showMessage"]
+vim.lsp.handlers["window/showMessage"] = function(err, result, ctx, config)
+  table.insert(said_messages, result.message)
+  return show_message(err, result, ctx, config)
+end
+vim.cmd("edit " .. starter .. "/rules/risks.drkl")
+local risks = vim.api.nvim_get_current_buf()
+vim.bo[risks].filetype = "drkl"
+vim.lsp.buf_attach_client(risks, client_id)
+local function lens_titles()
+  local titles = {}
+  for _, l in ipairs(vim.lsp.codelens.get(risks) or {}) do table.insert(titles, l.command.title) end
+  return titles
+end
+-- Asks for the lenses until `pred` holds for their titles. (A refresh inside vim.wait's
+-- predicate would keep the event loop busy past the wait's timeout.)
+local function lenses_until(pred, what)
+  for _ = 1, 100 do
+    vim.lsp.codelens.refresh()
+    if vim.wait(200, function() return pred(lens_titles()) end, 20) then return end
+  end
+  fail(what .. ": " .. vim.inspect(lens_titles()))
+end
+-- events.drkl was edited (not saved) since the run at the start: the lenses offer a run.
+lenses_until(function(t) return #t == 2 and t[1] == "▶ Run tests" end, "two lenses offering a run")
+local lens = vim.lsp.codelens.get(risks)[1]
+vim.api.nvim_win_set_cursor(0, { lens.range.start.line + 1, 0 })
+vim.lsp.codelens.run()
+wait(function()
+  for _, m in ipairs(said_messages) do
+    if m:find("drklc test: 2 passed, 0 failed", 1, true) then return true end
+  end
+  return false
+end, "the test run's summary")
+lenses_until(function(t)
+  return #t == 2 and t[1] == "✓ passed: 3 expectations" and t[2] == "✓ passed: 2 expectations"
+end, "the lenses to show the run")
+
+print("nvim e2e: ok (diagnostic shown and cleared, hover, completion, rename, test lenses)")
 vim.lsp.stop_client(client_id)
 vim.cmd("qall!")

@@ -167,3 +167,37 @@ async def test_rename_prepare_refuse_and_quick_fix(client: LanguageClient):
     assert [a.title for a in actions] == ["Change `EgoVehicel` to `EgoVehicle`"]
     [fix] = actions[0].edit.changes[uri]
     assert fix.new_text == "EgoVehicle" and fix.range == diags[0].range
+
+
+async def test_tests_run_on_command_and_show_in_lenses(client: LanguageClient):
+    """`drkl.runTests` runs the rule base's tests, announces `N passed, N failed`, and each test
+    gets a lens with its result."""
+    risks = STARTER / "rules" / "risks.drkl"
+    text = risks.read_text()
+    uri = risks.as_uri()
+    client.text_document_did_open(
+        types.DidOpenTextDocumentParams(
+            text_document=types.TextDocumentItem(uri=uri, language_id="drkl", version=1, text=text)
+        )
+    )
+    await client.workspace_execute_command_async(
+        types.ExecuteCommandParams(command="drkl.runTests", arguments=[])
+    )
+    for _ in range(20):
+        if any("drklc test:" in m.message for m in client.messages):
+            break
+        await client.wait_for_notification(types.WINDOW_SHOW_MESSAGE)
+    [summary] = [m.message for m in client.messages if "drklc test:" in m.message]
+    assert summary == "drklc test: 2 passed, 0 failed"
+
+    lenses = await client.text_document_code_lens_async(
+        types.CodeLensParams(text_document=types.TextDocumentIdentifier(uri=uri))
+    )
+    assert [(l.range.start.line, l.command.title, l.command.command) for l in lenses] == [
+        (text[: text.index("test lead_hard_braking_fires")].count("\n"), "✓ passed: 3 expectations", "drkl.runTests"),
+        (
+            text[: text.index("test lead_hard_braking_long_headway")].count("\n"),
+            "✓ passed: 2 expectations",
+            "drkl.runTests",
+        ),
+    ]

@@ -10,6 +10,10 @@
 //!   (its positions refer to text that no longer exists);
 //! - a burst of changes is analysed once, after the last of them.
 //!
+//! The rule base's tests run on a thread of their own ([`test_runs`]): the loop waits on the
+//! client's messages and on finished runs together, and places a run's failures only in files
+//! still at the revision it read.
+//!
 //! A change to the project's `drkl.toml` (watched on disk, or edited, saved or closed in the
 //! client) loads the project afresh; the client's open documents keep their texts.
 
@@ -20,6 +24,7 @@ pub mod line_index;
 pub mod ofn;
 pub mod rename;
 pub mod server;
+pub mod test_runs;
 pub mod transport;
 pub mod world;
 

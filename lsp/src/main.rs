@@ -21,7 +21,11 @@ fn main() {
              stays clean), completion (placeholders inside `describe`), document symbols,\n\
              workspace symbols (rules, constants, terms; case-insensitive substring or\n\
              subsequence), formatting (as `drklc fmt`, line ends kept), semantic tokens,\n\
-             cancellation. A request whose `method` is not a string is answered InvalidRequest;\n\
+             cancellation; the rule base's tests (as `drklc test`, in the background: at the\n\
+             start, on each save or change on disk, and on the `drkl.runTests` command), each\n\
+             failure an error at its `expect` with where the rule stops matching, each test's\n\
+             result a code lens (initializationOptions {{\"runTests\": \"onCommand\"}} keeps runs\n\
+             to the command). A request whose `method` is not a string is answered InvalidRequest;\n\
              a refused rename, RequestFailed with the reason.\n\n\
              Exit status: 0 when the session ends (`shutdown` then `exit`, or the client closes\n\
              the stream); 1 for `exit` before `shutdown`, or an I/O or protocol error (printed on\n\

@@ -1,6 +1,7 @@
 //! The message loop.
 
 use crate::features;
+use crate::test_runs::{self, Policy, TestRun, TestRunner};
 use crate::world::World;
 use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
 use lsp_types as lsp;
@@ -9,7 +10,6 @@ use lsp_types::request::Request as _;
 use std::collections::{BTreeMap, VecDeque};
 use std::error::Error;
 use std::path::{Path, PathBuf};
-use std::sync::mpsc;
 
 type Result<T> = std::result::Result<T, Box<dyn Error + Send + Sync>>;
 
@@ -47,6 +47,14 @@ pub fn server_capabilities() -> lsp::ServerCapabilities {
             },
         )),
         document_formatting_provider: Some(lsp::OneOf::Left(true)),
+        // The tests' lenses, and the command they run (`drkl.runTests`).
+        code_lens_provider: Some(lsp::CodeLensOptions {
+            resolve_provider: Some(false),
+        }),
+        execute_command_provider: Some(lsp::ExecuteCommandOptions {
+            commands: vec![test_runs::RUN_TESTS.into()],
+            work_done_progress_options: Default::default(),
+        }),
         semantic_tokens_provider: Some(
             lsp::SemanticTokensServerCapabilities::SemanticTokensOptions(
                 lsp::SemanticTokensOptions {
@@ -78,6 +86,7 @@ pub fn run(connection: Connection) -> Result<()> {
         .or_else(|| params.root_uri.as_ref().and_then(|u| u.to_file_path().ok()))
         .unwrap_or_else(|| std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")));
     let root = std::fs::canonicalize(&root).unwrap_or(root);
+    let (policy, policy_note) = Policy::from_options(params.initialization_options.as_ref());
     let mut server = Server {
         world: World::load(&root),
         published: BTreeMap::new(),
@@ -86,25 +95,47 @@ pub fn run(connection: Connection) -> Result<()> {
         root_loaded: true,
         paths: PathCache::default(),
         note: None,
+        tests: TestRunner::new(policy),
+        tests_due: policy == Policy::OnSave,
+        lens_refresh: refreshes_lenses(&params),
     };
     let inbox = forward(&connection);
     if watches_dynamically(&params) {
         register_watchers(&connection)?;
     }
-    if let Some(note) = server.world.project_note.clone() {
+    for note in [server.world.project_note.clone(), policy_note]
+        .into_iter()
+        .flatten()
+    {
         show_message(&connection, lsp::MessageType::WARNING, &note)?;
     }
     server.refresh(&connection)?;
+    server.run_due_tests(&connection)?;
     server.main_loop(&connection, &inbox)
 }
+
+/// Whether the client lets the server ask it to fetch the code lenses again (after a test
+/// run changed what they say).
+fn refreshes_lenses(params: &lsp::InitializeParams) -> bool {
+    params
+        .capabilities
+        .workspace
+        .as_ref()
+        .and_then(|w| w.code_lens.as_ref())
+        .and_then(|c| c.refresh_support)
+        .unwrap_or(false)
+}
+
+/// The client's messages, as [`forward`] queues them.
+type Inbox = crossbeam_channel::Receiver<Message>;
 
 /// Moves the client's messages into an unbounded queue as they arrive. lsp-server's stdio
 /// reader hands them over through a zero-capacity channel, one at a time, so without this the
 /// loop's drain would never see a message waiting (no cancellation, no ContentModified, one
 /// analysis per change). The queue closes when the reader stops (end of input, `exit`, or a
 /// protocol error, which `main` reports from the reader thread) or when the loop is gone.
-fn forward(conn: &Connection) -> mpsc::Receiver<Message> {
-    let (tx, rx) = mpsc::channel();
+fn forward(conn: &Connection) -> Inbox {
+    let (tx, rx) = crossbeam_channel::unbounded();
     let from_client = conn.receiver.clone();
     std::thread::spawn(move || {
         for m in from_client {
@@ -172,6 +203,13 @@ struct Server {
     paths: PathCache,
     /// A message about the project to show the user (after a reload found a problem).
     note: Option<String>,
+    /// The rule base's tests, run in the background.
+    tests: TestRunner,
+    /// A save (or the start, or a change on disk) asks for a test run once the analysis is
+    /// current.
+    tests_due: bool,
+    /// The client takes `workspace/codeLens/refresh`.
+    lens_refresh: bool,
 }
 
 /// The key of each URI (`uri_path`), computed once: finding it canonicalises the path, a
@@ -218,7 +256,7 @@ impl PathCache {
 /// `InvalidRequest`, as the protocol asks; other notifications are dropped.
 fn shutdown(
     conn: &Connection,
-    inbox: &mpsc::Receiver<Message>,
+    inbox: &Inbox,
     req: Request,
     queued: VecDeque<Message>,
 ) -> Result<()> {
@@ -323,13 +361,22 @@ fn disk_path(uri: &lsp::Url) -> Option<PathBuf> {
 }
 
 impl Server {
-    fn main_loop(&mut self, conn: &Connection, inbox: &mpsc::Receiver<Message>) -> Result<()> {
+    fn main_loop(&mut self, conn: &Connection, inbox: &Inbox) -> Result<()> {
         let mut queue: VecDeque<Message> = VecDeque::new();
+        let finished = self.tests.finished_channel();
         loop {
             if queue.is_empty() {
-                match inbox.recv() {
-                    Ok(m) => queue.push_back(m),
-                    Err(_) => return Ok(()),
+                crossbeam_channel::select! {
+                    recv(inbox) -> m => match m {
+                        Ok(m) => queue.push_back(m),
+                        Err(_) => return Ok(()),
+                    },
+                    recv(finished) -> run => {
+                        if let Ok(run) = run {
+                            self.tests_finished(conn, run)?;
+                        }
+                        continue;
+                    }
                 }
             }
             let mut changed = false;
@@ -406,7 +453,56 @@ impl Server {
             if changed {
                 self.refresh(conn)?;
             }
+            self.run_due_tests(conn)?;
         }
+    }
+
+    /// Starts the test run a save asked for, now that the analysis is current. A rule base
+    /// with errors is not run: its diagnostics say what to fix.
+    fn run_due_tests(&mut self, conn: &Connection) -> Result<()> {
+        if std::mem::take(&mut self.tests_due) && self.tests.start(&self.world, false).is_ok() {
+            self.refresh_lenses(conn)?;
+        }
+        Ok(())
+    }
+
+    /// Runs the tests because the user asked (`drkl.runTests`): the end is announced, and so
+    /// is a refusal.
+    fn run_tests_now(&mut self, conn: &Connection) -> Result<()> {
+        match self.tests.start(&self.world, true) {
+            Ok(()) => self.refresh_lenses(conn),
+            Err(why) => show_message(conn, lsp::MessageType::WARNING, &why),
+        }
+    }
+
+    /// A run came back: its failures join the diagnostics, its results the lenses.
+    fn tests_finished(&mut self, conn: &Connection, run: TestRun) -> Result<()> {
+        for notice in self.tests.finished(&self.world, run) {
+            let typ = if notice.warning {
+                lsp::MessageType::WARNING
+            } else {
+                lsp::MessageType::INFO
+            };
+            show_message(conn, typ, &notice.message)?;
+        }
+        match caught(|| self.diagnostics()) {
+            Ok(diagnostics) => self.publish(conn, diagnostics)?,
+            Err(what) => report_failure(conn, "placing the test results", &what)?,
+        }
+        self.refresh_lenses(conn)
+    }
+
+    /// Asks the client to fetch the lenses again, when it can be asked.
+    fn refresh_lenses(&self, conn: &Connection) -> Result<()> {
+        if self.lens_refresh {
+            // The answer is not needed: the loop drops responses.
+            conn.sender.send(Message::Request(Request::new(
+                RequestId::from("drkl-lsp/refresh-lenses".to_string()),
+                lsp::request::CodeLensRefresh::METHOD.into(),
+                serde_json::Value::Null,
+            )))?;
+        }
+        Ok(())
     }
 
     /// Analyses the documents and publishes their diagnostics. A bug that panics here leaves
@@ -447,6 +543,7 @@ impl Server {
                         {
                             self.world = World::load(dir);
                             self.root = dir.to_path_buf();
+                            self.tests_due |= self.tests.policy == Policy::OnSave;
                         }
                     }
                     self.root_loaded = true;
@@ -517,9 +614,16 @@ impl Server {
                     return false;
                 };
                 // A saved rule or ontology file changes nothing (the analysis has its text
-                // already); a saved drkl.toml is the project now.
+                // already) but asks for a test run; a saved drkl.toml is the project now.
                 let path = self.paths.key(&p.text_document.uri);
-                self.is_config(Path::new(&path)) && self.reload_project()
+                if self.is_config(Path::new(&path)) {
+                    let reloaded = self.reload_project();
+                    self.tests_due |= reloaded && self.tests.policy == Policy::OnSave;
+                    return reloaded;
+                }
+                self.tests_due |=
+                    self.world.open.contains_key(&path) && self.tests.policy == Policy::OnSave;
+                false
             }
             lsp::notification::DidChangeWatchedFiles::METHOD => {
                 let Ok(p) = serde_json::from_value::<lsp::DidChangeWatchedFilesParams>(n.params)
@@ -534,11 +638,14 @@ impl Server {
                 }
                 if reload {
                     // Reads every file afresh, so the other events are in it.
-                    return self.reload_project();
+                    changed = self.reload_project();
+                } else {
+                    for event in p.changes {
+                        changed |= self.reload_from_disk(&event.uri);
+                    }
                 }
-                for event in p.changes {
-                    changed |= self.reload_from_disk(&event.uri);
-                }
+                // Files changed on disk (a checkout, a script) are saved files too.
+                self.tests_due |= changed && self.tests.policy == Policy::OnSave;
                 changed
             }
             _ => false,
@@ -626,8 +733,11 @@ impl Server {
     /// answering one leaves nothing half-changed: [`guarded`] turns the panic into an
     /// internal-error response (and a line in the client's log), and the server goes on.
     fn handle_request(&mut self, conn: &Connection, req: Request) -> Result<()> {
-        let (world, paths) = (&self.world, &self.paths);
-        match guarded(&req.method, || answer(world, paths, &req)) {
+        if req.method == lsp::request::ExecuteCommand::METHOD {
+            return self.execute_command(conn, req);
+        }
+        let (world, paths, tests) = (&self.world, &self.paths, &self.tests);
+        match guarded(&req.method, || answer(world, paths, tests, &req)) {
             Answer::Value(value) => {
                 conn.sender
                     .send(Message::Response(Response::new_ok(req.id, value)))?;
@@ -645,16 +755,40 @@ impl Server {
         }
     }
 
-    /// The diagnostics of every file, in the protocol's terms.
+    /// `workspace/executeCommand`: `drkl.runTests` is the one command.
+    fn execute_command(&mut self, conn: &Connection, req: Request) -> Result<()> {
+        let p = match params::<lsp::ExecuteCommandParams>(&req) {
+            Ok(p) => p,
+            Err(e) => return respond_error(conn, req.id, ErrorCode::InvalidParams, &e),
+        };
+        if p.command != test_runs::RUN_TESTS {
+            let message = format!(
+                "unknown command `{}`: drkl-lsp has `{}`",
+                p.command,
+                test_runs::RUN_TESTS
+            );
+            return respond_error(conn, req.id, ErrorCode::InvalidParams, &message);
+        }
+        conn.sender.send(Message::Response(Response::new_ok(
+            req.id,
+            serde_json::Value::Null,
+        )))?;
+        self.run_tests_now(conn)
+    }
+
+    /// The diagnostics of every file, in the protocol's terms: the analysis', then the last
+    /// test run's.
     fn diagnostics(&self) -> Vec<(String, Vec<lsp::Diagnostic>)> {
+        let mut tests = self.tests.diagnostics(&self.world);
         self.world
             .diagnostics_by_file()
             .into_iter()
             .map(|(path, diags)| {
-                let lsp_diags = diags
+                let mut lsp_diags: Vec<lsp::Diagnostic> = diags
                     .iter()
                     .map(|(d, p)| features::to_lsp_diagnostic(&self.world, d, p))
                     .collect();
+                lsp_diags.extend(tests.remove(&path).unwrap_or_default());
                 (path, lsp_diags)
             })
             .collect()
@@ -759,7 +893,7 @@ fn report_failure(conn: &Connection, doing: &str, what: &str) -> Result<()> {
     show_message(conn, lsp::MessageType::ERROR, &message)
 }
 
-fn answer(world: &World, paths: &PathCache, req: &Request) -> Answer {
+fn answer(world: &World, paths: &PathCache, tests: &TestRunner, req: &Request) -> Answer {
     let uri_path = |uri: &lsp::Url| paths.key(uri);
     use lsp::request::*;
     let result: std::result::Result<serde_json::Value, String> = match req.method.as_str() {
@@ -801,6 +935,8 @@ fn answer(world: &World, paths: &PathCache, req: &Request) -> Answer {
                 features::document_symbols(world, &uri_path(&p.text_document.uri)),
             ))
         }),
+        CodeLensRequest::METHOD => params::<lsp::CodeLensParams>(req)
+            .map(|p| json(tests.code_lenses(world, &uri_path(&p.text_document.uri)))),
         Formatting::METHOD => params::<lsp::DocumentFormattingParams>(req)
             .map(|p| json(features::formatting(world, &uri_path(&p.text_document.uri)))),
         SemanticTokensFullRequest::METHOD => params::<lsp::SemanticTokensParams>(req).map(|p| {

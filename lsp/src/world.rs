@@ -12,6 +12,11 @@ use drklc::source::{FileKind, SourceFile};
 use drklc::CheckOutput;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Revisions come from one counter for the whole process, so that no two texts ever share
+/// one, not even across project reloads (which make a new [`World`]).
+static NEXT_REVISION: AtomicU64 = AtomicU64::new(1);
 
 pub struct World {
     /// Ontology files by path, each with its line table.
@@ -35,6 +40,12 @@ pub struct World {
     /// opened it under (which may go through a symlink). Diagnostics are published, and
     /// locations answered, under that URI.
     pub open: BTreeMap<String, lsp_types::Url>,
+    /// The revision of each input file's text: new whenever the text is set. A test run
+    /// remembers them, and places its results only in files still at that revision.
+    revisions: BTreeMap<String, u64>,
+    /// The newest revision of the inputs as a whole: it moves whenever any rule or ontology
+    /// text is set or a file leaves, so a test run is current while it stands still.
+    inputs_revision: u64,
 }
 
 impl World {
@@ -50,6 +61,8 @@ impl World {
             parse_cache: drklc::ParseCache::default(),
             project: None,
             open: BTreeMap::new(),
+            revisions: BTreeMap::new(),
+            inputs_revision: 0,
         }
     }
 
@@ -90,6 +103,11 @@ impl World {
                         };
                         world.ontology = files(inputs.ontology, FileKind::Ontology);
                         world.rules = files(inputs.rules, FileKind::Rules);
+                        let paths: Vec<String> =
+                            world.ontology.keys().chain(world.rules.keys()).cloned().collect();
+                        for path in paths {
+                            world.touch(&path);
+                        }
                     }
                     Err(e) => world.project_note = Some(e.message),
                 }
@@ -146,6 +164,40 @@ impl World {
             self.reload_vocabulary();
         }
         self.rules.remove(path);
+        self.revisions.remove(path);
+        self.inputs_revision = NEXT_REVISION.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// Gives `path`'s text a new revision (and so the inputs too).
+    fn touch(&mut self, path: &str) {
+        let revision = NEXT_REVISION.fetch_add(1, Ordering::Relaxed);
+        self.revisions.insert(path.to_string(), revision);
+        self.inputs_revision = revision;
+    }
+
+    /// The revision of an input file's current text.
+    pub fn revision(&self, path: &str) -> Option<u64> {
+        self.revisions.get(path).copied()
+    }
+
+    /// The revision of all the inputs together (see [`World::revision`]).
+    pub fn inputs_revision(&self) -> u64 {
+        self.inputs_revision
+    }
+
+    /// The revision of every input file.
+    pub fn revisions(&self) -> &BTreeMap<String, u64> {
+        &self.revisions
+    }
+
+    /// Whether the ontology or the latest analysis of the rules has an error: the rule base
+    /// then has no meaning to test, as `drklc test` refuses it.
+    pub fn has_errors(&self) -> bool {
+        self.ontology_diagnostics
+            .values()
+            .flatten()
+            .any(|d| d.is_error())
+            || self.analysis.as_ref().is_some_and(|a| a.has_errors())
     }
 
     /// The positions of a file's current text.
@@ -166,6 +218,11 @@ impl World {
 
     /// Sets a file's text (open or changed document).
     pub fn set_text(&mut self, path: &str, text: String) {
+        if self.text(path) != Some(text.as_str()) {
+            // The same text (a file opened as it is on disk) keeps its revision, and so the
+            // test results placed in it.
+            self.touch(path);
+        }
         if Self::is_ontology(path) {
             let file = SourceFile::new(path.to_string(), text, FileKind::Ontology);
             self.ontology.insert(path.to_string(), file);

@@ -13,27 +13,6 @@ fn starter_file(name: &str) -> (PathBuf, String) {
     (path, text)
 }
 
-/// A fresh copy of the starter project in a temporary folder.
-fn starter_copy(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("drkl-lsp-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    copy_dir(&starter_root(), &dir.join("proj"));
-    dir
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let entry = entry.unwrap();
-        let target = to.join(entry.file_name());
-        if entry.file_type().unwrap().is_dir() {
-            copy_dir(&entry.path(), &target);
-        } else {
-            std::fs::copy(entry.path(), target).unwrap();
-        }
-    }
-}
-
 /// Waits until the server has handled everything sent so far (it answers in order, after
 /// publishing), then returns and drops the diagnostics published meanwhile, by URI.
 fn settle(c: &mut Client, any_file: &Path) -> Vec<(String, Vec<lsp::Diagnostic>)> {

@@ -25,6 +25,27 @@ pub fn starter_root() -> PathBuf {
         .unwrap()
 }
 
+/// A fresh copy of the starter project in a temporary folder: the project is its `proj`.
+pub fn starter_copy(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("drkl-lsp-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    copy_dir(&starter_root(), &dir.join("proj"));
+    dir
+}
+
+pub fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_dir(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
+    }
+}
+
 pub fn uri(path: &Path) -> lsp::Url {
     lsp::Url::from_file_path(path).unwrap()
 }
@@ -33,13 +54,19 @@ impl Client {
     /// Starts a server on `root`, then sends `initialize`, `initialized` and `extra` at once,
     /// before the server's main loop runs (so they are all queued together).
     pub fn start_with(root: &Path, extra: Vec<Message>) -> Client {
-        let (server, conn) = Connection::memory();
-        let handle = std::thread::spawn(move || drkl_lsp::run(server).map_err(|e| e.to_string()));
         #[allow(deprecated)]
         let init = lsp::InitializeParams {
             root_uri: Some(uri(root)),
             ..Default::default()
         };
+        Client::start_initialized(init, extra)
+    }
+
+    /// [`Client::start_with`] with the client's own `initialize` parameters (capabilities,
+    /// `initializationOptions`).
+    pub fn start_initialized(init: lsp::InitializeParams, extra: Vec<Message>) -> Client {
+        let (server, conn) = Connection::memory();
+        let handle = std::thread::spawn(move || drkl_lsp::run(server).map_err(|e| e.to_string()));
         conn.sender
             .send(Message::Request(Request::new(
                 RequestId::from(0),
@@ -86,6 +113,16 @@ impl Client {
             lsp::notification::DidOpenTextDocument::METHOD,
             lsp::DidOpenTextDocumentParams {
                 text_document: lsp::TextDocumentItem::new(uri(path), "drkl".into(), 1, text.into()),
+            },
+        );
+    }
+
+    pub fn save(&self, path: &Path) {
+        self.notify(
+            lsp::notification::DidSaveTextDocument::METHOD,
+            lsp::DidSaveTextDocumentParams {
+                text_document: lsp::TextDocumentIdentifier::new(uri(path)),
+                text: None,
             },
         );
     }
@@ -156,6 +193,46 @@ impl Client {
                         .unwrap()
                         .diagnostics;
                 }
+                Message::Notification(n) => self.backlog.push(n),
+                _ => {}
+            }
+        }
+    }
+
+    /// Diagnostics published for `path`, one publication after another, until `want` holds
+    /// for one (the backlog first).
+    pub fn diagnostics_until(
+        &mut self,
+        path: &Path,
+        want: impl Fn(&[lsp::Diagnostic]) -> bool,
+    ) -> Vec<lsp::Diagnostic> {
+        loop {
+            let d = self.diagnostics_for(path);
+            if want(&d) {
+                return d;
+            }
+        }
+    }
+
+    /// The next notification with this method (from the backlog first); others wait in it.
+    pub fn notification(&mut self, method: &str) -> Notification {
+        if let Some(i) = self.backlog.iter().position(|n| n.method == method) {
+            return self.backlog.remove(i);
+        }
+        loop {
+            match self.recv() {
+                Message::Notification(n) if n.method == method => return n,
+                Message::Notification(n) => self.backlog.push(n),
+                _ => {}
+            }
+        }
+    }
+
+    /// The next request from the server with this method (others are dropped).
+    pub fn server_request(&mut self, method: &str) -> Request {
+        loop {
+            match self.recv() {
+                Message::Request(r) if r.method == method => return r,
                 Message::Notification(n) => self.backlog.push(n),
                 _ => {}
             }
