@@ -31,8 +31,6 @@ pub struct Parsed {
 }
 
 pub fn parse(file: FileId, text: &str) -> Parsed {
-    // Collect the literal tokens the grammar expected, for error messages.
-    pest::set_error_detail(true);
     let scan = lexical::scan(text);
     let mut out = Parsed {
         comments: scan.comments.clone(),
@@ -48,6 +46,7 @@ pub fn parse(file: FileId, text: &str) -> Parsed {
                 .push(too_deep_parens(file, first.span.start, chunk.paren_depth));
             if let Some(masked) = mask_groups(src, start, &chunk.too_deep) {
                 if let Err(e) = DrklParser::parse(Rule::item_only, &masked) {
+                    let e = detailed_error(&masked, e);
                     out.diagnostics.push(syntax_error(file, start, &masked, &e));
                 }
             }
@@ -74,12 +73,34 @@ pub fn parse(file: FileId, text: &str) -> Parsed {
                 }
             }
             Err(e) => {
+                let e = detailed_error(src, e);
                 out.diagnostics.push(syntax_error(file, start, src, &e));
                 out.broken.push(broken_item(src));
             }
         }
     }
     out
+}
+
+/// Serialises the parses that collect pest's error detail (see [`detailed_error`]).
+static ERROR_DETAIL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// The error of an item that did not parse, parsed again with pest's error detail on: the
+/// literal tokens the grammar expected, for the message. Collecting them costs every parse
+/// (a third of the time of one that succeeds), so items parse without it first; most do.
+/// pest's switch is one flag for the whole process, read as a parse starts: it is on only
+/// while the lock is held, so another thread's parse of an item never switches it off under
+/// this one (its own parse would only be slower while the flag is on, never different).
+fn detailed_error(src: &str, plain: pest::error::Error<Rule>) -> pest::error::Error<Rule> {
+    let _held = ERROR_DETAIL
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    pest::set_error_detail(true);
+    let result = DrklParser::parse(Rule::item_only, src);
+    pest::set_error_detail(false);
+    // Parsing does not depend on the flag, so the same text fails again; were it ever not
+    // so, the error without detail still says where.
+    result.err().unwrap_or(plain)
 }
 
 /// How deeply expressions may nest: each `(...)`, function call, `-` and binary operator is
