@@ -86,16 +86,29 @@ fn main() {
         );
         times.push(start.elapsed());
     }
-    times.sort();
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    // The changes to the broken text and back to the clean one apart too: their costs differ
+    // (an item that does not parse is parsed again for its error's detail), so the median of
+    // all of them falls between the two.
+    let figures = |mut t: Vec<Duration>| {
+        t.sort();
+        format!(
+            "median {:.2} ms, p90 {:.2} ms, max {:.2} ms",
+            ms(t[t.len() / 2]),
+            ms(t[t.len() * 9 / 10]),
+            ms(*t.last().unwrap())
+        )
+    };
+    let (to_broken, to_clean): (Vec<_>, Vec<_>) =
+        times.iter().enumerate().partition(|(i, _)| i % 2 == 0);
     println!(
-        "change → publishDiagnostics on {} ({} bytes), {} changes: median {:.2} ms, p90 {:.2} ms, max {:.2} ms",
+        "change → publishDiagnostics on {} ({} bytes), {} changes: {}; to the broken text {}; to the clean one {}",
         file.file_name().unwrap().to_string_lossy(),
         text.len(),
         times.len(),
-        ms(times[times.len() / 2]),
-        ms(times[times.len() * 9 / 10]),
-        ms(*times.last().unwrap())
+        figures(times.clone()),
+        figures(to_broken.into_iter().map(|(_, t)| *t).collect()),
+        figures(to_clean.into_iter().map(|(_, t)| *t).collect()),
     );
 
     let mut runs = Vec::new();

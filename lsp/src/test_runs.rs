@@ -133,6 +133,8 @@ pub struct Notice {
 /// What a run reads: a copy of the inputs, so the editor goes on while it runs.
 struct Snapshot {
     vocabulary: drkl_vocab::Vocabulary,
+    /// The analysis' parses: the run parses none of the texts again.
+    parses: drklc::ParseCache,
     rules: Vec<(String, String)>,
     inputs_revision: u64,
     revisions: BTreeMap<String, u64>,
@@ -194,6 +196,7 @@ impl TestRunner {
         }
         let snapshot = Snapshot {
             vocabulary: world.vocabulary.clone(),
+            parses: world.parses(),
             rules: world
                 .rules
                 .iter()
@@ -413,13 +416,15 @@ fn first_line(world: &World, path: &str, start: usize, end: usize) -> lsp::Range
 fn run(snapshot: Snapshot) -> TestRun {
     let Snapshot {
         vocabulary,
+        mut parses,
         rules,
         inputs_revision,
         revisions,
         announce,
     } = snapshot;
-    let outcome = std::panic::catch_unwind(|| {
-        let out = drklc::check_with_vocabulary(vocabulary, &rules);
+    // The snapshot is the run's own: a panic leaves nothing half-changed that anyone reads.
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let out = drklc::check_with_vocabulary_cached(vocabulary, &rules, &mut parses);
         let Some(rb) = out.rule_base.as_ref().filter(|_| !out.has_errors()) else {
             return Err("the rule base has errors; fix them to run its tests".to_string());
         };
@@ -431,7 +436,7 @@ fn run(snapshot: Snapshot) -> TestRun {
                 .join("; ")
         })?;
         Ok(outcomes(rb, &report))
-    })
+    }))
     .unwrap_or_else(|panic| {
         let what = panic
             .downcast_ref::<&str>()

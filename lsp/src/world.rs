@@ -175,6 +175,12 @@ impl World {
         self.inputs_revision = revision;
     }
 
+    /// The parses of the latest analysis, for a check of the same texts on another thread
+    /// (a test run) to reuse.
+    pub fn parses(&self) -> drklc::ParseCache {
+        self.parse_cache.clone()
+    }
+
     /// The revision of an input file's current text.
     pub fn revision(&self, path: &str) -> Option<u64> {
         self.revisions.get(path).copied()

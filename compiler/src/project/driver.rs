@@ -136,7 +136,8 @@ pub fn check_with_vocabulary(vocabulary: Vocabulary, rules: &[(String, String)])
 /// Parses kept between checks, so that a check after an edit re-parses only the edited file
 /// (parsing is most of a check's time). An entry is reused only when the file's path, its
 /// place in the list (its `FileId`, which its spans carry) and its text are all unchanged.
-#[derive(Debug, Default)]
+/// A clone shares the syntax trees (the language server's test runs check from one).
+#[derive(Debug, Default, Clone)]
 pub struct ParseCache {
     entries: std::collections::HashMap<String, (FileId, String, Arc<Parsed>)>,
 }
