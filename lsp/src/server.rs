@@ -478,12 +478,7 @@ impl Server {
     /// A run came back: its failures join the diagnostics, its results the lenses.
     fn tests_finished(&mut self, conn: &Connection, run: TestRun) -> Result<()> {
         for notice in self.tests.finished(&self.world, run) {
-            let typ = if notice.warning {
-                lsp::MessageType::WARNING
-            } else {
-                lsp::MessageType::INFO
-            };
-            show_message(conn, typ, &notice.message)?;
+            show_message(conn, notice.typ, &notice.message)?;
         }
         match caught(|| self.diagnostics()) {
             Ok(diagnostics) => self.publish(conn, diagnostics)?,

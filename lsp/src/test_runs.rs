@@ -92,9 +92,8 @@ pub struct TestRun {
     pub inputs_revision: u64,
     /// Each file's revision it read.
     pub revisions: BTreeMap<String, u64>,
-    /// The tests' results, or why there are none (the lowered rule base does not analyse; a
-    /// bug that panicked).
-    pub outcome: Result<Vec<TestOutcome>, String>,
+    /// The tests' results, or why there are none.
+    pub outcome: Result<Vec<TestOutcome>, NotRun>,
     /// The user asked for it (the command), so its end is announced.
     pub announce: bool,
 }
@@ -110,7 +109,7 @@ impl TestRun {
                     tests.len() - failed
                 )
             }
-            Err(why) => format!("drklc test: the tests did not run: {why}"),
+            Err(not_run) => format!("drklc test: the tests did not run: {}", not_run.why),
         }
     }
 
@@ -122,12 +121,19 @@ impl TestRun {
     }
 }
 
+/// Why a run has no results.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NotRun {
+    pub why: String,
+    /// It panicked: a bug, told to the user whether or not the run was announced.
+    pub bug: bool,
+}
+
 /// Something to tell the user about a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Notice {
     pub message: String,
-    /// A failed run or a refused one, rather than all passed.
-    pub warning: bool,
+    pub typ: lsp::MessageType,
 }
 
 /// What a run reads: a copy of the inputs, so the editor goes on while it runs.
@@ -224,10 +230,17 @@ impl TestRunner {
     pub fn finished(&mut self, world: &World, run: TestRun) -> Vec<Notice> {
         self.running = false;
         let mut said = Vec::new();
-        if run.announce {
+        let bug = matches!(&run.outcome, Err(NotRun { bug: true, .. }));
+        if run.announce || bug {
             said.push(Notice {
                 message: run.summary(),
-                warning: run.failed(),
+                typ: if bug {
+                    lsp::MessageType::ERROR
+                } else if run.failed() {
+                    lsp::MessageType::WARNING
+                } else {
+                    lsp::MessageType::INFO
+                },
             });
         }
         self.last = Some(run);
@@ -236,7 +249,7 @@ impl TestRunner {
                 if queued_announce {
                     said.push(Notice {
                         message: why,
-                        warning: true,
+                        typ: lsp::MessageType::WARNING,
                     });
                 }
             }
@@ -425,15 +438,20 @@ fn run(snapshot: Snapshot) -> TestRun {
     // The snapshot is the run's own: a panic leaves nothing half-changed that anyone reads.
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let out = drklc::check_with_vocabulary_cached(vocabulary, &rules, &mut parses);
+        let not_run = |why: String| NotRun { why, bug: false };
         let Some(rb) = out.rule_base.as_ref().filter(|_| !out.has_errors()) else {
-            return Err("the rule base has errors; fix them to run its tests".to_string());
+            return Err(not_run(
+                "the rule base has errors; fix them to run its tests".into(),
+            ));
         };
         let report = run_tests(rb, None).map_err(|errors| {
-            errors
-                .iter()
-                .map(|e| e.to_string())
-                .collect::<Vec<_>>()
-                .join("; ")
+            not_run(
+                errors
+                    .iter()
+                    .map(|e| e.to_string())
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            )
         })?;
         Ok(outcomes(rb, &report))
     }))
@@ -443,9 +461,12 @@ fn run(snapshot: Snapshot) -> TestRun {
             .map(|s| s.to_string())
             .or_else(|| panic.downcast_ref::<String>().cloned())
             .unwrap_or_else(|| "unknown panic".into());
-        Err(format!(
-            "running them failed: {what} (a bug: please report it with the rule files)"
-        ))
+        Err(NotRun {
+            why: format!(
+                "running them failed: {what} (a bug: please report it with the rule files)"
+            ),
+            bug: true,
+        })
     });
     TestRun {
         inputs_revision,
@@ -577,7 +598,7 @@ mod tests {
             runner.finished(&world, second),
             vec![Notice {
                 message: "drklc test: 2 passed, 0 failed".into(),
-                warning: false
+                typ: lsp::MessageType::INFO
             }]
         );
         assert!(!runner.is_running());

@@ -105,12 +105,16 @@ fn edit_and_query(edited: &Path, queried: &Path, snippets: &[&str], n: usize, se
         }
         text.replace_range(at..end, snippets[rng.below(snippets.len())]);
         c.change(edited, version as i32 + 2, &text);
+        if version % 5 == 4 {
+            // A save runs the tests (when the rule base checks), beside the next requests.
+            c.save(edited);
+        }
         let line = rng.below(lines.max(text.lines().count()) + 2) as u32;
         let pos = lsp::TextDocumentPositionParams {
             text_document: lsp::TextDocumentIdentifier::new(uri(queried)),
             position: lsp::Position::new(line, rng.below(40) as u32),
         };
-        let resp = match version % 12 {
+        let resp = match version % 13 {
             0 => c.request::<lsp::request::HoverRequest>(lsp::HoverParams {
                 text_document_position_params: pos,
                 work_done_progress_params: Default::default(),
@@ -164,6 +168,11 @@ fn edit_and_query(edited: &Path, queried: &Path, snippets: &[&str], n: usize, se
                 work_done_progress_params: Default::default(),
                 partial_result_params: Default::default(),
             }),
+            11 => c.request::<lsp::request::CodeLensRequest>(lsp::CodeLensParams {
+                text_document: pos.text_document,
+                work_done_progress_params: Default::default(),
+                partial_result_params: Default::default(),
+            }),
             10 => c.request::<lsp::request::WorkspaceSymbolRequest>(lsp::WorkspaceSymbolParams {
                 query: snippets[rng.below(snippets.len())].trim().into(),
                 work_done_progress_params: Default::default(),
@@ -178,13 +187,23 @@ fn edit_and_query(edited: &Path, queried: &Path, snippets: &[&str], n: usize, se
         if let Some(e) = resp.error {
             // A rename may be refused (RequestFailed, with its reason); nothing may fail.
             let refused = e.code == lsp_server::ErrorCode::RequestFailed as i32
-                && matches!(version % 12, 6 | 7);
+                && matches!(version % 13, 6 | 7);
             assert!(
                 refused || e.code == lsp_server::ErrorCode::ContentModified as i32,
                 "edit {version}: {e:?}"
             );
         }
     }
+    // A bug caught while analysing, placing diagnostics or running the tests is told to the
+    // user (and the server goes on): none may have been.
+    let bugs: Vec<String> = c
+        .backlog
+        .iter()
+        .filter(|n| n.method == "window/showMessage")
+        .filter_map(|n| n.params["message"].as_str().map(str::to_string))
+        .filter(|m| m.contains("(a bug"))
+        .collect();
+    assert!(bugs.is_empty(), "{bugs:#?}");
     c.shutdown();
 }
 
