@@ -517,3 +517,98 @@ fn a_test_filter_that_matches_nothing_is_an_error() {
         .expect("runs");
     assert_eq!(out.status.code(), Some(0));
 }
+
+/// `drklc test --format json|junit`: stdout is the report alone (a warning goes to stderr),
+/// the exit status says whether every test passed.
+#[test]
+fn test_reports_in_json_and_junit_keep_stdout_for_the_report() {
+    let rules = r#"module m
+
+event rule hard_braking {
+    a: TrafficParticipant
+    f: Frame
+    acceleration(a @ f) < -4 m/s^2
+} => HardBraking(a @ f)
+
+event rule never_fires {
+    a: TrafficParticipant
+    f: Frame
+    acceleration(a @ f) < -4 m/s^2
+    acceleration(a @ f) > 0 m/s^2
+} => HardBraking(a @ f)
+
+test brakes {
+    facts {
+        car1: Car
+        f0: CurrentFrame
+        car1 @ f0 { acceleration = -5 m/s^2 }
+    }
+    expect HardBraking(car1 @ f0) by hard_braking
+}
+
+test does_not_brake {
+    facts {
+        car2: Car
+        f0: CurrentFrame
+        car2 @ f0 { acceleration = -1 m/s^2 }
+    }
+    expect HardBraking(car2 @ f0)
+}
+"#;
+    let dir = temp_project(&[("events.drkl", rules)]);
+    let out = drklc()
+        .args(["test", "--format", "json"])
+        .arg(dir.path())
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(1), "a test failed");
+    let doc: serde_json::Value =
+        serde_json::from_slice(&out.stdout).expect("stdout is one JSON document");
+    assert_eq!(
+        (doc["passed"].as_u64(), doc["failed"].as_u64()),
+        (Some(1), Some(1))
+    );
+    assert_eq!(
+        doc["tests"][1]["failures"][0]["why_not"][0]["rule"],
+        "hard_braking"
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("W0104"),
+        "the rule that never fires warns on stderr: {err}"
+    );
+
+    // With --message-format json the warning is a JSON line, still on stderr.
+    let out = drklc()
+        .args(["test", "--format", "json", "--message-format", "json"])
+        .arg(dir.path())
+        .output()
+        .expect("runs");
+    serde_json::from_slice::<serde_json::Value>(&out.stdout).expect("one JSON document");
+    let err = String::from_utf8_lossy(&out.stderr);
+    let line: serde_json::Value =
+        serde_json::from_str(err.lines().next().expect("a line")).expect("a JSON line");
+    assert_eq!(line["code"], "W0104");
+
+    let out = drklc()
+        .args(["test", "--format", "junit"])
+        .arg(dir.path())
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(1));
+    let xml = String::from_utf8_lossy(&out.stdout);
+    assert!(xml.starts_with("<?xml"), "{xml}");
+    assert!(
+        xml.contains(r#"<testsuites name="drklc test" tests="2" failures="1" errors="0">"#),
+        "{xml}"
+    );
+    assert!(xml.contains(r#"<testcase name="does_not_brake""#), "{xml}");
+
+    let out = drklc()
+        .args(["test", "--format", "junit", "--coverage"])
+        .arg(dir.path())
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--coverage has no place in JUnit XML"));
+}
