@@ -635,6 +635,61 @@ test passes_on_a_clash {
         insta::assert_snapshot!(xml);
     }
 
+    /// The JUnit report reads back as XML with the same counts, names and messages.
+    #[test]
+    fn the_junit_report_is_well_formed_xml() {
+        let out = output();
+        let rb = out.rule_base.as_ref().unwrap();
+        let report = run_tests(rb, None).unwrap();
+        let xml = render_junit(&out, &report);
+        let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
+        let root = doc.root_element();
+        assert_eq!(root.tag_name().name(), "testsuites");
+        assert_eq!(root.attribute("tests"), Some("4"));
+        let cases: Vec<_> = root
+            .descendants()
+            .filter(|n| n.has_tag_name("testcase"))
+            .collect();
+        let names: Vec<&str> = cases.iter().filter_map(|c| c.attribute("name")).collect();
+        assert_eq!(
+            names,
+            [
+                "brakes",
+                "fails_every_way",
+                "in_other_lanes",
+                "passes_on_a_clash"
+            ]
+        );
+        let failure = cases[1]
+            .children()
+            .find(|n| n.has_tag_name("failure"))
+            .expect("a failure");
+        assert!(failure
+            .text()
+            .unwrap_or("")
+            .contains("`hard_braking` fails at `acceleration(a @ f) < -4 m/s^2`"));
+    }
+
+    proptest::proptest! {
+        /// Any text, escaped, reads back from an attribute and from an element as itself
+        /// (with the control characters XML cannot hold as spaces).
+        #[test]
+        fn escaped_text_reads_back(text in "\\PC*|[<>&\"'\u{0}-\u{1f}a ]*") {
+            let escaped = xml_escape(&text);
+            let xml = format!("<a b=\"{escaped}\">{escaped}</a>");
+            let doc = roxmltree::Document::parse(&xml).expect("well-formed");
+            let want: String = text
+                .chars()
+                .map(|c| if (c as u32) < 0x20 && c != '\n' && c != '\t' { ' ' } else { c })
+                .collect();
+            proptest::prop_assert_eq!(doc.root_element().text().unwrap_or(""), want.as_str());
+            // An attribute's value has its whitespace normalised by XML: compare without it.
+            let attribute: String = doc.root_element().attribute("b").unwrap_or("").split_whitespace().collect();
+            let plain: String = want.split_whitespace().collect();
+            proptest::prop_assert_eq!(attribute, plain);
+        }
+    }
+
     #[test]
     fn xml_escapes_markup_and_control_characters() {
         assert_eq!(
