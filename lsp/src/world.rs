@@ -2,7 +2,9 @@
 //! vocabulary, and the latest analysis.
 //!
 //! A change to a rule file re-checks the rule texts against the cached vocabulary — no file is
-//! re-read and the ontology is not re-parsed. A change to an ontology file reloads the
+//! re-read and the ontology is not re-parsed; only the changed file is parsed again, and only
+//! it and the files that read what the change changed are type-checked again
+//! ([`drklc::ParseCache`]). A change to an ontology file reloads the
 //! vocabulary from the in-memory ontology texts.
 
 use crate::index::{self, Occurrence};

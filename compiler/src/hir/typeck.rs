@@ -181,6 +181,82 @@ pub struct Checker<'a> {
     /// Unknown names not reported because the ontology is broken; the item still fails.
     suppressed: usize,
     has_state_class: bool,
+    /// What the check of the current file read of the other files.
+    reads: Vec<GlobalRead>,
+}
+
+/// A file's checked items: its rules (those that are the first definition of their name) and
+/// its tests, as [`check`] puts them in the HIR.
+#[derive(Debug, Clone, Default)]
+pub struct FileItems {
+    pub rules: Vec<Rule>,
+    pub tests: Vec<Test>,
+    /// What its check read of the other files.
+    pub reads: Vec<GlobalRead>,
+}
+
+/// One answer the check of a file had from the rest of the rule base ([`Globals`]): a file's
+/// items depend on the other files only through these. A file whose text is unchanged, that
+/// checked without any diagnostic, and whose every read still [`holds`](GlobalRead::holds)
+/// checks the same again (with the same vocabulary), so its items can be reused
+/// ([`check_reusing`]). Other files' spans are never read, so an edit that only moves them
+/// leaves every read holding.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub enum GlobalRead {
+    /// A constant's value (its bits) and dimension, or that there is none of this name.
+    Constant(String, Option<(u64, [i8; 4])>),
+    PoisonedConstant(String, bool),
+    BrokenConstant(String, bool),
+    /// Whether a rule of this name is defined.
+    Rule(String, bool),
+    BrokenRule(String, bool),
+    /// Whether this file's rule at `span` is the first definition of its name.
+    FirstDefinition {
+        name: String,
+        file: FileId,
+        span: (usize, usize),
+        first: bool,
+    },
+}
+
+impl GlobalRead {
+    /// Whether `globals` gives the same answer.
+    pub fn holds(&self, globals: &Globals) -> bool {
+        match self {
+            GlobalRead::Constant(name, found) => constant_read(globals, name) == *found,
+            GlobalRead::PoisonedConstant(name, b) => {
+                globals.poisoned_constants.contains(name) == *b
+            }
+            GlobalRead::BrokenConstant(name, b) => globals.broken_constants.contains(name) == *b,
+            GlobalRead::Rule(name, b) => globals.rules.contains_key(name) == *b,
+            GlobalRead::BrokenRule(name, b) => globals.broken_rules.contains(name) == *b,
+            GlobalRead::FirstDefinition {
+                name,
+                file,
+                span,
+                first,
+            } => is_first_definition(globals, name, *file, Span::new(span.0, span.1)) == *first,
+        }
+    }
+}
+
+fn constant_read(globals: &Globals, name: &str) -> Option<(u64, [i8; 4])> {
+    globals
+        .constants
+        .get(name)
+        .map(|c| (c.value.to_bits(), [c.dim.m, c.dim.kg, c.dim.s, c.dim.rad]))
+}
+
+/// Only the first definition of a duplicated rule name is checked as that rule.
+fn is_first_definition(globals: &Globals, name: &str, file: FileId, span: Span) -> bool {
+    globals
+        .rules
+        .get(name)
+        .is_some_and(|d| d.file == file && d.span == span)
+}
+
+fn ontology_broken(diags: &[Diagnostic]) -> bool {
+    diags.iter().any(|d| d.code == Code::E0902)
 }
 
 /// Checks every rule and test of every file.
@@ -190,7 +266,44 @@ pub fn check(
     files: &[(FileId, &Parsed)],
     diags: &mut Vec<Diagnostic>,
 ) -> Hir {
-    let ontology_broken = diags.iter().any(|d| d.code == Code::E0902);
+    check_reusing(vocab, globals, files, &vec![None; files.len()], diags).0
+}
+
+/// Where each file's items are in the HIR's lists, and what its check read of the others.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ItemRanges {
+    pub rules: std::ops::Range<usize>,
+    pub tests: std::ops::Range<usize>,
+    /// Sorted, without repeats.
+    pub reads: Vec<GlobalRead>,
+}
+
+impl ItemRanges {
+    /// The file's items, copied out of `hir`, with its reads.
+    pub fn items(&self, hir: &Hir) -> FileItems {
+        FileItems {
+            rules: hir.rules[self.rules.clone()].to_vec(),
+            tests: hir.tests[self.tests.clone()].to_vec(),
+            reads: self.reads.clone(),
+        }
+    }
+}
+
+/// [`check`], taking the items of the files that `reuse` gives (by the files' places) as they
+/// are instead of checking them again, and saying where each file's items are. The caller
+/// vouches that each reused file's text is the one its items were checked from, that it had
+/// no diagnostic, that its reads still hold and that the vocabulary and the ontology's state
+/// are as they were then: such a file adds nothing to what the check keeps across files (the
+/// unknown names reported once, the broken unit annotations), so skipping it changes no other
+/// file's diagnostics.
+pub fn check_reusing(
+    vocab: &Vocabulary,
+    globals: &Globals,
+    files: &[(FileId, &Parsed)],
+    reuse: &[Option<&FileItems>],
+    diags: &mut Vec<Diagnostic>,
+) -> (Hir, Vec<ItemRanges>) {
+    let ontology_broken = ontology_broken(diags);
     let mut c = Checker {
         vocab,
         globals,
@@ -200,20 +313,39 @@ pub fn check(
         has_state_class: vocab.classes.contains_key("State"),
         ontology_broken,
         suppressed: 0,
+        reads: Vec::new(),
     };
     let mut hir = Hir::default();
     let mut consts: Vec<_> = globals.constants.values().cloned().collect();
     consts.sort_by_key(|c| (c.file, c.span.start));
     hir.constants = consts;
-    for (file, parsed) in files {
+    let mut ranges = Vec::with_capacity(files.len());
+    for (i, (file, parsed)) in files.iter().enumerate() {
+        let (rules_from, tests_from) = (hir.rules.len(), hir.tests.len());
+        let range = |hir: &Hir| ItemRanges {
+            rules: rules_from..hir.rules.len(),
+            tests: tests_from..hir.tests.len(),
+            reads: Vec::new(),
+        };
+        if let Some(items) = reuse.get(i).copied().flatten() {
+            hir.rules.extend(items.rules.iter().cloned());
+            hir.tests.extend(items.tests.iter().cloned());
+            ranges.push(ItemRanges {
+                reads: items.reads.clone(),
+                ..range(&hir)
+            });
+            continue;
+        }
         for item in &parsed.ast.items {
             match item {
                 Item::Rule(r) => {
-                    // Only the first definition of a duplicated name is checked as that rule.
-                    let first = globals
-                        .rules
-                        .get(&r.name.name)
-                        .is_some_and(|d| d.file == *file && d.span == r.name.span);
+                    let first = is_first_definition(globals, &r.name.name, *file, r.name.span);
+                    c.reads.push(GlobalRead::FirstDefinition {
+                        name: r.name.name.clone(),
+                        file: *file,
+                        span: (r.name.span.start, r.name.span.end),
+                        first,
+                    });
                     if let Some(rule) = c.rule(*file, r) {
                         if first {
                             hir.rules.push(rule);
@@ -228,13 +360,58 @@ pub fn check(
                 _ => {}
             }
         }
+        let mut reads = std::mem::take(&mut c.reads);
+        reads.sort();
+        reads.dedup();
+        ranges.push(ItemRanges {
+            reads,
+            ..range(&hir)
+        });
     }
-    hir
+    (hir, ranges)
 }
 
 impl<'a> Checker<'a> {
     fn emit(&mut self, d: Diagnostic) {
         self.diags.push(d);
+    }
+
+    // The rule base's names, as a file's check reads them: each answer is recorded
+    // ([`GlobalRead`]), so a later check knows whether the file would check the same.
+
+    fn constant(&mut self, name: &str) -> Option<(f64, Dim)> {
+        let found = self.globals.constants.get(name).map(|c| (c.value, c.dim));
+        self.reads.push(GlobalRead::Constant(
+            name.to_string(),
+            constant_read(self.globals, name),
+        ));
+        found
+    }
+
+    fn is_poisoned_constant(&mut self, name: &str) -> bool {
+        let b = self.globals.poisoned_constants.contains(name);
+        self.reads
+            .push(GlobalRead::PoisonedConstant(name.to_string(), b));
+        b
+    }
+
+    fn is_broken_constant(&mut self, name: &str) -> bool {
+        let b = self.globals.broken_constants.contains(name);
+        self.reads
+            .push(GlobalRead::BrokenConstant(name.to_string(), b));
+        b
+    }
+
+    fn is_rule(&mut self, name: &str) -> bool {
+        let b = self.globals.rules.contains_key(name);
+        self.reads.push(GlobalRead::Rule(name.to_string(), b));
+        b
+    }
+
+    fn is_broken_rule(&mut self, name: &str) -> bool {
+        let b = self.globals.broken_rules.contains(name);
+        self.reads.push(GlobalRead::BrokenRule(name.to_string(), b));
+        b
     }
 
     /// For an unknown ontology name: whether it was reported before. A name missing from the
@@ -874,19 +1051,13 @@ impl<'a> Checker<'a> {
                 },
             ));
         }
-        if let Some(c) = self.globals.constants.get(&id.name) {
-            if self.globals.poisoned_constants.contains(&id.name) {
+        if let Some((value, dim)) = self.constant(&id.name) {
+            if self.is_poisoned_constant(&id.name) {
                 return None;
             }
-            return Some((
-                Term::Number(c.value),
-                TermTy::Num {
-                    dim: c.dim,
-                    lit: Lit::No,
-                },
-            ));
+            return Some((Term::Number(value), TermTy::Num { dim, lit: Lit::No }));
         }
-        if self.globals.broken_constants.contains(&id.name) {
+        if self.is_broken_constant(&id.name) {
             return None;
         }
         self.unknown_var(cx, id, place);
@@ -1528,19 +1699,13 @@ impl<'a> Checker<'a> {
     fn global_name_expr(&mut self, cx: &mut RuleCx, id: &ast::Ident) -> (Expr, Ty) {
         let err = (Expr::Number(0.0), Ty::Error);
         if cx.poisoned.contains(&id.name)
-            || self.globals.broken_constants.contains(&id.name)
-            || self.globals.poisoned_constants.contains(&id.name)
+            || self.is_broken_constant(&id.name)
+            || self.is_poisoned_constant(&id.name)
         {
             return err;
         }
-        if let Some(c) = self.globals.constants.get(&id.name) {
-            return (
-                Expr::Number(c.value),
-                Ty::Num {
-                    dim: c.dim,
-                    lit: Lit::No,
-                },
-            );
+        if let Some((value, dim)) = self.constant(&id.name) {
+            return (Expr::Number(value), Ty::Num { dim, lit: Lit::No });
         }
         if let Some(k) = self.vocab.kind_of(&id.name) {
             cx.poisoned.insert(id.name.clone());
@@ -2437,8 +2602,8 @@ impl<'a> Checker<'a> {
                 ast::TestEntry::Expect(x) => {
                     let fact = self.fact_atom(&mut cx, &x.atom);
                     let by = match &x.by {
-                        Some(r) if self.globals.rules.contains_key(&r.name) => Some(r.name.clone()),
-                        Some(r) if self.globals.broken_rules.contains(&r.name) => None,
+                        Some(r) if self.is_rule(&r.name) => Some(r.name.clone()),
+                        Some(r) if self.is_broken_rule(&r.name) => None,
                         Some(r) => {
                             let mut d =
                                 Diagnostic::new(Code::E0101, format!("unknown rule `{}`", r.name))
@@ -2501,17 +2666,10 @@ impl<'a> Checker<'a> {
                 },
             ));
         }
-        if let Some(c) = self.globals.constants.get(&id.name) {
-            return Some((
-                Value::Number(c.value),
-                TermTy::Num {
-                    dim: c.dim,
-                    lit: Lit::No,
-                },
-            ));
+        if let Some((value, dim)) = self.constant(&id.name) {
+            return Some((Value::Number(value), TermTy::Num { dim, lit: Lit::No }));
         }
-        if cx.poisoned.insert(id.name.clone()) && !self.globals.broken_constants.contains(&id.name)
-        {
+        if cx.poisoned.insert(id.name.clone()) && !self.is_broken_constant(&id.name) {
             let cands = cx
                 .individuals
                 .keys()

@@ -137,9 +137,35 @@ pub fn check_with_vocabulary(vocabulary: Vocabulary, rules: &[(String, String)])
 /// (parsing is most of a check's time). An entry is reused only when the file's path, its
 /// place in the list (its `FileId`, which its spans carry) and its text are all unchanged.
 /// A clone shares the syntax trees (the language server's test runs check from one).
+///
+/// It also keeps the checked items of every file that checked without a diagnostic, and
+/// reuses them while the file's parse is the same one, the vocabulary equal and every answer
+/// the file's check had from the others ([`hir::typeck::GlobalRead`]) the same: after an edit
+/// of one file, only that file and those reading what the edit changed are type-checked again
+/// (type checking every file was most of an editor's check once parsing was cached).
 #[derive(Debug, Default, Clone)]
 pub struct ParseCache {
     entries: std::collections::HashMap<String, (FileId, String, Arc<Parsed>)>,
+    checked: CheckedFiles,
+}
+
+/// Checked items of files that checked clean, with what they were checked against.
+#[derive(Debug, Default, Clone)]
+struct CheckedFiles {
+    /// What the kept files were checked against: the vocabulary, and whether an ontology file
+    /// failed to load (E0902).
+    vocabulary: Option<(Vocabulary, bool)>,
+    /// By path: the file's place, its parse (the same `Arc` means the same text) and items.
+    files: std::collections::HashMap<String, (FileId, Arc<Parsed>, hir::typeck::FileItems)>,
+    /// How many files the last check took as they were.
+    last_reused: usize,
+}
+
+impl ParseCache {
+    /// How many files the last check with this cache did not type-check again.
+    pub fn reused_files(&self) -> usize {
+        self.checked.last_reused
+    }
 }
 
 /// [`check_with_vocabulary`] with a [`ParseCache`]: the same output, faster on repeated checks.
@@ -222,8 +248,68 @@ fn check_against(
     }
     let refs: Vec<(FileId, &Parsed)> = files.iter().map(|f| (f.file, &*f.parsed)).collect();
     let globals = hir::resolve::collect(&refs, &mut diags);
-    let hir = hir::typeck::check(&vocabulary, &globals, &refs, &mut diags);
+    let (hir, ranges) = match cache.as_deref_mut() {
+        Some(cache) => {
+            let checked = &mut cache.checked;
+            let ontology_broken = diags.iter().any(|d| d.code == Code::E0902);
+            let same = checked
+                .vocabulary
+                .as_ref()
+                .is_some_and(|(v, broken)| *broken == ontology_broken && *v == vocabulary);
+            if !same {
+                checked.files.clear();
+                checked.vocabulary = Some((vocabulary.clone(), ontology_broken));
+            }
+            let reuse: Vec<Option<&hir::typeck::FileItems>> = rules
+                .iter()
+                .zip(&files)
+                .map(|((path, _), f)| {
+                    let (id, parsed, items) = checked.files.get(path)?;
+                    (*id == f.file
+                        && Arc::ptr_eq(parsed, &f.parsed)
+                        && items.reads.iter().all(|r| r.holds(&globals)))
+                    .then_some(items)
+                })
+                .collect();
+            checked.last_reused = reuse.iter().flatten().count();
+            let (hir, ranges) =
+                hir::typeck::check_reusing(&vocabulary, &globals, &refs, &reuse, &mut diags);
+            (hir, Some(ranges))
+        }
+        None => (
+            hir::typeck::check(&vocabulary, &globals, &refs, &mut diags),
+            None,
+        ),
+    };
     hir::contradictions::check(&vocabulary, &hir, &mut diags);
+    if let (Some(cache), Some(ranges)) = (cache, ranges) {
+        // A file any diagnostic names (a syntax error, a warning, the other place of a
+        // duplicate) is checked again next time; a clean one is kept.
+        let named: std::collections::HashSet<FileId> = diags
+            .iter()
+            .flat_map(|d| d.primary.iter().chain(&d.secondary))
+            .map(|l| l.file)
+            .collect();
+        for (((path, _), f), range) in rules.iter().zip(&files).zip(&ranges) {
+            if named.contains(&f.file) {
+                cache.checked.files.remove(path);
+                continue;
+            }
+            // A file taken as it was keeps its entry; one checked this time gets a new one.
+            let fresh = match cache.checked.files.get(path) {
+                Some((id, parsed, items)) => {
+                    !(*id == f.file && Arc::ptr_eq(parsed, &f.parsed) && items.reads == range.reads)
+                }
+                None => true,
+            };
+            if fresh {
+                cache.checked.files.insert(
+                    path.clone(),
+                    (f.file, Arc::clone(&f.parsed), range.items(&hir)),
+                );
+            }
+        }
+    }
     let rb = (depth == Depth::Lower).then(|| lower_to_ir(&hir, &vocabulary, &sources, &mut diags));
     diagnostics::sort(&mut diags);
     let has_errors = diags.iter().any(Diagnostic::is_error);
