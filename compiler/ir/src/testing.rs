@@ -100,6 +100,38 @@ impl Coverage {
     pub fn rules_fired(&self) -> usize {
         self.rule_derivations.iter().filter(|&&n| n > 0).count()
     }
+
+    /// The DSL rules no test fired, in rule order, each with why: the body atoms no test has
+    /// facts for, or that every atom has some but never together.
+    pub fn never_fired(&self, rb: &RuleBase) -> Vec<NeverFired> {
+        (0..rb.rules.len())
+            .filter(|&i| rb.rules[i].kind != RuleKind::Axiom && self.rule_derivations[i] == 0)
+            .map(|i| {
+                let rule = &rb.rules[i];
+                let missing: Vec<String> = rule
+                    .body
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, b)| matches!(b, BodyAtom::Atom(_)) && !self.atoms_matched[i][*k])
+                    .map(|(_, b)| crate::pretty::body_atom(rb, rule, b))
+                    .collect();
+                let why = if missing.is_empty() {
+                    "every atom has facts in some test, but never together".to_string()
+                } else {
+                    format!("no test has facts for {}", missing.join(", "))
+                };
+                NeverFired { rule: i, why }
+            })
+            .collect()
+    }
+}
+
+/// A DSL rule that no test fires ([`Coverage::never_fired`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NeverFired {
+    /// Its index in the rule base.
+    pub rule: usize,
+    pub why: String,
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -200,25 +200,10 @@ fn coverage_summary(rb: &RuleBase, report: &TestReport) -> CoverageSummary {
     let axioms: Vec<usize> = (0..rb.rules.len())
         .filter(|&i| rb.rules[i].kind == RuleKind::Axiom)
         .collect();
-    let never_fired = dsl
-        .iter()
-        .filter(|&&i| cov.rule_derivations[i] == 0)
-        .map(|&i| {
-            let rule = &rb.rules[i];
-            let missing: Vec<String> = rule
-                .body
-                .iter()
-                .enumerate()
-                .filter(|(k, b)| matches!(b, BodyAtom::Atom(_)) && !cov.atoms_matched[i][*k])
-                .map(|(_, b)| drkl_ir::pretty::body_atom(rb, rule, b))
-                .collect();
-            let why = if missing.is_empty() {
-                "every atom has facts in some test, but never together".to_string()
-            } else {
-                format!("no test has facts for {}", missing.join(", "))
-            };
-            (i, why)
-        })
+    let never_fired = cov
+        .never_fired(rb)
+        .into_iter()
+        .map(|n| (n.rule, n.why))
         .collect();
     CoverageSummary {
         rules: dsl.len(),
