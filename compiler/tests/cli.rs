@@ -612,3 +612,27 @@ test does_not_brake {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--coverage has no place in JUnit XML"));
 }
+
+/// `drklc test --coverage` names what no test provides in the rules' own terms: a data value
+/// as the rule writes it (`yaw_rate(a @ f)`), a state as `a @ f`, never the lowering's
+/// variables.
+#[test]
+fn coverage_names_missing_facts_as_the_rules_write_them() {
+    let out = drklc()
+        .args(["test", "--coverage"])
+        .arg(repo().join("examples/starter"))
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("never fired: turning (")
+            && text.contains("no test has facts for yaw_rate(a @ f)\n"),
+        "{text}"
+    );
+    assert!(
+        text.contains("no test has facts for Lane(l), in_lane(a @ f, l), in_lane(b @ f, l)"),
+        "{text}"
+    );
+    assert!(!text.contains('?'), "no IR variable: {text}");
+}

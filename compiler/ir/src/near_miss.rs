@@ -265,6 +265,12 @@ enum Def {
 /// How the rule's variables read in its own terms: a state variable of the lowering as
 /// `a @ f`, a data value as `speed(a @ f)`, a computed temporary as its expression; with a
 /// match's values, `car @ f0` and `speed(car @ f0)`.
+/// A condition of `rule`'s body in the rule's terms (`speed(a @ f) < 0.5 m/s`, `in_lane(a @ f,
+/// l)`), as near misses and coverage reports show it.
+pub fn condition_text(rb: &RuleBase, rule: &Rule, b: &BodyAtom) -> String {
+    Names::new(rb, rule).condition(b)
+}
+
 struct Names<'a> {
     rb: &'a RuleBase,
     rule: &'a Rule,
@@ -400,6 +406,13 @@ impl<'a> Names<'a> {
     fn condition(&self, b: &BodyAtom) -> String {
         match b {
             BodyAtom::Atom(a) => {
+                // The atom that reads a value the rule writes as `speed(a @ f)`: that value
+                // (`speed(a @ f, speed(a @ f))` would say it twice).
+                if let [_, Term::Var(v)] = a.args.as_slice() {
+                    if matches!(self.defs[v.0 as usize], Def::Value(p, _) if p == a.pred) {
+                        return self.var(v.0 as usize, None, 0);
+                    }
+                }
                 let args: Vec<String> = a.args.iter().map(|t| self.term(t)).collect();
                 format!("{}({})", self.rb.pred(a.pred).name, args.join(", "))
             }

@@ -113,7 +113,7 @@ impl Coverage {
                     .iter()
                     .enumerate()
                     .filter(|(k, b)| matches!(b, BodyAtom::Atom(_)) && !self.atoms_matched[i][*k])
-                    .map(|(_, b)| crate::pretty::body_atom(rb, rule, b))
+                    .map(|(_, b)| crate::near_miss::condition_text(rb, rule, b))
                     .collect();
                 let why = if missing.is_empty() {
                     "every atom has facts in some test, but never together".to_string()
