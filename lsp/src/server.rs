@@ -96,7 +96,7 @@ pub fn run(connection: Connection) -> Result<()> {
         paths: PathCache::default(),
         note: None,
         tests: TestRunner::new(policy),
-        tests_due: policy == Policy::OnSave,
+        tests_due: true,
         lens_refresh: refreshes_lenses(&params),
     };
     let inbox = forward(&connection);
@@ -206,7 +206,7 @@ struct Server {
     /// The rule base's tests, run in the background.
     tests: TestRunner,
     /// A save (or the start, or a change on disk) asks for a test run once the analysis is
-    /// current.
+    /// current; under [`Policy::OnSave`] it starts one.
     tests_due: bool,
     /// The client takes `workspace/codeLens/refresh`.
     lens_refresh: bool,
@@ -460,7 +460,8 @@ impl Server {
     /// Starts the test run a save asked for, now that the analysis is current. A rule base
     /// with errors is not run: its diagnostics say what to fix.
     fn run_due_tests(&mut self, conn: &Connection) -> Result<()> {
-        if std::mem::take(&mut self.tests_due) && self.tests.start(&self.world, false).is_ok() {
+        let due = std::mem::take(&mut self.tests_due) && self.tests.policy == Policy::OnSave;
+        if due && self.tests.start(&self.world, false).is_ok() {
             self.refresh_lenses(conn)?;
         }
         Ok(())
@@ -538,7 +539,7 @@ impl Server {
                         {
                             self.world = World::load(dir);
                             self.root = dir.to_path_buf();
-                            self.tests_due |= self.tests.policy == Policy::OnSave;
+                            self.tests_due = true;
                         }
                     }
                     self.root_loaded = true;
@@ -613,11 +614,10 @@ impl Server {
                 let path = self.paths.key(&p.text_document.uri);
                 if self.is_config(Path::new(&path)) {
                     let reloaded = self.reload_project();
-                    self.tests_due |= reloaded && self.tests.policy == Policy::OnSave;
+                    self.tests_due |= reloaded;
                     return reloaded;
                 }
-                self.tests_due |=
-                    self.world.open.contains_key(&path) && self.tests.policy == Policy::OnSave;
+                self.tests_due |= self.world.open.contains_key(&path);
                 false
             }
             lsp::notification::DidChangeWatchedFiles::METHOD => {
@@ -640,7 +640,7 @@ impl Server {
                     }
                 }
                 // Files changed on disk (a checkout, a script) are saved files too.
-                self.tests_due |= changed && self.tests.policy == Policy::OnSave;
+                self.tests_due |= changed;
                 changed
             }
             _ => false,

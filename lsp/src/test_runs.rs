@@ -182,11 +182,6 @@ impl TestRunner {
         self.running
     }
 
-    /// The last finished run.
-    pub fn last(&self) -> Option<&TestRun> {
-        self.last.as_ref()
-    }
-
     /// Starts a run over the world's current texts, or queues one after the run under way.
     /// `Err` says why it cannot run (the rule base has errors).
     pub fn start(&mut self, world: &World, announce: bool) -> Result<(), String> {
@@ -326,14 +321,7 @@ impl TestRunner {
     /// A lens above each test of `path`'s current text: its last result while no input has
     /// changed since that run, else an offer to run the tests; clicking either runs them.
     pub fn code_lenses(&self, world: &World, path: &str) -> Vec<lsp::CodeLens> {
-        let Some(analysis) = &world.analysis else {
-            return Vec::new();
-        };
-        let Some(parsed) = analysis
-            .files
-            .iter()
-            .find(|f| analysis.sources.get(f.file).path == path)
-        else {
+        let Some(items) = items_of(world, path) else {
             return Vec::new();
         };
         let results: BTreeMap<usize, &TestOutcome> = match &self.last {
@@ -348,10 +336,7 @@ impl TestRunner {
                 .collect(),
             _ => BTreeMap::new(),
         };
-        parsed
-            .parsed
-            .ast
-            .items
+        items
             .iter()
             .filter_map(|item| match item {
                 drklc::syntax::ast::Item::Test(t) => Some(t),
@@ -399,16 +384,21 @@ fn outcome_title(t: &TestOutcome) -> String {
     title
 }
 
+/// The items of `path`'s current text, from the latest analysis.
+fn items_of<'w>(world: &'w World, path: &str) -> Option<&'w [drklc::syntax::ast::Item]> {
+    let analysis = world.analysis.as_ref()?;
+    let file = analysis
+        .files
+        .iter()
+        .find(|f| analysis.sources.get(f.file).path == path)?;
+    Some(&file.parsed.ast.items)
+}
+
 /// The name of the rule or test whose item starts at `start` in `path`'s current text (an
 /// origin's span starts at the item's doc comment).
 fn item_name(world: &World, path: &str, start: usize) -> Option<lsp::Range> {
     use drklc::syntax::ast::Item;
-    let analysis = world.analysis.as_ref()?;
-    let parsed = analysis
-        .files
-        .iter()
-        .find(|f| analysis.sources.get(f.file).path == path)?;
-    let name = parsed.parsed.ast.items.iter().find_map(|item| match item {
+    let name = items_of(world, path)?.iter().find_map(|item| match item {
         Item::Rule(r) if r.span.start == start => Some(&r.name),
         Item::Test(t) if t.span.start == start => Some(&t.name),
         _ => None,

@@ -20,6 +20,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// one, not even across project reloads (which make a new [`World`]).
 static NEXT_REVISION: AtomicU64 = AtomicU64::new(1);
 
+fn next_revision() -> u64 {
+    NEXT_REVISION.fetch_add(1, Ordering::Relaxed)
+}
+
 pub struct World {
     /// Ontology files by path, each with its line table.
     pub ontology: BTreeMap<String, SourceFile>,
@@ -167,12 +171,12 @@ impl World {
         }
         self.rules.remove(path);
         self.revisions.remove(path);
-        self.inputs_revision = NEXT_REVISION.fetch_add(1, Ordering::Relaxed);
+        self.inputs_revision = next_revision();
     }
 
     /// Gives `path`'s text a new revision (and so the inputs too).
     fn touch(&mut self, path: &str) {
-        let revision = NEXT_REVISION.fetch_add(1, Ordering::Relaxed);
+        let revision = next_revision();
         self.revisions.insert(path.to_string(), revision);
         self.inputs_revision = revision;
     }

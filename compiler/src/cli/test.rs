@@ -93,15 +93,10 @@ pub fn run(args: Args) -> ExitCode {
 
 /// `file:line:col` of an origin.
 fn place(out: &CheckOutput, origin: &Origin) -> String {
-    match origin {
-        Origin::Source { file, start, .. } => match out.sources.by_path(file) {
-            Some(id) => {
-                let (line, col) = out.sources.get(id).line_col(*start);
-                format!("{file}:{line}:{col}")
-            }
-            None => file.clone(),
-        },
-        Origin::Ontology { axiom, file } => format!("{file}: {axiom}"),
+    match (origin, location(out, origin)) {
+        (Origin::Ontology { axiom, file }, _) => format!("{file}: {axiom}"),
+        (_, (file, Some((line, col)))) => format!("{file}:{line}:{col}"),
+        (_, (file, None)) => file,
     }
 }
 

@@ -223,7 +223,9 @@ impl GlobalRead {
     /// Whether `globals` gives the same answer.
     pub fn holds(&self, globals: &Globals) -> bool {
         match self {
-            GlobalRead::Constant(name, found) => constant_read(globals, name) == *found,
+            GlobalRead::Constant(name, found) => {
+                globals.constants.get(name).map(constant_key) == *found
+            }
             GlobalRead::PoisonedConstant(name, b) => {
                 globals.poisoned_constants.contains(name) == *b
             }
@@ -240,11 +242,9 @@ impl GlobalRead {
     }
 }
 
-fn constant_read(globals: &Globals, name: &str) -> Option<(u64, [i8; 4])> {
-    globals
-        .constants
-        .get(name)
-        .map(|c| (c.value.to_bits(), [c.dim.m, c.dim.kg, c.dim.s, c.dim.rad]))
+/// A constant as a read records it: its value's bits and its dimension's exponents.
+fn constant_key(c: &super::Constant) -> (u64, [i8; 4]) {
+    (c.value.to_bits(), [c.dim.m, c.dim.kg, c.dim.s, c.dim.rad])
 }
 
 /// Only the first definition of a duplicated rule name is checked as that rule.
@@ -380,12 +380,12 @@ impl<'a> Checker<'a> {
     // ([`GlobalRead`]), so a later check knows whether the file would check the same.
 
     fn constant(&mut self, name: &str) -> Option<(f64, Dim)> {
-        let found = self.globals.constants.get(name).map(|c| (c.value, c.dim));
+        let found = self.globals.constants.get(name);
         self.reads.push(GlobalRead::Constant(
             name.to_string(),
-            constant_read(self.globals, name),
+            found.map(constant_key),
         ));
-        found
+        found.map(|c| (c.value, c.dim))
     }
 
     fn is_poisoned_constant(&mut self, name: &str) -> bool {

@@ -248,7 +248,7 @@ fn check_against(
     }
     let refs: Vec<(FileId, &Parsed)> = files.iter().map(|f| (f.file, &*f.parsed)).collect();
     let globals = hir::resolve::collect(&refs, &mut diags);
-    let (hir, ranges) = match cache.as_deref_mut() {
+    let (hir, kept) = match cache.as_deref_mut() {
         Some(cache) => {
             let checked = &mut cache.checked;
             let ontology_broken = diags.iter().any(|d| d.code == Code::E0902);
@@ -272,9 +272,10 @@ fn check_against(
                 })
                 .collect();
             checked.last_reused = reuse.iter().flatten().count();
+            let reused: Vec<bool> = reuse.iter().map(Option::is_some).collect();
             let (hir, ranges) =
                 hir::typeck::check_reusing(&vocabulary, &globals, &refs, &reuse, &mut diags);
-            (hir, Some(ranges))
+            (hir, Some((ranges, reused)))
         }
         None => (
             hir::typeck::check(&vocabulary, &globals, &refs, &mut diags),
@@ -282,7 +283,7 @@ fn check_against(
         ),
     };
     hir::contradictions::check(&vocabulary, &hir, &mut diags);
-    if let (Some(cache), Some(ranges)) = (cache, ranges) {
+    if let (Some(cache), Some((ranges, reused))) = (cache, kept) {
         // A file any diagnostic names (a syntax error, a warning, the other place of a
         // duplicate) is checked again next time; a clean one is kept.
         let named: std::collections::HashSet<FileId> = diags
@@ -290,19 +291,11 @@ fn check_against(
             .flat_map(|d| d.primary.iter().chain(&d.secondary))
             .map(|l| l.file)
             .collect();
-        for (((path, _), f), range) in rules.iter().zip(&files).zip(&ranges) {
+        for ((((path, _), f), range), reused) in rules.iter().zip(&files).zip(&ranges).zip(reused) {
             if named.contains(&f.file) {
                 cache.checked.files.remove(path);
-                continue;
-            }
-            // A file taken as it was keeps its entry; one checked this time gets a new one.
-            let fresh = match cache.checked.files.get(path) {
-                Some((id, parsed, items)) => {
-                    !(*id == f.file && Arc::ptr_eq(parsed, &f.parsed) && items.reads == range.reads)
-                }
-                None => true,
-            };
-            if fresh {
+            } else if !reused {
+                // A file taken as it was keeps its entry; one checked this time gets a new one.
                 cache.checked.files.insert(
                     path.clone(),
                     (f.file, Arc::clone(&f.parsed), range.items(&hir)),
